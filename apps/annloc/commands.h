@@ -1,0 +1,19 @@
+#ifndef ANNLOC_APPS_ANNLOC_COMMANDS_H_
+#define ANNLOC_APPS_ANNLOC_COMMANDS_H_
+
+#include "CLI/CLI.hpp"
+
+namespace annloc::cli {
+
+// Each group of subcommands lives in its own file and registers itself on the
+// root app. Callbacks throw annloc::InputError for bad input; main() turns it
+// into "annloc: error: ..." and exit status 2.
+void RegisterWorldCommands(CLI::App& app);       // world list|render, scan
+void RegisterSimCommands(CLI::App& app);         // collect, drive
+void RegisterNnCommands(CLI::App& app);          // nn train|test|run|info
+void RegisterLocalizeCommands(CLI::App& app);    // localize, replay, map
+void RegisterExperimentCommands(CLI::App& app);  // experiment ..., reproduce
+
+}  // namespace annloc::cli
+
+#endif  // ANNLOC_APPS_ANNLOC_COMMANDS_H_

@@ -1,0 +1,42 @@
+# Shared compile flags and the helpers that declare one library per layer.
+
+set(ANNLOC_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
+    -Wcast-align -Woverloaded-virtual -Wformat=2 -Wimplicit-fallthrough)
+if(ANNLOC_WERROR)
+  list(APPEND ANNLOC_WARNINGS -Werror)
+endif()
+
+add_library(annloc_flags INTERFACE)
+target_compile_options(annloc_flags INTERFACE ${ANNLOC_WARNINGS})
+target_include_directories(annloc_flags INTERFACE ${PROJECT_SOURCE_DIR}/src)
+if(ANNLOC_NATIVE)
+  target_compile_options(annloc_flags INTERFACE -march=native)
+endif()
+if(ANNLOC_SANITIZE)
+  target_compile_options(annloc_flags INTERFACE
+      -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  target_link_options(annloc_flags INTERFACE -fsanitize=address,undefined)
+endif()
+target_compile_definitions(annloc_flags INTERFACE
+    ANNLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# annloc_layer(NAME name SRCS ... DEPS ... [TESTS ...] [TEST_DEPS ...])
+# Declares the static library annloc_<name> (alias annloc::<name>) and, when
+# tests are on, one GoogleTest binary <name>_test built from TESTS.
+function(annloc_layer)
+  cmake_parse_arguments(L "" "NAME" "SRCS;DEPS;TESTS;TEST_DEPS" ${ARGN})
+  set(target annloc_${L_NAME})
+  add_library(${target} STATIC ${L_SRCS})
+  add_library(annloc::${L_NAME} ALIAS ${target})
+  target_link_libraries(${target} PUBLIC annloc_flags ${L_DEPS})
+  set_target_properties(${target} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  if(ANNLOC_BUILD_TESTS AND L_TESTS)
+    add_executable(${L_NAME}_test ${L_TESTS})
+    target_link_libraries(${L_NAME}_test PRIVATE ${target} ${L_TEST_DEPS}
+                          GTest::gmock GTest::gtest_main)
+    gtest_discover_tests(${L_NAME}_test
+        WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+        DISCOVERY_MODE PRE_TEST
+        PROPERTIES LABELS ${L_NAME})
+  endif()
+endfunction()

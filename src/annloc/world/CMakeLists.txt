@@ -1,0 +1,4 @@
+annloc_layer(NAME world
+  SRCS occupancy_grid.cc world.cc
+  DEPS annloc::geometry
+  TESTS occupancy_grid_test.cc world_test.cc)
