@@ -40,7 +40,7 @@ test-asan: build-asan
 test: test-release test-asan
 
 bench: build
-	./build/release/bench/annloc_bench
+	bash bench/run.sh build/release/bench
 
 format:
 	clang-format -i $$(git ls-files '*.h' '*.cc')

@@ -1,0 +1,4 @@
+annloc_layer(NAME sim
+  SRCS motion_model.cc
+  DEPS annloc::sensor
+  TESTS motion_model_test.cc)
