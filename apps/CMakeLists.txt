@@ -6,6 +6,7 @@ add_executable(annloc
   annloc/sim_commands.cc
   annloc/nn_commands.cc
   annloc/localize_commands.cc
+  annloc/map_commands.cc
   annloc/experiment_commands.cc)
 target_include_directories(annloc PRIVATE ${PROJECT_SOURCE_DIR})
 set(ANNLOC_APP_LIBS annloc::common annloc::geometry annloc::world annloc::sensor)

@@ -5,6 +5,17 @@ set(ANNLOC_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
 if(ANNLOC_WERROR)
   list(APPEND ANNLOC_WARNINGS -Werror)
 endif()
+# GCC 12 false positives that would break -Werror builds:
+# - -Wrestrict inside std::string concatenation at -O3 (GCC bug 105329);
+# - -Wmaybe-uninitialized inside avx512fintrin.h when Eigen's AVX-512 kernels
+#   are inlined (GCC bug 105593); under ASan it is reported as -Wuninitialized.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND
+   CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  list(APPEND ANNLOC_WARNINGS -Wno-restrict -Wno-maybe-uninitialized)
+  if(ANNLOC_SANITIZE)
+    list(APPEND ANNLOC_WARNINGS -Wno-uninitialized)
+  endif()
+endif()
 
 add_library(annloc_flags INTERFACE)
 target_compile_options(annloc_flags INTERFACE ${ANNLOC_WARNINGS})

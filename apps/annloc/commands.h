@@ -11,7 +11,8 @@ namespace annloc::cli {
 void RegisterWorldCommands(CLI::App& app);       // world list|render, scan
 void RegisterSimCommands(CLI::App& app);         // collect, drive
 void RegisterNnCommands(CLI::App& app);          // nn train|test|run|info
-void RegisterLocalizeCommands(CLI::App& app);    // localize, replay, map
+void RegisterLocalizeCommands(CLI::App& app);    // localize, replay
+void RegisterMapCommands(CLI::App& app);         // map (mapping with known poses)
 void RegisterExperimentCommands(CLI::App& app);  // experiment ..., reproduce
 
 }  // namespace annloc::cli

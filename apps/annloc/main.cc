@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   annloc::cli::RegisterSimCommands(app);
   annloc::cli::RegisterNnCommands(app);
   annloc::cli::RegisterLocalizeCommands(app);
+  annloc::cli::RegisterMapCommands(app);
   annloc::cli::RegisterExperimentCommands(app);
   try {
     app.parse(argc, argv);
@@ -25,6 +26,11 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
+  } catch (const CLI::RuntimeError& e) {
+    // Raised by a command that ran but failed (e.g. reproduce with a failed
+    // experiment); its message was already printed.
+    if (*e.what() != '\0') std::fprintf(stderr, "annloc: error: %s\n", e.what());
+    return e.get_exit_code();
   } catch (const CLI::ParseError& e) {
     std::fprintf(stderr, "annloc: error: %s\n", e.what());
     return 2;

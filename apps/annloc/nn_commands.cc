@@ -1,8 +1,255 @@
-// Placeholder: the nn commands are being written.
+// annloc nn train|test|run|info: the neural-network engine on FANN files.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <limits>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "CLI/CLI.hpp"
+#include "annloc/common/error.h"
+#include "annloc/common/progress.h"
+#include "annloc/common/random.h"
+#include "annloc/io/atomic_file.h"
+#include "annloc/io/fann_data_io.h"
+#include "annloc/io/fann_net_io.h"
+#include "annloc/io/plot.h"
+#include "annloc/nn/trainer.h"
 #include "apps/annloc/commands.h"
 
 namespace annloc::cli {
+namespace {
 
-void RegisterNnCommands(CLI::App& /*app*/) {}
+namespace fs = std::filesystem;
+
+struct TrainArgs {
+  std::string data, output, layers, hidden = "SIGMOID_STEPWISE", out_act = "SIGMOID_STEPWISE";
+  float steepness = 0.5f;
+  std::string algorithm = "rprop";
+  int epochs = 1000;
+  float desired_error = 0.0f;
+  std::string test_data, init, resume;
+  uint64_t seed = 1;
+  int threads = 1;
+  bool save_state = false;
+};
+
+nn::Activation ParseActivation(const std::string& name, const char* option) {
+  auto a = nn::ActivationFromName(name);
+  Require(a.has_value(), std::string(option) + ": unknown activation '" + name +
+                             "' (one of " + nn::ActivationNameList() + ")");
+  return *a;
+}
+
+std::vector<int> ParseLayers(const std::string& s) {
+  std::vector<int> out;
+  std::stringstream ss(s);
+  std::string tok;
+  while (std::getline(ss, tok, ',')) {
+    char* end = nullptr;
+    const long v = std::strtol(tok.c_str(), &end, 10);
+    Require(!tok.empty() && end && *end == 0 && v > 0 && v <= 100000,
+            "--layers: '" + s + "' is not a comma-separated list of sizes");
+    out.push_back(static_cast<int>(v));
+  }
+  Require(out.size() >= 2, "--layers: need at least input and output sizes");
+  return out;
+}
+
+void WriteCurve(const fs::path& net_path, const nn::TrainResult& r) {
+  io::Figure f;
+  f.title = "training error";
+  f.x_label = "epoch";
+  f.y_label = "MSE";
+  f.log_y = true;
+  std::vector<double> epoch, mse_fann, mse, bits, test_fann, test;
+  for (const auto& s : r.curve) {
+    epoch.push_back(s.epoch);
+    mse_fann.push_back(s.mse_fann);
+    mse.push_back(s.mse);
+    bits.push_back(static_cast<double>(s.bit_fail));
+    test_fann.push_back(s.test_mse_fann);
+    test.push_back(s.test_mse);
+  }
+  f.AddColumn("epoch", epoch);
+  f.AddColumn("mse_fann", mse_fann);
+  f.AddColumn("mse", mse);
+  f.AddColumn("bit_fail", bits);
+  f.AddColumn("test_mse_fann", test_fann);
+  f.AddColumn("test_mse", test);
+  f.series.push_back({"epoch", "mse", "training MSE", io::SeriesStyle::kLines, "", {}});
+  f.series.push_back({"epoch", "mse_fann", "training MSE (FANN, halved symmetric)",
+                      io::SeriesStyle::kLines, "", {}});
+  if (!r.curve.empty() && !std::isnan(r.curve.front().test_mse)) {
+    f.series.push_back({"epoch", "test_mse", "test MSE", io::SeriesStyle::kLines, "", {}});
+  }
+  fs::path png = net_path;
+  png.replace_extension(".png");
+  const io::FigureFiles files = io::WriteFigure(f, png);
+  if (!files.rendered) {
+    std::fprintf(stderr, "annloc: warning: no PNG of the MSE curve: %s\n", files.message.c_str());
+  }
+}
+
+void RunTrain(const TrainArgs& a) {
+  const nn::TrainData data = io::ReadFannData(a.data);
+  std::unique_ptr<nn::TrainData> test;
+  if (!a.test_data.empty()) test = std::make_unique<nn::TrainData>(io::ReadFannData(a.test_data));
+  Rng rng(a.seed);
+  nn::Network net;
+  if (!a.init.empty()) {
+    net = io::ReadFannNet(a.init);
+  } else {
+    nn::NetworkOptions o;
+    o.layers = a.layers.empty() ? std::vector<int>{data.num_inputs, 30, data.num_outputs}
+                                : ParseLayers(a.layers);
+    o.hidden_activation = ParseActivation(a.hidden, "--hidden-activation");
+    o.output_activation = ParseActivation(a.out_act, "--output-activation");
+    o.hidden_steepness = o.output_steepness = a.steepness;
+    net = nn::Network::Create(o, rng);
+  }
+  Require(net.num_inputs() == data.num_inputs && net.num_outputs() == data.num_outputs,
+          a.data + ": data has " + std::to_string(data.num_inputs) + " inputs and " +
+              std::to_string(data.num_outputs) + " outputs, the network " +
+              std::to_string(net.num_inputs()) + " and " + std::to_string(net.num_outputs()));
+  const fs::path out(a.output);
+  if (a.epochs == 0 && a.resume.empty() && !a.save_state) {
+    // Nothing to train: save the network as it is (a FANN-written --init net
+    // comes back byte-identical), even if it could not be trained.
+    io::WriteFannNet(out, net);
+    return;
+  }
+  nn::TrainerOptions t = a.init.empty() ? nn::TrainerOptions{}
+                                        : nn::TrainerOptions::FromFannParams(net.fann_params());
+  const auto alg = nn::AlgorithmFromName(a.algorithm);
+  Require(alg.has_value(), "--algorithm: unknown '" + a.algorithm +
+                               "' (rprop, irprop-, irprop+, quickprop, sarprop, batch, "
+                               "incremental, adam)");
+  t.algorithm = *alg;
+  t.max_epochs = a.epochs;
+  t.desired_error = a.desired_error;
+  t.seed = a.seed;
+  t.threads = a.threads;
+  std::fprintf(stderr, "annloc nn train: seed %llu, %s, %d epochs\n",
+               static_cast<unsigned long long>(a.seed), a.algorithm.c_str(), a.epochs);
+  nn::Trainer trainer(std::move(net), t);
+  if (!a.resume.empty()) trainer.LoadState(io::ReadFile(a.resume));
+  Progress progress("train", a.epochs);
+  const int start_epoch = trainer.epoch();
+  char extra[128];
+  const nn::TrainResult r = trainer.Train(data, test.get(), [&](const nn::EpochStats& s) {
+    if (progress.enabled()) {
+      if (test) {
+        std::snprintf(extra, sizeof extra, "MSE %.6g test %.6g", s.mse, s.test_mse);
+      } else {
+        std::snprintf(extra, sizeof extra, "MSE %.6g", s.mse);
+      }
+      progress.Update(s.epoch - start_epoch, extra);
+    }
+    return true;
+  });
+  progress.Finish();
+  io::WriteFannNet(out, trainer.network());
+  if (a.save_state) {
+    fs::path state = out;
+    state.replace_extension(".state");
+    io::WriteFileAtomic(state, trainer.SaveState());
+  }
+  if (!r.curve.empty()) {
+    WriteCurve(out, r);
+    const auto& last = r.curve.back();
+    std::printf("epochs %d  MSE %.9g  MSE(FANN) %.9g  bit_fail %ld%s\n", last.epoch, last.mse,
+                last.mse_fann, last.bit_fail,
+                r.reached_desired_error ? "  (desired error reached)" : "");
+    if (test) std::printf("best test epoch %d  test MSE(FANN) %.9g\n", r.best_epoch, r.best_mse_fann);
+  }
+}
+
+}  // namespace
+
+void RegisterNnCommands(CLI::App& app) {
+  CLI::App* nn = app.add_subcommand("nn", "train, test and run FANN-compatible networks");
+  nn->require_subcommand(1);
+
+  auto args = std::make_shared<TrainArgs>();
+  CLI::App* train = nn->add_subcommand("train", "train a network on a FANN .data file");
+  train->add_option("data", args->data, "training data (FANN .data)")->required();
+  train->add_option("-o,--output", args->output, "network to write (FANN .net)")->required();
+  train->add_option("--layers", args->layers, "sizes, e.g. 360,30,3 (default inputs,30,outputs)");
+  train->add_option("--hidden-activation", args->hidden, "FANN activation name");
+  train->add_option("--output-activation", args->out_act, "FANN activation name");
+  train->add_option("--steepness", args->steepness, "hidden and output steepness");
+  train->add_option("--algorithm", args->algorithm,
+                    "rprop|irprop-|irprop+|quickprop|sarprop|batch|incremental|adam");
+  train->add_option("--epochs", args->epochs, "maximum epochs (0: just save)");
+  train->add_option("--desired-error", args->desired_error, "stop at this FANN MSE");
+  train->add_option("--test-data", args->test_data, "validation data (FANN .data)");
+  train->add_option("--seed", args->seed, "random seed");
+  train->add_option("--threads", args->threads, "worker threads");
+  train->add_option("--init", args->init, "start from this network (FANN .net)");
+  train->add_option("--resume", args->resume, "trainer state saved by --save-state");
+  train->add_flag("--save-state", args->save_state, "also write NET.state for exact resume");
+  train->callback([args] {
+    Require(args->epochs >= 0, "--epochs: must be >= 0");
+    RunTrain(*args);
+  });
+
+  auto net_path = std::make_shared<std::string>();
+  auto data_path = std::make_shared<std::string>();
+  auto json = std::make_shared<bool>(false);
+  CLI::App* test = nn->add_subcommand("test", "error of a network on a data set");
+  test->add_option("net", *net_path, "network (FANN .net)")->required();
+  test->add_option("data", *data_path, "data (FANN .data)")->required();
+  test->add_flag("--json", *json, "print JSON");
+  test->callback([net_path, data_path, json] {
+    const nn::Network net = io::ReadFannNet(*net_path);
+    const nn::TrainData d = io::ReadFannData(*data_path);
+    const nn::TestResult r = nn::Evaluate(net, d, net.fann_params().bit_fail_limit);
+    if (*json) {
+      std::printf("{\"mse_fann\": %.9g, \"mse\": %.9g, \"bit_fail\": %ld}\n", r.mse_fann, r.mse,
+                  r.bit_fail);
+    } else {
+      std::printf("MSE (FANN, symmetric outputs halved): %.9g\nMSE (conventional): %.9g\n"
+                  "bit fails: %ld\n",
+                  r.mse_fann, r.mse, r.bit_fail);
+    }
+  });
+
+  auto run_net = std::make_shared<std::string>();
+  auto run_data = std::make_shared<std::string>();
+  auto run_out = std::make_shared<std::string>();
+  CLI::App* run = nn->add_subcommand("run", "outputs of a network, one line per sample");
+  run->add_option("net", *run_net, "network (FANN .net)")->required();
+  run->add_option("data", *run_data, "inputs (FANN .data)")->required();
+  run->add_option("-o,--output", *run_out, "output file")->required();
+  run->callback([run_net, run_data, run_out] {
+    const nn::Network net = io::ReadFannNet(*run_net);
+    const nn::TrainData d = io::ReadFannData(*run_data);
+    Require(d.num_inputs == net.num_inputs(),
+            *run_data + ": " + std::to_string(d.num_inputs) + " inputs, network expects " +
+                std::to_string(net.num_inputs()));
+    io::AtomicFile f(*run_out);
+    std::vector<float> y(net.num_outputs());
+    char buf[32];
+    for (size_t i = 0; i < d.size(); ++i) {
+      net.RunScaled(d.input(i), y);
+      for (size_t k = 0; k < y.size(); ++k) {
+        std::snprintf(buf, sizeof buf, "%s%.9g", k ? " " : "", static_cast<double>(y[k]));
+        f.stream() << buf;
+      }
+      f.stream() << '\n';
+    }
+    f.Commit();
+  });
+
+  auto info_net = std::make_shared<std::string>();
+  CLI::App* info = nn->add_subcommand("info", "describe a network");
+  info->add_option("net", *info_net, "network (FANN .net)")->required();
+  info->callback([info_net] {
+    std::printf("%s", io::ReadFannNet(*info_net).Describe().c_str());
+  });
+}
 
 }  // namespace annloc::cli

@@ -1,8 +1,224 @@
-// Placeholder: the sim commands are being written.
+// annloc collect | drive: scan datasets with the thesis' collection patterns,
+// and simulated runs along named paths written as CARMEN logs.
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "annloc/common/error.h"
+#include "annloc/io/carmen.h"
+#include "annloc/io/dataset_io.h"
+#include "annloc/io/world_file.h"
+#include "annloc/sim/collection.h"
+#include "annloc/sim/paths.h"
+#include "annloc/sim/simulator.h"
 #include "apps/annloc/commands.h"
 
 namespace annloc::cli {
+namespace {
 
-void RegisterSimCommands(CLI::App& /*app*/) {}
+struct LaserArgs {
+  std::string laser;
+  std::optional<int> beams;
+  std::optional<double> max_range;
+  std::string noise = "on";
+};
+
+struct CollectArgs {
+  std::string world;
+  std::string pattern;
+  std::vector<double> points;
+  std::optional<int> headings;
+  std::optional<double> spacing;
+  std::optional<double> jitter;
+  std::optional<int> count;
+  std::optional<int> per_room;
+  double margin = 0.0;
+  LaserArgs laser;
+  uint64_t seed = 1;
+  std::string output;
+  std::string fann;
+  std::string target;
+  bool plain = false;
+};
+
+struct DriveArgs {
+  std::string world;
+  std::string path;
+  double duration = 60.0;
+  uint64_t seed = 1;
+  LaserArgs laser;
+  bool steer_by_odometry = false;
+  std::string output;
+};
+
+void AddLaserOptions(CLI::App* c, LaserArgs* a) {
+  c->add_option("--laser", a->laser, "Laser preset replacing the world's laser: 360|sick|hokuyo")
+      ->check(CLI::IsMember(LaserPresetNames()));
+  c->add_option("--beams", a->beams, "Number of beams")->check(CLI::Range(1, 100000));
+  c->add_option("--max-range", a->max_range, "Maximum range (m)")->check(CLI::PositiveNumber);
+  c->add_option("--noise", a->noise, "Laser range noise and dropouts: on|off")
+      ->check(CLI::IsMember({"on", "off"}))
+      ->capture_default_str();
+}
+
+WorldSpec LoadWithLaser(const std::string& world, const LaserArgs& a) {
+  WorldSpec spec = io::LoadWorld(world);
+  io::LaserOverrides ov;
+  if (!a.laser.empty()) ov.preset = a.laser;
+  ov.beams = a.beams;
+  ov.max_range = a.max_range;
+  spec.laser = io::ApplyLaserOverrides(spec.laser, ov);
+  return spec;
+}
+
+// The default FANN target of each pattern (the thesis' experiments).
+std::string DefaultTarget(const std::string& pattern) {
+  if (pattern == "rotation") return "heading";
+  if (pattern == "line") return "x";
+  if (pattern == "grid") return "xy";
+  if (pattern == "rooms") return "room";
+  return "pose";
+}
+
+void RunCollect(const CollectArgs& a) {
+  const WorldSpec spec = LoadWithLaser(a.world, a.laser);
+  CollectionSpec cs;
+  cs.pattern = a.pattern;
+  cs.margin = a.margin;
+  cs.laser_noise = a.laser.noise == "on";
+  if (a.headings) {
+    cs.rotation.headings = cs.line.headings = cs.grid.headings = cs.rooms.headings = *a.headings;
+  }
+  if (!a.points.empty()) {
+    if (a.pattern == "rotation") {
+      Require(a.points.size() % 2 == 0,
+              "--points: rotation takes X Y pairs (m), got an odd number of values");
+      for (size_t i = 0; i < a.points.size(); i += 2) {
+        cs.rotation.points.push_back({a.points[i], a.points[i + 1]});
+      }
+    } else if (a.pattern == "line") {
+      Require(a.points.size() == 1 && a.points[0] >= 1 &&
+                  a.points[0] == std::floor(a.points[0]) && a.points[0] <= 1e6,
+              "--points: line takes one count >= 1");
+      cs.line.points = static_cast<int>(a.points[0]);
+    } else {
+      throw InputError("--points applies to the rotation and line patterns only");
+    }
+  }
+  if (a.spacing) {
+    Require(a.pattern == "grid", "--spacing applies to the grid pattern only");
+    cs.grid.spacing = *a.spacing;
+  }
+  if (a.jitter) {
+    Require(a.pattern == "grid", "--jitter applies to the grid pattern only");
+    cs.grid.jitter = *a.jitter;
+  }
+  if (a.count) {
+    Require(a.pattern == "random", "--count applies to the random pattern only");
+    cs.random.count = *a.count;
+  }
+  if (a.per_room) {
+    Require(a.pattern == "rooms", "--per-room applies to the rooms pattern only");
+    cs.rooms.per_room = *a.per_room;
+  }
+  std::fprintf(stderr, "annloc: collect: world %s, pattern %s, seed %llu\n",
+               spec.source.c_str(), a.pattern.c_str(),
+               static_cast<unsigned long long>(a.seed));
+  const Dataset data = Collect(spec, cs, a.seed);
+  io::WriteDataset(a.output, data, !a.plain);
+  std::fprintf(stderr, "annloc: wrote %s (%zu samples, %d beams)\n", a.output.c_str(),
+               data.size(), data.meta.laser.beams);
+  if (!a.fann.empty()) {
+    io::FannExportOptions fo;
+    fo.target = io::ParseFannTarget(a.target.empty() ? DefaultTarget(a.pattern) : a.target);
+    io::ExportFannData(a.fann, data, fo);
+    std::fprintf(stderr, "annloc: wrote %s (target %s)\n", a.fann.c_str(),
+                 io::FannTargetName(fo.target).c_str());
+  }
+}
+
+void RunDrive(const DriveArgs& a) {
+  const WorldSpec spec = LoadWithLaser(a.world, a.laser);
+  SimulatorOptions so;
+  so.laser_noise = a.laser.noise == "on";
+  so.steer_by_odometry = a.steer_by_odometry;
+  std::fprintf(stderr, "annloc: drive: world %s, path %s, %.1f s, seed %llu\n",
+               spec.source.c_str(), a.path.c_str(), a.duration,
+               static_cast<unsigned long long>(a.seed));
+  const SimRun run = Drive(spec, a.path, a.duration, a.seed, {}, so);
+  io::WriteCarmenLog(a.output, run);
+  const RunStep& last = run.steps.back();
+  std::fprintf(stderr,
+               "annloc: wrote %s (%zu steps, %.1f s%s, %d collisions, final odometry "
+               "error %.3f m)\n",
+               a.output.c_str(), run.steps.size(), last.time,
+               run.completed ? ", path completed" : "", run.collisions,
+               Distance(last.odom_pose, last.true_pose));
+}
+
+}  // namespace
+
+void RegisterSimCommands(CLI::App& app) {
+  auto collect = std::make_shared<CollectArgs>();
+  CLI::App* c = app.add_subcommand(
+      "collect", "Collect a dataset of laser scans with one of the thesis' patterns");
+  c->add_option("world", collect->world, "Built-in world name, world .yaml or map_server .yaml")
+      ->required();
+  c->add_option("--pattern", collect->pattern, "Collection pattern")
+      ->check(CLI::IsMember(CollectionPatternNames()))
+      ->required();
+  c->add_option("--points", collect->points,
+                "rotation: X Y pairs (m) to scan at (default: the most open point); "
+                "line: number of points on the line");
+  c->add_option("--headings", collect->headings, "Headings per point (evenly spaced)")
+      ->check(CLI::Range(1, 100000));
+  c->add_option("--spacing", collect->spacing, "grid: lattice spacing (m)")
+      ->check(CLI::PositiveNumber);
+  c->add_option("--jitter", collect->jitter, "grid: uniform position jitter (+- m)")
+      ->check(CLI::NonNegativeNumber);
+  c->add_option("--count", collect->count, "random: number of poses")
+      ->check(CLI::Range(1, 100000000));
+  c->add_option("--per-room", collect->per_room, "rooms: points per room")
+      ->check(CLI::Range(1, 100000000));
+  c->add_option("--margin", collect->margin, "Extra clearance from walls beyond the robot radius (m)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  AddLaserOptions(c, &collect->laser);
+  c->add_option("--seed", collect->seed, "Random seed (poses and laser noise)")
+      ->capture_default_str();
+  c->add_option("-o,--output", collect->output, "Output dataset (gzipped annloc-dataset text)")
+      ->required();
+  c->add_flag("--plain", collect->plain, "Write the dataset uncompressed");
+  c->add_option("--fann", collect->fann, "Also write FANN training data (.data)");
+  c->add_option("--target", collect->target,
+                "FANN target: heading|sincos|x|xy|pose|room (default by pattern: rotation "
+                "heading, line x, grid xy, rooms room, random pose)")
+      ->check(CLI::IsMember({"heading", "sincos", "x", "xy", "pose", "room"}));
+  c->callback([collect] { RunCollect(*collect); });
+
+  auto drive = std::make_shared<DriveArgs>();
+  CLI::App* d = app.add_subcommand(
+      "drive", "Drive a named path in a world and write the run as a CARMEN log");
+  d->add_option("world", drive->world, "Built-in world name, world .yaml or map_server .yaml")
+      ->required();
+  d->add_option("--path", drive->path, "Path laid out over the world's free space")
+      ->check(CLI::IsMember(PathNames()))
+      ->required();
+  d->add_option("--duration", drive->duration, "Simulated time (s); the run also ends when the path is done")
+      ->check(CLI::Range(0.1, 1e7))
+      ->capture_default_str();
+  d->add_option("--seed", drive->seed, "Random seed (odometry and laser noise)")
+      ->capture_default_str();
+  AddLaserOptions(d, &drive->laser);
+  d->add_flag("--steer-by-odometry", drive->steer_by_odometry,
+              "Steer by the drifting odometry instead of the true pose");
+  d->add_option("-o,--output", drive->output, "Output CARMEN log (.gz: gzip-compressed)")
+      ->required();
+  d->callback([drive] { RunDrive(*drive); });
+}
 
 }  // namespace annloc::cli

@@ -14,7 +14,13 @@ namespace fs = std::filesystem;
 AtomicFile::AtomicFile(fs::path path) : path_(std::move(path)) {
   const fs::path dir = path_.has_parent_path() ? path_.parent_path() : fs::path(".");
   if (!dir.empty() && !fs::exists(dir)) EnsureDirectory(dir);
-  tmp_ = dir / ("." + path_.filename().string() + ".tmp" + std::to_string(getpid()));
+  // Built with append(): GCC 12 at -O3 reports a false -Wrestrict on chained
+  // operator+ of std::string (GCC bug 105329).
+  std::string tmp_name = ".";
+  tmp_name.append(path_.filename().string());
+  tmp_name.append(".tmp");
+  tmp_name.append(std::to_string(getpid()));
+  tmp_ = dir / tmp_name;
   out_.imbue(std::locale::classic());
   out_.open(tmp_, std::ios::binary | std::ios::trunc);
   if (!out_) throw InputError("cannot write '" + path_.string() + "'");

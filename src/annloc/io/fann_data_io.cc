@@ -1,1 +1,136 @@
-// Being written.
+#include "annloc/io/fann_data_io.h"
+
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <string_view>
+
+#include "annloc/common/error.h"
+#include "annloc/io/atomic_file.h"
+
+namespace annloc::io {
+namespace {
+
+// Whitespace tokenizer that tracks line numbers ('\r' is whitespace).
+class Tokens {
+ public:
+  Tokens(const std::string& text, std::string origin)
+      : text_(text), origin_(std::move(origin)) {}
+  // False at the end of the text.
+  bool Next(std::string_view& tok) {
+    while (pos_ < text_.size() && IsSpace(text_[pos_])) {
+      if (text_[pos_] == '\n') ++line_;
+      ++pos_;
+    }
+    if (pos_ >= text_.size()) return false;
+    token_line_ = line_;
+    const size_t start = pos_;
+    while (pos_ < text_.size() && !IsSpace(text_[pos_])) ++pos_;
+    tok = std::string_view(text_).substr(start, pos_ - start);
+    return true;
+  }
+  // Line of the last token read (the last line with content at the end).
+  std::string Where() const { return origin_ + ":" + std::to_string(token_line_) + ": "; }
+
+ private:
+  static bool IsSpace(char c) {
+    return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\v' || c == '\f';
+  }
+  const std::string& text_;
+  std::string origin_;
+  size_t pos_ = 0;
+  int line_ = 1;
+  int token_line_ = 1;
+};
+
+float ParseFloat(std::string_view tok, const std::string& where) {
+  if (!tok.empty() && tok[0] == '+') tok.remove_prefix(1);
+  float v = 0;
+  const auto r = std::from_chars(tok.data(), tok.data() + tok.size(), v);
+  Require(r.ec == std::errc() && r.ptr == tok.data() + tok.size(),
+          where + "'" + std::string(tok.substr(0, 40)) + "' is not a number");
+  Require(std::isfinite(v), where + "value " + std::string(tok) + " is not finite");
+  return v;
+}
+
+long ParseCount(std::string_view tok, const std::string& where, long max) {
+  long v = 0;
+  const auto r = std::from_chars(tok.data(), tok.data() + tok.size(), v);
+  Require(r.ec == std::errc() && r.ptr == tok.data() + tok.size() && v >= 0 && v <= max,
+          where + "'" + std::string(tok.substr(0, 40)) + "' is not a count in [0, " +
+              std::to_string(max) + "]");
+  return v;
+}
+
+void AppendValue(std::string& s, float v) {
+  char buf[64];
+  const double d = v;
+  const double r = std::floor(d + 0.5);
+  if (std::fabs(d) < 2e9 &&
+      static_cast<int64_t>(r) * 1000000 == static_cast<int64_t>(std::floor(d * 1000000.0 + 0.5))) {
+    auto res = std::to_chars(buf, buf + sizeof buf, static_cast<int64_t>(r));
+    s.append(buf, res.ptr);
+  } else {
+    auto res = std::to_chars(buf, buf + sizeof buf, d, std::chars_format::fixed, 6);
+    s.append(buf, res.ptr);
+  }
+  s.push_back(' ');
+}
+
+}  // namespace
+
+nn::TrainData ParseFannData(const std::string& text, const std::string& origin) {
+  Tokens t(text, origin);
+  std::string_view tok;
+  long counts[3];
+  const char* names[3] = {"number of pairs", "number of inputs", "number of outputs"};
+  for (int i = 0; i < 3; ++i) {
+    const bool more = t.Next(tok);
+    Require(more, t.Where() + "missing " + names[i] + " in the header");
+    counts[i] = ParseCount(tok, t.Where(), i == 0 ? 100000000L : 1000000L);
+  }
+  Require(counts[1] > 0 && counts[2] > 0, t.Where() + "inputs and outputs must be > 0");
+  Require(counts[0] * (counts[1] + counts[2]) <= 2000000000L,
+          t.Where() + "data set too large");
+  nn::TrainData d;
+  d.num_inputs = static_cast<int>(counts[1]);
+  d.num_outputs = static_cast<int>(counts[2]);
+  d.inputs.reserve(counts[0] * counts[1]);
+  d.outputs.reserve(counts[0] * counts[2]);
+  for (long i = 0; i < counts[0]; ++i) {
+    for (int k = 0; k < 2; ++k) {
+      const long n = k == 0 ? counts[1] : counts[2];
+      for (long j = 0; j < n; ++j) {
+        const bool more = t.Next(tok);
+        Require(more, t.Where() + "file ends in pair " + std::to_string(i + 1) + " of " +
+                                 std::to_string(counts[0]) + " (truncated?)");
+        (k == 0 ? d.inputs : d.outputs).push_back(ParseFloat(tok, t.Where()));
+      }
+    }
+  }
+  const bool extra = t.Next(tok);  // before Where(): argument order is unspecified
+  Require(!extra, t.Where() + "more values than the header declares");
+  return d;
+}
+
+nn::TrainData ReadFannData(const std::filesystem::path& path) {
+  return ParseFannData(ReadFile(path), path.string());
+}
+
+std::string FormatFannData(const nn::TrainData& data) {
+  std::string s = std::to_string(data.size()) + " " + std::to_string(data.num_inputs) + " " +
+                  std::to_string(data.num_outputs) + "\n";
+  for (size_t i = 0; i < data.size(); ++i) {
+    for (float v : data.input(i)) AppendValue(s, v);
+    s.push_back('\n');
+    for (float v : data.output(i)) AppendValue(s, v);
+    s.push_back('\n');
+  }
+  return s;
+}
+
+void WriteFannData(const std::filesystem::path& path, const nn::TrainData& data) {
+  WriteFileAtomic(path, FormatFannData(data));
+}
+
+}  // namespace annloc::io

@@ -1,1 +1,200 @@
-// Being written.
+#include "annloc/io/image.h"
+
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <string>
+
+#include "annloc/common/error.h"
+#include "annloc/io/atomic_file.h"
+#include "annloc/io/carmen.h"
+#include "annloc/sim/simulator.h"
+#include "annloc/sim/test_worlds.h"
+#include "gtest/gtest.h"
+
+namespace annloc::io {
+namespace {
+
+namespace fs = std::filesystem;
+
+class ImageTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("annloc_image_test_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
+  fs::path dir_;
+};
+
+// A 10 x 6 world at 1 m: walls on the border, one unknown cell, one room.
+World SmallWorld() {
+  World w;
+  w.name = "small";
+  w.grid = OccupancyGrid(10, 6, 1.0);
+  for (int x = 0; x < 10; ++x) {
+    w.grid.Set({x, 0}, CellState::kOccupied);
+    w.grid.Set({x, 5}, CellState::kOccupied);
+  }
+  w.grid.Set({7, 2}, CellState::kUnknown);
+  return w;
+}
+
+TEST_F(ImageTest, PngRoundTripKeepsPixels) {
+  RgbImage img(7, 5, kWhite);
+  img.Set(0, 0, {1, 2, 3});
+  img.Set(6, 4, {250, 100, 7});
+  img.Set(99, 99, kBlack);  // Clipped, no effect.
+  WritePng(Path("a.png"), img);
+  const RawImage back = ReadImage(Path("a.png"));
+  ASSERT_EQ(back.width, 7);
+  ASSERT_EQ(back.height, 5);
+  ASSERT_EQ(back.channels, 3);
+  EXPECT_EQ(back.Sample(0, 0, 0), 1);
+  EXPECT_EQ(back.Sample(0, 0, 2), 3);
+  EXPECT_EQ(back.Sample(6, 4, 1), 100);
+  EXPECT_EQ(back.Sample(3, 3, 0), 255);
+}
+
+TEST_F(ImageTest, PgmWriteAndReadBothEncodings) {
+  const std::vector<uint8_t> px = {0, 10, 20, 30, 40, 255};
+  WritePgm(Path("a.pgm"), 3, 2, px);
+  const RawImage a = ReadImage(Path("a.pgm"));
+  ASSERT_EQ(a.width, 3);
+  ASSERT_EQ(a.height, 2);
+  for (int i = 0; i < 6; ++i) EXPECT_EQ(a.samples[i], px[i]);
+  const RawImage b = DecodeImage("P2 # ascii\n3 2 # size\n1000\n0 1 2\n3 4 1000\n", "b");
+  EXPECT_EQ(b.max_value, 1000);
+  EXPECT_EQ(b.samples[5], 1000);
+  EXPECT_THROW(DecodeImage("P2\n3 2\n255\n0 1 2 3 4 300\n", "c"), InputError);
+  EXPECT_THROW(DecodeImage("P5\n0 2\n255\n", "d"), InputError);
+  EXPECT_THROW(DecodeImage("GIF89a....", "e"), InputError);
+  EXPECT_THROW(ReadImage(Path("missing.png")), InputError);
+}
+
+TEST_F(ImageTest, RenderColoursCellsTopRowFirst) {
+  World w = SmallWorld();
+  RenderOptions o;
+  o.scale = 3;
+  o.label_rooms = false;
+  const RgbImage img = RenderWorld(w, o);
+  ASSERT_EQ(img.width(), 30);
+  ASSERT_EQ(img.height(), 18);
+  // Grid row 5 (top wall) is image rows 0..2; row 0 (bottom wall) is 15..17.
+  EXPECT_EQ(img.At(4, 1), kBlack);
+  EXPECT_EQ(img.At(4, 16), kBlack);
+  EXPECT_EQ(img.At(4, 7), kWhite);
+  // Cell (7, 2): image columns 21..23, rows (5-2)*3 = 9..11.
+  EXPECT_EQ(img.At(22, 10), kUnknownGrey);
+}
+
+TEST_F(ImageTest, RenderItemsRoomsTrajectoriesAndPoints) {
+  World w = SmallWorld();
+  Item box;
+  box.pose = {2.5, 2.5, 0};
+  box.size = {1.0, 1.0};
+  w.items.push_back(box);
+  w.grid = DrawItems(w.grid, w.items);
+  w.rooms.push_back({"r", Polygon{{{5, 1}, {9, 1}, {9, 4}, {5, 4}}}, false});
+  RenderOptions o;
+  o.scale = 4;
+  o.trajectories.push_back({{{0.5, 2.5}, {4.5, 2.5}}, kEstimateColor, "est"});
+  o.points.push_back({8.5, 3.5});
+  const RgbImage img = RenderWorld(w, o);
+  // Item cell (2, 2): tinted, not black. Image rows (5-2)*4 = 12..15.
+  EXPECT_EQ(img.At(2 * 4 + 1, 12 + 1), o.item_color);
+  // Free cell inside the room: tinted, neither white nor black.
+  const Rgb room_px = img.At(6 * 4 + 1, (5 - 2) * 4 + 1);
+  EXPECT_NE(room_px, kWhite);
+  EXPECT_NE(room_px, kBlack);
+  // The trajectory crosses y = 2.5 m -> image row (6 - 2.5) * 4 = 14.
+  EXPECT_EQ(img.At(4, 14), kEstimateColor);
+  // The point at (8.5, 3.5) -> pixel (34, 10).
+  EXPECT_EQ(img.At(34, 10), o.point_color);
+  RenderOptions bad;
+  bad.scale = 0;
+  EXPECT_THROW(RenderWorld(w, bad), InputError);
+}
+
+TEST_F(ImageTest, DriveLogRendersTruthWhereTheRobotDroveAndALegend) {
+  // A simulated run written as CARMEN text, parsed back and drawn: the
+  // pixel under every true pose is the truth colour (truth is drawn last),
+  // the drifting odometry shows in its own colour, and the legend names both.
+  const WorldSpec spec = sim_testing::MakeArena(10.0, 8.0, true, false);
+  const SimRun run = Drive(spec, "loop", 40.0, 3);
+  ASSERT_GT(run.steps.size(), 100u);
+  const CarmenLog log = ParseCarmenLog(FormatCarmenLog(run), "run.log");
+  const std::vector<Polyline> lines = CarmenTrajectories(log);
+  ASSERT_EQ(lines.size(), 2u);  // Simulated logs: laser poses == odometry.
+  EXPECT_EQ(lines[0].label, "odometry");
+  EXPECT_EQ(lines[0].color, kOdometryColor);
+  EXPECT_EQ(lines[1].label, "truth");
+  EXPECT_EQ(lines[1].color, kTruthColor);
+  ASSERT_EQ(lines[1].points.size(), run.steps.size());
+  RenderOptions o;
+  o.scale = 2;
+  o.trajectories = lines;
+  o.draw_legend = true;
+  const RgbImage img = RenderWorld(spec.world, o);
+  const OccupancyGrid& g = spec.world.grid;
+  int truth = 0, checked = 0;
+  for (const RunStep& s : run.steps) {
+    const Eigen::Vector2d c = g.MapToGrid(s.true_pose.translation()) / g.resolution();
+    const int x = static_cast<int>(std::floor(c.x() * o.scale));
+    const int y = static_cast<int>(std::floor((g.height() - c.y()) * o.scale));
+    if (x < 80 && y < 40) continue;  // Under the legend box.
+    ++checked;
+    truth += img.At(x, y) == kTruthColor;
+  }
+  EXPECT_GT(checked, 100);
+  EXPECT_EQ(truth, checked);
+  int odometry = 0;
+  for (int y = 0; y < img.height(); ++y)
+    for (int x = 0; x < img.width(); ++x) odometry += img.At(x, y) == kOdometryColor;
+  EXPECT_GT(odometry, 20);
+  // Legend: a black-bordered box at the top-left with both swatches.
+  EXPECT_EQ(img.At(0, 0), kBlack);
+  int swatch_truth = 0, swatch_odom = 0;
+  for (int y = 0; y < 30; ++y) {
+    for (int x = 0; x < 20; ++x) {
+      swatch_truth += img.At(x, y) == kTruthColor;
+      swatch_odom += img.At(x, y) == kOdometryColor;
+    }
+  }
+  EXPECT_GT(swatch_truth, 10);
+  EXPECT_GT(swatch_odom, 10);
+}
+
+TEST_F(ImageTest, CorrectedLogDrawsLaserPosesBesideOdometry) {
+  // Real-log style: no ODOM or TRUEPOS, FLASER pose (corrected) != odometry.
+  const std::string text =
+      "FLASER 3 1.0 1.0 1.0 1.0 1.0 0.0 1.5 1.0 0.0 0 host 0\n"
+      "FLASER 3 1.0 1.0 1.0 2.0 1.0 0.0 2.0 1.2 0.0 1 host 1\n";
+  const std::vector<Polyline> lines = CarmenTrajectories(ParseCarmenLog(text, "real.log"));
+  ASSERT_EQ(lines.size(), 2u);
+  EXPECT_EQ(lines[0].label, "odometry");
+  EXPECT_DOUBLE_EQ(lines[0].points[0].x(), 1.5);
+  EXPECT_EQ(lines[1].label, "laser pose");
+  EXPECT_DOUBLE_EQ(lines[1].points[1].x(), 2.0);
+  EXPECT_DOUBLE_EQ(lines[1].points[1].y(), 1.0);
+}
+
+TEST_F(ImageTest, TextIsDrawnWithTheFont) {
+  RgbImage img(20, 9, kWhite);
+  DrawText(&img, 1, 1, "H1", kBlack);
+  // 'H': full left column (x = 1, rows 1..7), gap in the middle column top.
+  for (int row = 1; row <= 7; ++row) EXPECT_EQ(img.At(1, row), kBlack);
+  EXPECT_EQ(img.At(3, 1), kWhite);
+  EXPECT_EQ(img.At(3, 4), kBlack);  // The bar of the H.
+  int dark = 0;
+  for (int y = 0; y < 9; ++y)
+    for (int x = 0; x < 20; ++x) dark += img.At(x, y) == kBlack;
+  EXPECT_GT(dark, 20);
+}
+
+}  // namespace
+}  // namespace annloc::io

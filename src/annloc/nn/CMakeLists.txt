@@ -1,3 +1,26 @@
+# The MLP engine: FANN 2.2-compatible numerics on Eigen kernels.
+set(NN_TEST_DEPS)
+if(FANN_FOUND)
+  list(APPEND NN_TEST_DEPS PkgConfig::FANN)
+endif()
+# FANN-exact mode must round like libfann (built for baseline x86-64, no FMA):
+# no contraction of a*b+c into fused multiply-adds in the scalar code.
+# Eigen's kernels use explicit FMA intrinsics and are unaffected.
+set_source_files_properties(activation.cc trainer.cc PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 annloc_layer(NAME nn
-  SRCS network.cc
-  DEPS annloc::common Eigen3::Eigen)
+  SRCS activation.cc train_data.cc network.cc trainer.cc
+  DEPS annloc::common Eigen3::Eigen Threads::Threads
+  TESTS activation_test.cc network_test.cc trainer_test.cc fann_agreement_test.cc
+  TEST_DEPS ${NN_TEST_DEPS})
+if(TARGET nn_test AND FANN_FOUND)
+  target_compile_definitions(nn_test PRIVATE ANNLOC_HAVE_FANN=1)
+endif()
+# GCC 12 reports false 'maybe-uninitialized' warnings inside its own
+# avx512fintrin.h when Eigen's AVX-512 kernels are inlined (GCC bug 105593);
+# they would break -Werror builds of every target that instantiates them.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  target_compile_options(annloc_nn PUBLIC -Wno-maybe-uninitialized)
+  if(ANNLOC_SANITIZE)  # same false positive, reported as definite under ASan
+    target_compile_options(annloc_nn PUBLIC -Wno-uninitialized)
+  endif()
+endif()

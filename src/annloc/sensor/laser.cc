@@ -87,24 +87,29 @@ void Laser::ScanInto(const RayCaster& caster, const Pose2D& robot_pose,
                      Rng* rng, float* ranges) const {
   const Pose2D sensor = robot_pose * options_.mount;
   const Eigen::Vector2d origin = sensor.translation();
-  const double c = std::cos(sensor.theta), s = std::sin(sensor.theta);
   const double max_range = options_.max_range;
-  for (int i = 0; i < options_.beams; ++i) {
-    // Beam direction rotated into the map frame.
-    const double dx = c * cos_[i] - s * sin_[i];
-    const double dy = s * cos_[i] + c * sin_[i];
-    double r = caster.CastDir(origin, dx, dy, max_range);
-    if (rng != nullptr && r < max_range) {
-      if (options_.dropout_probability > 0 &&
-          UniformUnit(*rng) < options_.dropout_probability) {
-        r = max_range;
-      } else if (options_.range_noise_stddev > 0) {
-        r = std::clamp(r + Gaussian(*rng, 0.0, options_.range_noise_stddev), 0.0,
-                       max_range);
+  // Exact ranges in chunks (the caster shares the per-ray set-up), then noise
+  // and dropouts drawn beam by beam in order.
+  constexpr int kChunk = 64;
+  double exact[kChunk];
+  for (int first = 0; first < options_.beams; first += kChunk) {
+    const int n = std::min(kChunk, options_.beams - first);
+    caster.CastFan(origin, sensor.theta, cos_.data() + first, sin_.data() + first, n,
+                   max_range, exact);
+    for (int k = 0; k < n; ++k) {
+      double r = exact[k];
+      if (rng != nullptr && r < max_range) {
+        if (options_.dropout_probability > 0 &&
+            UniformUnit(*rng) < options_.dropout_probability) {
+          r = max_range;
+        } else if (options_.range_noise_stddev > 0) {
+          r = std::clamp(r + Gaussian(*rng, 0.0, options_.range_noise_stddev), 0.0,
+                         max_range);
+        }
       }
+      if (r < options_.min_range) r = max_range;
+      ranges[first + k] = static_cast<float>(r);
     }
-    if (r < options_.min_range) r = max_range;
-    ranges[i] = static_cast<float>(r);
   }
 }
 

@@ -1,0 +1,96 @@
+// annloc map LOG -o OUT.yaml: an occupancy grid from a CARMEN log's scans at
+// known poses (experiments/known_pose_mapper.h), written as a ROS
+// map_server map (OUT.yaml + OUT.pgm) and a figure of the map with the
+// trajectory (OUT.png).
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "annloc/common/error.h"
+#include "annloc/experiments/known_pose_mapper.h"
+#include "annloc/io/carmen.h"
+#include "annloc/io/image.h"
+#include "annloc/io/map_server.h"
+#include "apps/annloc/commands.h"
+
+namespace annloc::cli {
+namespace {
+
+struct MapArgs {
+  std::string log;
+  std::string output;
+  double resolution = 0.05;
+  std::optional<double> max_range;
+  double no_return_free = 0.0;
+  std::string poses = "auto";
+  bool skip_bad_lines = false;
+};
+
+void RunMap(const MapArgs& a) {
+  Require(a.output.size() > 5 && a.output.substr(a.output.size() - 5) == ".yaml",
+          "-o: the output must be a map_server .yaml path, got '" + a.output + "'");
+  io::CarmenReadOptions ro;
+  ro.skip_bad_lines = a.skip_bad_lines;
+  const io::CarmenLog log = io::ReadCarmenLog(a.log, ro);
+  if (log.skipped_lines > 0) {
+    std::fprintf(stderr, "annloc: map: skipped %d malformed lines of %s (first: %s)\n",
+                 log.skipped_lines, a.log.c_str(), log.first_error.c_str());
+  }
+  const MapPoseSource source = a.poses == "laser"     ? MapPoseSource::kLaserPose
+                               : a.poses == "truepos" ? MapPoseSource::kTruePos
+                                                      : MapPoseSource::kAuto;
+  const std::vector<PosedScan> scans = PosedScansFromCarmen(log, a.log, source);
+  KnownPoseMapperOptions o;
+  o.resolution = a.resolution;
+  o.max_range = a.max_range.value_or(0.0);
+  o.no_return_free_m = a.no_return_free;
+  const KnownPoseMap map = BuildKnownPoseMap(scans, o);
+  io::WriteMapServer(a.output, map.grid);
+  std::filesystem::path png(a.output);
+  png.replace_extension(".png");
+  io::WritePng(png.string(), RenderMapWithTrajectory(map.grid, Trajectory(scans)));
+  std::filesystem::path pgm(a.output);
+  pgm.replace_extension(".pgm");
+  std::fprintf(stderr,
+               "annloc: map: %zu scans, %zu beams (%zu hits) -> %d x %d cells at %g m; "
+               "%d occupied, %d free; wrote %s, %s, %s\n",
+               map.scans, map.beams, map.hits, map.grid.width(), map.grid.height(),
+               map.grid.resolution(), map.grid.CountState(CellState::kOccupied),
+               map.grid.CountState(CellState::kFree), a.output.c_str(), pgm.c_str(),
+               png.c_str());
+}
+
+}  // namespace
+
+void RegisterMapCommands(CLI::App& app) {
+  auto args = std::make_shared<MapArgs>();
+  CLI::App* c = app.add_subcommand(
+      "map", "Build an occupancy grid from a CARMEN log's scans at known poses "
+             "(log-odds, Thrun et al. ch. 9); writes OUT.yaml + OUT.pgm + OUT.png");
+  c->add_option("log", args->log, "CARMEN log (plain or .gz)")->required();
+  c->add_option("-o,--output", args->output, "Output map_server YAML (OUT.yaml)")->required();
+  c->add_option("--resolution", args->resolution, "Cell size (m), [0.005, 2]")
+      ->check(CLI::Range(0.005, 2.0))
+      ->capture_default_str();
+  c->add_option("--max-range", args->max_range,
+                "Usable range (m): longer returns are cut there and leave no hit "
+                "(default: the log's no-return value)")
+      ->check(CLI::PositiveNumber);
+  c->add_option("--no-return-free", args->no_return_free,
+                "Free space cleared along no-return beams (m, 0 = none)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  c->add_option("--poses", args->poses,
+                "Pose of each scan: auto (TRUEPOS if the log has them, else the laser "
+                "line's pose), laser, truepos")
+      ->check(CLI::IsMember({"auto", "laser", "truepos"}))
+      ->capture_default_str();
+  c->add_flag("--skip-bad-lines", args->skip_bad_lines,
+              "Skip malformed log lines (counted) instead of failing");
+  c->callback([args] { RunMap(*args); });
+}
+
+}  // namespace annloc::cli

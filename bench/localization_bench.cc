@@ -1,0 +1,237 @@
+// Localization and planning speed: MCL update time against particle count
+// and beam count, Markov grid update time against world size, A* and the
+// cost-to-go field on a 20 m x 12 m map.
+//
+// The MCL target (issue 6): <= 2 ms per update at 5000 particles and 60
+// beams on one core. Run: build/release/bench/localization_bench
+//   --benchmark_filter=Mcl
+
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <memory>
+#include <vector>
+
+#include "annloc/common/random.h"
+#include "annloc/localization/markov.h"
+#include "annloc/localization/mcl.h"
+#include "annloc/planning/astar.h"
+#include "annloc/sensor/laser.h"
+#include "annloc/sensor/ray_caster.h"
+#include "annloc/sim/motion_model.h"
+#include "annloc/world/world.h"
+
+namespace annloc {
+namespace {
+
+// A walled 'w' x 'h' m world at 'res' with a fixed, seeded set of boxes
+// (about one per 6 m^2), like an office floor.
+OccupancyGrid BenchWorld(double w, double h, double res) {
+  const int cw = static_cast<int>(std::lround(w / res));
+  const int ch = static_cast<int>(std::lround(h / res));
+  OccupancyGrid g(cw, ch, res);
+  for (int x = 0; x < cw; ++x) {
+    g.Set({x, 0}, CellState::kOccupied);
+    g.Set({x, ch - 1}, CellState::kOccupied);
+  }
+  for (int y = 0; y < ch; ++y) {
+    g.Set({0, y}, CellState::kOccupied);
+    g.Set({cw - 1, y}, CellState::kOccupied);
+  }
+  Rng rng(42);
+  std::vector<Item> items;
+  const int n = static_cast<int>(w * h / 6.0);
+  for (int i = 0; i < n; ++i) {
+    Item it;
+    it.pose = {Uniform(rng, 1.0, w - 1.0), Uniform(rng, 1.0, h - 1.0),
+               Uniform(rng, -kPi, kPi)};
+    it.size = {Uniform(rng, 0.2, 1.5), Uniform(rng, 0.2, 0.6)};
+    items.push_back(it);
+  }
+  return DrawItems(g, items);
+}
+
+// A free pose near the middle of the world.
+Pose2D FreePoseNear(const OccupancyGrid& g, double x, double y) {
+  for (double r = 0.0; r < 5.0; r += 0.1) {
+    for (int k = 0; k < 16; ++k) {
+      const Eigen::Vector2d p(x + r * std::cos(k * kPi / 8), y + r * std::sin(k * kPi / 8));
+      if (g.IsFreeAt(p) && g.IsFreeAt(p + Eigen::Vector2d(0.3, 0)) &&
+          g.IsFreeAt(p - Eigen::Vector2d(0.3, 0))) {
+        return {p.x(), p.y(), 0.3};
+      }
+    }
+  }
+  return {x, y, 0.3};
+}
+
+struct MclFixture {
+  OccupancyGrid grid = BenchWorld(20.0, 12.0, 0.05);
+  LaserOptions laser = LaserPreset("sick");  // 181 beams, 8 m
+  std::vector<LaserScan> scans;
+  Pose2D pose;
+
+  MclFixture() {
+    pose = FreePoseNear(grid, 10.0, 6.0);
+    const RayCaster caster(grid);
+    const Laser l(laser);
+    Rng rng(7);
+    // Scans around the pose (the robot wiggles in place).
+    for (int i = 0; i < 8; ++i) {
+      const Pose2D p{pose.x + 0.02 * i, pose.y, pose.theta + 0.01 * i};
+      scans.push_back(l.Scan(caster, p, &rng));
+    }
+  }
+};
+
+const MclFixture& Fixture() {
+  static const MclFixture* f = new MclFixture();
+  return *f;
+}
+
+void RunMcl(benchmark::State& state, int particles, int beams) {
+  const MclFixture& f = Fixture();
+  MclOptions o;
+  o.kld_sampling = false;
+  o.min_particles = o.max_particles = particles;
+  o.sensor.max_beams = beams;
+  o.update_min_d = 0.0;  // every call runs the full filter update
+  o.update_min_a = 0.0;
+  o.resample_interval = 1;
+  MclLocalizer mcl(f.grid, f.laser, o);
+  mcl.Reset(f.pose, Eigen::Vector3d(0.04, 0.04, 0.01).asDiagonal());
+  Pose2D odom;
+  size_t i = 0;
+  for (auto _ : state) {
+    // 2 cm forward and back: a real (noisy) motion update every time.
+    const Pose2D next = odom * Pose2D{(i % 2 == 0) ? 0.02 : -0.02, 0.0, 0.01};
+    benchmark::DoNotOptimize(mcl.Update({odom, next}, f.scans[i % f.scans.size()]));
+    odom = next;
+    ++i;
+  }
+  state.counters["particles/s"] = benchmark::Counter(
+      static_cast<double>(particles), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["runtime_MB"] = static_cast<double>(mcl.RuntimeBytes()) / 1e6;
+}
+
+// MCL update vs particle count at 60 beams (nav2's max_beams).
+void BM_MclUpdateParticles(benchmark::State& state) {
+  RunMcl(state, static_cast<int>(state.range(0)), 60);
+  state.SetComplexityN(state.range(0));
+}
+BENCHMARK(BM_MclUpdateParticles)
+    ->Arg(500)
+    ->Arg(1000)
+    ->Arg(2000)
+    ->Arg(5000)  // the 2 ms target
+    ->Arg(10000)
+    ->Arg(20000)
+    ->Complexity(benchmark::oN)
+    ->Unit(benchmark::kMillisecond);
+
+// MCL update vs beams used at 5000 particles (the scan has 181 beams).
+void BM_MclUpdateBeams(benchmark::State& state) {
+  RunMcl(state, 5000, static_cast<int>(state.range(0)));
+  state.SetComplexityN(state.range(0));
+}
+BENCHMARK(BM_MclUpdateBeams)
+    ->Arg(30)  // AMCL laser_max_beams
+    ->Arg(60)  // nav2 max_beams
+    ->Arg(90)
+    ->Arg(180)
+    ->Complexity(benchmark::oN)
+    ->Unit(benchmark::kMillisecond);
+
+// Beam model (ray casting per particle and beam), for comparison.
+void BM_MclUpdateBeamModel(benchmark::State& state) {
+  const MclFixture& f = Fixture();
+  MclOptions o;
+  o.kld_sampling = false;
+  o.min_particles = o.max_particles = static_cast<int>(state.range(0));
+  o.sensor.type = SensorModelType::kBeam;
+  o.sensor.max_beams = 60;
+  o.update_min_d = o.update_min_a = 0.0;
+  o.resample_interval = 1;
+  MclLocalizer mcl(f.grid, f.laser, o);
+  mcl.Reset(f.pose, Eigen::Vector3d(0.04, 0.04, 0.01).asDiagonal());
+  Pose2D odom;
+  size_t i = 0;
+  for (auto _ : state) {
+    const Pose2D next = odom * Pose2D{(i % 2 == 0) ? 0.02 : -0.02, 0.0, 0.01};
+    benchmark::DoNotOptimize(mcl.Update({odom, next}, f.scans[i % f.scans.size()]));
+    odom = next;
+    ++i;
+  }
+}
+BENCHMARK(BM_MclUpdateBeamModel)->Arg(500)->Arg(5000)->Unit(benchmark::kMillisecond);
+
+// Markov grid update (0.2 m x 5 degrees, 30 beams) vs world size; range(0)
+// is the world's width in metres, height = 0.6 width.
+void BM_MarkovUpdate(benchmark::State& state) {
+  const double w = static_cast<double>(state.range(0));
+  const OccupancyGrid grid = BenchWorld(w, 0.6 * w, 0.05);
+  const LaserOptions laser = LaserPreset("sick");
+  const Pose2D pose = FreePoseNear(grid, w / 2, 0.3 * w);
+  const RayCaster caster(grid);
+  const Laser l(laser);
+  Rng rng(3);
+  const LaserScan scan = l.Scan(caster, pose, &rng);
+  MarkovOptions o;
+  o.update_min_d = o.update_min_a = 0.0;
+  MarkovLocalizer markov(grid, laser, o);
+  markov.ResetGlobal();  // every cell alive: the worst case
+  Pose2D odom;
+  size_t i = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    markov.ResetGlobal();
+    state.ResumeTiming();
+    const Pose2D next = odom * Pose2D{(i % 2 == 0) ? 0.2 : -0.2, 0.0, 0.05};
+    benchmark::DoNotOptimize(markov.Update({odom, next}, scan));
+    odom = next;
+    ++i;
+  }
+  const double cells = static_cast<double>(markov.nx()) * markov.ny() * markov.ntheta();
+  state.counters["cells"] = cells;
+  state.counters["cells/s"] =
+      benchmark::Counter(cells, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["runtime_MB"] = static_cast<double>(markov.RuntimeBytes()) / 1e6;
+  state.SetComplexityN(static_cast<int64_t>(cells));
+}
+BENCHMARK(BM_MarkovUpdate)
+    ->Arg(5)   // 5 m x 3 m
+    ->Arg(10)  // 10 m x 6 m
+    ->Arg(20)  // 20 m x 12 m
+    ->Complexity(benchmark::oN)
+    ->Unit(benchmark::kMillisecond);
+
+// A* corner to corner on 20 m x 12 m at 0.05 m (400 x 240 cells).
+void BM_AStar(benchmark::State& state) {
+  const OccupancyGrid grid = BenchWorld(20.0, 12.0, 0.05);
+  const GridPlanner planner(grid, {});
+  const Pose2D a = FreePoseNear(grid, 1.0, 1.0), b = FreePoseNear(grid, 19.0, 11.0);
+  size_t expansions = 0;
+  for (auto _ : state) {
+    const Plan p = planner.PlanPath(a.translation(), b.translation());
+    expansions = p.expansions;
+    benchmark::DoNotOptimize(p.length_m);
+  }
+  state.counters["expansions"] = static_cast<double>(expansions);
+}
+BENCHMARK(BM_AStar)->Unit(benchmark::kMillisecond);
+
+// The cost-to-go field to one room-sized goal set on the same map.
+void BM_CostToGo(benchmark::State& state) {
+  const OccupancyGrid grid = BenchWorld(20.0, 12.0, 0.05);
+  const GridPlanner planner(grid, {});
+  std::vector<CellIndex> goals;
+  for (int y = 20; y < 60; ++y)
+    for (int x = 20; x < 80; ++x) goals.push_back({x, y});
+  for (auto _ : state) benchmark::DoNotOptimize(planner.CostToGoal(goals).cost.data());
+}
+BENCHMARK(BM_CostToGo)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace annloc
+
+BENCHMARK_MAIN();

@@ -1,0 +1,135 @@
+#include "annloc/experiments/compare_experiment.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+#include "annloc/common/error.h"
+#include "annloc/io/report.h"
+
+namespace annloc {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+class CompareExperimentTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    setenv("ANNLOC_GNUPLOT", "", 1);  // no rendering in tests
+    dir_ = fs::temp_directory_path() /
+           ("annloc_compare_test_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    RegisterAllExperiments();
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  ExperimentContext Context(const std::string& yaml) {
+    ExperimentContext ctx;
+    ctx.out_dir = dir_;
+    ctx.seed = 1;
+    ctx.quick = true;
+    ctx.threads = 2;
+    ctx.config = YAML::Load(yaml);
+    return ctx;
+  }
+
+  fs::path dir_;
+};
+
+// compare --quick, shrunk for the sanitizer build: one world, two seeds,
+// short runs, small networks and particle sets.
+constexpr const char* kTiny = R"(
+worlds: [arena-items]
+seeds: 2
+scans: 24
+particles: 300
+scoring: {hold_scans: 5}
+within_scans: 10
+test_poses: 30
+lattice: {spacing_m: 1.5, headings: 3, max_points: 60}
+networks: {regions: 2, hidden: [8], epochs: 30, classifier_hidden: [6], classifier_epochs: 20}
+)";
+
+double Num(const json& m, const std::string& ptr) {
+  const json& v = m.at(json::json_pointer(ptr));
+  return v.is_number() ? v.get<double>() : std::nan("");
+}
+
+// Golden values from a run with seed 1 (-O2 build, 2026-12-12); the
+// tolerances cover float summation-order differences between builds (the
+// network's error, which depends on the training numerics, gets more).
+constexpr double kGoldenMclTrackingPos = 0.0409;
+constexpr double kGoldenDrTrackingPos = 0.2271;
+constexpr double kGoldenAnnPos = 6.93;
+constexpr double kGoldenHybridGlobalSuccess = 0.0;
+
+TEST_F(CompareExperimentTest, QuickRunGoldenAndDeterministic) {
+  const ExperimentRun run = RunExperiment("compare", Context(kTiny));
+  const json& m = run.result.metrics;
+  for (const std::string meth : {"dr", "markov", "mcl", "ekf", "ann", "hybrid"}) {
+    for (const std::string sc : {"tracking", "global", "kidnapped"}) {
+      ASSERT_TRUE(m.contains(meth) && m[meth].contains(sc)) << meth << "/" << sc;
+      EXPECT_EQ(m[meth][sc]["seeds"].get<int>(), 2);
+      ASSERT_TRUE(m["worlds"]["arena-items"][meth].contains(sc));
+    }
+  }
+  // Behaviour: tracking MCL beats dead reckoning; dead reckoning never
+  // localizes without a start; every method reports its CPU time.
+  EXPECT_LT(Num(m, "/mcl/tracking/position_error_m/median"),
+            Num(m, "/dr/tracking/position_error_m/median") + 1e-9);
+  EXPECT_EQ(Num(m, "/dr/global/success_rate"), 0.0);
+  EXPECT_GT(Num(m, "/mcl/tracking/update_us/median"), 0.0);
+  EXPECT_GT(Num(m, "/ann/tracking/runtime_bytes/network"), 0.0);
+  EXPECT_EQ(Num(m, "/mcl/tracking/runtime_bytes/network"), 0.0);
+  EXPECT_GT(Num(m, "/timing/mcl_5000_update_us"), 0.0);
+  EXPECT_TRUE(fs::exists(dir_ / "nets/arena-items/responsible.json"));
+  EXPECT_TRUE(fs::exists(dir_ / "compare_table.csv"));
+  EXPECT_TRUE(fs::exists(dir_ / "update_cpu.csv"));
+  EXPECT_TRUE(fs::exists(dir_ / "error_global.csv"));
+  EXPECT_FALSE(m["worlds"]["arena-items"]["network"]["cached"].get<bool>());
+
+  // Golden (seed 1).
+  EXPECT_NEAR(Num(m, "/mcl/tracking/position_error_m/median"), kGoldenMclTrackingPos, 0.02);
+  EXPECT_NEAR(Num(m, "/dr/tracking/position_error_m/median"), kGoldenDrTrackingPos, 0.02);
+  EXPECT_NEAR(Num(m, "/ann/tracking/position_error_m/median"), kGoldenAnnPos, 0.5);
+  EXPECT_NEAR(Num(m, "/hybrid/global/success_rate"), kGoldenHybridGlobalSuccess, 0.01);
+
+  // Same seed, same result (the second run loads the cached networks; the
+  // method list is not part of the network's settings).
+  const std::string fewer = std::string(kTiny) + "methods: [mcl, ekf, ann, hybrid]\n";
+  const ExperimentRun again = RunExperiment("compare", Context(fewer));
+  const json& a = again.result.metrics;
+  EXPECT_TRUE(a["worlds"]["arena-items"]["network"]["cached"].get<bool>());
+  EXPECT_FALSE(a.contains("markov"));
+  for (const std::string meth : {"mcl", "ekf", "ann", "hybrid"}) {
+    for (const std::string sc : {"tracking", "global", "kidnapped"}) {
+      EXPECT_NEAR(Num(a, "/" + meth + "/" + sc + "/position_error_m/median"),
+                  Num(m, "/" + meth + "/" + sc + "/position_error_m/median"), 1e-4)
+          << meth << sc;
+      // Compared as text: NaN medians are written as null and NaN != NaN.
+      EXPECT_EQ(a[meth][sc]["time_to_localize_scans"].dump(),
+                m[meth][sc]["time_to_localize_scans"].dump());
+    }
+  }
+}
+
+TEST_F(CompareExperimentTest, BadMethodAndUnknownKeyAreInputErrors) {
+  try {
+    RunExperiment("compare", Context("methods: [mcl, amcl]\n"));
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("'amcl'"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("dr, markov, mcl, ekf, ann, hybrid"), std::string::npos) << msg;
+  }
+  EXPECT_THROW(RunExperiment("compare", Context("particle: 10\n")), InputError);
+}
+
+}  // namespace
+}  // namespace annloc

@@ -1,0 +1,271 @@
+#include "annloc/experiments/landmarks_experiment.h"
+
+#include <algorithm>
+#include <cmath>
+#include <iostream>
+#include <limits>
+
+#include "annloc/common/error.h"
+#include "annloc/experiments/experiment.h"
+#include "annloc/experiments/metrics.h"
+#include "annloc/io/image.h"
+#include "annloc/io/plot.h"
+#include "annloc/io/report.h"
+#include "annloc/io/world_file.h"
+#include "annloc/planning/astar.h"
+#include "annloc/sim/collection.h"
+#include "annloc/sim/free_space.h"
+#include "annloc/sim/simulator.h"
+
+namespace annloc {
+
+ExperimentResult RunSpiralExperiment(const ExperimentContext& ctx);       // spiral_experiment.cc
+ExperimentResult RunPathfindingExperiment(const ExperimentContext& ctx);  // pathfinding_experiment.cc
+
+RoomTrainingSettings ReadRoomTrainingSettings(ConfigReader& cfg, bool quick, uint64_t seed,
+                                              int threads) {
+  RoomTrainingSettings s;
+  s.per_room = cfg.Get("per_room", quick ? 60 : 150, 1, 1000000);
+  s.headings = cfg.Get("headings", quick ? 4 : 8, 1, 3600);
+  s.test_per_room = cfg.Get("test_per_room", quick ? 15 : 40, 1, 1000000);
+  s.test_headings = cfg.Get("test_headings", quick ? 2 : 4, 1, 3600);
+  RoomClassifierOptions def;
+  def.network.trainer.max_epochs = quick ? 80 : 300;
+  s.classifier = ReadRoomClassifierOptions(cfg.Section("classifier"), def, seed, threads);
+  return s;
+}
+
+void RequireRooms(const WorldSpec& spec, const std::string& who) {
+  const size_t n = spec.world.RoomNames().size();
+  if (n < 2) {
+    throw InputError(who + ": world '" + spec.source + "' has " + std::to_string(n) +
+                     " labelled rooms; room recognition needs at least 2 (a 'rooms:' list "
+                     "in the world file, e.g. --world rooms)");
+  }
+}
+
+TrainedRooms TrainRoomClassifier(const WorldSpec& spec, const RoomTrainingSettings& s,
+                                 uint64_t seed) {
+  CollectionSpec c;
+  c.pattern = "rooms";
+  c.rooms.per_room = s.per_room;
+  c.rooms.headings = s.headings;
+  c.margin = 0.05;
+  Dataset train = Collect(spec, c, DeriveSeed(seed, 0));
+  c.rooms.per_room = s.test_per_room;
+  c.rooms.headings = s.test_headings;
+  Dataset test = Collect(spec, c, DeriveSeed(seed, 1));
+  TrainedScanNet info;
+  RoomClassifier cl = RoomClassifier::Train(train, &test, s.classifier, &info);
+  return {std::move(cl), std::move(info), std::move(train), std::move(test)};
+}
+
+Eigen::Vector2d RoomAnchor(const World& world, int room) {
+  const FreeSpace fs(world.grid);
+  const GridPlanner planner(world.grid, {.robot_radius = 0.0});
+  double best = -1.0;
+  Eigen::Vector2d out = world.rooms.at(room).area.Centroid();
+  for (const CellIndex& c : planner.CellsInPolygon(world.rooms[room].area)) {
+    const double cl = fs.Clearance(c);
+    if (cl > best) {
+      best = cl;
+      out = world.grid.CellCenter(c);
+    }
+  }
+  return out;
+}
+
+namespace {
+
+constexpr const char* kPalette[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd",
+                                    "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
+
+nlohmann::json ScoresJson(const RoomEvaluation& e) {
+  return {{"accuracy_in_rooms", e.rooms.accuracy()},
+          {"accuracy_in_doors", e.doors.accuracy()},
+          {"unknown_rate", e.rooms.unknown_rate()},
+          {"unknown_rate_in_doors", e.doors.unknown_rate()},
+          {"wrong_rate_in_rooms",
+           e.rooms.total ? double(e.rooms.wrong) / e.rooms.total : 0.0},
+          {"samples_in_rooms", e.rooms.total},
+          {"samples_in_doors", e.doors.total}};
+}
+
+// A tour through every room: waypoints at the rooms' most open points, in
+// world order, joined by collision-free grid paths.
+std::vector<Waypoint> RoomTour(const WorldSpec& spec, Pose2D* start) {
+  const World& w = spec.world;
+  const FreeSpace fs(w.grid);
+  const double clearance = spec.robot.radius + 0.15;
+  std::vector<Eigen::Vector2d> anchors;
+  for (size_t i = 0; i < w.rooms.size(); ++i) {
+    if (!w.rooms[i].is_door) anchors.push_back(RoomAnchor(w, static_cast<int>(i)));
+  }
+  *start = {anchors[0].x(), anchors[0].y(), 0.0};
+  std::vector<Waypoint> wps;
+  for (size_t i = 1; i < anchors.size(); ++i) {
+    const auto path = fs.PlanPath(anchors[i - 1], anchors[i], clearance);
+    if (!path) continue;
+    for (size_t k = 1; k < path->size(); ++k) wps.push_back({(*path)[k], 0.0});
+  }
+  return wps;
+}
+
+ExperimentResult RunLandmarks(const ExperimentContext& ctx) {
+  ConfigReader cfg = ctx.Config();
+  const std::string world_name = ctx.world.empty() ? "rooms" : ctx.world;
+  RoomTrainingSettings s = ReadRoomTrainingSettings(cfg, ctx.quick, ctx.seed, ctx.threads);
+  const int door_samples = cfg.Get("door_samples", ctx.quick ? 100 : 400, 1, 1000000);
+  const bool compare_sigmoid = cfg.Get("compare_sigmoid", true);
+  const double live_s = cfg.Get("live_duration_s", ctx.quick ? 90.0 : 150.0, 1.0, 1e6);
+  cfg.Finish();
+  ExperimentResult r;
+  r.config_used = cfg.Effective();
+
+  const WorldSpec spec = io::LoadWorld(world_name);
+  RequireRooms(spec, "landmarks");
+  std::cerr << "landmarks: world " << world_name << ", seed " << ctx.seed << "\n";
+
+  TrainedRooms soft = TrainRoomClassifier(spec, s, ctx.seed);
+  soft.classifier.Save(ctx.Path("rooms_" + RoomOutputName(s.classifier.output) + ".net"));
+
+  Rng door_rng(DeriveSeed(ctx.seed, 2));
+  const Dataset doors = ScanPoses(
+      spec, DoorPoses(spec.world, spec.robot.radius + 0.05, door_samples, door_rng), true,
+      DeriveSeed(ctx.seed, 3));
+  Dataset eval = soft.test;
+  eval.samples.insert(eval.samples.end(), doors.samples.begin(), doors.samples.end());
+  const RoomEvaluation e = EvaluateRooms(soft.classifier, spec.world, eval, ctx.threads);
+  r.metrics = ScoresJson(e);
+  r.metrics["output"] = RoomOutputName(s.classifier.output);
+  r.metrics["unknown_threshold"] = s.classifier.unknown_threshold;
+  r.metrics["train_samples"] = soft.info.train_size;
+  r.metrics["epochs"] = soft.info.epochs;
+  r.metrics["training_time_s"] = soft.info.training_time_s;
+
+  std::vector<NamedCurve> curves = {{RoomOutputName(s.classifier.output), &soft.info.curve}};
+  std::optional<TrainedRooms> sig;
+  io::ReportTable cmp = MakeTable("Room classifiers on held-out poses (unknown: confidence below " +
+                          io::FormatNumber(s.classifier.unknown_threshold) + ")",
+                      {"output", "accuracy in rooms", "accuracy in doors", "unknown in rooms",
+                       "wrong in rooms", "epochs", "train s"});
+  auto add_row = [&](const std::string& name, const RoomEvaluation& ev, const TrainedScanNet& t) {
+    cmp.rows.push_back({name, io::FormatNumber(ev.rooms.accuracy()),
+                        io::FormatNumber(ev.doors.accuracy()),
+                        io::FormatNumber(ev.rooms.unknown_rate()),
+                        std::to_string(ev.rooms.wrong), std::to_string(t.epochs),
+                        io::FormatNumber(t.training_time_s)});
+  };
+  add_row(RoomOutputName(s.classifier.output), e, soft.info);
+  if (compare_sigmoid) {
+    RoomTrainingSettings s2 = s;
+    s2.classifier.output = s.classifier.output == RoomOutput::kSoftmax ? RoomOutput::kSigmoid
+                                                                       : RoomOutput::kSoftmax;
+    sig = TrainRoomClassifier(spec, s2, ctx.seed);
+    sig->classifier.Save(ctx.Path("rooms_" + RoomOutputName(s2.classifier.output) + ".net"));
+    const RoomEvaluation e2 = EvaluateRooms(sig->classifier, spec.world, eval, ctx.threads);
+    r.metrics[RoomOutputName(s2.classifier.output)] = ScoresJson(e2);
+    curves.push_back({RoomOutputName(s2.classifier.output), &sig->info.curve});
+    add_row(RoomOutputName(s2.classifier.output), e2, sig->info);
+  }
+  r.tables.push_back({cmp, {}});
+  r.figures.push_back(FigureRef::From(
+      WriteTrainingCurves(curves, "room classifier training", ctx.Path("training_mse.png")),
+      "FANN MSE of the room classifiers over the training epochs, training and held-out "
+      "poses (thesis Fig 4.19)."));
+
+  // Confusion matrix (rooms only), last column = unknown.
+  const std::vector<std::string>& names = soft.classifier.room_names();
+  std::vector<std::string> cols = names;
+  cols.push_back("unknown");
+  io::HeatmapSpec cm = io::ConfusionMatrix("room confusion (held-out poses in rooms)", names,
+                                           e.confusion);
+  cm.column_labels = cols;
+  r.figures.push_back(FigureRef::From(
+      io::WriteHeatmap(cm, ctx.Path("confusion.png")),
+      "Confusion matrix of the room classifier on held-out poses inside rooms: rows the true "
+      "room, columns the answer (last column: unknown)."));
+
+  // Live drive through all rooms (Fig 4.21).
+  Pose2D start;
+  const std::vector<Waypoint> tour = RoomTour(spec, &start);
+  WaypointFollower follower(tour);
+  const Simulator sim(spec);
+  const SimRun run = sim.Drive(follower, start, live_s, DeriveSeed(ctx.seed, 4));
+  std::vector<double> t, truth_idx, pred_idx;
+  std::vector<std::vector<double>> probs(names.size());
+  size_t live_ok = 0, live_total = 0;
+  for (const RunStep& st : run.steps) {
+    if (st.ranges.empty()) continue;
+    const RoomClassification c = soft.classifier.Classify(st.ranges);
+    const auto room = spec.world.RoomAt(st.true_pose.translation());
+    const bool door = spec.world.DoorAt(st.true_pose.translation()).has_value();
+    int truth = -1;
+    if (room) {
+      const auto it = std::find(names.begin(), names.end(), spec.world.rooms[*room].name);
+      truth = static_cast<int>(it - names.begin());
+    }
+    t.push_back(st.time);
+    truth_idx.push_back(truth >= 0 && !door ? truth : std::numeric_limits<double>::quiet_NaN());
+    pred_idx.push_back(c.unknown ? std::numeric_limits<double>::quiet_NaN() : c.room);
+    for (size_t k = 0; k < names.size(); ++k) probs[k].push_back(c.probabilities[k]);
+    if (truth >= 0 && !door) {
+      ++live_total;
+      if (!c.unknown && c.room == truth) ++live_ok;
+    }
+  }
+  r.metrics["live"] = {{"scans", t.size()},
+                       {"accuracy_in_rooms", live_total ? double(live_ok) / live_total : 0.0},
+                       {"duration_s", t.empty() ? 0.0 : t.back()},
+                       {"collisions", run.collisions},
+                       {"completed", run.completed}};
+  io::Figure f;
+  f.title = "room classifier during a drive through all rooms";
+  f.x_label = "time (s)";
+  f.y_label = "probability";
+  f.key = "outside right";
+  f.width = 1100;
+  f.y_range = io::AxisRange{0.0, 1.25};
+  f.AddColumn("time_s", t);
+  for (size_t k = 0; k < names.size(); ++k) {
+    f.AddColumn("p_" + names[k], probs[k]);
+    std::vector<double> mark(t.size(), std::numeric_limits<double>::quiet_NaN());
+    for (size_t i = 0; i < t.size(); ++i) {
+      if (truth_idx[i] == static_cast<double>(k)) mark[i] = 1.1;
+    }
+    f.AddColumn("true_" + names[k], mark);
+    const std::string color = kPalette[k % 10];
+    f.series.push_back({"time_s", "p_" + names[k], names[k], io::SeriesStyle::kLines, color, {}});
+    f.series.push_back({"time_s", "true_" + names[k], "", io::SeriesStyle::kPoints, color, {}});
+  }
+  f.AddColumn("true_room", truth_idx);
+  f.AddColumn("predicted_room", pred_idx);
+  r.figures.push_back(FigureRef::From(
+      io::WriteFigure(f, ctx.Path("live_probabilities.png")),
+      "Probability of each room (lines) during a drive through all rooms; the dots at 1.1 "
+      "mark the room the robot is truly in (none in door zones). Thesis Fig 4.21."));
+
+  r.targets.push_back({"/accuracy_in_rooms", Comparison::kGreaterEqual, 0.99,
+                       "issue 5 (held-out poses inside rooms)"});
+  r.notes.push_back(
+      "Door-zone poses count as right when the answer is any room within 0.6 m of the pose "
+      "(the rooms the doorway joins); 'unknown' answers are never right.");
+  r.notes.push_back(
+      "The default input is the magnitude of the scan's Fourier transform, invariant to the "
+      "heading; set classifier.features: ranges for the thesis' raw-range input.");
+  return r;
+}
+
+}  // namespace
+
+void RegisterLandmarks() {
+  RegisterExperiment("landmarks", "room recognition from one scan (thesis 3.5, 4.2)",
+                     RunLandmarks);
+  RegisterExperiment("spiral", "spiral search until a room is recognised (thesis 3.5, 4.2)",
+                     RunSpiralExperiment);
+  RegisterExperiment("pathfinding",
+                     "a network steers to a goal room from the scan (thesis 4.3)",
+                     RunPathfindingExperiment);
+}
+
+}  // namespace annloc

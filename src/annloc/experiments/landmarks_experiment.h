@@ -1,0 +1,62 @@
+#ifndef ANNLOC_EXPERIMENTS_LANDMARKS_EXPERIMENT_H_
+#define ANNLOC_EXPERIMENTS_LANDMARKS_EXPERIMENT_H_
+// The `landmarks` experiment (Swords 2012, sections 3.5 and 4.2, Figs
+// 4.18-4.21): room recognition from one scan in the `rooms` world, and the
+// shared training of the room classifier that `spiral` and `pathfinding`
+// use as well.
+//
+// Config keys (defaults; quick-mode defaults in brackets):
+//   per_room: 150 [60]        training points per room (rooms pattern), >= 1
+//   headings: 8 [4]           headings per training point, >= 1
+//   test_per_room: 40 [15]    held-out points per room (fresh random poses)
+//   test_headings: 4 [2]
+//   door_samples: 400 [100]   held-out poses in door zones, >= 1
+//   compare_sigmoid: true     also train the thesis' sigmoid-per-room net
+//   live_duration_s: 150 [90] live drive through all rooms (s, > 0)
+//   classifier: {output: softmax, features: fourier, fourier_terms: 32,
+//                unknown_threshold: 0.8, hidden: [24], epochs: 300 [80],
+//                algorithm: rprop, keep_best: true, ...}  (ReadScanNetOptions)
+#include <cstdint>
+#include <vector>
+#include "annloc/experiments/config.h"
+#include "annloc/experiments/room_classifier.h"
+#include "annloc/io/report.h"
+#include "annloc/sim/world_spec.h"
+namespace annloc {
+// How the room classifier is trained (the keys above).
+struct RoomTrainingSettings {
+  int per_room = 150;
+  int headings = 8;
+  int test_per_room = 40;
+  int test_headings = 4;
+  RoomClassifierOptions classifier;
+};
+// Reads per_room, headings, test_per_room, test_headings and the
+// 'classifier' section from 'cfg' (quick-mode defaults when 'quick').
+RoomTrainingSettings ReadRoomTrainingSettings(ConfigReader& cfg, bool quick, uint64_t seed,
+                                              int threads);
+// Throws InputError "<who>: world '<source>' has no rooms ..." unless the
+// world labels at least two non-door rooms.
+void RequireRooms(const WorldSpec& spec, const std::string& who);
+struct TrainedRooms {
+  RoomClassifier classifier;
+  TrainedScanNet info;
+  Dataset train, test;
+};
+// Collects the rooms pattern (seed DeriveSeed(seed, 0)) and a held-out set
+// (DeriveSeed(seed, 1)) and trains the classifier.
+TrainedRooms TrainRoomClassifier(const WorldSpec& spec, const RoomTrainingSettings& s,
+                                 uint64_t seed);
+// The most open point of room 'room' (a non-door index into world.rooms):
+// the cell inside its polygon with the largest clearance.
+Eigen::Vector2d RoomAnchor(const World& world, int room);
+// A report table with a caption and a header (rows added later).
+inline io::ReportTable MakeTable(std::string caption, std::vector<std::string> header) {
+  io::ReportTable t;
+  t.caption = std::move(caption);
+  t.header = std::move(header);
+  return t;
+}
+void RegisterLandmarks();  // landmarks, spiral, pathfinding
+}  // namespace annloc
+#endif  // ANNLOC_EXPERIMENTS_LANDMARKS_EXPERIMENT_H_

@@ -1,0 +1,313 @@
+#include "annloc/experiments/localize_run.h"
+
+#include <time.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "annloc/common/error.h"
+#include "annloc/io/atomic_file.h"
+#include "annloc/io/report.h"
+
+namespace annloc {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+double ThreadCpuMicros() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e6 + ts.tv_nsec * 1e-3;
+}
+
+LaserScan ScanOf(const LaserOptions& laser, std::vector<float> ranges) {
+  LaserScan s;
+  s.angle_min = laser.angle_min();
+  s.angle_increment = laser.angle_increment();
+  s.max_range = laser.max_range;
+  s.min_range = laser.min_range;
+  s.ranges = std::move(ranges);
+  return s;
+}
+
+std::string Join(const std::vector<std::string>& v) {
+  std::string s;
+  for (const std::string& x : v) s += (s.empty() ? "" : ", ") + x;
+  return s;
+}
+
+}  // namespace
+
+std::vector<LocalizeRecord> MakeRecords(const std::vector<double>& times,
+                                        const std::vector<Pose2D>& odometry,
+                                        const std::vector<std::vector<float>>& ranges,
+                                        const std::vector<Pose2D>& truth,
+                                        const LaserOptions& laser, const std::string& who) {
+  Require(times.size() == odometry.size() && ranges.size() == odometry.size() &&
+              (truth.empty() || truth.size() == odometry.size()),
+          who + ": times, odometry, scans and truth differ in length");
+  std::vector<LocalizeRecord> out;
+  out.reserve(odometry.size());
+  for (size_t i = 0; i < odometry.size(); ++i) {
+    Require(static_cast<int>(ranges[i].size()) == laser.beams,
+            who + ": scan " + std::to_string(i) + " has " + std::to_string(ranges[i].size()) +
+                " beams, laser 'beams' is " + std::to_string(laser.beams));
+    LocalizeRecord r;
+    r.time = times[i];
+    r.odometry = {i == 0 ? odometry[0] : odometry[i - 1], odometry[i]};
+    r.odometry_pose = odometry[i];
+    r.scan = ScanOf(laser, ranges[i]);
+    if (!truth.empty()) r.truth = truth[i];
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
+std::vector<LocalizeRecord> RecordsFromCarmen(const io::CarmenLog& log, const LaserOptions& laser,
+                                              const std::string& log_name,
+                                              double truth_tolerance_s) {
+  std::vector<LocalizeRecord> out;
+  size_t odom_i = 0;
+  std::optional<Pose2D> last_odom;
+  std::optional<Pose2D> prev;
+  size_t truth_i = 0;
+  for (const io::CarmenLaser& l : log.lasers) {
+    if (l.kind == io::CarmenLaser::Kind::kRlaser) continue;
+    const double t = l.stamp.ipc_timestamp;
+    while (odom_i < log.odometry.size() && log.odometry[odom_i].stamp.line < l.stamp.line) {
+      last_odom = log.odometry[odom_i].pose;
+      ++odom_i;
+    }
+    Pose2D odom;
+    if (l.has_pose) {
+      odom = l.odom;
+    } else if (last_odom) {
+      odom = *last_odom;
+    } else {
+      continue;  // no odometry yet
+    }
+    if (static_cast<int>(l.scan.ranges.size()) != laser.beams) {
+      throw InputError(log_name + ":" + std::to_string(l.stamp.line) + ": scan has " +
+                       std::to_string(l.scan.ranges.size()) + " beams, the world's laser has " +
+                       std::to_string(laser.beams) + " (give a matching laser, e.g. --beams)");
+    }
+    LocalizeRecord r;
+    r.time = t;
+    r.odometry = {prev.value_or(odom), odom};
+    r.odometry_pose = odom;
+    r.scan = l.scan;
+    // The log's own beam geometry is kept; only the count must match.
+    if (!log.true_poses.empty()) {
+      while (truth_i + 1 < log.true_poses.size() &&
+             std::abs(log.true_poses[truth_i + 1].stamp.ipc_timestamp - t) <=
+                 std::abs(log.true_poses[truth_i].stamp.ipc_timestamp - t)) {
+        ++truth_i;
+      }
+      if (std::abs(log.true_poses[truth_i].stamp.ipc_timestamp - t) <= truth_tolerance_s) {
+        r.truth = log.true_poses[truth_i].true_pose;
+      }
+    }
+    prev = odom;
+    out.push_back(std::move(r));
+  }
+  Require(!out.empty(), log_name + ": no front laser scans with odometry");
+  return out;
+}
+
+std::vector<LocalizeRecord> KidnapRecords(const std::vector<LocalizeRecord>& drive, size_t start,
+                                          size_t n, size_t* kidnap_index) {
+  const size_t half = n / 2;
+  Require(n >= 2 && start + half <= drive.size() && drive.size() >= (n - half) + 1,
+          "kidnap: the drive (" + std::to_string(drive.size()) + " scans) is too short for " +
+              std::to_string(n) + " scans from scan " + std::to_string(start));
+  std::vector<LocalizeRecord> out(drive.begin() + start, drive.begin() + start + half);
+  const Pose2D here = out.empty() ? *drive[start].truth : *out.back().truth;
+  size_t best = 1;
+  double bd = -1;
+  for (size_t i = 1; i + (n - half) <= drive.size(); ++i) {
+    const double d = Distance(*drive[i].truth, here);
+    if (d > bd) {
+      bd = d;
+      best = i;
+    }
+  }
+  const double dt = drive.size() > 1 ? drive[1].time - drive[0].time : 0.1;
+  for (size_t i = best; out.size() < n; ++i) {
+    LocalizeRecord r = drive[i];
+    const Pose2D prev = out.empty() ? drive[i].odometry_pose : out.back().odometry_pose;
+    r.odometry_pose =
+        i == best ? prev : prev * Between(drive[i - 1].odometry_pose, drive[i].odometry_pose);
+    r.odometry = {prev, r.odometry_pose};
+    r.time = out.empty() ? drive[i].time : out.back().time + dt;
+    out.push_back(std::move(r));
+  }
+  if (kidnap_index) *kidnap_index = half;
+  return out;
+}
+
+// ---------------------------------------------------------------------------
+
+std::vector<std::string> LocalizeMethods() {
+  return {"dr", "markov", "mcl", "ekf", "ann", "hybrid"};
+}
+
+void CheckMethod(const std::string& method, const std::string& where) {
+  const std::vector<std::string> m = LocalizeMethods();
+  if (std::find(m.begin(), m.end(), method) == m.end()) {
+    throw InputError(where + "unknown method '" + method + "' (valid: " + Join(m) + ")");
+  }
+}
+
+NetworkLocalizer::NetworkLocalizer(const LaserOptions& laser, PoseMeasurementSource* source,
+                                   size_t network_bytes)
+    : laser_(laser), source_(source), network_bytes_(network_bytes) {
+  Require(source_ != nullptr, "ann: a network is required");
+}
+
+PoseEstimate NetworkLocalizer::Update(const OdometryPair& /*odom*/, const LaserScan& scan) {
+  CheckScan(scan, laser_, "ann");
+  std::optional<PoseEstimate> m = source_->Measure(scan);
+  if (!m) return {};
+  m->valid = true;
+  return *m;
+}
+
+ResponsibleNetsSource::ResponsibleNetsSource(const ResponsibleNets& nets, double stddev_xy_m,
+                                             double stddev_theta_rad)
+    : nets_(nets) {
+  Require(stddev_xy_m > 0 && stddev_theta_rad > 0,
+          "network source: standard deviations must be > 0");
+  cov_ = Eigen::Matrix3d::Zero();
+  cov_(0, 0) = cov_(1, 1) = stddev_xy_m * stddev_xy_m;
+  cov_(2, 2) = stddev_theta_rad * stddev_theta_rad;
+}
+
+std::optional<PoseEstimate> ResponsibleNetsSource::Measure(const LaserScan& scan) {
+  if (static_cast<int>(scan.ranges.size()) != nets_.beams()) return std::nullopt;
+  const ResponsibleEstimate e = nets_.Estimate(scan.ranges);
+  PoseEstimate p;
+  p.pose = e.pose;
+  p.covariance = cov_;
+  p.confidence = std::clamp(e.confidence, 0.0, 1.0);
+  p.valid = true;
+  return p;
+}
+
+std::unique_ptr<Localizer> MakeMethod(const std::string& method, const OccupancyGrid& grid,
+                                      const LaserOptions& laser,
+                                      const LocalizerOptions& options, uint64_t seed,
+                                      PoseMeasurementSource* source,
+                                      std::shared_ptr<const DistanceMap> distance_map,
+                                      size_t network_bytes) {
+  CheckMethod(method);
+  if (method == "ekf" || method == "ann" || method == "hybrid") {
+    Require(source != nullptr, method + ": needs a network (--net, or a trained one)");
+  }
+  if (method == "ann") return std::make_unique<NetworkLocalizer>(laser, source, network_bytes);
+  return MakeLocalizer(method, grid, laser, options, seed, source, std::move(distance_map));
+}
+
+// ---------------------------------------------------------------------------
+
+LocalizeTrace RunLocalizer(Localizer& loc, const std::vector<LocalizeRecord>& records) {
+  LocalizeTrace t;
+  t.method = loc.name();
+  t.estimates.reserve(records.size());
+  t.update_us.reserve(records.size());
+  for (const LocalizeRecord& r : records) {
+    const double t0 = ThreadCpuMicros();
+    t.estimates.push_back(loc.Update(r.odometry, r.scan));
+    t.update_us.push_back(ThreadCpuMicros() - t0);
+  }
+  t.runtime_bytes = loc.RuntimeBytes();
+  return t;
+}
+
+void LocalizeScoring::Validate() const {
+  Require(position_m > 0 && std::isfinite(position_m), "scoring: 'position_m' must be > 0");
+  Require(heading_deg > 0 && std::isfinite(heading_deg), "scoring: 'heading_deg' must be > 0");
+  Require(hold_scans >= 1, "scoring: 'hold_scans' must be >= 1");
+}
+
+LocalizeScore ScoreTrace(const LocalizeTrace& trace, const std::vector<LocalizeRecord>& records,
+                         const LocalizeScoring& scoring, size_t from) {
+  scoring.Validate();
+  Require(trace.estimates.size() == records.size(),
+          "ScoreTrace: the trace and the records differ in length");
+  LocalizeScore s;
+  int run = 0;
+  for (size_t i = from; i < records.size(); ++i) {
+    const PoseEstimate& e = trace.estimates[i];
+    if (!records[i].truth) {
+      run = 0;
+      continue;
+    }
+    const Pose2D& truth = *records[i].truth;
+    const double pe = e.valid ? Distance(e.pose, truth) : kInf;
+    const double he = e.valid ? HeadingErrorDeg(e.pose.theta, truth.theta) : kInf;
+    s.position_error_m.push_back(pe);
+    s.heading_error_deg.push_back(he);
+    if (pe <= scoring.position_m && he <= scoring.heading_deg) {
+      if (++run == scoring.hold_scans && !s.time_to_localize) {
+        s.time_to_localize = static_cast<int>(i - from) - (scoring.hold_scans - 1);
+      }
+    } else {
+      run = 0;
+    }
+  }
+  s.position = Summarize(s.position_error_m);
+  s.heading = Summarize(s.heading_error_deg);
+  s.success = s.time_to_localize.has_value();
+  const ErrorStats us = Summarize(trace.update_us);
+  s.update_us_median = us.count ? us.median : kNaN;
+  return s;
+}
+
+nlohmann::json ScoreJson(const LocalizeScore& score, const LocalizeTrace& trace) {
+  nlohmann::json j;
+  j["position_error_m"] = ToJson(score.position);
+  j["heading_error_deg"] = ToJson(score.heading);
+  j["time_to_localize_scans"] =
+      score.time_to_localize ? nlohmann::json(*score.time_to_localize) : nlohmann::json(nullptr);
+  j["success"] = score.success;
+  j["update_us_median"] = score.update_us_median;
+  j["runtime_bytes"] = trace.runtime_bytes;
+  j["scans"] = trace.estimates.size();
+  return j;
+}
+
+void WriteTrajectoryCsv(const std::filesystem::path& path,
+                        const std::vector<LocalizeRecord>& records, const LocalizeTrace& trace) {
+  Require(trace.estimates.size() == records.size(),
+          "WriteTrajectoryCsv: the trace and the records differ in length");
+  std::vector<std::vector<double>> c(13);
+  for (size_t i = 0; i < records.size(); ++i) {
+    const LocalizeRecord& r = records[i];
+    const PoseEstimate& e = trace.estimates[i];
+    c[0].push_back(r.time);
+    c[1].push_back(r.truth ? r.truth->x : kNaN);
+    c[2].push_back(r.truth ? r.truth->y : kNaN);
+    c[3].push_back(r.truth ? RadToDeg(r.truth->theta) : kNaN);
+    c[4].push_back(r.odometry_pose.x);
+    c[5].push_back(r.odometry_pose.y);
+    c[6].push_back(RadToDeg(r.odometry_pose.theta));
+    c[7].push_back(e.valid ? e.pose.x : kNaN);
+    c[8].push_back(e.valid ? e.pose.y : kNaN);
+    c[9].push_back(e.valid ? RadToDeg(e.pose.theta) : kNaN);
+    c[10].push_back(e.confidence);
+    c[11].push_back(e.valid ? 1.0 : 0.0);
+    c[12].push_back(i < trace.update_us.size() ? trace.update_us[i] : kNaN);
+  }
+  io::WriteCsvColumns(path,
+                      {"time", "truth_x", "truth_y", "truth_theta_deg", "odom_x", "odom_y",
+                       "odom_theta_deg", "est_x", "est_y", "est_theta_deg", "confidence", "valid",
+                       "update_us"},
+                      c);
+}
+
+}  // namespace annloc

@@ -1,0 +1,191 @@
+#ifndef ANNLOC_EXPERIMENTS_LOCALIZE_RUN_H_
+#define ANNLOC_EXPERIMENTS_LOCALIZE_RUN_H_
+
+// Running a localizer over a recorded or simulated sequence of (odometry,
+// scan, truth?) records and scoring it: the shared core of the `compare`
+// experiment, the `annloc localize` / `annloc replay` commands and the
+// real-data experiment.
+//
+//   std::vector<LocalizeRecord> recs = RecordsFromSteps(DriveScans(...), laser);
+//   std::unique_ptr<Localizer> loc = MakeMethod("hybrid", grid, laser, opts,
+//                                               seed, &source, dmap);
+//   loc->ResetGlobal();
+//   LocalizeTrace trace = RunLocalizer(*loc, recs);
+//   LocalizeScore score = ScoreTrace(trace, recs, {});
+//
+// Scoring (per run): position error (m) and heading error (deg, wrapped) at
+// every scan that has a truth and a valid estimate (scans without a valid
+// estimate count as errors of +infinity, so they show in ErrorStats'
+// non_finite count and in the percentiles' absence rather than vanishing);
+// the time to localize: the index (in scans, counted from 'from') of the
+// first of 'hold_scans' consecutive scans within 'position_m' and
+// 'heading_deg' of the truth (the task's "first of 10 consecutive scans
+// within 0.5 m / 10 degrees"); success = the run localized at all.
+
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "annloc/experiments/metrics.h"
+#include "annloc/experiments/responsible_nets.h"
+#include "annloc/geometry/pose2d.h"
+#include "annloc/io/carmen.h"
+#include "annloc/localization/factory.h"
+#include "annloc/localization/localizer.h"
+#include "annloc/sensor/laser.h"
+#include "annloc/world/distance_map.h"
+#include "nlohmann/json.hpp"
+
+namespace annloc {
+
+// One scan with the odometry step that led to it.
+struct LocalizeRecord {
+  double time = 0.0;             // s
+  OdometryPair odometry;         // odometry at the previous record -> now
+  LaserScan scan;
+  std::optional<Pose2D> truth;   // map frame, when known
+  Pose2D odometry_pose;          // raw odometry pose (odometry frame), for plots
+};
+
+// Records from a scan sequence in the robot's odometry frame: record i gets
+// the pair (odometry[i-1], odometry[i]) (the first one a zero motion).
+// 'truth' may be empty (no truth) or the same size as 'odometry'. Throws
+// InputError when a scan does not match 'laser' (beam count first:
+// "<who>: scan N has B beams, laser 'beams' is M") or sizes differ.
+std::vector<LocalizeRecord> MakeRecords(const std::vector<double>& times,
+                                        const std::vector<Pose2D>& odometry,
+                                        const std::vector<std::vector<float>>& ranges,
+                                        const std::vector<Pose2D>& truth,
+                                        const LaserOptions& laser, const std::string& who);
+
+// Records from a CARMEN log: the front laser messages (FLASER, ROBOTLASER1,
+// RAWLASER1; RLASER is skipped) in file order, with their odometry fields
+// (RAWLASER1, which has none, takes the last ODOM before it) and, when the
+// log has TRUEPOS messages, the truth of the nearest one in time (within
+// 'truth_tolerance_s', else none). Every scan must have 'laser.beams' beams:
+// InputError "<log>:<line>: scan has B beams, the world's laser has M" (a
+// log from another laser is a different laser; pass a matching --beams).
+std::vector<LocalizeRecord> RecordsFromCarmen(const io::CarmenLog& log, const LaserOptions& laser,
+                                              const std::string& log_name,
+                                              double truth_tolerance_s = 0.05);
+
+// A kidnapped run cut from a drive: records [start, start + n/2) of 'drive',
+// then, from the record farthest (by truth) from the last of those, as many
+// as make n records: the true pose jumps, the odometry reports no motion
+// across the jump and continues with the drive's relative motion. Times
+// continue at the drive's spacing. *kidnap_index (may be null) receives n/2,
+// the index of the first record after the jump. Contract: every record has
+// a truth; InputError when the drive is too short (start + n/2 > size, or
+// no place left for the second half).
+std::vector<LocalizeRecord> KidnapRecords(const std::vector<LocalizeRecord>& drive, size_t start,
+                                          size_t n, size_t* kidnap_index = nullptr);
+
+// ---------------------------------------------------------------------------
+// Methods
+
+// The methods the compare experiment and the CLI accept: the localization
+// layer's ("dr", "markov", "mcl", "ekf", "hybrid") plus "ann" (the network
+// alone), in the order dr, markov, mcl, ekf, ann, hybrid.
+std::vector<std::string> LocalizeMethods();
+// Throws InputError "<where>unknown method 'x' (valid: dr, markov, ...)".
+void CheckMethod(const std::string& method, const std::string& where = "");
+
+// The network alone as a localizer: every Update returns the source's
+// measurement of the scan (odometry ignored; invalid when the source has no
+// opinion). Reset/ResetGlobal do nothing. The source must outlive it.
+class NetworkLocalizer : public Localizer {
+ public:
+  NetworkLocalizer(const LaserOptions& laser, PoseMeasurementSource* source,
+                   size_t network_bytes);
+  std::string name() const override { return "ann"; }
+  void Reset(const Pose2D& /*initial*/, const Eigen::Matrix3d& /*cov*/) override {}
+  void ResetGlobal() override {}
+  PoseEstimate Update(const OdometryPair& odom, const LaserScan& scan) override;
+  size_t RuntimeBytes() const override { return network_bytes_; }
+
+ private:
+  LaserOptions laser_;
+  PoseMeasurementSource* source_;
+  size_t network_bytes_;
+};
+
+// Responsible networks (one or more regions) as a pose measurement: pose =
+// ResponsibleNets::Estimate(ranges) (no prediction), covariance = diag(
+// stddev_xy^2, stddev_xy^2, stddev_theta^2), confidence = the estimate's.
+// Thread-compatible; 'nets' must outlive it.
+class ResponsibleNetsSource : public PoseMeasurementSource {
+ public:
+  ResponsibleNetsSource(const ResponsibleNets& nets, double stddev_xy_m, double stddev_theta_rad);
+  std::optional<PoseEstimate> Measure(const LaserScan& scan) override;
+
+ private:
+  const ResponsibleNets& nets_;
+  Eigen::Matrix3d cov_;
+};
+
+// MakeLocalizer for the layer's methods; "ann" builds a NetworkLocalizer
+// (then 'source' is required and 'network_bytes' is its RuntimeBytes).
+// Throws InputError for an unknown method (listing LocalizeMethods()) or a
+// missing source for ekf/ann/hybrid.
+std::unique_ptr<Localizer> MakeMethod(const std::string& method, const OccupancyGrid& grid,
+                                      const LaserOptions& laser,
+                                      const LocalizerOptions& options, uint64_t seed,
+                                      PoseMeasurementSource* source,
+                                      std::shared_ptr<const DistanceMap> distance_map,
+                                      size_t network_bytes = 0);
+
+// ---------------------------------------------------------------------------
+// Running and scoring
+
+struct LocalizeTrace {
+  std::string method;
+  std::vector<PoseEstimate> estimates;  // one per record
+  std::vector<double> update_us;        // thread CPU time of each Update (us)
+  size_t runtime_bytes = 0;             // Localizer::RuntimeBytes() at the end
+};
+
+// Calls loc.Update once per record, in order, timing each call with the
+// thread's CPU clock (CLOCK_THREAD_CPUTIME_ID). The caller resets it first.
+LocalizeTrace RunLocalizer(Localizer& loc, const std::vector<LocalizeRecord>& records);
+
+struct LocalizeScoring {
+  double position_m = 0.5;   // "localized" radius (m, > 0)
+  double heading_deg = 10.0; // and heading tolerance (deg, > 0)
+  int hold_scans = 10;       // consecutive scans within both, >= 1
+  void Validate() const;     // InputError naming the field
+};
+
+struct LocalizeScore {
+  std::vector<double> position_error_m;   // per record with truth (+inf: no estimate)
+  std::vector<double> heading_error_deg;
+  ErrorStats position, heading;
+  // Scans from 'from' to the first of hold_scans consecutive good scans;
+  // nullopt when that never happens.
+  std::optional<int> time_to_localize;
+  bool success = false;
+  double update_us_median = 0.0;
+};
+
+// Scores 'trace' against the truths of 'records' (same length). Errors are
+// summarised over the records from 'from' on that have a truth.
+LocalizeScore ScoreTrace(const LocalizeTrace& trace, const std::vector<LocalizeRecord>& records,
+                         const LocalizeScoring& scoring, size_t from = 0);
+
+// {"position_error_m": ToJson, "heading_error_deg": ToJson,
+//  "time_to_localize_scans": n | null, "success": bool,
+//  "update_us_median": us, "runtime_bytes": n, "scans": n}.
+nlohmann::json ScoreJson(const LocalizeScore& score, const LocalizeTrace& trace);
+
+// CSV: time, truth_x, truth_y, truth_theta_deg (NaN without truth),
+// odom_x, odom_y, odom_theta_deg, est_x, est_y, est_theta_deg,
+// confidence, valid, update_us. Written atomically.
+void WriteTrajectoryCsv(const std::filesystem::path& path,
+                        const std::vector<LocalizeRecord>& records, const LocalizeTrace& trace);
+
+}  // namespace annloc
+
+#endif  // ANNLOC_EXPERIMENTS_LOCALIZE_RUN_H_

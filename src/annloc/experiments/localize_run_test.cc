@@ -1,0 +1,185 @@
+#include "annloc/experiments/localize_run.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "annloc/common/error.h"
+#include "annloc/experiments/grid_experiment.h"
+#include "annloc/io/carmen.h"
+#include "annloc/sim/simulator.h"
+#include "annloc/sim/test_worlds.h"
+
+namespace annloc {
+namespace {
+
+using sim_testing::MakeArena;
+
+// A localizer that reports the truth of record i shifted by offsets[i]
+// along x (so its position error at scan i is exactly |offsets[i]|).
+class OffsetLocalizer : public Localizer {
+ public:
+  OffsetLocalizer(const std::vector<LocalizeRecord>& recs, std::vector<double> offsets)
+      : recs_(recs), offsets_(std::move(offsets)) {}
+  std::string name() const override { return "offset"; }
+  void Reset(const Pose2D&, const Eigen::Matrix3d&) override {}
+  void ResetGlobal() override {}
+  PoseEstimate Update(const OdometryPair&, const LaserScan&) override {
+    PoseEstimate e;
+    e.pose = *recs_[i_].truth;
+    e.pose.x += offsets_[i_];
+    e.valid = !std::isnan(offsets_[i_]);
+    ++i_;
+    return e;
+  }
+  size_t RuntimeBytes() const override { return 42; }
+
+ private:
+  const std::vector<LocalizeRecord>& recs_;
+  std::vector<double> offsets_;
+  size_t i_ = 0;
+};
+
+std::vector<LocalizeRecord> SimRecords(const WorldSpec& spec, int n) {
+  const std::vector<ScanStep> steps = DriveScans(spec, "loop", 0.1 * n + 0.05, 3);
+  std::vector<double> t;
+  std::vector<Pose2D> odo, truth;
+  std::vector<std::vector<float>> r;
+  for (const ScanStep& s : steps) {
+    t.push_back(s.time);
+    odo.push_back(s.odometry);
+    truth.push_back(s.truth);
+    r.push_back(s.ranges);
+  }
+  return MakeRecords(t, odo, r, truth, spec.laser, "test");
+}
+
+TEST(LocalizeRunTest, ScoresKnownErrors) {
+  const WorldSpec spec = MakeArena();
+  const std::vector<LocalizeRecord> recs = SimRecords(spec, 20);
+  ASSERT_GE(recs.size(), 20u);
+  // Errors: 2 m for scans 0-5, NaN (no estimate) at 6, then 0.1 m, but
+  // 1 m at scan 9 (breaks the first good streak).
+  std::vector<double> off(recs.size(), 0.1);
+  for (int i = 0; i < 6; ++i) off[i] = 2.0;
+  off[6] = std::nan("");
+  off[9] = 1.0;
+  OffsetLocalizer loc(recs, off);
+  const LocalizeTrace trace = RunLocalizer(loc, recs);
+  ASSERT_EQ(trace.estimates.size(), recs.size());
+  EXPECT_EQ(trace.runtime_bytes, 42u);
+  LocalizeScoring sc;
+  sc.hold_scans = 3;
+  const LocalizeScore s = ScoreTrace(trace, recs, sc);
+  // Good scans: 7, 8 (streak 2, broken at 9), then 10, 11, 12 -> 10.
+  ASSERT_TRUE(s.time_to_localize.has_value());
+  EXPECT_EQ(*s.time_to_localize, 10);
+  EXPECT_TRUE(s.success);
+  EXPECT_EQ(s.position.non_finite, 1u);  // the scan without an estimate
+  EXPECT_NEAR(s.position.median, 0.1, 1e-9);
+  EXPECT_NEAR(s.position.max, 2.0, 1e-9);
+  EXPECT_NEAR(s.heading.max, 0.0, 1e-9);
+  // Scored from scan 10: localized at once.
+  const LocalizeScore late = ScoreTrace(trace, recs, sc, 10);
+  EXPECT_EQ(*late.time_to_localize, 0);
+  // Never within 5 cm.
+  sc.position_m = 0.05;
+  EXPECT_FALSE(ScoreTrace(trace, recs, sc).time_to_localize.has_value());
+  const nlohmann::json j = ScoreJson(ScoreTrace(trace, recs, sc), trace);
+  EXPECT_TRUE(j["time_to_localize_scans"].is_null());
+  EXPECT_FALSE(j["success"].get<bool>());
+}
+
+TEST(LocalizeRunTest, DeadReckoningMatchesOdometryError) {
+  const WorldSpec spec = MakeArena();
+  const std::vector<LocalizeRecord> recs = SimRecords(spec, 30);
+  LocalizerOptions o;
+  std::unique_ptr<Localizer> dr =
+      MakeMethod("dr", spec.world.grid, spec.laser, o, 1, nullptr, nullptr);
+  dr->Reset(*recs[0].truth, Eigen::Matrix3d::Identity() * 1e-6);
+  const LocalizeTrace t = RunLocalizer(*dr, recs);
+  // The odometry frame starts at the true start pose, so dead reckoning
+  // equals the odometry pose.
+  for (size_t i = 0; i < recs.size(); ++i) {
+    EXPECT_NEAR(t.estimates[i].pose.x, recs[i].odometry_pose.x, 1e-9);
+    EXPECT_NEAR(t.estimates[i].pose.y, recs[i].odometry_pose.y, 1e-9);
+  }
+  const LocalizeScore s = ScoreTrace(t, recs, {});
+  EXPECT_NEAR(s.position_error_m.front(), 0.0, 1e-9);
+}
+
+TEST(LocalizeRunTest, BadMethodListsValidNames) {
+  const WorldSpec spec = MakeArena();
+  try {
+    MakeMethod("amcl", spec.world.grid, spec.laser, {}, 1, nullptr, nullptr);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("'amcl'"), std::string::npos) << m;
+    EXPECT_NE(m.find("dr, markov, mcl, ekf, ann, hybrid"), std::string::npos) << m;
+  }
+  EXPECT_THROW(MakeMethod("ann", spec.world.grid, spec.laser, {}, 1, nullptr, nullptr),
+               InputError);
+}
+
+TEST(LocalizeRunTest, LogWithWrongBeamCountIsAClearError) {
+  const WorldSpec spec = MakeArena();
+  const SimRun run = Drive(spec, "loop", 1.0, 2);
+  const io::CarmenLog log = io::ParseCarmenLog(io::FormatCarmenLog(run), "run.log");
+  // Same laser: fine, with truth from TRUEPOS.
+  const std::vector<LocalizeRecord> ok = RecordsFromCarmen(log, spec.laser, "run.log");
+  ASSERT_FALSE(ok.empty());
+  ASSERT_TRUE(ok.back().truth.has_value());
+  EXPECT_NEAR(ok.back().truth->x, run.steps.back().true_pose.x, 1e-5);
+  LaserOptions other = spec.laser;
+  other.beams = 181;
+  try {
+    RecordsFromCarmen(log, other, "run.log");
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("run.log:"), std::string::npos) << m;
+    EXPECT_NE(m.find("has " + std::to_string(spec.laser.beams) + " beams"), std::string::npos)
+        << m;
+    EXPECT_NE(m.find("181"), std::string::npos) << m;
+  }
+}
+
+// A source that returns the truth of the current record.
+class OracleSource : public PoseMeasurementSource {
+ public:
+  explicit OracleSource(const std::vector<LocalizeRecord>& r) : recs_(r) {}
+  std::optional<PoseEstimate> Measure(const LaserScan&) override {
+    PoseEstimate e;
+    e.pose = *recs_[i_++].truth;
+    e.covariance = Eigen::Matrix3d::Identity() * 0.01;
+    e.confidence = 1.0;
+    return e;
+  }
+
+ private:
+  const std::vector<LocalizeRecord>& recs_;
+  size_t i_ = 0;
+};
+
+TEST(LocalizeRunTest, NetworkLocalizerReportsTheSource) {
+  const WorldSpec spec = MakeArena();
+  const std::vector<LocalizeRecord> recs = SimRecords(spec, 15);
+  OracleSource src(recs);
+  std::unique_ptr<Localizer> ann =
+      MakeMethod("ann", spec.world.grid, spec.laser, {}, 1, &src, nullptr, 1234);
+  EXPECT_EQ(ann->name(), "ann");
+  EXPECT_EQ(ann->RuntimeBytes(), 1234u);
+  ann->ResetGlobal();
+  const LocalizeTrace t = RunLocalizer(*ann, recs);
+  LocalizeScoring sc;
+  sc.hold_scans = 5;
+  const LocalizeScore s = ScoreTrace(t, recs, sc);
+  EXPECT_EQ(*s.time_to_localize, 0);
+  EXPECT_NEAR(s.position.max, 0.0, 1e-12);
+}
+
+}  // namespace
+}  // namespace annloc

@@ -1,0 +1,526 @@
+#include "annloc/experiments/real_experiment.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "annloc/common/error.h"
+#include "annloc/common/progress.h"
+#include "annloc/common/random.h"
+#include "annloc/experiments/experiment.h"
+#include "annloc/experiments/known_pose_mapper.h"
+#include "annloc/experiments/localize_run.h"
+#include "annloc/experiments/metrics.h"
+#include "annloc/experiments/scan_net.h"
+#include "annloc/io/carmen.h"
+#include "annloc/io/image.h"
+#include "annloc/io/map_server.h"
+#include "annloc/io/plot.h"
+#include "annloc/localization/factory.h"
+#include "annloc/sim/dataset.h"
+#include "annloc/sim/world_spec.h"
+#include "annloc/world/distance_map.h"
+
+namespace annloc {
+
+std::filesystem::path FindDatasetsDirectory(const std::string& configured) {
+  std::vector<std::filesystem::path> tried;
+  if (!configured.empty()) {
+    tried.emplace_back(configured);
+  } else {
+    if (const char* env = std::getenv("ANNLOC_DATASETS_DIR"); env != nullptr && *env != '\0') {
+      tried.emplace_back(env);
+    }
+    tried.emplace_back(std::filesystem::path(ANNLOC_SOURCE_DIR) / ".." / "shared" / "datasets");
+  }
+  for (const auto& p : tried) {
+    std::error_code ec;
+    if (std::filesystem::is_directory(p, ec)) return std::filesystem::weakly_canonical(p, ec);
+  }
+  std::string list;
+  for (const auto& p : tried) list += (list.empty() ? "'" : ", '") + p.string() + "'";
+  throw InputError("real: no datasets folder (tried " + list +
+                   "; set 'datasets_dir' or $ANNLOC_DATASETS_DIR)");
+}
+
+std::vector<CsailPair> ReadCsailPairing(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError("cannot read '" + path.string() + "'");
+  std::vector<CsailPair> out;
+  std::string line;
+  int line_no = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream ss(line);
+    CsailPair p;
+    ss >> p.corrected_index >> p.raw_index >> p.ipc_time >> p.logger_time >> p.raw_odometry.x >>
+        p.raw_odometry.y >> p.raw_odometry.theta >> p.corrected.x >> p.corrected.y >>
+        p.corrected.theta;
+    std::string extra;
+    if (!ss || (ss >> extra) || !p.raw_odometry.IsFinite() || !p.corrected.IsFinite()) {
+      throw InputError(path.string() + ":" + std::to_string(line_no) +
+                       ": expected 10 numbers (corrected_scan_idx raw_scan_idx ipc_time "
+                       "logger_time raw_x raw_y raw_theta corrected_x corrected_y "
+                       "corrected_theta)");
+    }
+    if (!out.empty() && (p.corrected_index <= out.back().corrected_index ||
+                         p.raw_index <= out.back().raw_index)) {
+      throw InputError(path.string() + ":" + std::to_string(line_no) +
+                       ": scan indices must increase");
+    }
+    if (p.corrected_index < 0 || p.raw_index < 0) {
+      throw InputError(path.string() + ":" + std::to_string(line_no) + ": negative index");
+    }
+    out.push_back(p);
+  }
+  if (out.empty()) throw InputError(path.string() + ": no pairs");
+  return out;
+}
+
+SegmentSplitResult SegmentSplit(size_t n, int segments, int every, int offset) {
+  Require(segments >= 1 && static_cast<size_t>(segments) <= n,
+          "SegmentSplit: need 1 <= segments <= n");
+  Require(every >= 2 && offset >= 0 && offset < every, "SegmentSplit: bad every/offset");
+  SegmentSplitResult r;
+  for (size_t i = 0; i < n; ++i) {
+    const int seg = static_cast<int>(i * static_cast<size_t>(segments) / n);
+    (seg % every == offset ? r.test : r.train).push_back(i);
+  }
+  return r;
+}
+
+LaserOptions LaserForScan(const LaserScan& scan, double noise_stddev, double dropout) {
+  LaserOptions o;
+  o.beams = static_cast<int>(scan.size());
+  o.fov = scan.angle_increment * (o.beams - 1);
+  o.mount = Pose2D{0.0, 0.0, scan.angle_min + 0.5 * o.fov};
+  o.max_range = scan.max_range;
+  o.min_range = std::min(scan.min_range, 0.5 * scan.max_range);
+  o.range_noise_stddev = noise_stddev;
+  o.dropout_probability = dropout;
+  return o;
+}
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+struct Building {
+  std::string name;                 // "intel-lab", "aces", "mit-csail"
+  std::vector<PosedScan> scans;     // at the GMapping-corrected reference poses
+  // MIT CSAIL: the raw odometry of each scan (same order), the raw scans.
+  std::vector<Pose2D> raw_odometry;
+  std::vector<LaserScan> raw_scans;
+  std::vector<double> times;
+  // Malformed lines of the corrected log skipped by the reader, and the
+  // first error among them.
+  int skipped_lines = 0;
+  std::string first_error;
+};
+
+// The corrected log of a building folder.
+std::filesystem::path CorrectedLog(const std::filesystem::path& dir, const std::string& name) {
+  if (name == "intel-lab") return dir / "intel-corrected.log.gz";
+  if (name == "aces") return dir / "aces-corrected.log.gz";
+  return dir / "csail-corrected.log.gz";
+}
+
+Building LoadBuilding(const std::filesystem::path& root, const std::string& name,
+                      size_t max_scans) {
+  Building b;
+  b.name = name;
+  const std::filesystem::path dir = root / name;
+  const std::filesystem::path log_path = CorrectedLog(dir, name);
+  io::CarmenReadOptions ro;
+  ro.max_lasers = max_scans;
+  // Skip (and report) malformed lines: the Intel log has 5-field PARAM lines
+  // ("PARAM robot_frontlaser_offset 0.0 nohost 0") that the reader rejects.
+  ro.skip_bad_lines = true;
+  const io::CarmenLog log = io::ReadCarmenLog(log_path, ro);
+  b.skipped_lines = log.skipped_lines;
+  b.first_error = log.first_error;
+  b.scans = PosedScansFromCarmen(log, log_path.string(), MapPoseSource::kLaserPose);
+  if (name != "mit-csail") return b;
+  // Raw odometry and raw scans through the pairing (PROVENANCE.md: corrected
+  // scan k <-> raw FLASER raw_index, identical ranges).
+  const std::filesystem::path pair_path = dir / "csail-corrected-to-raw.txt";
+  std::vector<CsailPair> pairs = ReadCsailPairing(pair_path);
+  while (!pairs.empty() && static_cast<size_t>(pairs.back().corrected_index) >= b.scans.size()) {
+    pairs.pop_back();
+  }
+  if (pairs.size() < 2) throw InputError(pair_path.string() + ": fewer than 2 usable pairs");
+  io::CarmenReadOptions raw_ro;
+  raw_ro.max_lasers = static_cast<size_t>(pairs.back().raw_index) + 1;
+  const std::filesystem::path raw_path = dir / "mit-csail.clf.gz";
+  const io::CarmenLog raw = io::ReadCarmenLog(raw_path, raw_ro);
+  if (raw.lasers.size() < raw_ro.max_lasers) {
+    throw InputError(raw_path.string() + ": has " + std::to_string(raw.lasers.size()) +
+                     " scans, the pairing needs " + std::to_string(raw_ro.max_lasers));
+  }
+  std::vector<PosedScan> paired;
+  b.times.clear();
+  for (const CsailPair& p : pairs) {
+    PosedScan s = b.scans[static_cast<size_t>(p.corrected_index)];
+    s.robot_pose = p.corrected;
+    paired.push_back(std::move(s));
+    const io::CarmenLaser& l = raw.lasers[static_cast<size_t>(p.raw_index)];
+    b.raw_scans.push_back(l.scan);
+    b.raw_odometry.push_back(l.odom);
+    b.times.push_back(p.logger_time);
+  }
+  b.scans = std::move(paired);
+  return b;
+}
+
+// A dataset of real scans at their reference poses.
+Dataset RealDataset(const Building& b, const LaserOptions& net_laser,
+                    const OccupancyGrid& grid) {
+  Dataset d;
+  d.meta.world_source = b.name;
+  d.meta.laser = net_laser;
+  d.meta.spec.pattern = "poses";
+  d.meta.world_min = grid.MinCorner();
+  d.meta.world_max = grid.MaxCorner();
+  for (const PosedScan& s : b.scans) {
+    Sample smp;
+    smp.pose = s.robot_pose;
+    smp.ranges = s.scan.ranges;
+    d.samples.push_back(std::move(smp));
+  }
+  return d;
+}
+
+struct AnnEval {
+  std::vector<double> position_m, heading_deg;
+  std::vector<Pose2D> estimates;  // per test sample
+};
+
+AnnEval EvaluateNet(const nn::Network& net, const ScanNetCodec& codec, const Dataset& data,
+                    const std::vector<size_t>& idx) {
+  AnnEval e;
+  for (size_t i : idx) {
+    const ScanNetOutput o = codec.Predict(net, data.samples[i].ranges);
+    const Pose2D est{o.x.value_or(kNaN), o.y.value_or(kNaN), o.theta.value_or(kNaN)};
+    const Pose2D& t = data.samples[i].pose;
+    e.estimates.push_back(est);
+    e.position_m.push_back(std::hypot(est.x - t.x, est.y - t.y));
+    e.heading_deg.push_back(HeadingErrorDeg(est.theta, t.theta));
+  }
+  return e;
+}
+
+nlohmann::json ErrJson(const AnnEval& e) {
+  return {{"position_error_m", ToJson(Summarize(e.position_m))},
+          {"heading_error_deg", ToJson(Summarize(e.heading_deg))}};
+}
+
+// Sorted values and their empirical CDF.
+std::pair<std::vector<double>, std::vector<double>> Cdf(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  std::vector<double> f(v.size());
+  for (size_t i = 0; i < v.size(); ++i) f[i] = static_cast<double>(i + 1) / v.size();
+  return {v, f};
+}
+
+double Median(std::vector<double> v) { return v.empty() ? kNaN : Summarize(std::move(v)).median; }
+
+ExperimentResult RunReal(const ExperimentContext& ctx) {
+  const auto t_start = std::chrono::steady_clock::now();
+  ConfigReader cfg = ctx.Config();
+  const std::string datasets_dir = cfg.Get("datasets_dir", "");
+  const std::string dataset =
+      cfg.Get("dataset", ctx.quick ? std::string("mit-csail") : std::string("all"));
+  const int max_scans = cfg.Get("max_scans", ctx.quick ? 120 : 0, 0, 10000000);
+  const double resolution = cfg.Get("resolution", ctx.quick ? 0.1 : 0.05, 0.01, 1.0);
+  const double map_max_range = cfg.Get("map_max_range", 20.0, 1.0, 200.0);
+  const int segments = cfg.Get("segments", 10, 2, 1000);
+  const int holdout_every = cfg.Get("holdout_every", 5, 2, 1000);
+  const int holdout_offset = cfg.Get("holdout_offset", 2, 0, 999);
+  const double net_max_range = cfg.Get("net_max_range", 20.0, 1.0, 200.0);
+  const double sim_noise = cfg.Get("sim_noise_stddev", 0.03, 0.0, 1.0);
+  const int sim_repeats = cfg.Get("sim_repeats", 3, 1, 100);
+  const double sim_jitter = cfg.Get("sim_jitter_m", 0.1, 0.0, 2.0);
+  ScanNetOptions net_defaults;
+  net_defaults.hidden = {40};
+  net_defaults.trainer.max_epochs = ctx.quick ? 40 : 250;
+  ConfigReader& net_section = cfg.Section("network");
+  const ScanNetOptions net_opt =
+      ReadScanNetOptions(net_section, net_defaults, ctx.seed, ctx.threads);
+  const int mcl_particles = cfg.Get("mcl_particles", 1000, 10, 1000000);
+  const int global_particles = cfg.Get("global_particles", ctx.quick ? 5000 : 20000, 10, 10000000);
+  const int hybrid_particles = cfg.Get("hybrid_particles", 2000, 10, 1000000);
+  cfg.Finish();
+  Require(holdout_offset < holdout_every, cfg.Where("holdout_offset") +
+                                              "'holdout_offset' must be < 'holdout_every'");
+
+  ExperimentResult r;
+  r.config_used = cfg.Effective();
+  const std::filesystem::path root = FindDatasetsDirectory(datasets_dir);
+  std::vector<std::string> names;
+  const std::vector<std::string> all = {"intel-lab", "aces", "mit-csail"};
+  if (dataset == "all") {
+    names = all;
+  } else {
+    std::stringstream ss(dataset);
+    for (std::string n; std::getline(ss, n, ',');) {
+      if (std::find(all.begin(), all.end(), n) == all.end()) {
+        throw InputError(cfg.Where("dataset") + "'dataset': unknown building '" + n +
+                         "' (valid: all, intel-lab, aces, mit-csail, comma-separated)");
+      }
+      names.push_back(n);
+    }
+  }
+  r.metrics["datasets_dir"] = root.string();
+  std::vector<std::pair<std::string, std::vector<double>>> cdf_x, cdf_f;
+  io::Figure cdf_fig;
+  cdf_fig.title = "ANN position error on held-out real segments";
+  cdf_fig.x_label = "position error (m)";
+  cdf_fig.y_label = "fraction of test scans";
+  cdf_fig.log_x = true;
+  cdf_fig.key = "bottom right";
+
+  for (size_t bi = 0; bi < names.size(); ++bi) {
+    const std::string& name = names[bi];
+    std::fprintf(stderr, "real: %s: loading\n", name.c_str());
+    const Building b = LoadBuilding(root, name, static_cast<size_t>(max_scans));
+    nlohmann::json& bm = r.metrics["buildings"][name];
+    bm["scans"] = b.scans.size();
+    bm["skipped_log_lines"] = b.skipped_lines;
+    if (b.skipped_lines > 0) {
+      r.notes.push_back(name + ": the reader skipped " + std::to_string(b.skipped_lines) +
+                        " malformed line(s) of the corrected log (first: " + b.first_error + ")");
+    }
+    // 1. The map at the reference poses.
+    KnownPoseMapperOptions mo;
+    mo.resolution = resolution;
+    mo.max_range = map_max_range;
+    const KnownPoseMap map = BuildKnownPoseMap(b.scans, mo);
+    io::WriteMapServer(ctx.Path(name + "_map.yaml").string(), map.grid);
+    io::WritePng(ctx.Path(name + "_map.png").string(),
+                 RenderMapWithTrajectory(map.grid, Trajectory(b.scans)));
+    r.figures.push_back({name + "_map.png",
+                         name + ": occupancy map built at the corrected poses (" +
+                             std::to_string(resolution).substr(0, 4) +
+                             " m cells, black occupied, grey unknown) with the trajectory (green)",
+                         true});
+    bm["map"] = {{"width", map.grid.width()},
+                 {"height", map.grid.height()},
+                 {"resolution_m", resolution},
+                 {"occupied_cells", map.grid.CountState(CellState::kOccupied)},
+                 {"free_cells", map.grid.CountState(CellState::kFree)}};
+
+    // 2. ANN on real scans, held-out segments.
+    const LaserScan& geom = b.scans.front().scan;
+    size_t no_return = 0, total = 0;
+    for (const PosedScan& s : b.scans) {
+      for (float v : s.scan.ranges) no_return += v >= s.scan.max_range ? 1 : 0;
+      total += s.scan.size();
+    }
+    const double dropout = total ? static_cast<double>(no_return) / total : 0.0;
+    LaserOptions net_laser = LaserForScan(geom, sim_noise, dropout);
+    net_laser.max_range = net_max_range;
+    const Dataset real = RealDataset(b, net_laser, map.grid);
+    const SegmentSplitResult split =
+        SegmentSplit(real.size(), std::min<int>(segments, static_cast<int>(real.size())),
+                     holdout_every, holdout_offset);
+    Require(!split.train.empty() && !split.test.empty(),
+            "real: " + name + ": too few scans for the segment split");
+    bm["train_scans"] = split.train.size();
+    bm["test_scans"] = split.test.size();
+    TargetSpec targets;
+    targets.x = targets.y = true;
+    targets.heading = HeadingEncoding::kSinCos;
+    const ScanNetCodec codec = ScanNetCodec::ForDataset(real.meta, targets);
+    const nn::TrainData train = BuildTrainData(real, codec, split.train);
+    const nn::TrainData test = BuildTrainData(real, codec, split.test);
+    ScanNetOptions opt = net_opt;
+    opt.seed = DeriveSeed(ctx.seed, 10 + bi);
+    const TrainedScanNet real_net = TrainScanNetwork(opt, train, &test, name + " real");
+    const AnnEval real_eval = EvaluateNet(real_net.network, codec, real, split.test);
+    bm["ann_real"] = ErrJson(real_eval);
+    bm["ann_real"]["training_time_s"] = real_net.training_time_s;
+
+    // 3. Simulation to reality: scans simulated in the built map at the
+    // training poses (jittered, repeated), tested on the real test scans.
+    WorldSpec sim_world;
+    sim_world.source = name + " (built map)";
+    sim_world.world.name = name;
+    sim_world.world.grid = map.grid;
+    sim_world.laser = LaserForScan(geom, sim_noise, dropout);
+    sim_world.laser.max_range = std::min(geom.max_range, map_max_range * 4);
+    Rng jitter_rng(DeriveSeed(ctx.seed, 100 + bi));
+    std::vector<Pose2D> sim_poses;
+    for (int rep = 0; rep < sim_repeats; ++rep) {
+      for (size_t i : split.train) {
+        Pose2D p = real.samples[i].pose;
+        if (rep > 0) {
+          p.x += Uniform(jitter_rng, -sim_jitter, sim_jitter);
+          p.y += Uniform(jitter_rng, -sim_jitter, sim_jitter);
+        }
+        sim_poses.push_back(p);
+      }
+    }
+    const Dataset sim_data = ScanPoses(sim_world, sim_poses, true, DeriveSeed(ctx.seed, 200 + bi));
+    const nn::TrainData sim_train = BuildTrainData(sim_data, codec);
+    opt.seed = DeriveSeed(ctx.seed, 300 + bi);
+    const TrainedScanNet sim_net = TrainScanNetwork(opt, sim_train, &test, name + " sim");
+    const AnnEval sim_eval = EvaluateNet(sim_net.network, codec, real, split.test);
+    bm["ann_sim"] = ErrJson(sim_eval);
+    bm["ann_sim"]["train_scans"] = sim_data.size();
+    bm["sim_to_real_gap_median_m"] = Median(sim_eval.position_m) - Median(real_eval.position_m);
+    bm["laser"] = {{"beams", geom.size()},
+                   {"no_return_fraction", dropout},
+                   {"no_return_m", geom.max_range}};
+    {
+      for (const auto& [label, eval] : {std::pair<std::string, const AnnEval*>{"real", &real_eval},
+                                        std::pair<std::string, const AnnEval*>{"sim", &sim_eval}}) {
+        auto [x, f] = Cdf(eval->position_m);
+        const std::string cx = cdf_fig.AddColumn(name + "_" + label + "_err", x);
+        const std::string cf = cdf_fig.AddColumn(name + "_" + label + "_cdf", f);
+        io::Series series;
+        series.x = cx;
+        series.y = cf;
+        series.title = name + " " + label + "-trained";
+        series.style = io::SeriesStyle::kSteps;
+        cdf_fig.series.push_back(series);
+      }
+    }
+
+    if (b.raw_odometry.empty()) {
+      bm["dead_reckoning"] = nullptr;
+      r.notes.push_back(name +
+                        ": the log's ODOM/FLASER poses are SLAM-corrected (PROVENANCE.md), no "
+                        "raw odometry, so no dead-reckoning comparison.");
+      continue;
+    }
+    // 4. Dead reckoning from the first reference pose, at the test scans.
+    std::vector<double> dr_err;
+    const Pose2D start = b.scans.front().robot_pose;
+    const Pose2D odo0 = b.raw_odometry.front();
+    std::vector<Pose2D> dr_pose(b.scans.size());
+    for (size_t i = 0; i < b.scans.size(); ++i) {
+      dr_pose[i] = start * (odo0.inverse() * b.raw_odometry[i]);
+    }
+    for (size_t i : split.test) dr_err.push_back(Distance(dr_pose[i], b.scans[i].robot_pose));
+    bm["dead_reckoning"] = {{"position_error_m", ToJson(Summarize(dr_err))}};
+    bm["ann_real_minus_dr_median_m"] = Median(real_eval.position_m) - Median(dr_err);
+
+    // 5. Baselines on the raw odometry at the reference scans.
+    std::vector<LocalizeRecord> recs(b.scans.size());
+    for (size_t i = 0; i < recs.size(); ++i) {
+      recs[i].time = b.times[i];
+      recs[i].odometry = {b.raw_odometry[i > 0 ? i - 1 : 0], b.raw_odometry[i]};
+      recs[i].odometry_pose = b.raw_odometry[i];
+      recs[i].scan = b.raw_scans[i];
+      recs[i].truth = b.scans[i].robot_pose;
+    }
+    const LaserOptions loc_laser = LaserForScan(b.raw_scans.front(), 0.03, 0.0);
+    NetworkPoseSourceOptions so;
+    so.stddev_x = so.stddev_y = std::max(0.3, Median(sim_eval.position_m));
+    so.stddev_theta = DegToRad(std::max(5.0, Median(sim_eval.heading_deg)));
+    NetworkPoseSource source({NetworkPart{&sim_net.network, codec}}, so);
+    LocalizerOptions lo;
+    lo.mcl.max_particles = mcl_particles;
+    lo.mcl.global_particles = global_particles;
+    lo.hybrid.mcl.max_particles = hybrid_particles;
+    lo.hybrid.mcl.global_particles = global_particles;
+    auto dmap = std::make_shared<const DistanceMap>(map.grid, lo.mcl.sensor.max_distance);
+    nlohmann::json& cm = r.metrics["csail"];
+    io::Figure err_fig;
+    err_fig.title = "MIT CSAIL: position error at the reference scans";
+    err_fig.x_label = "time (s)";
+    err_fig.y_label = "position error (m)";
+    err_fig.log_y = true;
+    err_fig.key = "bottom right outside";
+    err_fig.width = 1000;
+    const std::string tcol = err_fig.AddColumn("time_s", b.times);
+    LocalizeScoring scoring;
+    const std::vector<std::pair<std::string, bool>> runs = {
+        {"dr", false}, {"mcl", false}, {"ekf", false}, {"hybrid", false},
+        {"mcl", true}, {"ekf", true},  {"hybrid", true}};
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    cov.diagonal() << 0.1 * 0.1, 0.1 * 0.1, DegToRad(5.0) * DegToRad(5.0);
+    for (size_t k = 0; k < runs.size(); ++k) {
+      const auto& [method, global] = runs[k];
+      const std::string key = method + (global ? "_global" : "_tracking");
+      std::unique_ptr<Localizer> loc =
+          MakeMethod(method, map.grid, loc_laser, lo, DeriveSeed(ctx.seed, 500 + k), &source, dmap);
+      if (global) {
+        loc->ResetGlobal();
+      } else {
+        loc->Reset(start, cov);
+      }
+      const LocalizeTrace trace = RunLocalizer(*loc, recs);
+      const LocalizeScore score = ScoreTrace(trace, recs, scoring);
+      cm[key] = ScoreJson(score, trace);
+      std::fprintf(stderr, "real: csail %s: median %.3f m, p95 %.3f m, %.0f us/scan\n",
+                   key.c_str(), score.position.median, score.position.p95,
+                   score.update_us_median);
+      std::vector<double> e = score.position_error_m;
+      for (double& v : e) v = std::isfinite(v) ? std::max(v, 1e-3) : kNaN;
+      io::Series series;
+      series.x = tcol;
+      series.y = err_fig.AddColumn(key, e);
+      series.title = key;
+      err_fig.series.push_back(series);
+      WriteTrajectoryCsv(ctx.Path("csail_" + key + ".csv"), recs, trace);
+    }
+    r.figures.push_back(FigureRef::From(io::WriteFigure(err_fig, ctx.Path("csail_error.png")),
+                                        "MIT CSAIL: position error (m, log scale) at the " +
+                                            std::to_string(recs.size()) +
+                                            " reference scans per method and start"));
+  }
+  if (!cdf_fig.series.empty()) {
+    r.figures.push_back(FigureRef::From(
+        io::WriteFigure(cdf_fig, ctx.Path("ann_error_cdf.png")),
+        "Empirical CDF of the scan -> pose network's position error (m, log scale) on the "
+        "held-out trajectory segments, trained on real scans vs only on scans simulated in "
+        "the built map"));
+  }
+  r.targets.push_back({"/csail/mcl_tracking/position_error_m/median", Comparison::kLessEqual,
+                       0.05, "task: annloc MCL tracking on CSAIL (MRPT anchor 0.037 m)"});
+  r.targets.push_back({"/csail/mcl_tracking/update_us_median", Comparison::kLessEqual, 5000.0,
+                       "task: <= 5 ms per scan (MRPT anchor 51 ms)"});
+  r.targets.push_back({"/csail/hybrid_global/time_to_localize_scans", Comparison::kLessEqual,
+                       20.0,
+                       "task: hybrid localizes globally (10 consecutive reference scans within "
+                       "0.5 m) within the first 30 scans"});
+  r.targets.push_back({"/buildings/mit-csail/ann_real_minus_dr_median_m", Comparison::kLess, 0.0,
+                       "task: ANN alone beats dead reckoning on held-out segments"});
+  r.notes.push_back(
+      "Split: each log's reference scans are cut into " + std::to_string(segments) +
+      " contiguous trajectory segments; segments with index % " + std::to_string(holdout_every) +
+      " == " + std::to_string(holdout_offset) +
+      " are the test set (temporally disjoint; the robot revisits corridors, so test places "
+      "may have been seen at other times).");
+  r.notes.push_back(
+      "CSAIL localizers run on the 406 paired scans only (about 1 s apart, raw odometry of "
+      "mit-csail.clf.gz, truth = corrected pose), so every scan is scored; MRPT's anchor ran on "
+      "all 1,988 scans. The EKF and hybrid use the sim-trained network (no real scan in its "
+      "training). Responsible-region networks are not run here.");
+  r.metrics["wall_time_s"] =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  return r;
+}
+
+}  // namespace
+
+void RegisterRealExperiment() {
+  RegisterExperiment("real",
+                     "real logs (Intel, ACES, MIT CSAIL): known-pose maps, scan->pose ANN on "
+                     "held-out segments, sim-to-real, CSAIL baselines",
+                     RunReal);
+}
+
+}  // namespace annloc

@@ -1,0 +1,66 @@
+#ifndef ANNLOC_EXPERIMENTS_REAL_EXPERIMENT_H_
+#define ANNLOC_EXPERIMENTS_REAL_EXPERIMENT_H_
+// The `real` experiment: annloc on the shipped real laser logs (Intel Research
+// Lab, ACES, MIT CSAIL; /work/shared/datasets, see each PROVENANCE.md).
+//
+//   annloc experiment real [--quick] -o OUT [--set dataset=mit-csail]
+//
+// Per building: the map built from the GMapping-corrected log at its
+// reference poses (known_pose_mapper.h); scan -> (x, y, heading) networks
+// trained on some whole trajectory segments and tested on the others
+// (temporally disjoint, see SegmentSplit), trained on the real scans and,
+// for the sim-to-real gap, only on scans simulated in the built map at the
+// same poses with the log's laser geometry and no-return rate. On MIT CSAIL
+// also dead reckoning, MCL, EKF and the hybrid on the raw odometry
+// (mit-csail.clf.gz) at the 406 scans that have a corrected reference pose
+// (csail-corrected-to-raw.txt), from the true start (tracking) and from
+// no prior (global).
+//
+// Dataset lookup (config key 'datasets_dir', default ""): the key if given,
+// else $ANNLOC_DATASETS_DIR, else ANNLOC_SOURCE_DIR "/../shared/datasets";
+// an absent folder is an InputError naming every place tried.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "annloc/geometry/pose2d.h"
+#include "annloc/sensor/laser.h"
+
+namespace annloc {
+
+// The datasets folder (see above); 'configured' is the config's value.
+std::filesystem::path FindDatasetsDirectory(const std::string& configured);
+
+// One row of csail-corrected-to-raw.txt.
+struct CsailPair {
+  int corrected_index = 0;  // 0-based FLASER index in csail-corrected.log.gz
+  int raw_index = 0;        // 0-based FLASER index in mit-csail.clf.gz
+  double ipc_time = 0.0;    // s (Unix)
+  double logger_time = 0.0; // s since the start of logging
+  Pose2D raw_odometry;      // odometry frame
+  Pose2D corrected;         // GMapping map frame
+};
+// Reads the pairing ('#' lines are comments; 10 numbers a row, indices
+// increasing). Throws InputError "path:line: ..." on a malformed row.
+std::vector<CsailPair> ReadCsailPairing(const std::filesystem::path& path);
+
+// Splits 0..n-1 into 'segments' contiguous, near-equal blocks of the
+// trajectory and puts the blocks with index % every == offset into 'test'
+// (whole segments, never single neighbouring scans), the others into
+// 'train'. REQUIRES 1 <= segments <= n, every >= 2, 0 <= offset < every.
+struct SegmentSplitResult {
+  std::vector<size_t> train, test;
+};
+SegmentSplitResult SegmentSplit(size_t n, int segments, int every, int offset);
+
+// A LaserOptions with the beam geometry of 'scan' (fov, beams, mount
+// rotation so that BeamAngle(i) == scan.BeamAngle(i); max_range the scan's)
+// and the given noise.
+LaserOptions LaserForScan(const LaserScan& scan, double noise_stddev, double dropout);
+
+// Registers "real".
+void RegisterRealExperiment();
+
+}  // namespace annloc
+
+#endif  // ANNLOC_EXPERIMENTS_REAL_EXPERIMENT_H_

@@ -1,0 +1,135 @@
+#include "annloc/experiments/real_experiment.h"
+
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "annloc/common/error.h"
+#include "annloc/experiments/experiment.h"
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+
+namespace annloc {
+namespace {
+
+using ::testing::HasSubstr;
+
+const std::string kTestData = std::string(ANNLOC_SOURCE_DIR) + "/src/annloc/experiments/testdata";
+
+std::filesystem::path TempDir(const std::string& name) {
+  return std::filesystem::temp_directory_path() /
+         ("real_" + name + "_" + std::to_string(::getpid()));
+}
+
+TEST(SegmentSplitTest, WholeSegmentsGoToTheTestSet) {
+  const SegmentSplitResult s = SegmentSplit(100, 10, 5, 2);
+  ASSERT_EQ(s.test.size(), 20u);
+  EXPECT_EQ(s.train.size(), 80u);
+  // Segments 2 (20..29) and 7 (70..79), contiguous.
+  for (size_t i = 0; i < 10; ++i) {
+    EXPECT_EQ(s.test[i], 20 + i);
+    EXPECT_EQ(s.test[10 + i], 70 + i);
+  }
+  EXPECT_THROW(SegmentSplit(5, 10, 5, 2), InputError);
+  EXPECT_THROW(SegmentSplit(100, 10, 1, 0), InputError);
+}
+
+TEST(LaserForScanTest, ReproducesTheScansBeamAngles) {
+  LaserScan scan;
+  scan.angle_min = -kPi / 2;
+  scan.angle_increment = DegToRad(1.0);
+  scan.max_range = 81.83;
+  scan.ranges.assign(180, 1.0f);
+  const LaserOptions o = LaserForScan(scan, 0.02, 0.03);
+  o.Validate();
+  for (int i : {0, 90, 179}) {
+    EXPECT_NEAR(o.BeamAngle(i) + o.mount.theta, scan.BeamAngle(i), 1e-12) << i;
+  }
+  EXPECT_EQ(o.beams, 180);
+  EXPECT_DOUBLE_EQ(o.max_range, 81.83);
+}
+
+TEST(CsailPairingTest, ReadsRowsAndRejectsBadOnes) {
+  const auto pairs = ReadCsailPairing(kTestData + "/mit-csail/csail-corrected-to-raw.txt");
+  ASSERT_EQ(pairs.size(), 60u);
+  EXPECT_EQ(pairs[0].corrected_index, 0);
+  EXPECT_NEAR(pairs[0].raw_odometry.x, 576.480680, 1e-9);
+  EXPECT_NEAR(pairs[0].corrected.theta, 0.562729, 1e-9);
+  const std::filesystem::path bad = TempDir("pairs.txt");
+  {
+    std::ofstream out(bad);
+    out << "# comment\n0 0 1 2 3 4 5 6 7 8\n1 1 1 2 3 4 5 6 7\n";
+  }
+  try {
+    ReadCsailPairing(bad);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr(bad.string() + ":3: expected 10 numbers"));
+  }
+  std::filesystem::remove(bad);
+}
+
+TEST(RealExperimentTest, MissingDatasetsFolderIsAClearError) {
+  try {
+    FindDatasetsDirectory("/nonexistent/real_datasets");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("'/nonexistent/real_datasets'"));
+  }
+}
+
+// The quick run on the real 60-scan CSAIL excerpt (testdata/PROVENANCE.md):
+// map, networks, dead reckoning and the localizers all run on real data.
+// Bounds are loose and physical: the map has walls, tracking MCL stays
+// within 0.5 m (median) of the GMapping poses, and dead reckoning, which
+// drifts, is worse than tracking MCL.
+TEST(RealExperimentTest, QuickRunOnRealExcerpt) {
+  RegisterAllExperiments();
+  ExperimentContext ctx;
+  ctx.out_dir = TempDir("quick");
+  ctx.quick = true;
+  ctx.seed = 3;
+  ctx.config = YAML::Load("{datasets_dir: '" + kTestData +
+                          "', dataset: mit-csail, segments: 5, network: {epochs: 20}, "
+                          "global_particles: 2000}");
+  const ExperimentRun run = RunExperiment("real", ctx);
+  const nlohmann::json& m = run.result.metrics;
+  const nlohmann::json& b = m["buildings"]["mit-csail"];
+  EXPECT_EQ(b["scans"].get<int>(), 60);
+  EXPECT_GT(b["map"]["occupied_cells"].get<int>(), 500);
+  EXPECT_EQ(b["test_scans"].get<int>(), 12);
+  EXPECT_TRUE(std::isfinite(b["ann_real"]["position_error_m"]["median"].get<double>()));
+  EXPECT_TRUE(std::isfinite(b["ann_sim"]["position_error_m"]["median"].get<double>()));
+  const double mcl = m["csail"]["mcl_tracking"]["position_error_m"]["median"].get<double>();
+  const double dr = m["csail"]["dr_tracking"]["position_error_m"]["median"].get<double>();
+  std::printf("quick excerpt: mcl tracking median %.3f m, dr median %.3f m\n", mcl, dr);
+  EXPECT_LT(mcl, 0.5);
+  EXPECT_LT(mcl, dr);
+  EXPECT_TRUE(std::filesystem::exists(ctx.out_dir / "mit-csail_map.yaml"));
+  EXPECT_TRUE(std::filesystem::exists(ctx.out_dir / "mit-csail_map.png"));
+  EXPECT_TRUE(std::filesystem::exists(ctx.out_dir / "metrics.json"));
+  EXPECT_EQ(run.outcomes.size(), 4u);
+  std::filesystem::remove_all(ctx.out_dir);
+}
+
+TEST(RealExperimentTest, UnknownBuildingIsAnError) {
+  RegisterAllExperiments();
+  ExperimentContext ctx;
+  ctx.out_dir = TempDir("bad");
+  ctx.quick = true;
+  ctx.config = YAML::Load("{datasets_dir: '" + kTestData + "', dataset: freiburg}");
+  try {
+    RunExperiment("real", ctx);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("unknown building 'freiburg'"));
+  }
+  std::filesystem::remove_all(ctx.out_dir);
+}
+
+}  // namespace
+}  // namespace annloc

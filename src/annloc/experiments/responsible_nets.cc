@@ -1,0 +1,664 @@
+#include "annloc/experiments/responsible_nets.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <exception>
+#include <limits>
+#include <mutex>
+#include <numeric>
+#include <thread>
+#include <utility>
+
+#include "annloc/common/error.h"
+#include "annloc/io/fann_net_io.h"
+#include "annloc/io/report.h"
+
+namespace annloc {
+namespace {
+
+constexpr int kFormatVersion = 1;
+
+// The largest divisor of k not above sqrt(k).
+int GridRows(int k) {
+  int a = 1;
+  for (int d = 1; d * d <= k; ++d) {
+    if (k % d == 0) a = d;
+  }
+  return a;
+}
+
+// k-means++ seeding then Lloyd iterations; empty clusters are re-seeded with
+// the point farthest from its centre.
+std::vector<Eigen::Vector2d> KMeans(const std::vector<Eigen::Vector2d>& pts, int k, int iters,
+                                    Rng& rng) {
+  std::vector<Eigen::Vector2d> c;
+  c.push_back(pts[UniformIndex(rng, pts.size())]);
+  std::vector<double> d2(pts.size(), std::numeric_limits<double>::infinity());
+  while (static_cast<int>(c.size()) < k) {
+    double total = 0;
+    for (size_t i = 0; i < pts.size(); ++i) {
+      d2[i] = std::min(d2[i], (pts[i] - c.back()).squaredNorm());
+      total += d2[i];
+    }
+    if (total <= 0) break;  // fewer distinct points than k
+    double r = Uniform(rng, 0.0, total);
+    size_t pick = pts.size() - 1;
+    for (size_t i = 0; i < pts.size(); ++i) {
+      r -= d2[i];
+      if (r < 0) {
+        pick = i;
+        break;
+      }
+    }
+    c.push_back(pts[pick]);
+  }
+  RegionSplit split;
+  std::vector<int> label(pts.size(), -1);
+  for (int it = 0; it < iters; ++it) {
+    split.centers = c;
+    bool changed = false;
+    for (size_t i = 0; i < pts.size(); ++i) {
+      const int n = split.Nearest(pts[i]);
+      if (n != label[i]) changed = true;
+      label[i] = n;
+    }
+    std::vector<Eigen::Vector2d> sum(c.size(), Eigen::Vector2d::Zero());
+    std::vector<size_t> count(c.size(), 0);
+    for (size_t i = 0; i < pts.size(); ++i) {
+      sum[label[i]] += pts[i];
+      ++count[label[i]];
+    }
+    for (size_t j = 0; j < c.size(); ++j) {
+      if (count[j] > 0) {
+        c[j] = sum[j] / static_cast<double>(count[j]);
+      } else {
+        size_t far = 0;
+        double best = -1;
+        for (size_t i = 0; i < pts.size(); ++i) {
+          const double d = (pts[i] - c[label[i]]).squaredNorm();
+          if (d > best) {
+            best = d;
+            far = i;
+          }
+        }
+        c[j] = pts[far];
+        changed = true;
+      }
+    }
+    if (!changed && it > 0) break;
+  }
+  return c;
+}
+
+// Runs jobs 0..n-1 on up to 'threads' threads; rethrows the first exception.
+void ParallelFor(int n, int threads, const std::function<void(int)>& job) {
+  std::atomic<int> next{0};
+  std::exception_ptr error;
+  std::mutex mu;
+  auto worker = [&] {
+    for (int i = next++; i < n; i = next++) {
+      try {
+        job(i);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(mu);
+        if (!error) error = std::current_exception();
+      }
+    }
+  };
+  const int t = std::max(1, std::min(threads, n));
+  std::vector<std::thread> pool;
+  for (int i = 1; i < t; ++i) pool.emplace_back(worker);
+  worker();
+  for (std::thread& th : pool) th.join();
+  if (error) std::rethrow_exception(error);
+}
+
+void SoftmaxInPlace(std::vector<double>& v) {
+  const double mx = *std::max_element(v.begin(), v.end());
+  double sum = 0;
+  for (double& x : v) {
+    x = std::exp(x - mx);
+    sum += x;
+  }
+  for (double& x : v) x /= sum;
+}
+
+nlohmann::json CodecJson(const ScanNetCodec& c) {
+  return {{"min", {c.positions.min.x(), c.positions.min.y()}},
+          {"max", {c.positions.max.x(), c.positions.max.y()}},
+          {"max_range", c.max_range},
+          {"beams", c.beams},
+          {"scan_scale", c.scan_scale == ScanScale::kSymmetric ? "symmetric" : "unit"}};
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------
+// Region split
+
+void RegionSplitOptions::Validate() const {
+  Require(method == "kmeans" || method == "regular",
+          "split.method: must be 'kmeans' or 'regular', got '" + method + "'");
+  Require(regions >= 1 && regions <= 64, "split.regions: must be in [1, 64]");
+  Require(std::isfinite(overlap_m) && overlap_m >= 0, "split.overlap_m: must be >= 0");
+  Require(kmeans_iterations >= 1 && kmeans_iterations <= 1000,
+          "split.kmeans_iterations: must be in [1, 1000]");
+}
+
+int RegionSplit::Nearest(const Eigen::Vector2d& p) const {
+  int best = 0;
+  double bd = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < size(); ++k) {
+    const double d = (p - centers[k]).squaredNorm();
+    if (d < bd) {
+      bd = d;
+      best = k;
+    }
+  }
+  return best;
+}
+
+std::vector<int> RegionSplit::Members(const Eigen::Vector2d& p, double overlap_m) const {
+  const int n = Nearest(p);
+  const double dn = (p - centers[n]).squaredNorm();
+  std::vector<int> out;
+  for (int k = 0; k < size(); ++k) {
+    if (k == n) {
+      out.push_back(k);
+      continue;
+    }
+    const double sep = (centers[k] - centers[n]).norm();
+    if (sep <= 0) continue;
+    const double to_bisector = ((p - centers[k]).squaredNorm() - dn) / (2.0 * sep);
+    if (to_bisector <= overlap_m) out.push_back(k);
+  }
+  return out;
+}
+
+RegionSplit SplitRegions(const std::vector<Eigen::Vector2d>& points,
+                         const RegionSplitOptions& options, Rng& rng) {
+  options.Validate();
+  Require(!points.empty(), "region split: no points");
+  RegionSplit split;
+  if (options.method == "regular") {
+    Eigen::Vector2d lo = points[0], hi = points[0];
+    for (const auto& p : points) {
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
+    const int a = GridRows(options.regions);
+    const int b = options.regions / a;
+    // The longer side of the box gets the larger count.
+    const bool wide = (hi.x() - lo.x()) >= (hi.y() - lo.y());
+    const int nx = wide ? b : a, ny = wide ? a : b;
+    for (int j = 0; j < ny; ++j) {
+      for (int i = 0; i < nx; ++i) {
+        split.centers.emplace_back(lo.x() + (i + 0.5) * (hi.x() - lo.x()) / nx,
+                                   lo.y() + (j + 0.5) * (hi.y() - lo.y()) / ny);
+      }
+    }
+  } else {
+    split.centers = KMeans(points, options.regions, options.kmeans_iterations, rng);
+  }
+  // Drop regions that no point is nearest to (degenerate boxes, duplicates).
+  std::vector<int> count(split.centers.size(), 0);
+  for (const auto& p : points) ++count[split.Nearest(p)];
+  RegionSplit kept;
+  for (size_t k = 0; k < split.centers.size(); ++k) {
+    if (count[k] > 0) kept.centers.push_back(split.centers[k]);
+  }
+  return kept;
+}
+
+// ---------------------------------------------------------------------------
+// Options
+
+void ResponsibleNetsOptions::Validate() const {
+  split.Validate();
+  region_net.Validate();
+  classifier.Validate();
+  Require(classifier.output_activation == nn::Activation::kSoftmax,
+          "classifier.output_activation: must be SOFTMAX");
+  Require(std::isfinite(tie_margin) && tie_margin >= 0 && tie_margin <= 1,
+          "tie_margin: must be in [0, 1]");
+  Require(std::isfinite(consistency_stddev_m) && consistency_stddev_m > 0,
+          "consistency_stddev_m: must be > 0");
+  Require(threads >= 1 && threads <= 256, "threads: must be in [1, 256]");
+  Require(heading_augment >= 0 && heading_augment <= 359, "heading_augment: must be in [0, 359]");
+}
+
+void OnlineLearningOptions::Validate() const {
+  Require(recent >= 1 && recent <= 100000, "adapt.recent: must be in [1, 100000]");
+  Require(reservoir >= 0 && reservoir <= 100000, "adapt.reservoir: must be in [0, 100000]");
+  Require(steps_per_scan >= 1 && steps_per_scan <= 1000,
+          "adapt.steps_per_scan: must be in [1, 1000]");
+  trainer.Validate();
+}
+
+// ---------------------------------------------------------------------------
+// Decoding
+
+Pose2D DecodePose(const ScanNetCodec& codec, std::span<const float> out, double* heading_norm) {
+  const ScanNetOutput o = codec.Decode(out);
+  if (heading_norm) *heading_norm = o.heading_norm.value_or(1.0);
+  return {o.x.value_or(0.0), o.y.value_or(0.0), o.theta.value_or(0.0)};
+}
+
+// ---------------------------------------------------------------------------
+// Training
+
+namespace {
+
+// The training set with heading_augment circularly shifted copies per scan.
+Dataset AugmentHeadings(const Dataset& in, int copies) {
+  const LaserOptions& l = in.meta.laser;
+  Require(std::abs(l.fov - 2 * kPi) < 1e-9 && std::abs(l.mount.x) < 1e-9 &&
+              std::abs(l.mount.y) < 1e-9,
+          "heading_augment: needs a 360-degree laser mounted at the robot centre");
+  Dataset out;
+  out.meta = in.meta;
+  out.samples.reserve(in.size() * (copies + 1));
+  for (const Sample& s : in.samples) {
+    out.samples.push_back(s);
+    const int n = static_cast<int>(s.ranges.size());
+    for (int a = 1; a <= copies; ++a) {
+      const int shift = static_cast<int>(std::lround(static_cast<double>(a) * n / (copies + 1))) % n;
+      Sample c = s;
+      for (int i = 0; i < n; ++i) c.ranges[i] = s.ranges[(i + shift) % n];
+      c.pose.theta = NormalizeAngle(s.pose.theta + shift * l.angle_increment());
+      out.samples.push_back(std::move(c));
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+ResponsibleNets ResponsibleNets::Train(const Dataset& train_in,
+                                       const ResponsibleNetsOptions& options,
+                                       const Dataset* validation,
+                                       ResponsibleNetsTraining* info) {
+  options.Validate();
+  Require(train_in.size() > 0, "responsible nets: empty training set");
+  Dataset augmented;
+  if (options.heading_augment > 0) augmented = AugmentHeadings(train_in, options.heading_augment);
+  const Dataset& train = options.heading_augment > 0 ? augmented : train_in;
+  ResponsibleNets nets;
+  nets.options_ = options;
+
+  std::vector<Eigen::Vector2d> pts;
+  pts.reserve(train.size());
+  for (const Sample& s : train.samples) pts.push_back(s.pose.translation());
+  Rng split_rng(DeriveSeed(options.seed, 1000));
+  nets.split_ = SplitRegions(pts, options.split, split_rng);
+  const int k_regions = nets.split_.size();
+
+  // Region membership of every training sample (overlap included) and the
+  // nearest region of every validation sample.
+  std::vector<std::vector<size_t>> members(k_regions), val_members(k_regions);
+  for (size_t i = 0; i < train.size(); ++i) {
+    for (int k : nets.split_.Members(pts[i], options.split.overlap_m)) members[k].push_back(i);
+  }
+  if (validation) {
+    for (size_t i = 0; i < validation->size(); ++i) {
+      val_members[nets.split_.Nearest(validation->samples[i].pose.translation())].push_back(i);
+    }
+  }
+
+  TargetSpec spec;
+  spec.x = spec.y = true;
+  spec.heading = options.heading;
+  const ScanNetCodec base = ScanNetCodec::ForDataset(train.meta, spec);
+  nets.region_codecs_.assign(k_regions, base);
+  for (int k = 0; k < k_regions; ++k) {
+    Require(!members[k].empty(), "responsible nets: region " + std::to_string(k) +
+                                     " has no training samples");
+    Eigen::Vector2d lo = pts[members[k][0]], hi = lo;
+    for (size_t i : members[k]) {
+      lo = lo.cwiseMin(pts[i]);
+      hi = hi.cwiseMax(pts[i]);
+    }
+    // A small pad keeps estimates just outside the samples representable
+    // and the box non-degenerate.
+    const Eigen::Vector2d pad(0.25, 0.25);
+    nets.region_codecs_[k].positions.min = lo - pad;
+    nets.region_codecs_[k].positions.max = hi + pad;
+  }
+
+  ResponsibleNetsTraining local;
+  ResponsibleNetsTraining& out = info ? *info : local;
+  out = {};
+  out.regions.resize(k_regions);
+  for (int k = 0; k < k_regions; ++k) {
+    out.region_train_sizes.push_back(members[k].size());
+    out.region_test_sizes.push_back(val_members[k].size());
+  }
+  const bool classify = k_regions > 1;
+  std::optional<TrainedScanNet> classifier;
+
+  const auto t0 = std::chrono::steady_clock::now();
+  // Job 0 is the classifier (the longest when K is large), 1..K the regions.
+  ParallelFor(k_regions + 1, options.threads, [&](int job) {
+    if (job == 0) {
+      if (!classify) return;
+      nn::TrainData data, vdata;
+      std::vector<float> in(base.num_inputs()), target(k_regions);
+      auto add = [&](const Dataset& d, size_t i, nn::TrainData& td) {
+        base.EncodeInput(d.samples[i].ranges, in);
+        nets.EncodeRegionTarget(nets.split_.Nearest(d.samples[i].pose.translation()), target);
+        td.Add(in, target);
+      };
+      for (size_t i = 0; i < train.size(); ++i) add(train, i, data);
+      if (validation) {
+        for (size_t i = 0; i < validation->size(); ++i) add(*validation, i, vdata);
+      }
+      ScanNetOptions o = options.classifier;
+      o.seed = DeriveSeed(options.seed, 0);
+      o.trainer.threads = 1;
+      classifier = TrainScanNetwork(o, data, vdata.size() ? &vdata : nullptr, "classifier");
+      return;
+    }
+    const int k = job - 1;
+    const nn::TrainData data = BuildTrainData(train, nets.region_codecs_[k], members[k]);
+    nn::TrainData vdata;
+    if (validation && !val_members[k].empty()) {
+      vdata = BuildTrainData(*validation, nets.region_codecs_[k], val_members[k]);
+    }
+    ScanNetOptions o = options.region_net;
+    o.seed = DeriveSeed(options.seed, static_cast<uint64_t>(k) + 1);
+    o.trainer.threads = 1;
+    out.regions[k] = TrainScanNetwork(o, data, vdata.size() ? &vdata : nullptr,
+                                      "region " + std::to_string(k));
+  });
+  out.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  nets.region_nets_.resize(k_regions);
+  for (int k = 0; k < k_regions; ++k) {
+    out.cpu_time_s += out.regions[k].training_time_s;
+    nets.region_nets_[k] = out.regions[k].network;
+  }
+  if (classify) {
+    out.cpu_time_s += classifier->training_time_s;
+    nets.classifier_ = classifier->network;
+    // Keep the logits: LINEAR gives u = s * net, the softmax's argument.
+    nets.classifier_.SetActivation(nets.classifier_.num_layers() - 1, nn::Activation::kLinear);
+    out.classifier = std::move(classifier);
+  }
+  return nets;
+}
+
+void ResponsibleNets::EncodeRegionTarget(int region, std::span<float> out) const {
+  for (size_t j = 0; j < out.size(); ++j) out[j] = static_cast<int>(j) == region ? 1.0f : 0.0f;
+}
+
+// ---------------------------------------------------------------------------
+// Inference
+
+std::vector<double> ResponsibleNets::RegionProbabilities(std::span<const float> ranges) const {
+  const int k_regions = regions();
+  if (k_regions <= 1) return {1.0};
+  std::vector<float> in(region_codecs_[0].num_inputs()), logits(k_regions);
+  region_codecs_[0].EncodeInput(ranges, in);
+  classifier_.Run(in, logits);
+  std::vector<double> p(logits.begin(), logits.end());
+  SoftmaxInPlace(p);
+  return p;
+}
+
+Pose2D ResponsibleNets::RegionEstimate(int k, std::span<const float> ranges,
+                                       double* heading_norm) const {
+  const ScanNetCodec& codec = region_codecs_.at(k);
+  std::vector<float> in(codec.num_inputs()), out(codec.num_outputs());
+  codec.EncodeInput(ranges, in);
+  region_nets_[k].Run(in, out);
+  return DecodePose(codec, out, heading_norm);
+}
+
+ResponsibleEstimate ResponsibleNets::Estimate(std::span<const float> ranges,
+                                              const std::optional<Pose2D>& predicted) const {
+  Require(regions() > 0, "responsible nets: not trained");
+  Require(static_cast<int>(ranges.size()) == beams(),
+          "responsible nets: scan has " + std::to_string(ranges.size()) + " beams, expected " +
+              std::to_string(beams()));
+  const std::vector<double> p = RegionProbabilities(ranges);
+  std::vector<int> order(p.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](int a, int b) {
+    return p[a] > p[b] || (p[a] == p[b] && a < b);
+  });
+  ResponsibleEstimate e;
+  e.classified_region = order[0];
+  e.margin = p.size() > 1 ? p[order[0]] - p[order[1]] : 1.0;
+
+  const double s = options_.consistency_stddev_m;
+  auto consistency = [&](const Pose2D& pose) {
+    if (!predicted) return 1.0;
+    const double d = Distance(pose, *predicted);
+    return std::exp(-0.5 * d * d / (s * s));
+  };
+  double hn = 1.0;
+  e.region = order[0];
+  e.pose = RegionEstimate(e.region, ranges, &hn);
+  if (predicted && e.margin < options_.tie_margin) {
+    // Every region close to the best competes; the nearest to the
+    // prediction wins.
+    double best_d = Distance(e.pose, *predicted);
+    for (size_t r = 1; r < order.size() && p[order[0]] - p[order[r]] < options_.tie_margin;
+         ++r) {
+      double hn_r = 1.0;
+      const Pose2D cand = RegionEstimate(order[r], ranges, &hn_r);
+      const double d = Distance(cand, *predicted);
+      if (d < best_d) {
+        best_d = d;
+        e.pose = cand;
+        e.region = order[r];
+        hn = hn_r;
+        e.tie_broken = true;
+      }
+    }
+  }
+  e.probability = p[e.region];
+  e.heading_norm = hn;
+  e.consistency = consistency(e.pose);
+  e.confidence = std::clamp(e.probability * std::min(1.0, hn) * e.consistency, 0.0, 1.0);
+  return e;
+}
+
+size_t ResponsibleNets::ByteSize() const {
+  size_t b = regions() > 1 ? classifier_.ByteSize() : 0;
+  for (const nn::Network& n : region_nets_) b += n.ByteSize();
+  return b;
+}
+
+// ---------------------------------------------------------------------------
+// Files
+
+void ResponsibleNets::Save(const std::filesystem::path& dir) const {
+  Require(regions() > 0, "responsible nets: nothing to save (not trained)");
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  Require(!ec, "cannot create '" + dir.string() + "': " + ec.message());
+  nlohmann::json j;
+  j["format"] = "annloc-responsible-nets";
+  j["version"] = kFormatVersion;
+  j["heading"] = std::string(HeadingEncodingName(options_.heading));
+  j["tie_margin"] = options_.tie_margin;
+  j["consistency_stddev_m"] = options_.consistency_stddev_m;
+  j["overlap_m"] = options_.split.overlap_m;
+  j["method"] = options_.split.method;
+  nlohmann::json regions_json = nlohmann::json::array();
+  for (int k = 0; k < regions(); ++k) {
+    nlohmann::json r = CodecJson(region_codecs_[k]);
+    r["center"] = {split_.centers[k].x(), split_.centers[k].y()};
+    r["network"] = "region_" + std::to_string(k) + ".net";
+    regions_json.push_back(r);
+    io::WriteFannNet(dir / ("region_" + std::to_string(k) + ".net"), region_nets_[k]);
+  }
+  j["regions"] = regions_json;
+  if (regions() > 1) {
+    j["classifier"] = "classifier.net";
+    io::WriteFannNet(dir / "classifier.net", classifier_);
+  }
+  io::WriteJsonFile(dir / "responsible.json", j);
+}
+
+ResponsibleNets ResponsibleNets::Load(const std::filesystem::path& dir) {
+  const std::filesystem::path meta = dir / "responsible.json";
+  const std::string where = meta.string() + ": ";
+  const nlohmann::json j = io::ReadJsonFile(meta);
+  ResponsibleNets nets;
+  try {
+    Require(j.value("format", "") == "annloc-responsible-nets",
+            where + "not an annloc responsible-nets file");
+    Require(j.at("version").get<int>() == kFormatVersion,
+            where + "unsupported version " + j.at("version").dump());
+    nets.options_.heading = HeadingEncodingFromName(j.at("heading").get<std::string>(), where);
+    nets.options_.tie_margin = j.at("tie_margin").get<double>();
+    nets.options_.consistency_stddev_m = j.at("consistency_stddev_m").get<double>();
+    nets.options_.split.overlap_m = j.at("overlap_m").get<double>();
+    nets.options_.split.method = j.at("method").get<std::string>();
+    const nlohmann::json& rs = j.at("regions");
+    Require(rs.is_array() && !rs.empty() && rs.size() <= 64,
+            where + "'regions' must be a list of 1..64 regions");
+    nets.options_.split.regions = static_cast<int>(rs.size());
+    TargetSpec spec;
+    spec.x = spec.y = true;
+    spec.heading = nets.options_.heading;
+    for (size_t k = 0; k < rs.size(); ++k) {
+      const nlohmann::json& r = rs[k];
+      ScanNetCodec c;
+      c.targets = spec;
+      c.positions.min = {r.at("min").at(0).get<double>(), r.at("min").at(1).get<double>()};
+      c.positions.max = {r.at("max").at(0).get<double>(), r.at("max").at(1).get<double>()};
+      c.max_range = r.at("max_range").get<double>();
+      c.beams = r.at("beams").get<int>();
+      const std::string scale = r.at("scan_scale").get<std::string>();
+      Require(scale == "symmetric" || scale == "unit",
+              where + "region " + std::to_string(k) + ": bad scan_scale '" + scale + "'");
+      c.scan_scale = scale == "symmetric" ? ScanScale::kSymmetric : ScanScale::kUnit;
+      Require(c.max_range > 0 && c.beams >= 1 && (c.positions.max - c.positions.min).minCoeff() > 0,
+              where + "region " + std::to_string(k) + ": bad box, range or beams");
+      Require(k == 0 || c.beams == nets.region_codecs_[0].beams,
+              where + "regions disagree on the number of beams");
+      nets.split_.centers.emplace_back(r.at("center").at(0).get<double>(),
+                                       r.at("center").at(1).get<double>());
+      nn::Network net = io::ReadFannNet(dir / r.at("network").get<std::string>());
+      c.CheckNetwork(net, (dir / r.at("network").get<std::string>()).string());
+      nets.region_nets_.push_back(std::move(net));
+      nets.region_codecs_.push_back(c);
+    }
+    if (rs.size() > 1) {
+      const std::filesystem::path cp = dir / j.at("classifier").get<std::string>();
+      nets.classifier_ = io::ReadFannNet(cp);
+      Require(nets.classifier_.num_inputs() == nets.region_codecs_[0].beams &&
+                  nets.classifier_.num_outputs() == static_cast<int>(rs.size()),
+              cp.string() + ": classifier has " + std::to_string(nets.classifier_.num_inputs()) +
+                  " inputs and " + std::to_string(nets.classifier_.num_outputs()) +
+                  " outputs, expected " + std::to_string(nets.region_codecs_[0].beams) +
+                  " and " + std::to_string(rs.size()));
+    }
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(where + e.what());
+  }
+  nets.options_.Validate();
+  return nets;
+}
+
+// ---------------------------------------------------------------------------
+// Online learning
+
+struct OnlineLearner::Buffer {
+  nn::TrainData recent;     // ring of 'options.recent' rows
+  size_t next = 0;          // ring position
+  nn::TrainData reservoir;  // algorithm R sample of everything seen
+  long seen = 0;
+  bool dirty = false;
+};
+
+OnlineLearner::OnlineLearner(ResponsibleNets& nets, OnlineLearningOptions options)
+    : nets_(nets), options_(std::move(options)), rng_(options_.seed) {
+  options_.Validate();
+  const int k_regions = nets_.regions();
+  Require(k_regions > 0, "online learning: the networks are not trained");
+  buffers_.resize(k_regions + 1);
+  trainers_.resize(k_regions + 1);
+  nn::TrainerOptions t = options_.trainer;
+  t.threads = 1;
+  for (int k = 0; k < k_regions; ++k) {
+    trainers_[k].emplace(nets_.region_network(k), t);
+  }
+  if (k_regions > 1 && options_.classifier) {
+    nn::Network c = nets_.classifier();
+    c.SetActivation(c.num_layers() - 1, nn::Activation::kSoftmax);
+    trainers_[k_regions].emplace(std::move(c), t);
+  }
+}
+
+OnlineLearner::~OnlineLearner() = default;
+
+void OnlineLearner::Add(Buffer& b, std::span<const float> in, std::span<const float> out) {
+  if (b.recent.size() < static_cast<size_t>(options_.recent)) {
+    b.recent.Add(in, out);
+  } else {
+    std::copy(in.begin(), in.end(), b.recent.inputs.begin() + b.next * in.size());
+    std::copy(out.begin(), out.end(), b.recent.outputs.begin() + b.next * out.size());
+    b.next = (b.next + 1) % static_cast<size_t>(options_.recent);
+  }
+  ++b.seen;
+  if (options_.reservoir > 0) {
+    if (b.reservoir.size() < static_cast<size_t>(options_.reservoir)) {
+      b.reservoir.Add(in, out);
+    } else {
+      const uint64_t j = UniformIndex(rng_, static_cast<uint64_t>(b.seen));
+      if (j < static_cast<uint64_t>(options_.reservoir)) {
+        std::copy(in.begin(), in.end(), b.reservoir.inputs.begin() + j * in.size());
+        std::copy(out.begin(), out.end(), b.reservoir.outputs.begin() + j * out.size());
+      }
+    }
+  }
+  b.dirty = true;
+}
+
+void OnlineLearner::Step(int index) {
+  Buffer& b = buffers_[index];
+  nn::TrainData data = b.recent;
+  for (size_t i = 0; i < b.reservoir.size(); ++i) data.Add(b.reservoir.input(i), b.reservoir.output(i));
+  nn::Trainer& t = *trainers_[index];
+  for (int s = 0; s < options_.steps_per_scan; ++s) t.TrainEpoch(data);
+  if (index < nets_.regions()) {
+    nets_.mutable_region_network(index) = t.network();
+  } else {
+    nn::Network c = t.network();
+    c.SetActivation(c.num_layers() - 1, nn::Activation::kLinear);
+    nets_.mutable_classifier() = std::move(c);
+  }
+  b.dirty = false;
+  ++updates_;
+}
+
+void OnlineLearner::Learn(std::span<const float> ranges, const Pose2D& truth) {
+  Require(static_cast<int>(ranges.size()) == nets_.beams(),
+          "online learning: scan has " + std::to_string(ranges.size()) + " beams, expected " +
+              std::to_string(nets_.beams()));
+  const int k_regions = nets_.regions();
+  const ScanNetCodec& c0 = nets_.region_codec(0);
+  std::vector<float> in(c0.num_inputs());
+  c0.EncodeInput(ranges, in);
+  for (int k : nets_.split().Members(truth.translation(), nets_.options().split.overlap_m)) {
+    std::vector<float> out(nets_.region_codec(k).num_outputs());
+    nets_.region_codec(k).EncodeTarget(truth, -1, out);
+    Add(buffers_[k], in, out);
+  }
+  if (trainers_[k_regions]) {
+    std::vector<float> out(k_regions);
+    nets_.EncodeRegionTarget(nets_.split().Nearest(truth.translation()), out);
+    Add(buffers_[k_regions], in, out);
+  }
+  for (int i = 0; i <= k_regions; ++i) {
+    if (buffers_[i].dirty && trainers_[i]) Step(i);
+  }
+}
+
+}  // namespace annloc

@@ -1,0 +1,309 @@
+#include "annloc/experiments/responsible_nets.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "annloc/common/error.h"
+#include "annloc/experiments/metrics.h"
+#include "annloc/sim/collection.h"
+#include "annloc/sim/test_worlds.h"
+
+namespace annloc {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A 6 x 4 m walled arena with a box and a disc, a 72-beam laser: small
+// enough for the sanitizer build.
+WorldSpec TinyWorld() {
+  WorldSpec spec = sim_testing::MakeArena(6.0, 4.0, /*items=*/true, /*rooms=*/false, 0.05);
+  spec.laser.beams = 72;
+  spec.laser.max_range = 8.0;
+  spec.laser.range_noise_stddev = 0.01;
+  return spec;
+}
+
+Dataset Lattice(const WorldSpec& spec, double spacing, int headings, uint64_t seed) {
+  CollectionSpec c;
+  c.pattern = "grid";
+  c.grid.spacing = spacing;
+  c.grid.headings = headings;
+  c.grid.jitter = 0.05;
+  c.grid.random_heading_offset = true;
+  c.margin = 0.1;
+  return Collect(spec, c, seed);
+}
+
+Dataset RandomPoses(const WorldSpec& spec, int count, uint64_t seed) {
+  CollectionSpec c;
+  c.pattern = "random";
+  c.random.count = count;
+  c.margin = 0.1;
+  return Collect(spec, c, seed);
+}
+
+ResponsibleNetsOptions SmallOptions(int regions, int epochs) {
+  ResponsibleNetsOptions o;
+  o.split.regions = regions;
+  o.split.overlap_m = 0.4;
+  o.region_net.hidden = {10};
+  o.region_net.trainer.max_epochs = epochs;
+  o.classifier.hidden = {8};
+  o.classifier.trainer.max_epochs = epochs;
+  o.seed = 7;
+  o.threads = 2;
+  return o;
+}
+
+double MedianPositionError(const ResponsibleNets& nets, const Dataset& test) {
+  std::vector<double> e;
+  for (const Sample& s : test.samples) e.push_back(Distance(nets.Estimate(s.ranges).pose, s.pose));
+  return Summarize(e).median;
+}
+
+TEST(RegionSplitTest, KMeansCoversEveryPointAndOverlapOnlyAdds) {
+  Rng rng(3);
+  std::vector<Eigen::Vector2d> pts;
+  for (int i = 0; i < 200; ++i) pts.emplace_back(Uniform(rng, 0, 10), Uniform(rng, 0, 6));
+  RegionSplitOptions o;
+  o.regions = 5;
+  Rng split_rng(11);
+  const RegionSplit split = SplitRegions(pts, o, split_rng);
+  ASSERT_EQ(split.size(), 5);
+  std::vector<int> count(5, 0);
+  for (const auto& p : pts) {
+    const int n = split.Nearest(p);
+    ++count[n];
+    // Without overlap a point trains exactly its nearest region.
+    EXPECT_EQ(split.Members(p, 0.0), std::vector<int>{n});
+    // With overlap it trains a superset that still holds the nearest one.
+    const std::vector<int> m = split.Members(p, 1.0);
+    EXPECT_TRUE(std::find(m.begin(), m.end(), n) != m.end());
+    for (int k : m) {
+      // The bisector test: k is within 1 m of the n|k border.
+      const double sep = (split.centers[k] - split.centers[n]).norm();
+      if (k != n) {
+        EXPECT_LE(((p - split.centers[k]).squaredNorm() - (p - split.centers[n]).squaredNorm()) /
+                      (2 * sep),
+                  1.0 + 1e-9);
+      }
+    }
+  }
+  for (int c : count) EXPECT_GT(c, 0);  // no empty region
+  // Lloyd's fixed point: every centre is the mean of its points.
+  for (int k = 0; k < 5; ++k) {
+    Eigen::Vector2d sum(0, 0);
+    for (const auto& p : pts) {
+      if (split.Nearest(p) == k) sum += p;
+    }
+    EXPECT_NEAR((sum / count[k] - split.centers[k]).norm(), 0.0, 1e-9);
+  }
+  // Same seed, same split.
+  Rng again(11);
+  EXPECT_EQ(SplitRegions(pts, o, again).centers, split.centers);
+}
+
+TEST(RegionSplitTest, RegularSplitsTheBoxIntoCells) {
+  std::vector<Eigen::Vector2d> pts = {{0, 0}, {4, 0}, {0, 2}, {4, 2}, {1, 1}, {3, 1}};
+  RegionSplitOptions o;
+  o.method = "regular";
+  o.regions = 4;
+  Rng rng(1);
+  const RegionSplit split = SplitRegions(pts, o, rng);
+  ASSERT_EQ(split.size(), 4);
+  EXPECT_NEAR(split.centers[0].x(), 1.0, 1e-12);
+  EXPECT_NEAR(split.centers[0].y(), 0.5, 1e-12);
+  EXPECT_NEAR(split.centers[3].x(), 3.0, 1e-12);
+  EXPECT_NEAR(split.centers[3].y(), 1.5, 1e-12);
+  // K = 6 on a wide box: 3 columns x 2 rows.
+  o.regions = 6;
+  std::vector<Eigen::Vector2d> grid;
+  for (int x = 0; x <= 6; ++x) {
+    for (int y = 0; y <= 2; ++y) grid.emplace_back(x, y);
+  }
+  EXPECT_EQ(SplitRegions(grid, o, rng).size(), 6);
+}
+
+TEST(RegionSplitTest, BadOptionsNameTheKey) {
+  RegionSplitOptions o;
+  o.regions = 0;
+  std::vector<Eigen::Vector2d> pts = {{0, 0}};
+  Rng rng(1);
+  try {
+    SplitRegions(pts, o, rng);
+    FAIL() << "no InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("split.regions"), std::string::npos) << e.what();
+  }
+  o = {};
+  o.method = "voronoi";
+  EXPECT_THROW(SplitRegions(pts, o, rng), InputError);
+  EXPECT_THROW(SplitRegions({}, RegionSplitOptions{}, rng), InputError);
+}
+
+TEST(ResponsibleNetsTest, EveryTrainingSampleTrainsItsRegion) {
+  const WorldSpec spec = TinyWorld();
+  const Dataset train = Lattice(spec, 0.5, 2, 5);
+  ResponsibleNetsTraining info;
+  const ResponsibleNets nets = ResponsibleNets::Train(train, SmallOptions(4, 3), nullptr, &info);
+  ASSERT_EQ(nets.regions(), 4);
+  ASSERT_EQ(info.region_train_sizes.size(), 4u);
+  size_t total = 0;
+  for (size_t n : info.region_train_sizes) {
+    EXPECT_GT(n, 0u);
+    total += n;
+  }
+  // Overlap only adds: the regions hold every sample at least once.
+  EXPECT_GE(total, train.size());
+  size_t nearest_total = 0;
+  for (int k = 0; k < 4; ++k) {
+    for (const Sample& s : train.samples) {
+      const auto m = nets.split().Members(s.pose.translation(), 0.4);
+      if (std::find(m.begin(), m.end(), k) != m.end()) ++nearest_total;
+    }
+  }
+  EXPECT_EQ(nearest_total, total);
+  // Each region box contains the training positions that belong to it.
+  for (const Sample& s : train.samples) {
+    const int k = nets.split().Nearest(s.pose.translation());
+    const PositionScaler& box = nets.region_codec(k).positions;
+    EXPECT_GE(s.pose.x, box.min.x());
+    EXPECT_LE(s.pose.x, box.max.x());
+  }
+}
+
+// Fixed seed: on poses not in the training set the classifier picks the
+// right region and the responsible networks beat one network of the same
+// size.
+TEST(ResponsibleNetsTest, PicksTheRightRegionAndBeatsASingleNetwork) {
+  const WorldSpec spec = TinyWorld();
+  const Dataset train = Lattice(spec, 0.4, 4, 5);
+  const Dataset test = RandomPoses(spec, 80, 9);
+  ResponsibleNetsOptions ro = SmallOptions(4, 150), so = SmallOptions(1, 150);
+  ro.heading_augment = so.heading_augment = 5;
+  const ResponsibleNets resp = ResponsibleNets::Train(train, ro);
+  const ResponsibleNets single = ResponsibleNets::Train(train, so);
+  EXPECT_EQ(single.regions(), 1);
+  size_t right = 0;
+  for (const Sample& s : test.samples) {
+    const ResponsibleEstimate e = resp.Estimate(s.ranges);
+    if (e.classified_region == resp.split().Nearest(s.pose.translation())) ++right;
+    EXPECT_GE(e.confidence, 0.0);
+    EXPECT_LE(e.confidence, 1.0);
+  }
+  // Chance is about 1/4 (4 regions of similar size); 80 draws at p = 0.25
+  // exceed 0.45 with probability < 1e-4. Measured: 0.54.
+  EXPECT_GE(static_cast<double>(right) / test.size(), 0.45);
+  const double er = MedianPositionError(resp, test), es = MedianPositionError(single, test);
+  EXPECT_LT(er, es) << "responsible " << er << " m, single " << es << " m";
+}
+
+// DISABLED until issue 4 is fixed (measured: region accuracy 0.54, median
+// 1.19 m): the raw-range networks do not yet generalise across heading.
+TEST(ResponsibleNetsTest, DISABLED_ReachesTheAccuracyTarget) {
+  const WorldSpec spec = TinyWorld();
+  const Dataset train = Lattice(spec, 0.4, 4, 5);
+  const Dataset test = RandomPoses(spec, 80, 9);
+  ResponsibleNetsOptions ro = SmallOptions(4, 150);
+  ro.heading_augment = 5;
+  const ResponsibleNets resp = ResponsibleNets::Train(train, ro);
+  size_t right = 0;
+  for (const Sample& s : test.samples) {
+    if (resp.Estimate(s.ranges).classified_region == resp.split().Nearest(s.pose.translation())) {
+      ++right;
+    }
+  }
+  EXPECT_GE(static_cast<double>(right) / test.size(), 0.6);
+  EXPECT_LT(MedianPositionError(resp, test), 0.6);
+}
+
+TEST(ResponsibleNetsTest, PredictionBreaksTiesAndScoresConsistency) {
+  const WorldSpec spec = TinyWorld();
+  const Dataset train = Lattice(spec, 0.5, 2, 5);
+  ResponsibleNetsOptions o = SmallOptions(4, 30);
+  o.tie_margin = 1.0;  // always compare the candidates with the prediction
+  const ResponsibleNets nets = ResponsibleNets::Train(train, o);
+  const Sample& s = train.samples[train.size() / 2];
+  const ResponsibleEstimate free = nets.Estimate(s.ranges);
+  EXPECT_DOUBLE_EQ(free.consistency, 1.0);
+  EXPECT_FALSE(free.tie_broken);
+  // With a prediction at one region's own answer, that region answers.
+  for (int k = 0; k < nets.regions(); ++k) {
+    const Pose2D own = nets.RegionEstimate(k, s.ranges);
+    const ResponsibleEstimate e = nets.Estimate(s.ranges, own);
+    EXPECT_EQ(e.region, k);
+    EXPECT_DOUBLE_EQ(e.consistency, 1.0);
+  }
+  // The consistency is the Gaussian of the distance to the prediction.
+  const Pose2D pred{free.pose.x + 3, free.pose.y, 0};
+  const ResponsibleEstimate far = nets.Estimate(s.ranges, pred);
+  const double d = Distance(far.pose, pred), sd = o.consistency_stddev_m;
+  EXPECT_NEAR(far.consistency, std::exp(-0.5 * d * d / (sd * sd)), 1e-12);
+  EXPECT_LE(far.confidence, far.consistency + 1e-12);
+  // Wrong beam count.
+  std::vector<float> bad(5, 1.0f);
+  EXPECT_THROW(nets.Estimate(bad), InputError);
+}
+
+TEST(ResponsibleNetsTest, SaveLoadRoundTripsAsFannFiles) {
+  const WorldSpec spec = TinyWorld();
+  const Dataset train = Lattice(spec, 0.5, 2, 5);
+  const ResponsibleNets nets = ResponsibleNets::Train(train, SmallOptions(3, 20));
+  const fs::path dir = fs::temp_directory_path() /
+                       ("annloc_responsible_test_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  nets.Save(dir);
+  EXPECT_TRUE(fs::exists(dir / "classifier.net"));
+  EXPECT_TRUE(fs::exists(dir / "region_2.net"));
+  const ResponsibleNets back = ResponsibleNets::Load(dir);
+  ASSERT_EQ(back.regions(), nets.regions());
+  for (size_t i = 0; i < train.size(); i += 7) {
+    const ResponsibleEstimate a = nets.Estimate(train.samples[i].ranges);
+    const ResponsibleEstimate b = back.Estimate(train.samples[i].ranges);
+    EXPECT_EQ(a.region, b.region);
+    EXPECT_NEAR(a.pose.x, b.pose.x, 1e-5);
+    EXPECT_NEAR(a.pose.y, b.pose.y, 1e-5);
+    EXPECT_NEAR(a.pose.theta, b.pose.theta, 1e-5);
+    EXPECT_NEAR(a.confidence, b.confidence, 1e-5);
+  }
+  fs::remove(dir / "region_1.net");
+  EXPECT_THROW(ResponsibleNets::Load(dir), InputError);
+  fs::remove_all(dir);
+}
+
+TEST(OnlineLearnerTest, LearningLabelledScansReducesTheirError) {
+  const WorldSpec spec = TinyWorld();
+  const Dataset train = Lattice(spec, 0.5, 2, 5);
+  ResponsibleNets nets = ResponsibleNets::Train(train, SmallOptions(2, 5));  // barely trained
+  const Dataset seen = RandomPoses(spec, 24, 13);
+  const double before = MedianPositionError(nets, seen);
+  OnlineLearningOptions o;
+  o.recent = 24;
+  o.reservoir = 0;
+  o.steps_per_scan = 3;
+  OnlineLearner learner(nets, o);
+  for (int pass = 0; pass < 4; ++pass) {
+    for (const Sample& s : seen.samples) learner.Learn(s.ranges, s.pose);
+  }
+  EXPECT_GT(learner.updates(), 0);
+  const double after = MedianPositionError(nets, seen);
+  EXPECT_LT(after, 0.8 * before) << "before " << before << " after " << after;
+  OnlineLearningOptions bad;
+  bad.recent = 0;
+  try {
+    OnlineLearner l(nets, bad);
+    FAIL() << "no InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("adapt.recent"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace annloc

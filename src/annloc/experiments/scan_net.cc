@@ -1,0 +1,756 @@
+#include "annloc/experiments/scan_net.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <map>
+#include <numeric>
+#include <sstream>
+#include <tuple>
+
+#include "annloc/common/error.h"
+#include "annloc/common/progress.h"
+#include "annloc/experiments/metrics.h"
+#include "annloc/sensor/ray_caster.h"
+
+namespace annloc {
+
+// ---------------------------------------------------------------------------
+// Heading encodings
+
+std::string_view HeadingEncodingName(HeadingEncoding e) {
+  return e == HeadingEncoding::kSinCos ? "sincos" : "single";
+}
+
+HeadingEncoding HeadingEncodingFromName(const std::string& name, const std::string& where) {
+  if (name == "sincos") return HeadingEncoding::kSinCos;
+  if (name == "single") return HeadingEncoding::kSingle;
+  throw InputError(where + "'" + name + "' is not a heading encoding (valid: sincos, single)");
+}
+
+int HeadingOutputs(HeadingEncoding e) { return e == HeadingEncoding::kSinCos ? 2 : 1; }
+
+void EncodeHeading(double theta, HeadingEncoding e, std::span<float> out) {
+  Require(static_cast<int>(out.size()) == HeadingOutputs(e),
+          "EncodeHeading: wrong output size");
+  const double t = NormalizeAngle(theta);
+  if (e == HeadingEncoding::kSinCos) {
+    out[0] = static_cast<float>(std::sin(t));
+    out[1] = static_cast<float>(std::cos(t));
+  } else {
+    out[0] = static_cast<float>(t / kPi);
+  }
+}
+
+double DecodeHeading(std::span<const float> out, HeadingEncoding e) {
+  Require(static_cast<int>(out.size()) == HeadingOutputs(e),
+          "DecodeHeading: wrong output size");
+  if (e == HeadingEncoding::kSinCos) {
+    if (out[0] == 0.0f && out[1] == 0.0f) return 0.0;
+    return NormalizeAngle(std::atan2(static_cast<double>(out[0]), static_cast<double>(out[1])));
+  }
+  const double v = std::clamp(static_cast<double>(out[0]), -1.0, 1.0);
+  return NormalizeAngle(kPi * v);
+}
+
+// ---------------------------------------------------------------------------
+// Positions
+
+PositionScaler PositionScaler::FromMeta(const DatasetMeta& meta) {
+  PositionScaler s;
+  s.min = meta.world_min;
+  s.max = meta.world_max;
+  for (int a = 0; a < 2; ++a) {
+    Require(std::isfinite(s.min[a]) && std::isfinite(s.max[a]) && s.max[a] > s.min[a],
+            "scan net: the dataset's world bounding box is empty");
+  }
+  return s;
+}
+
+PositionScaler PositionScaler::FromWorld(const World& world) {
+  const OccupancyGrid& g = world.grid;
+  Require(!g.empty(), "scan net: the world has an empty grid");
+  const Eigen::Vector2d size = g.size_m();
+  const Pose2D& o = g.origin();
+  Eigen::Vector2d lo(std::numeric_limits<double>::max(), std::numeric_limits<double>::max());
+  Eigen::Vector2d hi = -lo;
+  for (const Eigen::Vector2d& c : {Eigen::Vector2d(0, 0), Eigen::Vector2d(size.x(), 0),
+                                   Eigen::Vector2d(0, size.y()), size}) {
+    const Eigen::Vector2d p = o * c;
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  PositionScaler s;
+  s.min = lo;
+  s.max = hi;
+  return s;
+}
+
+float PositionScaler::Scale(int axis, double v) const {
+  return static_cast<float>(2.0 * (v - min[axis]) / (max[axis] - min[axis]) - 1.0);
+}
+
+double PositionScaler::Descale(int axis, float v) const {
+  return min[axis] + (static_cast<double>(v) + 1.0) * 0.5 * (max[axis] - min[axis]);
+}
+
+// ---------------------------------------------------------------------------
+// Targets
+
+void TargetSpec::Validate() const {
+  Require(x || y || heading.has_value() || room,
+          "scan net: the target spec selects no output (x, y, heading, room)");
+}
+
+std::string TargetSpec::Describe() const {
+  std::vector<std::string> parts;
+  if (x) parts.push_back("x");
+  if (y) parts.push_back("y");
+  if (heading) parts.push_back("heading (" + std::string(HeadingEncodingName(*heading)) + ")");
+  if (room) parts.push_back("room (one-hot)");
+  std::string s;
+  for (size_t i = 0; i < parts.size(); ++i) s += (i ? ", " : "") + parts[i];
+  return s;
+}
+
+std::string_view ScanFeaturesName(ScanFeatures f) {
+  return f == ScanFeatures::kRanges ? "ranges" : "fourier";
+}
+
+ScanFeatures ScanFeaturesFromName(const std::string& name, const std::string& where) {
+  if (name == "ranges") return ScanFeatures::kRanges;
+  if (name == "fourier") return ScanFeatures::kFourierMagnitude;
+  throw InputError(where + "'" + name + "' is not a scan feature set (valid: ranges, fourier)");
+}
+
+namespace {
+// Rows 2k (cos) and 2k+1 (sin) of the DFT, each 'beams' long, row-major.
+std::shared_ptr<const std::vector<float>> MakeDftTable(int beams, int terms) {
+  auto t = std::make_shared<std::vector<float>>(static_cast<size_t>(2) * beams * terms);
+  for (int k = 0; k < terms; ++k) {
+    for (int i = 0; i < beams; ++i) {
+      const double a = 2 * kPi * static_cast<double>(k) * i / beams;
+      (*t)[(2 * static_cast<size_t>(k)) * beams + i] = static_cast<float>(std::cos(a));
+      (*t)[(2 * static_cast<size_t>(k) + 1) * beams + i] = static_cast<float>(std::sin(a));
+    }
+  }
+  return t;
+}
+}  // namespace
+
+void ScanNetCodec::SetFeatures(ScanFeatures f, int terms) {
+  features = f;
+  fourier_terms = terms;
+  dft_table.reset();
+  if (f == ScanFeatures::kFourierMagnitude) {
+    Require(terms >= 1 && terms <= beams / 2 + 1,
+            "scan net: 'fourier_terms' must be in [1, beams / 2 + 1]");
+    dft_table = MakeDftTable(beams, terms);
+  }
+}
+
+ScanNetCodec ScanNetCodec::ForDataset(const DatasetMeta& meta, const TargetSpec& targets,
+                                      ScanScale scale, ScanFeatures features,
+                                      int fourier_terms) {
+  targets.Validate();
+  ScanNetCodec c;
+  c.targets = targets;
+  if (targets.x || targets.y) c.positions = PositionScaler::FromMeta(meta);
+  c.num_rooms = static_cast<int>(meta.room_names.size());
+  Require(!targets.room || c.num_rooms > 0, "scan net: room targets but the world has no rooms");
+  c.max_range = meta.laser.max_range;
+  c.beams = meta.laser.beams;
+  c.scan_scale = scale;
+  c.SetFeatures(features, fourier_terms);
+  return c;
+}
+
+int ScanNetCodec::num_outputs() const {
+  int n = 0;
+  if (targets.x) ++n;
+  if (targets.y) ++n;
+  if (targets.heading) n += HeadingOutputs(*targets.heading);
+  if (targets.room) n += num_rooms;
+  return n;
+}
+
+std::vector<std::string> ScanNetCodec::OutputNames(const std::vector<std::string>& rooms) const {
+  std::vector<std::string> n;
+  if (targets.x) n.push_back("x");
+  if (targets.y) n.push_back("y");
+  if (targets.heading) {
+    if (*targets.heading == HeadingEncoding::kSinCos) {
+      n.push_back("sin");
+      n.push_back("cos");
+    } else {
+      n.push_back("heading");
+    }
+  }
+  if (targets.room) {
+    for (int i = 0; i < num_rooms; ++i) {
+      n.push_back(i < static_cast<int>(rooms.size()) ? rooms[i] : "room" + std::to_string(i));
+    }
+  }
+  return n;
+}
+
+void ScanNetCodec::EncodeInput(std::span<const float> ranges, std::span<float> out) const {
+  if (features == ScanFeatures::kRanges) {
+    NormalizeScan(ranges, max_range, out, scan_scale);
+    return;
+  }
+  Require(static_cast<int>(ranges.size()) == beams && static_cast<int>(out.size()) == fourier_terms,
+          "scan net: EncodeInput sizes do not match the codec");
+  thread_local std::vector<float> norm;
+  norm.resize(ranges.size());
+  NormalizeScan(ranges, max_range, norm, scan_scale);
+  std::shared_ptr<const std::vector<float>> table = dft_table;
+  if (!table) table = MakeDftTable(beams, fourier_terms);
+  thread_local std::vector<float> prod;
+  prod.resize(2 * static_cast<size_t>(fourier_terms));
+  const Eigen::Map<const nn::MatrixRM> dft(table->data(), 2 * fourier_terms, beams);
+  Eigen::Map<Eigen::VectorXf>(prod.data(), 2 * fourier_terms).noalias() =
+      dft * Eigen::Map<const Eigen::VectorXf>(norm.data(), beams);
+  const float inv_n = 1.0f / static_cast<float>(beams);
+  for (int k = 0; k < fourier_terms; ++k) {
+    const float re = prod[2 * k], im = prod[2 * k + 1];
+    out[k] = k == 0 ? re * inv_n : 2.0f * std::sqrt(re * re + im * im) * inv_n;
+  }
+}
+
+void ScanNetCodec::EncodeTarget(const Pose2D& pose, int room, std::span<float> out) const {
+  Require(static_cast<int>(out.size()) == num_outputs(), "EncodeTarget: wrong output size");
+  size_t k = 0;
+  if (targets.x) out[k++] = positions.Scale(0, pose.x);
+  if (targets.y) out[k++] = positions.Scale(1, pose.y);
+  if (targets.heading) {
+    const int h = HeadingOutputs(*targets.heading);
+    EncodeHeading(pose.theta, *targets.heading, out.subspan(k, h));
+    k += h;
+  }
+  if (targets.room) {
+    for (int i = 0; i < num_rooms; ++i) out[k++] = (i == room) ? 1.0f : -1.0f;
+  }
+}
+
+ScanNetOutput ScanNetCodec::Decode(std::span<const float> out) const {
+  Require(static_cast<int>(out.size()) == num_outputs(), "Decode: wrong output size");
+  ScanNetOutput r;
+  size_t k = 0;
+  if (targets.x) r.x = positions.Descale(0, out[k++]);
+  if (targets.y) r.y = positions.Descale(1, out[k++]);
+  if (targets.heading) {
+    const int h = HeadingOutputs(*targets.heading);
+    r.theta = DecodeHeading(out.subspan(k, h), *targets.heading);
+    if (*targets.heading == HeadingEncoding::kSinCos) {
+      r.heading_norm = std::hypot(static_cast<double>(out[k]), static_cast<double>(out[k + 1]));
+    }
+    k += h;
+  }
+  if (targets.room) {
+    r.room_scores.assign(out.begin() + k, out.begin() + k + num_rooms);
+    if (num_rooms > 0) {
+      r.room = static_cast<int>(std::max_element(r.room_scores.begin(), r.room_scores.end()) -
+                                r.room_scores.begin());
+    }
+  }
+  return r;
+}
+
+ScanNetOutput ScanNetCodec::Predict(const nn::Network& net, std::span<const float> ranges) const {
+  std::vector<float> in(num_inputs()), out(net.num_outputs());
+  EncodeInput(ranges, in);
+  net.Run(in, out);
+  return Decode(out);
+}
+
+void ScanNetCodec::CheckNetwork(const nn::Network& net, const std::string& who) const {
+  if (net.num_inputs() != num_inputs() || net.num_outputs() != num_outputs()) {
+    throw InputError(who + ": network has " + std::to_string(net.num_inputs()) + " inputs and " +
+                     std::to_string(net.num_outputs()) + " outputs, expected " +
+                     std::to_string(num_inputs()) + " and " + std::to_string(num_outputs()) +
+                     " (" + targets.Describe() + ")");
+  }
+}
+
+Dataset ScanPoses(const WorldSpec& world, const std::vector<Pose2D>& poses, bool laser_noise,
+                  uint64_t seed) {
+  const RayCaster caster(world.world.grid);
+  const Laser laser(world.laser);
+  Rng laser_rng(DeriveSeed(seed, 1));
+  Dataset data;
+  DatasetMeta& m = data.meta;
+  m.world_source = world.source;
+  m.laser = world.laser;
+  m.robot_radius = world.robot.radius;
+  m.spec.pattern = "poses";
+  m.spec.laser_noise = laser_noise;
+  m.seed = seed;
+  m.room_names = world.world.RoomNames();
+  m.world_min = world.world.grid.MinCorner();
+  m.world_max = world.world.grid.MaxCorner();
+  std::vector<int> label(world.world.rooms.size(), -1);
+  int next = 0;
+  for (size_t i = 0; i < world.world.rooms.size(); ++i) {
+    if (!world.world.rooms[i].is_door) label[i] = next++;
+  }
+  data.samples.resize(poses.size());
+  for (size_t i = 0; i < poses.size(); ++i) {
+    Sample& s = data.samples[i];
+    s.pose = poses[i];
+    s.ranges.resize(laser.options().beams);
+    laser.ScanInto(caster, s.pose, laser_noise ? &laser_rng : nullptr, s.ranges.data());
+    const auto room = world.world.RoomAt(s.pose.translation());
+    s.room = room ? label[*room] : -1;
+    s.door = world.world.DoorAt(s.pose.translation()).has_value();
+  }
+  return data;
+}
+
+nn::TrainData BuildTrainData(const Dataset& data, const ScanNetCodec& codec,
+                             std::span<const size_t> indices) {
+  std::vector<size_t> all;
+  if (indices.empty()) {
+    all.resize(data.size());
+    std::iota(all.begin(), all.end(), size_t{0});
+    indices = all;
+  }
+  nn::TrainData t;
+  t.num_inputs = codec.num_inputs();
+  t.num_outputs = codec.num_outputs();
+  t.inputs.resize(indices.size() * t.num_inputs);
+  t.outputs.resize(indices.size() * t.num_outputs);
+  for (size_t r = 0; r < indices.size(); ++r) {
+    const size_t i = indices[r];
+    Require(i < data.size(), "BuildTrainData: sample index out of range");
+    const Sample& s = data.samples[i];
+    if (static_cast<int>(s.ranges.size()) != codec.beams) {
+      throw InputError("scan net: sample " + std::to_string(i) + " has " +
+                       std::to_string(s.ranges.size()) + " ranges, the network reads " +
+                       std::to_string(codec.beams));
+    }
+    codec.EncodeInput(s.ranges, std::span<float>(t.inputs.data() + r * t.num_inputs,
+                                                 static_cast<size_t>(t.num_inputs)));
+    codec.EncodeTarget(s.pose, s.room,
+                       std::span<float>(t.outputs.data() + r * t.num_outputs,
+                                        static_cast<size_t>(t.num_outputs)));
+  }
+  return t;
+}
+
+// ---------------------------------------------------------------------------
+// Holdout
+
+namespace {
+
+// Group ids in first-appearance order.
+std::vector<size_t> GroupIds(const Dataset& data, SplitGroup group, size_t* count) {
+  std::map<std::tuple<long long, long long, long long>, size_t> ids;
+  std::vector<size_t> out(data.size());
+  for (size_t i = 0; i < data.size(); ++i) {
+    const Pose2D& p = data.samples[i].pose;
+    const long long qx = std::llround(p.x * 1e6);
+    const long long qy = std::llround(p.y * 1e6);
+    long long qt = 0;
+    if (group == SplitGroup::kPose) {
+      qt = std::llround(NormalizeAngle(p.theta) * 1e6);
+      if (qt == std::llround(-kPi * 1e6)) qt = std::llround(kPi * 1e6);  // -pi == pi
+    }
+    auto [it, inserted] = ids.emplace(std::make_tuple(qx, qy, qt), ids.size());
+    out[i] = it->second;
+  }
+  *count = ids.size();
+  return out;
+}
+
+HoldoutSplit SplitFromGroups(const std::vector<size_t>& ids, const std::vector<char>& test) {
+  HoldoutSplit s;
+  for (size_t i = 0; i < ids.size(); ++i) (test[ids[i]] ? s.test : s.train).push_back(i);
+  return s;
+}
+
+}  // namespace
+
+HoldoutSplit SplitByGroup(const Dataset& data, double test_fraction, Rng& rng, SplitGroup group) {
+  Require(test_fraction >= 0.0 && test_fraction < 1.0,
+          "holdout: 'test_fraction' must be in [0, 1)");
+  size_t n = 0;
+  const std::vector<size_t> ids = GroupIds(data, group, &n);
+  size_t k = static_cast<size_t>(std::llround(test_fraction * static_cast<double>(n)));
+  if (test_fraction > 0 && n >= 2) k = std::clamp<size_t>(k, 1, n - 1);
+  // Partial Fisher-Yates with portable draws.
+  std::vector<size_t> order(n);
+  std::iota(order.begin(), order.end(), size_t{0});
+  for (size_t i = 0; i < k; ++i) {
+    const size_t j = i + static_cast<size_t>(UniformIndex(rng, n - i));
+    std::swap(order[i], order[j]);
+  }
+  std::vector<char> test(n, 0);
+  for (size_t i = 0; i < k; ++i) test[order[i]] = 1;
+  return SplitFromGroups(ids, test);
+}
+
+HoldoutSplit SplitEveryKth(const Dataset& data, int k, int offset, SplitGroup group) {
+  Require(k >= 2, "holdout: every k-th needs k >= 2");
+  size_t n = 0;
+  const std::vector<size_t> ids = GroupIds(data, group, &n);
+  std::vector<char> test(n, 0);
+  for (size_t g = 0; g < n; ++g) {
+    test[g] = ((static_cast<long>(g) - offset) % k + k) % k == 0;
+  }
+  return SplitFromGroups(ids, test);
+}
+
+bool SplitIsDisjoint(const Dataset& data, const HoldoutSplit& split, SplitGroup group) {
+  size_t n = 0;
+  const std::vector<size_t> ids = GroupIds(data, group, &n);
+  std::vector<char> in_train(n, 0);
+  for (size_t i : split.train) in_train[ids.at(i)] = 1;
+  for (size_t i : split.test) {
+    if (in_train[ids.at(i)]) return false;
+  }
+  return true;
+}
+
+// ---------------------------------------------------------------------------
+// Training
+
+void ScanNetOptions::Validate() const {
+  for (int h : hidden) {
+    Require(h >= 1 && h <= 10000, "scan net: 'hidden' sizes must be in [1, 10000]");
+  }
+  Require(hidden_steepness > 0 && hidden_steepness <= 1000,
+          "scan net: 'hidden_steepness' must be in (0, 1000]");
+  Require(output_steepness > 0 && output_steepness <= 1000,
+          "scan net: 'output_steepness' must be in (0, 1000]");
+  trainer.Validate();
+}
+
+ScanNetOptions ReadScanNetOptions(ConfigReader& c, const ScanNetOptions& defaults,
+                                  uint64_t seed, int threads) {
+  ScanNetOptions o = defaults;
+  o.hidden = c.Get("hidden", defaults.hidden);
+  for (int h : o.hidden) {
+    if (h < 1 || h > 10000) {
+      throw InputError(c.Where("hidden") + "key '" + c.KeyName("hidden") +
+                       "' sizes must be in [1, 10000]");
+    }
+  }
+  auto activation = [&](const std::string& key, nn::Activation def) {
+    const std::string name = c.Get(key, std::string(nn::ActivationName(def)));
+    const auto a = nn::ActivationFromName(name);
+    if (!a || !nn::IsTrainable(*a)) {
+      throw InputError(c.Where(key) + "key '" + c.KeyName(key) + "': '" + name +
+                       "' is not a trainable activation (valid: " + nn::ActivationNameList() +
+                       ")");
+    }
+    return *a;
+  };
+  o.hidden_activation = activation("hidden_activation", defaults.hidden_activation);
+  o.output_activation = activation("output_activation", defaults.output_activation);
+  o.hidden_steepness = static_cast<float>(
+      c.Get("hidden_steepness", static_cast<double>(defaults.hidden_steepness), 1e-6, 1000.0));
+  o.output_steepness = static_cast<float>(
+      c.Get("output_steepness", static_cast<double>(defaults.output_steepness), 1e-6, 1000.0));
+  const std::string init = c.GetChoice(
+      "init", defaults.init == nn::WeightInit::kNguyenWidrow ? "nguyen-widrow" : "uniform",
+      {"uniform", "nguyen-widrow"});
+  o.init = init == "uniform" ? nn::WeightInit::kUniform : nn::WeightInit::kNguyenWidrow;
+  const std::string alg = c.Get("algorithm", std::string(nn::AlgorithmName(defaults.trainer.algorithm)));
+  const auto a = nn::AlgorithmFromName(alg);
+  if (!a) {
+    throw InputError(c.Where("algorithm") + "key '" + c.KeyName("algorithm") + "': '" + alg +
+                     "' is not a training algorithm (valid: incremental, batch, rprop, "
+                     "quickprop, sarprop, irprop-, irprop+, adam)");
+  }
+  o.trainer.algorithm = *a;
+  o.trainer.max_epochs = c.Get("epochs", defaults.trainer.max_epochs, 0, 10000000);
+  o.keep_best = c.Get("keep_best", defaults.keep_best);
+  o.seed = DeriveSeed(seed, c.Get("seed_offset", uint64_t{0}));
+  o.trainer.seed = o.seed;
+  o.trainer.threads = c.Get("threads", threads, 1, 256);
+  return o;
+}
+
+TrainedScanNet TrainScanNetwork(const ScanNetOptions& options, const nn::TrainData& train,
+                                const nn::TrainData* test, const std::string& label) {
+  options.Validate();
+  Require(train.size() > 0, "scan net: empty training set");
+  if (test && test->size() == 0) test = nullptr;
+  nn::NetworkOptions no;
+  no.layers.clear();
+  no.layers.push_back(train.num_inputs);
+  for (int h : options.hidden) no.layers.push_back(h);
+  no.layers.push_back(train.num_outputs);
+  no.hidden_activation = options.hidden_activation;
+  no.output_activation = options.output_activation;
+  no.hidden_steepness = options.hidden_steepness;
+  no.output_steepness = options.output_steepness;
+  no.init = options.init;
+  Rng rng(options.seed);
+  nn::Network net = nn::Network::Create(no, rng);
+
+  TrainedScanNet r;
+  r.options = options;
+  r.train_size = train.size();
+  r.test_size = test ? test->size() : 0;
+  nn::Trainer trainer(std::move(net), options.trainer);
+  Progress progress(label, options.trainer.max_epochs);
+  const auto t0 = std::chrono::steady_clock::now();
+  nn::TrainResult res = trainer.Train(train, test, [&](const nn::EpochStats& s) {
+    char extra[96];
+    std::snprintf(extra, sizeof extra, "MSE %.3g test %.3g", s.mse_fann, s.test_mse_fann);
+    progress.Update(s.epoch, extra);
+    return true;
+  });
+  r.training_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  progress.Finish();
+  r.curve = std::move(res.curve);
+  r.epochs = static_cast<int>(r.curve.size());
+  r.best_epoch = res.best_epoch;
+  if (options.keep_best && res.best_network) {
+    r.network = std::move(*res.best_network);
+  } else {
+    r.network = trainer.TakeNetwork();
+  }
+  return r;
+}
+
+io::FigureFiles WriteTrainingCurves(const std::vector<NamedCurve>& curves,
+                                    const std::string& title,
+                                    const std::filesystem::path& png_path) {
+  io::Figure f;
+  f.title = title;
+  f.x_label = "epoch";
+  f.y_label = "MSE (FANN)";
+  f.log_y = true;
+  size_t longest = 0;
+  for (const NamedCurve& c : curves) longest = std::max(longest, c.curve ? c.curve->size() : 0);
+  std::vector<double> epoch(longest);
+  for (size_t i = 0; i < longest; ++i) epoch[i] = static_cast<double>(i + 1);
+  f.AddColumn("epoch", epoch);
+  // Train curves dark, their test curves in the light shade of the same hue.
+  const char* colors[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b"};
+  const char* light[] = {"#9ecae1", "#ff9896", "#98df8a", "#c5b0d5", "#ffbb78", "#c49c94"};
+  for (size_t ci = 0; ci < curves.size(); ++ci) {
+    const NamedCurve& c = curves[ci];
+    if (!c.curve) continue;
+    std::vector<double> tr, te;
+    bool any_test = false;
+    for (const nn::EpochStats& s : *c.curve) {
+      tr.push_back(s.mse_fann > 0 ? s.mse_fann : std::numeric_limits<double>::quiet_NaN());
+      te.push_back(s.test_mse_fann > 0 ? s.test_mse_fann
+                                       : std::numeric_limits<double>::quiet_NaN());
+      any_test |= std::isfinite(s.test_mse_fann);
+    }
+    const std::string color = colors[ci % 6];
+    const std::string prefix = c.name.empty() ? "" : c.name + " ";
+    io::Series s1{"epoch", f.AddColumn(c.name + "_train", tr), prefix + "train",
+                  io::SeriesStyle::kLines, color, {}};
+    f.series.push_back(s1);
+    if (any_test) {
+      io::Series s2{"epoch", f.AddColumn(c.name + "_test", te), prefix + "test",
+                    io::SeriesStyle::kLines, light[ci % 6], {}};
+      f.series.push_back(s2);
+    }
+  }
+  f.extra_commands.push_back("set grid");
+  return io::WriteFigure(f, png_path);
+}
+
+// ---------------------------------------------------------------------------
+// Network table
+
+namespace {
+// %.<digits>g, or %.<digits>f when 'fixed'.
+std::string Fmt(double v, int digits = 4, bool fixed = false) {
+  if (!std::isfinite(v)) return "n/a";
+  char b[64];
+  if (fixed) {
+    std::snprintf(b, sizeof b, "%.*f", digits, v);
+  } else {
+    std::snprintf(b, sizeof b, "%.*g", digits, v);
+  }
+  return b;
+}
+}  // namespace
+
+io::ReportTable NetworkInfoTable(const std::string& caption,
+                                 const std::vector<NetworkInfo>& networks, bool print) {
+  io::ReportTable t;
+  t.caption = caption;
+  t.header.push_back("parameter");
+  for (const NetworkInfo& n : networks) t.header.push_back(n.name);
+  auto row = [&](const std::string& name, const std::function<std::string(const NetworkInfo&)>& f) {
+    std::vector<std::string> r{name};
+    for (const NetworkInfo& n : networks) r.push_back(f(n));
+    t.rows.push_back(std::move(r));
+  };
+  auto layer_text = [](const nn::Network& net) {
+    std::string s;
+    const auto sizes = net.layer_sizes();
+    for (size_t i = 0; i < sizes.size(); ++i) s += (i ? "-" : "") + std::to_string(sizes[i]);
+    return s;
+  };
+  row("layers", [](const NetworkInfo& n) { return std::to_string(n.network->num_layers()); });
+  row("neurons per layer", [&](const NetworkInfo& n) { return layer_text(*n.network); });
+  row("connections", [](const NetworkInfo& n) {
+    return std::to_string(n.network->num_connections());
+  });
+  auto act = [](const nn::Network& net, size_t layer) {
+    const auto& l = net.layers()[layer];
+    return std::string(nn::ActivationName(l.activation.at(0))) + " (s " +
+           Fmt(l.steepness.at(0), 6) + ")";
+  };
+  row("hidden activation", [&](const NetworkInfo& n) {
+    return n.network->layers().size() > 1 ? act(*n.network, 0) : std::string("-");
+  });
+  row("output activation", [&](const NetworkInfo& n) {
+    return act(*n.network, n.network->layers().size() - 1);
+  });
+  row("input", [](const NetworkInfo& n) { return n.input.empty() ? "-" : n.input; });
+  row("outputs", [](const NetworkInfo& n) { return n.outputs.empty() ? "-" : n.outputs; });
+  row("training algorithm", [](const NetworkInfo& n) {
+    return n.trained ? std::string(nn::AlgorithmName(n.trained->options.trainer.algorithm))
+                     : std::string("-");
+  });
+  row("error function", [](const NetworkInfo& n) {
+    if (!n.trained) return std::string("-");
+    return std::string(n.trained->options.trainer.error_function == nn::ErrorFunction::kTanh
+                           ? "tanh"
+                           : "linear");
+  });
+  row("weight init", [](const NetworkInfo& n) {
+    if (!n.trained) return std::string("-");
+    return std::string(n.trained->options.init == nn::WeightInit::kNguyenWidrow ? "Nguyen-Widrow"
+                                                                               : "uniform");
+  });
+  row("epochs", [](const NetworkInfo& n) {
+    return n.trained ? std::to_string(n.trained->epochs) : std::string("-");
+  });
+  row("training samples", [](const NetworkInfo& n) {
+    return n.trained ? std::to_string(n.trained->train_size) : std::string("-");
+  });
+  row("test samples", [](const NetworkInfo& n) {
+    return n.trained ? std::to_string(n.trained->test_size) : std::string("-");
+  });
+  row("final train MSE (FANN)", [](const NetworkInfo& n) {
+    return n.trained && !n.trained->curve.empty() ? Fmt(n.trained->curve.back().mse_fann)
+                                                  : std::string("-");
+  });
+  row("final test MSE (FANN)", [](const NetworkInfo& n) {
+    return n.trained && !n.trained->curve.empty() ? Fmt(n.trained->curve.back().test_mse_fann)
+                                                  : std::string("-");
+  });
+  row("training time (s)", [](const NetworkInfo& n) {
+    return n.trained ? Fmt(n.trained->training_time_s, 2, true) : std::string("-");
+  });
+  row("weights (bytes)", [](const NetworkInfo& n) { return std::to_string(n.network->ByteSize()); });
+  if (print) std::cout << caption << "\n" << io::MarkdownTable(t) << std::endl;
+  return t;
+}
+
+// ---------------------------------------------------------------------------
+// Timing
+
+double MedianMicros(const std::function<void(size_t)>& fn, int calls, int warmup) {
+  Require(calls >= 1, "MedianMicros: calls must be >= 1");
+  for (int i = 0; i < warmup; ++i) fn(static_cast<size_t>(i));
+  std::vector<double> t(calls);
+  for (int i = 0; i < calls; ++i) {
+    const auto a = std::chrono::steady_clock::now();
+    fn(static_cast<size_t>(i));
+    const auto b = std::chrono::steady_clock::now();
+    t[i] = std::chrono::duration<double, std::micro>(b - a).count();
+  }
+  return Percentile(std::move(t), 50.0);
+}
+
+double InferenceMicrosPerScan(const nn::Network& net, const ScanNetCodec& codec,
+                              const std::vector<std::vector<float>>& scans, int calls) {
+  Require(!scans.empty(), "InferenceMicrosPerScan: no scans");
+  codec.CheckNetwork(net, "inference timing");
+  std::vector<float> in(codec.num_inputs()), out(codec.num_outputs());
+  volatile double sink = 0;
+  const double us = MedianMicros(
+      [&](size_t i) {
+        codec.EncodeInput(scans[i % scans.size()], in);
+        net.Run(in, out);
+        const ScanNetOutput o = codec.Decode(out);
+        sink = sink + (o.theta ? *o.theta : 0.0) + (o.x ? *o.x : 0.0);
+      },
+      calls);
+  (void)sink;
+  return us;
+}
+
+// ---------------------------------------------------------------------------
+// NetworkPoseSource
+
+void NetworkPoseSourceOptions::Validate() const {
+  Require(stddev_x > 0 && std::isfinite(stddev_x), "network source: 'stddev_x' must be > 0");
+  Require(stddev_y > 0 && std::isfinite(stddev_y), "network source: 'stddev_y' must be > 0");
+  Require(stddev_theta > 0 && std::isfinite(stddev_theta),
+          "network source: 'stddev_theta' must be > 0");
+  Require(unknown_stddev > 0 && std::isfinite(unknown_stddev),
+          "network source: 'unknown_stddev' must be > 0");
+  Require(confidence_stddev_m > 0 && std::isfinite(confidence_stddev_m),
+          "network source: 'confidence_stddev_m' must be > 0");
+}
+
+NetworkPoseSource::NetworkPoseSource(std::vector<NetworkPart> parts,
+                                     NetworkPoseSourceOptions options)
+    : parts_(std::move(parts)), options_(options) {
+  options_.Validate();
+  Require(!parts_.empty(), "network source: no network");
+  for (size_t i = 0; i < parts_.size(); ++i) {
+    Require(parts_[i].network != nullptr, "network source: null network");
+    parts_[i].codec.CheckNetwork(*parts_[i].network,
+                                 "network source part " + std::to_string(i));
+  }
+}
+
+ScanNetOutput NetworkPoseSource::Predict(std::span<const float> ranges) const {
+  ScanNetOutput merged;
+  for (const NetworkPart& p : parts_) {
+    ScanNetOutput o = p.codec.Predict(*p.network, ranges);
+    if (o.x) merged.x = o.x;
+    if (o.y) merged.y = o.y;
+    if (o.theta) {
+      merged.theta = o.theta;
+      merged.heading_norm = o.heading_norm;
+    }
+    if (!o.room_scores.empty()) {
+      merged.room = o.room;
+      merged.room_scores = std::move(o.room_scores);
+    }
+  }
+  return merged;
+}
+
+std::optional<PoseEstimate> NetworkPoseSource::Measure(const LaserScan& scan) {
+  for (const NetworkPart& p : parts_) {
+    if (static_cast<int>(scan.ranges.size()) != p.codec.beams) return std::nullopt;
+  }
+  const ScanNetOutput o = Predict(scan.ranges);
+  PoseEstimate e;
+  e.valid = true;
+  e.pose = {o.x.value_or(0.0), o.y.value_or(0.0), NormalizeAngle(o.theta.value_or(0.0))};
+  const double u2 = options_.unknown_stddev * options_.unknown_stddev;
+  e.covariance = Eigen::Matrix3d::Zero();
+  e.covariance(0, 0) = o.x ? options_.stddev_x * options_.stddev_x : u2;
+  e.covariance(1, 1) = o.y ? options_.stddev_y * options_.stddev_y : u2;
+  e.covariance(2, 2) = o.theta ? options_.stddev_theta * options_.stddev_theta : u2;
+  double var_xy = 0.0;
+  if (o.x) var_xy += e.covariance(0, 0);
+  if (o.y) var_xy += e.covariance(1, 1);
+  const double s2 = options_.confidence_stddev_m * options_.confidence_stddev_m;
+  double conf = 1.0 / (1.0 + var_xy / s2);
+  if (o.heading_norm) conf *= std::clamp(*o.heading_norm, 0.0, 1.0);
+  e.confidence = conf;
+  return e;
+}
+
+}  // namespace annloc

@@ -1,0 +1,253 @@
+#include "annloc/experiments/scan_net.h"
+
+#include <cmath>
+
+#include "annloc/common/error.h"
+#include "gtest/gtest.h"
+#include "yaml-cpp/yaml.h"
+
+namespace annloc {
+namespace {
+
+TEST(HeadingEncoding, SinCosIsContinuousAcrossTheWrap) {
+  float a[2], b[2];
+  EncodeHeading(DegToRad(359.0), HeadingEncoding::kSinCos, a);
+  EncodeHeading(DegToRad(1.0), HeadingEncoding::kSinCos, b);
+  // Two outputs 2 degrees apart on the unit circle: chord 2 sin(1 deg).
+  EXPECT_NEAR(std::hypot(a[0] - b[0], a[1] - b[1]), 2 * std::sin(DegToRad(1.0)), 1e-6);
+  EXPECT_NEAR(RadToDeg(DecodeHeading(a, HeadingEncoding::kSinCos)), -1.0, 1e-4);
+  EXPECT_NEAR(RadToDeg(DecodeHeading(b, HeadingEncoding::kSinCos)), 1.0, 1e-4);
+}
+
+TEST(HeadingEncoding, SingleOutputPutsTheWrapAtTheEnds) {
+  float a[1], b[1];
+  EncodeHeading(DegToRad(359.0), HeadingEncoding::kSingle, a);
+  EncodeHeading(DegToRad(1.0), HeadingEncoding::kSingle, b);
+  EXPECT_NEAR(a[0], -1.0 / 180.0, 1e-6);  // 359 deg == -1 deg
+  EXPECT_NEAR(b[0], 1.0 / 180.0, 1e-6);
+  EncodeHeading(DegToRad(179.0), HeadingEncoding::kSingle, a);
+  EncodeHeading(DegToRad(181.0), HeadingEncoding::kSingle, b);
+  EXPECT_NEAR(a[0] - b[0], 2.0 - 2.0 / 180.0, 1e-5);  // neighbours at opposite ends
+  const float over[1] = {1.5f};
+  EXPECT_NEAR(DecodeHeading(over, HeadingEncoding::kSingle), -kPi, 1e-9);  // clamped, wrapped
+}
+
+TEST(HeadingEncoding, RoundTripsEveryDegree) {
+  for (HeadingEncoding e : {HeadingEncoding::kSinCos, HeadingEncoding::kSingle}) {
+    for (int d = -720; d <= 720; ++d) {
+      float v[2];
+      EncodeHeading(DegToRad(d), e, std::span<float>(v, HeadingOutputs(e)));
+      const double back = DecodeHeading(std::span<const float>(v, HeadingOutputs(e)), e);
+      EXPECT_LT(std::abs(AngleDiff(back, DegToRad(d))), 1e-5) << d;
+    }
+  }
+  EXPECT_EQ(HeadingEncodingFromName("single"), HeadingEncoding::kSingle);
+  EXPECT_THROW(HeadingEncodingFromName("polar"), InputError);
+}
+
+DatasetMeta Meta() {
+  DatasetMeta m;
+  m.world_min = {-2.0, 1.0};
+  m.world_max = {8.0, 6.0};
+  m.laser.beams = 8;
+  m.laser.max_range = 4.0;
+  m.room_names = {"a", "b", "c"};
+  return m;
+}
+
+TEST(PositionScaler, MapsTheBoxOntoMinusOneOne) {
+  const PositionScaler s = PositionScaler::FromMeta(Meta());
+  EXPECT_FLOAT_EQ(s.Scale(0, -2.0), -1.0f);
+  EXPECT_FLOAT_EQ(s.Scale(0, 8.0), 1.0f);
+  EXPECT_FLOAT_EQ(s.Scale(1, 3.5), 0.0f);
+  for (double x : {-2.0, -0.37, 3.0, 7.99}) EXPECT_NEAR(s.Descale(0, s.Scale(0, x)), x, 1e-5);
+  for (double y : {1.0, 2.2, 6.0}) EXPECT_NEAR(s.Descale(1, s.Scale(1, y)), y, 1e-5);
+}
+
+TEST(ScanNetCodec, TargetsRoundTrip) {
+  TargetSpec t;
+  t.x = t.y = t.room = true;
+  t.heading = HeadingEncoding::kSinCos;
+  const ScanNetCodec c = ScanNetCodec::ForDataset(Meta(), t);
+  EXPECT_EQ(c.num_inputs(), 8);
+  EXPECT_EQ(c.num_outputs(), 1 + 1 + 2 + 3);
+  EXPECT_EQ(c.OutputNames(Meta().room_names),
+            (std::vector<std::string>{"x", "y", "sin", "cos", "a", "b", "c"}));
+  std::vector<float> out(c.num_outputs());
+  c.EncodeTarget({1.25, 4.5, DegToRad(-170)}, 1, out);
+  EXPECT_FLOAT_EQ(out[4], -1.0f);
+  EXPECT_FLOAT_EQ(out[5], 1.0f);
+  const ScanNetOutput d = c.Decode(out);
+  EXPECT_NEAR(*d.x, 1.25, 1e-5);
+  EXPECT_NEAR(*d.y, 4.5, 1e-5);
+  EXPECT_NEAR(RadToDeg(*d.theta), -170.0, 1e-4);
+  EXPECT_NEAR(*d.heading_norm, 1.0, 1e-6);
+  EXPECT_EQ(d.room, 1);
+  EXPECT_THROW(TargetSpec{}.Validate(), InputError);
+}
+
+TEST(ScanNetCodec, FourierFeaturesIgnoreTurning) {
+  DatasetMeta m = Meta();
+  m.laser.beams = 36;
+  TargetSpec t;
+  t.x = true;
+  const ScanNetCodec c =
+      ScanNetCodec::ForDataset(m, t, ScanScale::kSymmetric, ScanFeatures::kFourierMagnitude, 10);
+  ASSERT_EQ(c.num_inputs(), 10);
+  std::vector<float> scan(36), shifted(36);
+  for (int i = 0; i < 36; ++i) scan[i] = 1.0f + 2.0f * std::sin(0.3 * i) + 0.1f * (i % 5);
+  for (int i = 0; i < 36; ++i) shifted[(i + 7) % 36] = scan[i];  // a 70 deg turn
+  std::vector<float> a(10), b(10);
+  c.EncodeInput(scan, a);
+  c.EncodeInput(shifted, b);
+  for (int k = 0; k < 10; ++k) EXPECT_NEAR(a[k], b[k], 1e-5) << k;
+  // Same without the precomputed table.
+  ScanNetCodec slow = c;
+  slow.dft_table.reset();
+  slow.EncodeInput(scan, b);
+  for (int k = 0; k < 10; ++k) EXPECT_NEAR(a[k], b[k], 1e-6) << k;
+}
+
+Dataset Poses() {
+  Dataset d;
+  d.meta = Meta();
+  for (int rep = 0; rep < 3; ++rep) {
+    for (int p = 0; p < 5; ++p) {
+      for (int h = 0; h < 4; ++h) {
+        Sample s;
+        s.pose = {0.5 * p, 2.0, NormalizeAngle(h * kPi / 2 + kPi)};  // includes -pi
+        s.ranges.assign(8, 1.0f + rep);
+        d.samples.push_back(s);
+      }
+    }
+  }
+  return d;
+}
+
+TEST(Holdout, SplitsKeepPosesDisjoint) {
+  const Dataset d = Poses();
+  Rng rng(3);
+  for (SplitGroup g : {SplitGroup::kPose, SplitGroup::kPosition}) {
+    const HoldoutSplit s = SplitByGroup(d, 0.3, rng, g);
+    EXPECT_EQ(s.train.size() + s.test.size(), d.size());
+    EXPECT_FALSE(s.test.empty());
+    EXPECT_FALSE(s.train.empty());
+    EXPECT_TRUE(SplitIsDisjoint(d, s, g));
+    EXPECT_TRUE(SplitIsDisjoint(d, s, SplitGroup::kPose));  // position groups are coarser
+    // Every repeat of a test pose is in the test set.
+    EXPECT_EQ(s.test.size() % 3, 0u);
+  }
+  const HoldoutSplit k = SplitEveryKth(d, 4, 1);
+  EXPECT_EQ(k.test.size(), 3u * 5u);  // one heading of four
+  EXPECT_TRUE(SplitIsDisjoint(d, k));
+  // A split by sample index would not be disjoint: the first half (repeat 0
+  // and half of repeat 1) shares poses with the second half (repeat 2).
+  HoldoutSplit naive;
+  for (size_t i = 0; i < d.size(); ++i) (i < d.size() / 2 ? naive.train : naive.test).push_back(i);
+  EXPECT_FALSE(SplitIsDisjoint(d, naive));
+}
+
+TEST(BuildTrainData, RowsFollowTheCodec) {
+  const Dataset d = Poses();
+  TargetSpec t;
+  t.x = true;
+  const ScanNetCodec c = ScanNetCodec::ForDataset(d.meta, t);
+  const std::vector<size_t> idx = {3, 7};
+  const nn::TrainData td = BuildTrainData(d, c, idx);
+  ASSERT_EQ(td.size(), 2u);
+  EXPECT_FLOAT_EQ(td.input(0)[0], 2.0f * 1.0f / 4.0f - 1.0f);
+  EXPECT_NEAR(c.positions.Descale(0, td.output(1)[0]), d.samples[7].pose.x, 1e-5);
+  Dataset bad = d;
+  bad.samples[0].ranges.resize(5);
+  EXPECT_THROW(BuildTrainData(bad, c), InputError);
+}
+
+TEST(TrainScanNetwork, LearnsAndRecordsTheCurve) {
+  // y = x0 - x1 on a few points: the training MSE must fall.
+  nn::TrainData train;
+  for (int i = 0; i < 40; ++i) {
+    const float a = -0.8f + 0.04f * i, b = 0.5f * std::sin(i * 1.0f);
+    const float in[2] = {a, b};
+    const float out[1] = {0.5f * (a - b)};
+    train.Add(in, out);
+  }
+  ScanNetOptions o;
+  o.hidden = {4};
+  o.trainer.max_epochs = 200;
+  const TrainedScanNet t = TrainScanNetwork(o, train, &train, "test");
+  ASSERT_EQ(t.curve.size(), 200u);
+  EXPECT_LT(t.curve.back().mse_fann, 0.05 * t.curve.front().mse_fann);
+  EXPECT_TRUE(std::isfinite(t.curve.back().test_mse_fann));
+  EXPECT_EQ(t.train_size, 40u);
+  const io::ReportTable table = NetworkInfoTable("t", {{"net", &t.network, &t, "y", "x"}}, false);
+  EXPECT_EQ(table.header.size(), 2u);
+  EXPECT_EQ(table.rows[1][1], "2-4-1");
+}
+
+TEST(ReadScanNetOptions, BadKeysAndValuesNameTheKey) {
+  {
+    ConfigReader r(YAML::Load("network: {hidden: [5, 3], epochs: 7, algorithm: irprop+}"), "c.yaml");
+    const ScanNetOptions o = ReadScanNetOptions(r.Section("network"), {}, 1, 1);
+    r.Finish();
+    EXPECT_EQ(o.hidden, (std::vector<int>{5, 3}));
+    EXPECT_EQ(o.trainer.max_epochs, 7);
+    EXPECT_EQ(o.trainer.algorithm, nn::Algorithm::kIrpropPlus);
+  }
+  {
+    ConfigReader r(YAML::Load("network: {hidden_activation: BOGUS}"), "c.yaml");
+    try {
+      ReadScanNetOptions(r.Section("network"), {}, 1, 1);
+      FAIL();
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("network.hidden_activation"), std::string::npos)
+          << e.what();
+    }
+  }
+  {
+    ConfigReader r(YAML::Load("network: {hiden: [3]}"), "c.yaml");
+    ReadScanNetOptions(r.Section("network"), {}, 1, 1);
+    try {
+      r.Finish();
+      FAIL();
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("hiden"), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST(NetworkPoseSource, UnknownComponentsGetAHugeVariance) {
+  Rng rng(1);
+  nn::NetworkOptions no;
+  no.layers = {8, 3, 1};
+  const nn::Network net = nn::Network::Create(no, rng);
+  TargetSpec t;
+  t.x = true;
+  const ScanNetCodec c = ScanNetCodec::ForDataset(Meta(), t);
+  NetworkPoseSourceOptions o;
+  o.stddev_x = 0.1;
+  NetworkPoseSource src({{&net, c}}, o);
+  LaserScan scan;
+  scan.ranges.assign(8, 2.0f);
+  const auto m = src.Measure(scan);
+  ASSERT_TRUE(m.has_value());
+  EXPECT_NEAR(m->covariance(0, 0), 0.01, 1e-12);
+  EXPECT_GT(m->covariance(1, 1), 1e5);
+  EXPECT_GT(m->covariance(2, 2), 1e5);
+  EXPECT_NEAR(m->confidence, 1.0 / (1.0 + 0.01 / 0.09), 1e-9);
+  scan.ranges.resize(7);
+  EXPECT_FALSE(src.Measure(scan).has_value());
+  TargetSpec th;
+  th.heading = HeadingEncoding::kSinCos;
+  EXPECT_THROW(NetworkPoseSource({{&net, ScanNetCodec::ForDataset(Meta(), th)}}), InputError);
+}
+
+TEST(Timing, MedianMicrosIsFinite) {
+  volatile double x = 0;
+  const double us = MedianMicros([&](size_t i) { x = x + std::sqrt(static_cast<double>(i)); },
+                                 100, 5);
+  EXPECT_GE(us, 0.0);
+  EXPECT_TRUE(std::isfinite(us));
+}
+
+}  // namespace
+}  // namespace annloc

@@ -1,0 +1,351 @@
+#include "annloc/experiments/selection.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <limits>
+#include <string>
+
+#include "annloc/common/error.h"
+#include "annloc/common/random.h"
+#include "annloc/io/atomic_file.h"
+#include "annloc/io/report.h"
+
+namespace annloc {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+using nlohmann::json;
+
+// A smooth 2-input regression y = 0.5 sin(x0) + 0.3 x1 on [-1, 1]^2.
+SelectionProblem TinyProblem(const std::string& name, uint64_t seed) {
+  Rng rng(seed);
+  SelectionProblem p;
+  p.name = name;
+  p.description = "tiny regression";
+  for (int i = 0; i < 16; ++i) {
+    const float x0 = static_cast<float>(Uniform(rng, -1, 1));
+    const float x1 = static_cast<float>(Uniform(rng, -1, 1));
+    const float in[2] = {x0, x1};
+    const float out[1] = {static_cast<float>(0.5 * std::sin(2 * x0) + 0.3 * x1)};
+    (i % 4 == 3 ? p.test : p.train).Add(in, out);
+  }
+  return p;
+}
+
+SelectionOptions TinyOptions() {
+  SelectionOptions o;
+  o.methods = {nn::Algorithm::kRprop, nn::Algorithm::kBatch};
+  o.hidden_activations = {nn::Activation::kSigmoidSymmetric, nn::Activation::kLinear};
+  o.output_activations = {nn::Activation::kLinear, nn::Activation::kSigmoidSymmetric};
+  o.epochs = 15;
+  o.seeds = 2;
+  o.hidden_neurons = 3;
+  o.seed = 7;
+  return o;
+}
+
+class SelectionTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    setenv("ANNLOC_GNUPLOT", "", 1);  // no rendering: data + scripts only
+    dir_ = fs::temp_directory_path() /
+           ("annloc_selection_test_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    problems_ = {TinyProblem("alpha", 1), TinyProblem("beta", 2)};
+    plan_ = MakeSelectionPlan(problems_, TinyOptions());
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  SelectionSummary Run(const std::string& sub, int threads = 1, long max_cells = -1,
+                       int shard_index = 1, int shard_count = 1) {
+    SelectionRunOptions run;
+    run.threads = threads;
+    run.max_cells = max_cells;
+    run.shard_index = shard_index;
+    run.shard_count = shard_count;
+    run.progress = false;
+    return RunSelection(plan_, problems_, run, dir_ / sub);
+  }
+  std::string Selection(const std::string& sub) {
+    return io::ReadFile(dir_ / sub / "selection.json");
+  }
+
+  fs::path dir_;
+  std::vector<SelectionProblem> problems_;
+  SelectionPlan plan_;
+};
+
+TEST_F(SelectionTest, PlanEnumeratesBothGridsInFixedOrder) {
+  // 2 problems x (2 methods + 2 x 2 functions).
+  ASSERT_EQ(plan_.cells.size(), 12u);
+  EXPECT_EQ(plan_.cells[0].id, "method-alpha-rprop");
+  EXPECT_EQ(plan_.cells[1].id, "method-alpha-batch");
+  EXPECT_EQ(plan_.cells[2].id, "method-beta-rprop");
+  EXPECT_EQ(plan_.cells[4].id, "activation-alpha-SIGMOID_SYMMETRIC-LINEAR");
+  EXPECT_EQ(plan_.cells[5].id, "activation-alpha-SIGMOID_SYMMETRIC-SIGMOID_SYMMETRIC");
+  EXPECT_EQ(plan_.cells[11].id, "activation-beta-LINEAR-SIGMOID_SYMMETRIC");
+  for (size_t i = 0; i < plan_.cells.size(); ++i) EXPECT_EQ(plan_.cells[i].index, (int)i);
+  // Method cells use the fixed functions, activation cells RPROP.
+  EXPECT_EQ(plan_.cells[1].hidden, nn::Activation::kSigmoidSymmetric);
+  EXPECT_EQ(plan_.cells[4].algorithm, nn::Algorithm::kRprop);
+  // A cell's fingerprint changes with its settings and its data.
+  SelectionOptions more = TinyOptions();
+  more.epochs = 16;
+  EXPECT_NE(MakeSelectionPlan(problems_, more).cells[0].fingerprint,
+            plan_.cells[0].fingerprint);
+  std::vector<SelectionProblem> other = problems_;
+  other[0].train.outputs[0] += 0.25f;
+  const SelectionPlan p2 = MakeSelectionPlan(other, TinyOptions());
+  EXPECT_NE(p2.cells[0].fingerprint, plan_.cells[0].fingerprint);
+  EXPECT_EQ(p2.cells[2].fingerprint, plan_.cells[2].fingerprint);  // beta unchanged
+  // Round trip through JSON.
+  const SelectionPlan back = SelectionPlan::FromJson(plan_.ToJson(), "plan");
+  EXPECT_EQ(back.ToJson().dump(), plan_.ToJson().dump());
+}
+
+TEST_F(SelectionTest, TinyGridRunsEndToEnd) {
+  const SelectionSummary s = Run("full", 2);
+  EXPECT_TRUE(s.complete);
+  EXPECT_EQ(s.cells_total, 12);
+  EXPECT_EQ(s.cells_computed, 12);
+  const json sel = io::ReadJsonFile(dir_ / "full" / "selection.json");
+  EXPECT_TRUE(sel["complete"].get<bool>());
+  ASSERT_EQ(sel["method_grid"].size(), 4u);
+  ASSERT_EQ(sel["activation_grid"].size(), 8u);
+  for (const json& c : sel["activation_grid"]) {
+    ASSERT_NE(c["status"], "missing") << c.dump();
+    ASSERT_EQ(c["per_seed"].size(), 2u);
+    if (c["status"] == "nan") continue;
+    const double tf = c["train_mse_fann"].get<double>(), t = c["train_mse"].get<double>();
+    EXPECT_GT(t, 0.0);
+    // FANN halves the errors of symmetric outputs: a quarter of the MSE.
+    if (c["output"] == "SIGMOID_SYMMETRIC") {
+      EXPECT_NEAR(tf, 0.25 * t, 1e-6 + 1e-4 * t);
+    } else {
+      EXPECT_NEAR(tf, t, 1e-6 + 1e-4 * t);
+    }
+    EXPECT_GE(c["best_epoch"].get<double>(), 1.0);
+    EXPECT_LE(c["best_epoch"].get<double>(), 15.0);
+    EXPECT_LE(c["best_test_mse"].get<double>(), c["test_mse"].get<double>() + 1e-12);
+  }
+  // The medians are the medians of the per-seed values (2 seeds: the mean).
+  const json& c0 = sel["method_grid"][0];
+  if (c0["status"] == "ok") {
+    const double a = c0["per_seed"][0]["train_mse"], b = c0["per_seed"][1]["train_mse"];
+    EXPECT_DOUBLE_EQ(c0["train_mse"].get<double>(), 0.5 * (a + b));
+  }
+  // Best cells are named per problem and grid.
+  EXPECT_TRUE(sel["best"]["method"]["alpha"].contains("by_test_mse"));
+  EXPECT_TRUE(sel["best"]["activation"]["beta"].contains("by_train_mse_fann"));
+  // Tables (problems, 2 method tables, index, 2 x 2 activation tables) and
+  // heatmap scripts (2 method + 2 x 2 activation).
+  EXPECT_EQ(s.tables.size(), 1u + 2u + 1u + 4u);
+  ASSERT_EQ(s.figures.size(), 6u);
+  for (const auto& [f, caption] : s.figures) {
+    EXPECT_TRUE(fs::exists(f.script)) << f.script;
+    EXPECT_TRUE(fs::exists(f.data)) << f.data;
+    EXPECT_FALSE(caption.empty());
+  }
+  const std::string md = io::ReadFile(dir_ / "full" / "selection.md");
+  EXPECT_THAT(md, HasSubstr("hidden \\ output"));
+  EXPECT_THAT(md, HasSubstr("The index of activation functions"));
+  EXPECT_THAT(md, HasSubstr(" *"));  // a best cell is marked
+}
+
+TEST_F(SelectionTest, SameResultRegardlessOfThreads) {
+  Run("one", 1);
+  Run("three", 3);
+  EXPECT_EQ(Selection("one"), Selection("three"));
+}
+
+TEST_F(SelectionTest, KilledRunResumesToTheSameResult) {
+  Run("full", 1);
+  // "Kill" after 5 cells (with 2 threads), then rerun.
+  const SelectionSummary part = Run("resumed", 2, 5);
+  EXPECT_FALSE(part.complete);
+  EXPECT_EQ(part.cells_done, 5);
+  const json partial = io::ReadJsonFile(dir_ / "resumed" / "selection.json");
+  EXPECT_FALSE(partial["complete"].get<bool>());
+  int missing = 0;
+  for (const char* g : {"method_grid", "activation_grid"}) {
+    for (const json& c : partial[g]) missing += c["status"] == "missing";
+  }
+  EXPECT_EQ(missing, 7);
+  const SelectionSummary rest = Run("resumed", 2);
+  EXPECT_EQ(rest.cells_skipped_existing, 5);
+  EXPECT_EQ(rest.cells_computed, 7);
+  EXPECT_TRUE(rest.complete);
+  EXPECT_EQ(Selection("resumed"), Selection("full"));
+  // A third run trains nothing.
+  EXPECT_EQ(Run("resumed", 2).cells_computed, 0);
+  // A corrupt or stale cell file is recomputed, not trusted.
+  io::WriteFileAtomic(dir_ / "resumed" / "cells" / (plan_.cells[3].id + ".json"), "{oops");
+  json stale = io::ReadJsonFile(dir_ / "resumed" / "cells" / (plan_.cells[4].id + ".json"));
+  stale["fingerprint"] = "0000000000000000";
+  io::WriteJsonFile(dir_ / "resumed" / "cells" / (plan_.cells[4].id + ".json"), stale);
+  EXPECT_EQ(Run("resumed", 1).cells_computed, 2);
+  EXPECT_EQ(Selection("resumed"), Selection("full"));
+}
+
+TEST_F(SelectionTest, ShardsMergeToTheUnshardedRun) {
+  Run("full", 1);
+  const SelectionSummary s1 = Run("shard1", 1, -1, 1, 2);
+  const SelectionSummary s2 = Run("shard2", 2, -1, 2, 2);
+  EXPECT_EQ(s1.cells_computed, 6);  // even indices
+  EXPECT_EQ(s2.cells_computed, 6);  // odd indices
+  EXPECT_FALSE(s1.complete);
+  EXPECT_TRUE(fs::exists(dir_ / "shard1" / "cells" / (plan_.cells[0].id + ".json")));
+  EXPECT_FALSE(fs::exists(dir_ / "shard1" / "cells" / (plan_.cells[1].id + ".json")));
+  const SelectionSummary m = MergeSelection({dir_ / "shard1", dir_ / "shard2"}, dir_ / "merged");
+  EXPECT_TRUE(m.complete);
+  EXPECT_EQ(Selection("merged"), Selection("full"));
+  // Merging into one of the inputs works too.
+  MergeSelection({dir_ / "shard1", dir_ / "shard2"}, dir_ / "shard1");
+  EXPECT_EQ(Selection("shard1"), Selection("full"));
+}
+
+TEST_F(SelectionTest, MergeRefusesDifferentGrids) {
+  Run("a", 1, 0);
+  SelectionOptions o = TinyOptions();
+  o.seeds = 1;
+  SelectionRunOptions run;
+  run.progress = false;
+  run.max_cells = 0;
+  RunSelection(MakeSelectionPlan(problems_, o), problems_, run, dir_ / "b");
+  try {
+    MergeSelection({dir_ / "a", dir_ / "b"}, dir_ / "out");
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("different grid"));
+  }
+  EXPECT_THROW(MergeSelection({dir_ / "nothing"}, dir_ / "out"), InputError);
+}
+
+TEST_F(SelectionTest, CellIsDeterministic) {
+  const json a = ComputeSelectionCell(plan_, plan_.cells[5], problems_[0]);
+  const json b = ComputeSelectionCell(plan_, plan_.cells[5], problems_[0]);
+  EXPECT_EQ(a.dump(), b.dump());
+  // Seeds differ: the two per-seed results are not identical.
+  EXPECT_NE(a["per_seed"][0]["seed"], a["per_seed"][1]["seed"]);
+}
+
+TEST_F(SelectionTest, DivergingAndNanCellsAreMarkedNotDropped) {
+  // Linear layers on inputs of size 1e3 with incremental steps of 0.7: the
+  // training MSE ends above its untrained value (here ~9.0e4 vs ~8.2e4).
+  SelectionProblem wild = TinyProblem("wild", 3);
+  for (float& v : wild.train.inputs) v *= 1000.0f;
+  for (float& v : wild.test.inputs) v *= 1000.0f;
+  // One NaN input: every forward pass over the set is NaN.
+  SelectionProblem broken = TinyProblem("broken", 4);
+  broken.train.inputs[1] = std::numeric_limits<float>::quiet_NaN();
+  SelectionOptions o;
+  o.methods = {nn::Algorithm::kIncremental};
+  o.method_hidden = nn::Activation::kLinear;
+  o.method_output = nn::Activation::kLinear;
+  o.epochs = 50;
+  o.seeds = 1;
+  o.hidden_neurons = 4;
+  o.divergence_factor = 1.05;
+  const SelectionPlan plan = MakeSelectionPlan({wild, broken}, o);
+  SelectionRunOptions run;
+  run.progress = false;
+  RunSelection(plan, {wild, broken}, run, dir_ / "wild");
+  const json sel = io::ReadJsonFile(dir_ / "wild" / "selection.json");
+  ASSERT_EQ(sel["method_grid"].size(), 2u);
+  const json& d = sel["method_grid"][0];
+  EXPECT_EQ(d["status"], "diverged") << d.dump();
+  EXPECT_EQ(d["seeds_diverged"], 1);
+  EXPECT_GT(d["train_mse"].get<double>(), 1.05 * d["per_seed"][0]["first_epoch_mse"].get<double>());
+  const json& c = sel["method_grid"][1];
+  EXPECT_EQ(c["status"], "nan") << c.dump();
+  EXPECT_EQ(c["seeds_nan"], 1);
+  EXPECT_TRUE(c["train_mse"].is_null());
+  EXPECT_EQ(c["per_seed"][0]["epochs_run"].get<int>(), 1);  // stopped at once
+  // Neither is a "best" cell; both are in the tables with their marks.
+  EXPECT_TRUE(sel["best"]["method"]["wild"]["by_test_mse"].is_null());
+  const std::string md = io::ReadFile(dir_ / "wild" / "selection.md");
+  EXPECT_THAT(md, HasSubstr("†"));
+  EXPECT_THAT(md, HasSubstr("NaN"));
+  EXPECT_THAT(md, HasSubstr("nan (1 NaN, 0 diverged of 1)"));
+}
+
+TEST(SelectionNamesTest, UnknownMethodListsValidNames) {
+  EXPECT_EQ(ParseSelectionMethods({}).size(), static_cast<size_t>(nn::kNumAlgorithms));
+  EXPECT_EQ(ParseSelectionMethods({"RPROP", "rprop", "quickprop"}).size(), 2u);
+  try {
+    ParseSelectionMethods({"rprop", "levenberg"});
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("'levenberg'"));
+    EXPECT_THAT(e.what(), HasSubstr("incremental, batch, rprop, quickprop, sarprop"));
+  }
+}
+
+TEST(SelectionNamesTest, UnknownActivationListsValidNames) {
+  try {
+    ParseSelectionActivations({"SIGMOID", "SWISH"});
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("'SWISH'"));
+    EXPECT_THAT(e.what(), HasSubstr("SIGMOID_SYMMETRIC"));
+    EXPECT_THAT(e.what(), HasSubstr("ELLIOT"));
+  }
+  EXPECT_THROW(ParseSelectionActivations({"99"}), InputError);
+}
+
+TEST(SelectionNamesTest, NonTrainableFunctionsAreSkippedWithReason) {
+  const ActivationChoice all = ParseSelectionActivations({});
+  EXPECT_EQ(all.hidden.size(), 17u);  // 21 - thresholds - gaussian stepwise - softmax
+  EXPECT_EQ(all.output, all.hidden);
+  bool threshold_listed = false;
+  for (const auto& s : all.skipped) {
+    EXPECT_FALSE(s.reason.empty());
+    if (s.activation == nn::Activation::kThreshold) {
+      threshold_listed = true;
+      EXPECT_THAT(s.reason, HasSubstr("derivative"));
+    }
+    for (auto a : all.hidden) EXPECT_NE(a, s.activation);
+  }
+  EXPECT_TRUE(threshold_listed);
+  // By name or FANN index; SOFTMAX only as an output function.
+  const ActivationChoice some = ParseSelectionActivations({"5", "linear", "SOFTMAX", "THRESHOLD"});
+  EXPECT_EQ(some.hidden, (std::vector<nn::Activation>{nn::Activation::kSigmoidSymmetric,
+                                                      nn::Activation::kLinear}));
+  EXPECT_EQ(some.output, (std::vector<nn::Activation>{nn::Activation::kSigmoidSymmetric,
+                                                      nn::Activation::kLinear,
+                                                      nn::Activation::kSoftmax}));
+  EXPECT_EQ(some.skipped.size(), 2u);  // THRESHOLD, SOFTMAX as hidden
+}
+
+TEST(SelectionShardTest, ParsesAndRejects) {
+  int i = 0, n = 0;
+  ParseShard("2/8", &i, &n);
+  EXPECT_EQ(i, 2);
+  EXPECT_EQ(n, 8);
+  for (const char* bad : {"0/2", "3/2", "2", "a/b", "/2", "1/", "-1/2", "1/0"}) {
+    EXPECT_THROW(ParseShard(bad, &i, &n), InputError) << bad;
+  }
+}
+
+TEST(SelectionPlanTest, RejectsBadProblems) {
+  SelectionOptions o = TinyOptions();
+  EXPECT_THROW(MakeSelectionPlan({}, o), InputError);
+  SelectionProblem p = TinyProblem("Bad Name", 1);
+  EXPECT_THROW(MakeSelectionPlan({p}, o), InputError);
+  p.name = "ok";
+  EXPECT_THROW(MakeSelectionPlan({p, p}, o), InputError);  // duplicate
+  SelectionProblem q = p;
+  q.test = nn::TrainData{};
+  EXPECT_THROW(MakeSelectionPlan({q}, o), InputError);
+  o.epochs = 0;
+  EXPECT_THROW(MakeSelectionPlan({p}, o), InputError);
+}
+
+}  // namespace
+}  // namespace annloc

@@ -1,0 +1,245 @@
+#include "annloc/experiments/spiral_experiment.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <iostream>
+#include <thread>
+
+#include "annloc/common/error.h"
+#include "annloc/common/progress.h"
+#include "annloc/experiments/experiment.h"
+#include "annloc/experiments/landmarks_experiment.h"
+#include "annloc/experiments/metrics.h"
+#include "annloc/io/image.h"
+#include "annloc/io/report.h"
+#include "annloc/io/world_file.h"
+#include "annloc/sim/collection.h"
+#include "annloc/sim/simulator.h"
+
+namespace annloc {
+
+LandmarkSearchController::LandmarkSearchController(const RoomClassifier& classifier,
+                                                   SpiralOptions spiral, int consecutive)
+    : classifier_(classifier), spiral_(spiral), consecutive_(consecutive) {
+  if (consecutive < 1) throw InputError("spiral: 'consecutive' must be >= 1");
+}
+
+VelocityCommand LandmarkSearchController::Update(const ControllerInput& in) {
+  if (done()) return {};
+  if (in.scan) {
+    SearchObservation o{in.time, classifier_.Classify(in.scan->ranges)};
+    if (!o.result.unknown && o.result.room == streak_room_) {
+      ++streak_;
+    } else if (!o.result.unknown) {
+      streak_room_ = o.result.room;
+      streak_ = 1;
+    } else {
+      streak_room_ = -1;
+      streak_ = 0;
+    }
+    observations_.push_back(std::move(o));
+    if (streak_ >= consecutive_) {
+      recognised_ = streak_room_;
+      recognition_time_ = in.time;
+      return {};
+    }
+  }
+  return spiral_.Update(in);
+}
+
+SpiralOptions ReadSpiralOptions(ConfigReader& c, const SpiralOptions& d) {
+  SpiralOptions o = d;
+  o.linear_speed = c.Get("linear_speed", d.linear_speed, 1e-3, 10.0);
+  o.start_radius = c.Get("start_radius", d.start_radius, 1e-3, 100.0);
+  o.spacing = c.Get("spacing", d.spacing, 1e-3, 100.0);
+  o.max_radius = c.Get("max_radius", d.max_radius, 1e-3, 1000.0);
+  o.lookahead = c.Get("lookahead", d.lookahead, 1e-3, 100.0);
+  o.side_margin = c.Get("side_margin", d.side_margin, 0.0, 10.0);
+  o.avoid_angular_speed = c.Get("avoid_angular_speed", d.avoid_angular_speed, 1e-3, 100.0);
+  o.Validate();
+  return o;
+}
+
+namespace {
+
+struct SpiralRun {
+  SimRun run;
+  std::vector<SearchObservation> obs;
+  std::optional<int> recognised;
+  int true_room = -1;  // classifier index of the room at recognition (-1: none)
+  double distance_m = 0.0;
+  double time_s = 0.0;
+};
+
+int ClassIndex(const WorldSpec& spec, const RoomClassifier& c, const Eigen::Vector2d& p) {
+  const auto r = spec.world.RoomAt(p);
+  if (!r) return -1;
+  const auto& n = c.room_names();
+  const auto it = std::find(n.begin(), n.end(), spec.world.rooms[*r].name);
+  return it == n.end() ? -1 : static_cast<int>(it - n.begin());
+}
+
+io::Rgb ConfidenceColor(double c) {
+  c = std::clamp(c, 0.0, 1.0);
+  return {static_cast<uint8_t>(255 * (1 - c)), static_cast<uint8_t>(200 * c), 40};
+}
+
+}  // namespace
+
+ExperimentResult RunSpiralExperiment(const ExperimentContext& ctx) {
+  ConfigReader cfg = ctx.Config();
+  const std::string world_name = ctx.world.empty() ? "rooms" : ctx.world;
+  RoomTrainingSettings s = ReadRoomTrainingSettings(cfg, ctx.quick, ctx.seed, ctx.threads);
+  const int starts = cfg.Get("starts", ctx.quick ? 20 : 60, 1, 100000);
+  const double max_time = cfg.Get("max_time_s", ctx.quick ? 90.0 : 120.0, 1.0, 1e6);
+  const int consecutive = cfg.Get("consecutive", 5, 1, 10000);
+  const int figure_runs = cfg.Get("figure_runs", 4, 0, 100);
+  const WorldSpec spec = io::LoadWorld(world_name);
+  SpiralOptions sd;
+  sd.robot_radius = spec.robot.radius;
+  SpiralOptions so = ReadSpiralOptions(cfg.Section("spiral"), sd);
+  so.duration = max_time;
+  cfg.Finish();
+  ExperimentResult r;
+  r.config_used = cfg.Effective();
+  RequireRooms(spec, "spiral");
+  std::cerr << "spiral: world " << world_name << ", seed " << ctx.seed << "\n";
+
+  const TrainedRooms tr = TrainRoomClassifier(spec, s, ctx.seed);
+  const RoomClassifier& cl = tr.classifier;
+  cl.Save(ctx.Path("rooms_classifier.net"));
+
+  // Unknown random starts, clear of walls.
+  const FreeSpace fs(spec.world.grid);
+  CollectionSpec cs;
+  cs.pattern = "random";
+  cs.random.count = starts;
+  cs.margin = 0.1;
+  Rng start_rng(DeriveSeed(ctx.seed, 10));
+  const std::vector<Pose2D> poses = CollectionPoses(spec.world, fs, spec.robot.radius, cs,
+                                                    start_rng);
+  SimulatorOptions simo;
+  simo.steer_by_odometry = true;  // the spiral integrates the heading from odometry
+  const Simulator sim(spec, simo);
+  std::vector<SpiralRun> runs(poses.size());
+  Progress progress("spiral runs", static_cast<long>(poses.size()));
+  std::atomic<long> finished{0};
+  {
+    const int t = std::max(1, std::min<int>(ctx.threads, static_cast<int>(poses.size())));
+    std::vector<std::thread> pool;
+    for (int w = 0; w < t; ++w) {
+      pool.emplace_back([&, w] {
+        for (size_t i = w; i < poses.size(); i += t) {
+          LandmarkSearchController c(cl, so, consecutive);
+          SpiralRun& sr = runs[i];
+          sr.run = sim.Drive(c, poses[i], max_time, DeriveSeed(ctx.seed, 100 + i));
+          sr.obs = c.observations();
+          sr.recognised = c.recognised();
+          for (size_t k = 1; k < sr.run.steps.size(); ++k) {
+            sr.distance_m += (sr.run.steps[k].true_pose.translation() -
+                              sr.run.steps[k - 1].true_pose.translation()).norm();
+          }
+          sr.time_s = sr.run.steps.empty() ? 0.0 : sr.run.steps.back().time;
+          if (!sr.run.steps.empty()) {
+            sr.true_room = ClassIndex(spec, cl, sr.run.steps.back().true_pose.translation());
+          }
+          ++finished;
+        }
+      });
+    }
+    for (auto& th : pool) th.join();
+  }
+  progress.Update(finished.load());
+  progress.Finish();
+
+  size_t success = 0, recognised = 0, wrong = 0;
+  int collisions = 0;
+  std::vector<double> dist, time;
+  std::vector<double> col_dist, col_time, col_ok;
+  for (const SpiralRun& sr : runs) {
+    collisions += sr.run.collisions;
+    if (sr.recognised) {
+      ++recognised;
+      // Right when the recognised room is the one the robot is in, or, in a
+      // door zone, one of the rooms the doorway joins.
+      const Eigen::Vector2d p = sr.run.steps.back().true_pose.translation();
+      bool ok = sr.true_room == *sr.recognised;
+      if (!ok && spec.world.DoorAt(p)) {
+        for (int w : AcceptableRooms(spec.world, p)) {
+          if (spec.world.rooms[w].name == cl.room_names()[*sr.recognised]) ok = true;
+        }
+      }
+      if (ok) {
+        ++success;
+        dist.push_back(sr.distance_m);
+        time.push_back(sr.time_s);
+      } else {
+        ++wrong;
+      }
+    }
+    col_dist.push_back(sr.distance_m);
+    col_time.push_back(sr.time_s);
+    col_ok.push_back(sr.recognised ? (sr.true_room == *sr.recognised ? 1.0 : 0.0) : -1.0);
+  }
+  const double n = static_cast<double>(runs.size());
+  r.metrics["starts"] = runs.size();
+  r.metrics["success_rate"] = success / n;
+  r.metrics["recognised_rate"] = recognised / n;
+  r.metrics["wrong_rate"] = wrong / n;
+  r.metrics["collisions"] = collisions;
+  r.metrics["distance_to_recognition_m"] = ToJson(Summarize(dist));
+  r.metrics["time_to_recognition_s"] = ToJson(Summarize(time));
+  r.metrics["consecutive"] = consecutive;
+  r.metrics["unknown_threshold"] = cl.options().unknown_threshold;
+  io::WriteCsvColumns(ctx.Path("runs.csv"),
+                      {"start_x", "start_y", "start_theta", "distance_m", "time_s",
+                       "outcome(1 right, 0 wrong, -1 none)"},
+                      {[&] { std::vector<double> v; for (auto& p : poses) v.push_back(p.x); return v; }(),
+                       [&] { std::vector<double> v; for (auto& p : poses) v.push_back(p.y); return v; }(),
+                       [&] { std::vector<double> v; for (auto& p : poses) v.push_back(p.theta); return v; }(),
+                       col_dist, col_time, col_ok});
+
+  // A few runs on the map, coloured by the classifier's confidence.
+  io::RenderOptions ro;
+  ro.scale = 2;
+  ro.line_width = 2;
+  for (int k = 0; k < std::min<int>(figure_runs, static_cast<int>(runs.size())); ++k) {
+    const SpiralRun& sr = runs[k];
+    size_t o = 0;
+    for (size_t i = 1; i < sr.run.steps.size(); ++i) {
+      while (o + 1 < sr.obs.size() && sr.obs[o].time < sr.run.steps[i].time) ++o;
+      const double c = sr.obs.empty() ? 0.0 : sr.obs[o].result.confidence;
+      ro.trajectories.push_back({{sr.run.steps[i - 1].true_pose.translation(),
+                                  sr.run.steps[i].true_pose.translation()},
+                                 ConfidenceColor(c), ""});
+    }
+    ro.points.push_back(poses[k].translation());
+  }
+  const auto png = ctx.Path("spiral_runs.png");
+  io::WritePng(png.string(), io::RenderWorld(spec.world, ro));
+  r.figures.push_back({png,
+                       "Spiral searches from " + std::to_string(std::min<int>(figure_runs, runs.size())) +
+                           " unknown starts (squares) until a room is recognised, coloured by "
+                           "the classifier's confidence (red 0 to green 1). Thesis Fig 4.20.",
+                       true});
+  io::ReportTable tab = MakeTable("Spiral search with landmark recognition",
+                      {"starts", "success rate", "wrong", "not recognised", "collisions",
+                       "median distance (m)", "p95 distance (m)", "median time (s)"});
+  tab.rows.push_back({std::to_string(runs.size()), io::FormatNumber(success / n),
+                      std::to_string(wrong), std::to_string(runs.size() - recognised),
+                      std::to_string(collisions),
+                      io::FormatNumber(Summarize(dist).median),
+                      io::FormatNumber(Summarize(dist).p95),
+                      io::FormatNumber(Summarize(time).median)});
+  r.tables.push_back({tab, "runs.csv"});
+  r.targets.push_back({"/collisions", Comparison::kLessEqual, 0.0, "issue 5"});
+  r.targets.push_back({"/starts", Comparison::kGreaterEqual, 50.0, "issue 5 (>= 50 starts)"});
+  r.notes.push_back(
+      "The spiral takes its heading changes from odometry; neither the spiral nor the "
+      "recognition uses the map or the true pose. Success: the recognised room is the room "
+      "the robot is in when it stops (in a door zone: one the doorway joins).");
+  return r;
+}
+
+}  // namespace annloc

@@ -1,0 +1,40 @@
+#ifndef ANNLOC_IO_FANN_NET_IO_H_
+#define ANNLOC_IO_FANN_NET_IO_H_
+
+#include <filesystem>
+#include <string>
+
+#include "annloc/nn/network.h"
+
+namespace annloc::io {
+
+// FANN_FLO_2.1 .net files (what libfann 2.2's fann_save writes): layered,
+// shortcut and sparse networks, with or without scaling parameters. The
+// reader accepts keys in any order, CRLF line ends and extra whitespace, is
+// locale-independent, and rejects malformed, truncated or inconsistent files
+// (wrong counts, non-numbers, NaN/Inf, a neuron wired to itself or to a
+// later neuron, unknown activation numbers) with InputError "file:line: ...".
+// Fixed-point files (FANN_FIX_2.0) are rejected with a clear message.
+nn::Network ReadFannNet(const std::filesystem::path& path);
+nn::Network ParseFannNet(const std::string& text, const std::string& origin);
+nn::FannLayout ParseFannLayout(const std::string& text, const std::string& origin);
+
+// Writes byte for byte what fann_save writes for the same network (lossless:
+// weights and steepnesses as %.20e), atomically.
+//
+// SOFTMAX output layers (which FANN 2.2 does not have) are written as
+// FANN_FLO_2.1 with the output neurons LINEAR (0) and one extra last line,
+//   annloc_output_activation=SOFTMAX
+// after the connections. annloc reads it back as SOFTMAX; libfann 2.2
+// stops reading after the connections, so it loads the file unchanged as a
+// LINEAR-output net whose outputs are the logits s * net (the same argmax;
+// checked with fann_create_from_file / fann_run). Throws InputError for
+// SOFTMAX anywhere else (hidden layers, or mixed with other activations or
+// steepnesses in the output layer).
+void WriteFannNet(const std::filesystem::path& path, const nn::Network& net);
+std::string FormatFannNet(const nn::Network& net);
+std::string FormatFannLayout(const nn::FannLayout& layout);
+
+}  // namespace annloc::io
+
+#endif  // ANNLOC_IO_FANN_NET_IO_H_

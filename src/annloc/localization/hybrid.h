@@ -1,0 +1,106 @@
+#ifndef ANNLOC_LOCALIZATION_HYBRID_H_
+#define ANNLOC_LOCALIZATION_HYBRID_H_
+
+// Hybrid localization: MCL whose proposal mixes in particles drawn around an
+// absolute pose measurement (the neural network's scan -> pose estimate,
+// through PoseMeasurementSource) when the filter is uncertain or disagrees
+// with the measurement. This is sensor resetting localization (S. Lenser and
+// M. Veloso, "Sensor Resetting Localization for Poorly Modelled Mobile Robots",
+// ICRA 2000) with the network in place of the sensor-derived pose
+// distribution, and related to Mixture-MCL's dual proposal (Thrun, Fox,
+// Burgard & Dellaert, AIJ 128, 2001). It gives global localization and kidnap
+// recovery in a few scans with a tracking-size particle budget.
+//
+// At every filter update, after the motion update and before weighting, the
+// source is asked for a measurement z of the scan. If z is confident enough
+// and the filter is uncertain (its heaviest-cluster confidence is low or its
+// spread large, or the per-beam likelihood's fast average fell well below
+// the slow one) or z disagrees with the filter's estimate, a fraction of the
+// particles (chosen at random) is replaced by draws from N(z, R') with R' the
+// measurement covariance, scaled and floored. The sensor update then weights
+// old and new particles alike, so wrong proposals die at the next
+// resampling. (The injected particles are weighted by the scan they came
+// from: the same evidence counts twice for them, as in sensor resetting.)
+
+#include <string>
+
+#include "annloc/localization/mcl.h"
+
+namespace annloc {
+
+struct HybridOptions {
+  // The underlying filter. Defaults as MclOptions, but resampling at every
+  // update (nav2's resample_interval 1) and at most 2000 particles.
+  MclOptions mcl = [] {
+    MclOptions o;
+    o.resample_interval = 1;
+    o.max_particles = 2000;
+    return o;
+  }();
+  // Fraction of the particles replaced by proposals when triggered, (0, 1].
+  double proposal_fraction = 0.2;
+  // Measurements below this confidence are ignored, [0, 1].
+  double min_source_confidence = 0.5;
+  // "Uncertain": filter confidence below uncertain_confidence ([0, 1]), or
+  // position spread above uncertain_spread_m (m, > 0), or w_fast / w_slow
+  // below likelihood_ratio ([0, 1]; the averages use likelihood_alpha_slow
+  // < likelihood_alpha_fast, in (0, 1]).
+  double uncertain_confidence = 0.3;
+  double uncertain_spread_m = 0.5;
+  double likelihood_ratio = 0.7;
+  double likelihood_alpha_slow = 0.01;
+  double likelihood_alpha_fast = 0.3;
+  // "Disagrees": the measurement is farther than disagree_distance_m (m,
+  // > 0) or disagree_angle (rad, > 0) from the filter's estimate.
+  double disagree_distance_m = 1.0;
+  double disagree_angle = DegToRad(45.0);
+  // Proposal covariance = proposal_cov_scale (> 0) * R, with standard
+  // deviations at least min_proposal_stddev_xy (m, >= 0) and
+  // min_proposal_stddev_theta (rad, >= 0).
+  double proposal_cov_scale = 1.0;
+  double min_proposal_stddev_xy = 0.1;
+  double min_proposal_stddev_theta = DegToRad(5.0);
+
+  // Throws InputError naming the bad key ("hybrid: ...").
+  void Validate() const;
+};
+
+struct HybridStats {
+  long measurements = 0;
+  long injections = 0;
+  long injected_particles = 0;
+  // Why the last injection happened.
+  bool last_uncertain = false;
+  bool last_disagreed = false;
+};
+
+// The source must outlive the localizer. Thread-compatible.
+class HybridLocalizer : public MclLocalizer {
+ public:
+  HybridLocalizer(const OccupancyGrid& grid, const LaserOptions& laser,
+                  const HybridOptions& options, PoseMeasurementSource* source,
+                  std::shared_ptr<const DistanceMap> distance_map = nullptr);
+
+  std::string name() const override { return "hybrid"; }
+  void Reset(const Pose2D& initial, const Eigen::Matrix3d& cov) override;
+  void ResetGlobal() override;
+
+  const HybridOptions& hybrid_options() const { return hybrid_; }
+  const HybridStats& hybrid_stats() const { return hstats_; }
+
+ protected:
+  void BeforeMeasurement(const LaserScan& scan) override;
+
+ private:
+  HybridOptions hybrid_;
+  PoseMeasurementSource* source_;
+  HybridStats hstats_;
+  double w_slow_ = 0.0;
+  double w_fast_ = 0.0;
+  // Whether stats_.w_avg holds the likelihood of an update since the reset.
+  bool have_previous_ = false;
+};
+
+}  // namespace annloc
+
+#endif  // ANNLOC_LOCALIZATION_HYBRID_H_

@@ -1,0 +1,214 @@
+#include "annloc/localization/sensor_model.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "annloc/common/error.h"
+
+namespace annloc {
+namespace {
+
+double NormalPdf(double x, double sigma) {
+  return std::exp(-0.5 * x * x / (sigma * sigma)) / (std::sqrt(2 * kPi) * sigma);
+}
+double NormalCdf(double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); }
+
+void RequireNonNegative(double v, const char* key) {
+  Require(std::isfinite(v) && v >= 0,
+          std::string("sensor model: '") + key + "' must be >= 0");
+}
+
+}  // namespace
+
+void SensorModelOptions::Validate() const {
+  Require(max_beams >= 1 && max_beams <= 100000,
+          "sensor model: 'max_beams' must be in [1, 100000]");
+  Require(std::isfinite(z_hit) && z_hit > 0, "sensor model: 'z_hit' must be > 0");
+  RequireNonNegative(z_short, "z_short");
+  RequireNonNegative(z_max, "z_max");
+  RequireNonNegative(z_rand, "z_rand");
+  Require(std::isfinite(sigma_hit) && sigma_hit > 0,
+          "sensor model: 'sigma_hit' must be > 0");
+  Require(std::isfinite(lambda_short) && lambda_short > 0,
+          "sensor model: 'lambda_short' must be > 0");
+  Require(std::isfinite(max_distance) && max_distance > 0,
+          "sensor model: 'max_distance' must be > 0");
+  Require(std::isfinite(exponent) && exponent > 0 && exponent <= 1,
+          "sensor model: 'exponent' must be in (0, 1]");
+}
+
+std::vector<int> EvenBeamSubset(int beams, int max_beams) {
+  Require(beams >= 1 && max_beams >= 1, "beam subset: counts must be >= 1");
+  const int m = std::min(beams, max_beams);
+  std::vector<int> out(m);
+  for (int j = 0; j < m; ++j) {
+    out[j] = static_cast<int>(static_cast<int64_t>(j) * beams / m);
+  }
+  return out;
+}
+
+double LikelihoodFieldBeamProbability(double dist, const SensorModelOptions& o,
+                                      double max_range) {
+  return o.z_hit * NormalPdf(dist, o.sigma_hit) + o.z_rand / max_range;
+}
+
+double BeamModelProbability(double z, double z_star, const SensorModelOptions& o,
+                            double max_range) {
+  double p = 0.0;
+  if (z >= 0 && z <= max_range) {
+    const double eta = 1.0 / (NormalCdf((max_range - z_star) / o.sigma_hit) -
+                              NormalCdf(-z_star / o.sigma_hit));
+    p += o.z_hit * eta * NormalPdf(z - z_star, o.sigma_hit);
+  }
+  if (z >= 0 && z <= z_star && z_star > 0) {
+    const double eta = 1.0 / (1.0 - std::exp(-o.lambda_short * z_star));
+    p += o.z_short * eta * o.lambda_short * std::exp(-o.lambda_short * z);
+  }
+  if (z >= max_range) p += o.z_max;
+  if (z >= 0 && z < max_range) p += o.z_rand / max_range;
+  return p;
+}
+
+void PrepareScan(const LaserScan& scan, const LaserOptions& laser,
+                 const std::vector<int>& subset, PreparedScan* out) {
+  out->end_x.clear();
+  out->end_y.clear();
+  out->range.clear();
+  out->angle.clear();
+  out->mount = laser.mount;
+  out->max_range = laser.max_range;
+  out->used_beams = static_cast<int>(subset.size());
+  const double c = std::cos(laser.mount.theta), s = std::sin(laser.mount.theta);
+  // Compare in float: the laser stores max_range as a float.
+  const float max_f = static_cast<float>(laser.max_range);
+  for (int i : subset) {
+    const bool no_return = !(scan.ranges[i] < max_f);
+    const double r = no_return ? laser.max_range : scan.ranges[i];
+    const double a = scan.BeamAngle(i);
+    out->range.push_back(static_cast<float>(r));
+    out->angle.push_back(static_cast<float>(NormalizeAngle(a + laser.mount.theta)));
+    // Thrun Table 6.3 skips max-range readings (no return).
+    if (no_return) continue;
+    const double lx = r * std::cos(a), ly = r * std::sin(a);
+    out->end_x.push_back(static_cast<float>(laser.mount.x + c * lx - s * ly));
+    out->end_y.push_back(static_cast<float>(laser.mount.y + s * lx + c * ly));
+  }
+}
+
+LikelihoodField::LikelihoodField(const OccupancyGrid& grid,
+                                 const SensorModelOptions& options,
+                                 double max_range)
+    : options_(options) {
+  options_.Validate();
+  distance_map_ = std::make_shared<const DistanceMap>(grid, options.max_distance);
+  Build(grid, max_range);
+}
+
+LikelihoodField::LikelihoodField(const OccupancyGrid& grid,
+                                 std::shared_ptr<const DistanceMap> distance_map,
+                                 const SensorModelOptions& options,
+                                 double max_range)
+    : distance_map_(std::move(distance_map)), options_(options) {
+  options_.Validate();
+  Require(distance_map_ != nullptr, "likelihood field: no distance map");
+  Require(std::abs(distance_map_->resolution() - grid.resolution()) <
+              1e-9 * grid.resolution(),
+          "likelihood field: distance map 'resolution' " +
+              std::to_string(distance_map_->resolution()) + " m differs from the grid's " +
+              std::to_string(grid.resolution()) + " m");
+  Require(distance_map_->width() == grid.width() &&
+              distance_map_->height() == grid.height(),
+          "likelihood field: distance map size differs from the grid's "
+          "'width'/'height'");
+  Require(std::abs(distance_map_->max_distance() - options.max_distance) < 1e-9,
+          "likelihood field: distance map cap differs from 'max_distance'");
+  Build(grid, max_range);
+}
+
+void LikelihoodField::Build(const OccupancyGrid& grid, double max_range) {
+  Require(std::isfinite(max_range) && max_range > 0,
+          "likelihood field: laser 'max_range' must be > 0");
+  Require(!grid.empty(), "likelihood field: empty grid");
+  width_ = grid.width();
+  height_ = grid.height();
+  inv_resolution_ = static_cast<float>(1.0 / grid.resolution());
+  origin_inv_ = grid.origin().inverse();
+  const std::vector<float>& d = distance_map_->data();
+  table_.resize(d.size());
+  for (size_t i = 0; i < d.size(); ++i) {
+    table_[i] = static_cast<float>(
+        std::log(LikelihoodFieldBeamProbability(d[i], options_, max_range)));
+  }
+  log_off_map_ = static_cast<float>(std::log(
+      LikelihoodFieldBeamProbability(options_.max_distance, options_, max_range)));
+}
+
+double LikelihoodField::PointLogLikelihood(const Eigen::Vector2d& p) const {
+  const Eigen::Vector2d g = origin_inv_ * p;
+  const double fx = g.x() * inv_resolution_, fy = g.y() * inv_resolution_;
+  if (fx >= 0 && fy >= 0 && fx < width_ && fy < height_) {
+    return table_[static_cast<size_t>(fy) * width_ + static_cast<size_t>(fx)];
+  }
+  return log_off_map_;
+}
+
+double LikelihoodField::ScanLogLikelihood(const Pose2D& pose,
+                                          const PreparedScan& scan) const {
+  const Pose2D g = ToGridFrame(pose);
+  const float x = static_cast<float>(g.x), y = static_cast<float>(g.y);
+  const float c = static_cast<float>(std::cos(g.theta));
+  const float s = static_cast<float>(std::sin(g.theta));
+  double out = 0.0;
+  ScanLogLikelihoodGrid(&x, &y, &c, &s, 1, scan, &out);
+  return out;
+}
+
+void LikelihoodField::ScanLogLikelihoodGrid(const float* gx, const float* gy,
+                                            const float* gc, const float* gs,
+                                            size_t n, const PreparedScan& scan,
+                                            double* out) const {
+  const size_t m = scan.end_x.size();
+  const float* ex = scan.end_x.data();
+  const float* ey = scan.end_y.data();
+  const float inv = inv_resolution_;
+  const float w = static_cast<float>(width_), h = static_cast<float>(height_);
+  const float* table = table_.data();
+  const int width = width_;
+  for (size_t i = 0; i < n; ++i) {
+    const float x = gx[i] * inv, y = gy[i] * inv;
+    const float c = gc[i] * inv, s = gs[i] * inv;
+    float sum = 0.0f;
+    for (size_t k = 0; k < m; ++k) {
+      const float px = x + c * ex[k] - s * ey[k];
+      const float py = y + s * ex[k] + c * ey[k];
+      if (px >= 0.0f && py >= 0.0f && px < w && py < h) {
+        sum += table[static_cast<int>(py) * width + static_cast<int>(px)];
+      } else {
+        sum += log_off_map_;
+      }
+    }
+    out[i] = sum;
+  }
+}
+
+double BeamModelScanLogLikelihood(const RayCaster& caster, const Pose2D& pose,
+                                  const PreparedScan& scan,
+                                  const SensorModelOptions& options) {
+  const Pose2D sensor = pose * scan.mount;
+  const Eigen::Vector2d origin = sensor.translation();
+  double sum = 0.0;
+  for (size_t k = 0; k < scan.range.size(); ++k) {
+    // scan.angle already includes the mount's rotation.
+    const double a = pose.theta + scan.angle[k];
+    const double z_star =
+        caster.CastDir(origin, std::cos(a), std::sin(a), scan.max_range);
+    const double z = scan.range[k] >= static_cast<float>(scan.max_range)
+                         ? scan.max_range
+                         : static_cast<double>(scan.range[k]);
+    sum += std::log(BeamModelProbability(z, z_star, options, scan.max_range));
+  }
+  return sum;
+}
+
+}  // namespace annloc

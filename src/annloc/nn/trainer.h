@@ -1,0 +1,188 @@
+#ifndef ANNLOC_NN_TRAINER_H_
+#define ANNLOC_NN_TRAINER_H_
+
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "annloc/common/random.h"
+#include "annloc/nn/network.h"
+#include "annloc/nn/train_data.h"
+
+namespace annloc::nn {
+
+// Training algorithms. 0..4 are FANN's (fann_train_enum) with FANN's update
+// rules; 5..7 are annloc's.
+enum class Algorithm : int {
+  kIncremental = 0,  // per-sample back-propagation with momentum
+  kBatch = 1,        // full-batch gradient step, lr / num_data
+  kRprop = 2,        // FANN's iRPROP- (moves +step on a zeroed slope; issue #85)
+  kQuickprop = 3,    // Fahlman (1988), as fann_update_weights_quickprop
+  kSarprop = 4,      // Treadgold & Gedeon (1998), as fann_update_weights_sarprop
+  kIrpropMinus = 5,  // textbook iRPROP- (Igel & Huesken 2000): no move on sign change
+  kIrpropPlus = 6,   // iRPROP+ (Igel & Huesken 2000): weight backtracking
+  kAdam = 7,         // Kingma & Ba (2015) on the mean gradient
+};
+inline constexpr int kNumAlgorithms = 8;
+
+// CLI names: incremental, batch, rprop, quickprop, sarprop, irprop-, irprop+, adam.
+std::string_view AlgorithmName(Algorithm a);
+std::optional<Algorithm> AlgorithmFromName(std::string_view name);
+std::span<const Algorithm> AllAlgorithms();
+
+enum class ErrorFunction : int { kLinear = 0, kTanh = 1 };  // fann_errorfunc_enum
+enum class StopFunction : int { kMse = 0, kBit = 1 };       // fann_stopfunc_enum
+
+struct TrainerOptions {
+  Algorithm algorithm = Algorithm::kRprop;
+  // FANN's default TANH error function e = ln((1+d)/(1-d)), d the (halved
+  // for symmetric outputs) difference; ignored for SOFTMAX outputs, which
+  // always use cross-entropy.
+  ErrorFunction error_function = ErrorFunction::kTanh;
+  StopFunction stop_function = StopFunction::kMse;
+  int max_epochs = 1000;       // epochs per Train() call, >= 0
+  float desired_error = 0.0f;  // FANN MSE (or bit-fail count) to stop at, >= 0
+  float bit_fail_limit = 0.35f;  // |d| at or above this is a failed bit, > 0
+  float learning_rate = 0.7f;    // incremental, batch, quickprop; > 0
+  float learning_momentum = 0.0f;  // incremental only; [0, 1)
+  float rprop_increase_factor = 1.2f;  // > 1
+  float rprop_decrease_factor = 0.5f;  // (0, 1)
+  float rprop_delta_min = 0.0f;        // >= 0
+  float rprop_delta_max = 50.0f;       // > delta_min
+  float rprop_delta_zero = 0.1f;       // initial step, > 0
+  float quickprop_decay = -0.0001f;    // <= 0
+  float quickprop_mu = 1.75f;          // > 0
+  float sarprop_weight_decay_shift = -6.644f;
+  float sarprop_step_error_threshold_factor = 0.1f;
+  float sarprop_step_error_shift = 1.385f;
+  float sarprop_temperature = 0.015f;
+  float adam_learning_rate = 0.001f;  // > 0
+  float adam_beta1 = 0.9f;            // [0, 1)
+  float adam_beta2 = 0.999f;          // [0, 1)
+  float adam_epsilon = 1e-8f;         // > 0
+  // Shuffle the sample order each epoch (incremental training and FANN-order
+  // mode; the batch gradient does not depend on the order).
+  bool shuffle = false;
+  uint64_t seed = 1;  // shuffling and SARPROP's random steps
+  // Optional source of U[0, 1] draws for SARPROP's random step (FANN uses
+  // rand() / RAND_MAX; a test can pass exactly that to reproduce libfann).
+  // Empty: draws from the trainer's own Rng seeded with 'seed'.
+  std::function<float()> sarprop_uniform;
+  int threads = 1;    // worker threads over sample blocks, [1, 256]
+  // FANN-exact mode: every sample processed in order with FANN's own float
+  // arithmetic and summation order (slow; for verification against libfann).
+  // The default fast path uses blocked matrix products, whose different
+  // rounding makes trajectories close but not bit-identical.
+  bool fann_order = false;
+
+  void Validate() const;
+  // FANN's parameters as stored in a .net file.
+  static TrainerOptions FromFannParams(const FannParams& p);
+};
+
+// Error of a network on a data set. mse_fann is FANN's MSE (errors of
+// symmetric outputs halved before squaring, so 1/4 of the usual for tanh);
+// mse is the conventional mean over all outputs of (target - output)^2.
+struct TestResult {
+  double mse_fann = 0;
+  double mse = 0;
+  long bit_fail = 0;
+};
+TestResult Evaluate(const Network& net, const TrainData& data, float bit_fail_limit = 0.35f);
+
+struct EpochStats {
+  int epoch = 0;  // 1-based, counted over the trainer's life
+  // Training error measured during the epoch with the weights from before
+  // its update (what fann_train_epoch returns).
+  double mse_fann = 0, mse = 0;
+  long bit_fail = 0;
+  // Error on the validation set after the update (NaN without one).
+  double test_mse_fann = std::numeric_limits<double>::quiet_NaN();
+  double test_mse = std::numeric_limits<double>::quiet_NaN();
+};
+
+struct TrainResult {
+  std::vector<EpochStats> curve;
+  int best_epoch = 0;  // lowest validation FANN MSE (training MSE without validation)
+  double best_mse_fann = std::numeric_limits<double>::infinity();
+  // Weights at best_epoch (only when a validation set was given).
+  std::optional<Network> best_network;
+  bool reached_desired_error = false;
+  bool stopped_by_callback = false;
+};
+
+// Trains a copy of a network. A Trainer owns all of its state (weights,
+// steps, previous slopes, epoch counters, random engine); different Trainers
+// may run concurrently. Results are deterministic for given options (seed,
+// threads) and data.
+class ThreadPool;
+
+class Trainer {
+ public:
+  using Callback = std::function<bool(const EpochStats&)>;  // false stops
+
+  Trainer(Network net, TrainerOptions options);
+  ~Trainer();
+  Trainer(Trainer&&) noexcept;
+  Trainer& operator=(Trainer&&) noexcept;
+
+  // One epoch over 'data' (like fann_train_epoch). Throws InputError if the
+  // data's widths do not match the network or it is empty.
+  EpochStats TrainEpoch(const TrainData& data);
+  // Up to options.max_epochs epochs; stops at the desired error, or when the
+  // callback returns false. 'validation' may be null.
+  TrainResult Train(const TrainData& data, const TrainData* validation = nullptr,
+                    const Callback& callback = {});
+
+  // FANN's slopes (-dE/dw summed over the data, E the training error
+  // function) at the current weights, without training; for gradient checks.
+  std::vector<MatrixRM> Slopes(const TrainData& data);
+
+  const Network& network() const { return net_; }
+  Network TakeNetwork() { return std::move(net_); }
+  const TrainerOptions& options() const { return options_; }
+  int epoch() const { return epoch_; }
+
+  // Training state (steps, previous slopes/steps, Adam moments, epoch
+  // counters, random engine) as text. Saving after epoch k, then loading it
+  // into a Trainer built from the network saved at epoch k, continues
+  // exactly as the uninterrupted run would.
+  std::string SaveState() const;
+  // Throws InputError if the state does not fit this network/algorithm.
+  void LoadState(const std::string& state);
+
+ private:
+  struct Workspace;
+  void CheckData(const TrainData& data) const;
+  void BatchGradient(const TrainData& data, EpochStats& stats);
+  void SampleGradient(const TrainData& data, EpochStats& stats);
+  void FannExactEpoch(const TrainData& data, EpochStats& stats, bool update);
+  void UpdateWeights(size_t num_data, double mse_fann);
+  const std::vector<Activation>& out_activations() const {
+    return net_.layers_.back().activation;
+  }
+
+  Network net_;
+  TrainerOptions options_;
+  int epoch_ = 0;
+  int sarprop_epoch_ = 0;
+  double prev_mse_ = std::numeric_limits<double>::infinity();  // iRPROP+
+  Rng rng_;
+  // Per layer, shaped like the weights.
+  std::vector<MatrixRM> slopes_, prev_slopes_, prev_steps_, moment2_;
+  std::vector<Workspace> workspaces_;
+  // Workers for BatchGradient (threads > 1), created once per Trainer.
+  std::unique_ptr<ThreadPool> pool_;
+  std::vector<uint32_t> order_;
+  std::vector<float> exact_values_, exact_sums_, exact_errors_;
+};
+
+}  // namespace annloc::nn
+
+#endif  // ANNLOC_NN_TRAINER_H_

@@ -1,0 +1,293 @@
+#include "annloc/nn/trainer.h"
+
+#include <cmath>
+#include <vector>
+
+#include "annloc/common/error.h"
+#include "gtest/gtest.h"
+
+namespace annloc::nn {
+namespace {
+
+TrainData Xor(bool symmetric) {
+  TrainData d;
+  const float lo = symmetric ? -1.0f : 0.0f;
+  for (int a = 0; a < 2; ++a) {
+    for (int b = 0; b < 2; ++b) {
+      d.Add(std::vector<float>{a ? 1.0f : lo, b ? 1.0f : lo},
+            std::vector<float>{(a ^ b) ? 1.0f : lo});
+    }
+  }
+  return d;
+}
+
+TrainData Random(uint64_t seed, size_t rows, int nin, int nout, float lo, float hi) {
+  Rng rng(seed);
+  TrainData d;
+  d.num_inputs = nin;
+  d.num_outputs = nout;
+  for (size_t i = 0; i < rows * nin; ++i) d.inputs.push_back(static_cast<float>(Uniform(rng, -1, 1)));
+  for (size_t i = 0; i < rows * nout; ++i) d.outputs.push_back(static_cast<float>(Uniform(rng, lo, hi)));
+  return d;
+}
+
+Network Make(std::vector<int> layers, Activation hidden, Activation out, uint64_t seed,
+             Topology t = Topology::kLayered, float rate = 1.0f, float hs = 0.5f,
+             float os = 0.5f, float w = 0.5f) {
+  NetworkOptions o;
+  o.layers = std::move(layers);
+  o.hidden_activation = hidden;
+  o.output_activation = out;
+  o.hidden_steepness = hs;
+  o.output_steepness = os;
+  o.topology = t;
+  o.connection_rate = rate;
+  o.init_min = -w;
+  o.init_max = w;
+  Rng rng(seed);
+  return Network::Create(o, rng);
+}
+
+// Loss whose negative gradient FANN's slopes are for non-symmetric outputs
+// and the LINEAR error function: E = 1/2 sum (t - y)^2; with SOFTMAX outputs
+// the cross-entropy -sum t log y.
+double Loss(const Network& n, const TrainData& d) {
+  double e = 0;
+  std::vector<float> y(n.num_outputs());
+  const bool softmax = n.output_activation() == Activation::kSoftmax;
+  for (size_t i = 0; i < d.size(); ++i) {
+    n.Run(d.input(i), y);
+    for (int k = 0; k < n.num_outputs(); ++k) {
+      const double t = d.output(i)[k];
+      e += softmax ? -t * std::log(static_cast<double>(y[k])) : 0.5 * (t - y[k]) * (t - y[k]);
+    }
+  }
+  return e;
+}
+
+void GradientCheck(Network net, const TrainData& d, double tol, const std::string& what) {
+  TrainerOptions o;
+  o.error_function = ErrorFunction::kLinear;
+  Trainer tr(net, o);
+  const auto slopes = tr.Slopes(d);
+  for (size_t li = 0; li < net.layers().size(); ++li) {
+    const auto& l = net.layers()[li];
+    for (int j = 0; j < l.weights.rows(); ++j) {
+      for (int c = 0; c < l.weights.cols(); ++c) {
+        if (l.mask.size() > 0 && l.mask(j, c) == 0) continue;
+        const float w0 = l.weights(j, c);
+        const float h = 1e-2f;
+        net.mutable_weights(static_cast<int>(li) + 1)(j, c) = w0 + h;
+        const double ep = Loss(net, d);
+        net.mutable_weights(static_cast<int>(li) + 1)(j, c) = w0 - h;
+        const double em = Loss(net, d);
+        net.mutable_weights(static_cast<int>(li) + 1)(j, c) = w0;
+        const double numeric = -(ep - em) / (2.0 * h);
+        EXPECT_NEAR(slopes[li](j, c), numeric, tol * (1 + std::fabs(numeric)))
+            << what << " layer " << li << " (" << j << "," << c << ")";
+      }
+    }
+  }
+}
+
+TEST(TrainerTest, NamesRoundTrip) {
+  for (Algorithm a : AllAlgorithms()) EXPECT_EQ(AlgorithmFromName(AlgorithmName(a)), a);
+  EXPECT_EQ(AllAlgorithms().size(), 8u);
+  EXPECT_EQ(AlgorithmFromName("FANN_TRAIN_RPROP"), Algorithm::kRprop);
+  EXPECT_FALSE(AlgorithmFromName("sgd").has_value());
+  TrainerOptions o;  // FANN's defaults
+  EXPECT_EQ(o.algorithm, Algorithm::kRprop);
+  EXPECT_EQ(o.error_function, ErrorFunction::kTanh);
+  EXPECT_FLOAT_EQ(o.learning_rate, 0.7f);
+  EXPECT_FLOAT_EQ(o.rprop_delta_max, 50.0f);
+  EXPECT_FLOAT_EQ(o.quickprop_mu, 1.75f);
+  EXPECT_FLOAT_EQ(o.sarprop_temperature, 0.015f);
+}
+
+// Backprop slopes equal -dE/dw numerically, for every trainable hidden
+// activation (steepness 1, where FANN's derivatives are exact), every
+// topology, and a linear output.
+TEST(TrainerTest, GradientCheckEveryActivationAndTopology) {
+  const TrainData d = Random(11, 6, 3, 2, -0.8f, 0.8f);
+  for (Activation a : AllActivations()) {
+    if (!IsTrainable(a) || a == Activation::kSoftmax || a == Activation::kSigmoidStepwise ||
+        a == Activation::kSigmoidSymmetricStepwise || a == Activation::kLinearPiece ||
+        a == Activation::kLinearPieceSymmetric || a == Activation::kRelu ||
+        a == Activation::kLeakyRelu) {
+      continue;  // piecewise functions: kinks make central differences unreliable
+    }
+    for (auto [t, rate] : {std::pair{Topology::kLayered, 1.0f},
+                           std::pair{Topology::kShortcut, 1.0f},
+                           std::pair{Topology::kLayered, 0.6f}}) {
+      Network n = Make({3, 4, 3, 2}, a, Activation::kLinear, 5, t, rate, 1.0f, 1.0f, 0.3f);
+      GradientCheck(n, d, 3e-3, std::string(ActivationName(a)));
+    }
+  }
+  // Sigmoid outputs with FANN's default steepness 0.5.
+  const TrainData d01 = Random(12, 6, 3, 2, 0.2f, 0.8f);
+  GradientCheck(Make({3, 4, 2}, Activation::kSigmoidSymmetric, Activation::kSigmoid, 6),
+                d01, 3e-3, "sigmoid out");
+}
+
+TEST(TrainerTest, GradientCheckSoftmaxCrossEntropy) {
+  TrainData d = Random(13, 8, 4, 3, 0, 1);
+  for (size_t i = 0; i < d.size(); ++i) {  // one-hot targets
+    for (int k = 0; k < 3; ++k) d.outputs[i * 3 + k] = (static_cast<int>(i) % 3 == k) ? 1.0f : 0.0f;
+  }
+  Network n = Make({4, 5, 3}, Activation::kSigmoidSymmetric, Activation::kSoftmax, 7,
+                   Topology::kLayered, 1.0f, 0.5f, 1.0f);
+  GradientCheck(n, d, 3e-3, "softmax");
+}
+
+TEST(TrainerTest, EveryAlgorithmLearnsXor) {
+  for (Algorithm a : AllAlgorithms()) {
+    TrainerOptions o;
+    o.algorithm = a;
+    o.max_epochs = a == Algorithm::kAdam ? 3000 : 1000;
+    o.desired_error = 0.01f;
+    if (a == Algorithm::kBatch || a == Algorithm::kIncremental) o.error_function = ErrorFunction::kLinear;
+    if (a == Algorithm::kAdam) o.adam_learning_rate = 0.05f;
+    if (a == Algorithm::kIncremental) o.learning_rate = 0.3f;
+    double best = 1;
+    for (uint64_t seed = 1; seed <= 5 && best > 0.01; ++seed) {
+      o.seed = seed;
+      Trainer tr(Make({2, 4, 1}, Activation::kSigmoidSymmetric, Activation::kSigmoidSymmetric,
+                      seed, Topology::kLayered, 1, 0.5f, 0.5f, 0.5f),
+                 o);
+      const TrainResult r = tr.Train(Xor(true));
+      best = std::min(best, Evaluate(tr.network(), Xor(true)).mse_fann);
+      if (r.reached_desired_error) {
+        EXPECT_LE(r.curve.back().mse_fann, 0.01);
+      }
+    }
+    EXPECT_LT(best, 0.02) << AlgorithmName(a);
+  }
+}
+
+TEST(TrainerTest, RpropFirstStepIsFannsAndTextbookDiffers) {
+  const TrainData d = Xor(true);
+  const Network n = Make({2, 3, 1}, Activation::kSigmoidSymmetric, Activation::kSigmoidSymmetric, 3);
+  for (Algorithm a : {Algorithm::kRprop, Algorithm::kIrpropMinus}) {
+    TrainerOptions o;
+    o.algorithm = a;
+    Trainer tr(n, o);
+    tr.TrainEpoch(d);
+    const float expected = a == Algorithm::kRprop ? 0.12f : 0.1f;  // FANN: max(0.1)*1.2
+    const auto& w0 = n.layers()[0].weights;
+    const auto& w1 = tr.network().layers()[0].weights;
+    for (Eigen::Index i = 0; i < w0.size(); ++i) {
+      EXPECT_NEAR(std::fabs(w1.data()[i] - w0.data()[i]), expected, 1e-6) << AlgorithmName(a);
+    }
+  }
+}
+
+TEST(TrainerTest, DeterministicAndThreadsAgree) {
+  const TrainData d = Random(21, 1000, 12, 3, -0.9f, 0.9f);
+  const Network n = Make({12, 10, 3}, Activation::kSigmoidSymmetric, Activation::kSigmoidSymmetric, 4);
+  TrainerOptions o;
+  o.max_epochs = 20;
+  Trainer a(n, o), b(n, o);
+  o.threads = 2;
+  Trainer c(n, o);
+  const auto ra = a.Train(d), rb = b.Train(d), rc = c.Train(d);
+  for (int e = 0; e < 20; ++e) {
+    EXPECT_EQ(ra.curve[e].mse_fann, rb.curve[e].mse_fann);
+    EXPECT_NEAR(ra.curve[e].mse_fann, rc.curve[e].mse_fann, 1e-4 * ra.curve[e].mse_fann);
+  }
+}
+
+TEST(TrainerTest, ResumeEqualsContinuing) {
+  const TrainData d = Random(22, 64, 5, 2, -0.9f, 0.9f);
+  const Network n = Make({5, 6, 2}, Activation::kSigmoidSymmetric, Activation::kSigmoidSymmetric, 8);
+  for (Algorithm a : AllAlgorithms()) {
+    TrainerOptions o;
+    o.algorithm = a;
+    o.max_epochs = 10;
+    o.shuffle = true;
+    if (a == Algorithm::kIncremental) o.learning_momentum = 0.3f;
+    Trainer full(n, o);
+    full.Train(d);
+    const auto r_full = full.Train(d);
+    Trainer first(n, o);
+    first.Train(d);
+    const std::string state = first.SaveState();
+    Trainer resumed(first.network(), o);
+    resumed.LoadState(state);
+    const auto r_res = resumed.Train(d);
+    ASSERT_EQ(r_full.curve.size(), r_res.curve.size());
+    for (size_t e = 0; e < r_full.curve.size(); ++e) {
+      EXPECT_EQ(r_full.curve[e].mse_fann, r_res.curve[e].mse_fann) << AlgorithmName(a);
+      EXPECT_EQ(r_full.curve[e].epoch, r_res.curve[e].epoch);
+    }
+    // Without the state, RPROP restarts from delta_zero (FANN issue #102).
+    if (a == Algorithm::kRprop) {
+      Trainer fresh(first.network(), o);
+      EXPECT_NE(fresh.Train(d).curve.back().mse_fann, r_full.curve.back().mse_fann);
+    }
+  }
+  Trainer t(n, TrainerOptions{});
+  EXPECT_THROW(t.LoadState("garbage"), InputError);
+  TrainerOptions q;
+  q.algorithm = Algorithm::kQuickprop;
+  Trainer tq(n, q);
+  EXPECT_THROW(tq.LoadState(t.SaveState()), InputError);
+}
+
+TEST(TrainerTest, ValidationTracksBestEpochAndStops) {
+  const TrainData d = Random(23, 40, 4, 1, -0.9f, 0.9f);
+  const TrainData v = Random(24, 40, 4, 1, -0.9f, 0.9f);
+  TrainerOptions o;
+  o.max_epochs = 200;
+  Trainer tr(Make({4, 12, 1}, Activation::kSigmoidSymmetric, Activation::kSigmoidSymmetric, 9), o);
+  const TrainResult r = tr.Train(d, &v);
+  ASSERT_EQ(r.curve.size(), 200u);
+  double best = 1e9;
+  int best_epoch = 0;
+  for (const auto& s : r.curve) {
+    if (s.test_mse_fann < best) {
+      best = s.test_mse_fann;
+      best_epoch = s.epoch;
+    }
+    EXPECT_NEAR(s.mse, 4 * s.mse_fann, 1e-9 + 1e-6 * s.mse);  // tanh outputs: FANN MSE = 1/4
+  }
+  EXPECT_EQ(r.best_epoch, best_epoch);
+  ASSERT_TRUE(r.best_network.has_value());
+  EXPECT_NEAR(Evaluate(*r.best_network, v).mse_fann, best, 1e-9);
+
+  // Desired error and bit-fail stops; callback stop.
+  TrainerOptions s;
+  s.max_epochs = 2000;
+  s.desired_error = 0.01f;
+  Trainer t2(Make({2, 4, 1}, Activation::kSigmoidSymmetric, Activation::kSigmoidSymmetric, 2), s);
+  const TrainResult r2 = t2.Train(Xor(true));
+  EXPECT_TRUE(r2.reached_desired_error);
+  EXPECT_LE(r2.curve.back().mse_fann, 0.01);
+  EXPECT_LT(r2.curve.size(), 2000u);
+  s.stop_function = StopFunction::kBit;
+  s.desired_error = 0;
+  Trainer t3(Make({2, 4, 1}, Activation::kSigmoidSymmetric, Activation::kSigmoidSymmetric, 2), s);
+  const TrainResult r3 = t3.Train(Xor(true));
+  EXPECT_TRUE(r3.reached_desired_error);
+  EXPECT_EQ(r3.curve.back().bit_fail, 0);
+  Trainer t4(Make({2, 4, 1}, Activation::kSigmoidSymmetric, Activation::kSigmoidSymmetric, 2), s);
+  int calls = 0;
+  const TrainResult r4 = t4.Train(Xor(true), nullptr, [&](const EpochStats&) { return ++calls < 5; });
+  EXPECT_TRUE(r4.stopped_by_callback);
+  EXPECT_EQ(r4.curve.size(), 5u);
+}
+
+TEST(TrainerTest, RejectsMismatchedDataAndUntrainableNets) {
+  Trainer tr(Make({2, 3, 1}, Activation::kSigmoidSymmetric, Activation::kSigmoidSymmetric, 1), {});
+  TrainData bad = Random(1, 4, 3, 1, 0, 1);
+  EXPECT_THROW(tr.TrainEpoch(bad), InputError);
+  EXPECT_THROW(tr.TrainEpoch(TrainData{}), InputError);
+  EXPECT_THROW(Trainer(Make({2, 3, 1}, Activation::kThreshold, Activation::kLinear, 1), {}),
+               InputError);
+  TrainerOptions o;
+  o.threads = 0;
+  EXPECT_THROW(Trainer(Make({2, 3, 1}, Activation::kLinear, Activation::kLinear, 1), o),
+               InputError);
+}
+
+}  // namespace
+}  // namespace annloc::nn

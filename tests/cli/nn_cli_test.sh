@@ -1,0 +1,194 @@
+#!/usr/bin/env bash
+# End-to-end test of `annloc nn train|test|run|info`.
+# Usage: nn_cli_test.sh /path/to/annloc
+# Registered by tests/CMakeLists.txt as:
+#   add_test(NAME cli.nn COMMAND bash ${PROJECT_SOURCE_DIR}/tests/cli/nn_cli_test.sh
+#            $<TARGET_FILE:annloc>)
+# Exits non-zero with a message on the first failed check.
+set -uo pipefail
+
+ANNLOC=${1:?usage: nn_cli_test.sh ANNLOC_BINARY}
+WORK=$(mktemp -d "${TMPDIR:-/tmp}/annloc_nn_cli.XXXXXX")
+trap 'rm -rf "$WORK"' EXIT
+cd "$WORK"
+
+fail() { echo "FAIL: $*" >&2; exit 1; }
+pass() { echo "ok: $*"; }
+# run EXPECTED_RC CMD...: runs CMD with stdout/stderr captured in out/err.
+run() {
+  local want=$1; shift
+  "$@" >out 2>err
+  local rc=$?
+  [ "$rc" -eq "$want" ] || { cat err >&2; fail "'$*' exited $rc, expected $want"; }
+}
+
+# XOR with +-1 targets (FANN's examples/xor.data), repeated so it trains.
+{
+  echo "8 2 1"
+  for r in 1 2; do
+    printf -- '-1 -1 \n-1 \n-1 1 \n1 \n1 -1 \n1 \n1 1 \n-1 \n'
+  done
+} > xor.data
+
+# --- train ---------------------------------------------------------------
+run 0 "$ANNLOC" nn train xor.data -o xor.net --layers 2,4,1 \
+  --hidden-activation SIGMOID_SYMMETRIC --output-activation SIGMOID_SYMMETRIC \
+  --epochs 300 --seed 3
+[ -s xor.net ] || fail "train wrote no network"
+head -n1 xor.net | grep -qx 'FANN_FLO_2.1' || fail "network is not FANN_FLO_2.1"
+grep -q '^layer_sizes=3 5 2 $' xor.net || fail "layer_sizes line wrong"
+grep -qE '^epochs [0-9]+ ' out || fail "train summary missing: $(cat out)"
+grep -q 'seed 3' err || fail "seed not logged on stderr"
+# Progress line only on a terminal: stderr is a file here, so no redraws.
+if grep -q $'\r' err; then fail "progress line drawn although stderr is not a terminal"; fi
+[ "$(wc -l < err)" -le 2 ] || fail "unexpected stderr output: $(cat err)"
+# MSE curve next to the network: CSV always, PNG when gnuplot is available.
+[ -s xor.csv ] || fail "no xor.csv curve"
+head -n1 xor.csv | grep -q 'epoch' || fail "curve CSV has no header"
+# One row per epoch trained (training may stop early at the desired error).
+trained=$(sed -nE 's/^epochs ([0-9]+) .*/\1/p' out)
+[ -n "$trained" ] && [ "$trained" -ge 1 ] || fail "no epoch count in: $(cat out)"
+[ "$(($(wc -l < xor.csv)))" -ge "$trained" ] || fail "curve CSV has fewer than $trained rows"
+if command -v gnuplot >/dev/null; then
+  [ -s xor.png ] || fail "gnuplot available but no xor.png"
+  head -c 8 xor.png | od -An -c | grep -q 'P   N   G' || fail "xor.png is not a PNG"
+fi
+pass "train"
+
+# Same seed, same result.
+run 0 "$ANNLOC" nn train xor.data -o xor2.net --layers 2,4,1 \
+  --hidden-activation SIGMOID_SYMMETRIC --output-activation SIGMOID_SYMMETRIC \
+  --epochs 300 --seed 3
+cmp -s xor.net xor2.net || fail "same seed gave a different network"
+pass "deterministic"
+
+# --- test --json -----------------------------------------------------------
+run 0 "$ANNLOC" nn test xor.net xor.data --json
+python3 - out <<'PY' || fail "test --json output is not the expected JSON: $(cat out)"
+import json, sys
+r = json.load(open(sys.argv[1]))
+assert set(r) >= {"mse_fann", "mse", "bit_fail"}, r
+assert 0 <= r["mse_fann"] < 0.05 and abs(r["mse"] - 4 * r["mse_fann"]) < 1e-6 + 1e-4 * r["mse"], r
+assert r["bit_fail"] == 0, r
+PY
+run 0 "$ANNLOC" nn test xor.net xor.data
+grep -q 'MSE (conventional)' out || fail "plain test output"
+pass "test"
+
+# --- run -o ------------------------------------------------------------------
+run 0 "$ANNLOC" nn run xor.net xor.data -o outputs.txt
+[ "$(wc -l < outputs.txt)" -eq 8 ] || fail "run wrote $(wc -l < outputs.txt) lines, expected 8"
+python3 - outputs.txt <<'PY' || fail "run outputs do not solve XOR: $(cat outputs.txt)"
+import sys
+ys = [float(l) for l in open(sys.argv[1])]
+want = [-1, 1, 1, -1] * 2
+assert all(abs(y - t) < 0.5 for y, t in zip(ys, want)), ys
+PY
+pass "run"
+
+# --- info --------------------------------------------------------------------
+run 0 "$ANNLOC" nn info xor.net
+grep -q '^layers: 2 4 1$' out || fail "info: $(cat out)"
+grep -q 'SIGMOID_SYMMETRIC' out || fail "info lacks the activation"
+pass "info"
+
+# --- --init NET --epochs 0 saves back byte-identically (FANN-written net) ----
+cat > fann_xor.net <<'NET'
+FANN_FLO_2.1
+num_layers=3
+learning_rate=0.700000
+connection_rate=1.000000
+network_type=0
+learning_momentum=0.000000
+training_algorithm=2
+train_error_function=1
+train_stop_function=0
+cascade_output_change_fraction=0.010000
+quickprop_decay=-0.000100
+quickprop_mu=1.750000
+rprop_increase_factor=1.200000
+rprop_decrease_factor=0.500000
+rprop_delta_min=0.000000
+rprop_delta_max=50.000000
+rprop_delta_zero=0.100000
+cascade_output_stagnation_epochs=12
+cascade_candidate_change_fraction=0.010000
+cascade_candidate_stagnation_epochs=12
+cascade_max_out_epochs=150
+cascade_min_out_epochs=50
+cascade_max_cand_epochs=150
+cascade_min_cand_epochs=50
+cascade_num_candidate_groups=2
+bit_fail_limit=3.49999994039535522461e-01
+cascade_candidate_limit=1.00000000000000000000e+03
+cascade_weight_multiplier=4.00000005960464477539e-01
+cascade_activation_functions_count=10
+cascade_activation_functions=3 5 7 8 10 11 14 15 16 17 
+cascade_activation_steepnesses_count=4
+cascade_activation_steepnesses=2.50000000000000000000e-01 5.00000000000000000000e-01 7.50000000000000000000e-01 1.00000000000000000000e+00 
+layer_sizes=3 4 2 
+scale_included=0
+neurons (num_inputs, activation_function, activation_steepness)=(0, 0, 0.00000000000000000000e+00) (0, 0, 0.00000000000000000000e+00) (0, 0, 0.00000000000000000000e+00) (3, 5, 5.00000000000000000000e-01) (3, 5, 5.00000000000000000000e-01) (3, 5, 5.00000000000000000000e-01) (0, 5, 0.00000000000000000000e+00) (4, 5, 5.00000000000000000000e-01) (0, 5, 0.00000000000000000000e+00) 
+connections (connected_to_neuron, weight)=(0, -1.75386041402816772461e-01) (1, 1.53192847967147827148e-01) (2, -2.08592861890792846680e-01) (0, 7.32337415218353271484e-01) (1, 6.89093112945556640625e-01) (2, 4.12257015705108642578e-02) (0, -3.50883044302463531494e-02) (1, 2.74804502725601196289e-01) (2, 3.79851132631301879883e-01) (3, 3.24504822492599487305e-01) (4, -2.22014561295509338379e-02) (5, -1.93643838167190551758e-01) (6, 1.50772064924240112305e-01) 
+NET
+head -c 4 fann_xor.net | grep -q FANN || fail "fixture broken"
+printf '4 2 1\n-1 -1 \n-1 \n-1 1 \n1 \n1 -1 \n1 \n1 1 \n-1 \n' > xor4.data
+run 0 "$ANNLOC" nn train xor4.data --init fann_xor.net --epochs 0 -o saved.net
+cmp fann_xor.net saved.net || fail "--init --epochs 0 did not save the FANN net byte-identically"
+run 0 "$ANNLOC" nn train xor.data --init xor.net --epochs 0 -o saved2.net
+cmp xor.net saved2.net || fail "--init --epochs 0 did not save annloc's net byte-identically"
+pass "init/epochs 0 round trip"
+
+# --- SOFTMAX classifier saved with the annloc extension line -------------------
+{
+  echo "8 2 2"
+  for r in 1 2; do
+    printf -- '-1 -1 \n1 0 \n-1 1 \n0 1 \n1 -1 \n0 1 \n1 1 \n1 0 \n'
+  done
+} > cls.data
+run 0 "$ANNLOC" nn train cls.data -o cls.net --layers 2,6,2 \
+  --hidden-activation SIGMOID_SYMMETRIC --output-activation SOFTMAX --epochs 200 --seed 5
+tail -n1 cls.net | grep -qx 'annloc_output_activation=SOFTMAX' || fail "softmax extension line missing"
+run 0 "$ANNLOC" nn info cls.net
+grep -q 'SOFTMAX' out || fail "softmax net not read back as SOFTMAX: $(cat out)"
+run 0 "$ANNLOC" nn run cls.net cls.data -o cls.out
+python3 - cls.out <<'PY' || fail "softmax outputs do not sum to 1: $(cat cls.out)"
+import sys
+for l in open(sys.argv[1]):
+    a, b = map(float, l.split())
+    assert abs(a + b - 1) < 1e-5 and a >= 0 and b >= 0, l
+PY
+pass "softmax save/load"
+
+# --- errors: exit 2, 'annloc: error:', no output file --------------------------
+run 2 "$ANNLOC" nn train missing.data -o never.net
+grep -q '^annloc: error:' err || fail "missing data: no 'annloc: error:' line: $(cat err)"
+[ ! -e never.net ] && [ ! -e never.csv ] || fail "missing data: an output file was written"
+run 2 "$ANNLOC" nn train xor.data --init missing.net -o never.net
+grep -q '^annloc: error:' err || fail "missing --init net: $(cat err)"
+[ ! -e never.net ] || fail "missing --init: an output file was written"
+run 2 "$ANNLOC" nn test missing.net xor.data
+grep -q '^annloc: error:' err || fail "test missing net: $(cat err)"
+run 2 "$ANNLOC" nn run xor.net missing.data -o never.txt
+grep -q '^annloc: error:' err || fail "run missing data: $(cat err)"
+[ ! -e never.txt ] || fail "run missing data: output file was written"
+run 2 "$ANNLOC" nn info missing.net
+grep -q '^annloc: error:' err || fail "info missing net: $(cat err)"
+printf '3 2 1\n1 2 3\n' > short.data
+run 2 "$ANNLOC" nn train short.data -o never.net
+grep -q '^annloc: error:.*short.data' err || fail "truncated data: $(cat err)"
+[ ! -e never.net ] || fail "truncated data: an output file was written"
+printf '1 3 1\n1 2 3\n1\n' > wide.data
+run 2 "$ANNLOC" nn run xor.net wide.data -o never.txt
+grep -q '^annloc: error:' err || fail "run with 3-input data on a 2-input net: $(cat err)"
+[ ! -e never.txt ] || fail "width mismatch: output file was written"
+pass "errors"
+
+# Progress line on a terminal (only if util-linux 'script' is available).
+if command -v script >/dev/null; then
+  script -qefc "\"$ANNLOC\" nn train xor.data -o tty.net --layers 2,4,1 --epochs 2000 --seed 1" \
+    /dev/null > tty.log 2>&1 || fail "train under a pseudo-terminal failed: $(cat tty.log)"
+  grep -q '/2000' tty.log || fail "no progress line on a terminal: $(cat tty.log)"
+  pass "progress on a terminal"
+fi
+echo "all nn CLI checks passed"
