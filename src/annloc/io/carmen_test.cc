@@ -1,6 +1,7 @@
 #include "annloc/io/carmen.h"
 
 #include <cmath>
+#include <cstdlib>
 
 #include <filesystem>
 #include <fstream>
@@ -17,7 +18,12 @@ namespace {
 namespace fs = std::filesystem;
 
 const std::string kTestData = std::string(ANNLOC_SOURCE_DIR) + "/src/annloc/io/testdata/";
-const std::string kDatasets = "/work/shared/datasets/";
+// The shipped logs: $ANNLOC_DATASETS_DIR, else shared/datasets beside the
+// repository (as on the developers' machines and in CI).
+const std::string kDatasets = [] {
+  const char* env = std::getenv("ANNLOC_DATASETS_DIR");
+  return std::string(env != nullptr ? env : ANNLOC_SOURCE_DIR "/../shared/datasets") + "/";
+}();
 
 fs::path TempPath(const std::string& name) {
   return fs::temp_directory_path() / ("annloc_carmen_test_" + name);
