@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
+#include <vector>
 #include <string>
 
 #include "annloc/common/random.h"
@@ -346,6 +348,29 @@ TEST(RayCasterTest, ClearanceIsTheExactGapBetweenCells) {
       ASSERT_LE(caster.ClearanceCells(x, y), best) << x << "," << y;
       ASSERT_GT(caster.ClearanceCells(x, y), best - 0.125) << x << "," << y;
     }
+  }
+}
+
+// Regression: a ray that starts exactly on a cell corner with a direction a
+// hair off an axis, in open space wide enough for free-space jumps, once
+// jumped from the same place forever. It must end, and equal the reference.
+TEST(RayCasterTest, RayOnCellBoundaryNearlyAlongAnAxisTerminates) {
+  const double res = 1.0 / 32;  // exact in binary: the origin is on a corner
+  OccupancyGrid g(640, 640, res);
+  for (int i = 0; i < 640; ++i) {
+    g.Set({i, 0}, CellState::kOccupied);
+    g.Set({i, 639}, CellState::kOccupied);
+    g.Set({0, i}, CellState::kOccupied);
+    g.Set({639, i}, CellState::kOccupied);
+  }
+  const RayCaster caster(g);
+  const Eigen::Vector2d origin(10.0, 10.0);
+  for (const auto& [dx, dy] : std::vector<std::pair<double, double>>{
+           {1.0, -5.55e-17}, {1.0, 5.55e-17}, {-5.55e-17, 1.0}, {-1.0, 5.55e-17}}) {
+    const double r = caster.CastDir(origin, dx, dy, 30.0);
+    EXPECT_NEAR(r, caster.CastDirTraversal(origin, dx, dy, 30.0), 1e-9);
+    // The inner wall faces are 1 cell in from the border: 10 m - 1 cell away.
+    EXPECT_NEAR(r, 10.0 - res, 1e-9) << dx << " " << dy;
   }
 }
 
