@@ -8,6 +8,7 @@
 #include <string>
 
 #include "annloc/common/error.h"
+#include "annloc/experiments/experiment_test_helpers.h"
 #include "annloc/io/report.h"
 #include "annloc/io/world_file.h"
 
@@ -17,30 +18,9 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-class GridExperimentTest : public ::testing::Test {
+class GridExperimentTest : public ExperimentTestBase {
  protected:
-  void SetUp() override {
-    setenv("ANNLOC_GNUPLOT", "", 1);  // no rendering in tests
-    dir_ = fs::temp_directory_path() /
-           ("annloc_grid_test_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    RegisterAllExperiments();
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  ExperimentContext Context(const std::string& yaml, const std::string& world = "") {
-    ExperimentContext ctx;
-    ctx.out_dir = dir_;
-    ctx.seed = 5;
-    ctx.quick = true;
-    ctx.threads = 2;
-    ctx.world = world;
-    ctx.config = YAML::Load(yaml);
-    return ctx;
-  }
-
-  fs::path dir_;
+  GridExperimentTest() : ExperimentTestBase("grid") {}
 };
 
 // grid --quick, shrunk further for the sanitizer build: a 2 m lattice, a
