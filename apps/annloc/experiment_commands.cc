@@ -1,6 +1,10 @@
 // annloc experiment list
 // annloc experiment NAME -o OUTDIR [--config FILE] [--set key=value]...
 //                        [--world W] [--seed N] [--quick] [--threads N]
+// annloc experiment selection -o OUTDIR [--problems a,b] [--data F.data]...
+//                        [--methods m,...] [--activations f,...] [--epochs N]
+//                        [--seeds K] [--shard I/N] [common options]
+// annloc experiment selection --merge DIR [DIR...] -o OUT
 // annloc reproduce [-o out] [--quick] [--seed N] [--only a,b] [--config FILE]
 //                  [--set name.key=value]... [--world W] [--threads N]
 //
@@ -9,8 +13,11 @@
 // RegisterAllExperiments(). Options beyond the common ones come from the
 // experiment's YAML config and --set overrides.
 
+#include <algorithm>
 #include <cstdint>
 #include <cstdio>
+#include <filesystem>
+#include <functional>
 #include <memory>
 #include <string>
 #include <thread>
@@ -20,6 +27,8 @@
 #include "annloc/experiments/config.h"
 #include "annloc/experiments/experiment.h"
 #include "annloc/experiments/reproduce.h"
+#include "annloc/experiments/selection.h"
+#include "annloc/experiments/selection_experiment.h"
 #include "apps/annloc/commands.h"
 
 namespace annloc::cli {
@@ -82,13 +91,17 @@ void PrintTargets(const ExperimentRun& run) {
   }
 }
 
-void RunOne(const std::string& name, const CommonArgs& a) {
+// Adds an experiment's dedicated options to the config (before running).
+using ConfigHook = std::function<void(YAML::Node&)>;
+
+ExperimentRun RunOne(const std::string& name, const CommonArgs& a, const ConfigHook& hook = {}) {
   ExperimentContext ctx;
   ctx.out_dir = a.out;
   ctx.seed = a.seed;
   ctx.quick = a.quick;
   ctx.world = a.world;
   ctx.config = BuildConfig(a, &ctx.config_source);
+  if (hook) hook(ctx.config);
   ctx.threads = Threads(a.threads);
   const ExperimentRun run = RunExperiment(name, ctx);
   int met = 0;
@@ -98,6 +111,163 @@ void RunOne(const std::string& name, const CommonArgs& a) {
               name.c_str(), run.wall_time_s, met, run.outcomes.size(),
               run.context.out_dir.string().c_str());
   PrintTargets(run);
+  return run;
+}
+
+// ---------------------------------------------------------------------------
+// `annloc experiment selection`: dedicated flags for the keys of the
+// selection experiment's config (selection_experiment.h). Each flag sets its
+// key after --config and --set are applied; giving a flag and --set for the
+// same key is an error.
+
+struct SelectionArgs {
+  std::vector<std::string> problems;     // key 'problems'
+  std::vector<std::string> data;         // key 'data'
+  std::vector<std::string> methods;      // key 'methods'
+  std::vector<std::string> activations;  // key 'activations'
+  int epochs = 2000;                     // key 'epochs', [1, 1000000]
+  int seeds = 3;                         // key 'seeds', [1, 1000]
+  std::string shard;                     // key 'shard', "I/N"
+  std::vector<std::string> merge;        // key 'merge'
+};
+
+// (flag, config key) of the grid options, in the order of --help.
+const std::vector<std::pair<std::string, std::string>>& SelectionFlags() {
+  static const std::vector<std::pair<std::string, std::string>> kFlags = {
+      {"--problems", "problems"}, {"--data", "data"},
+      {"--methods", "methods"},   {"--activations", "activations"},
+      {"--epochs", "epochs"},     {"--seeds", "seeds"},
+      {"--shard", "shard"}};
+  return kFlags;
+}
+
+void AddSelectionOptions(CLI::App* sub, SelectionArgs* s) {
+  std::string names;
+  for (const auto& p : SelectionProblemNames()) names += (names.empty() ? "" : ",") + p;
+  sub->add_option("--problems", s->problems,
+                  "Built-in problems, comma-separated (default: all: " + names +
+                      "; none when --data is given)")
+      ->delimiter(',');
+  sub->add_option("--data", s->data,
+                  "FANN .data file as a further problem named after its file stem "
+                  "(every 4th row is the test set); repeatable or comma-separated")
+      ->delimiter(',')
+      ->check(CLI::ExistingFile);
+  sub->add_option("--methods", s->methods,
+                  "Training methods of grid 1, comma-separated, or 'all' (default: all)")
+      ->delimiter(',');
+  sub->add_option("--activations", s->activations,
+                  "Activation functions of grid 2 (FANN names or indices), "
+                  "comma-separated, or 'all' (default: all trainable but SOFTMAX)")
+      ->delimiter(',');
+  sub->add_option("--epochs", s->epochs, "Training epochs per seed (default 2000; --quick 200)")
+      ->check(CLI::Range(1, 1000000));
+  sub->add_option("--seeds", s->seeds, "Seeds per cell, medians reported (default 3; --quick 1)")
+      ->check(CLI::Range(1, 1000));
+  sub->add_option("--shard", s->shard,
+                  "Run only every N-th cell: cells with index % N == I-1 (e.g. 2/8)");
+  sub->add_option("--merge", s->merge,
+                  "Join the cells of these shard output directories into -o OUT "
+                  "(no training; takes no grid options)")
+      ->delimiter(',');
+}
+
+// The key of a "--set key=value" assignment.
+std::string SetKey(const std::string& assignment) {
+  std::string k = assignment.substr(0, assignment.find('='));
+  const auto b = k.find_first_not_of(" \t"), e = k.find_last_not_of(" \t");
+  return b == std::string::npos ? "" : k.substr(b, e - b + 1);
+}
+
+// "--methods: " + the library's message (which lists the valid names).
+template <typename F>
+void WithFlag(const std::string& flag, F&& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    throw InputError(flag + ": " + e.what());
+  }
+}
+
+YAML::Node Sequence(const std::vector<std::string>& v) {
+  YAML::Node n(YAML::NodeType::Sequence);
+  for (const auto& x : v) n.push_back(x);
+  return n;
+}
+
+// Checks the flags (so that a bad name fails before any output is written)
+// and sets their keys in 'config'.
+void ApplySelectionArgs(const CLI::App& sub, const SelectionArgs& s, const CommonArgs& a,
+                        YAML::Node& config) {
+  auto given = [&sub](const std::string& flag) { return sub.count(flag) > 0; };
+  std::vector<std::pair<std::string, std::string>> flags = SelectionFlags();
+  flags.emplace_back("--merge", "merge");
+  for (const auto& [flag, key] : flags) {
+    if (!given(flag)) continue;
+    for (const std::string& set : a.sets) {
+      if (SetKey(set) == key) {
+        throw InputError(flag + " and --set " + key + "=... both given; use one of them");
+      }
+    }
+  }
+  if (!config || config.IsNull()) config = YAML::Node(YAML::NodeType::Map);
+  if (given("--merge")) {
+    for (const auto& [flag, key] : SelectionFlags()) {
+      if (given(flag)) {
+        throw InputError("--merge joins finished shards and takes no grid options (got " + flag +
+                         ")");
+      }
+    }
+    for (const std::string& d : s.merge) {
+      if (!std::filesystem::is_regular_file(std::filesystem::path(d) / "plan.json")) {
+        throw InputError("--merge: '" + d +
+                         "' has no plan.json (not an 'annloc experiment selection' output)");
+      }
+    }
+    config["merge"] = Sequence(s.merge);
+    return;
+  }
+  if (given("--problems")) {
+    const std::vector<std::string> valid = SelectionProblemNames();
+    std::string list;
+    for (const auto& v : valid) list += (list.empty() ? "" : ", ") + v;
+    for (const std::string& p : s.problems) {
+      if (std::find(valid.begin(), valid.end(), p) == valid.end()) {
+        throw InputError("--problems: unknown problem '" + p + "' (valid: " + list +
+                         "; other data with --data FILE.data)");
+      }
+    }
+    config["problems"] = Sequence(s.problems);
+  }
+  if (given("--data")) config["data"] = Sequence(s.data);
+  if (given("--methods")) {
+    WithFlag("--methods", [&] { ParseSelectionMethods(s.methods); });
+    config["methods"] = Sequence(s.methods);
+  }
+  if (given("--activations")) {
+    WithFlag("--activations", [&] { ParseSelectionActivations(s.activations); });
+    config["activations"] = Sequence(s.activations);
+  }
+  if (given("--epochs")) config["epochs"] = s.epochs;
+  if (given("--seeds")) config["seeds"] = s.seeds;
+  if (given("--shard")) {
+    int i = 0, n = 0;
+    WithFlag("--shard", [&] { ParseShard(s.shard, &i, &n); });
+    config["shard"] = s.shard;
+  }
+}
+
+void PrintSelectionSummary(const ExperimentRun& run) {
+  const nlohmann::json& m = run.result.metrics;
+  if (!m.contains("cells_total")) return;
+  std::printf(
+      "selection: %lld of %lld cells done (%lld trained in %.1f s = %.3g cells/s, %lld found "
+      "done); %s; %s/selection.json\n",
+      m.value("cells_done", 0LL), m.value("cells_total", 0LL), m.value("cells_computed", 0LL),
+      m.value("compute_seconds", 0.0), m.value("cells_per_second", 0.0),
+      m.value("cells_skipped_existing", 0LL),
+      m.value("complete", false) ? "complete" : "incomplete (merge the shards)",
+      run.context.out_dir.string().c_str());
 }
 
 }  // namespace
@@ -112,14 +282,16 @@ void RegisterExperimentCommands(CLI::App& app) {
   CLI::App* list = exp->add_subcommand("list", "List the experiments");
   list->allow_extras(false);
   std::vector<std::pair<CLI::App*, std::shared_ptr<CommonArgs>>> subs;
+  auto sel = std::make_shared<SelectionArgs>();
   for (const ExperimentInfo& e : ListExperiments()) {
     CLI::App* sub = exp->add_subcommand(e.name, e.description);
     sub->allow_extras(false);  // (inherited from 'experiment' otherwise)
     auto args = std::make_shared<CommonArgs>();
     AddCommonOptions(sub, args.get(), /*out_required=*/true);
+    if (e.name == "selection") AddSelectionOptions(sub, sel.get());
     subs.emplace_back(sub, args);
   }
-  exp->callback([exp, list, subs] {
+  exp->callback([exp, list, subs, sel] {
     const std::vector<std::string> extra = exp->remaining();
     if (list->parsed()) {
       if (!extra.empty()) throw InputError("experiment list: unexpected '" + Join(extra) + "'");
@@ -135,6 +307,14 @@ void RegisterExperimentCommands(CLI::App& app) {
       if (!extra.empty()) {
         throw InputError("experiment " + sub->get_name() + ": unexpected argument(s) '" +
                          Join(extra) + "' (see --help)");
+      }
+      if (sub->get_name() == "selection") {
+        const CommonArgs& a = *args;
+        const ExperimentRun run = RunOne("selection", a, [sub, sel, &a](YAML::Node& config) {
+          ApplySelectionArgs(*sub, *sel, a, config);
+        });
+        PrintSelectionSummary(run);
+        return;
       }
       RunOne(sub->get_name(), *args);
       return;

@@ -819,6 +819,8 @@ SelectionSummary RenderSelection(const SelectionPlan& plan, const fs::path& out_
   auto add_heatmap = [&](io::HeatmapSpec spec, const std::string& stem,
                          const std::string& caption) {
     spec.log_color = AllPositive(spec.values);
+    // Outline the table's best cells (status ok) only: none when no cell is ok.
+    if (spec.marked.empty()) spec.best = io::HeatmapSpec::Best::kNone;
     io::EnsureDirectory(fig_dir);
     io::FigureFiles f = io::WriteHeatmap(spec, fig_dir / (stem + ".png"));
     md.Figure(f.png, caption);
@@ -851,6 +853,8 @@ SelectionSummary RenderSelection(const SelectionPlan& plan, const fs::path& out_
       std::vector<const json*> row;
       for (auto a : o.methods) row.push_back(method_cells[{p, a}]);
       const int bt = BestIndex(row, "train_mse_fann"), bs = BestIndex(row, "test_mse");
+      if (bt >= 0) h_train.marked.emplace_back(bt, p);
+      if (bs >= 0) h_test.marked.emplace_back(bs, p);
       io::ReportTable t;
       t.caption = "The MSE after " + std::to_string(o.epochs) +
                   " epochs using each training method for " + plan.problems[p].name + " (" +
@@ -878,17 +882,20 @@ SelectionSummary RenderSelection(const SelectionPlan& plan, const fs::path& out_
       best_m[plan.problems[p].name] = b;
     }
     best["method"] = best_m;
-    // The heatmaps outline the lowest value of the whole figure; per problem
-    // the best is marked in the tables.
+    // The heatmaps outline the best method of each problem (column), the
+    // cell marked * in that problem's table.
     add_heatmap(h_train, "method_train_mse_fann",
                 "Training MSE (FANN's, halved errors for symmetric outputs) after " +
                     std::to_string(o.epochs) + " epochs per training method and problem, " +
                     "median over " + std::to_string(o.seeds) + " seeds (" + fixed +
-                    "); the lowest cell is outlined.");
+                    "); the best method of each problem (lowest among cells with "
+                    "status ok) is outlined.");
     add_heatmap(h_test, "method_test_mse",
                 "Conventional test MSE after " + std::to_string(o.epochs) +
                     " epochs per training method and problem, median over " +
-                    std::to_string(o.seeds) + " seeds; the lowest cell is outlined.");
+                    std::to_string(o.seeds) +
+                    " seeds; the best method of each problem (lowest among cells with "
+                    "status ok) is outlined.");
   }
 
   // Grid 2: activation functions (Tables A.4-A.7).
@@ -944,6 +951,9 @@ SelectionSummary RenderSelection(const SelectionPlan& plan, const fs::path& out_
           t.header.push_back(std::to_string(static_cast<int>(out)));
         }
         io::HeatmapSpec h;
+        if (bi >= 0) {
+          h.marked.emplace_back(bi / static_cast<int>(ncol), bi % static_cast<int>(ncol));
+        }
         h.title = pname + ": " + (kind == 0 ? "training MSE (FANN)" : "test MSE") + " after " +
                   std::to_string(o.epochs) + " epochs";
         h.x_label = "output layer function";
@@ -979,7 +989,8 @@ SelectionSummary RenderSelection(const SelectionPlan& plan, const fs::path& out_
                         "trained with " +
                         std::string(nn::AlgorithmName(o.activation_algorithm)) +
                         ", median over " + std::to_string(o.seeds) +
-                        " seeds; the best cell is outlined, n/a: no finite result.");
+                        " seeds; the best cell (lowest among cells with status ok, * in the "
+                        "table) is outlined, n/a: no finite result.");
       }
     }
     best["activation"] = best_a;

@@ -166,7 +166,9 @@ SelectionProblem SelectionProblemFromFannData(const fs::path& path) {
   for (size_t i = 0; i < all.size(); ++i) {
     (i % 4 == 3 ? p.test : p.train).Add(all.input(i), all.output(i));
   }
-  p.description = "FANN data '" + path.string() + "': " + std::to_string(all.size()) +
+  // The file name only: the description is part of plan.json, which must be
+  // identical for shards that read the same data from different paths.
+  p.description = "FANN data '" + path.filename().string() + "': " + std::to_string(all.size()) +
                   " rows, every 4th is test";
   return p;
 }
@@ -259,7 +261,7 @@ ExperimentResult RunSelectionExperiment(const ExperimentContext& ctx) {
   if (!s.complete) {
     r.notes.push_back("Incomplete grid: " + std::to_string(s.cells_done) + " of " +
                       std::to_string(s.cells_total) + " cells (shard " + shard +
-                      "); merge the shards with --set merge=[DIR,...].");
+                      "); merge the shards with --merge DIR... -o OUT.");
   }
   json& m = r.metrics;
   m["cells_total"] = s.cells_total;

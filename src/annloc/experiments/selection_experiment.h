@@ -4,10 +4,14 @@
 // The `selection` experiment: the thesis' Appendix A grids (see selection.h)
 // on the datasets of the coordinate experiments, or on FANN .data files.
 //
-//   annloc experiment selection -o OUT --set problems=rotation-vacant,line
-//       --set methods=rprop,quickprop --set activations=all --set epochs=2000
-//       --set seeds=3 --set shard=2/8
-//   annloc experiment selection --set merge=[OUT1,OUT2] -o OUT
+//   annloc experiment selection -o OUT --problems rotation-vacant,line
+//       --methods rprop,quickprop --activations all --epochs 2000 --seeds 3
+//       --threads 2 --shard 2/8
+//   annloc experiment selection --merge OUT1 OUT2 -o OUT
+//
+// The CLI's flags --problems, --data, --methods, --activations, --epochs,
+// --seeds, --shard and --merge set the config keys of the same names (which
+// --config FILE and --set key=value reach too).
 //
 // Config keys (lists may also be given as one comma-separated string):
 //   problems     built-in problems (default: all three; none when 'data' is

@@ -19,6 +19,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
+using ::testing::Not;
 using nlohmann::json;
 
 // A smooth 2-input regression y = 0.5 sin(x0) + 0.3 x1 on [-1, 1]^2.
@@ -152,6 +153,32 @@ TEST_F(SelectionTest, TinyGridRunsEndToEnd) {
     EXPECT_TRUE(fs::exists(f.data)) << f.data;
     EXPECT_FALSE(caption.empty());
   }
+  // The method heatmaps outline each problem's (column's) best method, the
+  // activation heatmaps the problem's best pair.
+  const std::vector<std::string> methods = {"rprop", "batch"};
+  const std::vector<std::string> problems = {"alpha", "beta"};
+  const std::string method_gp = io::ReadFile(dir_ / "full" / "figures" / "method_test_mse.gp");
+  int outlined = 0;
+  for (int c = 0; c < 2; ++c) {
+    const json& b = sel["best"]["method"][problems[c]]["by_test_mse"];
+    if (b.is_null()) continue;
+    const int r = b == methods[0] ? 0 : 1;
+    ++outlined;
+    EXPECT_THAT(method_gp, HasSubstr("rectangle from " + io::FormatNumber(c - 0.48) + "," +
+                                     io::FormatNumber(r - 0.48) + " to"));
+  }
+  EXPECT_GT(outlined, 0);
+  EXPECT_THAT(method_gp, HasSubstr("set object " + std::to_string(outlined) + " rectangle"));
+  EXPECT_THAT(method_gp, Not(HasSubstr("set object " + std::to_string(outlined + 1) + " ")));
+  const json& ba = sel["best"]["activation"]["beta"]["by_test_mse"];
+  if (!ba.is_null()) {
+    const std::vector<std::string> funcs = {"SIGMOID_SYMMETRIC", "LINEAR"};  // rows
+    const std::vector<std::string> outs = {"LINEAR", "SIGMOID_SYMMETRIC"};   // columns
+    const int r = ba["hidden"] == funcs[0] ? 0 : 1, c = ba["output"] == outs[0] ? 0 : 1;
+    EXPECT_THAT(io::ReadFile(dir_ / "full" / "figures" / "activation_beta_test_mse.gp"),
+                HasSubstr("set object 1 rectangle from " + io::FormatNumber(c - 0.48) + "," +
+                          io::FormatNumber(r - 0.48) + " to"));
+  }
   const std::string md = io::ReadFile(dir_ / "full" / "selection.md");
   EXPECT_THAT(md, HasSubstr("hidden \\ output"));
   EXPECT_THAT(md, HasSubstr("The index of activation functions"));
@@ -273,6 +300,10 @@ TEST_F(SelectionTest, DivergingAndNanCellsAreMarkedNotDropped) {
   EXPECT_THAT(md, HasSubstr("†"));
   EXPECT_THAT(md, HasSubstr("NaN"));
   EXPECT_THAT(md, HasSubstr("nan (1 NaN, 0 diverged of 1)"));
+  // No cell has status ok, so the heatmaps outline none (not the lowest
+  // diverged value).
+  EXPECT_THAT(io::ReadFile(dir_ / "wild" / "figures" / "method_test_mse.gp"),
+              Not(HasSubstr("set object")));
 }
 
 TEST(SelectionNamesTest, UnknownMethodListsValidNames) {

@@ -458,6 +458,13 @@ FigureFiles WriteHeatmap(const HeatmapSpec& spec, const fs::path& png_path) {
                                   std::to_string(cols) + " columns");
     }
   }
+  for (const auto& [r, c] : spec.marked) {
+    if (r < 0 || c < 0 || static_cast<std::size_t>(r) >= rows ||
+        static_cast<std::size_t>(c) >= cols) {
+      throw std::invalid_argument("WriteHeatmap: marked cell (" + std::to_string(r) + ", " +
+                                  std::to_string(c) + ") is outside the grid");
+    }
+  }
   FigureFiles files;
   files.data = fs::path(png_path).replace_extension(".csv");
   CsvWriter csv(files.data, {"row", "column", "row_label", "column_label", "value"});
@@ -515,7 +522,15 @@ FigureFiles WriteHeatmap(const HeatmapSpec& spec, const fs::path& png_path) {
       }
     }
   }
-  if (best_r >= 0 && spec.best != HeatmapSpec::Best::kNone) {
+  if (!spec.marked.empty()) {
+    s << "# the marked cells\n";
+    int object = 1;
+    for (const auto& [r, c] : spec.marked) {
+      s << "set object " << object++ << " rectangle from " << Num(c - 0.48) << "," << Num(r - 0.48)
+        << " to " << Num(c + 0.48) << "," << Num(r + 0.48)
+        << " front fillstyle empty border lc rgb '#e41a1c' lw 4\n";
+    }
+  } else if (best_r >= 0 && spec.best != HeatmapSpec::Best::kNone) {
     s << "# the best cell (" << (spec.best == HeatmapSpec::Best::kMin ? "lowest" : "highest")
       << " value)\n"
       << "set object 1 rectangle from " << Num(best_c - 0.48) << "," << Num(best_r - 0.48)

@@ -131,6 +131,10 @@ struct HeatmapSpec {
   std::string value_format = "%.3g";
   enum class Best { kNone, kMin, kMax };
   Best best = Best::kMin;  // which cell to outline as the best one
+  // (row, column) of the cells to outline instead of the one 'best' picks,
+  // e.g. the best cell of each column; empty = use 'best'. Each index must
+  // lie in the grid.
+  std::vector<std::pair<int, int>> marked;
   bool log_color = false;  // logarithmic colour scale (values must be > 0)
   int width = 800;         // pixels, [100, 10000]
   int height = 600;

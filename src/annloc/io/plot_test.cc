@@ -208,6 +208,22 @@ TEST_F(PlotTest, HeatmapMarksBestCellAndHandlesNaN) {
   EXPECT_TRUE(IsPng(out.png));
 }
 
+TEST_F(PlotTest, HeatmapOutlinesTheMarkedCellsInsteadOfTheMinimum) {
+  HeatmapSpec h;
+  h.row_labels = {"a", "b"};
+  h.column_labels = {"x", "y", "z"};
+  h.values = {{0.1, 5, 6}, {0.2, 4, 7}};
+  h.marked = {{1, 1}, {0, 2}};
+  const std::string gp = ReadFile(WriteHeatmap(h, dir_ / "marked.png").script);
+  EXPECT_THAT(gp, HasSubstr("set object 1 rectangle from 0.52,0.52 to 1.48,1.48"));
+  EXPECT_THAT(gp, HasSubstr("set object 2 rectangle from 1.52,-0.48 to 2.48,0.48"));
+  EXPECT_THAT(gp, Not(HasSubstr("from -0.48,-0.48")));  // the minimum 0.1 at (0, 0)
+  EXPECT_THAT(gp, Not(HasSubstr("set object 3")));
+  h.marked = {{2, 0}};
+  EXPECT_THROW(WriteHeatmap(h, dir_ / "bad_mark.png"), std::invalid_argument);
+  EXPECT_FALSE(fs::exists(dir_ / "bad_mark.csv"));
+}
+
 TEST_F(PlotTest, HeatmapRejectsWrongShape) {
   HeatmapSpec h;
   h.row_labels = {"a", "b"};
