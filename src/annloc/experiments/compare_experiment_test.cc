@@ -52,8 +52,8 @@ particles: 300
 scoring: {hold_scans: 5}
 within_scans: 10
 test_poses: 30
-lattice: {spacing_m: 1.5, headings: 3, max_points: 60}
-networks: {regions: 2, hidden: [8], epochs: 30, classifier_hidden: [6], classifier_epochs: 20}
+lattice: {spacing_m: 0.3, headings: 2, max_points: 2000}
+networks: {regions: 4, hidden: [24], epochs: 250, classifier_hidden: [24], classifier_epochs: 200}
 )";
 
 double Num(const json& m, const std::string& ptr) {
@@ -61,20 +61,22 @@ double Num(const json& m, const std::string& ptr) {
   return v.is_number() ? v.get<double>() : std::nan("");
 }
 
-// Golden values from a run with seed 1 (-O2 build, 2026-12-12); the
+// Golden values from a run with seed 1 (Release, 2026-12-12); the
 // tolerances cover float summation-order differences between builds (the
 // network's error, which depends on the training numerics, gets more).
 constexpr double kGoldenMclTrackingPos = 0.0409;
 constexpr double kGoldenDrTrackingPos = 0.2271;
-constexpr double kGoldenAnnPos = 6.93;
-constexpr double kGoldenHybridGlobalSuccess = 0.0;
+constexpr double kGoldenAnnPos = 0.290;
+constexpr double kGoldenHybridGlobalSuccess = 1.0;
 
 TEST_F(CompareExperimentTest, QuickRunGoldenAndDeterministic) {
   const ExperimentRun run = RunExperiment("compare", Context(kTiny));
   const json& m = run.result.metrics;
-  for (const std::string meth : {"dr", "markov", "mcl", "ekf", "ann", "hybrid"}) {
+  for (const std::string meth :
+       {"dr", "markov", "mcl", "ekf", "ann", "hybrid"}) {
     for (const std::string sc : {"tracking", "global", "kidnapped"}) {
-      ASSERT_TRUE(m.contains(meth) && m[meth].contains(sc)) << meth << "/" << sc;
+      ASSERT_TRUE(m.contains(meth) && m[meth].contains(sc))
+          << meth << "/" << sc;
       EXPECT_EQ(m[meth][sc]["seeds"].get<int>(), 2);
       ASSERT_TRUE(m["worlds"]["arena-items"][meth].contains(sc));
     }
@@ -95,14 +97,23 @@ TEST_F(CompareExperimentTest, QuickRunGoldenAndDeterministic) {
   EXPECT_FALSE(m["worlds"]["arena-items"]["network"]["cached"].get<bool>());
 
   // Golden (seed 1).
-  EXPECT_NEAR(Num(m, "/mcl/tracking/position_error_m/median"), kGoldenMclTrackingPos, 0.02);
-  EXPECT_NEAR(Num(m, "/dr/tracking/position_error_m/median"), kGoldenDrTrackingPos, 0.02);
-  EXPECT_NEAR(Num(m, "/ann/tracking/position_error_m/median"), kGoldenAnnPos, 0.5);
-  EXPECT_NEAR(Num(m, "/hybrid/global/success_rate"), kGoldenHybridGlobalSuccess, 0.01);
+  EXPECT_NEAR(Num(m, "/mcl/tracking/position_error_m/median"),
+              kGoldenMclTrackingPos, 0.02);
+  EXPECT_NEAR(Num(m, "/dr/tracking/position_error_m/median"),
+              kGoldenDrTrackingPos, 0.02);
+  EXPECT_NEAR(Num(m, "/ann/tracking/position_error_m/median"), kGoldenAnnPos,
+              0.15);
+  // The network localizes from one scan, so the hybrid finds the robot
+  // without a start where MCL with the same 300 particles does not.
+  EXPECT_GT(Num(m, "/hybrid/global/success_rate"),
+            Num(m, "/mcl/global/success_rate"));
+  EXPECT_NEAR(Num(m, "/hybrid/global/success_rate"), kGoldenHybridGlobalSuccess,
+              0.01);
 
   // Same seed, same result (the second run loads the cached networks; the
   // method list is not part of the network's settings).
-  const std::string fewer = std::string(kTiny) + "methods: [mcl, ekf, ann, hybrid]\n";
+  const std::string fewer =
+      std::string(kTiny) + "methods: [mcl, ekf, ann, hybrid]\n";
   const ExperimentRun again = RunExperiment("compare", Context(fewer));
   const json& a = again.result.metrics;
   EXPECT_TRUE(a["worlds"]["arena-items"]["network"]["cached"].get<bool>());
@@ -110,7 +121,8 @@ TEST_F(CompareExperimentTest, QuickRunGoldenAndDeterministic) {
   for (const std::string meth : {"mcl", "ekf", "ann", "hybrid"}) {
     for (const std::string sc : {"tracking", "global", "kidnapped"}) {
       EXPECT_NEAR(Num(a, "/" + meth + "/" + sc + "/position_error_m/median"),
-                  Num(m, "/" + meth + "/" + sc + "/position_error_m/median"), 1e-4)
+                  Num(m, "/" + meth + "/" + sc + "/position_error_m/median"),
+                  1e-4)
           << meth << sc;
       // Compared as text: NaN medians are written as null and NaN != NaN.
       EXPECT_EQ(a[meth][sc]["time_to_localize_scans"].dump(),
@@ -126,7 +138,8 @@ TEST_F(CompareExperimentTest, BadMethodAndUnknownKeyAreInputErrors) {
   } catch (const InputError& e) {
     const std::string msg = e.what();
     EXPECT_NE(msg.find("'amcl'"), std::string::npos) << msg;
-    EXPECT_NE(msg.find("dr, markov, mcl, ekf, ann, hybrid"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("dr, markov, mcl, ekf, ann, hybrid"), std::string::npos)
+        << msg;
   }
   EXPECT_THROW(RunExperiment("compare", Context("particle: 10\n")), InputError);
 }

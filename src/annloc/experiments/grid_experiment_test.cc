@@ -23,26 +23,25 @@ class GridExperimentTest : public ExperimentTestBase {
   GridExperimentTest() : ExperimentTestBase("grid") {}
 };
 
-// grid --quick, shrunk further for the sanitizer build: a 2 m lattice, a
-// short live run. Golden values from a run with seed 5; the tolerance
-// covers float summation-order differences between builds.
+// grid --quick, shrunk further for the sanitizer build: a 0.3 m lattice
+// with two headings per point, small networks, a short live run. Golden
+// values from a run with seed 5; the tolerance covers float summation-order
+// differences between builds (-O3 -march=native vs -O1 with sanitizers).
 constexpr const char* kTinyGrid = R"(
-lattice: {spacing_m: 1.5, headings: 3, max_points: 60}
-test: {samples: 40}
-global: {hidden: [12], epochs: 40}
-responsible: {regions: 3, hidden: [8], epochs: 40, classifier_hidden: [6],
-              classifier_epochs: 30}
+lattice: {spacing_m: 0.3, headings: 2, max_points: 2000}
+test: {samples: 60}
+global: {hidden: [24], epochs: 250}
+responsible: {regions: 4, hidden: [24], epochs: 250, classifier_hidden: [24],
+              classifier_epochs: 200}
 live: {duration_s: 12}
 save_networks: true
 )";
 
-// Measured 2026-12-12 (Release, build/grid2). These pin today's behaviour,
-// which is still near chance level (issue 4: the networks do not yet
-// generalise across heading); update them when the networks improve.
-constexpr double kGoldenGlobalPos = 3.448;
-constexpr double kGoldenRespPos = 3.730;
-constexpr double kGoldenRespHead = 89.83;
-constexpr double kGoldenRegionAcc = 0.300;
+// Measured 2026-12-12 (Release, build/release of the lead's tree).
+constexpr double kGoldenGlobalPos = 1.256;
+constexpr double kGoldenRespPos = 0.2237;
+constexpr double kGoldenRespHead = 4.382;
+constexpr double kGoldenRegionAcc = 0.8167;
 
 TEST_F(GridExperimentTest, QuickRunGolden) {
   const ExperimentRun run = RunExperiment("grid", Context(kTinyGrid));
@@ -58,16 +57,26 @@ TEST_F(GridExperimentTest, QuickRunGolden) {
     EXPECT_GT(m[d]["network_bytes"].get<double>(), 0);
     EXPECT_GT(m[d]["inference_us_per_scan"].get<double>(), 0);
   }
-  EXPECT_EQ(m["regions"].get<int>(), 3);
-  EXPECT_EQ(m["lattice"]["test_samples"].get<int>(), 40);
+  EXPECT_EQ(m["regions"].get<int>(), 4);
+  EXPECT_EQ(m["lattice"]["test_samples"].get<int>(), 60);
+  // Statistical sanity, independent of the golden values: the responsible
+  // networks localise to a few decimetres and beat the single network.
+  EXPECT_LT(m["responsible"]["position_error_m"]["median"].get<double>(), 0.35);
+  EXPECT_LT(m["responsible"]["heading_error_deg"]["median"].get<double>(), 7.0);
+  EXPECT_LT(m["responsible"]["position_error_m"]["median"].get<double>(),
+            m["global"]["position_error_m"]["median"].get<double>());
   ASSERT_TRUE(m["live"]["odometry"]["position_error_m"]["median"].is_number());
-  ASSERT_TRUE(m["live"]["responsible"]["position_error_m"]["median"].is_number());
+  ASSERT_TRUE(
+      m["live"]["responsible"]["position_error_m"]["median"].is_number());
   // Golden (seed 5).
-  EXPECT_NEAR(m["global"]["position_error_m"]["median"].get<double>(), kGoldenGlobalPos, 0.05);
-  EXPECT_NEAR(m["responsible"]["position_error_m"]["median"].get<double>(), kGoldenRespPos, 0.05);
-  EXPECT_NEAR(m["responsible"]["heading_error_deg"]["median"].get<double>(), kGoldenRespHead,
-              1.0);
-  EXPECT_NEAR(m["responsible"]["region_accuracy"].get<double>(), kGoldenRegionAcc, 0.051);
+  EXPECT_NEAR(m["global"]["position_error_m"]["median"].get<double>(),
+              kGoldenGlobalPos, 0.15 * kGoldenGlobalPos);
+  EXPECT_NEAR(m["responsible"]["position_error_m"]["median"].get<double>(),
+              kGoldenRespPos, 0.15 * kGoldenRespPos);
+  EXPECT_NEAR(m["responsible"]["heading_error_deg"]["median"].get<double>(),
+              kGoldenRespHead, 0.15 * kGoldenRespHead);
+  EXPECT_NEAR(m["responsible"]["region_accuracy"].get<double>(),
+              kGoldenRegionAcc, 0.051);
   // Outputs.
   EXPECT_TRUE(fs::exists(dir_ / "metrics.json"));
   EXPECT_TRUE(fs::exists(dir_ / "live.csv"));
@@ -78,14 +87,15 @@ TEST_F(GridExperimentTest, QuickRunGolden) {
   EXPECT_EQ(run.result.targets.size(), 5u);
   // The saved networks answer like the trained ones did.
   const ResponsibleNets back = ResponsibleNets::Load(dir_ / "nets/responsible");
-  EXPECT_EQ(back.regions(), 3);
+  EXPECT_EQ(back.regions(), 4);
 }
 
 TEST_F(GridExperimentTest, SameSeedSameMetrics) {
   const json a = RunExperiment("grid", Context(kTinyGrid)).result.metrics;
   fs::remove_all(dir_);
   const json b = RunExperiment("grid", Context(kTinyGrid)).result.metrics;
-  EXPECT_EQ(a["responsible"]["position_error_m"], b["responsible"]["position_error_m"]);
+  EXPECT_EQ(a["responsible"]["position_error_m"],
+            b["responsible"]["position_error_m"]);
   EXPECT_EQ(a["global"]["heading_error_deg"], b["global"]["heading_error_deg"]);
   EXPECT_EQ(a["live"]["responsible"]["position_error_m"],
             b["live"]["responsible"]["position_error_m"]);
@@ -97,20 +107,23 @@ TEST_F(GridExperimentTest, BadKeyNamesTheKey) {
       RunExperiment(name, Context("lattice: {spacingg: 1.0}"));
       FAIL() << name << ": no InputError";
     } catch (const InputError& e) {
-      EXPECT_NE(std::string(e.what()).find("spacingg"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("spacingg"), std::string::npos)
+          << e.what();
     }
   }
   try {
     RunExperiment("grid", Context("responsible: {regions: 0}"));
     FAIL() << "no InputError";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("responsible.regions"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("responsible.regions"),
+              std::string::npos)
+        << e.what();
   }
 }
 
 constexpr const char* kTinyKidnap = R"(
-lattice: {spacing_m: 1.0, headings: 4, max_points: 100}
-networks: {regions: 3, hidden: [12], epochs: 60, classifier_hidden: [8], classifier_epochs: 40}
+lattice: {spacing_m: 0.3, headings: 2, max_points: 2000}
+networks: {regions: 4, hidden: [24], epochs: 250, classifier_hidden: [24], classifier_epochs: 200}
 kidnaps: 2
 segment_s: 4
 )";
@@ -127,14 +140,16 @@ TEST_F(GridExperimentTest, KidnapTeleportsAndWritesTheTrace) {
   EXPECT_TRUE(fs::exists(dir_ / "kidnap_confidence.csv"));
 }
 
-// DISABLED until issue 4 is fixed: with near-chance networks the estimates
-// never agree with their own prediction, so the confidence is already low
-// before the teleport (measured: 0.31 after vs 0.5 * 0.31 before).
-TEST_F(GridExperimentTest, DISABLED_KidnapDropsConfidence) {
+TEST_F(GridExperimentTest, KidnapDropsConfidenceAndRecovers) {
   const ExperimentRun run = RunExperiment("kidnap", Context(kTinyKidnap));
   for (const json& k : run.result.metrics["kidnaps"]) {
-    // The first scan after the teleport disagrees with the prediction.
+    // The first scan after the teleport disagrees with the prediction ...
     EXPECT_LT(k["confidence_first_after"].get<double>(),
+              0.5 * k["confidence_before"].get<double>());
+    // ... and the estimates agree with their prediction again within a
+    // few scans.
+    EXPECT_LE(k["scans_to_recover"].get<double>(), 5.0);
+    EXPECT_GT(k["confidence_recovered"].get<double>(),
               0.5 * k["confidence_before"].get<double>());
   }
 }
@@ -145,9 +160,12 @@ TEST_F(GridExperimentTest, MoveItemRedrawsTheGrid) {
   const Item& it = spec.world.items[0];
   const WorldSpec moved = MoveItem(spec, 0, {1.0, 0.0});
   const OccupancyGrid& g = moved.world.grid;
-  EXPECT_TRUE(spec.world.grid.IsOccupied(spec.world.grid.WorldToCell(it.pose.translation())));
-  EXPECT_FALSE(g.IsOccupied(g.WorldToCell(it.pose.translation() - Eigen::Vector2d(0.5, 0))));
-  EXPECT_TRUE(g.IsOccupied(g.WorldToCell(it.pose.translation() + Eigen::Vector2d(1.0, 0))));
+  EXPECT_TRUE(spec.world.grid.IsOccupied(
+      spec.world.grid.WorldToCell(it.pose.translation())));
+  EXPECT_FALSE(g.IsOccupied(
+      g.WorldToCell(it.pose.translation() - Eigen::Vector2d(0.5, 0))));
+  EXPECT_TRUE(g.IsOccupied(
+      g.WorldToCell(it.pose.translation() + Eigen::Vector2d(1.0, 0))));
   EXPECT_NEAR(moved.world.items[0].pose.x, it.pose.x + 1.0, 1e-12);
   EXPECT_THROW(MoveItem(spec, 99, {0, 0}), InputError);
 }

@@ -25,9 +25,10 @@
 //
 //   ResponsibleNetsOptions opt;  opt.split.regions = 4;
 //   ResponsibleNetsTraining info;
-//   ResponsibleNets nets = ResponsibleNets::Train(dataset, opt, &validation, &info);
-//   ResponsibleEstimate e = nets.Estimate(scan.ranges, predicted_pose);
-//   nets.Save("out/nets");  ResponsibleNets again = ResponsibleNets::Load("out/nets");
+//   ResponsibleNets nets = ResponsibleNets::Train(dataset, opt, &validation,
+//   &info); ResponsibleEstimate e = nets.Estimate(scan.ranges, predicted_pose);
+//   nets.Save("out/nets");  ResponsibleNets again =
+//   ResponsibleNets::Load("out/nets");
 //
 // On disk (Save/Load): <dir>/responsible.json (regions, codecs, options),
 // <dir>/classifier.net (FANN_FLO_2.1; its output layer is LINEAR and holds
@@ -118,6 +119,15 @@ struct ResponsibleNetsOptions {
     return o;
   }();
   HeadingEncoding heading = HeadingEncoding::kSinCos;
+  // What every network (classifier and regions) reads of a scan; see
+  // ScanFeatures. kAlignedFourier makes the inputs independent of the
+  // heading and the heading outputs a function of the position, which is
+  // what lets small networks reach centimetres on a 2-D lattice.
+  ScanFeatures features = ScanFeatures::kRanges;
+  int fourier_terms = 32;  // Fourier features, [2, beams / 2 + 1]
+  // Standardise every input column on the training set (ScanNetCodec::
+  // FitStandardization; stored with the networks).
+  bool standardize = false;
   // Extra copies of every training scan at other headings (>= 0, <= 359):
   // for a 360-degree laser at the robot centre a turn of the robot by s beam
   // steps is exactly a circular shift of the scan (new[i] = old[i + s]), so
@@ -142,25 +152,26 @@ struct ResponsibleNetsOptions {
 
 // One answer.
 struct ResponsibleEstimate {
-  Pose2D pose;                  // map frame (m, rad)
-  int region = 0;               // the network that answered
-  int classified_region = 0;    // the classifier's argmax
-  double probability = 1.0;     // classifier probability of 'region'
-  double margin = 1.0;          // top-1 minus top-2 probability (1 for K = 1)
-  double heading_norm = 1.0;    // |(sin, cos)| (1 for a single heading output)
-  double consistency = 1.0;     // exp(-d^2 / 2 s^2), 1 without a prediction
-  double confidence = 1.0;      // product of the three, [0, 1]
-  bool tie_broken = false;      // the prediction chose the region
+  Pose2D pose;                // map frame (m, rad)
+  int region = 0;             // the network that answered
+  int classified_region = 0;  // the classifier's argmax
+  double probability = 1.0;   // classifier probability of 'region'
+  double margin = 1.0;        // top-1 minus top-2 probability (1 for K = 1)
+  double heading_norm = 1.0;  // |(sin, cos)| (1 for a single heading output)
+  double consistency = 1.0;   // exp(-d^2 / 2 s^2), 1 without a prediction
+  double confidence = 1.0;    // product of the three, [0, 1]
+  bool tie_broken = false;    // the prediction chose the region
 };
 
 // What training produced, for the tables and curves.
 struct ResponsibleNetsTraining {
   std::optional<TrainedScanNet> classifier;  // absent for K = 1
   std::vector<TrainedScanNet> regions;       // networks are moved out (empty)
-  std::vector<size_t> region_train_sizes;    // samples per region (overlap included)
+  std::vector<size_t>
+      region_train_sizes;  // samples per region (overlap included)
   std::vector<size_t> region_test_sizes;
-  double wall_time_s = 0.0;                  // all trainings, parallel wall time
-  double cpu_time_s = 0.0;                   // sum of the trainings' times
+  double wall_time_s = 0.0;  // all trainings, parallel wall time
+  double cpu_time_s = 0.0;   // sum of the trainings' times
 };
 
 class ResponsibleNets {
@@ -172,25 +183,32 @@ class ResponsibleNets {
   // their nearest centre). 'info' (may be null) receives the curves.
   // Throws InputError for bad options, an empty dataset or a region
   // without samples.
-  static ResponsibleNets Train(const Dataset& train, const ResponsibleNetsOptions& options,
+  static ResponsibleNets Train(const Dataset& train,
+                               const ResponsibleNetsOptions& options,
                                const Dataset* validation = nullptr,
                                ResponsibleNetsTraining* info = nullptr);
 
   // The pose from one scan (ranges of the training laser, beams() values).
   // 'predicted' is the previous estimate moved by the odometry since then;
   // it breaks classifier ties and scores the consistency. Thread-compatible.
-  ResponsibleEstimate Estimate(std::span<const float> ranges,
-                               const std::optional<Pose2D>& predicted = std::nullopt) const;
+  ResponsibleEstimate Estimate(
+      std::span<const float> ranges,
+      const std::optional<Pose2D>& predicted = std::nullopt) const;
   // The classifier's probabilities over the regions (size K; {1} for K = 1).
   std::vector<double> RegionProbabilities(std::span<const float> ranges) const;
   // The answer of region k's network alone.
-  Pose2D RegionEstimate(int k, std::span<const float> ranges, double* heading_norm = nullptr) const;
+  Pose2D RegionEstimate(int k, std::span<const float> ranges,
+                        double* heading_norm = nullptr) const;
 
   int regions() const { return split_.size(); }
-  int beams() const { return region_codecs_.empty() ? 0 : region_codecs_[0].beams; }
+  int beams() const {
+    return region_codecs_.empty() ? 0 : region_codecs_[0].beams;
+  }
   const RegionSplit& split() const { return split_; }
   const ResponsibleNetsOptions& options() const { return options_; }
-  const nn::Network& classifier() const { return classifier_; }  // LINEAR logits
+  const nn::Network& classifier() const {
+    return classifier_;
+  }  // LINEAR logits
   const nn::Network& region_network(int k) const { return region_nets_[k]; }
   nn::Network& mutable_region_network(int k) { return region_nets_[k]; }
   nn::Network& mutable_classifier() { return classifier_; }
@@ -214,9 +232,10 @@ class ResponsibleNets {
   std::vector<ScanNetCodec> region_codecs_;
 };
 
-// Heading-and-position network output decoded with a codec into a pose.
+// Heading-and-position network output decoded with a codec into a pose
+// ('reference': the scan's reference angle, ScanNetCodec::EncodeInput).
 Pose2D DecodePose(const ScanNetCodec& codec, std::span<const float> out,
-                  double* heading_norm = nullptr);
+                  double* heading_norm = nullptr, double reference = 0.0);
 
 // ---------------------------------------------------------------------------
 // Run-time learning (thesis section 1.2, "adaptivity"; the network update at
@@ -224,7 +243,7 @@ Pose2D DecodePose(const ScanNetCodec& codec, std::span<const float> out,
 
 struct OnlineLearningOptions {
   // Samples kept per network: the most recent ones ...
-  int recent = 32;          // [1, 100000]
+  int recent = 32;  // [1, 100000]
   // ... plus a uniform reservoir (Vitter's algorithm R) of all seen (>= 0).
   int reservoir = 64;
   // Training epochs over the buffer after each labelled scan, [1, 1000].

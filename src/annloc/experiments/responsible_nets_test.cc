@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <set>
@@ -23,14 +24,16 @@ namespace fs = std::filesystem;
 // A 6 x 4 m walled arena with a box and a disc, a 72-beam laser: small
 // enough for the sanitizer build.
 WorldSpec TinyWorld() {
-  WorldSpec spec = sim_testing::MakeArena(6.0, 4.0, /*items=*/true, /*rooms=*/false, 0.05);
+  WorldSpec spec =
+      sim_testing::MakeArena(6.0, 4.0, /*items=*/true, /*rooms=*/false, 0.05);
   spec.laser.beams = 72;
   spec.laser.max_range = 8.0;
   spec.laser.range_noise_stddev = 0.01;
   return spec;
 }
 
-Dataset Lattice(const WorldSpec& spec, double spacing, int headings, uint64_t seed) {
+Dataset Lattice(const WorldSpec& spec, double spacing, int headings,
+                uint64_t seed) {
   CollectionSpec c;
   c.pattern = "grid";
   c.grid.spacing = spacing;
@@ -64,14 +67,16 @@ ResponsibleNetsOptions SmallOptions(int regions, int epochs) {
 
 double MedianPositionError(const ResponsibleNets& nets, const Dataset& test) {
   std::vector<double> e;
-  for (const Sample& s : test.samples) e.push_back(Distance(nets.Estimate(s.ranges).pose, s.pose));
+  for (const Sample& s : test.samples)
+    e.push_back(Distance(nets.Estimate(s.ranges).pose, s.pose));
   return Summarize(e).median;
 }
 
 TEST(RegionSplitTest, KMeansCoversEveryPointAndOverlapOnlyAdds) {
   Rng rng(3);
   std::vector<Eigen::Vector2d> pts;
-  for (int i = 0; i < 200; ++i) pts.emplace_back(Uniform(rng, 0, 10), Uniform(rng, 0, 6));
+  for (int i = 0; i < 200; ++i)
+    pts.emplace_back(Uniform(rng, 0, 10), Uniform(rng, 0, 6));
   RegionSplitOptions o;
   o.regions = 5;
   Rng split_rng(11);
@@ -90,7 +95,8 @@ TEST(RegionSplitTest, KMeansCoversEveryPointAndOverlapOnlyAdds) {
       // The bisector test: k is within 1 m of the n|k border.
       const double sep = (split.centers[k] - split.centers[n]).norm();
       if (k != n) {
-        EXPECT_LE(((p - split.centers[k]).squaredNorm() - (p - split.centers[n]).squaredNorm()) /
+        EXPECT_LE(((p - split.centers[k]).squaredNorm() -
+                   (p - split.centers[n]).squaredNorm()) /
                       (2 * sep),
                   1.0 + 1e-9);
       }
@@ -111,7 +117,8 @@ TEST(RegionSplitTest, KMeansCoversEveryPointAndOverlapOnlyAdds) {
 }
 
 TEST(RegionSplitTest, RegularSplitsTheBoxIntoCells) {
-  std::vector<Eigen::Vector2d> pts = {{0, 0}, {4, 0}, {0, 2}, {4, 2}, {1, 1}, {3, 1}};
+  std::vector<Eigen::Vector2d> pts = {{0, 0}, {4, 0}, {0, 2},
+                                      {4, 2}, {1, 1}, {3, 1}};
   RegionSplitOptions o;
   o.method = "regular";
   o.regions = 4;
@@ -140,7 +147,8 @@ TEST(RegionSplitTest, BadOptionsNameTheKey) {
     SplitRegions(pts, o, rng);
     FAIL() << "no InputError";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("split.regions"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("split.regions"), std::string::npos)
+        << e.what();
   }
   o = {};
   o.method = "voronoi";
@@ -152,7 +160,8 @@ TEST(ResponsibleNetsTest, EveryTrainingSampleTrainsItsRegion) {
   const WorldSpec spec = TinyWorld();
   const Dataset train = Lattice(spec, 0.5, 2, 5);
   ResponsibleNetsTraining info;
-  const ResponsibleNets nets = ResponsibleNets::Train(train, SmallOptions(4, 3), nullptr, &info);
+  const ResponsibleNets nets =
+      ResponsibleNets::Train(train, SmallOptions(4, 3), nullptr, &info);
   ASSERT_EQ(nets.regions(), 4);
   ASSERT_EQ(info.region_train_sizes.size(), 4u);
   size_t total = 0;
@@ -194,34 +203,90 @@ TEST(ResponsibleNetsTest, PicksTheRightRegionAndBeatsASingleNetwork) {
   size_t right = 0;
   for (const Sample& s : test.samples) {
     const ResponsibleEstimate e = resp.Estimate(s.ranges);
-    if (e.classified_region == resp.split().Nearest(s.pose.translation())) ++right;
+    if (e.classified_region == resp.split().Nearest(s.pose.translation()))
+      ++right;
     EXPECT_GE(e.confidence, 0.0);
     EXPECT_LE(e.confidence, 1.0);
   }
   // Chance is about 1/4 (4 regions of similar size); 80 draws at p = 0.25
   // exceed 0.45 with probability < 1e-4. Measured: 0.54.
   EXPECT_GE(static_cast<double>(right) / test.size(), 0.45);
-  const double er = MedianPositionError(resp, test), es = MedianPositionError(single, test);
+  const double er = MedianPositionError(resp, test),
+               es = MedianPositionError(single, test);
   EXPECT_LT(er, es) << "responsible " << er << " m, single " << es << " m";
 }
 
-// DISABLED until issue 4 is fixed (measured: region accuracy 0.54, median
-// 1.19 m): the raw-range networks do not yet generalise across heading.
-TEST(ResponsibleNetsTest, DISABLED_ReachesTheAccuracyTarget) {
+ResponsibleNetsOptions AlignedOptions(int regions, int epochs) {
+  ResponsibleNetsOptions o = SmallOptions(regions, epochs);
+  o.features = ScanFeatures::kAlignedFourier;
+  o.fourier_terms = 8;
+  o.standardize = true;
+  o.region_net.hidden = {24};
+  o.classifier.hidden = {16};
+  return o;
+}
+
+// Aligned features make the networks' job a function of the position only:
+// a lattice with two headings per point answers for random poses with any
+// heading. Fixed seeds; the bounds leave about 2x over what the seeds give.
+TEST(ResponsibleNetsTest, AlignedFeaturesGeneraliseToUnseenPosesAndHeadings) {
   const WorldSpec spec = TinyWorld();
-  const Dataset train = Lattice(spec, 0.4, 4, 5);
-  const Dataset test = RandomPoses(spec, 80, 9);
-  ResponsibleNetsOptions ro = SmallOptions(4, 150);
-  ro.heading_augment = 5;
-  const ResponsibleNets resp = ResponsibleNets::Train(train, ro);
+  const Dataset train = Lattice(spec, 0.2, 2, 5);
+  const Dataset test = RandomPoses(spec, 150, 9);
+  const ResponsibleNets resp =
+      ResponsibleNets::Train(train, AlignedOptions(4, 400));
+  std::vector<double> pos, head;
   size_t right = 0;
   for (const Sample& s : test.samples) {
-    if (resp.Estimate(s.ranges).classified_region == resp.split().Nearest(s.pose.translation())) {
+    const ResponsibleEstimate e = resp.Estimate(s.ranges);
+    pos.push_back(Distance(e.pose, s.pose));
+    head.push_back(std::abs(RadToDeg(AngleDiff(e.pose.theta, s.pose.theta))));
+    if (e.classified_region == resp.split().Nearest(s.pose.translation()))
       ++right;
-    }
   }
-  EXPECT_GE(static_cast<double>(right) / test.size(), 0.6);
-  EXPECT_LT(MedianPositionError(resp, test), 0.6);
+  const ErrorStats p = Summarize(pos), h = Summarize(head);
+  std::printf(
+      "aligned: region accuracy %.3f, position median %.3f m p95 %.3f m, "
+      "heading median %.2f deg p95 %.2f deg\n",
+      static_cast<double>(right) / test.size(), p.median, p.p95, h.median,
+      h.p95);
+  // Seeds 5 / 9 / 7 gave 0.947, 0.090 m and 3.0 deg (72 beams, 5 deg apart).
+  EXPECT_GE(static_cast<double>(right) / test.size(), 0.85);
+  EXPECT_LT(p.median, 0.2);
+  EXPECT_LT(h.median, 6.0);
+  // The same networks on raw ranges, trained on the same two headings per
+  // point, cannot know the heading of an unseen pose.
+  ResponsibleNetsOptions raw = SmallOptions(4, 400);
+  raw.region_net.hidden = {24};
+  raw.classifier.hidden = {16};
+  const ResponsibleNets r2 = ResponsibleNets::Train(train, raw);
+  const double raw_median = MedianPositionError(r2, test);
+  std::printf("raw ranges: position median %.3f m\n", raw_median);
+  EXPECT_GT(raw_median, 2 * p.median);
+}
+
+TEST(ResponsibleNetsTest, AlignedNetworksSaveAndLoadWithTheirStandardization) {
+  const WorldSpec spec = TinyWorld();
+  const Dataset train = Lattice(spec, 0.5, 2, 5);
+  const ResponsibleNets nets =
+      ResponsibleNets::Train(train, AlignedOptions(3, 30));
+  const fs::path dir =
+      fs::temp_directory_path() /
+      ("annloc_responsible_aligned_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  nets.Save(dir);
+  const ResponsibleNets back = ResponsibleNets::Load(dir);
+  EXPECT_EQ(back.options().features, ScanFeatures::kAlignedFourier);
+  EXPECT_TRUE(back.options().standardize);
+  EXPECT_EQ(back.region_codec(0).input_mean, nets.region_codec(0).input_mean);
+  for (size_t i = 0; i < train.size(); i += 5) {
+    const ResponsibleEstimate a = nets.Estimate(train.samples[i].ranges);
+    const ResponsibleEstimate b = back.Estimate(train.samples[i].ranges);
+    EXPECT_EQ(a.region, b.region);
+    EXPECT_NEAR(a.pose.x, b.pose.x, 1e-5);
+    EXPECT_NEAR(a.pose.theta, b.pose.theta, 1e-5);
+  }
+  fs::remove_all(dir);
 }
 
 TEST(ResponsibleNetsTest, PredictionBreaksTiesAndScoresConsistency) {
@@ -255,9 +320,10 @@ TEST(ResponsibleNetsTest, PredictionBreaksTiesAndScoresConsistency) {
 TEST(ResponsibleNetsTest, SaveLoadRoundTripsAsFannFiles) {
   const WorldSpec spec = TinyWorld();
   const Dataset train = Lattice(spec, 0.5, 2, 5);
-  const ResponsibleNets nets = ResponsibleNets::Train(train, SmallOptions(3, 20));
-  const fs::path dir = fs::temp_directory_path() /
-                       ("annloc_responsible_test_" + std::to_string(::getpid()));
+  const ResponsibleNets nets =
+      ResponsibleNets::Train(train, SmallOptions(3, 20));
+  const fs::path dir = fs::temp_directory_path() / ("annloc_responsible_test_" +
+                                                    std::to_string(::getpid()));
   fs::remove_all(dir);
   nets.Save(dir);
   EXPECT_TRUE(fs::exists(dir / "classifier.net"));
@@ -281,7 +347,8 @@ TEST(ResponsibleNetsTest, SaveLoadRoundTripsAsFannFiles) {
 TEST(OnlineLearnerTest, LearningLabelledScansReducesTheirError) {
   const WorldSpec spec = TinyWorld();
   const Dataset train = Lattice(spec, 0.5, 2, 5);
-  ResponsibleNets nets = ResponsibleNets::Train(train, SmallOptions(2, 5));  // barely trained
+  ResponsibleNets nets =
+      ResponsibleNets::Train(train, SmallOptions(2, 5));  // barely trained
   const Dataset seen = RandomPoses(spec, 24, 13);
   const double before = MedianPositionError(nets, seen);
   OnlineLearningOptions o;

@@ -109,8 +109,8 @@ struct TargetSpec {
 
 // A network's decoded output.
 struct ScanNetOutput {
-  std::optional<double> x, y;      // map frame (m)
-  std::optional<double> theta;     // rad, [-pi, pi)
+  std::optional<double> x, y;   // map frame (m)
+  std::optional<double> theta;  // rad, [-pi, pi)
   // sincos only: the norm of (sin, cos) outputs; ~1 for a confident net,
   // near 0 when the net hedges between opposite headings.
   std::optional<double> heading_norm;
@@ -128,10 +128,28 @@ enum class ScanFeatures {
   // 2 |F_k| / N for k = 1 .. fourier_terms - 1. For position networks whose
   // output must not depend on the heading.
   kFourierMagnitude,
+  // Rotation-invariant without losing the phase relations (annloc's
+  // heading-equivariant encoding; needs a 360-degree laser whose beams are
+  // 2 pi / N apart). With F_k = sum_i s_i exp(+i 2 pi k i / N) the DFT of
+  // the normalised scan and psi = arg F_1 (the direction of the scan's
+  // first harmonic in the beam frame), the inputs are the aligned terms
+  // G_k = (2 / N) F_k exp(-i k psi): G_0 and |G_1| (real), then Re and Im
+  // of G_k for k = 2 .. fourier_terms - 1 (2 fourier_terms - 2 inputs).
+  // A turn of the robot by m beams maps psi to psi - 2 pi m / N and leaves
+  // every G_k unchanged, so theta + psi depends on the position only: the
+  // heading outputs encode gamma = theta + psi (the scan's reference
+  // direction in the map frame) and the heading is decoded as gamma - psi.
+  // The network therefore learns functions of the position alone, however
+  // few headings the training set has. psi is the reference angle
+  // EncodeInput returns; it is ill-defined only where |F_1| is ~0 (a scan
+  // with no first harmonic, e.g. the centre of a vacant symmetric room).
+  kAlignedFourier,
 };
-// "ranges" | "fourier"; throws InputError naming 'where' otherwise.
+// "ranges" | "fourier" | "aligned"; throws InputError naming 'where'
+// otherwise.
 std::string_view ScanFeaturesName(ScanFeatures f);
-ScanFeatures ScanFeaturesFromName(const std::string& name, const std::string& where = "");
+ScanFeatures ScanFeaturesFromName(const std::string& name,
+                                  const std::string& where = "");
 
 // Encodes scans and targets for one target spec and decodes outputs. Cheap
 // to copy; thread-compatible (const methods are thread-safe).
@@ -143,43 +161,64 @@ struct ScanNetCodec {
   ScanScale scan_scale = ScanScale::kSymmetric;
   int beams = 360;
   ScanFeatures features = ScanFeatures::kRanges;
-  int fourier_terms = 32;  // kFourierMagnitude: [1, beams / 2 + 1]
+  int fourier_terms =
+      32;  // Fourier features: [2, beams / 2 + 1] ([1, ..] for magnitudes)
+  // Per-input standardisation applied after the features: in = (f - mean) *
+  // inv_std. Empty: none. Fitted by FitStandardization.
+  std::vector<float> input_mean, input_inv_std;
   // cos/sin table of the DFT (built by ForDataset / SetFeatures; rebuilt per
   // call when null).
   std::shared_ptr<const std::vector<float>> dft_table;
 
-  static ScanNetCodec ForDataset(const DatasetMeta& meta, const TargetSpec& targets,
+  static ScanNetCodec ForDataset(const DatasetMeta& meta,
+                                 const TargetSpec& targets,
                                  ScanScale scale = ScanScale::kSymmetric,
                                  ScanFeatures features = ScanFeatures::kRanges,
                                  int fourier_terms = 32);
   // Sets the features (and builds the table).
   void SetFeatures(ScanFeatures f, int terms = 32);
 
-  int num_inputs() const { return features == ScanFeatures::kRanges ? beams : fourier_terms; }
+  int num_inputs() const;
   int num_outputs() const;
   // Column names of the outputs ("x", "y", "sin", "cos" | "heading", rooms).
-  std::vector<std::string> OutputNames(const std::vector<std::string>& rooms = {}) const;
+  std::vector<std::string> OutputNames(
+      const std::vector<std::string>& rooms = {}) const;
 
-  // NormalizeScan of 'ranges' (size beams), then the features, into 'out'
-  // (size num_inputs()).
-  void EncodeInput(std::span<const float> ranges, std::span<float> out) const;
-  // Targets of a pose (and room index, or -1) into 'out' (num_outputs()).
-  void EncodeTarget(const Pose2D& pose, int room, std::span<float> out) const;
-  // Decodes num_outputs() values.
-  ScanNetOutput Decode(std::span<const float> out) const;
+  // NormalizeScan of 'ranges' (size beams), then the features, then the
+  // standardisation, into 'out' (size num_inputs()). Returns the scan's
+  // reference angle psi (rad; kAlignedFourier only, else 0), which
+  // EncodeTarget and Decode take for the heading.
+  double EncodeInput(std::span<const float> ranges, std::span<float> out) const;
+  // Targets of a pose (and room index, or -1) into 'out' (num_outputs());
+  // 'reference' is EncodeInput's return value for the pose's scan.
+  void EncodeTarget(const Pose2D& pose, int room, std::span<float> out,
+                    double reference = 0.0) const;
+  // Decodes num_outputs() values ('reference' as for EncodeTarget).
+  ScanNetOutput Decode(std::span<const float> out,
+                       double reference = 0.0) const;
+  // Fits input_mean / input_inv_std on the features of the given samples
+  // (all when 'indices' is empty); columns with a standard deviation below
+  // 1e-6 get inv_std 1 (a constant input stays finite).
+  void FitStandardization(const Dataset& data,
+                          std::span<const size_t> indices = {});
   // Normalise, run, decode (allocates two small buffers).
-  ScanNetOutput Predict(const nn::Network& net, std::span<const float> ranges) const;
+  ScanNetOutput Predict(const nn::Network& net,
+                        std::span<const float> ranges) const;
   // Throws InputError unless 'net' has num_inputs() inputs and
   // num_outputs() outputs ("<who>: ...").
   void CheckNetwork(const nn::Network& net, const std::string& who) const;
 };
 
+// What a codec feeds the network, for tables: e.g. "360 ranges / 8 m ->
+// [-1, 1], aligned DFT terms 0..7 (rotation-invariant), standardised".
+std::string DescribeInput(const ScanNetCodec& codec);
+
 // A dataset of scans at the given poses (e.g. held-out evaluation poses off
 // the collection pattern), laid out as Collect() does: meta from the world
 // (pattern "poses"), rooms labelled, laser noise from 'seed' when
 // 'laser_noise'. Poses are not checked for collisions.
-Dataset ScanPoses(const WorldSpec& world, const std::vector<Pose2D>& poses, bool laser_noise,
-                  uint64_t seed);
+Dataset ScanPoses(const WorldSpec& world, const std::vector<Pose2D>& poses,
+                  bool laser_noise, uint64_t seed);
 
 // Rows for 'indices' of the dataset (all samples when empty). Throws
 // InputError if a sample has a different number of beams than the codec.
@@ -247,15 +286,16 @@ struct ScanNetOptions {
 // algorithm (rprop, irprop+, adam, ...; nn::AlgorithmFromName), epochs,
 // keep_best, seed_offset (added to 'seed'), threads (default 'threads').
 // Unknown values throw InputError naming the key.
-ScanNetOptions ReadScanNetOptions(ConfigReader& section, const ScanNetOptions& defaults,
-                                  uint64_t seed, int threads);
+ScanNetOptions ReadScanNetOptions(ConfigReader& section,
+                                  const ScanNetOptions& defaults, uint64_t seed,
+                                  int threads);
 
 struct TrainedScanNet {
   nn::Network network;
   std::vector<nn::EpochStats> curve;  // one per epoch
   int epochs = 0;                     // epochs run
   int best_epoch = 0;
-  double training_time_s = 0.0;       // wall time of the training loop
+  double training_time_s = 0.0;  // wall time of the training loop
   size_t train_size = 0, test_size = 0;
   ScanNetOptions options;
 };
@@ -263,8 +303,10 @@ struct TrainedScanNet {
 // Builds a network of train.num_inputs -> hidden -> train.num_outputs and
 // trains it; 'test' (may be null) gives the per-epoch test MSE. 'label' is
 // the progress line's label (a terminal-only progress display).
-TrainedScanNet TrainScanNetwork(const ScanNetOptions& options, const nn::TrainData& train,
-                                const nn::TrainData* test, const std::string& label);
+TrainedScanNet TrainScanNetwork(const ScanNetOptions& options,
+                                const nn::TrainData& train,
+                                const nn::TrainData* test,
+                                const std::string& label);
 
 // One training curve for a figure.
 struct NamedCurve {
@@ -282,11 +324,11 @@ io::FigureFiles WriteTrainingCurves(const std::vector<NamedCurve>& curves,
 // Network table (thesis Tables 4.1-4.3)
 
 struct NetworkInfo {
-  std::string name;       // column header, e.g. "arena-items heading"
+  std::string name;  // column header, e.g. "arena-items heading"
   const nn::Network* network = nullptr;
   const TrainedScanNet* trained = nullptr;  // may be null (no training info)
-  std::string outputs;    // TargetSpec::Describe()
-  std::string input;      // e.g. "360 ranges / 8 m -> [-1, 1]"
+  std::string outputs;                      // TargetSpec::Describe()
+  std::string input;  // e.g. "360 ranges / 8 m -> [-1, 1]"
 };
 // Rows: layers, neurons per layer, connections, hidden / output activation
 // and steepness, outputs, input normalisation, training algorithm, error
@@ -309,7 +351,6 @@ double MedianMicros(const std::function<void(size_t)>& fn, int calls = 2000,
 double InferenceMicrosPerScan(const nn::Network& net, const ScanNetCodec& codec,
                               const std::vector<std::vector<float>>& scans,
                               int calls = 2000);
-
 
 // ---------------------------------------------------------------------------
 // The network as a pose measurement for the EKF / hybrid localizer.
@@ -344,7 +385,8 @@ struct NetworkPoseSourceOptions {
 class NetworkPoseSource : public PoseMeasurementSource {
  public:
   // Throws InputError if a part's network does not fit its codec.
-  NetworkPoseSource(std::vector<NetworkPart> parts, NetworkPoseSourceOptions options = {});
+  NetworkPoseSource(std::vector<NetworkPart> parts,
+                    NetworkPoseSourceOptions options = {});
   // nullopt if the scan's beam count does not fit the networks.
   std::optional<PoseEstimate> Measure(const LaserScan& scan) override;
   // The merged decoded output of all parts for raw ranges.
