@@ -124,6 +124,9 @@ ResponsibleNetsOptions ReadNetsOptions(ConfigReader& s,
     o.classifier.trainer.max_epochs =
         s.Get("classifier_epochs", d.classifier.trainer.max_epochs, 1, 1000000);
     o.tie_margin = s.Get("tie_margin", d.tie_margin, 0.0, 1.0);
+    o.max_alternatives = s.Get("max_alternatives", d.max_alternatives, 0, 63);
+    o.min_alternative_probability = s.Get(
+        "min_alternative_probability", d.min_alternative_probability, 0.0, 1.0);
   }
   o.region_net.hidden = s.Get("hidden", d.region_net.hidden);
   o.region_net.trainer.max_epochs =

@@ -236,6 +236,12 @@ void ResponsibleNetsOptions::Validate() const {
           "classifier.output_activation: must be SOFTMAX");
   Require(std::isfinite(tie_margin) && tie_margin >= 0 && tie_margin <= 1,
           "tie_margin: must be in [0, 1]");
+  Require(max_alternatives >= 0 && max_alternatives <= 63,
+          "max_alternatives: must be in [0, 63]");
+  Require(std::isfinite(min_alternative_probability) &&
+              min_alternative_probability >= 0 &&
+              min_alternative_probability <= 1,
+          "min_alternative_probability: must be in [0, 1]");
   Require(std::isfinite(consistency_stddev_m) && consistency_stddev_m > 0,
           "consistency_stddev_m: must be > 0");
   Require(threads >= 1 && threads <= 256, "threads: must be in [1, 256]");
@@ -486,6 +492,32 @@ ResponsibleEstimate ResponsibleNets::Estimate(
   double hn = 1.0;
   e.region = order[0];
   e.pose = RegionEstimate(e.region, ranges, &hn);
+  // Self-consistency: a region network that places the robot outside its
+  // own region (overlap included) was probably asked the wrong question.
+  // The next regions by probability (at most max_alternatives of them,
+  // each with probability >= min_alternative_probability) answer in turn;
+  // the first whose estimate lies in its region wins.
+  auto inside = [&](int k, const Pose2D& pose) {
+    const std::vector<int> m =
+        split_.Members(pose.translation(), options_.split.overlap_m);
+    return std::find(m.begin(), m.end(), k) != m.end();
+  };
+  if (!inside(e.region, e.pose)) {
+    for (size_t r = 1;
+         r < order.size() && static_cast<int>(r) <= options_.max_alternatives &&
+         p[order[r]] >= options_.min_alternative_probability;
+         ++r) {
+      double hn_r = 1.0;
+      const Pose2D cand = RegionEstimate(order[r], ranges, &hn_r);
+      if (inside(order[r], cand)) {
+        e.pose = cand;
+        e.region = order[r];
+        hn = hn_r;
+        e.self_checked = true;
+        break;
+      }
+    }
+  }
   if (predicted && e.margin < options_.tie_margin) {
     // Every region close to the best competes; the nearest to the
     // prediction wins.
@@ -532,6 +564,8 @@ void ResponsibleNets::Save(const std::filesystem::path& dir) const {
   j["version"] = kFormatVersion;
   j["heading"] = std::string(HeadingEncodingName(options_.heading));
   j["tie_margin"] = options_.tie_margin;
+  j["max_alternatives"] = options_.max_alternatives;
+  j["min_alternative_probability"] = options_.min_alternative_probability;
   j["consistency_stddev_m"] = options_.consistency_stddev_m;
   j["overlap_m"] = options_.split.overlap_m;
   j["method"] = options_.split.method;
@@ -565,6 +599,9 @@ ResponsibleNets ResponsibleNets::Load(const std::filesystem::path& dir) {
     nets.options_.heading =
         HeadingEncodingFromName(j.at("heading").get<std::string>(), where);
     nets.options_.tie_margin = j.at("tie_margin").get<double>();
+    nets.options_.max_alternatives = j.value("max_alternatives", 0);
+    nets.options_.min_alternative_probability =
+        j.value("min_alternative_probability", 0.02);
     nets.options_.consistency_stddev_m =
         j.at("consistency_stddev_m").get<double>();
     nets.options_.split.overlap_m = j.at("overlap_m").get<double>();

@@ -139,6 +139,12 @@ struct ResponsibleNetsOptions {
   // Classifier margin (top-1 minus top-2 probability, [0, 1]) below which
   // the predicted pose breaks the tie.
   double tie_margin = 0.3;
+  // Self-consistency check of an answer (see Estimate): how many other
+  // regions may answer when the chosen network places the robot outside
+  // its own region ([0, 63]; 0 = off), and the least classifier probability
+  // ([0, 1]) such a region needs.
+  int max_alternatives = 2;
+  double min_alternative_probability = 0.02;
   // s of the consistency term of the confidence (m, > 0).
   double consistency_stddev_m = 0.5;
   // Root seed of the networks' initialisation.
@@ -161,6 +167,7 @@ struct ResponsibleEstimate {
   double consistency = 1.0;   // exp(-d^2 / 2 s^2), 1 without a prediction
   double confidence = 1.0;    // product of the three, [0, 1]
   bool tie_broken = false;    // the prediction chose the region
+  bool self_checked = false;  // the top region placed the robot outside itself
 };
 
 // What training produced, for the tables and curves.

@@ -254,6 +254,20 @@ TEST(ResponsibleNetsTest, AlignedFeaturesGeneraliseToUnseenPosesAndHeadings) {
   EXPECT_GE(static_cast<double>(right) / test.size(), 0.85);
   EXPECT_LT(p.median, 0.2);
   EXPECT_LT(h.median, 6.0);
+  // Self-consistency: whenever another region answered because the top
+  // region's network placed the robot outside its region, the answer lies
+  // inside the region that gave it.
+  int checked = 0;
+  for (const Sample& s : test.samples) {
+    const ResponsibleEstimate e = resp.Estimate(s.ranges);
+    if (!e.self_checked) continue;
+    ++checked;
+    EXPECT_NE(e.region, e.classified_region);
+    const std::vector<int> m = resp.split().Members(
+        e.pose.translation(), resp.options().split.overlap_m);
+    EXPECT_NE(std::find(m.begin(), m.end(), e.region), m.end());
+  }
+  std::printf("self-checked answers: %d of %zu\n", checked, test.size());
   // The same networks on raw ranges, trained on the same two headings per
   // point, cannot know the heading of an unseen pose.
   ResponsibleNetsOptions raw = SmallOptions(4, 400);
