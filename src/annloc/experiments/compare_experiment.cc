@@ -81,8 +81,7 @@ struct WorldData {
   nlohmann::json network_json;
   bool markov_ok = true;
   // Per seed and scenario: the records, and where scoring starts.
-  std::vector<std::vector<std::vector<LocalizeRecord>>>
-      records;  // [seed][scenario]
+  std::vector<std::vector<std::vector<LocalizeRecord>>> records;  // [seed][scenario]
   std::vector<std::vector<size_t>> score_from;
   std::vector<Pose2D> tracking_start;  // per seed: the noisy start pose
 };
@@ -103,8 +102,7 @@ struct ItemResult {
 };
 
 // The network's settings that decide its weights: the cache key.
-nlohmann::json NetKey(const Settings& s, const std::string& world,
-                      uint64_t seed) {
+nlohmann::json NetKey(const Settings& s, const std::string& world, uint64_t seed) {
   nlohmann::json j;
   j["world"] = world;
   j["seed"] = seed;
@@ -126,24 +124,21 @@ nlohmann::json NetKey(const Settings& s, const std::string& world,
 
 // Trains (or loads from OUTDIR/nets/<world>) the world's networks and
 // measures their held-out errors, which become the measurement noise.
-void PrepareNetwork(const ExperimentContext& ctx, const Settings& s, size_t wi,
-                    WorldData* w) {
+void PrepareNetwork(const ExperimentContext& ctx, const Settings& s, size_t wi, WorldData* w) {
   const uint64_t seed = DeriveSeed(ctx.seed, 1000 + wi);
   const std::filesystem::path dir = ctx.Path("nets") / w->name;
   const nlohmann::json key = NetKey(s, w->name, seed);
   const std::filesystem::path key_file = dir / "compare_key.json";
   bool loaded = false;
   bool old_unreadable = false;
-  if (std::filesystem::exists(key_file) &&
-      std::filesystem::exists(dir / "responsible.json")) {
+  if (std::filesystem::exists(key_file) && std::filesystem::exists(dir / "responsible.json")) {
     const nlohmann::json old = io::ReadJsonFile(key_file);
     if (old.contains("key") && old["key"] == key) {
       try {
         w->nets = ResponsibleNets::Load(dir);
       } catch (const InputError& e) {
         // An unreadable cache is retrained (and overwritten), not fatal.
-        std::fprintf(stderr, "compare: retraining '%s': %s\n", w->name.c_str(),
-                     e.what());
+        std::fprintf(stderr, "compare: retraining '%s': %s\n", w->name.c_str(), e.what());
         old_unreadable = true;
       }
     }
@@ -160,21 +155,19 @@ void PrepareNetwork(const ExperimentContext& ctx, const Settings& s, size_t wi,
   o.seed = DeriveSeed(seed, 2);
   o.threads = ctx.threads;
   double spacing = 0;
-  const Dataset train =
-      CollectLattice(w->spec, s.lattice, DeriveSeed(seed, 1), &spacing);
+  const Dataset train = CollectLattice(w->spec, s.lattice, DeriveSeed(seed, 1), &spacing);
   ResponsibleNetsTraining info;
   w->nets = ResponsibleNets::Train(train, o, nullptr, &info);
   w->nets.Save(dir);
-  const Dataset test = CollectTestPoses(
-      w->spec, s.test_poses, s.lattice.margin_m, DeriveSeed(seed, 3));
+  const Dataset test =
+      CollectTestPoses(w->spec, s.test_poses, s.lattice.margin_m, DeriveSeed(seed, 3));
   const PoseErrors e = EvaluateNets(w->nets, test);
   const ErrorStats pe = Summarize(e.position_m), he = Summarize(e.heading_deg);
   // The measurement noise: the median held-out error (a robust scale; the
   // gross errors are left to the EKF's gate and the hybrid's weighting),
   // floored at 5 cm / 2 degrees.
   w->stddev_xy = std::max(0.05, std::isfinite(pe.median) ? pe.median : 1.0);
-  w->stddev_theta =
-      DegToRad(std::max(2.0, std::isfinite(he.median) ? he.median : 30.0));
+  w->stddev_theta = DegToRad(std::max(2.0, std::isfinite(he.median) ? he.median : 30.0));
   nlohmann::json nj;
   nj["position_error_m"] = ToJson(pe);
   nj["heading_error_deg"] = ToJson(he);
@@ -194,8 +187,7 @@ void PrepareNetwork(const ExperimentContext& ctx, const Settings& s, size_t wi,
   io::WriteJsonFile(key_file, stamp);
 }
 
-std::vector<LocalizeRecord> ToRecords(const std::vector<ScanStep>& steps,
-                                      const LaserOptions& laser,
+std::vector<LocalizeRecord> ToRecords(const std::vector<ScanStep>& steps, const LaserOptions& laser,
                                       const std::string& who) {
   std::vector<double> t;
   std::vector<Pose2D> odo, truth;
@@ -213,8 +205,7 @@ std::vector<LocalizeRecord> ToRecords(const std::vector<ScanStep>& steps,
 // tracking and global runs start at a random scan of it, the kidnapped run
 // is teleported after half its scans to the scan farthest from the robot
 // (odometry: no motion across the jump, as for a robot carried away).
-void PrepareSeed(const Settings& s, uint64_t root_seed, int seed,
-                 WorldData* w) {
+void PrepareSeed(const Settings& s, uint64_t root_seed, int seed, WorldData* w) {
   const uint64_t ds = DeriveSeed(root_seed, 5000 + seed);
   PathOptions po;
   po.loop_laps = 20;
@@ -222,15 +213,13 @@ void PrepareSeed(const Settings& s, uint64_t root_seed, int seed,
   const double dt = w->spec.robot.dt;
   const int need = 3 * s.scans;
   const double duration = need * s.scan_every * dt + 1.0;
-  const std::vector<ScanStep> all =
-      DriveScans(w->spec, s.path, duration, ds, po);
+  const std::vector<ScanStep> all = DriveScans(w->spec, s.path, duration, ds, po);
   std::vector<ScanStep> drive;
   for (size_t i = 0; i < all.size(); i += s.scan_every) drive.push_back(all[i]);
   const size_t n = static_cast<size_t>(s.scans);
-  Require(drive.size() >= n + 1,
-          "compare: the drive on '" + w->name + "' gave only " +
-              std::to_string(drive.size()) + " scans, 'scans' is " +
-              std::to_string(n) + " (lower 'scans' or 'scan_every')");
+  Require(drive.size() >= n + 1, "compare: the drive on '" + w->name + "' gave only " +
+                                     std::to_string(drive.size()) + " scans, 'scans' is " +
+                                     std::to_string(n) + " (lower 'scans' or 'scan_every')");
   Rng rng(DeriveSeed(ds, 1));
   const size_t start = UniformIndex(rng, drive.size() - n + 1);
   const std::vector<LocalizeRecord> all_recs =
@@ -246,8 +235,7 @@ void PrepareSeed(const Settings& s, uint64_t root_seed, int seed,
   w->score_from.push_back({0, 0, half});
   const Pose2D t0 = drive[start].truth;
   w->tracking_start.push_back(
-      {t0.x + Gaussian(rng, 0, s.tracking_stddev_xy),
-       t0.y + Gaussian(rng, 0, s.tracking_stddev_xy),
+      {t0.x + Gaussian(rng, 0, s.tracking_stddev_xy), t0.y + Gaussian(rng, 0, s.tracking_stddev_xy),
        NormalizeAngle(t0.theta + Gaussian(rng, 0, s.tracking_stddev_theta))});
 }
 
@@ -284,15 +272,13 @@ Eigen::Matrix3d TrackingCov(const Settings& s) {
   return c;
 }
 
-ItemResult RunItem(const Settings& s, const ExperimentContext& ctx,
-                   const WorldData& w, const RunSpec& it) {
+ItemResult RunItem(const Settings& s, const ExperimentContext& ctx, const WorldData& w,
+                   const RunSpec& it) {
   ResponsibleNetsSource source(w.nets, w.stddev_xy, w.stddev_theta);
   const LocalizerOptions opts = MakeOptions(s, false);
-  const uint64_t seed =
-      DeriveSeed(ctx.seed, 100000 + it.world * 1000 + it.seed);
-  std::unique_ptr<Localizer> loc =
-      MakeMethod(it.method, w.spec.world.grid, w.spec.laser, opts, seed,
-                 &source, w.distance_map, w.nets.ByteSize());
+  const uint64_t seed = DeriveSeed(ctx.seed, 100000 + it.world * 1000 + it.seed);
+  std::unique_ptr<Localizer> loc = MakeMethod(it.method, w.spec.world.grid, w.spec.laser, opts,
+                                              seed, &source, w.distance_map, w.nets.ByteSize());
   if (it.scenario == 1) {
     loc->ResetGlobal();
   } else {
@@ -304,8 +290,7 @@ ItemResult RunItem(const Settings& s, const ExperimentContext& ctx,
   ItemResult r;
   r.score = ScoreTrace(trace, recs, s.scoring, from);
   r.update_us = trace.update_us;
-  const bool uses_net =
-      it.method == "ekf" || it.method == "ann" || it.method == "hybrid";
+  const bool uses_net = it.method == "ekf" || it.method == "ann" || it.method == "hybrid";
   r.network_bytes = uses_net ? w.nets.ByteSize() : 0;
   r.localizer_bytes = it.method == "ann" ? 0 : trace.runtime_bytes;
   r.error_over_time = r.score.position_error_m;
@@ -313,39 +298,29 @@ ItemResult RunItem(const Settings& s, const ExperimentContext& ctx,
 }
 
 // Summary of the runs 'idx' of one method and scenario.
-nlohmann::json Aggregate(const Settings& s,
-                         const std::vector<const ItemResult*>& runs) {
+nlohmann::json Aggregate(const Settings& s, const std::vector<const ItemResult*>& runs) {
   std::vector<double> pe, he, ttl, us;
   int success = 0, within = 0;
   size_t lb = 0, nb = 0;
   for (const ItemResult* r : runs) {
-    pe.insert(pe.end(), r->score.position_error_m.begin(),
-              r->score.position_error_m.end());
-    he.insert(he.end(), r->score.heading_error_deg.begin(),
-              r->score.heading_error_deg.end());
+    pe.insert(pe.end(), r->score.position_error_m.begin(), r->score.position_error_m.end());
+    he.insert(he.end(), r->score.heading_error_deg.begin(), r->score.heading_error_deg.end());
     us.insert(us.end(), r->update_us.begin(), r->update_us.end());
-    ttl.push_back(r->score.time_to_localize ? *r->score.time_to_localize
-                                            : kInf);
+    ttl.push_back(r->score.time_to_localize ? *r->score.time_to_localize : kInf);
     if (r->score.success) ++success;
-    if (r->score.time_to_localize &&
-        *r->score.time_to_localize <= s.within_scans)
-      ++within;
+    if (r->score.time_to_localize && *r->score.time_to_localize <= s.within_scans) ++within;
     lb = std::max(lb, r->localizer_bytes);
     nb = std::max(nb, r->network_bytes);
   }
   const double n = runs.empty() ? kNaN : static_cast<double>(runs.size());
   nlohmann::json j;
   const ErrorStats ps = Summarize(pe), hs = Summarize(he), ts = Summarize(ttl);
-  j["position_error_m"] = {{"median", ps.median},
-                           {"p95", ps.p95},
-                           {"count", ps.count},
-                           {"no_estimate", ps.non_finite}};
+  j["position_error_m"] = {
+      {"median", ps.median}, {"p95", ps.p95}, {"count", ps.count}, {"no_estimate", ps.non_finite}};
   j["heading_error_deg"] = {{"median", hs.median}, {"p95", hs.p95}};
-  j["time_to_localize_scans"] = {
-      {"median", ts.median}, {"p95", ts.p95}, {"never", ts.non_finite}};
+  j["time_to_localize_scans"] = {{"median", ts.median}, {"p95", ts.p95}, {"never", ts.non_finite}};
   j["success_rate"] = success / n;
-  j["localized_within_" + std::to_string(s.within_scans) + "_rate"] =
-      within / n;
+  j["localized_within_" + std::to_string(s.within_scans) + "_rate"] = within / n;
   j["update_us"] = {{"median", Summarize(us).median}};
   j["runtime_bytes"] = {{"map", lb}, {"network", nb}, {"total", lb + nb}};
   j["seeds"] = runs.size();
@@ -383,13 +358,10 @@ ExperimentResult RunCompare(const ExperimentContext& ctx) {
                 : std::vector<std::string>{"arena-items", "rooms", "willow"};
   s.worlds = cfg.Get("worlds", def_worlds);
   if (!ctx.world.empty()) s.worlds = {ctx.world};
-  Require(!s.worlds.empty(),
-          cfg.Where("worlds") + "'worlds' must not be empty");
+  Require(!s.worlds.empty(), cfg.Where("worlds") + "'worlds' must not be empty");
   s.methods = cfg.Get("methods", LocalizeMethods());
-  Require(!s.methods.empty(),
-          cfg.Where("methods") + "'methods' must not be empty");
-  for (const std::string& m : s.methods)
-    CheckMethod(m, cfg.Where("methods") + "'methods': ");
+  Require(!s.methods.empty(), cfg.Where("methods") + "'methods' must not be empty");
+  for (const std::string& m : s.methods) CheckMethod(m, cfg.Where("methods") + "'methods': ");
   s.seeds = cfg.Get("seeds", ctx.quick ? 3 : 20, 1, 1000);
   s.scans = cfg.Get("scans", ctx.quick ? 40 : 80, 12, 100000);
   s.scan_every = cfg.Get("scan_every", 4, 1, 1000);
@@ -398,8 +370,7 @@ ExperimentResult RunCompare(const ExperimentContext& ctx) {
   s.beams = cfg.Get("beams", 60, 1, 100000);
   s.mcl_recovery = cfg.Get("mcl_recovery", true);
   s.tracking_stddev_xy = cfg.Get("tracking_stddev_m", 0.1, 0.0, 10.0);
-  s.tracking_stddev_theta =
-      DegToRad(cfg.Get("tracking_stddev_deg", 5.0, 0.0, 180.0));
+  s.tracking_stddev_theta = DegToRad(cfg.Get("tracking_stddev_deg", 5.0, 0.0, 180.0));
   s.markov_max_cells = cfg.Get("markov_max_cells", 2e6, 0.0, 1e12);
   s.within_scans = cfg.Get("within_scans", 10, 0, 100000);
   {
@@ -412,13 +383,11 @@ ExperimentResult RunCompare(const ExperimentContext& ctx) {
   s.lattice = ReadLatticeOptions(cfg.Section("lattice"), ctx.quick);
   // The grid experiment's networks (aligned features for the built-in
   // worlds' 360-degree lasers; set networks.features=ranges for others).
-  const ResponsibleNetsOptions nd =
-      DefaultGridNets(LaserOptions{}, ctx.quick, 9);
+  const ResponsibleNetsOptions nd = DefaultGridNets(LaserOptions{}, ctx.quick, 9);
   s.nets = ReadNetsOptions(cfg.Section("networks"), nd);
   cfg.Finish();
-  Require(
-      s.scans / 2 >= s.scoring.hold_scans,
-      cfg.Where("scans") + "'scans' must be at least twice scoring.hold_scans");
+  Require(s.scans / 2 >= s.scoring.hold_scans,
+          cfg.Where("scans") + "'scans' must be at least twice scoring.hold_scans");
 
   ExperimentResult r;
   r.config_used = cfg.Effective();
@@ -431,20 +400,15 @@ ExperimentResult RunCompare(const ExperimentContext& ctx) {
     w.spec = io::LoadWorld(w.name);
     w.distance_map = std::make_shared<const DistanceMap>(
         w.spec.world.grid, LocalizerOptions{}.mcl.sensor.max_distance);
-    const double cell =
-        std::max(MarkovOptions{}.xy_resolution, w.spec.world.grid.resolution());
-    const double cells = std::ceil(w.spec.world.grid.width() *
-                                   w.spec.world.grid.resolution() / cell) *
-                         std::ceil(w.spec.world.grid.height() *
-                                   w.spec.world.grid.resolution() / cell) *
-                         MarkovOptions{}.angle_bins;
+    const double cell = std::max(MarkovOptions{}.xy_resolution, w.spec.world.grid.resolution());
+    const double cells =
+        std::ceil(w.spec.world.grid.width() * w.spec.world.grid.resolution() / cell) *
+        std::ceil(w.spec.world.grid.height() * w.spec.world.grid.resolution() / cell) *
+        MarkovOptions{}.angle_bins;
     w.markov_ok = cells <= s.markov_max_cells;
-    if (!w.markov_ok &&
-        std::count(s.methods.begin(), s.methods.end(), "markov")) {
-      r.notes.push_back("markov skipped on '" + w.name +
-                        "': its histogram has " + Fmt(cells) +
-                        " cells (> markov_max_cells " +
-                        Fmt(s.markov_max_cells) + ")");
+    if (!w.markov_ok && std::count(s.methods.begin(), s.methods.end(), "markov")) {
+      r.notes.push_back("markov skipped on '" + w.name + "': its histogram has " + Fmt(cells) +
+                        " cells (> markov_max_cells " + Fmt(s.markov_max_cells) + ")");
     }
     PrepareNetwork(ctx, s, wi, &w);
     for (int k = 0; k < s.seeds; ++k) PrepareSeed(s, ctx.seed, k, &w);
@@ -483,8 +447,7 @@ ExperimentResult RunCompare(const ExperimentContext& ctx) {
         progress.Update(d);
       }
     };
-    const int nt =
-        std::max(1, std::min<int>(ctx.threads, static_cast<int>(items.size())));
+    const int nt = std::max(1, std::min<int>(ctx.threads, static_cast<int>(items.size())));
     std::vector<std::thread> pool;
     for (int t = 1; t < nt; ++t) pool.emplace_back(worker);
     worker();
@@ -501,9 +464,8 @@ ExperimentResult RunCompare(const ExperimentContext& ctx) {
     Settings fixed = s;
     fixed.particles = 5000;
     const LocalizerOptions o = MakeOptions(fixed, true);
-    std::unique_ptr<Localizer> mcl =
-        MakeMethod("mcl", w.spec.world.grid, w.spec.laser, o,
-                   DeriveSeed(ctx.seed, 77), nullptr, w.distance_map);
+    std::unique_ptr<Localizer> mcl = MakeMethod("mcl", w.spec.world.grid, w.spec.laser, o,
+                                                DeriveSeed(ctx.seed, 77), nullptr, w.distance_map);
     mcl->Reset(w.tracking_start[0], TrackingCov(s));
     const LocalizeTrace t = RunLocalizer(*mcl, w.records[0][0]);
     mcl_us.insert(mcl_us.end(), t.update_us.begin(), t.update_us.end());
@@ -512,43 +474,35 @@ ExperimentResult RunCompare(const ExperimentContext& ctx) {
     const LocalizeTrace a = RunLocalizer(ann, w.records[0][0]);
     net_us.insert(net_us.end(), a.update_us.begin(), a.update_us.end());
   }
-  const double mcl_med = Summarize(mcl_us).median,
-               net_med = Summarize(net_us).median;
+  const double mcl_med = Summarize(mcl_us).median, net_med = Summarize(net_us).median;
   r.metrics["timing"] = {{"mcl_5000_update_us", mcl_med},
                          {"network_update_us", net_med},
                          {"network_cost_fraction", net_med / mcl_med}};
 
   // Metrics: pooled and per world.
   io::ReportTable table;
-  table.caption =
-      "Localizers per world and scenario over " + std::to_string(s.seeds) +
-      " seeds: median / p95 position error (m, all scored scans; no estimate = "
-      "+inf), median "
-      "heading error (deg), median time to localize (scans; first of " +
-      std::to_string(s.scoring.hold_scans) + " consecutive scans within " +
-      Fmt(s.scoring.position_m) + " m / " + Fmt(s.scoring.heading_deg) +
-      " deg; kidnapped: counted from the jump), success rate, localized "
-      "within " +
-      std::to_string(s.within_scans) +
-      " scans, CPU per update (us), runtime bytes (map + "
-      "network).";
-  table.header = {"world",   "method",   "scenario", "pos med",
-                  "pos p95", "head med", "ttl med",  "success",
-                  "within",  "us/upd",   "bytes"};
-  const std::string within_key =
-      "localized_within_" + std::to_string(s.within_scans) + "_rate";
-  auto add_row = [&](const std::string& world, const std::string& m,
-                     const std::string& sc, const nlohmann::json& j) {
-    auto num = [](const nlohmann::json& v) {
-      return v.is_number() ? v.get<double>() : kNaN;
-    };
+  table.caption = "Localizers per world and scenario over " + std::to_string(s.seeds) +
+                  " seeds: median / p95 position error (m, all scored scans; no estimate = "
+                  "+inf), median "
+                  "heading error (deg), median time to localize (scans; first of " +
+                  std::to_string(s.scoring.hold_scans) + " consecutive scans within " +
+                  Fmt(s.scoring.position_m) + " m / " + Fmt(s.scoring.heading_deg) +
+                  " deg; kidnapped: counted from the jump), success rate, localized "
+                  "within " +
+                  std::to_string(s.within_scans) +
+                  " scans, CPU per update (us), runtime bytes (map + "
+                  "network).";
+  table.header = {"world",   "method",  "scenario", "pos med", "pos p95", "head med",
+                  "ttl med", "success", "within",   "us/upd",  "bytes"};
+  const std::string within_key = "localized_within_" + std::to_string(s.within_scans) + "_rate";
+  auto add_row = [&](const std::string& world, const std::string& m, const std::string& sc,
+                     const nlohmann::json& j) {
+    auto num = [](const nlohmann::json& v) { return v.is_number() ? v.get<double>() : kNaN; };
     table.rows.push_back(
         {world, m, sc, Fmt(num(j["position_error_m"]["median"])),
-         Fmt(num(j["position_error_m"]["p95"])),
-         Fmt(num(j["heading_error_deg"]["median"])),
-         Fmt(num(j["time_to_localize_scans"]["median"])),
-         Fmt2(num(j["success_rate"])), Fmt2(num(j[within_key])),
-         Fmt(num(j["update_us"]["median"])),
+         Fmt(num(j["position_error_m"]["p95"])), Fmt(num(j["heading_error_deg"]["median"])),
+         Fmt(num(j["time_to_localize_scans"]["median"])), Fmt2(num(j["success_rate"])),
+         Fmt2(num(j[within_key])), Fmt(num(j["update_us"]["median"])),
          std::to_string(j["runtime_bytes"]["total"].get<size_t>())});
   };
   for (const std::string& m : s.methods) {
@@ -557,8 +511,7 @@ ExperimentResult RunCompare(const ExperimentContext& ctx) {
       for (size_t wi = 0; wi < worlds.size(); ++wi) {
         std::vector<const ItemResult*> runs;
         for (size_t i = 0; i < items.size(); ++i) {
-          if (items[i].world == wi && items[i].method == m &&
-              items[i].scenario == sc) {
+          if (items[i].world == wi && items[i].method == m && items[i].scenario == sc) {
             runs.push_back(&results[i]);
           }
         }
@@ -571,8 +524,7 @@ ExperimentResult RunCompare(const ExperimentContext& ctx) {
       if (!all.empty()) r.metrics[m][kScenarios[sc]] = Aggregate(s, all);
     }
   }
-  for (const WorldData& w : worlds)
-    r.metrics["worlds"][w.name]["network"] = w.network_json;
+  for (const WorldData& w : worlds) r.metrics["worlds"][w.name]["network"] = w.network_json;
   {
     std::vector<std::vector<std::string>> rows = table.rows;
     const std::filesystem::path csv = ctx.Path("compare_table.csv");
@@ -582,8 +534,7 @@ ExperimentResult RunCompare(const ExperimentContext& ctx) {
     }
     f.stream() << "\n";
     for (const auto& row : rows) {
-      for (size_t c = 0; c < row.size(); ++c)
-        f.stream() << (c ? "," : "") << io::CsvField(row[c]);
+      for (size_t c = 0; c < row.size(); ++c) f.stream() << (c ? "," : "") << io::CsvField(row[c]);
       f.stream() << "\n";
     }
     f.Commit();
@@ -617,15 +568,14 @@ ExperimentResult RunCompare(const ExperimentContext& ctx) {
     for (auto& y : ys) y.second.resize(len, kNaN);
     io::Figure fig = io::LinePlot(
         "compare: " + kScenarios[sc] + " - median position error",
-        "scan (from the start" +
-            std::string(sc == 2 ? "; the kidnapping is at 0)" : ")"),
+        "scan (from the start" + std::string(sc == 2 ? "; the kidnapping is at 0)" : ")"),
         "position error (m)", x, ys);
     fig.log_y = true;
-    r.figures.push_back(FigureRef::From(
-        io::WriteFigure(fig, ctx.Path("error_" + kScenarios[sc] + ".png")),
-        "Median position error (m, log scale) over " + std::to_string(s.seeds) +
-            " seeds and all worlds against the scan index, " + kScenarios[sc] +
-            " scenario; gaps: the median run has no estimate."));
+    r.figures.push_back(
+        FigureRef::From(io::WriteFigure(fig, ctx.Path("error_" + kScenarios[sc] + ".png")),
+                        "Median position error (m, log scale) over " + std::to_string(s.seeds) +
+                            " seeds and all worlds against the scan index, " + kScenarios[sc] +
+                            " scenario; gaps: the median run has no estimate."));
   }
   {
     io::BarChartSpec bc;
@@ -642,19 +592,16 @@ ExperimentResult RunCompare(const ExperimentContext& ctx) {
       }
       bc.groups.push_back({sc, v});
     }
-    r.figures.push_back(
-        FigureRef::From(io::WriteBarChart(bc, ctx.Path("update_cpu.png")),
-                        "Median CPU time per update (us, thread CPU clock, log "
-                        "scale) per method and scenario, "
-                        "pooled over worlds and seeds."));
+    r.figures.push_back(FigureRef::From(io::WriteBarChart(bc, ctx.Path("update_cpu.png")),
+                                        "Median CPU time per update (us, thread CPU clock, log "
+                                        "scale) per method and scenario, "
+                                        "pooled over worlds and seeds."));
   }
 
   // Targets.
-  r.targets.push_back({"/mcl/tracking/position_error_m/median",
-                       Comparison::kLessEqual, 0.05,
+  r.targets.push_back({"/mcl/tracking/position_error_m/median", Comparison::kLessEqual, 0.05,
                        "issue 6: MCL tracking <= 5 cm in simulation"});
-  r.targets.push_back({"/timing/mcl_5000_update_us", Comparison::kLessEqual,
-                       2000.0,
+  r.targets.push_back({"/timing/mcl_5000_update_us", Comparison::kLessEqual, 2000.0,
                        "issue 6: MCL update <= 2 ms at 5000 particles, 60 "
                        "beams (bench 1.15 ms)"});
   for (const std::string& wn : {std::string("rooms"), std::string("willow")}) {
@@ -663,31 +610,25 @@ ExperimentResult RunCompare(const ExperimentContext& ctx) {
                          "issue 6: hybrid localizes globally in >= 95% of "
                          "seeds within 10 scans"});
   }
-  r.targets.push_back({"/hybrid/kidnapped/success_rate",
-                       Comparison::kGreaterEqual, 1.0,
+  r.targets.push_back({"/hybrid/kidnapped/success_rate", Comparison::kGreaterEqual, 1.0,
                        "issue 6: the hybrid recovers from every kidnapping"});
-  r.targets.push_back(
-      {"/timing/network_cost_fraction", Comparison::kLessEqual, 0.01,
-       "issue 6: network cost per scan <= 1% of an MCL update"});
+  r.targets.push_back({"/timing/network_cost_fraction", Comparison::kLessEqual, 0.01,
+                       "issue 6: network cost per scan <= 1% of an MCL update"});
 
-  r.notes.push_back(
-      "Runs: " + std::to_string(s.scans) + " scans per run, one every " +
-      std::to_string(s.scan_every) + " simulation steps along the '" + s.path +
-      "' path, from a random scan of a fresh drive per seed; every scan is a "
-      "filter update "
-      "(update_min_d/a = 0). Tracking and kidnapped runs start at the truth "
-      "plus N(0, " +
-      Fmt(s.tracking_stddev_xy) + " m / " +
-      Fmt(RadToDeg(s.tracking_stddev_theta)) +
-      " deg); the kidnapped run jumps after half its scans to the farthest "
-      "scan of the drive.");
-  r.notes.push_back(
-      "mcl and hybrid share the particle budget (max " +
-      std::to_string(s.particles) + ", KLD-sampling on); mcl " +
-      (s.mcl_recovery ? "with" : "without") +
-      " augmented-MCL recovery. timing/mcl_5000_update_us is a separate MCL "
-      "with "
-      "a fixed 5000 particles (no KLD) on the tracking records of seed 0.");
+  r.notes.push_back("Runs: " + std::to_string(s.scans) + " scans per run, one every " +
+                    std::to_string(s.scan_every) + " simulation steps along the '" + s.path +
+                    "' path, from a random scan of a fresh drive per seed; every scan is a "
+                    "filter update "
+                    "(update_min_d/a = 0). Tracking and kidnapped runs start at the truth "
+                    "plus N(0, " +
+                    Fmt(s.tracking_stddev_xy) + " m / " + Fmt(RadToDeg(s.tracking_stddev_theta)) +
+                    " deg); the kidnapped run jumps after half its scans to the farthest "
+                    "scan of the drive.");
+  r.notes.push_back("mcl and hybrid share the particle budget (max " + std::to_string(s.particles) +
+                    ", KLD-sampling on); mcl " + (s.mcl_recovery ? "with" : "without") +
+                    " augmented-MCL recovery. timing/mcl_5000_update_us is a separate MCL "
+                    "with "
+                    "a fixed 5000 particles (no KLD) on the tracking records of seed 0.");
   r.notes.push_back("The network: responsible networks per world (regions " +
                     std::to_string(s.nets.split.regions) +
                     "), trained on the free-space lattice and cached in "

@@ -72,11 +72,9 @@ constexpr double kGoldenHybridGlobalSuccess = 1.0;
 TEST_F(CompareExperimentTest, QuickRunGoldenAndDeterministic) {
   const ExperimentRun run = RunExperiment("compare", Context(kTiny));
   const json& m = run.result.metrics;
-  for (const std::string meth :
-       {"dr", "markov", "mcl", "ekf", "ann", "hybrid"}) {
+  for (const std::string meth : {"dr", "markov", "mcl", "ekf", "ann", "hybrid"}) {
     for (const std::string sc : {"tracking", "global", "kidnapped"}) {
-      ASSERT_TRUE(m.contains(meth) && m[meth].contains(sc))
-          << meth << "/" << sc;
+      ASSERT_TRUE(m.contains(meth) && m[meth].contains(sc)) << meth << "/" << sc;
       EXPECT_EQ(m[meth][sc]["seeds"].get<int>(), 2);
       ASSERT_TRUE(m["worlds"]["arena-items"][meth].contains(sc));
     }
@@ -97,23 +95,17 @@ TEST_F(CompareExperimentTest, QuickRunGoldenAndDeterministic) {
   EXPECT_FALSE(m["worlds"]["arena-items"]["network"]["cached"].get<bool>());
 
   // Golden (seed 1).
-  EXPECT_NEAR(Num(m, "/mcl/tracking/position_error_m/median"),
-              kGoldenMclTrackingPos, 0.02);
-  EXPECT_NEAR(Num(m, "/dr/tracking/position_error_m/median"),
-              kGoldenDrTrackingPos, 0.02);
-  EXPECT_NEAR(Num(m, "/ann/tracking/position_error_m/median"), kGoldenAnnPos,
-              0.15);
+  EXPECT_NEAR(Num(m, "/mcl/tracking/position_error_m/median"), kGoldenMclTrackingPos, 0.02);
+  EXPECT_NEAR(Num(m, "/dr/tracking/position_error_m/median"), kGoldenDrTrackingPos, 0.02);
+  EXPECT_NEAR(Num(m, "/ann/tracking/position_error_m/median"), kGoldenAnnPos, 0.15);
   // The network localizes from one scan, so the hybrid finds the robot
   // without a start where MCL with the same 300 particles does not.
-  EXPECT_GT(Num(m, "/hybrid/global/success_rate"),
-            Num(m, "/mcl/global/success_rate"));
-  EXPECT_NEAR(Num(m, "/hybrid/global/success_rate"), kGoldenHybridGlobalSuccess,
-              0.01);
+  EXPECT_GT(Num(m, "/hybrid/global/success_rate"), Num(m, "/mcl/global/success_rate"));
+  EXPECT_NEAR(Num(m, "/hybrid/global/success_rate"), kGoldenHybridGlobalSuccess, 0.01);
 
   // Same seed, same result (the second run loads the cached networks; the
   // method list is not part of the network's settings).
-  const std::string fewer =
-      std::string(kTiny) + "methods: [mcl, ekf, ann, hybrid]\n";
+  const std::string fewer = std::string(kTiny) + "methods: [mcl, ekf, ann, hybrid]\n";
   const ExperimentRun again = RunExperiment("compare", Context(fewer));
   const json& a = again.result.metrics;
   EXPECT_TRUE(a["worlds"]["arena-items"]["network"]["cached"].get<bool>());
@@ -121,8 +113,7 @@ TEST_F(CompareExperimentTest, QuickRunGoldenAndDeterministic) {
   for (const std::string meth : {"mcl", "ekf", "ann", "hybrid"}) {
     for (const std::string sc : {"tracking", "global", "kidnapped"}) {
       EXPECT_NEAR(Num(a, "/" + meth + "/" + sc + "/position_error_m/median"),
-                  Num(m, "/" + meth + "/" + sc + "/position_error_m/median"),
-                  1e-4)
+                  Num(m, "/" + meth + "/" + sc + "/position_error_m/median"), 1e-4)
           << meth << sc;
       // Compared as text: NaN medians are written as null and NaN != NaN.
       EXPECT_EQ(a[meth][sc]["time_to_localize_scans"].dump(),
@@ -138,8 +129,7 @@ TEST_F(CompareExperimentTest, BadMethodAndUnknownKeyAreInputErrors) {
   } catch (const InputError& e) {
     const std::string msg = e.what();
     EXPECT_NE(msg.find("'amcl'"), std::string::npos) << msg;
-    EXPECT_NE(msg.find("dr, markov, mcl, ekf, ann, hybrid"), std::string::npos)
-        << msg;
+    EXPECT_NE(msg.find("dr, markov, mcl, ekf, ann, hybrid"), std::string::npos) << msg;
   }
   EXPECT_THROW(RunExperiment("compare", Context("particle: 10\n")), InputError);
 }

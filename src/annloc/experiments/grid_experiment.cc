@@ -51,8 +51,7 @@ LatticeOptions ReadLatticeOptions(ConfigReader& s, bool quick) {
   return o;
 }
 
-ResponsibleNetsOptions DefaultGridNets(const LaserOptions& laser, bool quick,
-                                       int regions) {
+ResponsibleNetsOptions DefaultGridNets(const LaserOptions& laser, bool quick, int regions) {
   ResponsibleNetsOptions o;
   o.split.regions = regions;
   o.region_net.hidden = {quick ? 32 : 64};
@@ -64,8 +63,7 @@ ResponsibleNetsOptions DefaultGridNets(const LaserOptions& laser, bool quick,
   // gave a median of 4.4 cm, 16 terms 8 cm and 32 terms 42 cm - the high
   // harmonics carry the range noise and the occlusion edges, and the
   // networks overfit them.
-  o.features =
-      full_circle ? ScanFeatures::kAlignedFourier : ScanFeatures::kRanges;
+  o.features = full_circle ? ScanFeatures::kAlignedFourier : ScanFeatures::kRanges;
   o.fourier_terms = 8;
   o.standardize = full_circle;
   // Headings come for free with aligned features; a partial scan needs
@@ -74,8 +72,8 @@ ResponsibleNetsOptions DefaultGridNets(const LaserOptions& laser, bool quick,
   return o;
 }
 
-Dataset CollectLattice(const WorldSpec& spec, const LatticeOptions& o,
-                       uint64_t seed, double* spacing_used) {
+Dataset CollectLattice(const WorldSpec& spec, const LatticeOptions& o, uint64_t seed,
+                       double* spacing_used) {
   CollectionSpec c;
   c.pattern = "grid";
   c.grid.headings = o.headings;
@@ -88,9 +86,7 @@ Dataset CollectLattice(const WorldSpec& spec, const LatticeOptions& o,
   for (int tries = 0; tries < 60; ++tries) {
     c.grid.spacing = spacing;
     Rng rng(DeriveSeed(seed, 0));
-    const size_t poses =
-        CollectionPoses(spec.world, free_space, spec.robot.radius, c, rng)
-            .size();
+    const size_t poses = CollectionPoses(spec.world, free_space, spec.robot.radius, c, rng).size();
     if (poses <= static_cast<size_t>(o.max_points) * o.headings) break;
     spacing *= 1.25;
   }
@@ -99,8 +95,7 @@ Dataset CollectLattice(const WorldSpec& spec, const LatticeOptions& o,
   return Collect(spec, c, seed);
 }
 
-Dataset CollectTestPoses(const WorldSpec& spec, int count, double margin_m,
-                         uint64_t seed) {
+Dataset CollectTestPoses(const WorldSpec& spec, int count, double margin_m, uint64_t seed) {
   CollectionSpec c;
   c.pattern = "random";
   c.random.count = count;
@@ -109,41 +104,36 @@ Dataset CollectTestPoses(const WorldSpec& spec, int count, double margin_m,
   return Collect(spec, c, seed);
 }
 
-ResponsibleNetsOptions ReadNetsOptions(ConfigReader& s,
-                                       const ResponsibleNetsOptions& d,
+ResponsibleNetsOptions ReadNetsOptions(ConfigReader& s, const ResponsibleNetsOptions& d,
                                        int fixed_regions) {
   ResponsibleNetsOptions o = d;
   if (fixed_regions > 0) {
     o.split.regions = fixed_regions;
   } else {
     o.split.regions = s.Get("regions", d.split.regions, 1, 64);
-    o.split.method =
-        s.GetChoice("method", d.split.method, {"kmeans", "regular"});
+    o.split.method = s.GetChoice("method", d.split.method, {"kmeans", "regular"});
     o.split.overlap_m = s.Get("overlap_m", d.split.overlap_m, 0.0, 100.0);
     o.classifier.hidden = s.Get("classifier_hidden", d.classifier.hidden);
     o.classifier.trainer.max_epochs =
         s.Get("classifier_epochs", d.classifier.trainer.max_epochs, 1, 1000000);
     o.tie_margin = s.Get("tie_margin", d.tie_margin, 0.0, 1.0);
     o.max_alternatives = s.Get("max_alternatives", d.max_alternatives, 0, 63);
-    o.min_alternative_probability = s.Get(
-        "min_alternative_probability", d.min_alternative_probability, 0.0, 1.0);
+    o.min_alternative_probability =
+        s.Get("min_alternative_probability", d.min_alternative_probability, 0.0, 1.0);
   }
   o.region_net.hidden = s.Get("hidden", d.region_net.hidden);
-  o.region_net.trainer.max_epochs =
-      s.Get("epochs", d.region_net.trainer.max_epochs, 1, 1000000);
-  o.consistency_stddev_m =
-      s.Get("consistency_stddev_m", d.consistency_stddev_m, 1e-6, 1e6);
+  o.region_net.trainer.max_epochs = s.Get("epochs", d.region_net.trainer.max_epochs, 1, 1000000);
+  o.consistency_stddev_m = s.Get("consistency_stddev_m", d.consistency_stddev_m, 1e-6, 1e6);
   o.heading_augment = s.Get("heading_augment", d.heading_augment, 0, 359);
-  o.features = ScanFeaturesFromName(
-      s.GetChoice("features", std::string(ScanFeaturesName(d.features)),
-                  {"ranges", "fourier", "aligned"}),
-      s.Where("features"));
+  o.features =
+      ScanFeaturesFromName(s.GetChoice("features", std::string(ScanFeaturesName(d.features)),
+                                       {"ranges", "fourier", "aligned"}),
+                           s.Where("features"));
   o.fourier_terms = s.Get("fourier_terms", d.fourier_terms, 2, 181);
   o.standardize = s.Get("standardize", d.standardize);
   for (int h : o.region_net.hidden) {
-    Require(h >= 1 && h <= 10000, s.Where("hidden") + "key '" +
-                                      s.KeyName("hidden") +
-                                      "' entries must be in [1, 10000]");
+    Require(h >= 1 && h <= 10000,
+            s.Where("hidden") + "key '" + s.KeyName("hidden") + "' entries must be in [1, 10000]");
   }
   for (int h : o.classifier.hidden) {
     Require(h >= 1 && h <= 10000, s.Where("classifier_hidden") + "key '" +
@@ -160,22 +150,18 @@ PoseErrors EvaluateNets(const ResponsibleNets& nets, const Dataset& test) {
     const ResponsibleEstimate r = nets.Estimate(s.ranges);
     e.position_m.push_back(Distance(r.pose, s.pose));
     e.heading_deg.push_back(HeadingErrorDeg(r.pose.theta, s.pose.theta));
-    if (r.classified_region == nets.split().Nearest(s.pose.translation()))
-      ++right;
+    if (r.classified_region == nets.split().Nearest(s.pose.translation())) ++right;
   }
-  e.region_accuracy =
-      test.size() ? static_cast<double>(right) / test.size() : 1.0;
+  e.region_accuracy = test.size() ? static_cast<double>(right) / test.size() : 1.0;
   return e;
 }
 
-double EstimateMicros(const ResponsibleNets& nets, const Dataset& test,
-                      int calls) {
+double EstimateMicros(const ResponsibleNets& nets, const Dataset& test, int calls) {
   Require(test.size() > 0, "EstimateMicros: no scans");
   volatile double sink = 0;
   const double us = MedianMicros(
       [&](size_t i) {
-        const ResponsibleEstimate r =
-            nets.Estimate(test.samples[i % test.size()].ranges);
+        const ResponsibleEstimate r = nets.Estimate(test.samples[i % test.size()].ranges);
         sink = sink + r.pose.x;
       },
       calls);
@@ -183,14 +169,11 @@ double EstimateMicros(const ResponsibleNets& nets, const Dataset& test,
   return us;
 }
 
-FigureRef WriteLatticeFigure(const World& world, const Dataset& lattice,
-                             const RegionSplit& split, const Dataset* test,
-                             const std::filesystem::path& png,
+FigureRef WriteLatticeFigure(const World& world, const Dataset& lattice, const RegionSplit& split,
+                             const Dataset* test, const std::filesystem::path& png,
                              const std::string& caption) {
   io::RenderOptions ro;
-  ro.scale = std::clamp(
-      800 / std::max(1, std::max(world.grid.width(), world.grid.height())), 1,
-      8);
+  ro.scale = std::clamp(800 / std::max(1, std::max(world.grid.width(), world.grid.height())), 1, 8);
   ro.line_width = 3;
   ro.label_rooms = false;
   const double d = world.grid.resolution() * 0.5;
@@ -203,25 +186,19 @@ FigureRef WriteLatticeFigure(const World& world, const Dataset& lattice,
   for (const Eigen::Vector2d& c : split.centers) {
     const double a = 4 * world.grid.resolution();
     ro.trajectories.push_back(
-        {{c - Eigen::Vector2d(a, a), c + Eigen::Vector2d(a, a)},
-         io::Rgb{0, 0, 0},
-         ""});
+        {{c - Eigen::Vector2d(a, a), c + Eigen::Vector2d(a, a)}, io::Rgb{0, 0, 0}, ""});
     ro.trajectories.push_back(
-        {{c - Eigen::Vector2d(a, -a), c + Eigen::Vector2d(a, -a)},
-         io::Rgb{0, 0, 0},
-         ""});
+        {{c - Eigen::Vector2d(a, -a), c + Eigen::Vector2d(a, -a)}, io::Rgb{0, 0, 0}, ""});
   }
   if (test) {
-    for (const Sample& s : test->samples)
-      ro.points.push_back(s.pose.translation());
+    for (const Sample& s : test->samples) ro.points.push_back(s.pose.translation());
   }
   io::WritePng(png.string(), io::RenderWorld(world, ro));
   return {png, caption, true};
 }
 
-std::vector<ScanStep> DriveScans(const WorldSpec& spec, const std::string& path,
-                                 double duration_s, uint64_t seed,
-                                 const PathOptions& path_options) {
+std::vector<ScanStep> DriveScans(const WorldSpec& spec, const std::string& path, double duration_s,
+                                 uint64_t seed, const PathOptions& path_options) {
   SimulatorOptions so;
   so.laser_noise = true;
   const SimRun run = Drive(spec, path, duration_s, seed, path_options, so);
@@ -235,8 +212,7 @@ std::vector<ScanStep> DriveScans(const WorldSpec& spec, const std::string& path,
 
 std::vector<ResponsibleEstimate> TrackScans(const ResponsibleNets& nets,
                                             const std::vector<ScanStep>& steps,
-                                            OnlineLearner* learner,
-                                            int learn_every,
+                                            OnlineLearner* learner, int learn_every,
                                             size_t learn_from) {
   Require(learn_every >= 1, "TrackScans: learn_every must be >= 1");
   std::vector<ResponsibleEstimate> out;
@@ -244,8 +220,7 @@ std::vector<ResponsibleEstimate> TrackScans(const ResponsibleNets& nets,
   for (size_t i = 0; i < steps.size(); ++i) {
     std::optional<Pose2D> predicted;
     if (i > 0) {
-      predicted =
-          out.back().pose * Between(steps[i - 1].odometry, steps[i].odometry);
+      predicted = out.back().pose * Between(steps[i - 1].odometry, steps[i].odometry);
     }
     out.push_back(nets.Estimate(steps[i].ranges, predicted));
     if (learner && i >= learn_from && (i - learn_from) % learn_every == 0) {
@@ -256,11 +231,8 @@ std::vector<ResponsibleEstimate> TrackScans(const ResponsibleNets& nets,
 }
 
 LiveTrace MakeTrace(
-    const std::string& world, const std::string& path,
-    const std::vector<ScanStep>& steps,
-    const std::vector<
-        std::pair<std::string, const std::vector<ResponsibleEstimate>*>>&
-        series) {
+    const std::string& world, const std::string& path, const std::vector<ScanStep>& steps,
+    const std::vector<std::pair<std::string, const std::vector<ResponsibleEstimate>*>>& series) {
   LiveTrace t;
   t.world = world;
   t.path = path;
@@ -273,13 +245,11 @@ LiveTrace MakeTrace(
     rec.odometry = steps[i].odometry;
     for (const auto& s : series) {
       const ResponsibleEstimate& e = s.second->at(i);
-      rec.estimates.push_back(
-          LiveEstimate{e.pose.x, e.pose.y, e.pose.theta, e.confidence});
+      rec.estimates.push_back(LiveEstimate{e.pose.x, e.pose.y, e.pose.theta, e.confidence});
     }
     t.records.push_back(std::move(rec));
   }
-  t.estimator_us.assign(series.size(),
-                        std::numeric_limits<double>::quiet_NaN());
+  t.estimator_us.assign(series.size(), std::numeric_limits<double>::quiet_NaN());
   return t;
 }
 
@@ -289,31 +259,24 @@ LiveTrace MakeTrace(
 ExperimentResult RunGrid(const ExperimentContext& ctx) {
   ConfigReader cfg = ctx.Config();
   const std::string world_name = ctx.world.empty() ? "arena-items" : ctx.world;
-  LatticeOptions lattice =
-      ReadLatticeOptions(cfg.Section("lattice"), ctx.quick);
+  LatticeOptions lattice = ReadLatticeOptions(cfg.Section("lattice"), ctx.quick);
   ConfigReader& test_cfg = cfg.Section("test");
-  const int test_count =
-      test_cfg.Get("samples", ctx.quick ? 150 : 500, 1, 1000000);
+  const int test_count = test_cfg.Get("samples", ctx.quick ? 150 : 500, 1, 1000000);
 
   const WorldSpec spec = io::LoadWorld(world_name);
-  const ResponsibleNetsOptions global_def =
-      DefaultGridNets(spec.laser, ctx.quick, 1);
+  const ResponsibleNetsOptions global_def = DefaultGridNets(spec.laser, ctx.quick, 1);
   const ResponsibleNetsOptions global_opt =
       ReadNetsOptions(cfg.Section("global"), global_def, /*fixed_regions=*/1);
-  const ResponsibleNetsOptions resp_def =
-      DefaultGridNets(spec.laser, ctx.quick, 9);
-  ResponsibleNetsOptions resp_opt =
-      ReadNetsOptions(cfg.Section("responsible"), resp_def);
+  const ResponsibleNetsOptions resp_def = DefaultGridNets(spec.laser, ctx.quick, 9);
+  ResponsibleNetsOptions resp_opt = ReadNetsOptions(cfg.Section("responsible"), resp_def);
 
   ConfigReader& live_cfg = cfg.Section("live");
   LiveRunOptions live;
   live.path = live_cfg.GetChoice("path", "loop", {"loop", "lawnmower"});
-  live.duration_s =
-      live_cfg.Get("duration_s", ctx.quick ? 40.0 : 120.0, 1.0, 1e6);
+  live.duration_s = live_cfg.Get("duration_s", ctx.quick ? 40.0 : 120.0, 1.0, 1e6);
   live.laser_noise = live_cfg.Get("laser_noise", true);
   live.odometry_noise = live_cfg.Get("odometry_noise", true);
-  live.odometry_noise_scale =
-      live_cfg.Get("odometry_noise_scale", 1.0, 0.0, 1000.0);
+  live.odometry_noise_scale = live_cfg.Get("odometry_noise_scale", 1.0, 0.0, 1000.0);
   const bool save_nets = cfg.Get("save_networks", true);
   cfg.Finish();
 
@@ -322,16 +285,13 @@ ExperimentResult RunGrid(const ExperimentContext& ctx) {
 
   // Data: the lattice for training, random free poses for the test.
   double spacing = lattice.spacing_m;
-  const Dataset train =
-      CollectLattice(spec, lattice, DeriveSeed(ctx.seed, 1), &spacing);
-  const Dataset test = CollectTestPoses(spec, test_count, lattice.margin_m,
-                                        DeriveSeed(ctx.seed, 2));
-  Require(train.size() > 0,
-          "grid: the lattice is empty on world '" + world_name + "'");
+  const Dataset train = CollectLattice(spec, lattice, DeriveSeed(ctx.seed, 1), &spacing);
+  const Dataset test =
+      CollectTestPoses(spec, test_count, lattice.margin_m, DeriveSeed(ctx.seed, 2));
+  Require(train.size() > 0, "grid: the lattice is empty on world '" + world_name + "'");
   if (spacing != lattice.spacing_m) {
-    r.notes.push_back("lattice spacing grown from " + Fmt(lattice.spacing_m) +
-                      " m to " + Fmt(spacing) + " m to keep at most " +
-                      std::to_string(lattice.max_points) +
+    r.notes.push_back("lattice spacing grown from " + Fmt(lattice.spacing_m) + " m to " +
+                      Fmt(spacing) + " m to keep at most " + std::to_string(lattice.max_points) +
                       " points on this world");
   }
 
@@ -342,18 +302,15 @@ ExperimentResult RunGrid(const ExperimentContext& ctx) {
   resp_opt.seed = DeriveSeed(ctx.seed, 4);
   resp_opt.threads = ctx.threads;
   ResponsibleNetsTraining g_info, r_info;
-  const ResponsibleNets global =
-      ResponsibleNets::Train(train, g, &test, &g_info);
-  const ResponsibleNets resp =
-      ResponsibleNets::Train(train, resp_opt, &test, &r_info);
+  const ResponsibleNets global = ResponsibleNets::Train(train, g, &test, &g_info);
+  const ResponsibleNets resp = ResponsibleNets::Train(train, resp_opt, &test, &r_info);
 
   const PoseErrors ge = EvaluateNets(global, test);
   const PoseErrors re = EvaluateNets(resp, test);
   const double g_us = EstimateMicros(global, test);
   const double r_us = EstimateMicros(resp, test);
 
-  auto design_json = [&](const PoseErrors& e,
-                         const ResponsibleNetsTraining& info,
+  auto design_json = [&](const PoseErrors& e, const ResponsibleNetsTraining& info,
                          const ResponsibleNets& n, double us) {
     nlohmann::json j;
     j["position_error_m"] = Stats3(e.position_m);
@@ -369,16 +326,13 @@ ExperimentResult RunGrid(const ExperimentContext& ctx) {
   r.metrics["global"] = design_json(ge, g_info, global, g_us);
   r.metrics["responsible"] = design_json(re, r_info, resp, r_us);
   r.metrics["regions"] = resp.regions();
-  r.metrics["lattice"] = {
-      {"spacing_m", spacing},
-      {"headings", lattice.headings},
-      {"points", train.size() / std::max(1, lattice.headings)},
-      {"train_samples", train.size()},
-      {"test_samples", test.size()}};
-  const double gmed = Summarize(ge.position_m).median,
-               rmed = Summarize(re.position_m).median;
-  r.metrics["responsible_over_global_position_median"] =
-      gmed > 0 ? rmed / gmed : 1.0;
+  r.metrics["lattice"] = {{"spacing_m", spacing},
+                          {"headings", lattice.headings},
+                          {"points", train.size() / std::max(1, lattice.headings)},
+                          {"train_samples", train.size()},
+                          {"test_samples", test.size()}};
+  const double gmed = Summarize(ge.position_m).median, rmed = Summarize(re.position_m).median;
+  r.metrics["responsible_over_global_position_median"] = gmed > 0 ? rmed / gmed : 1.0;
   r.metrics["training_time_s"] = g_info.wall_time_s + r_info.wall_time_s;
   r.metrics["inference_us_per_scan"] = r_us;
   r.metrics["network_bytes"] = resp.ByteSize();
@@ -391,26 +345,23 @@ ExperimentResult RunGrid(const ExperimentContext& ctx) {
     std::optional<Pose2D> last;
     std::optional<LiveEstimate> operator()(const LiveInput& in) {
       std::optional<Pose2D> predicted;
-      if (last && !in.first)
-        predicted = *last * Between(in.odometry.previous, in.odometry.current);
+      if (last && !in.first) predicted = *last * Between(in.odometry.previous, in.odometry.current);
       const ResponsibleEstimate e = nets->Estimate(in.scan.ranges, predicted);
       last = e.pose;
       return LiveEstimate{e.pose.x, e.pose.y, e.pose.theta, e.confidence};
     }
   };
-  const LiveTrace trace =
-      RunLive(spec, live,
-              {{"global", Tracker{&global, std::nullopt}},
-               {"responsible", Tracker{&resp, std::nullopt}}});
+  const LiveTrace trace = RunLive(
+      spec, live,
+      {{"global", Tracker{&global, std::nullopt}}, {"responsible", Tracker{&resp, std::nullopt}}});
   r.metrics["live"] = LiveErrorsJson(trace);
   WriteLiveCsv(trace, ctx.Path("live.csv"));
 
   // Figures.
   r.figures.push_back(WriteLatticeFigure(
       spec.world, train, resp.split(), &test, ctx.Path("lattice.png"),
-      "Training lattice (thesis Fig 4.13): " + std::to_string(train.size()) +
-          " scans at " + Fmt(spacing) + " m spacing x " +
-          std::to_string(lattice.headings) +
+      "Training lattice (thesis Fig 4.13): " + std::to_string(train.size()) + " scans at " +
+          Fmt(spacing) + " m spacing x " + std::to_string(lattice.headings) +
           " headings, coloured by responsible region (crosses: region "
           "centres); magenta: the " +
           std::to_string(test.size()) + " random test poses."));
@@ -418,14 +369,11 @@ ExperimentResult RunGrid(const ExperimentContext& ctx) {
     std::vector<NamedCurve> curves;
     curves.push_back({"global", &g_info.regions[0].curve});
     for (size_t k = 0; k < r_info.regions.size(); ++k) {
-      curves.push_back(
-          {"region" + std::to_string(k), &r_info.regions[k].curve});
+      curves.push_back({"region" + std::to_string(k), &r_info.regions[k].curve});
     }
-    if (r_info.classifier)
-      curves.push_back({"classifier", &r_info.classifier->curve});
+    if (r_info.classifier) curves.push_back({"classifier", &r_info.classifier->curve});
     r.figures.push_back(FigureRef::From(
-        WriteTrainingCurves(curves, "2-D networks: MSE during training",
-                            ctx.Path("mse.png")),
+        WriteTrainingCurves(curves, "2-D networks: MSE during training", ctx.Path("mse.png")),
         "FANN MSE over RPROP epochs of the global network, each region network "
         "and the region "
         "classifier (train, and test on the random poses)."));
@@ -452,17 +400,15 @@ ExperimentResult RunGrid(const ExperimentContext& ctx) {
     f.series = {a, b};
     f.log_x = true;
     f.key = "bottom right";
-    r.figures.push_back(FigureRef::From(
-        io::WriteFigure(f, ctx.Path("error_cdf.png")),
-        "Cumulative distribution of the position error (m, log scale) on " +
-            std::to_string(test.size()) +
-            " random free poses with laser noise."));
+    r.figures.push_back(
+        FigureRef::From(io::WriteFigure(f, ctx.Path("error_cdf.png")),
+                        "Cumulative distribution of the position error (m, log scale) on " +
+                            std::to_string(test.size()) + " random free poses with laser noise."));
   }
   LiveFigureOptions lf;
   lf.title = "2-D live run (" + live.path + ")";
   lf.x = lf.y = lf.heading = lf.errors = lf.map = true;
-  for (FigureRef& f :
-       WriteLiveFigures(trace, spec.world, ctx.out_dir, "live", lf)) {
+  for (FigureRef& f : WriteLiveFigures(trace, spec.world, ctx.out_dir, "live", lf)) {
     r.figures.push_back(std::move(f));
   }
 
@@ -472,26 +418,21 @@ ExperimentResult RunGrid(const ExperimentContext& ctx) {
   infos.push_back({"global", &global.region_network(0), &g_info.regions[0],
                    global.region_codec(0).targets.Describe(), input});
   if (r_info.classifier) {
-    infos.push_back(
-        {"classifier", &r_info.classifier->network, &*r_info.classifier,
-         "region (softmax over " + std::to_string(resp.regions()) + ")",
-         input});
+    infos.push_back({"classifier", &r_info.classifier->network, &*r_info.classifier,
+                     "region (softmax over " + std::to_string(resp.regions()) + ")", input});
   }
   for (int k = 0; k < resp.regions(); ++k) {
-    infos.push_back({"region " + std::to_string(k), &resp.region_network(k),
-                     &r_info.regions[k],
+    infos.push_back({"region " + std::to_string(k), &resp.region_network(k), &r_info.regions[k],
                      resp.region_codec(k).targets.Describe(), input});
   }
-  r.tables.push_back(
-      {NetworkInfoTable("ANN configuration and training values for 2-D "
-                        "localization (cf. thesis Tables 4.1-4.3)",
-                        infos, /*print=*/true),
-       ""});
+  r.tables.push_back({NetworkInfoTable("ANN configuration and training values for 2-D "
+                                       "localization (cf. thesis Tables 4.1-4.3)",
+                                       infos, /*print=*/true),
+                      ""});
   {
     io::ReportTable t;
     t.caption = "Responsible regions: centre, training samples (overlap " +
-                Fmt(resp.options().split.overlap_m) +
-                " m included), test poses and errors";
+                Fmt(resp.options().split.overlap_m) + " m included), test poses and errors";
     t.header = {"region", "centre x (m)",   "centre y (m)",        "train",
                 "test",   "median pos (m)", "median heading (deg)"};
     std::vector<std::vector<double>> pe(resp.regions()), he(resp.regions());
@@ -503,10 +444,8 @@ ExperimentResult RunGrid(const ExperimentContext& ctx) {
     for (int k = 0; k < resp.regions(); ++k) {
       t.rows.push_back({std::to_string(k), Fmt(resp.split().centers[k].x()),
                         Fmt(resp.split().centers[k].y()),
-                        std::to_string(r_info.region_train_sizes[k]),
-                        std::to_string(pe[k].size()),
-                        Fmt(Summarize(pe[k]).median),
-                        Fmt(Summarize(he[k]).median)});
+                        std::to_string(r_info.region_train_sizes[k]), std::to_string(pe[k].size()),
+                        Fmt(Summarize(pe[k]).median), Fmt(Summarize(he[k]).median)});
     }
     r.tables.push_back({t, ""});
   }
@@ -518,45 +457,35 @@ ExperimentResult RunGrid(const ExperimentContext& ctx) {
         "(ResponsibleNets::Load reads them back)");
   }
 
-  r.notes.push_back(
-      "test poses: " + std::to_string(test.size()) +
-      " uniformly random free poses with random headings (never on the "
-      "training "
-      "lattice), single-scan estimates without a prediction; laser noise on");
+  r.notes.push_back("test poses: " + std::to_string(test.size()) +
+                    " uniformly random free poses with random headings (never on the "
+                    "training "
+                    "lattice), single-scan estimates without a prediction; laser noise on");
   r.notes.push_back(
       "live: estimates use the previous estimate moved by the odometry only to "
       "break classifier ties (margin < " +
       Fmt(resp.options().tie_margin) + ") and for the confidence");
   const std::string task = "task (issue 4)";
-  r.targets.push_back({"/responsible/position_error_m/median",
-                       Comparison::kLessEqual, 0.10, task});
-  r.targets.push_back({"/responsible/position_error_m/p95",
-                       Comparison::kLessEqual, 0.30, task});
-  r.targets.push_back({"/responsible/heading_error_deg/median",
-                       Comparison::kLessEqual, 2.0, task});
-  r.targets.push_back({"/responsible_over_global_position_median",
-                       Comparison::kLess, 1.0,
+  r.targets.push_back({"/responsible/position_error_m/median", Comparison::kLessEqual, 0.10, task});
+  r.targets.push_back({"/responsible/position_error_m/p95", Comparison::kLessEqual, 0.30, task});
+  r.targets.push_back({"/responsible/heading_error_deg/median", Comparison::kLessEqual, 2.0, task});
+  r.targets.push_back({"/responsible_over_global_position_median", Comparison::kLess, 1.0,
                        "task: responsible better than single"});
-  r.targets.push_back({"/responsible/inference_us_per_scan",
-                       Comparison::kLessEqual, 20.0, task});
+  r.targets.push_back({"/responsible/inference_us_per_scan", Comparison::kLessEqual, 20.0, task});
   return r;
 }
 
 void RegisterGrid() {
-  RegisterExperiment(
-      "grid",
-      "2-D lattice: one global network vs responsible location networks with a "
-      "region classifier (thesis 4.1.3, Figs 4.13-4.16)",
-      RunGrid);
-  RegisterExperiment(
-      "adapt",
-      "network update at run time after an item moved (thesis: adaptivity)",
-      RunAdapt);
-  RegisterExperiment(
-      "kidnap",
-      "evidential response: confidence drop and recovery when the robot is "
-      "kidnapped",
-      RunKidnap);
+  RegisterExperiment("grid",
+                     "2-D lattice: one global network vs responsible location networks with a "
+                     "region classifier (thesis 4.1.3, Figs 4.13-4.16)",
+                     RunGrid);
+  RegisterExperiment("adapt", "network update at run time after an item moved (thesis: adaptivity)",
+                     RunAdapt);
+  RegisterExperiment("kidnap",
+                     "evidential response: confidence drop and recovery when the robot is "
+                     "kidnapped",
+                     RunKidnap);
 }
 
 }  // namespace annloc

@@ -40,13 +40,12 @@ namespace annloc {
 
 // The training lattice (config section 'lattice').
 struct LatticeOptions {
-  double spacing_m =
-      0.5;           // lattice spacing (m, (0, 100]); grown to fit max_points
-  int headings = 8;  // headings per point, [1, 360]
+  double spacing_m = 0.5;             // lattice spacing (m, (0, 100]); grown to fit max_points
+  int headings = 8;                   // headings per point, [1, 360]
   double jitter_m = 0.1;              // uniform jitter per axis (m, >= 0)
   bool random_heading_offset = true;  // a random heading offset per point
-  double margin_m = 0.1;  // wall clearance beyond the robot radius (m, >= 0)
-  int max_points = 600;   // [1, 100000]
+  double margin_m = 0.1;              // wall clearance beyond the robot radius (m, >= 0)
+  int max_points = 600;               // [1, 100000]
 };
 
 // Reads the 'lattice' section (quick halves the density).
@@ -55,19 +54,17 @@ LatticeOptions ReadLatticeOptions(ConfigReader& section, bool quick);
 // Collects the training lattice of 'spec' (laser noise on). The spacing is
 // grown (x1.25 per try) until at most max_points lattice points fit; the
 // spacing used is returned in *spacing_used (may be null).
-Dataset CollectLattice(const WorldSpec& spec, const LatticeOptions& options,
-                       uint64_t seed, double* spacing_used = nullptr);
+Dataset CollectLattice(const WorldSpec& spec, const LatticeOptions& options, uint64_t seed,
+                       double* spacing_used = nullptr);
 
 // 'count' uniformly random free poses (random headings), laser noise on:
 // poses that are not in the training set.
-Dataset CollectTestPoses(const WorldSpec& spec, int count, double margin_m,
-                         uint64_t seed);
+Dataset CollectTestPoses(const WorldSpec& spec, int count, double margin_m, uint64_t seed);
 
 // The networks' defaults of grid, adapt and kidnap: 'regions' regions,
 // aligned Fourier features (8 terms, standardised) for a 360-degree laser,
 // raw ranges otherwise; smaller and shorter with 'quick'.
-ResponsibleNetsOptions DefaultGridNets(const LaserOptions& laser, bool quick,
-                                       int regions);
+ResponsibleNetsOptions DefaultGridNets(const LaserOptions& laser, bool quick, int regions);
 
 // Reads a networks section: regions (K, unless 'fixed_regions' > 0), method,
 // overlap_m, hidden, epochs, classifier_hidden, classifier_epochs,
@@ -81,20 +78,17 @@ ResponsibleNetsOptions ReadNetsOptions(ConfigReader& section,
 // Errors of single-scan estimates (no prediction) on a dataset.
 struct PoseErrors {
   std::vector<double> position_m, heading_deg;
-  double region_accuracy =
-      1.0;  // classifier argmax == nearest region of the truth
+  double region_accuracy = 1.0;  // classifier argmax == nearest region of the truth
 };
 PoseErrors EvaluateNets(const ResponsibleNets& nets, const Dataset& test);
 
 // Median microseconds of one ResponsibleNets::Estimate over 'test' scans.
-double EstimateMicros(const ResponsibleNets& nets, const Dataset& test,
-                      int calls = 2000);
+double EstimateMicros(const ResponsibleNets& nets, const Dataset& test, int calls = 2000);
 
 // The lattice on the map, coloured by region, with the test poses (thesis
 // Fig 4.13); returns the figure.
-FigureRef WriteLatticeFigure(const World& world, const Dataset& lattice,
-                             const RegionSplit& split, const Dataset* test,
-                             const std::filesystem::path& png,
+FigureRef WriteLatticeFigure(const World& world, const Dataset& lattice, const RegionSplit& split,
+                             const Dataset* test, const std::filesystem::path& png,
                              const std::string& caption);
 
 // One scan of a simulated drive.
@@ -106,9 +100,8 @@ struct ScanStep {
 };
 // Drives the named path (laser and odometry noise of the world on) and keeps
 // the steps that carry a scan.
-std::vector<ScanStep> DriveScans(const WorldSpec& spec, const std::string& path,
-                                 double duration_s, uint64_t seed,
-                                 const PathOptions& path_options = {});
+std::vector<ScanStep> DriveScans(const WorldSpec& spec, const std::string& path, double duration_s,
+                                 uint64_t seed, const PathOptions& path_options = {});
 
 // Estimates every scan in order, each with the previous estimate moved by
 // the odometry as the prediction (none for the first). With a learner, each
@@ -116,29 +109,23 @@ std::vector<ScanStep> DriveScans(const WorldSpec& spec, const std::string& path,
 // 'learn_every' scans (>= 1), from scan index 'learn_from' on.
 std::vector<ResponsibleEstimate> TrackScans(const ResponsibleNets& nets,
                                             const std::vector<ScanStep>& steps,
-                                            OnlineLearner* learner = nullptr,
-                                            int learn_every = 1,
+                                            OnlineLearner* learner = nullptr, int learn_every = 1,
                                             size_t learn_from = 0);
 
 // A LiveTrace of the steps with one named estimate series per entry (for
 // SummarizeLive, WriteLiveCsv and WriteLiveFigures).
 LiveTrace MakeTrace(
-    const std::string& world, const std::string& path,
-    const std::vector<ScanStep>& steps,
-    const std::vector<
-        std::pair<std::string, const std::vector<ResponsibleEstimate>*>>&
-        series);
+    const std::string& world, const std::string& path, const std::vector<ScanStep>& steps,
+    const std::vector<std::pair<std::string, const std::vector<ResponsibleEstimate>*>>& series);
 
 // A copy of 'spec' with item 'index' moved by 'shift' (m): its old cells
 // cleared, the item drawn at the new pose (adapt_experiment.cc). Assumes the
 // item does not overlap walls. Throws InputError for a bad index.
-WorldSpec MoveItem(const WorldSpec& spec, size_t index,
-                   const Eigen::Vector2d& shift);
+WorldSpec MoveItem(const WorldSpec& spec, size_t index, const Eigen::Vector2d& shift);
 
 ExperimentResult RunGrid(const ExperimentContext& ctx);
-ExperimentResult RunAdapt(const ExperimentContext& ctx);  // adapt_experiment.cc
-ExperimentResult RunKidnap(
-    const ExperimentContext& ctx);  // kidnap_experiment.cc
+ExperimentResult RunAdapt(const ExperimentContext& ctx);   // adapt_experiment.cc
+ExperimentResult RunKidnap(const ExperimentContext& ctx);  // kidnap_experiment.cc
 
 // Registers grid, adapt and kidnap.
 void RegisterGrid();

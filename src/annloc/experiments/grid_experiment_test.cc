@@ -66,17 +66,15 @@ TEST_F(GridExperimentTest, QuickRunGolden) {
   EXPECT_LT(m["responsible"]["position_error_m"]["median"].get<double>(),
             m["global"]["position_error_m"]["median"].get<double>());
   ASSERT_TRUE(m["live"]["odometry"]["position_error_m"]["median"].is_number());
-  ASSERT_TRUE(
-      m["live"]["responsible"]["position_error_m"]["median"].is_number());
+  ASSERT_TRUE(m["live"]["responsible"]["position_error_m"]["median"].is_number());
   // Golden (seed 5).
-  EXPECT_NEAR(m["global"]["position_error_m"]["median"].get<double>(),
-              kGoldenGlobalPos, 0.15 * kGoldenGlobalPos);
-  EXPECT_NEAR(m["responsible"]["position_error_m"]["median"].get<double>(),
-              kGoldenRespPos, 0.15 * kGoldenRespPos);
-  EXPECT_NEAR(m["responsible"]["heading_error_deg"]["median"].get<double>(),
-              kGoldenRespHead, 0.15 * kGoldenRespHead);
-  EXPECT_NEAR(m["responsible"]["region_accuracy"].get<double>(),
-              kGoldenRegionAcc, 0.051);
+  EXPECT_NEAR(m["global"]["position_error_m"]["median"].get<double>(), kGoldenGlobalPos,
+              0.15 * kGoldenGlobalPos);
+  EXPECT_NEAR(m["responsible"]["position_error_m"]["median"].get<double>(), kGoldenRespPos,
+              0.15 * kGoldenRespPos);
+  EXPECT_NEAR(m["responsible"]["heading_error_deg"]["median"].get<double>(), kGoldenRespHead,
+              0.15 * kGoldenRespHead);
+  EXPECT_NEAR(m["responsible"]["region_accuracy"].get<double>(), kGoldenRegionAcc, 0.051);
   // Outputs.
   EXPECT_TRUE(fs::exists(dir_ / "metrics.json"));
   EXPECT_TRUE(fs::exists(dir_ / "live.csv"));
@@ -94,8 +92,7 @@ TEST_F(GridExperimentTest, SameSeedSameMetrics) {
   const json a = RunExperiment("grid", Context(kTinyGrid)).result.metrics;
   fs::remove_all(dir_);
   const json b = RunExperiment("grid", Context(kTinyGrid)).result.metrics;
-  EXPECT_EQ(a["responsible"]["position_error_m"],
-            b["responsible"]["position_error_m"]);
+  EXPECT_EQ(a["responsible"]["position_error_m"], b["responsible"]["position_error_m"]);
   EXPECT_EQ(a["global"]["heading_error_deg"], b["global"]["heading_error_deg"]);
   EXPECT_EQ(a["live"]["responsible"]["position_error_m"],
             b["live"]["responsible"]["position_error_m"]);
@@ -107,17 +104,14 @@ TEST_F(GridExperimentTest, BadKeyNamesTheKey) {
       RunExperiment(name, Context("lattice: {spacingg: 1.0}"));
       FAIL() << name << ": no InputError";
     } catch (const InputError& e) {
-      EXPECT_NE(std::string(e.what()).find("spacingg"), std::string::npos)
-          << e.what();
+      EXPECT_NE(std::string(e.what()).find("spacingg"), std::string::npos) << e.what();
     }
   }
   try {
     RunExperiment("grid", Context("responsible: {regions: 0}"));
     FAIL() << "no InputError";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("responsible.regions"),
-              std::string::npos)
-        << e.what();
+    EXPECT_NE(std::string(e.what()).find("responsible.regions"), std::string::npos) << e.what();
   }
 }
 
@@ -149,8 +143,7 @@ TEST_F(GridExperimentTest, KidnapDropsConfidenceAndRecovers) {
     // ... and the estimates agree with their prediction again within a
     // few scans.
     EXPECT_LE(k["scans_to_recover"].get<double>(), 5.0);
-    EXPECT_GT(k["confidence_recovered"].get<double>(),
-              0.5 * k["confidence_before"].get<double>());
+    EXPECT_GT(k["confidence_recovered"].get<double>(), 0.5 * k["confidence_before"].get<double>());
   }
 }
 
@@ -160,12 +153,9 @@ TEST_F(GridExperimentTest, MoveItemRedrawsTheGrid) {
   const Item& it = spec.world.items[0];
   const WorldSpec moved = MoveItem(spec, 0, {1.0, 0.0});
   const OccupancyGrid& g = moved.world.grid;
-  EXPECT_TRUE(spec.world.grid.IsOccupied(
-      spec.world.grid.WorldToCell(it.pose.translation())));
-  EXPECT_FALSE(g.IsOccupied(
-      g.WorldToCell(it.pose.translation() - Eigen::Vector2d(0.5, 0))));
-  EXPECT_TRUE(g.IsOccupied(
-      g.WorldToCell(it.pose.translation() + Eigen::Vector2d(1.0, 0))));
+  EXPECT_TRUE(spec.world.grid.IsOccupied(spec.world.grid.WorldToCell(it.pose.translation())));
+  EXPECT_FALSE(g.IsOccupied(g.WorldToCell(it.pose.translation() - Eigen::Vector2d(0.5, 0))));
+  EXPECT_TRUE(g.IsOccupied(g.WorldToCell(it.pose.translation() + Eigen::Vector2d(1.0, 0))));
   EXPECT_NEAR(moved.world.items[0].pose.x, it.pose.x + 1.0, 1e-12);
   EXPECT_THROW(MoveItem(spec, 99, {0, 0}), InputError);
 }

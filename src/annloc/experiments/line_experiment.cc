@@ -23,9 +23,8 @@ namespace annloc {
 namespace {
 
 std::string Num3(const nlohmann::json& v) {
-  return v.is_number()
-             ? io::FormatNumber(std::round(v.get<double>() * 1000) / 1000)
-             : std::string("n/a");
+  return v.is_number() ? io::FormatNumber(std::round(v.get<double>() * 1000) / 1000)
+                       : std::string("n/a");
 }
 
 }  // namespace
@@ -35,50 +34,40 @@ ExperimentResult RunLineExperiment(const ExperimentContext& ctx) {
   const std::string world_name = ctx.world.empty() ? "arena-items" : ctx.world;
   const int points = cfg.Get("points", ctx.quick ? 24 : 46, 1, 100000);
   const int headings = cfg.Get("headings", ctx.quick ? 24 : 72, 1, 100000);
-  const int extra_random =
-      cfg.Get("extra_random", ctx.quick ? 600 : 40000, 0, 10000000);
+  const int extra_random = cfg.Get("extra_random", ctx.quick ? 600 : 40000, 0, 10000000);
   const double y_jitter = cfg.Get("y_jitter_m", 0.03, 0.0, 1.0);
-  const int test_poses =
-      cfg.Get("test_poses", ctx.quick ? 300 : 1000, 1, 10000000);
+  const int test_poses = cfg.Get("test_poses", ctx.quick ? 300 : 1000, 1, 10000000);
   const bool combined = cfg.Get("combined", false);
   const HeadingEncoding encoding = HeadingEncodingFromName(
-      cfg.GetChoice("encoding", "sincos", {"sincos", "single"}),
-      cfg.Where("encoding"));
+      cfg.GetChoice("encoding", "sincos", {"sincos", "single"}), cfg.Where("encoding"));
   const ScanScale scan_scale =
       cfg.GetChoice("scan_scale", "symmetric", {"symmetric", "unit"}) == "unit"
           ? ScanScale::kUnit
           : ScanScale::kSymmetric;
   const ScanFeatures x_features = ScanFeaturesFromName(
-      cfg.GetChoice("x_features", "fourier", {"ranges", "fourier"}),
-      cfg.Where("x_features"));
-  const int fourier_terms =
-      cfg.Get("fourier_terms", ctx.quick ? 32 : 48, 1, 100000);
+      cfg.GetChoice("x_features", "fourier", {"ranges", "fourier"}), cfg.Where("x_features"));
+  const int fourier_terms = cfg.Get("fourier_terms", ctx.quick ? 32 : 48, 1, 100000);
   ScanNetOptions h_defaults;
   h_defaults.hidden = {ctx.quick ? 16 : 32};
   h_defaults.trainer.max_epochs = ctx.quick ? 150 : 500;
   ScanNetOptions x_defaults = h_defaults;
-  x_defaults.trainer.max_epochs =
-      ctx.quick ? 400 : 3000;  // few inputs: cheap epochs
-  ScanNetOptions x_net =
-      ReadScanNetOptions(cfg.Section("x_network"), x_defaults,
-                         DeriveSeed(ctx.seed, 11), ctx.threads);
-  ScanNetOptions h_net =
-      ReadScanNetOptions(cfg.Section("heading_network"), h_defaults,
-                         DeriveSeed(ctx.seed, 12), ctx.threads);
+  x_defaults.trainer.max_epochs = ctx.quick ? 400 : 3000;  // few inputs: cheap epochs
+  ScanNetOptions x_net = ReadScanNetOptions(cfg.Section("x_network"), x_defaults,
+                                            DeriveSeed(ctx.seed, 11), ctx.threads);
+  ScanNetOptions h_net = ReadScanNetOptions(cfg.Section("heading_network"), h_defaults,
+                                            DeriveSeed(ctx.seed, 12), ctx.threads);
   ConfigReader& live_cfg = cfg.Section("live");
-  const double live_duration =
-      live_cfg.Get("duration_s", ctx.quick ? 45.0 : 150.0, 0.1, 1e6);
+  const double live_duration = live_cfg.Get("duration_s", ctx.quick ? 45.0 : 150.0, 0.1, 1e6);
   const int line_stops = live_cfg.Get("line_stops", ctx.quick ? 2 : 5, 2, 1000);
   const int line_passes = live_cfg.Get("line_passes", 1, 1, 1000);
-  const double odom_scale =
-      live_cfg.Get("odometry_noise_scale", 1.0, 0.0, 1000.0);
+  const double odom_scale = live_cfg.Get("odometry_noise_scale", 1.0, 0.0, 1000.0);
   const bool use_ekf = live_cfg.Get("ekf", true);
   cfg.Finish();
 
   ExperimentResult r;
   r.config_used = cfg.Effective();
-  std::cout << "line: seed " << ctx.seed << (ctx.quick ? " (quick)" : "")
-            << ", world " << world_name << "\n";
+  std::cout << "line: seed " << ctx.seed << (ctx.quick ? " (quick)" : "") << ", world "
+            << world_name << "\n";
 
   const WorldSpec spec = io::LoadWorld(world_name);
   const FreeSpace fs(spec.world.grid);
@@ -98,8 +87,7 @@ ExperimentResult RunLineExperiment(const ExperimentContext& ctx) {
       x_max = std::max(x_max, w.position.x());
     }
   }
-  Require(x_max > x_min,
-          "line: the world has no free run along x for the line");
+  Require(x_max > x_min, "line: the world has no free run along x for the line");
 
   // Training: the thesis pattern (points x headings) plus random poses along
   // the line (x uniform, heading uniform, y jittered) between the points.
@@ -115,8 +103,7 @@ ExperimentResult RunLineExperiment(const ExperimentContext& ctx) {
   {
     std::vector<Pose2D> extra;
     for (int i = 0; i < extra_random; ++i) {
-      extra.push_back({Uniform(rng, x_min, x_max),
-                       line_y + Uniform(rng, -y_jitter, y_jitter),
+      extra.push_back({Uniform(rng, x_min, x_max), line_y + Uniform(rng, -y_jitter, y_jitter),
                        Uniform(rng, -kPi, kPi)});
     }
     Dataset more = ScanPoses(spec, extra, true, DeriveSeed(ctx.seed, 2));
@@ -126,12 +113,10 @@ ExperimentResult RunLineExperiment(const ExperimentContext& ctx) {
   // is a training pose), fresh laser noise.
   std::vector<Pose2D> tposes;
   for (int i = 0; i < test_poses; ++i) {
-    tposes.push_back({Uniform(rng, x_min, x_max),
-                      line_y + Uniform(rng, -y_jitter, y_jitter),
+    tposes.push_back({Uniform(rng, x_min, x_max), line_y + Uniform(rng, -y_jitter, y_jitter),
                       Uniform(rng, -kPi, kPi)});
   }
-  const Dataset test_set =
-      ScanPoses(spec, tposes, true, DeriveSeed(ctx.seed, 3));
+  const Dataset test_set = ScanPoses(spec, tposes, true, DeriveSeed(ctx.seed, 3));
 
   // Networks.
   struct Net {
@@ -144,22 +129,17 @@ ExperimentResult RunLineExperiment(const ExperimentContext& ctx) {
     TargetSpec t;
     t.x = true;
     t.heading = encoding;
-    nets.push_back({"x+heading",
-                    ScanNetCodec::ForDataset(train_set.meta, t, scan_scale),
-                    {}});
+    nets.push_back({"x+heading", ScanNetCodec::ForDataset(train_set.meta, t, scan_scale), {}});
   } else {
     TargetSpec tx;
     tx.x = true;
     TargetSpec th;
     th.heading = encoding;
     nets.push_back({"x",
-                    ScanNetCodec::ForDataset(
-                        train_set.meta, tx, scan_scale, x_features,
-                        std::min(fourier_terms, spec.laser.beams / 2 + 1)),
+                    ScanNetCodec::ForDataset(train_set.meta, tx, scan_scale, x_features,
+                                             std::min(fourier_terms, spec.laser.beams / 2 + 1)),
                     {}});
-    nets.push_back({"heading",
-                    ScanNetCodec::ForDataset(train_set.meta, th, scan_scale),
-                    {}});
+    nets.push_back({"heading", ScanNetCodec::ForDataset(train_set.meta, th, scan_scale), {}});
   }
   double training_time = 0;
   size_t bytes = 0;
@@ -171,9 +151,7 @@ ExperimentResult RunLineExperiment(const ExperimentContext& ctx) {
     training_time += n.trained.training_time_s;
     bytes += n.trained.network.ByteSize();
     io::WriteFannNet(
-        ctx.Path("line_" +
-                 std::string(n.name == "x+heading" ? "combined" : n.name) +
-                 ".net"),
+        ctx.Path("line_" + std::string(n.name == "x+heading" ? "combined" : n.name) + ".net"),
         n.trained.network);
   }
   std::vector<NetworkPart> parts;
@@ -184,15 +162,14 @@ ExperimentResult RunLineExperiment(const ExperimentContext& ctx) {
   std::vector<double> x_err, h_err;
   {
     io::CsvWriter w(ctx.Path("test_errors.csv"),
-                    {"true_x", "true_y", "true_heading_deg", "network_x",
-                     "network_heading_deg", "x_error_m", "heading_error_deg"});
+                    {"true_x", "true_y", "true_heading_deg", "network_x", "network_heading_deg",
+                     "x_error_m", "heading_error_deg"});
     for (const Sample& smp : test_set.samples) {
       const ScanNetOutput o = source.Predict(smp.ranges);
       x_err.push_back(std::abs(*o.x - smp.pose.x));
       h_err.push_back(HeadingErrorDeg(*o.theta, smp.pose.theta));
-      w.AddRow(std::vector<double>{
-          smp.pose.x, smp.pose.y, RadToDeg(smp.pose.theta), *o.x,
-          RadToDeg(*o.theta), x_err.back(), h_err.back()});
+      w.AddRow(std::vector<double>{smp.pose.x, smp.pose.y, RadToDeg(smp.pose.theta), *o.x,
+                                   RadToDeg(*o.theta), x_err.back(), h_err.back()});
     }
     w.Commit();
   }
@@ -236,27 +213,25 @@ ExperimentResult RunLineExperiment(const ExperimentContext& ctx) {
   lo.odometry_noise_scale = odom_scale;
   EkfLocalizer ekf(spec.laser, EkfOptions{}, &ekf_source);
   std::vector<NamedEstimator> est;
-  est.push_back(
-      {"network", [&](const LiveInput& li) -> std::optional<LiveEstimate> {
-         const ScanNetOutput o = source.Predict(li.scan.ranges);
-         LiveEstimate e;
-         e.x = o.x;
-         e.theta = o.theta;
-         e.confidence = o.heading_norm ? std::min(1.0, *o.heading_norm) : 1.0;
-         return e;
-       }});
+  est.push_back({"network", [&](const LiveInput& li) -> std::optional<LiveEstimate> {
+                   const ScanNetOutput o = source.Predict(li.scan.ranges);
+                   LiveEstimate e;
+                   e.x = o.x;
+                   e.theta = o.theta;
+                   e.confidence = o.heading_norm ? std::min(1.0, *o.heading_norm) : 1.0;
+                   return e;
+                 }});
   if (use_ekf) {
-    est.push_back(
-        {"ekf", [&](const LiveInput& li) -> std::optional<LiveEstimate> {
-           if (li.first) {
-             // Known start, as the odometry's.
-             ekf.Reset(li.dead_reckoning,
-                       Eigen::Vector3d(0.01, 0.01, 0.001).asDiagonal());
-           }
-           const PoseEstimate p = ekf.Update(li.odometry, li.scan);
-           if (!p.valid) return std::nullopt;
-           return LiveEstimate{p.pose.x, p.pose.y, p.pose.theta, p.confidence};
-         }});
+    est.push_back({"ekf", [&](const LiveInput& li) -> std::optional<LiveEstimate> {
+                     if (li.first) {
+                       // Known start, as the odometry's.
+                       ekf.Reset(li.dead_reckoning,
+                                 Eigen::Vector3d(0.01, 0.01, 0.001).asDiagonal());
+                     }
+                     const PoseEstimate p = ekf.Update(li.odometry, li.scan);
+                     if (!p.valid) return std::nullopt;
+                     return LiveEstimate{p.pose.x, p.pose.y, p.pose.theta, p.confidence};
+                   }});
   }
   const LiveTrace live = RunLive(spec, lo, est);
   WriteLiveCsv(live, ctx.Path("live.csv"));
@@ -270,19 +245,17 @@ ExperimentResult RunLineExperiment(const ExperimentContext& ctx) {
   r.metrics["test_samples"] = test_set.size();
   r.metrics["network"] = {{"position_error_m", ToJson(x_stats)},
                           {"heading_error_deg", ToJson(h_stats)}};
-  r.metrics["odometry"] = {
-      {"position_error_m", lj["odometry"]["x_error_m"]},
-      {"heading_error_deg", lj["odometry"]["heading_error_deg"]}};
+  r.metrics["odometry"] = {{"position_error_m", lj["odometry"]["x_error_m"]},
+                           {"heading_error_deg", lj["odometry"]["heading_error_deg"]}};
   r.metrics["live"] = lj;
   r.metrics["training_time_s"] = training_time;
   r.metrics["inference_us_per_scan"] = us;
   r.metrics["network_bytes"] = bytes;
 
-  r.targets.push_back({"/network/position_error_m/median",
-                       Comparison::kLessEqual, 0.05,
+  r.targets.push_back({"/network/position_error_m/median", Comparison::kLessEqual, 0.05,
                        "task: x from one scan along the line (thesis 4.1.2)"});
-  r.targets.push_back({"/inference_us_per_scan", Comparison::kLessEqual, 20.0,
-                       "task: inference per scan"});
+  r.targets.push_back(
+      {"/inference_us_per_scan", Comparison::kLessEqual, 20.0, "task: inference per scan"});
 
   // Figures: training curves (Fig 4.9), live x / heading (Figs 4.11, 4.12),
   // errors, the path on the map.
@@ -290,9 +263,8 @@ ExperimentResult RunLineExperiment(const ExperimentContext& ctx) {
     std::vector<NamedCurve> curves;
     for (const Net& n : nets) curves.push_back({n.name, &n.trained.curve});
     r.figures.push_back(FigureRef::From(
-        WriteTrainingCurves(
-            curves, "Line networks: MSE during training (" + world_name + ")",
-            ctx.Path("mse.png")),
+        WriteTrainingCurves(curves, "Line networks: MSE during training (" + world_name + ")",
+                            ctx.Path("mse.png")),
         "FANN MSE per epoch of the line networks in " + world_name +
             ", training set and held-out test poses (thesis Fig 4.9)."));
   }
@@ -310,16 +282,14 @@ ExperimentResult RunLineExperiment(const ExperimentContext& ctx) {
       tx.push_back(test_set.samples[i].pose.x);
       ex.push_back(x_err[i]);
     }
-    io::Figure f = io::LinePlot("Held-out x error along the line", "true x (m)",
-                                "|x error| (m)", tx, {{"network", ex}},
-                                io::SeriesStyle::kPoints);
+    io::Figure f = io::LinePlot("Held-out x error along the line", "true x (m)", "|x error| (m)",
+                                tx, {{"network", ex}}, io::SeriesStyle::kPoints);
     f.extra_commands.push_back("set grid");
-    r.figures.push_back(
-        FigureRef::From(io::WriteFigure(f, ctx.Path("test_x_error.png")),
-                        "Absolute x error (m) of the x network on held-out "
-                        "random poses along the line "
-                        "(continuous x and heading, y jitter, laser noise), "
-                        "against the true x."));
+    r.figures.push_back(FigureRef::From(io::WriteFigure(f, ctx.Path("test_x_error.png")),
+                                        "Absolute x error (m) of the x network on held-out "
+                                        "random poses along the line "
+                                        "(continuous x and heading, y jitter, laser noise), "
+                                        "against the true x."));
   }
 
   // Tables.
@@ -327,17 +297,14 @@ ExperimentResult RunLineExperiment(const ExperimentContext& ctx) {
     std::vector<NetworkInfo> infos;
     for (const Net& n : nets) {
       const std::string input = DescribeInput(n.codec);
-      infos.push_back({n.name, &n.trained.network, &n.trained,
-                       n.codec.targets.Describe(), input});
+      infos.push_back({n.name, &n.trained.network, &n.trained, n.codec.targets.Describe(), input});
     }
-    TableRef t{
-        NetworkInfoTable("ANN configuration and training values of the x-axis "
-                         "networks (thesis Table 4.3)",
-                         infos),
-        "network_table.csv"};
+    TableRef t{NetworkInfoTable("ANN configuration and training values of the x-axis "
+                                "networks (thesis Table 4.3)",
+                                infos),
+               "network_table.csv"};
     io::CsvWriter w(ctx.Path("network_table.csv"), t.table.header);
-    for (const auto& row : t.table.rows)
-      w.AddRow(std::vector<io::CsvCell>(row.begin(), row.end()));
+    for (const auto& row : t.table.rows) w.AddRow(std::vector<io::CsvCell>(row.begin(), row.end()));
     w.Commit();
     r.tables.push_back(t);
   }
@@ -355,23 +322,21 @@ ExperimentResult RunLineExperiment(const ExperimentContext& ctx) {
     for (const std::string n : {"network", "ekf", "odometry"}) {
       if (!lj.contains(n)) continue;
       t.rows.push_back({n + " (live)", Num3(lj[n]["x_error_m"]["median"]),
-                        Num3(lj[n]["x_error_m"]["p95"]),
-                        Num3(lj[n]["x_error_m"]["max"]),
+                        Num3(lj[n]["x_error_m"]["p95"]), Num3(lj[n]["x_error_m"]["max"]),
                         Num3(lj[n]["heading_error_deg"]["median"]),
                         Num3(lj[n]["heading_error_deg"]["p95"])});
     }
     r.tables.push_back({t, {}});
   }
-  r.notes.push_back(
-      "The line is y = " + io::FormatNumber(std::round(line_y * 1000) / 1000) +
-      " m from x = " + io::FormatNumber(std::round(x_min * 1000) / 1000) +
-      " to " + io::FormatNumber(std::round(x_max * 1000) / 1000) +
-      " m (the `line` path's row). Training: " + std::to_string(points) +
-      " points x " + std::to_string(headings) + " headings plus " +
-      std::to_string(extra_random) +
-      " random poses along the line; held-out test poses are new random poses "
-      "(continuous x and heading, y within +-" +
-      io::FormatNumber(y_jitter) + " m), with laser noise.");
+  r.notes.push_back("The line is y = " + io::FormatNumber(std::round(line_y * 1000) / 1000) +
+                    " m from x = " + io::FormatNumber(std::round(x_min * 1000) / 1000) + " to " +
+                    io::FormatNumber(std::round(x_max * 1000) / 1000) +
+                    " m (the `line` path's row). Training: " + std::to_string(points) +
+                    " points x " + std::to_string(headings) + " headings plus " +
+                    std::to_string(extra_random) +
+                    " random poses along the line; held-out test poses are new random poses "
+                    "(continuous x and heading, y within +-" +
+                    io::FormatNumber(y_jitter) + " m), with laser noise.");
   if (!combined && x_features == ScanFeatures::kFourierMagnitude) {
     r.notes.push_back(
         "Beyond the thesis: the x network reads the magnitudes of the scan's "
@@ -393,18 +358,16 @@ ExperimentResult RunLineExperiment(const ExperimentContext& ctx) {
       "(NetworkPoseSource; y is left to odometry through a huge measurement "
       "variance).");
   if (!live.completed) {
-    r.notes.push_back(
-        "The live run ended at its duration before the path was complete.");
+    r.notes.push_back("The live run ended at its duration before the path was complete.");
   }
   return r;
 }
 
 void RegisterLineExperiment() {
-  RegisterExperiment(
-      "line",
-      "x position and heading from one scan along a line, live back and forth "
-      "(thesis 4.1.2, Figs 4.8-4.12, Table 4.3)",
-      RunLineExperiment);
+  RegisterExperiment("line",
+                     "x position and heading from one scan along a line, live back and forth "
+                     "(thesis 4.1.2, Figs 4.8-4.12, Table 4.3)",
+                     RunLineExperiment);
 }
 
 }  // namespace annloc

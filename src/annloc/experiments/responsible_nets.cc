@@ -31,8 +31,8 @@ int GridRows(int k) {
 
 // k-means++ seeding then Lloyd iterations; empty clusters are re-seeded with
 // the point farthest from its centre.
-std::vector<Eigen::Vector2d> KMeans(const std::vector<Eigen::Vector2d>& pts,
-                                    int k, int iters, Rng& rng) {
+std::vector<Eigen::Vector2d> KMeans(const std::vector<Eigen::Vector2d>& pts, int k, int iters,
+                                    Rng& rng) {
   std::vector<Eigen::Vector2d> c;
   c.push_back(pts[UniformIndex(rng, pts.size())]);
   std::vector<double> d2(pts.size(), std::numeric_limits<double>::infinity());
@@ -126,15 +126,13 @@ void SoftmaxInPlace(std::vector<double>& v) {
 }
 
 nlohmann::json CodecJson(const ScanNetCodec& c) {
-  nlohmann::json j = {
-      {"min", {c.positions.min.x(), c.positions.min.y()}},
-      {"max", {c.positions.max.x(), c.positions.max.y()}},
-      {"max_range", c.max_range},
-      {"beams", c.beams},
-      {"scan_scale",
-       c.scan_scale == ScanScale::kSymmetric ? "symmetric" : "unit"},
-      {"features", std::string(ScanFeaturesName(c.features))},
-      {"fourier_terms", c.fourier_terms}};
+  nlohmann::json j = {{"min", {c.positions.min.x(), c.positions.min.y()}},
+                      {"max", {c.positions.max.x(), c.positions.max.y()}},
+                      {"max_range", c.max_range},
+                      {"beams", c.beams},
+                      {"scan_scale", c.scan_scale == ScanScale::kSymmetric ? "symmetric" : "unit"},
+                      {"features", std::string(ScanFeaturesName(c.features))},
+                      {"fourier_terms", c.fourier_terms}};
   if (!c.input_mean.empty()) {
     j["input_mean"] = c.input_mean;
     j["input_inv_std"] = c.input_inv_std;
@@ -151,8 +149,7 @@ void RegionSplitOptions::Validate() const {
   Require(method == "kmeans" || method == "regular",
           "split.method: must be 'kmeans' or 'regular', got '" + method + "'");
   Require(regions >= 1 && regions <= 64, "split.regions: must be in [1, 64]");
-  Require(std::isfinite(overlap_m) && overlap_m >= 0,
-          "split.overlap_m: must be >= 0");
+  Require(std::isfinite(overlap_m) && overlap_m >= 0, "split.overlap_m: must be >= 0");
   Require(kmeans_iterations >= 1 && kmeans_iterations <= 1000,
           "split.kmeans_iterations: must be in [1, 1000]");
 }
@@ -170,8 +167,7 @@ int RegionSplit::Nearest(const Eigen::Vector2d& p) const {
   return best;
 }
 
-std::vector<int> RegionSplit::Members(const Eigen::Vector2d& p,
-                                      double overlap_m) const {
+std::vector<int> RegionSplit::Members(const Eigen::Vector2d& p, double overlap_m) const {
   const int n = Nearest(p);
   const double dn = (p - centers[n]).squaredNorm();
   std::vector<int> out;
@@ -182,8 +178,7 @@ std::vector<int> RegionSplit::Members(const Eigen::Vector2d& p,
     }
     const double sep = (centers[k] - centers[n]).norm();
     if (sep <= 0) continue;
-    const double to_bisector =
-        ((p - centers[k]).squaredNorm() - dn) / (2.0 * sep);
+    const double to_bisector = ((p - centers[k]).squaredNorm() - dn) / (2.0 * sep);
     if (to_bisector <= overlap_m) out.push_back(k);
   }
   return out;
@@ -212,8 +207,7 @@ RegionSplit SplitRegions(const std::vector<Eigen::Vector2d>& points,
       }
     }
   } else {
-    split.centers =
-        KMeans(points, options.regions, options.kmeans_iterations, rng);
+    split.centers = KMeans(points, options.regions, options.kmeans_iterations, rng);
   }
   // Drop regions that no point is nearest to (degenerate boxes, duplicates).
   std::vector<int> count(split.centers.size(), 0);
@@ -236,24 +230,19 @@ void ResponsibleNetsOptions::Validate() const {
           "classifier.output_activation: must be SOFTMAX");
   Require(std::isfinite(tie_margin) && tie_margin >= 0 && tie_margin <= 1,
           "tie_margin: must be in [0, 1]");
-  Require(max_alternatives >= 0 && max_alternatives <= 63,
-          "max_alternatives: must be in [0, 63]");
-  Require(std::isfinite(min_alternative_probability) &&
-              min_alternative_probability >= 0 &&
+  Require(max_alternatives >= 0 && max_alternatives <= 63, "max_alternatives: must be in [0, 63]");
+  Require(std::isfinite(min_alternative_probability) && min_alternative_probability >= 0 &&
               min_alternative_probability <= 1,
           "min_alternative_probability: must be in [0, 1]");
   Require(std::isfinite(consistency_stddev_m) && consistency_stddev_m > 0,
           "consistency_stddev_m: must be > 0");
   Require(threads >= 1 && threads <= 256, "threads: must be in [1, 256]");
-  Require(heading_augment >= 0 && heading_augment <= 359,
-          "heading_augment: must be in [0, 359]");
+  Require(heading_augment >= 0 && heading_augment <= 359, "heading_augment: must be in [0, 359]");
 }
 
 void OnlineLearningOptions::Validate() const {
-  Require(recent >= 1 && recent <= 100000,
-          "adapt.recent: must be in [1, 100000]");
-  Require(reservoir >= 0 && reservoir <= 100000,
-          "adapt.reservoir: must be in [0, 100000]");
+  Require(recent >= 1 && recent <= 100000, "adapt.recent: must be in [1, 100000]");
+  Require(reservoir >= 0 && reservoir <= 100000, "adapt.reservoir: must be in [0, 100000]");
   Require(steps_per_scan >= 1 && steps_per_scan <= 1000,
           "adapt.steps_per_scan: must be in [1, 1000]");
   trainer.Validate();
@@ -262,8 +251,8 @@ void OnlineLearningOptions::Validate() const {
 // ---------------------------------------------------------------------------
 // Decoding
 
-Pose2D DecodePose(const ScanNetCodec& codec, std::span<const float> out,
-                  double* heading_norm, double reference) {
+Pose2D DecodePose(const ScanNetCodec& codec, std::span<const float> out, double* heading_norm,
+                  double reference) {
   const ScanNetOutput o = codec.Decode(out, reference);
   if (heading_norm) *heading_norm = o.heading_norm.value_or(1.0);
   return {o.x.value_or(0.0), o.y.value_or(0.0), o.theta.value_or(0.0)};
@@ -278,8 +267,7 @@ namespace {
 Dataset AugmentHeadings(const Dataset& in, int copies) {
   const LaserOptions& l = in.meta.laser;
   Require(
-      std::abs(l.fov - 2 * kPi) < 1e-9 && std::abs(l.mount.x) < 1e-9 &&
-          std::abs(l.mount.y) < 1e-9,
+      std::abs(l.fov - 2 * kPi) < 1e-9 && std::abs(l.mount.x) < 1e-9 && std::abs(l.mount.y) < 1e-9,
       "heading_augment: needs a 360-degree laser mounted at the robot centre");
   Dataset out;
   out.meta = in.meta;
@@ -288,9 +276,8 @@ Dataset AugmentHeadings(const Dataset& in, int copies) {
     out.samples.push_back(s);
     const int n = static_cast<int>(s.ranges.size());
     for (int a = 1; a <= copies; ++a) {
-      const int shift = static_cast<int>(std::lround(static_cast<double>(a) *
-                                                     n / (copies + 1))) %
-                        n;
+      const int shift =
+          static_cast<int>(std::lround(static_cast<double>(a) * n / (copies + 1))) % n;
       Sample c = s;
       for (int i = 0; i < n; ++i) c.ranges[i] = s.ranges[(i + shift) % n];
       c.pose.theta = NormalizeAngle(s.pose.theta + shift * l.angle_increment());
@@ -304,13 +291,11 @@ Dataset AugmentHeadings(const Dataset& in, int copies) {
 
 ResponsibleNets ResponsibleNets::Train(const Dataset& train_in,
                                        const ResponsibleNetsOptions& options,
-                                       const Dataset* validation,
-                                       ResponsibleNetsTraining* info) {
+                                       const Dataset* validation, ResponsibleNetsTraining* info) {
   options.Validate();
   Require(train_in.size() > 0, "responsible nets: empty training set");
   Dataset augmented;
-  if (options.heading_augment > 0)
-    augmented = AugmentHeadings(train_in, options.heading_augment);
+  if (options.heading_augment > 0) augmented = AugmentHeadings(train_in, options.heading_augment);
   const Dataset& train = options.heading_augment > 0 ? augmented : train_in;
   ResponsibleNets nets;
   nets.options_ = options;
@@ -326,14 +311,11 @@ ResponsibleNets ResponsibleNets::Train(const Dataset& train_in,
   // nearest region of every validation sample.
   std::vector<std::vector<size_t>> members(k_regions), val_members(k_regions);
   for (size_t i = 0; i < train.size(); ++i) {
-    for (int k : nets.split_.Members(pts[i], options.split.overlap_m))
-      members[k].push_back(i);
+    for (int k : nets.split_.Members(pts[i], options.split.overlap_m)) members[k].push_back(i);
   }
   if (validation) {
     for (size_t i = 0; i < validation->size(); ++i) {
-      val_members[nets.split_.Nearest(
-                      validation->samples[i].pose.translation())]
-          .push_back(i);
+      val_members[nets.split_.Nearest(validation->samples[i].pose.translation())].push_back(i);
     }
   }
 
@@ -345,15 +327,13 @@ ResponsibleNets ResponsibleNets::Train(const Dataset& train_in,
     Require(std::abs(l.fov - 2 * kPi) < 1e-9,
             "responsible nets: aligned features need a 360-degree laser");
   }
-  ScanNetCodec base =
-      ScanNetCodec::ForDataset(train.meta, spec, ScanScale::kSymmetric,
-                               options.features, options.fourier_terms);
+  ScanNetCodec base = ScanNetCodec::ForDataset(train.meta, spec, ScanScale::kSymmetric,
+                                               options.features, options.fourier_terms);
   if (options.standardize) base.FitStandardization(train);
   nets.region_codecs_.assign(k_regions, base);
   for (int k = 0; k < k_regions; ++k) {
-    Require(!members[k].empty(), "responsible nets: region " +
-                                     std::to_string(k) +
-                                     " has no training samples");
+    Require(!members[k].empty(),
+            "responsible nets: region " + std::to_string(k) + " has no training samples");
     Eigen::Vector2d lo = pts[members[k][0]], hi = lo;
     for (size_t i : members[k]) {
       lo = lo.cwiseMin(pts[i]);
@@ -386,39 +366,32 @@ ResponsibleNets ResponsibleNets::Train(const Dataset& train_in,
       std::vector<float> in(base.num_inputs()), target(k_regions);
       auto add = [&](const Dataset& d, size_t i, nn::TrainData& td) {
         base.EncodeInput(d.samples[i].ranges, in);
-        nets.EncodeRegionTarget(
-            nets.split_.Nearest(d.samples[i].pose.translation()), target);
+        nets.EncodeRegionTarget(nets.split_.Nearest(d.samples[i].pose.translation()), target);
         td.Add(in, target);
       };
       for (size_t i = 0; i < train.size(); ++i) add(train, i, data);
       if (validation) {
-        for (size_t i = 0; i < validation->size(); ++i)
-          add(*validation, i, vdata);
+        for (size_t i = 0; i < validation->size(); ++i) add(*validation, i, vdata);
       }
       ScanNetOptions o = options.classifier;
       o.seed = DeriveSeed(options.seed, 0);
       o.trainer.threads = 1;
-      classifier = TrainScanNetwork(o, data, vdata.size() ? &vdata : nullptr,
-                                    "classifier");
+      classifier = TrainScanNetwork(o, data, vdata.size() ? &vdata : nullptr, "classifier");
       return;
     }
     const int k = job - 1;
-    const nn::TrainData data =
-        BuildTrainData(train, nets.region_codecs_[k], members[k]);
+    const nn::TrainData data = BuildTrainData(train, nets.region_codecs_[k], members[k]);
     nn::TrainData vdata;
     if (validation && !val_members[k].empty()) {
-      vdata =
-          BuildTrainData(*validation, nets.region_codecs_[k], val_members[k]);
+      vdata = BuildTrainData(*validation, nets.region_codecs_[k], val_members[k]);
     }
     ScanNetOptions o = options.region_net;
     o.seed = DeriveSeed(options.seed, static_cast<uint64_t>(k) + 1);
     o.trainer.threads = 1;
-    out.regions[k] = TrainScanNetwork(o, data, vdata.size() ? &vdata : nullptr,
-                                      "region " + std::to_string(k));
+    out.regions[k] =
+        TrainScanNetwork(o, data, vdata.size() ? &vdata : nullptr, "region " + std::to_string(k));
   });
-  out.wall_time_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
-          .count();
+  out.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   nets.region_nets_.resize(k_regions);
   for (int k = 0; k < k_regions; ++k) {
@@ -429,24 +402,20 @@ ResponsibleNets ResponsibleNets::Train(const Dataset& train_in,
     out.cpu_time_s += classifier->training_time_s;
     nets.classifier_ = classifier->network;
     // Keep the logits: LINEAR gives u = s * net, the softmax's argument.
-    nets.classifier_.SetActivation(nets.classifier_.num_layers() - 1,
-                                   nn::Activation::kLinear);
+    nets.classifier_.SetActivation(nets.classifier_.num_layers() - 1, nn::Activation::kLinear);
     out.classifier = std::move(classifier);
   }
   return nets;
 }
 
-void ResponsibleNets::EncodeRegionTarget(int region,
-                                         std::span<float> out) const {
-  for (size_t j = 0; j < out.size(); ++j)
-    out[j] = static_cast<int>(j) == region ? 1.0f : 0.0f;
+void ResponsibleNets::EncodeRegionTarget(int region, std::span<float> out) const {
+  for (size_t j = 0; j < out.size(); ++j) out[j] = static_cast<int>(j) == region ? 1.0f : 0.0f;
 }
 
 // ---------------------------------------------------------------------------
 // Inference
 
-std::vector<double> ResponsibleNets::RegionProbabilities(
-    std::span<const float> ranges) const {
+std::vector<double> ResponsibleNets::RegionProbabilities(std::span<const float> ranges) const {
   const int k_regions = regions();
   if (k_regions <= 1) return {1.0};
   std::vector<float> in(region_codecs_[0].num_inputs()), logits(k_regions);
@@ -466,19 +435,17 @@ Pose2D ResponsibleNets::RegionEstimate(int k, std::span<const float> ranges,
   return DecodePose(codec, out, heading_norm, reference);
 }
 
-ResponsibleEstimate ResponsibleNets::Estimate(
-    std::span<const float> ranges,
-    const std::optional<Pose2D>& predicted) const {
+ResponsibleEstimate ResponsibleNets::Estimate(std::span<const float> ranges,
+                                              const std::optional<Pose2D>& predicted) const {
   Require(regions() > 0, "responsible nets: not trained");
   Require(static_cast<int>(ranges.size()) == beams(),
-          "responsible nets: scan has " + std::to_string(ranges.size()) +
-              " beams, expected " + std::to_string(beams()));
+          "responsible nets: scan has " + std::to_string(ranges.size()) + " beams, expected " +
+              std::to_string(beams()));
   const std::vector<double> p = RegionProbabilities(ranges);
   std::vector<int> order(p.size());
   std::iota(order.begin(), order.end(), 0);
-  std::sort(order.begin(), order.end(), [&](int a, int b) {
-    return p[a] > p[b] || (p[a] == p[b] && a < b);
-  });
+  std::sort(order.begin(), order.end(),
+            [&](int a, int b) { return p[a] > p[b] || (p[a] == p[b] && a < b); });
   ResponsibleEstimate e;
   e.classified_region = order[0];
   e.margin = p.size() > 1 ? p[order[0]] - p[order[1]] : 1.0;
@@ -498,14 +465,12 @@ ResponsibleEstimate ResponsibleNets::Estimate(
   // each with probability >= min_alternative_probability) answer in turn;
   // the first whose estimate lies in its region wins.
   auto inside = [&](int k, const Pose2D& pose) {
-    const std::vector<int> m =
-        split_.Members(pose.translation(), options_.split.overlap_m);
+    const std::vector<int> m = split_.Members(pose.translation(), options_.split.overlap_m);
     return std::find(m.begin(), m.end(), k) != m.end();
   };
   if (!inside(e.region, e.pose)) {
-    for (size_t r = 1;
-         r < order.size() && static_cast<int>(r) <= options_.max_alternatives &&
-         p[order[r]] >= options_.min_alternative_probability;
+    for (size_t r = 1; r < order.size() && static_cast<int>(r) <= options_.max_alternatives &&
+                       p[order[r]] >= options_.min_alternative_probability;
          ++r) {
       double hn_r = 1.0;
       const Pose2D cand = RegionEstimate(order[r], ranges, &hn_r);
@@ -522,9 +487,7 @@ ResponsibleEstimate ResponsibleNets::Estimate(
     // Every region close to the best competes; the nearest to the
     // prediction wins.
     double best_d = Distance(e.pose, *predicted);
-    for (size_t r = 1;
-         r < order.size() && p[order[0]] - p[order[r]] < options_.tie_margin;
-         ++r) {
+    for (size_t r = 1; r < order.size() && p[order[0]] - p[order[r]] < options_.tie_margin; ++r) {
       double hn_r = 1.0;
       const Pose2D cand = RegionEstimate(order[r], ranges, &hn_r);
       const double d = Distance(cand, *predicted);
@@ -540,8 +503,7 @@ ResponsibleEstimate ResponsibleNets::Estimate(
   e.probability = p[e.region];
   e.heading_norm = hn;
   e.consistency = consistency(e.pose);
-  e.confidence =
-      std::clamp(e.probability * std::min(1.0, hn) * e.consistency, 0.0, 1.0);
+  e.confidence = std::clamp(e.probability * std::min(1.0, hn) * e.consistency, 0.0, 1.0);
   return e;
 }
 
@@ -575,8 +537,7 @@ void ResponsibleNets::Save(const std::filesystem::path& dir) const {
     r["center"] = {split_.centers[k].x(), split_.centers[k].y()};
     r["network"] = "region_" + std::to_string(k) + ".net";
     regions_json.push_back(r);
-    io::WriteFannNet(dir / ("region_" + std::to_string(k) + ".net"),
-                     region_nets_[k]);
+    io::WriteFannNet(dir / ("region_" + std::to_string(k) + ".net"), region_nets_[k]);
   }
   j["regions"] = regions_json;
   if (regions() > 1) {
@@ -596,14 +557,11 @@ ResponsibleNets ResponsibleNets::Load(const std::filesystem::path& dir) {
             where + "not an annloc responsible-nets file");
     Require(j.at("version").get<int>() == kFormatVersion,
             where + "unsupported version " + j.at("version").dump());
-    nets.options_.heading =
-        HeadingEncodingFromName(j.at("heading").get<std::string>(), where);
+    nets.options_.heading = HeadingEncodingFromName(j.at("heading").get<std::string>(), where);
     nets.options_.tie_margin = j.at("tie_margin").get<double>();
     nets.options_.max_alternatives = j.value("max_alternatives", 0);
-    nets.options_.min_alternative_probability =
-        j.value("min_alternative_probability", 0.02);
-    nets.options_.consistency_stddev_m =
-        j.at("consistency_stddev_m").get<double>();
+    nets.options_.min_alternative_probability = j.value("min_alternative_probability", 0.02);
+    nets.options_.consistency_stddev_m = j.at("consistency_stddev_m").get<double>();
     nets.options_.split.overlap_m = j.at("overlap_m").get<double>();
     nets.options_.split.method = j.at("method").get<std::string>();
     const nlohmann::json& rs = j.at("regions");
@@ -617,40 +575,31 @@ ResponsibleNets ResponsibleNets::Load(const std::filesystem::path& dir) {
       const nlohmann::json& r = rs[k];
       ScanNetCodec c;
       c.targets = spec;
-      c.positions.min = {r.at("min").at(0).get<double>(),
-                         r.at("min").at(1).get<double>()};
-      c.positions.max = {r.at("max").at(0).get<double>(),
-                         r.at("max").at(1).get<double>()};
+      c.positions.min = {r.at("min").at(0).get<double>(), r.at("min").at(1).get<double>()};
+      c.positions.max = {r.at("max").at(0).get<double>(), r.at("max").at(1).get<double>()};
       c.max_range = r.at("max_range").get<double>();
       c.beams = r.at("beams").get<int>();
       const std::string scale = r.at("scan_scale").get<std::string>();
       Require(scale == "symmetric" || scale == "unit",
-              where + "region " + std::to_string(k) + ": bad scan_scale '" +
-                  scale + "'");
-      c.scan_scale =
-          scale == "symmetric" ? ScanScale::kSymmetric : ScanScale::kUnit;
-      Require(
-          c.max_range > 0 && c.beams >= 1 &&
-              (c.positions.max - c.positions.min).minCoeff() > 0,
-          where + "region " + std::to_string(k) + ": bad box, range or beams");
-      c.SetFeatures(
-          ScanFeaturesFromName(r.value("features", std::string("ranges")),
-                               where + "region " + std::to_string(k) + ": "),
-          r.value("fourier_terms", 32));
+              where + "region " + std::to_string(k) + ": bad scan_scale '" + scale + "'");
+      c.scan_scale = scale == "symmetric" ? ScanScale::kSymmetric : ScanScale::kUnit;
+      Require(c.max_range > 0 && c.beams >= 1 && (c.positions.max - c.positions.min).minCoeff() > 0,
+              where + "region " + std::to_string(k) + ": bad box, range or beams");
+      c.SetFeatures(ScanFeaturesFromName(r.value("features", std::string("ranges")),
+                                         where + "region " + std::to_string(k) + ": "),
+                    r.value("fourier_terms", 32));
       if (r.contains("input_mean")) {
         c.input_mean = r.at("input_mean").get<std::vector<float>>();
         c.input_inv_std = r.at("input_inv_std").get<std::vector<float>>();
         Require(static_cast<int>(c.input_mean.size()) == c.num_inputs() &&
                     c.input_inv_std.size() == c.input_mean.size(),
-                where + "region " + std::to_string(k) +
-                    ": standardisation has the wrong size");
+                where + "region " + std::to_string(k) + ": standardisation has the wrong size");
       }
       Require(k == 0 || c.beams == nets.region_codecs_[0].beams,
               where + "regions disagree on the number of beams");
       nets.split_.centers.emplace_back(r.at("center").at(0).get<double>(),
                                        r.at("center").at(1).get<double>());
-      nn::Network net =
-          io::ReadFannNet(dir / r.at("network").get<std::string>());
+      nn::Network net = io::ReadFannNet(dir / r.at("network").get<std::string>());
       c.CheckNetwork(net, (dir / r.at("network").get<std::string>()).string());
       nets.region_nets_.push_back(std::move(net));
       nets.options_.features = c.features;
@@ -659,18 +608,13 @@ ResponsibleNets ResponsibleNets::Load(const std::filesystem::path& dir) {
       nets.region_codecs_.push_back(c);
     }
     if (rs.size() > 1) {
-      const std::filesystem::path cp =
-          dir / j.at("classifier").get<std::string>();
+      const std::filesystem::path cp = dir / j.at("classifier").get<std::string>();
       nets.classifier_ = io::ReadFannNet(cp);
-      Require(nets.classifier_.num_inputs() ==
-                      nets.region_codecs_[0].num_inputs() &&
+      Require(nets.classifier_.num_inputs() == nets.region_codecs_[0].num_inputs() &&
                   nets.classifier_.num_outputs() == static_cast<int>(rs.size()),
-              cp.string() + ": classifier has " +
-                  std::to_string(nets.classifier_.num_inputs()) +
-                  " inputs and " +
-                  std::to_string(nets.classifier_.num_outputs()) +
-                  " outputs, expected " +
-                  std::to_string(nets.region_codecs_[0].num_inputs()) +
+              cp.string() + ": classifier has " + std::to_string(nets.classifier_.num_inputs()) +
+                  " inputs and " + std::to_string(nets.classifier_.num_outputs()) +
+                  " outputs, expected " + std::to_string(nets.region_codecs_[0].num_inputs()) +
                   " and " + std::to_string(rs.size()));
     }
   } catch (const nlohmann::json::exception& e) {
@@ -691,8 +635,7 @@ struct OnlineLearner::Buffer {
   bool dirty = false;
 };
 
-OnlineLearner::OnlineLearner(ResponsibleNets& nets,
-                             OnlineLearningOptions options)
+OnlineLearner::OnlineLearner(ResponsibleNets& nets, OnlineLearningOptions options)
     : nets_(nets), options_(std::move(options)), rng_(options_.seed) {
   options_.Validate();
   const int k_regions = nets_.regions();
@@ -713,15 +656,12 @@ OnlineLearner::OnlineLearner(ResponsibleNets& nets,
 
 OnlineLearner::~OnlineLearner() = default;
 
-void OnlineLearner::Add(Buffer& b, std::span<const float> in,
-                        std::span<const float> out) {
+void OnlineLearner::Add(Buffer& b, std::span<const float> in, std::span<const float> out) {
   if (b.recent.size() < static_cast<size_t>(options_.recent)) {
     b.recent.Add(in, out);
   } else {
-    std::copy(in.begin(), in.end(),
-              b.recent.inputs.begin() + b.next * in.size());
-    std::copy(out.begin(), out.end(),
-              b.recent.outputs.begin() + b.next * out.size());
+    std::copy(in.begin(), in.end(), b.recent.inputs.begin() + b.next * in.size());
+    std::copy(out.begin(), out.end(), b.recent.outputs.begin() + b.next * out.size());
     b.next = (b.next + 1) % static_cast<size_t>(options_.recent);
   }
   ++b.seen;
@@ -731,10 +671,8 @@ void OnlineLearner::Add(Buffer& b, std::span<const float> in,
     } else {
       const uint64_t j = UniformIndex(rng_, static_cast<uint64_t>(b.seen));
       if (j < static_cast<uint64_t>(options_.reservoir)) {
-        std::copy(in.begin(), in.end(),
-                  b.reservoir.inputs.begin() + j * in.size());
-        std::copy(out.begin(), out.end(),
-                  b.reservoir.outputs.begin() + j * out.size());
+        std::copy(in.begin(), in.end(), b.reservoir.inputs.begin() + j * in.size());
+        std::copy(out.begin(), out.end(), b.reservoir.outputs.begin() + j * out.size());
       }
     }
   }
@@ -761,14 +699,13 @@ void OnlineLearner::Step(int index) {
 
 void OnlineLearner::Learn(std::span<const float> ranges, const Pose2D& truth) {
   Require(static_cast<int>(ranges.size()) == nets_.beams(),
-          "online learning: scan has " + std::to_string(ranges.size()) +
-              " beams, expected " + std::to_string(nets_.beams()));
+          "online learning: scan has " + std::to_string(ranges.size()) + " beams, expected " +
+              std::to_string(nets_.beams()));
   const int k_regions = nets_.regions();
   const ScanNetCodec& c0 = nets_.region_codec(0);
   std::vector<float> in(c0.num_inputs());
   const double reference = c0.EncodeInput(ranges, in);
-  for (int k : nets_.split().Members(truth.translation(),
-                                     nets_.options().split.overlap_m)) {
+  for (int k : nets_.split().Members(truth.translation(), nets_.options().split.overlap_m)) {
     std::vector<float> out(nets_.region_codec(k).num_outputs());
     nets_.region_codec(k).EncodeTarget(truth, -1, out, reference);
     Add(buffers_[k], in, out);

@@ -174,8 +174,7 @@ struct ResponsibleEstimate {
 struct ResponsibleNetsTraining {
   std::optional<TrainedScanNet> classifier;  // absent for K = 1
   std::vector<TrainedScanNet> regions;       // networks are moved out (empty)
-  std::vector<size_t>
-      region_train_sizes;  // samples per region (overlap included)
+  std::vector<size_t> region_train_sizes;    // samples per region (overlap included)
   std::vector<size_t> region_test_sizes;
   double wall_time_s = 0.0;  // all trainings, parallel wall time
   double cpu_time_s = 0.0;   // sum of the trainings' times
@@ -190,32 +189,25 @@ class ResponsibleNets {
   // their nearest centre). 'info' (may be null) receives the curves.
   // Throws InputError for bad options, an empty dataset or a region
   // without samples.
-  static ResponsibleNets Train(const Dataset& train,
-                               const ResponsibleNetsOptions& options,
+  static ResponsibleNets Train(const Dataset& train, const ResponsibleNetsOptions& options,
                                const Dataset* validation = nullptr,
                                ResponsibleNetsTraining* info = nullptr);
 
   // The pose from one scan (ranges of the training laser, beams() values).
   // 'predicted' is the previous estimate moved by the odometry since then;
   // it breaks classifier ties and scores the consistency. Thread-compatible.
-  ResponsibleEstimate Estimate(
-      std::span<const float> ranges,
-      const std::optional<Pose2D>& predicted = std::nullopt) const;
+  ResponsibleEstimate Estimate(std::span<const float> ranges,
+                               const std::optional<Pose2D>& predicted = std::nullopt) const;
   // The classifier's probabilities over the regions (size K; {1} for K = 1).
   std::vector<double> RegionProbabilities(std::span<const float> ranges) const;
   // The answer of region k's network alone.
-  Pose2D RegionEstimate(int k, std::span<const float> ranges,
-                        double* heading_norm = nullptr) const;
+  Pose2D RegionEstimate(int k, std::span<const float> ranges, double* heading_norm = nullptr) const;
 
   int regions() const { return split_.size(); }
-  int beams() const {
-    return region_codecs_.empty() ? 0 : region_codecs_[0].beams;
-  }
+  int beams() const { return region_codecs_.empty() ? 0 : region_codecs_[0].beams; }
   const RegionSplit& split() const { return split_; }
   const ResponsibleNetsOptions& options() const { return options_; }
-  const nn::Network& classifier() const {
-    return classifier_;
-  }  // LINEAR logits
+  const nn::Network& classifier() const { return classifier_; }  // LINEAR logits
   const nn::Network& region_network(int k) const { return region_nets_[k]; }
   nn::Network& mutable_region_network(int k) { return region_nets_[k]; }
   nn::Network& mutable_classifier() { return classifier_; }

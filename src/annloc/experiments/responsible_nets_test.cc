@@ -24,16 +24,14 @@ namespace fs = std::filesystem;
 // A 6 x 4 m walled arena with a box and a disc, a 72-beam laser: small
 // enough for the sanitizer build.
 WorldSpec TinyWorld() {
-  WorldSpec spec =
-      sim_testing::MakeArena(6.0, 4.0, /*items=*/true, /*rooms=*/false, 0.05);
+  WorldSpec spec = sim_testing::MakeArena(6.0, 4.0, /*items=*/true, /*rooms=*/false, 0.05);
   spec.laser.beams = 72;
   spec.laser.max_range = 8.0;
   spec.laser.range_noise_stddev = 0.01;
   return spec;
 }
 
-Dataset Lattice(const WorldSpec& spec, double spacing, int headings,
-                uint64_t seed) {
+Dataset Lattice(const WorldSpec& spec, double spacing, int headings, uint64_t seed) {
   CollectionSpec c;
   c.pattern = "grid";
   c.grid.spacing = spacing;
@@ -67,16 +65,14 @@ ResponsibleNetsOptions SmallOptions(int regions, int epochs) {
 
 double MedianPositionError(const ResponsibleNets& nets, const Dataset& test) {
   std::vector<double> e;
-  for (const Sample& s : test.samples)
-    e.push_back(Distance(nets.Estimate(s.ranges).pose, s.pose));
+  for (const Sample& s : test.samples) e.push_back(Distance(nets.Estimate(s.ranges).pose, s.pose));
   return Summarize(e).median;
 }
 
 TEST(RegionSplitTest, KMeansCoversEveryPointAndOverlapOnlyAdds) {
   Rng rng(3);
   std::vector<Eigen::Vector2d> pts;
-  for (int i = 0; i < 200; ++i)
-    pts.emplace_back(Uniform(rng, 0, 10), Uniform(rng, 0, 6));
+  for (int i = 0; i < 200; ++i) pts.emplace_back(Uniform(rng, 0, 10), Uniform(rng, 0, 6));
   RegionSplitOptions o;
   o.regions = 5;
   Rng split_rng(11);
@@ -95,8 +91,7 @@ TEST(RegionSplitTest, KMeansCoversEveryPointAndOverlapOnlyAdds) {
       // The bisector test: k is within 1 m of the n|k border.
       const double sep = (split.centers[k] - split.centers[n]).norm();
       if (k != n) {
-        EXPECT_LE(((p - split.centers[k]).squaredNorm() -
-                   (p - split.centers[n]).squaredNorm()) /
+        EXPECT_LE(((p - split.centers[k]).squaredNorm() - (p - split.centers[n]).squaredNorm()) /
                       (2 * sep),
                   1.0 + 1e-9);
       }
@@ -117,8 +112,7 @@ TEST(RegionSplitTest, KMeansCoversEveryPointAndOverlapOnlyAdds) {
 }
 
 TEST(RegionSplitTest, RegularSplitsTheBoxIntoCells) {
-  std::vector<Eigen::Vector2d> pts = {{0, 0}, {4, 0}, {0, 2},
-                                      {4, 2}, {1, 1}, {3, 1}};
+  std::vector<Eigen::Vector2d> pts = {{0, 0}, {4, 0}, {0, 2}, {4, 2}, {1, 1}, {3, 1}};
   RegionSplitOptions o;
   o.method = "regular";
   o.regions = 4;
@@ -147,8 +141,7 @@ TEST(RegionSplitTest, BadOptionsNameTheKey) {
     SplitRegions(pts, o, rng);
     FAIL() << "no InputError";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("split.regions"), std::string::npos)
-        << e.what();
+    EXPECT_NE(std::string(e.what()).find("split.regions"), std::string::npos) << e.what();
   }
   o = {};
   o.method = "voronoi";
@@ -160,8 +153,7 @@ TEST(ResponsibleNetsTest, EveryTrainingSampleTrainsItsRegion) {
   const WorldSpec spec = TinyWorld();
   const Dataset train = Lattice(spec, 0.5, 2, 5);
   ResponsibleNetsTraining info;
-  const ResponsibleNets nets =
-      ResponsibleNets::Train(train, SmallOptions(4, 3), nullptr, &info);
+  const ResponsibleNets nets = ResponsibleNets::Train(train, SmallOptions(4, 3), nullptr, &info);
   ASSERT_EQ(nets.regions(), 4);
   ASSERT_EQ(info.region_train_sizes.size(), 4u);
   size_t total = 0;
@@ -203,16 +195,14 @@ TEST(ResponsibleNetsTest, PicksTheRightRegionAndBeatsASingleNetwork) {
   size_t right = 0;
   for (const Sample& s : test.samples) {
     const ResponsibleEstimate e = resp.Estimate(s.ranges);
-    if (e.classified_region == resp.split().Nearest(s.pose.translation()))
-      ++right;
+    if (e.classified_region == resp.split().Nearest(s.pose.translation())) ++right;
     EXPECT_GE(e.confidence, 0.0);
     EXPECT_LE(e.confidence, 1.0);
   }
   // Chance is about 1/4 (4 regions of similar size); 80 draws at p = 0.25
   // exceed 0.45 with probability < 1e-4. Measured: 0.54.
   EXPECT_GE(static_cast<double>(right) / test.size(), 0.45);
-  const double er = MedianPositionError(resp, test),
-               es = MedianPositionError(single, test);
+  const double er = MedianPositionError(resp, test), es = MedianPositionError(single, test);
   EXPECT_LT(er, es) << "responsible " << er << " m, single " << es << " m";
 }
 
@@ -233,23 +223,20 @@ TEST(ResponsibleNetsTest, AlignedFeaturesGeneraliseToUnseenPosesAndHeadings) {
   const WorldSpec spec = TinyWorld();
   const Dataset train = Lattice(spec, 0.2, 2, 5);
   const Dataset test = RandomPoses(spec, 150, 9);
-  const ResponsibleNets resp =
-      ResponsibleNets::Train(train, AlignedOptions(4, 400));
+  const ResponsibleNets resp = ResponsibleNets::Train(train, AlignedOptions(4, 400));
   std::vector<double> pos, head;
   size_t right = 0;
   for (const Sample& s : test.samples) {
     const ResponsibleEstimate e = resp.Estimate(s.ranges);
     pos.push_back(Distance(e.pose, s.pose));
     head.push_back(std::abs(RadToDeg(AngleDiff(e.pose.theta, s.pose.theta))));
-    if (e.classified_region == resp.split().Nearest(s.pose.translation()))
-      ++right;
+    if (e.classified_region == resp.split().Nearest(s.pose.translation())) ++right;
   }
   const ErrorStats p = Summarize(pos), h = Summarize(head);
   std::printf(
       "aligned: region accuracy %.3f, position median %.3f m p95 %.3f m, "
       "heading median %.2f deg p95 %.2f deg\n",
-      static_cast<double>(right) / test.size(), p.median, p.p95, h.median,
-      h.p95);
+      static_cast<double>(right) / test.size(), p.median, p.p95, h.median, h.p95);
   // Seeds 5 / 9 / 7 gave 0.947, 0.090 m and 3.0 deg (72 beams, 5 deg apart).
   EXPECT_GE(static_cast<double>(right) / test.size(), 0.85);
   EXPECT_LT(p.median, 0.2);
@@ -263,8 +250,8 @@ TEST(ResponsibleNetsTest, AlignedFeaturesGeneraliseToUnseenPosesAndHeadings) {
     if (!e.self_checked) continue;
     ++checked;
     EXPECT_NE(e.region, e.classified_region);
-    const std::vector<int> m = resp.split().Members(
-        e.pose.translation(), resp.options().split.overlap_m);
+    const std::vector<int> m =
+        resp.split().Members(e.pose.translation(), resp.options().split.overlap_m);
     EXPECT_NE(std::find(m.begin(), m.end(), e.region), m.end());
   }
   std::printf("self-checked answers: %d of %zu\n", checked, test.size());
@@ -282,11 +269,9 @@ TEST(ResponsibleNetsTest, AlignedFeaturesGeneraliseToUnseenPosesAndHeadings) {
 TEST(ResponsibleNetsTest, AlignedNetworksSaveAndLoadWithTheirStandardization) {
   const WorldSpec spec = TinyWorld();
   const Dataset train = Lattice(spec, 0.5, 2, 5);
-  const ResponsibleNets nets =
-      ResponsibleNets::Train(train, AlignedOptions(3, 30));
+  const ResponsibleNets nets = ResponsibleNets::Train(train, AlignedOptions(3, 30));
   const fs::path dir =
-      fs::temp_directory_path() /
-      ("annloc_responsible_aligned_" + std::to_string(::getpid()));
+      fs::temp_directory_path() / ("annloc_responsible_aligned_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   nets.Save(dir);
   const ResponsibleNets back = ResponsibleNets::Load(dir);
@@ -334,10 +319,9 @@ TEST(ResponsibleNetsTest, PredictionBreaksTiesAndScoresConsistency) {
 TEST(ResponsibleNetsTest, SaveLoadRoundTripsAsFannFiles) {
   const WorldSpec spec = TinyWorld();
   const Dataset train = Lattice(spec, 0.5, 2, 5);
-  const ResponsibleNets nets =
-      ResponsibleNets::Train(train, SmallOptions(3, 20));
-  const fs::path dir = fs::temp_directory_path() / ("annloc_responsible_test_" +
-                                                    std::to_string(::getpid()));
+  const ResponsibleNets nets = ResponsibleNets::Train(train, SmallOptions(3, 20));
+  const fs::path dir =
+      fs::temp_directory_path() / ("annloc_responsible_test_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   nets.Save(dir);
   EXPECT_TRUE(fs::exists(dir / "classifier.net"));
@@ -361,8 +345,7 @@ TEST(ResponsibleNetsTest, SaveLoadRoundTripsAsFannFiles) {
 TEST(OnlineLearnerTest, LearningLabelledScansReducesTheirError) {
   const WorldSpec spec = TinyWorld();
   const Dataset train = Lattice(spec, 0.5, 2, 5);
-  ResponsibleNets nets =
-      ResponsibleNets::Train(train, SmallOptions(2, 5));  // barely trained
+  ResponsibleNets nets = ResponsibleNets::Train(train, SmallOptions(2, 5));  // barely trained
   const Dataset seen = RandomPoses(spec, 24, 13);
   const double before = MedianPositionError(nets, seen);
   OnlineLearningOptions o;

@@ -24,21 +24,16 @@ std::string_view HeadingEncodingName(HeadingEncoding e) {
   return e == HeadingEncoding::kSinCos ? "sincos" : "single";
 }
 
-HeadingEncoding HeadingEncodingFromName(const std::string& name,
-                                        const std::string& where) {
+HeadingEncoding HeadingEncodingFromName(const std::string& name, const std::string& where) {
   if (name == "sincos") return HeadingEncoding::kSinCos;
   if (name == "single") return HeadingEncoding::kSingle;
-  throw InputError(where + "'" + name +
-                   "' is not a heading encoding (valid: sincos, single)");
+  throw InputError(where + "'" + name + "' is not a heading encoding (valid: sincos, single)");
 }
 
-int HeadingOutputs(HeadingEncoding e) {
-  return e == HeadingEncoding::kSinCos ? 2 : 1;
-}
+int HeadingOutputs(HeadingEncoding e) { return e == HeadingEncoding::kSinCos ? 2 : 1; }
 
 void EncodeHeading(double theta, HeadingEncoding e, std::span<float> out) {
-  Require(static_cast<int>(out.size()) == HeadingOutputs(e),
-          "EncodeHeading: wrong output size");
+  Require(static_cast<int>(out.size()) == HeadingOutputs(e), "EncodeHeading: wrong output size");
   const double t = NormalizeAngle(theta);
   if (e == HeadingEncoding::kSinCos) {
     out[0] = static_cast<float>(std::sin(t));
@@ -49,12 +44,10 @@ void EncodeHeading(double theta, HeadingEncoding e, std::span<float> out) {
 }
 
 double DecodeHeading(std::span<const float> out, HeadingEncoding e) {
-  Require(static_cast<int>(out.size()) == HeadingOutputs(e),
-          "DecodeHeading: wrong output size");
+  Require(static_cast<int>(out.size()) == HeadingOutputs(e), "DecodeHeading: wrong output size");
   if (e == HeadingEncoding::kSinCos) {
     if (out[0] == 0.0f && out[1] == 0.0f) return 0.0;
-    return NormalizeAngle(
-        std::atan2(static_cast<double>(out[0]), static_cast<double>(out[1])));
+    return NormalizeAngle(std::atan2(static_cast<double>(out[0]), static_cast<double>(out[1])));
   }
   const double v = std::clamp(static_cast<double>(out[0]), -1.0, 1.0);
   return NormalizeAngle(kPi * v);
@@ -68,8 +61,7 @@ PositionScaler PositionScaler::FromMeta(const DatasetMeta& meta) {
   s.min = meta.world_min;
   s.max = meta.world_max;
   for (int a = 0; a < 2; ++a) {
-    Require(std::isfinite(s.min[a]) && std::isfinite(s.max[a]) &&
-                s.max[a] > s.min[a],
+    Require(std::isfinite(s.min[a]) && std::isfinite(s.max[a]) && s.max[a] > s.min[a],
             "scan net: the dataset's world bounding box is empty");
   }
   return s;
@@ -80,12 +72,10 @@ PositionScaler PositionScaler::FromWorld(const World& world) {
   Require(!g.empty(), "scan net: the world has an empty grid");
   const Eigen::Vector2d size = g.size_m();
   const Pose2D& o = g.origin();
-  Eigen::Vector2d lo(std::numeric_limits<double>::max(),
-                     std::numeric_limits<double>::max());
+  Eigen::Vector2d lo(std::numeric_limits<double>::max(), std::numeric_limits<double>::max());
   Eigen::Vector2d hi = -lo;
   for (const Eigen::Vector2d& c :
-       {Eigen::Vector2d(0, 0), Eigen::Vector2d(size.x(), 0),
-        Eigen::Vector2d(0, size.y()), size}) {
+       {Eigen::Vector2d(0, 0), Eigen::Vector2d(size.x(), 0), Eigen::Vector2d(0, size.y()), size}) {
     const Eigen::Vector2d p = o * c;
     lo = lo.cwiseMin(p);
     hi = hi.cwiseMax(p);
@@ -97,13 +87,11 @@ PositionScaler PositionScaler::FromWorld(const World& world) {
 }
 
 float PositionScaler::Scale(int axis, double v) const {
-  return static_cast<float>(2.0 * (v - min[axis]) / (max[axis] - min[axis]) -
-                            1.0);
+  return static_cast<float>(2.0 * (v - min[axis]) / (max[axis] - min[axis]) - 1.0);
 }
 
 double PositionScaler::Descale(int axis, float v) const {
-  return min[axis] +
-         (static_cast<double>(v) + 1.0) * 0.5 * (max[axis] - min[axis]);
+  return min[axis] + (static_cast<double>(v) + 1.0) * 0.5 * (max[axis] - min[axis]);
 }
 
 // ---------------------------------------------------------------------------
@@ -118,9 +106,7 @@ std::string TargetSpec::Describe() const {
   std::vector<std::string> parts;
   if (x) parts.push_back("x");
   if (y) parts.push_back("y");
-  if (heading)
-    parts.push_back("heading (" + std::string(HeadingEncodingName(*heading)) +
-                    ")");
+  if (heading) parts.push_back("heading (" + std::string(HeadingEncodingName(*heading)) + ")");
   if (room) parts.push_back("room (one-hot)");
   std::string s;
   for (size_t i = 0; i < parts.size(); ++i) s += (i ? ", " : "") + parts[i];
@@ -139,28 +125,23 @@ std::string_view ScanFeaturesName(ScanFeatures f) {
   return "ranges";
 }
 
-ScanFeatures ScanFeaturesFromName(const std::string& name,
-                                  const std::string& where) {
+ScanFeatures ScanFeaturesFromName(const std::string& name, const std::string& where) {
   if (name == "ranges") return ScanFeatures::kRanges;
   if (name == "fourier") return ScanFeatures::kFourierMagnitude;
   if (name == "aligned") return ScanFeatures::kAlignedFourier;
-  throw InputError(
-      where + "'" + name +
-      "' is not a scan feature set (valid: ranges, fourier, aligned)");
+  throw InputError(where + "'" + name +
+                   "' is not a scan feature set (valid: ranges, fourier, aligned)");
 }
 
 namespace {
 // Rows 2k (cos) and 2k+1 (sin) of the DFT, each 'beams' long, row-major.
 std::shared_ptr<const std::vector<float>> MakeDftTable(int beams, int terms) {
-  auto t = std::make_shared<std::vector<float>>(static_cast<size_t>(2) * beams *
-                                                terms);
+  auto t = std::make_shared<std::vector<float>>(static_cast<size_t>(2) * beams * terms);
   for (int k = 0; k < terms; ++k) {
     for (int i = 0; i < beams; ++i) {
       const double a = 2 * kPi * static_cast<double>(k) * i / beams;
-      (*t)[(2 * static_cast<size_t>(k)) * beams + i] =
-          static_cast<float>(std::cos(a));
-      (*t)[(2 * static_cast<size_t>(k) + 1) * beams + i] =
-          static_cast<float>(std::sin(a));
+      (*t)[(2 * static_cast<size_t>(k)) * beams + i] = static_cast<float>(std::cos(a));
+      (*t)[(2 * static_cast<size_t>(k) + 1) * beams + i] = static_cast<float>(std::sin(a));
     }
   }
   return t;
@@ -197,17 +178,14 @@ int ScanNetCodec::num_inputs() const {
   return beams;
 }
 
-ScanNetCodec ScanNetCodec::ForDataset(const DatasetMeta& meta,
-                                      const TargetSpec& targets,
-                                      ScanScale scale, ScanFeatures features,
-                                      int fourier_terms) {
+ScanNetCodec ScanNetCodec::ForDataset(const DatasetMeta& meta, const TargetSpec& targets,
+                                      ScanScale scale, ScanFeatures features, int fourier_terms) {
   targets.Validate();
   ScanNetCodec c;
   c.targets = targets;
   if (targets.x || targets.y) c.positions = PositionScaler::FromMeta(meta);
   c.num_rooms = static_cast<int>(meta.room_names.size());
-  Require(!targets.room || c.num_rooms > 0,
-          "scan net: room targets but the world has no rooms");
+  Require(!targets.room || c.num_rooms > 0, "scan net: room targets but the world has no rooms");
   c.max_range = meta.laser.max_range;
   c.beams = meta.laser.beams;
   c.scan_scale = scale;
@@ -224,8 +202,7 @@ int ScanNetCodec::num_outputs() const {
   return n;
 }
 
-std::vector<std::string> ScanNetCodec::OutputNames(
-    const std::vector<std::string>& rooms) const {
+std::vector<std::string> ScanNetCodec::OutputNames(const std::vector<std::string>& rooms) const {
   std::vector<std::string> n;
   if (targets.x) n.push_back("x");
   if (targets.y) n.push_back("y");
@@ -239,23 +216,20 @@ std::vector<std::string> ScanNetCodec::OutputNames(
   }
   if (targets.room) {
     for (int i = 0; i < num_rooms; ++i) {
-      n.push_back(i < static_cast<int>(rooms.size())
-                      ? rooms[i]
-                      : "room" + std::to_string(i));
+      n.push_back(i < static_cast<int>(rooms.size()) ? rooms[i] : "room" + std::to_string(i));
     }
   }
   return n;
 }
 
-double ScanNetCodec::EncodeInput(std::span<const float> ranges,
-                                 std::span<float> out) const {
+double ScanNetCodec::EncodeInput(std::span<const float> ranges, std::span<float> out) const {
   double reference = 0.0;
   if (features == ScanFeatures::kRanges) {
     NormalizeScan(ranges, max_range, out, scan_scale);
   } else {
-    Require(static_cast<int>(ranges.size()) == beams &&
-                static_cast<int>(out.size()) == num_inputs(),
-            "scan net: EncodeInput sizes do not match the codec");
+    Require(
+        static_cast<int>(ranges.size()) == beams && static_cast<int>(out.size()) == num_inputs(),
+        "scan net: EncodeInput sizes do not match the codec");
     thread_local std::vector<float> norm;
     norm.resize(ranges.size());
     NormalizeScan(ranges, max_range, norm, scan_scale);
@@ -263,21 +237,18 @@ double ScanNetCodec::EncodeInput(std::span<const float> ranges,
     if (!table) table = MakeDftTable(beams, fourier_terms);
     thread_local std::vector<float> prod;
     prod.resize(2 * static_cast<size_t>(fourier_terms));
-    const Eigen::Map<const nn::MatrixRM> dft(table->data(), 2 * fourier_terms,
-                                             beams);
+    const Eigen::Map<const nn::MatrixRM> dft(table->data(), 2 * fourier_terms, beams);
     Eigen::Map<Eigen::VectorXf>(prod.data(), 2 * fourier_terms).noalias() =
         dft * Eigen::Map<const Eigen::VectorXf>(norm.data(), beams);
     const double inv_n = 1.0 / static_cast<double>(beams);
     if (features == ScanFeatures::kFourierMagnitude) {
       for (int k = 0; k < fourier_terms; ++k) {
         const double re = prod[2 * k], im = prod[2 * k + 1];
-        out[k] = static_cast<float>(k == 0 ? re * inv_n
-                                           : 2.0 * std::hypot(re, im) * inv_n);
+        out[k] = static_cast<float>(k == 0 ? re * inv_n : 2.0 * std::hypot(re, im) * inv_n);
       }
     } else {
       // G_k = (2 / N) F_k exp(-i k psi), psi = arg F_1.
-      reference = std::atan2(static_cast<double>(prod[3]),
-                             static_cast<double>(prod[2]));
+      reference = std::atan2(static_cast<double>(prod[3]), static_cast<double>(prod[2]));
       out[0] = static_cast<float>(prod[0] * inv_n);
       out[1] = static_cast<float>(2.0 * std::hypot(prod[2], prod[3]) * inv_n);
       size_t j = 2;
@@ -290,29 +261,25 @@ double ScanNetCodec::EncodeInput(std::span<const float> ranges,
     }
   }
   if (!input_mean.empty()) {
-    for (size_t i = 0; i < out.size(); ++i)
-      out[i] = (out[i] - input_mean[i]) * input_inv_std[i];
+    for (size_t i = 0; i < out.size(); ++i) out[i] = (out[i] - input_mean[i]) * input_inv_std[i];
   }
   return reference;
 }
 
 std::string DescribeInput(const ScanNetCodec& c) {
-  std::string input = std::to_string(c.beams) + " ranges / " +
-                      io::FormatNumber(c.max_range) + " m -> " +
-                      (c.scan_scale == ScanScale::kUnit ? "[0, 1]" : "[-1, 1]");
+  std::string input = std::to_string(c.beams) + " ranges / " + io::FormatNumber(c.max_range) +
+                      " m -> " + (c.scan_scale == ScanScale::kUnit ? "[0, 1]" : "[-1, 1]");
   const std::string terms = "terms 0.." + std::to_string(c.fourier_terms - 1);
   if (c.features == ScanFeatures::kFourierMagnitude) {
     input += ", |DFT| " + terms + " (rotation-invariant)";
   } else if (c.features == ScanFeatures::kAlignedFourier) {
-    input += ", DFT " + terms +
-             " aligned to the first harmonic (rotation-invariant)";
+    input += ", DFT " + terms + " aligned to the first harmonic (rotation-invariant)";
   }
   if (!c.input_mean.empty()) input += ", standardised";
   return input;
 }
 
-void ScanNetCodec::FitStandardization(const Dataset& data,
-                                      std::span<const size_t> indices) {
+void ScanNetCodec::FitStandardization(const Dataset& data, std::span<const size_t> indices) {
   input_mean.clear();
   input_inv_std.clear();
   const size_t n = indices.empty() ? data.size() : indices.size();
@@ -340,10 +307,9 @@ void ScanNetCodec::FitStandardization(const Dataset& data,
   input_inv_std = std::move(inv);
 }
 
-void ScanNetCodec::EncodeTarget(const Pose2D& pose, int room,
-                                std::span<float> out, double reference) const {
-  Require(static_cast<int>(out.size()) == num_outputs(),
-          "EncodeTarget: wrong output size");
+void ScanNetCodec::EncodeTarget(const Pose2D& pose, int room, std::span<float> out,
+                                double reference) const {
+  Require(static_cast<int>(out.size()) == num_outputs(), "EncodeTarget: wrong output size");
   size_t k = 0;
   if (targets.x) out[k++] = positions.Scale(0, pose.x);
   if (targets.y) out[k++] = positions.Scale(1, pose.y);
@@ -357,56 +323,48 @@ void ScanNetCodec::EncodeTarget(const Pose2D& pose, int room,
   }
 }
 
-ScanNetOutput ScanNetCodec::Decode(std::span<const float> out,
-                                   double reference) const {
-  Require(static_cast<int>(out.size()) == num_outputs(),
-          "Decode: wrong output size");
+ScanNetOutput ScanNetCodec::Decode(std::span<const float> out, double reference) const {
+  Require(static_cast<int>(out.size()) == num_outputs(), "Decode: wrong output size");
   ScanNetOutput r;
   size_t k = 0;
   if (targets.x) r.x = positions.Descale(0, out[k++]);
   if (targets.y) r.y = positions.Descale(1, out[k++]);
   if (targets.heading) {
     const int h = HeadingOutputs(*targets.heading);
-    r.theta = NormalizeAngle(
-        DecodeHeading(out.subspan(k, h), *targets.heading) - reference);
+    r.theta = NormalizeAngle(DecodeHeading(out.subspan(k, h), *targets.heading) - reference);
     if (*targets.heading == HeadingEncoding::kSinCos) {
-      r.heading_norm = std::hypot(static_cast<double>(out[k]),
-                                  static_cast<double>(out[k + 1]));
+      r.heading_norm = std::hypot(static_cast<double>(out[k]), static_cast<double>(out[k + 1]));
     }
     k += h;
   }
   if (targets.room) {
     r.room_scores.assign(out.begin() + k, out.begin() + k + num_rooms);
     if (num_rooms > 0) {
-      r.room = static_cast<int>(
-          std::max_element(r.room_scores.begin(), r.room_scores.end()) -
-          r.room_scores.begin());
+      r.room = static_cast<int>(std::max_element(r.room_scores.begin(), r.room_scores.end()) -
+                                r.room_scores.begin());
     }
   }
   return r;
 }
 
-ScanNetOutput ScanNetCodec::Predict(const nn::Network& net,
-                                    std::span<const float> ranges) const {
+ScanNetOutput ScanNetCodec::Predict(const nn::Network& net, std::span<const float> ranges) const {
   std::vector<float> in(num_inputs()), out(net.num_outputs());
   const double reference = EncodeInput(ranges, in);
   net.Run(in, out);
   return Decode(out, reference);
 }
 
-void ScanNetCodec::CheckNetwork(const nn::Network& net,
-                                const std::string& who) const {
+void ScanNetCodec::CheckNetwork(const nn::Network& net, const std::string& who) const {
   if (net.num_inputs() != num_inputs() || net.num_outputs() != num_outputs()) {
-    throw InputError(who + ": network has " + std::to_string(net.num_inputs()) +
-                     " inputs and " + std::to_string(net.num_outputs()) +
-                     " outputs, expected " + std::to_string(num_inputs()) +
-                     " and " + std::to_string(num_outputs()) + " (" +
+    throw InputError(who + ": network has " + std::to_string(net.num_inputs()) + " inputs and " +
+                     std::to_string(net.num_outputs()) + " outputs, expected " +
+                     std::to_string(num_inputs()) + " and " + std::to_string(num_outputs()) + " (" +
                      targets.Describe() + ")");
   }
 }
 
-Dataset ScanPoses(const WorldSpec& world, const std::vector<Pose2D>& poses,
-                  bool laser_noise, uint64_t seed) {
+Dataset ScanPoses(const WorldSpec& world, const std::vector<Pose2D>& poses, bool laser_noise,
+                  uint64_t seed) {
   const RayCaster caster(world.world.grid);
   const Laser laser(world.laser);
   Rng laser_rng(DeriveSeed(seed, 1));
@@ -431,8 +389,7 @@ Dataset ScanPoses(const WorldSpec& world, const std::vector<Pose2D>& poses,
     Sample& s = data.samples[i];
     s.pose = poses[i];
     s.ranges.resize(laser.options().beams);
-    laser.ScanInto(caster, s.pose, laser_noise ? &laser_rng : nullptr,
-                   s.ranges.data());
+    laser.ScanInto(caster, s.pose, laser_noise ? &laser_rng : nullptr, s.ranges.data());
     const auto room = world.world.RoomAt(s.pose.translation());
     s.room = room ? label[*room] : -1;
     s.door = world.world.DoorAt(s.pose.translation()).has_value();
@@ -459,17 +416,16 @@ nn::TrainData BuildTrainData(const Dataset& data, const ScanNetCodec& codec,
     const Sample& s = data.samples[i];
     if (static_cast<int>(s.ranges.size()) != codec.beams) {
       throw InputError("scan net: sample " + std::to_string(i) + " has " +
-                       std::to_string(s.ranges.size()) +
-                       " ranges, the network reads " +
+                       std::to_string(s.ranges.size()) + " ranges, the network reads " +
                        std::to_string(codec.beams));
     }
     const double reference = codec.EncodeInput(
-        s.ranges, std::span<float>(t.inputs.data() + r * t.num_inputs,
-                                   static_cast<size_t>(t.num_inputs)));
-    codec.EncodeTarget(s.pose, s.room,
-                       std::span<float>(t.outputs.data() + r * t.num_outputs,
-                                        static_cast<size_t>(t.num_outputs)),
-                       reference);
+        s.ranges,
+        std::span<float>(t.inputs.data() + r * t.num_inputs, static_cast<size_t>(t.num_inputs)));
+    codec.EncodeTarget(
+        s.pose, s.room,
+        std::span<float>(t.outputs.data() + r * t.num_outputs, static_cast<size_t>(t.num_outputs)),
+        reference);
   }
   return t;
 }
@@ -480,8 +436,7 @@ nn::TrainData BuildTrainData(const Dataset& data, const ScanNetCodec& codec,
 namespace {
 
 // Group ids in first-appearance order.
-std::vector<size_t> GroupIds(const Dataset& data, SplitGroup group,
-                             size_t* count) {
+std::vector<size_t> GroupIds(const Dataset& data, SplitGroup group, size_t* count) {
   std::map<std::tuple<long long, long long, long long>, size_t> ids;
   std::vector<size_t> out(data.size());
   for (size_t i = 0; i < data.size(); ++i) {
@@ -491,8 +446,7 @@ std::vector<size_t> GroupIds(const Dataset& data, SplitGroup group,
     long long qt = 0;
     if (group == SplitGroup::kPose) {
       qt = std::llround(NormalizeAngle(p.theta) * 1e6);
-      if (qt == std::llround(-kPi * 1e6))
-        qt = std::llround(kPi * 1e6);  // -pi == pi
+      if (qt == std::llround(-kPi * 1e6)) qt = std::llround(kPi * 1e6);  // -pi == pi
     }
     auto [it, inserted] = ids.emplace(std::make_tuple(qx, qy, qt), ids.size());
     out[i] = it->second;
@@ -501,24 +455,20 @@ std::vector<size_t> GroupIds(const Dataset& data, SplitGroup group,
   return out;
 }
 
-HoldoutSplit SplitFromGroups(const std::vector<size_t>& ids,
-                             const std::vector<char>& test) {
+HoldoutSplit SplitFromGroups(const std::vector<size_t>& ids, const std::vector<char>& test) {
   HoldoutSplit s;
-  for (size_t i = 0; i < ids.size(); ++i)
-    (test[ids[i]] ? s.test : s.train).push_back(i);
+  for (size_t i = 0; i < ids.size(); ++i) (test[ids[i]] ? s.test : s.train).push_back(i);
   return s;
 }
 
 }  // namespace
 
-HoldoutSplit SplitByGroup(const Dataset& data, double test_fraction, Rng& rng,
-                          SplitGroup group) {
+HoldoutSplit SplitByGroup(const Dataset& data, double test_fraction, Rng& rng, SplitGroup group) {
   Require(test_fraction >= 0.0 && test_fraction < 1.0,
           "holdout: 'test_fraction' must be in [0, 1)");
   size_t n = 0;
   const std::vector<size_t> ids = GroupIds(data, group, &n);
-  size_t k =
-      static_cast<size_t>(std::llround(test_fraction * static_cast<double>(n)));
+  size_t k = static_cast<size_t>(std::llround(test_fraction * static_cast<double>(n)));
   if (test_fraction > 0 && n >= 2) k = std::clamp<size_t>(k, 1, n - 1);
   // Partial Fisher-Yates with portable draws.
   std::vector<size_t> order(n);
@@ -532,8 +482,7 @@ HoldoutSplit SplitByGroup(const Dataset& data, double test_fraction, Rng& rng,
   return SplitFromGroups(ids, test);
 }
 
-HoldoutSplit SplitEveryKth(const Dataset& data, int k, int offset,
-                           SplitGroup group) {
+HoldoutSplit SplitEveryKth(const Dataset& data, int k, int offset, SplitGroup group) {
   Require(k >= 2, "holdout: every k-th needs k >= 2");
   size_t n = 0;
   const std::vector<size_t> ids = GroupIds(data, group, &n);
@@ -544,8 +493,7 @@ HoldoutSplit SplitEveryKth(const Dataset& data, int k, int offset,
   return SplitFromGroups(ids, test);
 }
 
-bool SplitIsDisjoint(const Dataset& data, const HoldoutSplit& split,
-                     SplitGroup group) {
+bool SplitIsDisjoint(const Dataset& data, const HoldoutSplit& split, SplitGroup group) {
   size_t n = 0;
   const std::vector<size_t> ids = GroupIds(data, group, &n);
   std::vector<char> in_train(n, 0);
@@ -561,8 +509,7 @@ bool SplitIsDisjoint(const Dataset& data, const HoldoutSplit& split,
 
 void ScanNetOptions::Validate() const {
   for (int h : hidden) {
-    Require(h >= 1 && h <= 10000,
-            "scan net: 'hidden' sizes must be in [1, 10000]");
+    Require(h >= 1 && h <= 10000, "scan net: 'hidden' sizes must be in [1, 10000]");
   }
   Require(hidden_steepness > 0 && hidden_steepness <= 1000,
           "scan net: 'hidden_steepness' must be in (0, 1000]");
@@ -571,8 +518,7 @@ void ScanNetOptions::Validate() const {
   trainer.Validate();
 }
 
-ScanNetOptions ReadScanNetOptions(ConfigReader& c,
-                                  const ScanNetOptions& defaults, uint64_t seed,
+ScanNetOptions ReadScanNetOptions(ConfigReader& c, const ScanNetOptions& defaults, uint64_t seed,
                                   int threads) {
   ScanNetOptions o = defaults;
   o.hidden = c.Get("hidden", defaults.hidden);
@@ -587,40 +533,30 @@ ScanNetOptions ReadScanNetOptions(ConfigReader& c,
     const auto a = nn::ActivationFromName(name);
     if (!a || !nn::IsTrainable(*a)) {
       throw InputError(c.Where(key) + "key '" + c.KeyName(key) + "': '" + name +
-                       "' is not a trainable activation (valid: " +
-                       nn::ActivationNameList() + ")");
+                       "' is not a trainable activation (valid: " + nn::ActivationNameList() + ")");
     }
     return *a;
   };
-  o.hidden_activation =
-      activation("hidden_activation", defaults.hidden_activation);
-  o.output_activation =
-      activation("output_activation", defaults.output_activation);
+  o.hidden_activation = activation("hidden_activation", defaults.hidden_activation);
+  o.output_activation = activation("output_activation", defaults.output_activation);
   o.hidden_steepness = static_cast<float>(
-      c.Get("hidden_steepness", static_cast<double>(defaults.hidden_steepness),
-            1e-6, 1000.0));
+      c.Get("hidden_steepness", static_cast<double>(defaults.hidden_steepness), 1e-6, 1000.0));
   o.output_steepness = static_cast<float>(
-      c.Get("output_steepness", static_cast<double>(defaults.output_steepness),
-            1e-6, 1000.0));
+      c.Get("output_steepness", static_cast<double>(defaults.output_steepness), 1e-6, 1000.0));
   const std::string init = c.GetChoice(
-      "init",
-      defaults.init == nn::WeightInit::kNguyenWidrow ? "nguyen-widrow"
-                                                     : "uniform",
+      "init", defaults.init == nn::WeightInit::kNguyenWidrow ? "nguyen-widrow" : "uniform",
       {"uniform", "nguyen-widrow"});
-  o.init = init == "uniform" ? nn::WeightInit::kUniform
-                             : nn::WeightInit::kNguyenWidrow;
-  const std::string alg = c.Get(
-      "algorithm", std::string(nn::AlgorithmName(defaults.trainer.algorithm)));
+  o.init = init == "uniform" ? nn::WeightInit::kUniform : nn::WeightInit::kNguyenWidrow;
+  const std::string alg =
+      c.Get("algorithm", std::string(nn::AlgorithmName(defaults.trainer.algorithm)));
   const auto a = nn::AlgorithmFromName(alg);
   if (!a) {
-    throw InputError(
-        c.Where("algorithm") + "key '" + c.KeyName("algorithm") + "': '" + alg +
-        "' is not a training algorithm (valid: incremental, batch, rprop, "
-        "quickprop, sarprop, irprop-, irprop+, adam)");
+    throw InputError(c.Where("algorithm") + "key '" + c.KeyName("algorithm") + "': '" + alg +
+                     "' is not a training algorithm (valid: incremental, batch, rprop, "
+                     "quickprop, sarprop, irprop-, irprop+, adam)");
   }
   o.trainer.algorithm = *a;
-  o.trainer.max_epochs =
-      c.Get("epochs", defaults.trainer.max_epochs, 0, 10000000);
+  o.trainer.max_epochs = c.Get("epochs", defaults.trainer.max_epochs, 0, 10000000);
   o.keep_best = c.Get("keep_best", defaults.keep_best);
   o.seed = DeriveSeed(seed, c.Get("seed_offset", uint64_t{0}));
   o.trainer.seed = o.seed;
@@ -628,10 +564,8 @@ ScanNetOptions ReadScanNetOptions(ConfigReader& c,
   return o;
 }
 
-TrainedScanNet TrainScanNetwork(const ScanNetOptions& options,
-                                const nn::TrainData& train,
-                                const nn::TrainData* test,
-                                const std::string& label) {
+TrainedScanNet TrainScanNetwork(const ScanNetOptions& options, const nn::TrainData& train,
+                                const nn::TrainData* test, const std::string& label) {
   options.Validate();
   Require(train.size() > 0, "scan net: empty training set");
   if (test && test->size() == 0) test = nullptr;
@@ -655,17 +589,13 @@ TrainedScanNet TrainScanNetwork(const ScanNetOptions& options,
   nn::Trainer trainer(std::move(net), options.trainer);
   Progress progress(label, options.trainer.max_epochs);
   const auto t0 = std::chrono::steady_clock::now();
-  nn::TrainResult res =
-      trainer.Train(train, test, [&](const nn::EpochStats& s) {
-        char extra[96];
-        std::snprintf(extra, sizeof extra, "MSE %.3g test %.3g", s.mse_fann,
-                      s.test_mse_fann);
-        progress.Update(s.epoch, extra);
-        return true;
-      });
-  r.training_time_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
-          .count();
+  nn::TrainResult res = trainer.Train(train, test, [&](const nn::EpochStats& s) {
+    char extra[96];
+    std::snprintf(extra, sizeof extra, "MSE %.3g test %.3g", s.mse_fann, s.test_mse_fann);
+    progress.Update(s.epoch, extra);
+    return true;
+  });
+  r.training_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   progress.Finish();
   r.curve = std::move(res.curve);
   r.epochs = static_cast<int>(r.curve.size());
@@ -678,8 +608,7 @@ TrainedScanNet TrainScanNetwork(const ScanNetOptions& options,
   return r;
 }
 
-io::FigureFiles WriteTrainingCurves(const std::vector<NamedCurve>& curves,
-                                    const std::string& title,
+io::FigureFiles WriteTrainingCurves(const std::vector<NamedCurve>& curves, const std::string& title,
                                     const std::filesystem::path& png_path) {
   io::Figure f;
   f.title = title;
@@ -687,27 +616,22 @@ io::FigureFiles WriteTrainingCurves(const std::vector<NamedCurve>& curves,
   f.y_label = "MSE (FANN)";
   f.log_y = true;
   size_t longest = 0;
-  for (const NamedCurve& c : curves)
-    longest = std::max(longest, c.curve ? c.curve->size() : 0);
+  for (const NamedCurve& c : curves) longest = std::max(longest, c.curve ? c.curve->size() : 0);
   std::vector<double> epoch(longest);
   for (size_t i = 0; i < longest; ++i) epoch[i] = static_cast<double>(i + 1);
   f.AddColumn("epoch", epoch);
   // Train curves dark, their test curves in the light shade of the same hue.
-  const char* colors[] = {"#1f77b4", "#d62728", "#2ca02c",
-                          "#9467bd", "#ff7f0e", "#8c564b"};
-  const char* light[] = {"#9ecae1", "#ff9896", "#98df8a",
-                         "#c5b0d5", "#ffbb78", "#c49c94"};
+  const char* colors[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b"};
+  const char* light[] = {"#9ecae1", "#ff9896", "#98df8a", "#c5b0d5", "#ffbb78", "#c49c94"};
   for (size_t ci = 0; ci < curves.size(); ++ci) {
     const NamedCurve& c = curves[ci];
     if (!c.curve) continue;
     std::vector<double> tr, te;
     bool any_test = false;
     for (const nn::EpochStats& s : *c.curve) {
-      tr.push_back(s.mse_fann > 0 ? s.mse_fann
-                                  : std::numeric_limits<double>::quiet_NaN());
-      te.push_back(s.test_mse_fann > 0
-                       ? s.test_mse_fann
-                       : std::numeric_limits<double>::quiet_NaN());
+      tr.push_back(s.mse_fann > 0 ? s.mse_fann : std::numeric_limits<double>::quiet_NaN());
+      te.push_back(s.test_mse_fann > 0 ? s.test_mse_fann
+                                       : std::numeric_limits<double>::quiet_NaN());
       any_test |= std::isfinite(s.test_mse_fann);
     }
     const std::string color = colors[ci % 6];
@@ -748,14 +672,12 @@ std::string Fmt(double v, int digits = 4, bool fixed = false) {
 }  // namespace
 
 io::ReportTable NetworkInfoTable(const std::string& caption,
-                                 const std::vector<NetworkInfo>& networks,
-                                 bool print) {
+                                 const std::vector<NetworkInfo>& networks, bool print) {
   io::ReportTable t;
   t.caption = caption;
   t.header.push_back("parameter");
   for (const NetworkInfo& n : networks) t.header.push_back(n.name);
-  auto row = [&](const std::string& name,
-                 const std::function<std::string(const NetworkInfo&)>& f) {
+  auto row = [&](const std::string& name, const std::function<std::string(const NetworkInfo&)>& f) {
     std::vector<std::string> r{name};
     for (const NetworkInfo& n : networks) r.push_back(f(n));
     t.rows.push_back(std::move(r));
@@ -763,51 +685,38 @@ io::ReportTable NetworkInfoTable(const std::string& caption,
   auto layer_text = [](const nn::Network& net) {
     std::string s;
     const auto sizes = net.layer_sizes();
-    for (size_t i = 0; i < sizes.size(); ++i)
-      s += (i ? "-" : "") + std::to_string(sizes[i]);
+    for (size_t i = 0; i < sizes.size(); ++i) s += (i ? "-" : "") + std::to_string(sizes[i]);
     return s;
   };
-  row("layers", [](const NetworkInfo& n) {
-    return std::to_string(n.network->num_layers());
-  });
-  row("neurons per layer",
-      [&](const NetworkInfo& n) { return layer_text(*n.network); });
-  row("connections", [](const NetworkInfo& n) {
-    return std::to_string(n.network->num_connections());
-  });
+  row("layers", [](const NetworkInfo& n) { return std::to_string(n.network->num_layers()); });
+  row("neurons per layer", [&](const NetworkInfo& n) { return layer_text(*n.network); });
+  row("connections",
+      [](const NetworkInfo& n) { return std::to_string(n.network->num_connections()); });
   auto act = [](const nn::Network& net, size_t layer) {
     const auto& l = net.layers()[layer];
     return std::string(nn::ActivationName(l.activation.at(0))) + " (s " +
            Fmt(l.steepness.at(0), 6) + ")";
   };
   row("hidden activation", [&](const NetworkInfo& n) {
-    return n.network->layers().size() > 1 ? act(*n.network, 0)
-                                          : std::string("-");
+    return n.network->layers().size() > 1 ? act(*n.network, 0) : std::string("-");
   });
-  row("output activation", [&](const NetworkInfo& n) {
-    return act(*n.network, n.network->layers().size() - 1);
-  });
-  row("input",
-      [](const NetworkInfo& n) { return n.input.empty() ? "-" : n.input; });
-  row("outputs",
-      [](const NetworkInfo& n) { return n.outputs.empty() ? "-" : n.outputs; });
+  row("output activation",
+      [&](const NetworkInfo& n) { return act(*n.network, n.network->layers().size() - 1); });
+  row("input", [](const NetworkInfo& n) { return n.input.empty() ? "-" : n.input; });
+  row("outputs", [](const NetworkInfo& n) { return n.outputs.empty() ? "-" : n.outputs; });
   row("training algorithm", [](const NetworkInfo& n) {
-    return n.trained ? std::string(nn::AlgorithmName(
-                           n.trained->options.trainer.algorithm))
+    return n.trained ? std::string(nn::AlgorithmName(n.trained->options.trainer.algorithm))
                      : std::string("-");
   });
   row("error function", [](const NetworkInfo& n) {
     if (!n.trained) return std::string("-");
-    return std::string(n.trained->options.trainer.error_function ==
-                               nn::ErrorFunction::kTanh
-                           ? "tanh"
-                           : "linear");
+    return std::string(
+        n.trained->options.trainer.error_function == nn::ErrorFunction::kTanh ? "tanh" : "linear");
   });
   row("weight init", [](const NetworkInfo& n) {
     if (!n.trained) return std::string("-");
-    return std::string(n.trained->options.init == nn::WeightInit::kNguyenWidrow
-                           ? "Nguyen-Widrow"
-                           : "uniform");
+    return std::string(n.trained->options.init == nn::WeightInit::kNguyenWidrow ? "Nguyen-Widrow"
+                                                                                : "uniform");
   });
   row("epochs", [](const NetworkInfo& n) {
     return n.trained ? std::to_string(n.trained->epochs) : std::string("-");
@@ -819,22 +728,18 @@ io::ReportTable NetworkInfoTable(const std::string& caption,
     return n.trained ? std::to_string(n.trained->test_size) : std::string("-");
   });
   row("final train MSE (FANN)", [](const NetworkInfo& n) {
-    return n.trained && !n.trained->curve.empty()
-               ? Fmt(n.trained->curve.back().mse_fann)
-               : std::string("-");
+    return n.trained && !n.trained->curve.empty() ? Fmt(n.trained->curve.back().mse_fann)
+                                                  : std::string("-");
   });
   row("final test MSE (FANN)", [](const NetworkInfo& n) {
-    return n.trained && !n.trained->curve.empty()
-               ? Fmt(n.trained->curve.back().test_mse_fann)
-               : std::string("-");
+    return n.trained && !n.trained->curve.empty() ? Fmt(n.trained->curve.back().test_mse_fann)
+                                                  : std::string("-");
   });
   row("training time (s)", [](const NetworkInfo& n) {
-    return n.trained ? Fmt(n.trained->training_time_s, 2, true)
-                     : std::string("-");
+    return n.trained ? Fmt(n.trained->training_time_s, 2, true) : std::string("-");
   });
-  row("weights (bytes)", [](const NetworkInfo& n) {
-    return std::to_string(n.network->ByteSize());
-  });
+  row("weights (bytes)",
+      [](const NetworkInfo& n) { return std::to_string(n.network->ByteSize()); });
   if (print) std::cout << caption << "\n" << io::MarkdownTable(t) << std::endl;
   return t;
 }
@@ -842,8 +747,7 @@ io::ReportTable NetworkInfoTable(const std::string& caption,
 // ---------------------------------------------------------------------------
 // Timing
 
-double MedianMicros(const std::function<void(size_t)>& fn, int calls,
-                    int warmup) {
+double MedianMicros(const std::function<void(size_t)>& fn, int calls, int warmup) {
   Require(calls >= 1, "MedianMicros: calls must be >= 1");
   for (int i = 0; i < warmup; ++i) fn(static_cast<size_t>(i));
   std::vector<double> t(calls);
@@ -857,8 +761,7 @@ double MedianMicros(const std::function<void(size_t)>& fn, int calls,
 }
 
 double InferenceMicrosPerScan(const nn::Network& net, const ScanNetCodec& codec,
-                              const std::vector<std::vector<float>>& scans,
-                              int calls) {
+                              const std::vector<std::vector<float>>& scans, int calls) {
   Require(!scans.empty(), "InferenceMicrosPerScan: no scans");
   codec.CheckNetwork(net, "inference timing");
   std::vector<float> in(codec.num_inputs()), out(codec.num_outputs());
@@ -879,10 +782,8 @@ double InferenceMicrosPerScan(const nn::Network& net, const ScanNetCodec& codec,
 // NetworkPoseSource
 
 void NetworkPoseSourceOptions::Validate() const {
-  Require(stddev_x > 0 && std::isfinite(stddev_x),
-          "network source: 'stddev_x' must be > 0");
-  Require(stddev_y > 0 && std::isfinite(stddev_y),
-          "network source: 'stddev_y' must be > 0");
+  Require(stddev_x > 0 && std::isfinite(stddev_x), "network source: 'stddev_x' must be > 0");
+  Require(stddev_y > 0 && std::isfinite(stddev_y), "network source: 'stddev_y' must be > 0");
   Require(stddev_theta > 0 && std::isfinite(stddev_theta),
           "network source: 'stddev_theta' must be > 0");
   Require(unknown_stddev > 0 && std::isfinite(unknown_stddev),
@@ -898,8 +799,7 @@ NetworkPoseSource::NetworkPoseSource(std::vector<NetworkPart> parts,
   Require(!parts_.empty(), "network source: no network");
   for (size_t i = 0; i < parts_.size(); ++i) {
     Require(parts_[i].network != nullptr, "network source: null network");
-    parts_[i].codec.CheckNetwork(*parts_[i].network,
-                                 "network source part " + std::to_string(i));
+    parts_[i].codec.CheckNetwork(*parts_[i].network, "network source part " + std::to_string(i));
   }
 }
 
@@ -923,20 +823,17 @@ ScanNetOutput NetworkPoseSource::Predict(std::span<const float> ranges) const {
 
 std::optional<PoseEstimate> NetworkPoseSource::Measure(const LaserScan& scan) {
   for (const NetworkPart& p : parts_) {
-    if (static_cast<int>(scan.ranges.size()) != p.codec.beams)
-      return std::nullopt;
+    if (static_cast<int>(scan.ranges.size()) != p.codec.beams) return std::nullopt;
   }
   const ScanNetOutput o = Predict(scan.ranges);
   PoseEstimate e;
   e.valid = true;
-  e.pose = {o.x.value_or(0.0), o.y.value_or(0.0),
-            NormalizeAngle(o.theta.value_or(0.0))};
+  e.pose = {o.x.value_or(0.0), o.y.value_or(0.0), NormalizeAngle(o.theta.value_or(0.0))};
   const double u2 = options_.unknown_stddev * options_.unknown_stddev;
   e.covariance = Eigen::Matrix3d::Zero();
   e.covariance(0, 0) = o.x ? options_.stddev_x * options_.stddev_x : u2;
   e.covariance(1, 1) = o.y ? options_.stddev_y * options_.stddev_y : u2;
-  e.covariance(2, 2) =
-      o.theta ? options_.stddev_theta * options_.stddev_theta : u2;
+  e.covariance(2, 2) = o.theta ? options_.stddev_theta * options_.stddev_theta : u2;
   double var_xy = 0.0;
   if (o.x) var_xy += e.covariance(0, 0);
   if (o.y) var_xy += e.covariance(1, 1);

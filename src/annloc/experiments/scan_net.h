@@ -60,8 +60,7 @@ enum class HeadingEncoding {
 std::string_view HeadingEncodingName(HeadingEncoding e);
 // Parses a name; throws InputError "<where>'<name>' is not a heading
 // encoding (valid: sincos, single)".
-HeadingEncoding HeadingEncodingFromName(const std::string& name,
-                                        const std::string& where = "");
+HeadingEncoding HeadingEncodingFromName(const std::string& name, const std::string& where = "");
 // Number of network outputs the encoding uses (2 or 1).
 int HeadingOutputs(HeadingEncoding e);
 // Writes HeadingOutputs(e) values for 'theta' (rad, any value; wrapped).
@@ -148,8 +147,7 @@ enum class ScanFeatures {
 // "ranges" | "fourier" | "aligned"; throws InputError naming 'where'
 // otherwise.
 std::string_view ScanFeaturesName(ScanFeatures f);
-ScanFeatures ScanFeaturesFromName(const std::string& name,
-                                  const std::string& where = "");
+ScanFeatures ScanFeaturesFromName(const std::string& name, const std::string& where = "");
 
 // Encodes scans and targets for one target spec and decodes outputs. Cheap
 // to copy; thread-compatible (const methods are thread-safe).
@@ -161,8 +159,7 @@ struct ScanNetCodec {
   ScanScale scan_scale = ScanScale::kSymmetric;
   int beams = 360;
   ScanFeatures features = ScanFeatures::kRanges;
-  int fourier_terms =
-      32;  // Fourier features: [2, beams / 2 + 1] ([1, ..] for magnitudes)
+  int fourier_terms = 32;  // Fourier features: [2, beams / 2 + 1] ([1, ..] for magnitudes)
   // Per-input standardisation applied after the features: in = (f - mean) *
   // inv_std. Empty: none. Fitted by FitStandardization.
   std::vector<float> input_mean, input_inv_std;
@@ -170,8 +167,7 @@ struct ScanNetCodec {
   // call when null).
   std::shared_ptr<const std::vector<float>> dft_table;
 
-  static ScanNetCodec ForDataset(const DatasetMeta& meta,
-                                 const TargetSpec& targets,
+  static ScanNetCodec ForDataset(const DatasetMeta& meta, const TargetSpec& targets,
                                  ScanScale scale = ScanScale::kSymmetric,
                                  ScanFeatures features = ScanFeatures::kRanges,
                                  int fourier_terms = 32);
@@ -181,8 +177,7 @@ struct ScanNetCodec {
   int num_inputs() const;
   int num_outputs() const;
   // Column names of the outputs ("x", "y", "sin", "cos" | "heading", rooms).
-  std::vector<std::string> OutputNames(
-      const std::vector<std::string>& rooms = {}) const;
+  std::vector<std::string> OutputNames(const std::vector<std::string>& rooms = {}) const;
 
   // NormalizeScan of 'ranges' (size beams), then the features, then the
   // standardisation, into 'out' (size num_inputs()). Returns the scan's
@@ -194,16 +189,13 @@ struct ScanNetCodec {
   void EncodeTarget(const Pose2D& pose, int room, std::span<float> out,
                     double reference = 0.0) const;
   // Decodes num_outputs() values ('reference' as for EncodeTarget).
-  ScanNetOutput Decode(std::span<const float> out,
-                       double reference = 0.0) const;
+  ScanNetOutput Decode(std::span<const float> out, double reference = 0.0) const;
   // Fits input_mean / input_inv_std on the features of the given samples
   // (all when 'indices' is empty); columns with a standard deviation below
   // 1e-6 get inv_std 1 (a constant input stays finite).
-  void FitStandardization(const Dataset& data,
-                          std::span<const size_t> indices = {});
+  void FitStandardization(const Dataset& data, std::span<const size_t> indices = {});
   // Normalise, run, decode (allocates two small buffers).
-  ScanNetOutput Predict(const nn::Network& net,
-                        std::span<const float> ranges) const;
+  ScanNetOutput Predict(const nn::Network& net, std::span<const float> ranges) const;
   // Throws InputError unless 'net' has num_inputs() inputs and
   // num_outputs() outputs ("<who>: ...").
   void CheckNetwork(const nn::Network& net, const std::string& who) const;
@@ -217,8 +209,8 @@ std::string DescribeInput(const ScanNetCodec& codec);
 // the collection pattern), laid out as Collect() does: meta from the world
 // (pattern "poses"), rooms labelled, laser noise from 'seed' when
 // 'laser_noise'. Poses are not checked for collisions.
-Dataset ScanPoses(const WorldSpec& world, const std::vector<Pose2D>& poses,
-                  bool laser_noise, uint64_t seed);
+Dataset ScanPoses(const WorldSpec& world, const std::vector<Pose2D>& poses, bool laser_noise,
+                  uint64_t seed);
 
 // Rows for 'indices' of the dataset (all samples when empty). Throws
 // InputError if a sample has a different number of beams than the codec.
@@ -286,9 +278,8 @@ struct ScanNetOptions {
 // algorithm (rprop, irprop+, adam, ...; nn::AlgorithmFromName), epochs,
 // keep_best, seed_offset (added to 'seed'), threads (default 'threads').
 // Unknown values throw InputError naming the key.
-ScanNetOptions ReadScanNetOptions(ConfigReader& section,
-                                  const ScanNetOptions& defaults, uint64_t seed,
-                                  int threads);
+ScanNetOptions ReadScanNetOptions(ConfigReader& section, const ScanNetOptions& defaults,
+                                  uint64_t seed, int threads);
 
 struct TrainedScanNet {
   nn::Network network;
@@ -303,10 +294,8 @@ struct TrainedScanNet {
 // Builds a network of train.num_inputs -> hidden -> train.num_outputs and
 // trains it; 'test' (may be null) gives the per-epoch test MSE. 'label' is
 // the progress line's label (a terminal-only progress display).
-TrainedScanNet TrainScanNetwork(const ScanNetOptions& options,
-                                const nn::TrainData& train,
-                                const nn::TrainData* test,
-                                const std::string& label);
+TrainedScanNet TrainScanNetwork(const ScanNetOptions& options, const nn::TrainData& train,
+                                const nn::TrainData* test, const std::string& label);
 
 // One training curve for a figure.
 struct NamedCurve {
@@ -316,8 +305,7 @@ struct NamedCurve {
 // Writes <png stem>.csv/.gp/.png: FANN MSE (log y) over epochs, "train" and
 // "test" per curve (test omitted where NaN); the CSV has columns epoch,
 // <name>_train, <name>_test. Returns the files.
-io::FigureFiles WriteTrainingCurves(const std::vector<NamedCurve>& curves,
-                                    const std::string& title,
+io::FigureFiles WriteTrainingCurves(const std::vector<NamedCurve>& curves, const std::string& title,
                                     const std::filesystem::path& png_path);
 
 // ---------------------------------------------------------------------------
@@ -328,7 +316,7 @@ struct NetworkInfo {
   const nn::Network* network = nullptr;
   const TrainedScanNet* trained = nullptr;  // may be null (no training info)
   std::string outputs;                      // TargetSpec::Describe()
-  std::string input;  // e.g. "360 ranges / 8 m -> [-1, 1]"
+  std::string input;                        // e.g. "360 ranges / 8 m -> [-1, 1]"
 };
 // Rows: layers, neurons per layer, connections, hidden / output activation
 // and steepness, outputs, input normalisation, training algorithm, error
@@ -336,21 +324,18 @@ struct NetworkInfo {
 // (FANN), training time; one value column per network. Also printed to
 // stdout (as Markdown) when 'print' is true.
 io::ReportTable NetworkInfoTable(const std::string& caption,
-                                 const std::vector<NetworkInfo>& networks,
-                                 bool print = true);
+                                 const std::vector<NetworkInfo>& networks, bool print = true);
 
 // ---------------------------------------------------------------------------
 // Timing
 
 // Median wall time (us) of one call of fn(i), over 'calls' calls (i = 0..
 // calls-1) after 'warmup' untimed calls. Timing is for reporting only.
-double MedianMicros(const std::function<void(size_t)>& fn, int calls = 2000,
-                    int warmup = 50);
+double MedianMicros(const std::function<void(size_t)>& fn, int calls = 2000, int warmup = 50);
 // Median us per scan of codec.EncodeInput + net.Run + codec.Decode over the
 // given scans (cycled), preallocated buffers.
 double InferenceMicrosPerScan(const nn::Network& net, const ScanNetCodec& codec,
-                              const std::vector<std::vector<float>>& scans,
-                              int calls = 2000);
+                              const std::vector<std::vector<float>>& scans, int calls = 2000);
 
 // ---------------------------------------------------------------------------
 // The network as a pose measurement for the EKF / hybrid localizer.
@@ -385,8 +370,7 @@ struct NetworkPoseSourceOptions {
 class NetworkPoseSource : public PoseMeasurementSource {
  public:
   // Throws InputError if a part's network does not fit its codec.
-  NetworkPoseSource(std::vector<NetworkPart> parts,
-                    NetworkPoseSourceOptions options = {});
+  NetworkPoseSource(std::vector<NetworkPart> parts, NetworkPoseSourceOptions options = {});
   // nullopt if the scan's beam count does not fit the networks.
   std::optional<PoseEstimate> Measure(const LaserScan& scan) override;
   // The merged decoded output of all parts for raw ranges.

@@ -14,8 +14,7 @@ TEST(HeadingEncoding, SinCosIsContinuousAcrossTheWrap) {
   EncodeHeading(DegToRad(359.0), HeadingEncoding::kSinCos, a);
   EncodeHeading(DegToRad(1.0), HeadingEncoding::kSinCos, b);
   // Two outputs 2 degrees apart on the unit circle: chord 2 sin(1 deg).
-  EXPECT_NEAR(std::hypot(a[0] - b[0], a[1] - b[1]), 2 * std::sin(DegToRad(1.0)),
-              1e-6);
+  EXPECT_NEAR(std::hypot(a[0] - b[0], a[1] - b[1]), 2 * std::sin(DegToRad(1.0)), 1e-6);
   EXPECT_NEAR(RadToDeg(DecodeHeading(a, HeadingEncoding::kSinCos)), -1.0, 1e-4);
   EXPECT_NEAR(RadToDeg(DecodeHeading(b, HeadingEncoding::kSinCos)), 1.0, 1e-4);
 }
@@ -36,13 +35,11 @@ TEST(HeadingEncoding, SingleOutputPutsTheWrapAtTheEnds) {
 }
 
 TEST(HeadingEncoding, RoundTripsEveryDegree) {
-  for (HeadingEncoding e :
-       {HeadingEncoding::kSinCos, HeadingEncoding::kSingle}) {
+  for (HeadingEncoding e : {HeadingEncoding::kSinCos, HeadingEncoding::kSingle}) {
     for (int d = -720; d <= 720; ++d) {
       float v[2];
       EncodeHeading(DegToRad(d), e, std::span<float>(v, HeadingOutputs(e)));
-      const double back =
-          DecodeHeading(std::span<const float>(v, HeadingOutputs(e)), e);
+      const double back = DecodeHeading(std::span<const float>(v, HeadingOutputs(e)), e);
       EXPECT_LT(std::abs(AngleDiff(back, DegToRad(d))), 1e-5) << d;
     }
   }
@@ -65,10 +62,8 @@ TEST(PositionScaler, MapsTheBoxOntoMinusOneOne) {
   EXPECT_FLOAT_EQ(s.Scale(0, -2.0), -1.0f);
   EXPECT_FLOAT_EQ(s.Scale(0, 8.0), 1.0f);
   EXPECT_FLOAT_EQ(s.Scale(1, 3.5), 0.0f);
-  for (double x : {-2.0, -0.37, 3.0, 7.99})
-    EXPECT_NEAR(s.Descale(0, s.Scale(0, x)), x, 1e-5);
-  for (double y : {1.0, 2.2, 6.0})
-    EXPECT_NEAR(s.Descale(1, s.Scale(1, y)), y, 1e-5);
+  for (double x : {-2.0, -0.37, 3.0, 7.99}) EXPECT_NEAR(s.Descale(0, s.Scale(0, x)), x, 1e-5);
+  for (double y : {1.0, 2.2, 6.0}) EXPECT_NEAR(s.Descale(1, s.Scale(1, y)), y, 1e-5);
 }
 
 TEST(ScanNetCodec, TargetsRoundTrip) {
@@ -98,14 +93,12 @@ TEST(ScanNetCodec, FourierFeaturesIgnoreTurning) {
   m.laser.beams = 36;
   TargetSpec t;
   t.x = true;
-  const ScanNetCodec c = ScanNetCodec::ForDataset(
-      m, t, ScanScale::kSymmetric, ScanFeatures::kFourierMagnitude, 10);
+  const ScanNetCodec c =
+      ScanNetCodec::ForDataset(m, t, ScanScale::kSymmetric, ScanFeatures::kFourierMagnitude, 10);
   ASSERT_EQ(c.num_inputs(), 10);
   std::vector<float> scan(36), shifted(36);
-  for (int i = 0; i < 36; ++i)
-    scan[i] = 1.0f + 2.0f * std::sin(0.3 * i) + 0.1f * (i % 5);
-  for (int i = 0; i < 36; ++i)
-    shifted[(i + 7) % 36] = scan[i];  // a 70 deg turn
+  for (int i = 0; i < 36; ++i) scan[i] = 1.0f + 2.0f * std::sin(0.3 * i) + 0.1f * (i % 5);
+  for (int i = 0; i < 36; ++i) shifted[(i + 7) % 36] = scan[i];  // a 70 deg turn
   std::vector<float> a(10), b(10);
   c.EncodeInput(scan, a);
   c.EncodeInput(shifted, b);
@@ -121,21 +114,20 @@ TEST(ScanNetCodec, FourierFeaturesIgnoreTurning) {
 std::vector<float> Bumpy(int n) {
   std::vector<float> scan(n);
   for (int i = 0; i < n; ++i) {
-    scan[i] = 2.0f + 1.2f * std::cos(2 * kPi * i / n - 0.4) +
-              0.5f * std::sin(6 * kPi * i / n) + 0.1f * (i % 5);
+    scan[i] = 2.0f + 1.2f * std::cos(2 * kPi * i / n - 0.4) + 0.5f * std::sin(6 * kPi * i / n) +
+              0.1f * (i % 5);
   }
   return scan;
 }
 
-TEST(ScanNetCodec,
-     AlignedFeaturesIgnoreTurningAndTheReferenceTurnsWithTheRobot) {
+TEST(ScanNetCodec, AlignedFeaturesIgnoreTurningAndTheReferenceTurnsWithTheRobot) {
   DatasetMeta m = Meta();
   m.laser.beams = 36;
   TargetSpec t;
   t.x = true;
   t.heading = HeadingEncoding::kSinCos;
-  const ScanNetCodec c = ScanNetCodec::ForDataset(
-      m, t, ScanScale::kSymmetric, ScanFeatures::kAlignedFourier, 6);
+  const ScanNetCodec c =
+      ScanNetCodec::ForDataset(m, t, ScanScale::kSymmetric, ScanFeatures::kAlignedFourier, 6);
   ASSERT_EQ(c.num_inputs(), 2 * 6 - 2);
   const std::vector<float> scan = Bumpy(36);
   std::vector<float> a(10), b(10);
@@ -145,10 +137,8 @@ TEST(ScanNetCodec,
     std::vector<float> turned(36);
     for (int i = 0; i < 36; ++i) turned[i] = scan[(i + m_beams) % 36];
     const double psi_t = c.EncodeInput(turned, b);
-    for (int k = 0; k < 10; ++k)
-      EXPECT_NEAR(a[k], b[k], 1e-5) << m_beams << " " << k;
-    EXPECT_NEAR(AngleDiff(psi_t, psi - 2 * kPi * m_beams / 36), 0.0, 1e-5)
-        << m_beams;
+    for (int k = 0; k < 10; ++k) EXPECT_NEAR(a[k], b[k], 1e-5) << m_beams << " " << k;
+    EXPECT_NEAR(AngleDiff(psi_t, psi - 2 * kPi * m_beams / 36), 0.0, 1e-5) << m_beams;
   }
   // Hand check of the first terms: G_0 is the mean, |G_1| twice the first
   // harmonic's amplitude over N, of the normalised scan 2 r / 4 - 1.
@@ -173,26 +163,22 @@ TEST(ScanNetCodec, AlignedHeadingTargetsRoundTripAcrossTheWrap) {
   TargetSpec t;
   t.x = t.y = true;
   t.heading = HeadingEncoding::kSinCos;
-  const ScanNetCodec c = ScanNetCodec::ForDataset(
-      m, t, ScanScale::kSymmetric, ScanFeatures::kAlignedFourier, 4);
-  std::vector<float> in(c.num_inputs()), out(c.num_outputs()),
-      out2(c.num_outputs());
+  const ScanNetCodec c =
+      ScanNetCodec::ForDataset(m, t, ScanScale::kSymmetric, ScanFeatures::kAlignedFourier, 4);
+  std::vector<float> in(c.num_inputs()), out(c.num_outputs()), out2(c.num_outputs());
   const std::vector<float> scan = Bumpy(36);
   const double psi = c.EncodeInput(scan, in);
   for (double deg : {-179.5, -90.0, 0.0, 1.0, 179.5, 359.0}) {
     const Pose2D pose{1.0, 2.0, DegToRad(deg)};
     c.EncodeTarget(pose, -1, out, psi);
-    EXPECT_LT(std::abs(AngleDiff(*c.Decode(out, psi).theta, pose.theta)), 1e-5)
-        << deg;
+    EXPECT_LT(std::abs(AngleDiff(*c.Decode(out, psi).theta, pose.theta)), 1e-5) << deg;
     // The target is the map-frame reference gamma = theta + psi: the same
     // pose seen after a turn of m beams has the same target.
     std::vector<float> turned(36);
     for (int i = 0; i < 36; ++i) turned[i] = scan[(i + 9) % 36];
     const double psi_t = c.EncodeInput(turned, in);
-    c.EncodeTarget({pose.x, pose.y, pose.theta + 2 * kPi * 9 / 36}, -1, out2,
-                   psi_t);
-    for (size_t k = 0; k < out.size(); ++k)
-      EXPECT_NEAR(out[k], out2[k], 1e-5) << deg;
+    c.EncodeTarget({pose.x, pose.y, pose.theta + 2 * kPi * 9 / 36}, -1, out2, psi_t);
+    for (size_t k = 0; k < out.size(); ++k) EXPECT_NEAR(out[k], out2[k], 1e-5) << deg;
   }
 }
 
@@ -201,15 +187,14 @@ TEST(ScanNetCodec, StandardizationCentresAndScalesEveryInput) {
   m.laser.beams = 36;
   TargetSpec t;
   t.x = true;
-  ScanNetCodec c = ScanNetCodec::ForDataset(m, t, ScanScale::kSymmetric,
-                                            ScanFeatures::kAlignedFourier, 5);
+  ScanNetCodec c =
+      ScanNetCodec::ForDataset(m, t, ScanScale::kSymmetric, ScanFeatures::kAlignedFourier, 5);
   Dataset d;
   d.meta = m;
   for (int j = 0; j < 40; ++j) {
     Sample s;
     s.ranges = Bumpy(36);
-    for (int i = 0; i < 36; ++i)
-      s.ranges[i] *= 0.5f + 0.02f * j + 0.01f * ((i * j) % 7);
+    for (int i = 0; i < 36; ++i) s.ranges[i] *= 0.5f + 0.02f * j + 0.01f * ((i * j) % 7);
     d.samples.push_back(s);
   }
   c.FitStandardization(d);
@@ -243,8 +228,7 @@ Dataset Poses() {
     for (int p = 0; p < 5; ++p) {
       for (int h = 0; h < 4; ++h) {
         Sample s;
-        s.pose = {0.5 * p, 2.0,
-                  NormalizeAngle(h * kPi / 2 + kPi)};  // includes -pi
+        s.pose = {0.5 * p, 2.0, NormalizeAngle(h * kPi / 2 + kPi)};  // includes -pi
         s.ranges.assign(8, 1.0f + rep);
         d.samples.push_back(s);
       }
@@ -262,8 +246,7 @@ TEST(Holdout, SplitsKeepPosesDisjoint) {
     EXPECT_FALSE(s.test.empty());
     EXPECT_FALSE(s.train.empty());
     EXPECT_TRUE(SplitIsDisjoint(d, s, g));
-    EXPECT_TRUE(SplitIsDisjoint(
-        d, s, SplitGroup::kPose));  // position groups are coarser
+    EXPECT_TRUE(SplitIsDisjoint(d, s, SplitGroup::kPose));  // position groups are coarser
     // Every repeat of a test pose is in the test set.
     EXPECT_EQ(s.test.size() % 3, 0u);
   }
@@ -273,8 +256,7 @@ TEST(Holdout, SplitsKeepPosesDisjoint) {
   // A split by sample index would not be disjoint: the first half (repeat 0
   // and half of repeat 1) shares poses with the second half (repeat 2).
   HoldoutSplit naive;
-  for (size_t i = 0; i < d.size(); ++i)
-    (i < d.size() / 2 ? naive.train : naive.test).push_back(i);
+  for (size_t i = 0; i < d.size(); ++i) (i < d.size() / 2 ? naive.train : naive.test).push_back(i);
   EXPECT_FALSE(SplitIsDisjoint(d, naive));
 }
 
@@ -287,8 +269,7 @@ TEST(BuildTrainData, RowsFollowTheCodec) {
   const nn::TrainData td = BuildTrainData(d, c, idx);
   ASSERT_EQ(td.size(), 2u);
   EXPECT_FLOAT_EQ(td.input(0)[0], 2.0f * 1.0f / 4.0f - 1.0f);
-  EXPECT_NEAR(c.positions.Descale(0, td.output(1)[0]), d.samples[7].pose.x,
-              1e-5);
+  EXPECT_NEAR(c.positions.Descale(0, td.output(1)[0]), d.samples[7].pose.x, 1e-5);
   Dataset bad = d;
   bad.samples[0].ranges.resize(5);
   EXPECT_THROW(BuildTrainData(bad, c), InputError);
@@ -311,17 +292,15 @@ TEST(TrainScanNetwork, LearnsAndRecordsTheCurve) {
   EXPECT_LT(t.curve.back().mse_fann, 0.05 * t.curve.front().mse_fann);
   EXPECT_TRUE(std::isfinite(t.curve.back().test_mse_fann));
   EXPECT_EQ(t.train_size, 40u);
-  const io::ReportTable table =
-      NetworkInfoTable("t", {{"net", &t.network, &t, "y", "x"}}, false);
+  const io::ReportTable table = NetworkInfoTable("t", {{"net", &t.network, &t, "y", "x"}}, false);
   EXPECT_EQ(table.header.size(), 2u);
   EXPECT_EQ(table.rows[1][1], "2-4-1");
 }
 
 TEST(ReadScanNetOptions, BadKeysAndValuesNameTheKey) {
   {
-    ConfigReader r(
-        YAML::Load("network: {hidden: [5, 3], epochs: 7, algorithm: irprop+}"),
-        "c.yaml");
+    ConfigReader r(YAML::Load("network: {hidden: [5, 3], epochs: 7, algorithm: irprop+}"),
+                   "c.yaml");
     const ScanNetOptions o = ReadScanNetOptions(r.Section("network"), {}, 1, 1);
     r.Finish();
     EXPECT_EQ(o.hidden, (std::vector<int>{5, 3}));
@@ -334,8 +313,7 @@ TEST(ReadScanNetOptions, BadKeysAndValuesNameTheKey) {
       ReadScanNetOptions(r.Section("network"), {}, 1, 1);
       FAIL();
     } catch (const InputError& e) {
-      EXPECT_NE(std::string(e.what()).find("network.hidden_activation"),
-                std::string::npos)
+      EXPECT_NE(std::string(e.what()).find("network.hidden_activation"), std::string::npos)
           << e.what();
     }
   }
@@ -346,8 +324,7 @@ TEST(ReadScanNetOptions, BadKeysAndValuesNameTheKey) {
       r.Finish();
       FAIL();
     } catch (const InputError& e) {
-      EXPECT_NE(std::string(e.what()).find("hiden"), std::string::npos)
-          << e.what();
+      EXPECT_NE(std::string(e.what()).find("hiden"), std::string::npos) << e.what();
     }
   }
 }
@@ -375,15 +352,13 @@ TEST(NetworkPoseSource, UnknownComponentsGetAHugeVariance) {
   EXPECT_FALSE(src.Measure(scan).has_value());
   TargetSpec th;
   th.heading = HeadingEncoding::kSinCos;
-  EXPECT_THROW(
-      NetworkPoseSource({{&net, ScanNetCodec::ForDataset(Meta(), th)}}),
-      InputError);
+  EXPECT_THROW(NetworkPoseSource({{&net, ScanNetCodec::ForDataset(Meta(), th)}}), InputError);
 }
 
 TEST(Timing, MedianMicrosIsFinite) {
   volatile double x = 0;
-  const double us = MedianMicros(
-      [&](size_t i) { x = x + std::sqrt(static_cast<double>(i)); }, 100, 5);
+  const double us =
+      MedianMicros([&](size_t i) { x = x + std::sqrt(static_cast<double>(i)); }, 100, 5);
   EXPECT_GE(us, 0.0);
   EXPECT_TRUE(std::isfinite(us));
 }

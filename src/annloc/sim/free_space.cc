@@ -12,8 +12,8 @@ constexpr double kFar = 1e18;
 
 // One-dimensional squared distance transform of f (Felzenszwalb &
 // Huttenlocher 2012, algorithm DT(f)): d[q] = min_p (q - p)^2 + f[p].
-void Edt1d(const std::vector<double>& f, std::vector<double>& d,
-           std::vector<int>& v, std::vector<double>& z) {
+void Edt1d(const std::vector<double>& f, std::vector<double>& d, std::vector<int>& v,
+           std::vector<double>& z) {
   constexpr double kInf = std::numeric_limits<double>::infinity();
   const int n = static_cast<int>(f.size());
   auto intersect = [&](int q, int p) {
@@ -133,9 +133,19 @@ bool FreeSpace::SegmentIsClear(const Eigen::Vector2d& a, const Eigen::Vector2d& 
                                double clearance) const {
   const double len = (b - a).norm();
   const int n = std::max(1, static_cast<int>(std::ceil(len / (0.25 * grid_->resolution()))));
+  CellIndex prev = grid_->WorldToCell(a);
   for (int i = 0; i <= n; ++i) {
     const Eigen::Vector2d p = a + (b - a) * (static_cast<double>(i) / n);
     if (ClearanceAt(p) < clearance) return false;
+    // Samples a quarter cell apart move at most one cell per axis; a
+    // diagonal move passes a cell corner, where both side cells must be
+    // clear too (else the segment slips through a diagonal pinch).
+    const CellIndex c = grid_->WorldToCell(p);
+    if (c.x != prev.x && c.y != prev.y &&
+        (Clearance({c.x, prev.y}) < clearance || Clearance({prev.x, c.y}) < clearance)) {
+      return false;
+    }
+    prev = c;
   }
   return true;
 }
@@ -158,6 +168,13 @@ std::vector<int> FreeSpace::Components(double clearance, int* count) const {
             if (nx < 0 || ny < 0 || nx >= width_ || ny >= height_) continue;
             const size_t i = Index(nx, ny);
             if (label[i] != -1 || clearance_[i] < clearance) continue;
+            // Diagonal steps only where PlanPath takes them: both side
+            // cells traversable (so every cell of a component is reachable).
+            if (dx != 0 && dy != 0 &&
+                (clearance_[Index(c.x + dx, c.y)] < clearance ||
+                 clearance_[Index(c.x, c.y + dy)] < clearance)) {
+              continue;
+            }
             label[i] = next;
             stack.push_back({nx, ny});
           }
@@ -178,8 +195,7 @@ std::vector<CellIndex> FreeSpace::LargestComponent(double clearance) const {
   for (int l : label) {
     if (l >= 0) ++sizes[l];
   }
-  const int best = static_cast<int>(std::max_element(sizes.begin(), sizes.end()) -
-                                    sizes.begin());
+  const int best = static_cast<int>(std::max_element(sizes.begin(), sizes.end()) - sizes.begin());
   std::vector<CellIndex> cells;
   cells.reserve(sizes[best]);
   for (int y = 0; y < height_; ++y) {
@@ -190,8 +206,9 @@ std::vector<CellIndex> FreeSpace::LargestComponent(double clearance) const {
   return cells;
 }
 
-std::optional<std::vector<Eigen::Vector2d>> FreeSpace::PlanPath(
-    const Eigen::Vector2d& a, const Eigen::Vector2d& b, double clearance) const {
+std::optional<std::vector<Eigen::Vector2d>> FreeSpace::PlanPath(const Eigen::Vector2d& a,
+                                                                const Eigen::Vector2d& b,
+                                                                double clearance) const {
   const CellIndex ca = grid_->WorldToCell(a), cb = grid_->WorldToCell(b);
   if (Clearance(ca) < clearance || Clearance(cb) < clearance) return std::nullopt;
   if (SegmentIsClear(a, b, clearance)) return std::vector<Eigen::Vector2d>{a, b};
@@ -203,8 +220,7 @@ std::optional<std::vector<Eigen::Vector2d>> FreeSpace::PlanPath(
   parent[start] = start;
   queue.push_back(start);
   auto ok = [&](int x, int y) {
-    return x >= 0 && y >= 0 && x < width_ && y < height_ &&
-           clearance_[Index(x, y)] >= clearance;
+    return x >= 0 && y >= 0 && x < width_ && y < height_ && clearance_[Index(x, y)] >= clearance;
   };
   while (!queue.empty() && parent[goal] == -1) {
     const int i = queue.front();

@@ -41,12 +41,13 @@ class FreeSpace {
   bool DiscIsFree(const Eigen::Vector2d& p, double radius) const;
 
   // True when every point of the segment [a, b], sampled at most a quarter
-  // cell apart, lies in a cell with clearance >= 'clearance' (m).
-  bool SegmentIsClear(const Eigen::Vector2d& a, const Eigen::Vector2d& b,
-                      double clearance) const;
+  // cell apart, lies in a cell with clearance >= 'clearance' (m), and where
+  // consecutive samples cross a cell corner both side cells qualify too.
+  bool SegmentIsClear(const Eigen::Vector2d& a, const Eigen::Vector2d& b, double clearance) const;
 
-  // Labels the 8-connected components of the cells with clearance >=
-  // 'clearance'; returns one label per cell (row-major, -1 for cells below
+  // Labels the connected components of the cells with clearance >=
+  // 'clearance' (8-connected, diagonal steps only when both side cells
+  // qualify, as in PlanPath); returns one label per cell (row-major, -1 for cells below
   // the clearance) and writes the number of components.
   std::vector<int> Components(double clearance, int* count) const;
   // The cells of the largest such component (ties: the lowest label, i.e.
@@ -59,9 +60,9 @@ class FreeSpace {
   // line-of-sight shortcutting (SegmentIsClear). Returns the map points of
   // the simplified path from a to b (a and b included), or nullopt when b is
   // unreachable or either end is not traversable.
-  std::optional<std::vector<Eigen::Vector2d>> PlanPath(
-      const Eigen::Vector2d& a, const Eigen::Vector2d& b,
-      double clearance) const;
+  std::optional<std::vector<Eigen::Vector2d>> PlanPath(const Eigen::Vector2d& a,
+                                                       const Eigen::Vector2d& b,
+                                                       double clearance) const;
 
  private:
   size_t Index(int x, int y) const { return static_cast<size_t>(y) * width_ + x; }

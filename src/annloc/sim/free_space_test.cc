@@ -58,6 +58,27 @@ TEST(FreeSpaceTest, DiscTestIsExactNearAWall) {
   EXPECT_FALSE(fs.DiscIsFree({2.0, 1.5}, 1.5));
 }
 
+TEST(FreeSpaceTest, ComponentsDoNotCrossDiagonalPinches) {
+  // A 2 x 2 m arena cut by a wall along its diagonal, one cell thick: the
+  // free cells on either side touch only at the corners of wall cells, so
+  // PlanPath cannot cross and neither may a component.
+  const WorldSpec spec = sim_testing::MakeArena(2.0, 2.0, false, false, 0.1);
+  OccupancyGrid g = spec.world.grid;
+  for (int i = 0; i < g.width(); ++i) g.Set({i, i}, CellState::kOccupied);
+  const FreeSpace fs(g);
+  int count = 0;
+  const std::vector<int> label = fs.Components(1e-3, &count);
+  EXPECT_EQ(count, 2);
+  const CellIndex below{15, 4}, above{4, 15};
+  EXPECT_NE(label[g.Linear(below)], label[g.Linear(above)]);
+  EXPECT_FALSE(fs.PlanPath(g.CellCenter(below), g.CellCenter(above), 1e-3).has_value());
+  // Every cell of the largest component is reachable from every other.
+  const std::vector<CellIndex> cells = fs.LargestComponent(1e-3);
+  ASSERT_FALSE(cells.empty());
+  EXPECT_TRUE(
+      fs.PlanPath(g.CellCenter(cells.front()), g.CellCenter(cells.back()), 1e-3).has_value());
+}
+
 TEST(FreeSpaceTest, ComponentsAndPlanningAroundAWall) {
   // Two rooms joined by a 1 m door in a 1 m thick... (2-cell) wall.
   const WorldSpec spec = sim_testing::MakeArena(10.0, 8.0, false, true);
