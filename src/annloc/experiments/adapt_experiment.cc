@@ -12,9 +12,9 @@
 
 #include <algorithm>
 #include <chrono>
-#include <limits>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -82,11 +82,8 @@ ExperimentResult RunAdapt(const ExperimentContext& ctx) {
   ConfigReader cfg = ctx.Config();
   const std::string world_name = ctx.world.empty() ? "arena-items" : ctx.world;
   LatticeOptions lattice = ReadLatticeOptions(cfg.Section("lattice"), ctx.quick);
-  ResponsibleNetsOptions def;
-  def.region_net.hidden = {32};
-  def.region_net.trainer.max_epochs = ctx.quick ? 60 : 300;
-  def.classifier.trainer.max_epochs = ctx.quick ? 40 : 200;
-  def.heading_augment = 7;
+  const WorldSpec spec = io::LoadWorld(world_name);
+  const ResponsibleNetsOptions def = DefaultGridNets(spec.laser, ctx.quick, 9);
   ResponsibleNetsOptions nets_opt = ReadNetsOptions(cfg.Section("networks"), def);
   const std::string item_name = cfg.Get("item", "");
   const std::vector<double> shift_v = cfg.Get("shift_m", std::vector<double>{});
@@ -102,10 +99,8 @@ ExperimentResult RunAdapt(const ExperimentContext& ctx) {
   learn.classifier = ad.Get("classifier", learn.classifier);
   const std::string algo = ad.GetChoice("algorithm", "rprop", {"rprop", "incremental"});
   learn.trainer.algorithm = algo == "rprop" ? nn::Algorithm::kRprop : nn::Algorithm::kIncremental;
-  learn.trainer.learning_rate =
-      static_cast<float>(ad.Get("learning_rate", 0.05, 1e-6, 10.0));
-  learn.trainer.rprop_delta_zero =
-      static_cast<float>(ad.Get("rprop_delta_zero", 0.01, 1e-6, 10.0));
+  learn.trainer.learning_rate = static_cast<float>(ad.Get("learning_rate", 0.05, 1e-6, 10.0));
+  learn.trainer.rprop_delta_zero = static_cast<float>(ad.Get("rprop_delta_zero", 0.01, 1e-6, 10.0));
   learn.trainer.rprop_delta_max = static_cast<float>(ad.Get("rprop_delta_max", 0.5, 1e-6, 50.0));
   const int learn_every = ad.Get("learn_every", 1, 1, 1000);
   const int test_count = cfg.Get("test_samples", ctx.quick ? 100 : 300, 1, 1000000);
@@ -115,7 +110,6 @@ ExperimentResult RunAdapt(const ExperimentContext& ctx) {
 
   ExperimentResult r;
   r.config_used = cfg.Effective();
-  const WorldSpec spec = io::LoadWorld(world_name);
 
   // The change: the named item (default: the largest one) moved by
   // shift_m, or by the first of 16 candidate shifts (1-2.5 m) that fits.
@@ -129,8 +123,9 @@ ExperimentResult RunAdapt(const ExperimentContext& ctx) {
     box.pose = {open.x + 1.0, open.y, 0.0};
     box.size = {1.0, 0.6};
     base.world.items.push_back(box);
-    r.notes.push_back("the world has no items: a 1 x 0.6 m box is placed near its most open "
-                      "point and moved");
+    r.notes.push_back(
+        "the world has no items: a 1 x 0.6 m box is placed near its most open "
+        "point and moved");
   }
   size_t index = 0;
   if (!item_name.empty()) {
@@ -143,8 +138,8 @@ ExperimentResult RunAdapt(const ExperimentContext& ctx) {
     double best = -1;
     for (size_t k = 0; k < base.world.items.size(); ++k) {
       const Item& i = base.world.items[k];
-      const double area = i.shape == Item::Shape::kCircle ? kPi * i.radius * i.radius
-                                                          : i.size.x() * i.size.y();
+      const double area =
+          i.shape == Item::Shape::kCircle ? kPi * i.radius * i.radius : i.size.x() * i.size.y();
       if (area > best) {
         best = area;
         index = k;
@@ -190,9 +185,8 @@ ExperimentResult RunAdapt(const ExperimentContext& ctx) {
                        "' to; give 'shift_m'");
   }
   const Item& item = base.world.items[index];
-  r.notes.push_back("item '" + item.name + "' moved by (" + Fmt(shift.x()) + ", " +
-                    Fmt(shift.y()) + ") m from (" + Fmt(item.pose.x) + ", " + Fmt(item.pose.y) +
-                    ")");
+  r.notes.push_back("item '" + item.name + "' moved by (" + Fmt(shift.x()) + ", " + Fmt(shift.y()) +
+                    ") m from (" + Fmt(item.pose.x) + ", " + Fmt(item.pose.y) + ")");
 
   // Train on the original world.
   nets_opt.seed = DeriveSeed(ctx.seed, 4);
@@ -239,8 +233,9 @@ ExperimentResult RunAdapt(const ExperimentContext& ctx) {
     errors(st, e, 0, &pos_all, &head_all);
     return nlohmann::json{{"position_error_m", ToJson(Summarize(pos))},
                           {"heading_error_deg", ToJson(Summarize(head))},
-                          {"whole_run", {{"position_error_m", ToJson(Summarize(pos_all))},
-                                         {"heading_error_deg", ToJson(Summarize(head_all))}}}};
+                          {"whole_run",
+                           {{"position_error_m", ToJson(Summarize(pos_all))},
+                            {"heading_error_deg", ToJson(Summarize(head_all))}}}};
   };
   r.metrics["before_move"] = score(before_steps, est_before);
   r.metrics["after_move_static"] = score(after_steps, est_static);
@@ -248,13 +243,15 @@ ExperimentResult RunAdapt(const ExperimentContext& ctx) {
   const PoseErrors tb = EvaluateNets(trained, test_base);
   const PoseErrors ts = EvaluateNets(trained, test_moved);
   const PoseErrors ta = EvaluateNets(adapted, test_moved);
-  r.metrics["test_poses"] = {
-      {"before_move", {{"position_error_m", ToJson(Summarize(tb.position_m))},
-                       {"heading_error_deg", ToJson(Summarize(tb.heading_deg))}}},
-      {"after_move_static", {{"position_error_m", ToJson(Summarize(ts.position_m))},
-                             {"heading_error_deg", ToJson(Summarize(ts.heading_deg))}}},
-      {"after_move_adapted", {{"position_error_m", ToJson(Summarize(ta.position_m))},
-                              {"heading_error_deg", ToJson(Summarize(ta.heading_deg))}}}};
+  r.metrics["test_poses"] = {{"before_move",
+                              {{"position_error_m", ToJson(Summarize(tb.position_m))},
+                               {"heading_error_deg", ToJson(Summarize(tb.heading_deg))}}},
+                             {"after_move_static",
+                              {{"position_error_m", ToJson(Summarize(ts.position_m))},
+                               {"heading_error_deg", ToJson(Summarize(ts.heading_deg))}}},
+                             {"after_move_adapted",
+                              {{"position_error_m", ToJson(Summarize(ta.position_m))},
+                               {"heading_error_deg", ToJson(Summarize(ta.heading_deg))}}}};
   r.metrics["updates"] = learner.updates();
   r.metrics["adapting_run_s"] = adapt_s;
   r.metrics["scans"] = after_steps.size();
@@ -281,9 +278,10 @@ ExperimentResult RunAdapt(const ExperimentContext& ctx) {
     f.log_y = true;
     r.figures.push_back(FigureRef::From(
         io::WriteFigure(f, ctx.Path("adapt_error.png")),
-        "Position error (m, log scale) over the live " + path + " run (" +
-            std::to_string(laps) + " laps): original world, changed world with frozen networks, "
-            "changed world with on-line learning from reference-labelled scans."));
+        "Position error (m, log scale) over the live " + path + " run (" + std::to_string(laps) +
+            " laps): original world, changed world with frozen networks, "
+            "changed world with on-line learning from reference-labelled "
+            "scans."));
   }
   {
     const LiveTrace trace = MakeTrace(moved.source, path, after_steps,
@@ -298,10 +296,13 @@ ExperimentResult RunAdapt(const ExperimentContext& ctx) {
       r.figures.push_back(std::move(fr));
     }
   }
-  r.notes.push_back("labels for the on-line updates come from the simulator's truth, standing "
-                    "in for an independent reference (calibration run)");
-  r.notes.push_back("run-time scores are over the second half of each run; 'test_poses' are "
-                    "single-scan errors on random free poses of the changed world");
+  r.notes.push_back(
+      "labels for the on-line updates come from the simulator's truth, "
+      "standing "
+      "in for an independent reference (calibration run)");
+  r.notes.push_back(
+      "run-time scores are over the second half of each run; 'test_poses' are "
+      "single-scan errors on random free poses of the changed world");
   r.targets.push_back({"/adapting_over_static_position_median", Comparison::kLess, 1.0,
                        "task: adapting beats the frozen networks after the move"});
   return r;

@@ -106,8 +106,9 @@ nlohmann::json NetKey(const Settings& s, const std::string& world, uint64_t seed
   nlohmann::json j;
   j["world"] = world;
   j["seed"] = seed;
-  j["lattice"] = {s.lattice.spacing_m, s.lattice.headings, s.lattice.jitter_m,
-                  s.lattice.random_heading_offset, s.lattice.margin_m, s.lattice.max_points};
+  j["lattice"] = {s.lattice.spacing_m, s.lattice.headings,
+                  s.lattice.jitter_m,  s.lattice.random_heading_offset,
+                  s.lattice.margin_m,  s.lattice.max_points};
   j["regions"] = s.nets.split.regions;
   j["method"] = s.nets.split.method;
   j["overlap_m"] = s.nets.split.overlap_m;
@@ -233,9 +234,9 @@ void PrepareSeed(const Settings& s, uint64_t root_seed, int seed, WorldData* w) 
   w->records.push_back(std::move(recs));
   w->score_from.push_back({0, 0, half});
   const Pose2D t0 = drive[start].truth;
-  w->tracking_start.push_back({t0.x + Gaussian(rng, 0, s.tracking_stddev_xy),
-                               t0.y + Gaussian(rng, 0, s.tracking_stddev_xy),
-                               NormalizeAngle(t0.theta + Gaussian(rng, 0, s.tracking_stddev_theta))});
+  w->tracking_start.push_back(
+      {t0.x + Gaussian(rng, 0, s.tracking_stddev_xy), t0.y + Gaussian(rng, 0, s.tracking_stddev_xy),
+       NormalizeAngle(t0.theta + Gaussian(rng, 0, s.tracking_stddev_theta))});
 }
 
 LocalizerOptions MakeOptions(const Settings& s, bool fixed_particles) {
@@ -276,9 +277,8 @@ ItemResult RunItem(const Settings& s, const ExperimentContext& ctx, const WorldD
   ResponsibleNetsSource source(w.nets, w.stddev_xy, w.stddev_theta);
   const LocalizerOptions opts = MakeOptions(s, false);
   const uint64_t seed = DeriveSeed(ctx.seed, 100000 + it.world * 1000 + it.seed);
-  std::unique_ptr<Localizer> loc =
-      MakeMethod(it.method, w.spec.world.grid, w.spec.laser, opts, seed, &source, w.distance_map,
-                 w.nets.ByteSize());
+  std::unique_ptr<Localizer> loc = MakeMethod(it.method, w.spec.world.grid, w.spec.laser, opts,
+                                              seed, &source, w.distance_map, w.nets.ByteSize());
   if (it.scenario == 1) {
     loc->ResetGlobal();
   } else {
@@ -315,11 +315,10 @@ nlohmann::json Aggregate(const Settings& s, const std::vector<const ItemResult*>
   const double n = runs.empty() ? kNaN : static_cast<double>(runs.size());
   nlohmann::json j;
   const ErrorStats ps = Summarize(pe), hs = Summarize(he), ts = Summarize(ttl);
-  j["position_error_m"] = {{"median", ps.median}, {"p95", ps.p95}, {"count", ps.count},
-                           {"no_estimate", ps.non_finite}};
+  j["position_error_m"] = {
+      {"median", ps.median}, {"p95", ps.p95}, {"count", ps.count}, {"no_estimate", ps.non_finite}};
   j["heading_error_deg"] = {{"median", hs.median}, {"p95", hs.p95}};
-  j["time_to_localize_scans"] = {{"median", ts.median}, {"p95", ts.p95},
-                                 {"never", ts.non_finite}};
+  j["time_to_localize_scans"] = {{"median", ts.median}, {"p95", ts.p95}, {"never", ts.non_finite}};
   j["success_rate"] = success / n;
   j["localized_within_" + std::to_string(s.within_scans) + "_rate"] = within / n;
   j["update_us"] = {{"median", Summarize(us).median}};
@@ -350,7 +349,7 @@ nlohmann::json Aggregate(const Settings& s, const std::vector<const ItemResult*>
 //   scoring: {position_m: 0.5, heading_deg: 10, hold_scans: 10}.
 //   test_poses: 200 / 100: held-out poses that give the network's noise.
 //   lattice: see ReadLatticeOptions; networks: see ReadNetsOptions
-//     (regions 4, hidden [32], epochs 100 / 60, classifier_epochs 80 / 40).
+//     (defaults: DefaultGridNets with 9 regions, as in grid).
 ExperimentResult RunCompare(const ExperimentContext& ctx) {
   ConfigReader cfg = ctx.Config();
   Settings s;
@@ -382,11 +381,9 @@ ExperimentResult RunCompare(const ExperimentContext& ctx) {
   }
   s.test_poses = cfg.Get("test_poses", ctx.quick ? 100 : 200, 1, 1000000);
   s.lattice = ReadLatticeOptions(cfg.Section("lattice"), ctx.quick);
-  ResponsibleNetsOptions nd;
-  nd.split.regions = 4;
-  nd.region_net.hidden = {32};
-  nd.region_net.trainer.max_epochs = ctx.quick ? 60 : 100;
-  nd.classifier.trainer.max_epochs = ctx.quick ? 40 : 80;
+  // The grid experiment's networks (aligned features for the built-in
+  // worlds' 360-degree lasers; set networks.features=ranges for others).
+  const ResponsibleNetsOptions nd = DefaultGridNets(LaserOptions{}, ctx.quick, 9);
   s.nets = ReadNetsOptions(cfg.Section("networks"), nd);
   cfg.Finish();
   Require(s.scans / 2 >= s.scoring.hold_scans,
@@ -404,9 +401,10 @@ ExperimentResult RunCompare(const ExperimentContext& ctx) {
     w.distance_map = std::make_shared<const DistanceMap>(
         w.spec.world.grid, LocalizerOptions{}.mcl.sensor.max_distance);
     const double cell = std::max(MarkovOptions{}.xy_resolution, w.spec.world.grid.resolution());
-    const double cells = std::ceil(w.spec.world.grid.width() * w.spec.world.grid.resolution() / cell) *
-                         std::ceil(w.spec.world.grid.height() * w.spec.world.grid.resolution() / cell) *
-                         MarkovOptions{}.angle_bins;
+    const double cells =
+        std::ceil(w.spec.world.grid.width() * w.spec.world.grid.resolution() / cell) *
+        std::ceil(w.spec.world.grid.height() * w.spec.world.grid.resolution() / cell) *
+        MarkovOptions{}.angle_bins;
     w.markov_ok = cells <= s.markov_max_cells;
     if (!w.markov_ok && std::count(s.methods.begin(), s.methods.end(), "markov")) {
       r.notes.push_back("markov skipped on '" + w.name + "': its histogram has " + Fmt(cells) +
@@ -483,15 +481,17 @@ ExperimentResult RunCompare(const ExperimentContext& ctx) {
 
   // Metrics: pooled and per world.
   io::ReportTable table;
-  table.caption =
-      "Localizers per world and scenario over " + std::to_string(s.seeds) +
-      " seeds: median / p95 position error (m, all scored scans; no estimate = +inf), median "
-      "heading error (deg), median time to localize (scans; first of " +
-      std::to_string(s.scoring.hold_scans) + " consecutive scans within " +
-      Fmt(s.scoring.position_m) + " m / " + Fmt(s.scoring.heading_deg) +
-      " deg; kidnapped: counted from the jump), success rate, localized within " +
-      std::to_string(s.within_scans) + " scans, CPU per update (us), runtime bytes (map + "
-      "network).";
+  table.caption = "Localizers per world and scenario over " + std::to_string(s.seeds) +
+                  " seeds: median / p95 position error (m, all scored scans; no estimate = "
+                  "+inf), median "
+                  "heading error (deg), median time to localize (scans; first of " +
+                  std::to_string(s.scoring.hold_scans) + " consecutive scans within " +
+                  Fmt(s.scoring.position_m) + " m / " + Fmt(s.scoring.heading_deg) +
+                  " deg; kidnapped: counted from the jump), success rate, localized "
+                  "within " +
+                  std::to_string(s.within_scans) +
+                  " scans, CPU per update (us), runtime bytes (map + "
+                  "network).";
   table.header = {"world",   "method",  "scenario", "pos med", "pos p95", "head med",
                   "ttl med", "success", "within",   "us/upd",  "bytes"};
   const std::string within_key = "localized_within_" + std::to_string(s.within_scans) + "_rate";
@@ -567,15 +567,15 @@ ExperimentResult RunCompare(const ExperimentContext& ctx) {
     for (size_t t = 0; t < len; ++t) x[t] = static_cast<double>(t);
     for (auto& y : ys) y.second.resize(len, kNaN);
     io::Figure fig = io::LinePlot(
-        "compare: " + kScenarios[sc] + " - median position error", "scan (from the start" +
-            std::string(sc == 2 ? "; the kidnapping is at 0)" : ")"),
+        "compare: " + kScenarios[sc] + " - median position error",
+        "scan (from the start" + std::string(sc == 2 ? "; the kidnapping is at 0)" : ")"),
         "position error (m)", x, ys);
     fig.log_y = true;
-    r.figures.push_back(FigureRef::From(
-        io::WriteFigure(fig, ctx.Path("error_" + kScenarios[sc] + ".png")),
-        "Median position error (m, log scale) over " + std::to_string(s.seeds) +
-            " seeds and all worlds against the scan index, " + kScenarios[sc] +
-            " scenario; gaps: the median run has no estimate."));
+    r.figures.push_back(
+        FigureRef::From(io::WriteFigure(fig, ctx.Path("error_" + kScenarios[sc] + ".png")),
+                        "Median position error (m, log scale) over " + std::to_string(s.seeds) +
+                            " seeds and all worlds against the scan index, " + kScenarios[sc] +
+                            " scenario; gaps: the median run has no estimate."));
   }
   {
     io::BarChartSpec bc;
@@ -592,51 +592,57 @@ ExperimentResult RunCompare(const ExperimentContext& ctx) {
       }
       bc.groups.push_back({sc, v});
     }
-    r.figures.push_back(FigureRef::From(
-        io::WriteBarChart(bc, ctx.Path("update_cpu.png")),
-        "Median CPU time per update (us, thread CPU clock, log scale) per method and scenario, "
-        "pooled over worlds and seeds."));
+    r.figures.push_back(FigureRef::From(io::WriteBarChart(bc, ctx.Path("update_cpu.png")),
+                                        "Median CPU time per update (us, thread CPU clock, log "
+                                        "scale) per method and scenario, "
+                                        "pooled over worlds and seeds."));
   }
 
   // Targets.
   r.targets.push_back({"/mcl/tracking/position_error_m/median", Comparison::kLessEqual, 0.05,
                        "issue 6: MCL tracking <= 5 cm in simulation"});
   r.targets.push_back({"/timing/mcl_5000_update_us", Comparison::kLessEqual, 2000.0,
-                       "issue 6: MCL update <= 2 ms at 5000 particles, 60 beams (bench 1.15 ms)"});
+                       "issue 6: MCL update <= 2 ms at 5000 particles, 60 "
+                       "beams (bench 1.15 ms)"});
   for (const std::string& wn : {std::string("rooms"), std::string("willow")}) {
     r.targets.push_back({"/worlds/" + wn + "/hybrid/global/" + within_key,
                          Comparison::kGreaterEqual, 0.95,
-                         "issue 6: hybrid localizes globally in >= 95% of seeds within 10 scans"});
+                         "issue 6: hybrid localizes globally in >= 95% of "
+                         "seeds within 10 scans"});
   }
   r.targets.push_back({"/hybrid/kidnapped/success_rate", Comparison::kGreaterEqual, 1.0,
                        "issue 6: the hybrid recovers from every kidnapping"});
   r.targets.push_back({"/timing/network_cost_fraction", Comparison::kLessEqual, 0.01,
                        "issue 6: network cost per scan <= 1% of an MCL update"});
 
-  r.notes.push_back(
-      "Runs: " + std::to_string(s.scans) + " scans per run, one every " +
-      std::to_string(s.scan_every) + " simulation steps along the '" + s.path +
-      "' path, from a random scan of a fresh drive per seed; every scan is a filter update "
-      "(update_min_d/a = 0). Tracking and kidnapped runs start at the truth plus N(0, " +
-      Fmt(s.tracking_stddev_xy) + " m / " + Fmt(RadToDeg(s.tracking_stddev_theta)) +
-      " deg); the kidnapped run jumps after half its scans to the farthest scan of the drive.");
-  r.notes.push_back("mcl and hybrid share the particle budget (max " +
-                    std::to_string(s.particles) + ", KLD-sampling on); mcl " +
-                    (s.mcl_recovery ? "with" : "without") +
-                    " augmented-MCL recovery. timing/mcl_5000_update_us is a separate MCL with "
+  r.notes.push_back("Runs: " + std::to_string(s.scans) + " scans per run, one every " +
+                    std::to_string(s.scan_every) + " simulation steps along the '" + s.path +
+                    "' path, from a random scan of a fresh drive per seed; every scan is a "
+                    "filter update "
+                    "(update_min_d/a = 0). Tracking and kidnapped runs start at the truth "
+                    "plus N(0, " +
+                    Fmt(s.tracking_stddev_xy) + " m / " + Fmt(RadToDeg(s.tracking_stddev_theta)) +
+                    " deg); the kidnapped run jumps after half its scans to the farthest "
+                    "scan of the drive.");
+  r.notes.push_back("mcl and hybrid share the particle budget (max " + std::to_string(s.particles) +
+                    ", KLD-sampling on); mcl " + (s.mcl_recovery ? "with" : "without") +
+                    " augmented-MCL recovery. timing/mcl_5000_update_us is a separate MCL "
+                    "with "
                     "a fixed 5000 particles (no KLD) on the tracking records of seed 0.");
-  r.notes.push_back(
-      "The network: responsible networks per world (regions " +
-      std::to_string(s.nets.split.regions) +
-      "), trained on the free-space lattice and cached in nets/<world>/ (compare_key.json "
-      "holds the settings; a changed setting retrains). Its measurement noise (ekf, hybrid) "
-      "is its median held-out error (worlds/<world>/network).");
+  r.notes.push_back("The network: responsible networks per world (regions " +
+                    std::to_string(s.nets.split.regions) +
+                    "), trained on the free-space lattice and cached in "
+                    "nets/<world>/ (compare_key.json "
+                    "holds the settings; a changed setting retrains). Its "
+                    "measurement noise (ekf, hybrid) "
+                    "is its median held-out error (worlds/<world>/network).");
   return r;
 }
 
 void RegisterCompare() {
   RegisterExperiment("compare",
-                     "dr, markov, mcl, ekf, ann, hybrid: tracking, global, kidnapped (issue 6)",
+                     "dr, markov, mcl, ekf, ann, hybrid: tracking, global, "
+                     "kidnapped (issue 6)",
                      RunCompare);
 }
 

@@ -52,8 +52,8 @@ particles: 300
 scoring: {hold_scans: 5}
 within_scans: 10
 test_poses: 30
-lattice: {spacing_m: 1.5, headings: 3, max_points: 60}
-networks: {regions: 2, hidden: [8], epochs: 30, classifier_hidden: [6], classifier_epochs: 20}
+lattice: {spacing_m: 0.3, headings: 2, max_points: 2000}
+networks: {regions: 4, hidden: [24], epochs: 250, classifier_hidden: [24], classifier_epochs: 200}
 )";
 
 double Num(const json& m, const std::string& ptr) {
@@ -61,13 +61,13 @@ double Num(const json& m, const std::string& ptr) {
   return v.is_number() ? v.get<double>() : std::nan("");
 }
 
-// Golden values from a run with seed 1 (-O2 build, 2026-12-12); the
+// Golden values from a run with seed 1 (Release, 2026-12-12); the
 // tolerances cover float summation-order differences between builds (the
 // network's error, which depends on the training numerics, gets more).
 constexpr double kGoldenMclTrackingPos = 0.0409;
 constexpr double kGoldenDrTrackingPos = 0.2271;
-constexpr double kGoldenAnnPos = 6.93;
-constexpr double kGoldenHybridGlobalSuccess = 0.0;
+constexpr double kGoldenAnnPos = 0.290;
+constexpr double kGoldenHybridGlobalSuccess = 1.0;
 
 TEST_F(CompareExperimentTest, QuickRunGoldenAndDeterministic) {
   const ExperimentRun run = RunExperiment("compare", Context(kTiny));
@@ -97,7 +97,10 @@ TEST_F(CompareExperimentTest, QuickRunGoldenAndDeterministic) {
   // Golden (seed 1).
   EXPECT_NEAR(Num(m, "/mcl/tracking/position_error_m/median"), kGoldenMclTrackingPos, 0.02);
   EXPECT_NEAR(Num(m, "/dr/tracking/position_error_m/median"), kGoldenDrTrackingPos, 0.02);
-  EXPECT_NEAR(Num(m, "/ann/tracking/position_error_m/median"), kGoldenAnnPos, 0.5);
+  EXPECT_NEAR(Num(m, "/ann/tracking/position_error_m/median"), kGoldenAnnPos, 0.15);
+  // The network localizes from one scan, so the hybrid finds the robot
+  // without a start where MCL with the same 300 particles does not.
+  EXPECT_GT(Num(m, "/hybrid/global/success_rate"), Num(m, "/mcl/global/success_rate"));
   EXPECT_NEAR(Num(m, "/hybrid/global/success_rate"), kGoldenHybridGlobalSuccess, 0.01);
 
   // Same seed, same result (the second run loads the cached networks; the

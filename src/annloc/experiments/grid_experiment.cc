@@ -42,12 +42,33 @@ nlohmann::json Stats3(const std::vector<double>& v) {
 
 LatticeOptions ReadLatticeOptions(ConfigReader& s, bool quick) {
   LatticeOptions o;
-  o.spacing_m = s.Get("spacing_m", quick ? 1.0 : 0.5, 1e-3, 100.0);
-  o.headings = s.Get("headings", 4, 1, 360);
-  o.jitter_m = s.Get("jitter_m", quick ? 0.2 : 0.1, 0.0, 10.0);
+  o.spacing_m = s.Get("spacing_m", quick ? 0.3 : 0.15, 1e-3, 100.0);
+  o.headings = s.Get("headings", 2, 1, 360);
+  o.jitter_m = s.Get("jitter_m", quick ? 0.1 : 0.05, 0.0, 10.0);
   o.random_heading_offset = s.Get("random_heading_offset", true);
   o.margin_m = s.Get("margin_m", 0.1, 0.0, 10.0);
-  o.max_points = s.Get("max_points", quick ? 150 : 600, 1, 100000);
+  o.max_points = s.Get("max_points", quick ? 1000 : 4000, 1, 100000);
+  return o;
+}
+
+ResponsibleNetsOptions DefaultGridNets(const LaserOptions& laser, bool quick, int regions) {
+  ResponsibleNetsOptions o;
+  o.split.regions = regions;
+  o.region_net.hidden = {quick ? 32 : 64};
+  o.region_net.trainer.max_epochs = quick ? 300 : 800;
+  o.classifier.hidden = {quick ? 32 : 64};
+  o.classifier.trainer.max_epochs = quick ? 200 : 400;
+  const bool full_circle = std::abs(laser.fov - 2 * kPi) < 1e-9;
+  // Measured on arena-items (0.15 m lattice, 9 regions): 8 aligned terms
+  // gave a median of 4.4 cm, 16 terms 8 cm and 32 terms 42 cm - the high
+  // harmonics carry the range noise and the occlusion edges, and the
+  // networks overfit them.
+  o.features = full_circle ? ScanFeatures::kAlignedFourier : ScanFeatures::kRanges;
+  o.fourier_terms = 8;
+  o.standardize = full_circle;
+  // Headings come for free with aligned features; a partial scan needs
+  // real ones.
+  o.heading_augment = 0;
   return o;
 }
 
@@ -65,8 +86,7 @@ Dataset CollectLattice(const WorldSpec& spec, const LatticeOptions& o, uint64_t 
   for (int tries = 0; tries < 60; ++tries) {
     c.grid.spacing = spacing;
     Rng rng(DeriveSeed(seed, 0));
-    const size_t poses =
-        CollectionPoses(spec.world, free_space, spec.robot.radius, c, rng).size();
+    const size_t poses = CollectionPoses(spec.world, free_space, spec.robot.radius, c, rng).size();
     if (poses <= static_cast<size_t>(o.max_points) * o.headings) break;
     spacing *= 1.25;
   }
@@ -97,14 +117,23 @@ ResponsibleNetsOptions ReadNetsOptions(ConfigReader& s, const ResponsibleNetsOpt
     o.classifier.trainer.max_epochs =
         s.Get("classifier_epochs", d.classifier.trainer.max_epochs, 1, 1000000);
     o.tie_margin = s.Get("tie_margin", d.tie_margin, 0.0, 1.0);
+    o.max_alternatives = s.Get("max_alternatives", d.max_alternatives, 0, 63);
+    o.min_alternative_probability =
+        s.Get("min_alternative_probability", d.min_alternative_probability, 0.0, 1.0);
   }
   o.region_net.hidden = s.Get("hidden", d.region_net.hidden);
   o.region_net.trainer.max_epochs = s.Get("epochs", d.region_net.trainer.max_epochs, 1, 1000000);
   o.consistency_stddev_m = s.Get("consistency_stddev_m", d.consistency_stddev_m, 1e-6, 1e6);
   o.heading_augment = s.Get("heading_augment", d.heading_augment, 0, 359);
+  o.features =
+      ScanFeaturesFromName(s.GetChoice("features", std::string(ScanFeaturesName(d.features)),
+                                       {"ranges", "fourier", "aligned"}),
+                           s.Where("features"));
+  o.fourier_terms = s.Get("fourier_terms", d.fourier_terms, 2, 181);
+  o.standardize = s.Get("standardize", d.standardize);
   for (int h : o.region_net.hidden) {
-    Require(h >= 1 && h <= 10000, s.Where("hidden") + "key '" + s.KeyName("hidden") +
-                                      "' entries must be in [1, 10000]");
+    Require(h >= 1 && h <= 10000,
+            s.Where("hidden") + "key '" + s.KeyName("hidden") + "' entries must be in [1, 10000]");
   }
   for (int h : o.classifier.hidden) {
     Require(h >= 1 && h <= 10000, s.Where("classifier_hidden") + "key '" +
@@ -144,22 +173,22 @@ FigureRef WriteLatticeFigure(const World& world, const Dataset& lattice, const R
                              const Dataset* test, const std::filesystem::path& png,
                              const std::string& caption) {
   io::RenderOptions ro;
-  ro.scale = std::clamp(800 / std::max(1, std::max(world.grid.width(), world.grid.height())), 1,
-                        8);
+  ro.scale = std::clamp(800 / std::max(1, std::max(world.grid.width(), world.grid.height())), 1, 8);
   ro.line_width = 3;
   ro.label_rooms = false;
   const double d = world.grid.resolution() * 0.5;
   std::vector<Eigen::Vector2d> seen;
   for (const Sample& s : lattice.samples) {
     const Eigen::Vector2d p = s.pose.translation();
-    ro.trajectories.push_back({{p, p + Eigen::Vector2d(d, 0)}, io::RoomColor(split.Nearest(p)), ""});
+    ro.trajectories.push_back(
+        {{p, p + Eigen::Vector2d(d, 0)}, io::RoomColor(split.Nearest(p)), ""});
   }
   for (const Eigen::Vector2d& c : split.centers) {
     const double a = 4 * world.grid.resolution();
-    ro.trajectories.push_back({{c - Eigen::Vector2d(a, a), c + Eigen::Vector2d(a, a)},
-                               io::Rgb{0, 0, 0}, ""});
-    ro.trajectories.push_back({{c - Eigen::Vector2d(a, -a), c + Eigen::Vector2d(a, -a)},
-                               io::Rgb{0, 0, 0}, ""});
+    ro.trajectories.push_back(
+        {{c - Eigen::Vector2d(a, a), c + Eigen::Vector2d(a, a)}, io::Rgb{0, 0, 0}, ""});
+    ro.trajectories.push_back(
+        {{c - Eigen::Vector2d(a, -a), c + Eigen::Vector2d(a, -a)}, io::Rgb{0, 0, 0}, ""});
   }
   if (test) {
     for (const Sample& s : test->samples) ro.points.push_back(s.pose.translation());
@@ -168,9 +197,8 @@ FigureRef WriteLatticeFigure(const World& world, const Dataset& lattice, const R
   return {png, caption, true};
 }
 
-std::vector<ScanStep> DriveScans(const WorldSpec& spec, const std::string& path,
-                                 double duration_s, uint64_t seed,
-                                 const PathOptions& path_options) {
+std::vector<ScanStep> DriveScans(const WorldSpec& spec, const std::string& path, double duration_s,
+                                 uint64_t seed, const PathOptions& path_options) {
   SimulatorOptions so;
   so.laser_noise = true;
   const SimRun run = Drive(spec, path, duration_s, seed, path_options, so);
@@ -202,10 +230,9 @@ std::vector<ResponsibleEstimate> TrackScans(const ResponsibleNets& nets,
   return out;
 }
 
-LiveTrace MakeTrace(const std::string& world, const std::string& path,
-                    const std::vector<ScanStep>& steps,
-                    const std::vector<std::pair<std::string,
-                                                const std::vector<ResponsibleEstimate>*>>& series) {
+LiveTrace MakeTrace(
+    const std::string& world, const std::string& path, const std::vector<ScanStep>& steps,
+    const std::vector<std::pair<std::string, const std::vector<ResponsibleEstimate>*>>& series) {
   LiveTrace t;
   t.world = world;
   t.path = path;
@@ -236,19 +263,11 @@ ExperimentResult RunGrid(const ExperimentContext& ctx) {
   ConfigReader& test_cfg = cfg.Section("test");
   const int test_count = test_cfg.Get("samples", ctx.quick ? 150 : 500, 1, 1000000);
 
-  ResponsibleNetsOptions global_def;
-  global_def.split.regions = 1;
-  global_def.region_net.hidden = {32};
-  global_def.region_net.trainer.max_epochs = ctx.quick ? 80 : 300;
-  global_def.heading_augment = 7;
+  const WorldSpec spec = io::LoadWorld(world_name);
+  const ResponsibleNetsOptions global_def = DefaultGridNets(spec.laser, ctx.quick, 1);
   const ResponsibleNetsOptions global_opt =
       ReadNetsOptions(cfg.Section("global"), global_def, /*fixed_regions=*/1);
-
-  ResponsibleNetsOptions resp_def;
-  resp_def.region_net.hidden = {32};
-  resp_def.region_net.trainer.max_epochs = ctx.quick ? 80 : 300;
-  resp_def.classifier.trainer.max_epochs = ctx.quick ? 60 : 200;
-  resp_def.heading_augment = 7;
+  const ResponsibleNetsOptions resp_def = DefaultGridNets(spec.laser, ctx.quick, 9);
   ResponsibleNetsOptions resp_opt = ReadNetsOptions(cfg.Section("responsible"), resp_def);
 
   ConfigReader& live_cfg = cfg.Section("live");
@@ -263,12 +282,12 @@ ExperimentResult RunGrid(const ExperimentContext& ctx) {
 
   ExperimentResult r;
   r.config_used = cfg.Effective();
-  const WorldSpec spec = io::LoadWorld(world_name);
 
   // Data: the lattice for training, random free poses for the test.
   double spacing = lattice.spacing_m;
   const Dataset train = CollectLattice(spec, lattice, DeriveSeed(ctx.seed, 1), &spacing);
-  const Dataset test = CollectTestPoses(spec, test_count, lattice.margin_m, DeriveSeed(ctx.seed, 2));
+  const Dataset test =
+      CollectTestPoses(spec, test_count, lattice.margin_m, DeriveSeed(ctx.seed, 2));
   Require(train.size() > 0, "grid: the lattice is empty on world '" + world_name + "'");
   if (spacing != lattice.spacing_m) {
     r.notes.push_back("lattice spacing grown from " + Fmt(lattice.spacing_m) + " m to " +
@@ -332,9 +351,9 @@ ExperimentResult RunGrid(const ExperimentContext& ctx) {
       return LiveEstimate{e.pose.x, e.pose.y, e.pose.theta, e.confidence};
     }
   };
-  const LiveTrace trace = RunLive(spec, live,
-                                  {{"global", Tracker{&global, std::nullopt}},
-                                   {"responsible", Tracker{&resp, std::nullopt}}});
+  const LiveTrace trace = RunLive(
+      spec, live,
+      {{"global", Tracker{&global, std::nullopt}}, {"responsible", Tracker{&resp, std::nullopt}}});
   r.metrics["live"] = LiveErrorsJson(trace);
   WriteLiveCsv(trace, ctx.Path("live.csv"));
 
@@ -343,7 +362,8 @@ ExperimentResult RunGrid(const ExperimentContext& ctx) {
       spec.world, train, resp.split(), &test, ctx.Path("lattice.png"),
       "Training lattice (thesis Fig 4.13): " + std::to_string(train.size()) + " scans at " +
           Fmt(spacing) + " m spacing x " + std::to_string(lattice.headings) +
-          " headings, coloured by responsible region (crosses: region centres); magenta: the " +
+          " headings, coloured by responsible region (crosses: region "
+          "centres); magenta: the " +
           std::to_string(test.size()) + " random test poses."));
   {
     std::vector<NamedCurve> curves;
@@ -354,7 +374,8 @@ ExperimentResult RunGrid(const ExperimentContext& ctx) {
     if (r_info.classifier) curves.push_back({"classifier", &r_info.classifier->curve});
     r.figures.push_back(FigureRef::From(
         WriteTrainingCurves(curves, "2-D networks: MSE during training", ctx.Path("mse.png")),
-        "FANN MSE over RPROP epochs of the global network, each region network and the region "
+        "FANN MSE over RPROP epochs of the global network, each region network "
+        "and the region "
         "classifier (train, and test on the random poses)."));
   }
   {
@@ -379,10 +400,10 @@ ExperimentResult RunGrid(const ExperimentContext& ctx) {
     f.series = {a, b};
     f.log_x = true;
     f.key = "bottom right";
-    r.figures.push_back(FigureRef::From(
-        io::WriteFigure(f, ctx.Path("error_cdf.png")),
-        "Cumulative distribution of the position error (m, log scale) on " +
-            std::to_string(test.size()) + " random free poses with laser noise."));
+    r.figures.push_back(
+        FigureRef::From(io::WriteFigure(f, ctx.Path("error_cdf.png")),
+                        "Cumulative distribution of the position error (m, log scale) on " +
+                            std::to_string(test.size()) + " random free poses with laser noise."));
   }
   LiveFigureOptions lf;
   lf.title = "2-D live run (" + live.path + ")";
@@ -393,8 +414,7 @@ ExperimentResult RunGrid(const ExperimentContext& ctx) {
 
   // Tables: the thesis-style network configuration, and the regions.
   std::vector<NetworkInfo> infos;
-  const std::string input = std::to_string(train.meta.laser.beams) + " ranges / " +
-                            Fmt(train.meta.laser.max_range) + " m -> [-1, 1]";
+  const std::string input = DescribeInput(resp.region_codec(0));
   infos.push_back({"global", &global.region_network(0), &g_info.regions[0],
                    global.region_codec(0).targets.Describe(), input});
   if (r_info.classifier) {
@@ -413,8 +433,8 @@ ExperimentResult RunGrid(const ExperimentContext& ctx) {
     io::ReportTable t;
     t.caption = "Responsible regions: centre, training samples (overlap " +
                 Fmt(resp.options().split.overlap_m) + " m included), test poses and errors";
-    t.header = {"region", "centre x (m)", "centre y (m)", "train", "test", "median pos (m)",
-                "median heading (deg)"};
+    t.header = {"region", "centre x (m)",   "centre y (m)",        "train",
+                "test",   "median pos (m)", "median heading (deg)"};
     std::vector<std::vector<double>> pe(resp.regions()), he(resp.regions());
     for (size_t i = 0; i < test.size(); ++i) {
       const int k = resp.split().Nearest(test.samples[i].pose.translation());
@@ -432,16 +452,19 @@ ExperimentResult RunGrid(const ExperimentContext& ctx) {
   if (save_nets) {
     global.Save(ctx.Path("nets/global"));
     resp.Save(ctx.Path("nets/responsible"));
-    r.notes.push_back("networks saved as FANN .net files in nets/global and nets/responsible "
-                      "(ResponsibleNets::Load reads them back)");
+    r.notes.push_back(
+        "networks saved as FANN .net files in nets/global and nets/responsible "
+        "(ResponsibleNets::Load reads them back)");
   }
 
   r.notes.push_back("test poses: " + std::to_string(test.size()) +
-                    " uniformly random free poses with random headings (never on the training "
+                    " uniformly random free poses with random headings (never on the "
+                    "training "
                     "lattice), single-scan estimates without a prediction; laser noise on");
-  r.notes.push_back("live: estimates use the previous estimate moved by the odometry only to "
-                    "break classifier ties (margin < " + Fmt(resp.options().tie_margin) +
-                    ") and for the confidence");
+  r.notes.push_back(
+      "live: estimates use the previous estimate moved by the odometry only to "
+      "break classifier ties (margin < " +
+      Fmt(resp.options().tie_margin) + ") and for the confidence");
   const std::string task = "task (issue 4)";
   r.targets.push_back({"/responsible/position_error_m/median", Comparison::kLessEqual, 0.10, task});
   r.targets.push_back({"/responsible/position_error_m/p95", Comparison::kLessEqual, 0.30, task});
@@ -457,8 +480,7 @@ void RegisterGrid() {
                      "2-D lattice: one global network vs responsible location networks with a "
                      "region classifier (thesis 4.1.3, Figs 4.13-4.16)",
                      RunGrid);
-  RegisterExperiment("adapt",
-                     "network update at run time after an item moved (thesis: adaptivity)",
+  RegisterExperiment("adapt", "network update at run time after an item moved (thesis: adaptivity)",
                      RunAdapt);
   RegisterExperiment("kidnap",
                      "evidential response: confidence drop and recovery when the robot is "

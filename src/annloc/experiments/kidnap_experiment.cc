@@ -30,11 +30,8 @@ ExperimentResult RunKidnap(const ExperimentContext& ctx) {
   ConfigReader cfg = ctx.Config();
   const std::string world_name = ctx.world.empty() ? "arena-items" : ctx.world;
   LatticeOptions lattice = ReadLatticeOptions(cfg.Section("lattice"), ctx.quick);
-  ResponsibleNetsOptions def;
-  def.region_net.hidden = {32};
-  def.region_net.trainer.max_epochs = ctx.quick ? 60 : 300;
-  def.classifier.trainer.max_epochs = ctx.quick ? 40 : 200;
-  def.heading_augment = 7;
+  const WorldSpec spec = io::LoadWorld(world_name);
+  const ResponsibleNetsOptions def = DefaultGridNets(spec.laser, ctx.quick, 9);
   ResponsibleNetsOptions nets_opt = ReadNetsOptions(cfg.Section("networks"), def);
   const std::string path = cfg.GetChoice("path", "loop", {"loop", "lawnmower"});
   const int kidnaps = cfg.Get("kidnaps", 3, 1, 100);
@@ -46,7 +43,6 @@ ExperimentResult RunKidnap(const ExperimentContext& ctx) {
 
   ExperimentResult r;
   r.config_used = cfg.Effective();
-  const WorldSpec spec = io::LoadWorld(world_name);
   nets_opt.seed = DeriveSeed(ctx.seed, 4);
   nets_opt.threads = ctx.threads;
   const Dataset train = CollectLattice(spec, lattice, DeriveSeed(ctx.seed, 1));
@@ -157,11 +153,10 @@ ExperimentResult RunKidnap(const ExperimentContext& ctx) {
   r.metrics["confidence_drop_ratio"] =
       median(before_v) > 0 ? median(min_v) / median(before_v) : 1.0;
   const double worst_recover = *std::max_element(recover_v.begin(), recover_v.end());
-  r.metrics["scans_to_recover_max"] = worst_recover >= 1e9 ? std::numeric_limits<double>::quiet_NaN()
-                                                           : worst_recover;
-  r.metrics["scans_to_recover_median"] = median(recover_v) >= 1e9
-                                             ? std::numeric_limits<double>::quiet_NaN()
-                                             : median(recover_v);
+  r.metrics["scans_to_recover_max"] =
+      worst_recover >= 1e9 ? std::numeric_limits<double>::quiet_NaN() : worst_recover;
+  r.metrics["scans_to_recover_median"] =
+      median(recover_v) >= 1e9 ? std::numeric_limits<double>::quiet_NaN() : median(recover_v);
   r.metrics["position_error_m"] = ToJson(Summarize(err));
   r.metrics["odometry_position_error_m"] = ToJson(Summarize(odo_err));
   r.metrics["training_time_s"] = info.wall_time_s;
@@ -173,25 +168,26 @@ ExperimentResult RunKidnap(const ExperimentContext& ctx) {
                     std::to_string(time[j]) + ", graph 1 nohead dt 2 lc rgb 'black'");
   }
   {
-    io::Figure f = io::LinePlot("Kidnapped robot: position error", "time (s)",
-                                "position error (m)", time,
-                                {{"responsible networks", err}, {"odometry", odo_err}});
+    io::Figure f = io::LinePlot("Kidnapped robot: position error", "time (s)", "position error (m)",
+                                time, {{"responsible networks", err}, {"odometry", odo_err}});
     f.extra_commands = marks;
-    r.figures.push_back(FigureRef::From(
-        io::WriteFigure(f, ctx.Path("kidnap_error.png")),
-        "Position error (m) over the spliced live run; dashed lines: kidnaps (teleports of " +
-            std::to_string(static_cast<int>(std::lround(median(jump_m)))) +
-            " m median). Odometry never recovers."));
+    r.figures.push_back(
+        FigureRef::From(io::WriteFigure(f, ctx.Path("kidnap_error.png")),
+                        "Position error (m) over the spliced live run; dashed lines: kidnaps "
+                        "(teleports of " +
+                            std::to_string(static_cast<int>(std::lround(median(jump_m)))) +
+                            " m median). Odometry never recovers."));
   }
   {
-    io::Figure f = io::LinePlot("Kidnapped robot: confidence", "time (s)", "confidence",
-                                time, {{"confidence", conf}});
+    io::Figure f = io::LinePlot("Kidnapped robot: confidence", "time (s)", "confidence", time,
+                                {{"confidence", conf}});
     f.extra_commands = marks;
     f.y_range = io::AxisRange{0.0, 1.05};
-    r.figures.push_back(FigureRef::From(
-        io::WriteFigure(f, ctx.Path("kidnap_confidence.png")),
-        "Confidence of the responsible networks' estimates (classifier probability x heading "
-        "norm x consistency with the prediction); dashed lines: kidnaps."));
+    r.figures.push_back(
+        FigureRef::From(io::WriteFigure(f, ctx.Path("kidnap_confidence.png")),
+                        "Confidence of the responsible networks' estimates (classifier "
+                        "probability x heading "
+                        "norm x consistency with the prediction); dashed lines: kidnaps."));
   }
   {
     const LiveTrace trace = MakeTrace(spec.source, path, steps, {{"responsible", &est}});
@@ -201,9 +197,10 @@ ExperimentResult RunKidnap(const ExperimentContext& ctx) {
                        "task: the confidence drops at a kidnap"});
   r.targets.push_back({"/scans_to_recover_max", Comparison::kLessEqual, 5.0,
                        "task: the estimate recovers on the next scans"});
-  r.notes.push_back("kidnap = the run continues at the drive's scan farthest from the robot; "
-                    "recovered = error below " + std::to_string(recover_m) + " m for " +
-                    std::to_string(recover_hold) + " consecutive scans");
+  r.notes.push_back(
+      "kidnap = the run continues at the drive's scan farthest from the robot; "
+      "recovered = error below " +
+      std::to_string(recover_m) + " m for " + std::to_string(recover_hold) + " consecutive scans");
   return r;
 }
 

@@ -150,9 +150,9 @@ ExperimentResult RunLineExperiment(const ExperimentContext& ctx) {
     n.trained = TrainScanNetwork(o, train, &test, "line " + n.name);
     training_time += n.trained.training_time_s;
     bytes += n.trained.network.ByteSize();
-    io::WriteFannNet(ctx.Path("line_" + std::string(n.name == "x+heading" ? "combined" : n.name) +
-                              ".net"),
-                     n.trained.network);
+    io::WriteFannNet(
+        ctx.Path("line_" + std::string(n.name == "x+heading" ? "combined" : n.name) + ".net"),
+        n.trained.network);
   }
   std::vector<NetworkPart> parts;
   for (const Net& n : nets) parts.push_back({&n.trained.network, n.codec});
@@ -254,8 +254,8 @@ ExperimentResult RunLineExperiment(const ExperimentContext& ctx) {
 
   r.targets.push_back({"/network/position_error_m/median", Comparison::kLessEqual, 0.05,
                        "task: x from one scan along the line (thesis 4.1.2)"});
-  r.targets.push_back({"/inference_us_per_scan", Comparison::kLessEqual, 20.0,
-                       "task: inference per scan"});
+  r.targets.push_back(
+      {"/inference_us_per_scan", Comparison::kLessEqual, 20.0, "task: inference per scan"});
 
   // Figures: training curves (Fig 4.9), live x / heading (Figs 4.11, 4.12),
   // errors, the path on the map.
@@ -285,25 +285,19 @@ ExperimentResult RunLineExperiment(const ExperimentContext& ctx) {
     io::Figure f = io::LinePlot("Held-out x error along the line", "true x (m)", "|x error| (m)",
                                 tx, {{"network", ex}}, io::SeriesStyle::kPoints);
     f.extra_commands.push_back("set grid");
-    r.figures.push_back(FigureRef::From(
-        io::WriteFigure(f, ctx.Path("test_x_error.png")),
-        "Absolute x error (m) of the x network on held-out random poses along the line "
-        "(continuous x and heading, y jitter, laser noise), against the true x."));
+    r.figures.push_back(FigureRef::From(io::WriteFigure(f, ctx.Path("test_x_error.png")),
+                                        "Absolute x error (m) of the x network on held-out "
+                                        "random poses along the line "
+                                        "(continuous x and heading, y jitter, laser noise), "
+                                        "against the true x."));
   }
 
   // Tables.
   {
     std::vector<NetworkInfo> infos;
     for (const Net& n : nets) {
-      std::string input = std::to_string(n.codec.beams) + " ranges / " +
-                          io::FormatNumber(n.codec.max_range) + " m -> " +
-                          (scan_scale == ScanScale::kUnit ? "[0, 1]" : "[-1, 1]");
-      if (n.codec.features == ScanFeatures::kFourierMagnitude) {
-        input += ", |DFT| terms 0.." + std::to_string(n.codec.fourier_terms - 1) +
-                 " (rotation-invariant)";
-      }
-      infos.push_back({n.name, &n.trained.network, &n.trained, n.codec.targets.Describe(),
-                       input});
+      const std::string input = DescribeInput(n.codec);
+      infos.push_back({n.name, &n.trained.network, &n.trained, n.codec.targets.Describe(), input});
     }
     TableRef t{NetworkInfoTable("ANN configuration and training values of the x-axis "
                                 "networks (thesis Table 4.3)",
@@ -317,9 +311,10 @@ ExperimentResult RunLineExperiment(const ExperimentContext& ctx) {
   {
     io::ReportTable t;
     t.caption = "Errors along the line: held-out poses and the live run";
-    t.header = {"source", "x median (m)", "x p95 (m)", "x max (m)", "heading median (deg)",
-                "heading p95 (deg)"};
-    t.rows.push_back({"network (held-out)", Num3(r.metrics["network"]["position_error_m"]["median"]),
+    t.header = {"source",    "x median (m)",         "x p95 (m)",
+                "x max (m)", "heading median (deg)", "heading p95 (deg)"};
+    t.rows.push_back({"network (held-out)",
+                      Num3(r.metrics["network"]["position_error_m"]["median"]),
                       Num3(r.metrics["network"]["position_error_m"]["p95"]),
                       Num3(r.metrics["network"]["position_error_m"]["max"]),
                       Num3(r.metrics["network"]["heading_error_deg"]["median"]),
@@ -334,8 +329,8 @@ ExperimentResult RunLineExperiment(const ExperimentContext& ctx) {
     r.tables.push_back({t, {}});
   }
   r.notes.push_back("The line is y = " + io::FormatNumber(std::round(line_y * 1000) / 1000) +
-                    " m from x = " + io::FormatNumber(std::round(x_min * 1000) / 1000) +
-                    " to " + io::FormatNumber(std::round(x_max * 1000) / 1000) +
+                    " m from x = " + io::FormatNumber(std::round(x_min * 1000) / 1000) + " to " +
+                    io::FormatNumber(std::round(x_max * 1000) / 1000) +
                     " m (the `line` path's row). Training: " + std::to_string(points) +
                     " points x " + std::to_string(headings) + " headings plus " +
                     std::to_string(extra_random) +
@@ -344,16 +339,24 @@ ExperimentResult RunLineExperiment(const ExperimentContext& ctx) {
                     io::FormatNumber(y_jitter) + " m), with laser noise.");
   if (!combined && x_features == ScanFeatures::kFourierMagnitude) {
     r.notes.push_back(
-        "Beyond the thesis: the x network reads the magnitudes of the scan's discrete Fourier "
-        "transform (" + std::to_string(nets[0].codec.fourier_terms) +
-        " terms) instead of the raw ranges. For a 360-degree laser turning the robot shifts "
-        "the scan circularly, which leaves these magnitudes unchanged, so the x network need "
-        "not learn to ignore the heading (x_features: ranges gives the thesis' input).");
+        "Beyond the thesis: the x network reads the magnitudes of the scan's "
+        "discrete Fourier "
+        "transform (" +
+        std::to_string(nets[0].codec.fourier_terms) +
+        " terms) instead of the raw ranges. For a 360-degree laser turning the "
+        "robot shifts "
+        "the scan circularly, which leaves these magnitudes unchanged, so the "
+        "x network need "
+        "not learn to ignore the heading (x_features: ranges gives the thesis' "
+        "input).");
   }
   r.notes.push_back(
-      "position_error_m is the |x error| (the networks estimate x only); odometry's is its "
-      "|x error| during the live run. The ekf estimator fuses odometry with the networks "
-      "(NetworkPoseSource; y is left to odometry through a huge measurement variance).");
+      "position_error_m is the |x error| (the networks estimate x only); "
+      "odometry's is its "
+      "|x error| during the live run. The ekf estimator fuses odometry with "
+      "the networks "
+      "(NetworkPoseSource; y is left to odometry through a huge measurement "
+      "variance).");
   if (!live.completed) {
     r.notes.push_back("The live run ended at its duration before the path was complete.");
   }

@@ -126,11 +126,18 @@ void SoftmaxInPlace(std::vector<double>& v) {
 }
 
 nlohmann::json CodecJson(const ScanNetCodec& c) {
-  return {{"min", {c.positions.min.x(), c.positions.min.y()}},
-          {"max", {c.positions.max.x(), c.positions.max.y()}},
-          {"max_range", c.max_range},
-          {"beams", c.beams},
-          {"scan_scale", c.scan_scale == ScanScale::kSymmetric ? "symmetric" : "unit"}};
+  nlohmann::json j = {{"min", {c.positions.min.x(), c.positions.min.y()}},
+                      {"max", {c.positions.max.x(), c.positions.max.y()}},
+                      {"max_range", c.max_range},
+                      {"beams", c.beams},
+                      {"scan_scale", c.scan_scale == ScanScale::kSymmetric ? "symmetric" : "unit"},
+                      {"features", std::string(ScanFeaturesName(c.features))},
+                      {"fourier_terms", c.fourier_terms}};
+  if (!c.input_mean.empty()) {
+    j["input_mean"] = c.input_mean;
+    j["input_inv_std"] = c.input_inv_std;
+  }
+  return j;
 }
 
 }  // namespace
@@ -223,6 +230,10 @@ void ResponsibleNetsOptions::Validate() const {
           "classifier.output_activation: must be SOFTMAX");
   Require(std::isfinite(tie_margin) && tie_margin >= 0 && tie_margin <= 1,
           "tie_margin: must be in [0, 1]");
+  Require(max_alternatives >= 0 && max_alternatives <= 63, "max_alternatives: must be in [0, 63]");
+  Require(std::isfinite(min_alternative_probability) && min_alternative_probability >= 0 &&
+              min_alternative_probability <= 1,
+          "min_alternative_probability: must be in [0, 1]");
   Require(std::isfinite(consistency_stddev_m) && consistency_stddev_m > 0,
           "consistency_stddev_m: must be > 0");
   Require(threads >= 1 && threads <= 256, "threads: must be in [1, 256]");
@@ -240,8 +251,9 @@ void OnlineLearningOptions::Validate() const {
 // ---------------------------------------------------------------------------
 // Decoding
 
-Pose2D DecodePose(const ScanNetCodec& codec, std::span<const float> out, double* heading_norm) {
-  const ScanNetOutput o = codec.Decode(out);
+Pose2D DecodePose(const ScanNetCodec& codec, std::span<const float> out, double* heading_norm,
+                  double reference) {
+  const ScanNetOutput o = codec.Decode(out, reference);
   if (heading_norm) *heading_norm = o.heading_norm.value_or(1.0);
   return {o.x.value_or(0.0), o.y.value_or(0.0), o.theta.value_or(0.0)};
 }
@@ -254,9 +266,9 @@ namespace {
 // The training set with heading_augment circularly shifted copies per scan.
 Dataset AugmentHeadings(const Dataset& in, int copies) {
   const LaserOptions& l = in.meta.laser;
-  Require(std::abs(l.fov - 2 * kPi) < 1e-9 && std::abs(l.mount.x) < 1e-9 &&
-              std::abs(l.mount.y) < 1e-9,
-          "heading_augment: needs a 360-degree laser mounted at the robot centre");
+  Require(
+      std::abs(l.fov - 2 * kPi) < 1e-9 && std::abs(l.mount.x) < 1e-9 && std::abs(l.mount.y) < 1e-9,
+      "heading_augment: needs a 360-degree laser mounted at the robot centre");
   Dataset out;
   out.meta = in.meta;
   out.samples.reserve(in.size() * (copies + 1));
@@ -264,7 +276,8 @@ Dataset AugmentHeadings(const Dataset& in, int copies) {
     out.samples.push_back(s);
     const int n = static_cast<int>(s.ranges.size());
     for (int a = 1; a <= copies; ++a) {
-      const int shift = static_cast<int>(std::lround(static_cast<double>(a) * n / (copies + 1))) % n;
+      const int shift =
+          static_cast<int>(std::lround(static_cast<double>(a) * n / (copies + 1))) % n;
       Sample c = s;
       for (int i = 0; i < n; ++i) c.ranges[i] = s.ranges[(i + shift) % n];
       c.pose.theta = NormalizeAngle(s.pose.theta + shift * l.angle_increment());
@@ -278,8 +291,7 @@ Dataset AugmentHeadings(const Dataset& in, int copies) {
 
 ResponsibleNets ResponsibleNets::Train(const Dataset& train_in,
                                        const ResponsibleNetsOptions& options,
-                                       const Dataset* validation,
-                                       ResponsibleNetsTraining* info) {
+                                       const Dataset* validation, ResponsibleNetsTraining* info) {
   options.Validate();
   Require(train_in.size() > 0, "responsible nets: empty training set");
   Dataset augmented;
@@ -310,11 +322,18 @@ ResponsibleNets ResponsibleNets::Train(const Dataset& train_in,
   TargetSpec spec;
   spec.x = spec.y = true;
   spec.heading = options.heading;
-  const ScanNetCodec base = ScanNetCodec::ForDataset(train.meta, spec);
+  if (options.features == ScanFeatures::kAlignedFourier) {
+    const LaserOptions& l = train.meta.laser;
+    Require(std::abs(l.fov - 2 * kPi) < 1e-9,
+            "responsible nets: aligned features need a 360-degree laser");
+  }
+  ScanNetCodec base = ScanNetCodec::ForDataset(train.meta, spec, ScanScale::kSymmetric,
+                                               options.features, options.fourier_terms);
+  if (options.standardize) base.FitStandardization(train);
   nets.region_codecs_.assign(k_regions, base);
   for (int k = 0; k < k_regions; ++k) {
-    Require(!members[k].empty(), "responsible nets: region " + std::to_string(k) +
-                                     " has no training samples");
+    Require(!members[k].empty(),
+            "responsible nets: region " + std::to_string(k) + " has no training samples");
     Eigen::Vector2d lo = pts[members[k][0]], hi = lo;
     for (size_t i : members[k]) {
       lo = lo.cwiseMin(pts[i]);
@@ -369,8 +388,8 @@ ResponsibleNets ResponsibleNets::Train(const Dataset& train_in,
     ScanNetOptions o = options.region_net;
     o.seed = DeriveSeed(options.seed, static_cast<uint64_t>(k) + 1);
     o.trainer.threads = 1;
-    out.regions[k] = TrainScanNetwork(o, data, vdata.size() ? &vdata : nullptr,
-                                      "region " + std::to_string(k));
+    out.regions[k] =
+        TrainScanNetwork(o, data, vdata.size() ? &vdata : nullptr, "region " + std::to_string(k));
   });
   out.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
@@ -411,9 +430,9 @@ Pose2D ResponsibleNets::RegionEstimate(int k, std::span<const float> ranges,
                                        double* heading_norm) const {
   const ScanNetCodec& codec = region_codecs_.at(k);
   std::vector<float> in(codec.num_inputs()), out(codec.num_outputs());
-  codec.EncodeInput(ranges, in);
+  const double reference = codec.EncodeInput(ranges, in);
   region_nets_[k].Run(in, out);
-  return DecodePose(codec, out, heading_norm);
+  return DecodePose(codec, out, heading_norm, reference);
 }
 
 ResponsibleEstimate ResponsibleNets::Estimate(std::span<const float> ranges,
@@ -425,9 +444,8 @@ ResponsibleEstimate ResponsibleNets::Estimate(std::span<const float> ranges,
   const std::vector<double> p = RegionProbabilities(ranges);
   std::vector<int> order(p.size());
   std::iota(order.begin(), order.end(), 0);
-  std::sort(order.begin(), order.end(), [&](int a, int b) {
-    return p[a] > p[b] || (p[a] == p[b] && a < b);
-  });
+  std::sort(order.begin(), order.end(),
+            [&](int a, int b) { return p[a] > p[b] || (p[a] == p[b] && a < b); });
   ResponsibleEstimate e;
   e.classified_region = order[0];
   e.margin = p.size() > 1 ? p[order[0]] - p[order[1]] : 1.0;
@@ -441,12 +459,35 @@ ResponsibleEstimate ResponsibleNets::Estimate(std::span<const float> ranges,
   double hn = 1.0;
   e.region = order[0];
   e.pose = RegionEstimate(e.region, ranges, &hn);
+  // Self-consistency: a region network that places the robot outside its
+  // own region (overlap included) was probably asked the wrong question.
+  // The next regions by probability (at most max_alternatives of them,
+  // each with probability >= min_alternative_probability) answer in turn;
+  // the first whose estimate lies in its region wins.
+  auto inside = [&](int k, const Pose2D& pose) {
+    const std::vector<int> m = split_.Members(pose.translation(), options_.split.overlap_m);
+    return std::find(m.begin(), m.end(), k) != m.end();
+  };
+  if (!inside(e.region, e.pose)) {
+    for (size_t r = 1; r < order.size() && static_cast<int>(r) <= options_.max_alternatives &&
+                       p[order[r]] >= options_.min_alternative_probability;
+         ++r) {
+      double hn_r = 1.0;
+      const Pose2D cand = RegionEstimate(order[r], ranges, &hn_r);
+      if (inside(order[r], cand)) {
+        e.pose = cand;
+        e.region = order[r];
+        hn = hn_r;
+        e.self_checked = true;
+        break;
+      }
+    }
+  }
   if (predicted && e.margin < options_.tie_margin) {
     // Every region close to the best competes; the nearest to the
     // prediction wins.
     double best_d = Distance(e.pose, *predicted);
-    for (size_t r = 1; r < order.size() && p[order[0]] - p[order[r]] < options_.tie_margin;
-         ++r) {
+    for (size_t r = 1; r < order.size() && p[order[0]] - p[order[r]] < options_.tie_margin; ++r) {
       double hn_r = 1.0;
       const Pose2D cand = RegionEstimate(order[r], ranges, &hn_r);
       const double d = Distance(cand, *predicted);
@@ -485,6 +526,8 @@ void ResponsibleNets::Save(const std::filesystem::path& dir) const {
   j["version"] = kFormatVersion;
   j["heading"] = std::string(HeadingEncodingName(options_.heading));
   j["tie_margin"] = options_.tie_margin;
+  j["max_alternatives"] = options_.max_alternatives;
+  j["min_alternative_probability"] = options_.min_alternative_probability;
   j["consistency_stddev_m"] = options_.consistency_stddev_m;
   j["overlap_m"] = options_.split.overlap_m;
   j["method"] = options_.split.method;
@@ -516,6 +559,8 @@ ResponsibleNets ResponsibleNets::Load(const std::filesystem::path& dir) {
             where + "unsupported version " + j.at("version").dump());
     nets.options_.heading = HeadingEncodingFromName(j.at("heading").get<std::string>(), where);
     nets.options_.tie_margin = j.at("tie_margin").get<double>();
+    nets.options_.max_alternatives = j.value("max_alternatives", 0);
+    nets.options_.min_alternative_probability = j.value("min_alternative_probability", 0.02);
     nets.options_.consistency_stddev_m = j.at("consistency_stddev_m").get<double>();
     nets.options_.split.overlap_m = j.at("overlap_m").get<double>();
     nets.options_.split.method = j.at("method").get<std::string>();
@@ -540,6 +585,16 @@ ResponsibleNets ResponsibleNets::Load(const std::filesystem::path& dir) {
       c.scan_scale = scale == "symmetric" ? ScanScale::kSymmetric : ScanScale::kUnit;
       Require(c.max_range > 0 && c.beams >= 1 && (c.positions.max - c.positions.min).minCoeff() > 0,
               where + "region " + std::to_string(k) + ": bad box, range or beams");
+      c.SetFeatures(ScanFeaturesFromName(r.value("features", std::string("ranges")),
+                                         where + "region " + std::to_string(k) + ": "),
+                    r.value("fourier_terms", 32));
+      if (r.contains("input_mean")) {
+        c.input_mean = r.at("input_mean").get<std::vector<float>>();
+        c.input_inv_std = r.at("input_inv_std").get<std::vector<float>>();
+        Require(static_cast<int>(c.input_mean.size()) == c.num_inputs() &&
+                    c.input_inv_std.size() == c.input_mean.size(),
+                where + "region " + std::to_string(k) + ": standardisation has the wrong size");
+      }
       Require(k == 0 || c.beams == nets.region_codecs_[0].beams,
               where + "regions disagree on the number of beams");
       nets.split_.centers.emplace_back(r.at("center").at(0).get<double>(),
@@ -547,16 +602,19 @@ ResponsibleNets ResponsibleNets::Load(const std::filesystem::path& dir) {
       nn::Network net = io::ReadFannNet(dir / r.at("network").get<std::string>());
       c.CheckNetwork(net, (dir / r.at("network").get<std::string>()).string());
       nets.region_nets_.push_back(std::move(net));
+      nets.options_.features = c.features;
+      nets.options_.fourier_terms = c.fourier_terms;
+      nets.options_.standardize = !c.input_mean.empty();
       nets.region_codecs_.push_back(c);
     }
     if (rs.size() > 1) {
       const std::filesystem::path cp = dir / j.at("classifier").get<std::string>();
       nets.classifier_ = io::ReadFannNet(cp);
-      Require(nets.classifier_.num_inputs() == nets.region_codecs_[0].beams &&
+      Require(nets.classifier_.num_inputs() == nets.region_codecs_[0].num_inputs() &&
                   nets.classifier_.num_outputs() == static_cast<int>(rs.size()),
               cp.string() + ": classifier has " + std::to_string(nets.classifier_.num_inputs()) +
                   " inputs and " + std::to_string(nets.classifier_.num_outputs()) +
-                  " outputs, expected " + std::to_string(nets.region_codecs_[0].beams) +
+                  " outputs, expected " + std::to_string(nets.region_codecs_[0].num_inputs()) +
                   " and " + std::to_string(rs.size()));
     }
   } catch (const nlohmann::json::exception& e) {
@@ -624,7 +682,8 @@ void OnlineLearner::Add(Buffer& b, std::span<const float> in, std::span<const fl
 void OnlineLearner::Step(int index) {
   Buffer& b = buffers_[index];
   nn::TrainData data = b.recent;
-  for (size_t i = 0; i < b.reservoir.size(); ++i) data.Add(b.reservoir.input(i), b.reservoir.output(i));
+  for (size_t i = 0; i < b.reservoir.size(); ++i)
+    data.Add(b.reservoir.input(i), b.reservoir.output(i));
   nn::Trainer& t = *trainers_[index];
   for (int s = 0; s < options_.steps_per_scan; ++s) t.TrainEpoch(data);
   if (index < nets_.regions()) {
@@ -645,10 +704,10 @@ void OnlineLearner::Learn(std::span<const float> ranges, const Pose2D& truth) {
   const int k_regions = nets_.regions();
   const ScanNetCodec& c0 = nets_.region_codec(0);
   std::vector<float> in(c0.num_inputs());
-  c0.EncodeInput(ranges, in);
+  const double reference = c0.EncodeInput(ranges, in);
   for (int k : nets_.split().Members(truth.translation(), nets_.options().split.overlap_m)) {
     std::vector<float> out(nets_.region_codec(k).num_outputs());
-    nets_.region_codec(k).EncodeTarget(truth, -1, out);
+    nets_.region_codec(k).EncodeTarget(truth, -1, out, reference);
     Add(buffers_[k], in, out);
   }
   if (trainers_[k_regions]) {

@@ -25,9 +25,10 @@
 //
 //   ResponsibleNetsOptions opt;  opt.split.regions = 4;
 //   ResponsibleNetsTraining info;
-//   ResponsibleNets nets = ResponsibleNets::Train(dataset, opt, &validation, &info);
-//   ResponsibleEstimate e = nets.Estimate(scan.ranges, predicted_pose);
-//   nets.Save("out/nets");  ResponsibleNets again = ResponsibleNets::Load("out/nets");
+//   ResponsibleNets nets = ResponsibleNets::Train(dataset, opt, &validation,
+//   &info); ResponsibleEstimate e = nets.Estimate(scan.ranges, predicted_pose);
+//   nets.Save("out/nets");  ResponsibleNets again =
+//   ResponsibleNets::Load("out/nets");
 //
 // On disk (Save/Load): <dir>/responsible.json (regions, codecs, options),
 // <dir>/classifier.net (FANN_FLO_2.1; its output layer is LINEAR and holds
@@ -118,6 +119,15 @@ struct ResponsibleNetsOptions {
     return o;
   }();
   HeadingEncoding heading = HeadingEncoding::kSinCos;
+  // What every network (classifier and regions) reads of a scan; see
+  // ScanFeatures. kAlignedFourier makes the inputs independent of the
+  // heading and the heading outputs a function of the position, which is
+  // what lets small networks reach centimetres on a 2-D lattice.
+  ScanFeatures features = ScanFeatures::kRanges;
+  int fourier_terms = 32;  // Fourier features, [2, beams / 2 + 1]
+  // Standardise every input column on the training set (ScanNetCodec::
+  // FitStandardization; stored with the networks).
+  bool standardize = false;
   // Extra copies of every training scan at other headings (>= 0, <= 359):
   // for a 360-degree laser at the robot centre a turn of the robot by s beam
   // steps is exactly a circular shift of the scan (new[i] = old[i + s]), so
@@ -129,6 +139,12 @@ struct ResponsibleNetsOptions {
   // Classifier margin (top-1 minus top-2 probability, [0, 1]) below which
   // the predicted pose breaks the tie.
   double tie_margin = 0.3;
+  // Self-consistency check of an answer (see Estimate): how many other
+  // regions may answer when the chosen network places the robot outside
+  // its own region ([0, 63]; 0 = off), and the least classifier probability
+  // ([0, 1]) such a region needs.
+  int max_alternatives = 2;
+  double min_alternative_probability = 0.02;
   // s of the consistency term of the confidence (m, > 0).
   double consistency_stddev_m = 0.5;
   // Root seed of the networks' initialisation.
@@ -142,15 +158,16 @@ struct ResponsibleNetsOptions {
 
 // One answer.
 struct ResponsibleEstimate {
-  Pose2D pose;                  // map frame (m, rad)
-  int region = 0;               // the network that answered
-  int classified_region = 0;    // the classifier's argmax
-  double probability = 1.0;     // classifier probability of 'region'
-  double margin = 1.0;          // top-1 minus top-2 probability (1 for K = 1)
-  double heading_norm = 1.0;    // |(sin, cos)| (1 for a single heading output)
-  double consistency = 1.0;     // exp(-d^2 / 2 s^2), 1 without a prediction
-  double confidence = 1.0;      // product of the three, [0, 1]
-  bool tie_broken = false;      // the prediction chose the region
+  Pose2D pose;                // map frame (m, rad)
+  int region = 0;             // the network that answered
+  int classified_region = 0;  // the classifier's argmax
+  double probability = 1.0;   // classifier probability of 'region'
+  double margin = 1.0;        // top-1 minus top-2 probability (1 for K = 1)
+  double heading_norm = 1.0;  // |(sin, cos)| (1 for a single heading output)
+  double consistency = 1.0;   // exp(-d^2 / 2 s^2), 1 without a prediction
+  double confidence = 1.0;    // product of the three, [0, 1]
+  bool tie_broken = false;    // the prediction chose the region
+  bool self_checked = false;  // the top region placed the robot outside itself
 };
 
 // What training produced, for the tables and curves.
@@ -159,8 +176,8 @@ struct ResponsibleNetsTraining {
   std::vector<TrainedScanNet> regions;       // networks are moved out (empty)
   std::vector<size_t> region_train_sizes;    // samples per region (overlap included)
   std::vector<size_t> region_test_sizes;
-  double wall_time_s = 0.0;                  // all trainings, parallel wall time
-  double cpu_time_s = 0.0;                   // sum of the trainings' times
+  double wall_time_s = 0.0;  // all trainings, parallel wall time
+  double cpu_time_s = 0.0;   // sum of the trainings' times
 };
 
 class ResponsibleNets {
@@ -214,9 +231,10 @@ class ResponsibleNets {
   std::vector<ScanNetCodec> region_codecs_;
 };
 
-// Heading-and-position network output decoded with a codec into a pose.
+// Heading-and-position network output decoded with a codec into a pose
+// ('reference': the scan's reference angle, ScanNetCodec::EncodeInput).
 Pose2D DecodePose(const ScanNetCodec& codec, std::span<const float> out,
-                  double* heading_norm = nullptr);
+                  double* heading_norm = nullptr, double reference = 0.0);
 
 // ---------------------------------------------------------------------------
 // Run-time learning (thesis section 1.2, "adaptivity"; the network update at
@@ -224,7 +242,7 @@ Pose2D DecodePose(const ScanNetCodec& codec, std::span<const float> out,
 
 struct OnlineLearningOptions {
   // Samples kept per network: the most recent ones ...
-  int recent = 32;          // [1, 100000]
+  int recent = 32;  // [1, 100000]
   // ... plus a uniform reservoir (Vitter's algorithm R) of all seen (>= 0).
   int reservoir = 64;
   // Training epochs over the buffer after each labelled scan, [1, 1000].

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <set>
@@ -205,23 +206,86 @@ TEST(ResponsibleNetsTest, PicksTheRightRegionAndBeatsASingleNetwork) {
   EXPECT_LT(er, es) << "responsible " << er << " m, single " << es << " m";
 }
 
-// DISABLED until issue 4 is fixed (measured: region accuracy 0.54, median
-// 1.19 m): the raw-range networks do not yet generalise across heading.
-TEST(ResponsibleNetsTest, DISABLED_ReachesTheAccuracyTarget) {
+ResponsibleNetsOptions AlignedOptions(int regions, int epochs) {
+  ResponsibleNetsOptions o = SmallOptions(regions, epochs);
+  o.features = ScanFeatures::kAlignedFourier;
+  o.fourier_terms = 8;
+  o.standardize = true;
+  o.region_net.hidden = {24};
+  o.classifier.hidden = {16};
+  return o;
+}
+
+// Aligned features make the networks' job a function of the position only:
+// a lattice with two headings per point answers for random poses with any
+// heading. Fixed seeds; the bounds leave about 2x over what the seeds give.
+TEST(ResponsibleNetsTest, AlignedFeaturesGeneraliseToUnseenPosesAndHeadings) {
   const WorldSpec spec = TinyWorld();
-  const Dataset train = Lattice(spec, 0.4, 4, 5);
-  const Dataset test = RandomPoses(spec, 80, 9);
-  ResponsibleNetsOptions ro = SmallOptions(4, 150);
-  ro.heading_augment = 5;
-  const ResponsibleNets resp = ResponsibleNets::Train(train, ro);
+  const Dataset train = Lattice(spec, 0.2, 2, 5);
+  const Dataset test = RandomPoses(spec, 150, 9);
+  const ResponsibleNets resp = ResponsibleNets::Train(train, AlignedOptions(4, 400));
+  std::vector<double> pos, head;
   size_t right = 0;
   for (const Sample& s : test.samples) {
-    if (resp.Estimate(s.ranges).classified_region == resp.split().Nearest(s.pose.translation())) {
-      ++right;
-    }
+    const ResponsibleEstimate e = resp.Estimate(s.ranges);
+    pos.push_back(Distance(e.pose, s.pose));
+    head.push_back(std::abs(RadToDeg(AngleDiff(e.pose.theta, s.pose.theta))));
+    if (e.classified_region == resp.split().Nearest(s.pose.translation())) ++right;
   }
-  EXPECT_GE(static_cast<double>(right) / test.size(), 0.6);
-  EXPECT_LT(MedianPositionError(resp, test), 0.6);
+  const ErrorStats p = Summarize(pos), h = Summarize(head);
+  std::printf(
+      "aligned: region accuracy %.3f, position median %.3f m p95 %.3f m, "
+      "heading median %.2f deg p95 %.2f deg\n",
+      static_cast<double>(right) / test.size(), p.median, p.p95, h.median, h.p95);
+  // Seeds 5 / 9 / 7 gave 0.947, 0.090 m and 3.0 deg (72 beams, 5 deg apart).
+  EXPECT_GE(static_cast<double>(right) / test.size(), 0.85);
+  EXPECT_LT(p.median, 0.2);
+  EXPECT_LT(h.median, 6.0);
+  // Self-consistency: whenever another region answered because the top
+  // region's network placed the robot outside its region, the answer lies
+  // inside the region that gave it.
+  int checked = 0;
+  for (const Sample& s : test.samples) {
+    const ResponsibleEstimate e = resp.Estimate(s.ranges);
+    if (!e.self_checked) continue;
+    ++checked;
+    EXPECT_NE(e.region, e.classified_region);
+    const std::vector<int> m =
+        resp.split().Members(e.pose.translation(), resp.options().split.overlap_m);
+    EXPECT_NE(std::find(m.begin(), m.end(), e.region), m.end());
+  }
+  std::printf("self-checked answers: %d of %zu\n", checked, test.size());
+  // The same networks on raw ranges, trained on the same two headings per
+  // point, cannot know the heading of an unseen pose.
+  ResponsibleNetsOptions raw = SmallOptions(4, 400);
+  raw.region_net.hidden = {24};
+  raw.classifier.hidden = {16};
+  const ResponsibleNets r2 = ResponsibleNets::Train(train, raw);
+  const double raw_median = MedianPositionError(r2, test);
+  std::printf("raw ranges: position median %.3f m\n", raw_median);
+  EXPECT_GT(raw_median, 2 * p.median);
+}
+
+TEST(ResponsibleNetsTest, AlignedNetworksSaveAndLoadWithTheirStandardization) {
+  const WorldSpec spec = TinyWorld();
+  const Dataset train = Lattice(spec, 0.5, 2, 5);
+  const ResponsibleNets nets = ResponsibleNets::Train(train, AlignedOptions(3, 30));
+  const fs::path dir =
+      fs::temp_directory_path() / ("annloc_responsible_aligned_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  nets.Save(dir);
+  const ResponsibleNets back = ResponsibleNets::Load(dir);
+  EXPECT_EQ(back.options().features, ScanFeatures::kAlignedFourier);
+  EXPECT_TRUE(back.options().standardize);
+  EXPECT_EQ(back.region_codec(0).input_mean, nets.region_codec(0).input_mean);
+  for (size_t i = 0; i < train.size(); i += 5) {
+    const ResponsibleEstimate a = nets.Estimate(train.samples[i].ranges);
+    const ResponsibleEstimate b = back.Estimate(train.samples[i].ranges);
+    EXPECT_EQ(a.region, b.region);
+    EXPECT_NEAR(a.pose.x, b.pose.x, 1e-5);
+    EXPECT_NEAR(a.pose.theta, b.pose.theta, 1e-5);
+  }
+  fs::remove_all(dir);
 }
 
 TEST(ResponsibleNetsTest, PredictionBreaksTiesAndScoresConsistency) {
@@ -256,8 +320,8 @@ TEST(ResponsibleNetsTest, SaveLoadRoundTripsAsFannFiles) {
   const WorldSpec spec = TinyWorld();
   const Dataset train = Lattice(spec, 0.5, 2, 5);
   const ResponsibleNets nets = ResponsibleNets::Train(train, SmallOptions(3, 20));
-  const fs::path dir = fs::temp_directory_path() /
-                       ("annloc_responsible_test_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("annloc_responsible_test_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   nets.Save(dir);
   EXPECT_TRUE(fs::exists(dir / "classifier.net"));

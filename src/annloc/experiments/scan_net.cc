@@ -12,6 +12,7 @@
 #include "annloc/common/error.h"
 #include "annloc/common/progress.h"
 #include "annloc/experiments/metrics.h"
+#include "annloc/io/report.h"
 #include "annloc/sensor/ray_caster.h"
 
 namespace annloc {
@@ -32,8 +33,7 @@ HeadingEncoding HeadingEncodingFromName(const std::string& name, const std::stri
 int HeadingOutputs(HeadingEncoding e) { return e == HeadingEncoding::kSinCos ? 2 : 1; }
 
 void EncodeHeading(double theta, HeadingEncoding e, std::span<float> out) {
-  Require(static_cast<int>(out.size()) == HeadingOutputs(e),
-          "EncodeHeading: wrong output size");
+  Require(static_cast<int>(out.size()) == HeadingOutputs(e), "EncodeHeading: wrong output size");
   const double t = NormalizeAngle(theta);
   if (e == HeadingEncoding::kSinCos) {
     out[0] = static_cast<float>(std::sin(t));
@@ -44,8 +44,7 @@ void EncodeHeading(double theta, HeadingEncoding e, std::span<float> out) {
 }
 
 double DecodeHeading(std::span<const float> out, HeadingEncoding e) {
-  Require(static_cast<int>(out.size()) == HeadingOutputs(e),
-          "DecodeHeading: wrong output size");
+  Require(static_cast<int>(out.size()) == HeadingOutputs(e), "DecodeHeading: wrong output size");
   if (e == HeadingEncoding::kSinCos) {
     if (out[0] == 0.0f && out[1] == 0.0f) return 0.0;
     return NormalizeAngle(std::atan2(static_cast<double>(out[0]), static_cast<double>(out[1])));
@@ -75,8 +74,8 @@ PositionScaler PositionScaler::FromWorld(const World& world) {
   const Pose2D& o = g.origin();
   Eigen::Vector2d lo(std::numeric_limits<double>::max(), std::numeric_limits<double>::max());
   Eigen::Vector2d hi = -lo;
-  for (const Eigen::Vector2d& c : {Eigen::Vector2d(0, 0), Eigen::Vector2d(size.x(), 0),
-                                   Eigen::Vector2d(0, size.y()), size}) {
+  for (const Eigen::Vector2d& c :
+       {Eigen::Vector2d(0, 0), Eigen::Vector2d(size.x(), 0), Eigen::Vector2d(0, size.y()), size}) {
     const Eigen::Vector2d p = o * c;
     lo = lo.cwiseMin(p);
     hi = hi.cwiseMax(p);
@@ -115,13 +114,23 @@ std::string TargetSpec::Describe() const {
 }
 
 std::string_view ScanFeaturesName(ScanFeatures f) {
-  return f == ScanFeatures::kRanges ? "ranges" : "fourier";
+  switch (f) {
+    case ScanFeatures::kRanges:
+      return "ranges";
+    case ScanFeatures::kFourierMagnitude:
+      return "fourier";
+    case ScanFeatures::kAlignedFourier:
+      return "aligned";
+  }
+  return "ranges";
 }
 
 ScanFeatures ScanFeaturesFromName(const std::string& name, const std::string& where) {
   if (name == "ranges") return ScanFeatures::kRanges;
   if (name == "fourier") return ScanFeatures::kFourierMagnitude;
-  throw InputError(where + "'" + name + "' is not a scan feature set (valid: ranges, fourier)");
+  if (name == "aligned") return ScanFeatures::kAlignedFourier;
+  throw InputError(where + "'" + name +
+                   "' is not a scan feature set (valid: ranges, fourier, aligned)");
 }
 
 namespace {
@@ -143,16 +152,34 @@ void ScanNetCodec::SetFeatures(ScanFeatures f, int terms) {
   features = f;
   fourier_terms = terms;
   dft_table.reset();
+  input_mean.clear();
+  input_inv_std.clear();
   if (f == ScanFeatures::kFourierMagnitude) {
     Require(terms >= 1 && terms <= beams / 2 + 1,
             "scan net: 'fourier_terms' must be in [1, beams / 2 + 1]");
     dft_table = MakeDftTable(beams, terms);
+  } else if (f == ScanFeatures::kAlignedFourier) {
+    Require(terms >= 2 && terms <= beams / 2 + 1,
+            "scan net: 'fourier_terms' must be in [2, beams / 2 + 1] for "
+            "aligned features");
+    dft_table = MakeDftTable(beams, terms);
   }
 }
 
+int ScanNetCodec::num_inputs() const {
+  switch (features) {
+    case ScanFeatures::kRanges:
+      return beams;
+    case ScanFeatures::kFourierMagnitude:
+      return fourier_terms;
+    case ScanFeatures::kAlignedFourier:
+      return 2 * fourier_terms - 2;
+  }
+  return beams;
+}
+
 ScanNetCodec ScanNetCodec::ForDataset(const DatasetMeta& meta, const TargetSpec& targets,
-                                      ScanScale scale, ScanFeatures features,
-                                      int fourier_terms) {
+                                      ScanScale scale, ScanFeatures features, int fourier_terms) {
   targets.Validate();
   ScanNetCodec c;
   c.targets = targets;
@@ -195,38 +222,100 @@ std::vector<std::string> ScanNetCodec::OutputNames(const std::vector<std::string
   return n;
 }
 
-void ScanNetCodec::EncodeInput(std::span<const float> ranges, std::span<float> out) const {
+double ScanNetCodec::EncodeInput(std::span<const float> ranges, std::span<float> out) const {
+  double reference = 0.0;
   if (features == ScanFeatures::kRanges) {
     NormalizeScan(ranges, max_range, out, scan_scale);
-    return;
+  } else {
+    Require(
+        static_cast<int>(ranges.size()) == beams && static_cast<int>(out.size()) == num_inputs(),
+        "scan net: EncodeInput sizes do not match the codec");
+    thread_local std::vector<float> norm;
+    norm.resize(ranges.size());
+    NormalizeScan(ranges, max_range, norm, scan_scale);
+    std::shared_ptr<const std::vector<float>> table = dft_table;
+    if (!table) table = MakeDftTable(beams, fourier_terms);
+    thread_local std::vector<float> prod;
+    prod.resize(2 * static_cast<size_t>(fourier_terms));
+    const Eigen::Map<const nn::MatrixRM> dft(table->data(), 2 * fourier_terms, beams);
+    Eigen::Map<Eigen::VectorXf>(prod.data(), 2 * fourier_terms).noalias() =
+        dft * Eigen::Map<const Eigen::VectorXf>(norm.data(), beams);
+    const double inv_n = 1.0 / static_cast<double>(beams);
+    if (features == ScanFeatures::kFourierMagnitude) {
+      for (int k = 0; k < fourier_terms; ++k) {
+        const double re = prod[2 * k], im = prod[2 * k + 1];
+        out[k] = static_cast<float>(k == 0 ? re * inv_n : 2.0 * std::hypot(re, im) * inv_n);
+      }
+    } else {
+      // G_k = (2 / N) F_k exp(-i k psi), psi = arg F_1.
+      reference = std::atan2(static_cast<double>(prod[3]), static_cast<double>(prod[2]));
+      out[0] = static_cast<float>(prod[0] * inv_n);
+      out[1] = static_cast<float>(2.0 * std::hypot(prod[2], prod[3]) * inv_n);
+      size_t j = 2;
+      for (int k = 2; k < fourier_terms; ++k) {
+        const double c = std::cos(k * reference), s = std::sin(k * reference);
+        const double re = prod[2 * k], im = prod[2 * k + 1];
+        out[j++] = static_cast<float>(2.0 * (re * c + im * s) * inv_n);
+        out[j++] = static_cast<float>(2.0 * (im * c - re * s) * inv_n);
+      }
+    }
   }
-  Require(static_cast<int>(ranges.size()) == beams && static_cast<int>(out.size()) == fourier_terms,
-          "scan net: EncodeInput sizes do not match the codec");
-  thread_local std::vector<float> norm;
-  norm.resize(ranges.size());
-  NormalizeScan(ranges, max_range, norm, scan_scale);
-  std::shared_ptr<const std::vector<float>> table = dft_table;
-  if (!table) table = MakeDftTable(beams, fourier_terms);
-  thread_local std::vector<float> prod;
-  prod.resize(2 * static_cast<size_t>(fourier_terms));
-  const Eigen::Map<const nn::MatrixRM> dft(table->data(), 2 * fourier_terms, beams);
-  Eigen::Map<Eigen::VectorXf>(prod.data(), 2 * fourier_terms).noalias() =
-      dft * Eigen::Map<const Eigen::VectorXf>(norm.data(), beams);
-  const float inv_n = 1.0f / static_cast<float>(beams);
-  for (int k = 0; k < fourier_terms; ++k) {
-    const float re = prod[2 * k], im = prod[2 * k + 1];
-    out[k] = k == 0 ? re * inv_n : 2.0f * std::sqrt(re * re + im * im) * inv_n;
+  if (!input_mean.empty()) {
+    for (size_t i = 0; i < out.size(); ++i) out[i] = (out[i] - input_mean[i]) * input_inv_std[i];
   }
+  return reference;
 }
 
-void ScanNetCodec::EncodeTarget(const Pose2D& pose, int room, std::span<float> out) const {
+std::string DescribeInput(const ScanNetCodec& c) {
+  std::string input = std::to_string(c.beams) + " ranges / " + io::FormatNumber(c.max_range) +
+                      " m -> " + (c.scan_scale == ScanScale::kUnit ? "[0, 1]" : "[-1, 1]");
+  const std::string terms = "terms 0.." + std::to_string(c.fourier_terms - 1);
+  if (c.features == ScanFeatures::kFourierMagnitude) {
+    input += ", |DFT| " + terms + " (rotation-invariant)";
+  } else if (c.features == ScanFeatures::kAlignedFourier) {
+    input += ", DFT " + terms + " aligned to the first harmonic (rotation-invariant)";
+  }
+  if (!c.input_mean.empty()) input += ", standardised";
+  return input;
+}
+
+void ScanNetCodec::FitStandardization(const Dataset& data, std::span<const size_t> indices) {
+  input_mean.clear();
+  input_inv_std.clear();
+  const size_t n = indices.empty() ? data.size() : indices.size();
+  Require(n > 0, "scan net: no samples to fit the input standardisation on");
+  const int m = num_inputs();
+  std::vector<double> sum(m, 0.0), sum2(m, 0.0);
+  std::vector<float> f(m);
+  for (size_t r = 0; r < n; ++r) {
+    const size_t i = indices.empty() ? r : indices[r];
+    Require(i < data.size(), "FitStandardization: sample index out of range");
+    EncodeInput(data.samples[i].ranges, f);
+    for (int c = 0; c < m; ++c) {
+      sum[c] += f[c];
+      sum2[c] += static_cast<double>(f[c]) * f[c];
+    }
+  }
+  std::vector<float> mean(m), inv(m);
+  for (int c = 0; c < m; ++c) {
+    const double mu = sum[c] / n;
+    const double sd = std::sqrt(std::max(0.0, sum2[c] / n - mu * mu));
+    mean[c] = static_cast<float>(mu);
+    inv[c] = sd > 1e-6 ? static_cast<float>(1.0 / sd) : 1.0f;
+  }
+  input_mean = std::move(mean);
+  input_inv_std = std::move(inv);
+}
+
+void ScanNetCodec::EncodeTarget(const Pose2D& pose, int room, std::span<float> out,
+                                double reference) const {
   Require(static_cast<int>(out.size()) == num_outputs(), "EncodeTarget: wrong output size");
   size_t k = 0;
   if (targets.x) out[k++] = positions.Scale(0, pose.x);
   if (targets.y) out[k++] = positions.Scale(1, pose.y);
   if (targets.heading) {
     const int h = HeadingOutputs(*targets.heading);
-    EncodeHeading(pose.theta, *targets.heading, out.subspan(k, h));
+    EncodeHeading(pose.theta + reference, *targets.heading, out.subspan(k, h));
     k += h;
   }
   if (targets.room) {
@@ -234,7 +323,7 @@ void ScanNetCodec::EncodeTarget(const Pose2D& pose, int room, std::span<float> o
   }
 }
 
-ScanNetOutput ScanNetCodec::Decode(std::span<const float> out) const {
+ScanNetOutput ScanNetCodec::Decode(std::span<const float> out, double reference) const {
   Require(static_cast<int>(out.size()) == num_outputs(), "Decode: wrong output size");
   ScanNetOutput r;
   size_t k = 0;
@@ -242,7 +331,7 @@ ScanNetOutput ScanNetCodec::Decode(std::span<const float> out) const {
   if (targets.y) r.y = positions.Descale(1, out[k++]);
   if (targets.heading) {
     const int h = HeadingOutputs(*targets.heading);
-    r.theta = DecodeHeading(out.subspan(k, h), *targets.heading);
+    r.theta = NormalizeAngle(DecodeHeading(out.subspan(k, h), *targets.heading) - reference);
     if (*targets.heading == HeadingEncoding::kSinCos) {
       r.heading_norm = std::hypot(static_cast<double>(out[k]), static_cast<double>(out[k + 1]));
     }
@@ -260,17 +349,17 @@ ScanNetOutput ScanNetCodec::Decode(std::span<const float> out) const {
 
 ScanNetOutput ScanNetCodec::Predict(const nn::Network& net, std::span<const float> ranges) const {
   std::vector<float> in(num_inputs()), out(net.num_outputs());
-  EncodeInput(ranges, in);
+  const double reference = EncodeInput(ranges, in);
   net.Run(in, out);
-  return Decode(out);
+  return Decode(out, reference);
 }
 
 void ScanNetCodec::CheckNetwork(const nn::Network& net, const std::string& who) const {
   if (net.num_inputs() != num_inputs() || net.num_outputs() != num_outputs()) {
     throw InputError(who + ": network has " + std::to_string(net.num_inputs()) + " inputs and " +
                      std::to_string(net.num_outputs()) + " outputs, expected " +
-                     std::to_string(num_inputs()) + " and " + std::to_string(num_outputs()) +
-                     " (" + targets.Describe() + ")");
+                     std::to_string(num_inputs()) + " and " + std::to_string(num_outputs()) + " (" +
+                     targets.Describe() + ")");
   }
 }
 
@@ -330,11 +419,13 @@ nn::TrainData BuildTrainData(const Dataset& data, const ScanNetCodec& codec,
                        std::to_string(s.ranges.size()) + " ranges, the network reads " +
                        std::to_string(codec.beams));
     }
-    codec.EncodeInput(s.ranges, std::span<float>(t.inputs.data() + r * t.num_inputs,
-                                                 static_cast<size_t>(t.num_inputs)));
-    codec.EncodeTarget(s.pose, s.room,
-                       std::span<float>(t.outputs.data() + r * t.num_outputs,
-                                        static_cast<size_t>(t.num_outputs)));
+    const double reference = codec.EncodeInput(
+        s.ranges,
+        std::span<float>(t.inputs.data() + r * t.num_inputs, static_cast<size_t>(t.num_inputs)));
+    codec.EncodeTarget(
+        s.pose, s.room,
+        std::span<float>(t.outputs.data() + r * t.num_outputs, static_cast<size_t>(t.num_outputs)),
+        reference);
   }
   return t;
 }
@@ -427,8 +518,8 @@ void ScanNetOptions::Validate() const {
   trainer.Validate();
 }
 
-ScanNetOptions ReadScanNetOptions(ConfigReader& c, const ScanNetOptions& defaults,
-                                  uint64_t seed, int threads) {
+ScanNetOptions ReadScanNetOptions(ConfigReader& c, const ScanNetOptions& defaults, uint64_t seed,
+                                  int threads) {
   ScanNetOptions o = defaults;
   o.hidden = c.Get("hidden", defaults.hidden);
   for (int h : o.hidden) {
@@ -442,8 +533,7 @@ ScanNetOptions ReadScanNetOptions(ConfigReader& c, const ScanNetOptions& default
     const auto a = nn::ActivationFromName(name);
     if (!a || !nn::IsTrainable(*a)) {
       throw InputError(c.Where(key) + "key '" + c.KeyName(key) + "': '" + name +
-                       "' is not a trainable activation (valid: " + nn::ActivationNameList() +
-                       ")");
+                       "' is not a trainable activation (valid: " + nn::ActivationNameList() + ")");
     }
     return *a;
   };
@@ -457,7 +547,8 @@ ScanNetOptions ReadScanNetOptions(ConfigReader& c, const ScanNetOptions& default
       "init", defaults.init == nn::WeightInit::kNguyenWidrow ? "nguyen-widrow" : "uniform",
       {"uniform", "nguyen-widrow"});
   o.init = init == "uniform" ? nn::WeightInit::kUniform : nn::WeightInit::kNguyenWidrow;
-  const std::string alg = c.Get("algorithm", std::string(nn::AlgorithmName(defaults.trainer.algorithm)));
+  const std::string alg =
+      c.Get("algorithm", std::string(nn::AlgorithmName(defaults.trainer.algorithm)));
   const auto a = nn::AlgorithmFromName(alg);
   if (!a) {
     throw InputError(c.Where("algorithm") + "key '" + c.KeyName("algorithm") + "': '" + alg +
@@ -504,8 +595,7 @@ TrainedScanNet TrainScanNetwork(const ScanNetOptions& options, const nn::TrainDa
     progress.Update(s.epoch, extra);
     return true;
   });
-  r.training_time_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  r.training_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   progress.Finish();
   r.curve = std::move(res.curve);
   r.epochs = static_cast<int>(r.curve.size());
@@ -518,8 +608,7 @@ TrainedScanNet TrainScanNetwork(const ScanNetOptions& options, const nn::TrainDa
   return r;
 }
 
-io::FigureFiles WriteTrainingCurves(const std::vector<NamedCurve>& curves,
-                                    const std::string& title,
+io::FigureFiles WriteTrainingCurves(const std::vector<NamedCurve>& curves, const std::string& title,
                                     const std::filesystem::path& png_path) {
   io::Figure f;
   f.title = title;
@@ -547,12 +636,17 @@ io::FigureFiles WriteTrainingCurves(const std::vector<NamedCurve>& curves,
     }
     const std::string color = colors[ci % 6];
     const std::string prefix = c.name.empty() ? "" : c.name + " ";
-    io::Series s1{"epoch", f.AddColumn(c.name + "_train", tr), prefix + "train",
-                  io::SeriesStyle::kLines, color, {}};
+    io::Series s1{"epoch",
+                  f.AddColumn(c.name + "_train", tr),
+                  prefix + "train",
+                  io::SeriesStyle::kLines,
+                  color,
+                  {}};
     f.series.push_back(s1);
     if (any_test) {
-      io::Series s2{"epoch", f.AddColumn(c.name + "_test", te), prefix + "test",
-                    io::SeriesStyle::kLines, light[ci % 6], {}};
+      io::Series s2{"epoch",         f.AddColumn(c.name + "_test", te),
+                    prefix + "test", io::SeriesStyle::kLines,
+                    light[ci % 6],   {}};
       f.series.push_back(s2);
     }
   }
@@ -596,9 +690,8 @@ io::ReportTable NetworkInfoTable(const std::string& caption,
   };
   row("layers", [](const NetworkInfo& n) { return std::to_string(n.network->num_layers()); });
   row("neurons per layer", [&](const NetworkInfo& n) { return layer_text(*n.network); });
-  row("connections", [](const NetworkInfo& n) {
-    return std::to_string(n.network->num_connections());
-  });
+  row("connections",
+      [](const NetworkInfo& n) { return std::to_string(n.network->num_connections()); });
   auto act = [](const nn::Network& net, size_t layer) {
     const auto& l = net.layers()[layer];
     return std::string(nn::ActivationName(l.activation.at(0))) + " (s " +
@@ -607,9 +700,8 @@ io::ReportTable NetworkInfoTable(const std::string& caption,
   row("hidden activation", [&](const NetworkInfo& n) {
     return n.network->layers().size() > 1 ? act(*n.network, 0) : std::string("-");
   });
-  row("output activation", [&](const NetworkInfo& n) {
-    return act(*n.network, n.network->layers().size() - 1);
-  });
+  row("output activation",
+      [&](const NetworkInfo& n) { return act(*n.network, n.network->layers().size() - 1); });
   row("input", [](const NetworkInfo& n) { return n.input.empty() ? "-" : n.input; });
   row("outputs", [](const NetworkInfo& n) { return n.outputs.empty() ? "-" : n.outputs; });
   row("training algorithm", [](const NetworkInfo& n) {
@@ -618,14 +710,13 @@ io::ReportTable NetworkInfoTable(const std::string& caption,
   });
   row("error function", [](const NetworkInfo& n) {
     if (!n.trained) return std::string("-");
-    return std::string(n.trained->options.trainer.error_function == nn::ErrorFunction::kTanh
-                           ? "tanh"
-                           : "linear");
+    return std::string(
+        n.trained->options.trainer.error_function == nn::ErrorFunction::kTanh ? "tanh" : "linear");
   });
   row("weight init", [](const NetworkInfo& n) {
     if (!n.trained) return std::string("-");
     return std::string(n.trained->options.init == nn::WeightInit::kNguyenWidrow ? "Nguyen-Widrow"
-                                                                               : "uniform");
+                                                                                : "uniform");
   });
   row("epochs", [](const NetworkInfo& n) {
     return n.trained ? std::to_string(n.trained->epochs) : std::string("-");
@@ -647,7 +738,8 @@ io::ReportTable NetworkInfoTable(const std::string& caption,
   row("training time (s)", [](const NetworkInfo& n) {
     return n.trained ? Fmt(n.trained->training_time_s, 2, true) : std::string("-");
   });
-  row("weights (bytes)", [](const NetworkInfo& n) { return std::to_string(n.network->ByteSize()); });
+  row("weights (bytes)",
+      [](const NetworkInfo& n) { return std::to_string(n.network->ByteSize()); });
   if (print) std::cout << caption << "\n" << io::MarkdownTable(t) << std::endl;
   return t;
 }
@@ -676,9 +768,9 @@ double InferenceMicrosPerScan(const nn::Network& net, const ScanNetCodec& codec,
   volatile double sink = 0;
   const double us = MedianMicros(
       [&](size_t i) {
-        codec.EncodeInput(scans[i % scans.size()], in);
+        const double reference = codec.EncodeInput(scans[i % scans.size()], in);
         net.Run(in, out);
-        const ScanNetOutput o = codec.Decode(out);
+        const ScanNetOutput o = codec.Decode(out, reference);
         sink = sink + (o.theta ? *o.theta : 0.0) + (o.x ? *o.x : 0.0);
       },
       calls);
@@ -707,8 +799,7 @@ NetworkPoseSource::NetworkPoseSource(std::vector<NetworkPart> parts,
   Require(!parts_.empty(), "network source: no network");
   for (size_t i = 0; i < parts_.size(); ++i) {
     Require(parts_[i].network != nullptr, "network source: null network");
-    parts_[i].codec.CheckNetwork(*parts_[i].network,
-                                 "network source part " + std::to_string(i));
+    parts_[i].codec.CheckNetwork(*parts_[i].network, "network source part " + std::to_string(i));
   }
 }
 

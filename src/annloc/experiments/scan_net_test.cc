@@ -27,9 +27,11 @@ TEST(HeadingEncoding, SingleOutputPutsTheWrapAtTheEnds) {
   EXPECT_NEAR(b[0], 1.0 / 180.0, 1e-6);
   EncodeHeading(DegToRad(179.0), HeadingEncoding::kSingle, a);
   EncodeHeading(DegToRad(181.0), HeadingEncoding::kSingle, b);
-  EXPECT_NEAR(a[0] - b[0], 2.0 - 2.0 / 180.0, 1e-5);  // neighbours at opposite ends
+  EXPECT_NEAR(a[0] - b[0], 2.0 - 2.0 / 180.0,
+              1e-5);  // neighbours at opposite ends
   const float over[1] = {1.5f};
-  EXPECT_NEAR(DecodeHeading(over, HeadingEncoding::kSingle), -kPi, 1e-9);  // clamped, wrapped
+  EXPECT_NEAR(DecodeHeading(over, HeadingEncoding::kSingle), -kPi,
+              1e-9);  // clamped, wrapped
 }
 
 TEST(HeadingEncoding, RoundTripsEveryDegree) {
@@ -106,6 +108,117 @@ TEST(ScanNetCodec, FourierFeaturesIgnoreTurning) {
   slow.dft_table.reset();
   slow.EncodeInput(scan, b);
   for (int k = 0; k < 10; ++k) EXPECT_NEAR(a[k], b[k], 1e-6) << k;
+}
+
+// A scan with a clear first harmonic and structure at higher ones.
+std::vector<float> Bumpy(int n) {
+  std::vector<float> scan(n);
+  for (int i = 0; i < n; ++i) {
+    scan[i] = 2.0f + 1.2f * std::cos(2 * kPi * i / n - 0.4) + 0.5f * std::sin(6 * kPi * i / n) +
+              0.1f * (i % 5);
+  }
+  return scan;
+}
+
+TEST(ScanNetCodec, AlignedFeaturesIgnoreTurningAndTheReferenceTurnsWithTheRobot) {
+  DatasetMeta m = Meta();
+  m.laser.beams = 36;
+  TargetSpec t;
+  t.x = true;
+  t.heading = HeadingEncoding::kSinCos;
+  const ScanNetCodec c =
+      ScanNetCodec::ForDataset(m, t, ScanScale::kSymmetric, ScanFeatures::kAlignedFourier, 6);
+  ASSERT_EQ(c.num_inputs(), 2 * 6 - 2);
+  const std::vector<float> scan = Bumpy(36);
+  std::vector<float> a(10), b(10);
+  const double psi = c.EncodeInput(scan, a);
+  for (int m_beams : {1, 7, 18, 35}) {
+    // The robot turned left by m beams: beam i now sees what beam i + m saw.
+    std::vector<float> turned(36);
+    for (int i = 0; i < 36; ++i) turned[i] = scan[(i + m_beams) % 36];
+    const double psi_t = c.EncodeInput(turned, b);
+    for (int k = 0; k < 10; ++k) EXPECT_NEAR(a[k], b[k], 1e-5) << m_beams << " " << k;
+    EXPECT_NEAR(AngleDiff(psi_t, psi - 2 * kPi * m_beams / 36), 0.0, 1e-5) << m_beams;
+  }
+  // Hand check of the first terms: G_0 is the mean, |G_1| twice the first
+  // harmonic's amplitude over N, of the normalised scan 2 r / 4 - 1.
+  double mean = 0, re = 0, im = 0;
+  for (int i = 0; i < 36; ++i) {
+    const double v = 2.0 * scan[i] / 4.0 - 1.0;
+    mean += v / 36;
+    re += v * std::cos(2 * kPi * i / 36);
+    im += v * std::sin(2 * kPi * i / 36);
+  }
+  EXPECT_NEAR(a[0], mean, 1e-5);
+  EXPECT_NEAR(a[1], 2 * std::hypot(re, im) / 36, 1e-5);
+  EXPECT_NEAR(AngleDiff(psi, std::atan2(im, re)), 0.0, 1e-5);
+  EXPECT_EQ(ScanFeaturesFromName("aligned"), ScanFeatures::kAlignedFourier);
+  EXPECT_EQ(ScanFeaturesName(ScanFeatures::kAlignedFourier), "aligned");
+  EXPECT_THROW(ScanFeaturesFromName("wavelet"), InputError);
+}
+
+TEST(ScanNetCodec, AlignedHeadingTargetsRoundTripAcrossTheWrap) {
+  DatasetMeta m = Meta();
+  m.laser.beams = 36;
+  TargetSpec t;
+  t.x = t.y = true;
+  t.heading = HeadingEncoding::kSinCos;
+  const ScanNetCodec c =
+      ScanNetCodec::ForDataset(m, t, ScanScale::kSymmetric, ScanFeatures::kAlignedFourier, 4);
+  std::vector<float> in(c.num_inputs()), out(c.num_outputs()), out2(c.num_outputs());
+  const std::vector<float> scan = Bumpy(36);
+  const double psi = c.EncodeInput(scan, in);
+  for (double deg : {-179.5, -90.0, 0.0, 1.0, 179.5, 359.0}) {
+    const Pose2D pose{1.0, 2.0, DegToRad(deg)};
+    c.EncodeTarget(pose, -1, out, psi);
+    EXPECT_LT(std::abs(AngleDiff(*c.Decode(out, psi).theta, pose.theta)), 1e-5) << deg;
+    // The target is the map-frame reference gamma = theta + psi: the same
+    // pose seen after a turn of m beams has the same target.
+    std::vector<float> turned(36);
+    for (int i = 0; i < 36; ++i) turned[i] = scan[(i + 9) % 36];
+    const double psi_t = c.EncodeInput(turned, in);
+    c.EncodeTarget({pose.x, pose.y, pose.theta + 2 * kPi * 9 / 36}, -1, out2, psi_t);
+    for (size_t k = 0; k < out.size(); ++k) EXPECT_NEAR(out[k], out2[k], 1e-5) << deg;
+  }
+}
+
+TEST(ScanNetCodec, StandardizationCentresAndScalesEveryInput) {
+  DatasetMeta m = Meta();
+  m.laser.beams = 36;
+  TargetSpec t;
+  t.x = true;
+  ScanNetCodec c =
+      ScanNetCodec::ForDataset(m, t, ScanScale::kSymmetric, ScanFeatures::kAlignedFourier, 5);
+  Dataset d;
+  d.meta = m;
+  for (int j = 0; j < 40; ++j) {
+    Sample s;
+    s.ranges = Bumpy(36);
+    for (int i = 0; i < 36; ++i) s.ranges[i] *= 0.5f + 0.02f * j + 0.01f * ((i * j) % 7);
+    d.samples.push_back(s);
+  }
+  c.FitStandardization(d);
+  ASSERT_EQ(static_cast<int>(c.input_mean.size()), c.num_inputs());
+  std::vector<double> sum(c.num_inputs()), sum2(c.num_inputs());
+  std::vector<float> f(c.num_inputs());
+  for (const Sample& s : d.samples) {
+    c.EncodeInput(s.ranges, f);
+    for (int k = 0; k < c.num_inputs(); ++k) {
+      sum[k] += f[k];
+      sum2[k] += f[k] * f[k];
+    }
+  }
+  for (int k = 0; k < c.num_inputs(); ++k) {
+    EXPECT_NEAR(sum[k] / 40, 0.0, 1e-4) << k;
+    EXPECT_NEAR(sum2[k] / 40, 1.0, 1e-3) << k;
+  }
+  // A constant input column stays finite (inv_std 1).
+  Dataset flat = d;
+  for (Sample& s : flat.samples) s.ranges = d.samples[0].ranges;
+  c.FitStandardization(flat);
+  c.EncodeInput(flat.samples[0].ranges, f);
+  for (float v : f) EXPECT_TRUE(std::isfinite(v));
+  for (float v : c.input_inv_std) EXPECT_EQ(v, 1.0f);
 }
 
 Dataset Poses() {
@@ -186,7 +299,8 @@ TEST(TrainScanNetwork, LearnsAndRecordsTheCurve) {
 
 TEST(ReadScanNetOptions, BadKeysAndValuesNameTheKey) {
   {
-    ConfigReader r(YAML::Load("network: {hidden: [5, 3], epochs: 7, algorithm: irprop+}"), "c.yaml");
+    ConfigReader r(YAML::Load("network: {hidden: [5, 3], epochs: 7, algorithm: irprop+}"),
+                   "c.yaml");
     const ScanNetOptions o = ReadScanNetOptions(r.Section("network"), {}, 1, 1);
     r.Finish();
     EXPECT_EQ(o.hidden, (std::vector<int>{5, 3}));
@@ -243,8 +357,8 @@ TEST(NetworkPoseSource, UnknownComponentsGetAHugeVariance) {
 
 TEST(Timing, MedianMicrosIsFinite) {
   volatile double x = 0;
-  const double us = MedianMicros([&](size_t i) { x = x + std::sqrt(static_cast<double>(i)); },
-                                 100, 5);
+  const double us =
+      MedianMicros([&](size_t i) { x = x + std::sqrt(static_cast<double>(i)); }, 100, 5);
   EXPECT_GE(us, 0.0);
   EXPECT_TRUE(std::isfinite(us));
 }
