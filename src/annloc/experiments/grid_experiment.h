@@ -68,9 +68,10 @@ ResponsibleNetsOptions DefaultGridNets(const LaserOptions& laser, bool quick, in
 
 // Reads a networks section: regions (K, unless 'fixed_regions' > 0), method,
 // overlap_m, hidden, epochs, classifier_hidden, classifier_epochs,
-// tie_margin, consistency_stddev_m, heading_augment, features (ranges |
-// fourier | aligned), fourier_terms, standardize. 'defaults' gives the values
-// used when a key is absent.
+// tie_margin, max_alternatives, min_alternative_probability (these five only
+// without 'fixed_regions'), consistency_stddev_m, heading_augment, features
+// (ranges | fourier | aligned), fourier_terms, standardize. 'defaults' gives
+// the values used when a key is absent.
 ResponsibleNetsOptions ReadNetsOptions(ConfigReader& section,
                                        const ResponsibleNetsOptions& defaults,
                                        int fixed_regions = 0);
