@@ -66,11 +66,12 @@ Dataset CollectTestPoses(const WorldSpec& spec, int count, double margin_m, uint
 // raw ranges otherwise; smaller and shorter with 'quick'.
 ResponsibleNetsOptions DefaultGridNets(const LaserOptions& laser, bool quick, int regions);
 
-// Reads a networks section: regions (K, unless 'fixed_regions' > 0), method,
-// overlap_m, hidden, epochs, classifier_hidden, classifier_epochs,
-// tie_margin, max_alternatives, min_alternative_probability (these five only
-// without 'fixed_regions'), consistency_stddev_m, heading_augment, features
-// (ranges | fourier | aligned), fourier_terms, standardize. 'defaults' gives
+// Reads a networks section: regions, method, overlap_m, classifier_hidden,
+// classifier_epochs, tie_margin, max_alternatives and
+// min_alternative_probability (all read only when 'fixed_regions' is 0; else
+// K = fixed_regions), then hidden, epochs, consistency_stddev_m,
+// heading_augment, features (ranges | fourier | aligned), fourier_terms,
+// standardize. 'defaults' gives
 // the values used when a key is absent.
 ResponsibleNetsOptions ReadNetsOptions(ConfigReader& section,
                                        const ResponsibleNetsOptions& defaults,
