@@ -15,12 +15,22 @@ namespace annloc::io {
 // (wrong counts, non-numbers, NaN/Inf, a neuron wired to itself or to a
 // later neuron, unknown activation numbers) with InputError "file:line: ...".
 // Fixed-point files (FANN_FIX_2.0) are rejected with a clear message.
-nn::Network ReadFannNet(const std::filesystem::path& path);
-nn::Network ParseFannNet(const std::string& text, const std::string& origin);
-nn::FannLayout ParseFannLayout(const std::string& text, const std::string& origin);
+// T = float (the default) reads like libfann, T = double like libdoublefann
+// (both builds write the same format): ReadFannNet<double>(path) gives an
+// nn::NetworkD with the file's values unrounded. Weights and steepnesses are
+// parsed as double and rounded to float for a float network (exact for the
+// float values FANN's %.20e writes).
+template <typename T = float>
+nn::BasicNetwork<T> ReadFannNet(const std::filesystem::path& path);
+template <typename T = float>
+nn::BasicNetwork<T> ParseFannNet(const std::string& text,
+                                 const std::string& origin);
+nn::FannLayout ParseFannLayout(const std::string& text,
+                               const std::string& origin);
 
-// Writes byte for byte what fann_save writes for the same network (lossless:
-// weights and steepnesses as %.20e), atomically.
+// Writes byte for byte what fann_save writes for the same network (libfann
+// for a Network, libdoublefann for a NetworkD; weights and steepnesses as
+// %.20e, lossless for float and round-trip exact for double), atomically.
 //
 // SOFTMAX output layers (which FANN 2.2 does not have) are written as
 // FANN_FLO_2.1 with the output neurons LINEAR (0) and one extra last line,
@@ -31,9 +41,25 @@ nn::FannLayout ParseFannLayout(const std::string& text, const std::string& origi
 // checked with fann_create_from_file / fann_run). Throws InputError for
 // SOFTMAX anywhere else (hidden layers, or mixed with other activations or
 // steepnesses in the output layer).
-void WriteFannNet(const std::filesystem::path& path, const nn::Network& net);
-std::string FormatFannNet(const nn::Network& net);
+template <typename T>
+void WriteFannNet(const std::filesystem::path& path,
+                  const nn::BasicNetwork<T>& net);
+template <typename T>
+std::string FormatFannNet(const nn::BasicNetwork<T>& net);
 std::string FormatFannLayout(const nn::FannLayout& layout);
+
+extern template nn::Network ParseFannNet<float>(const std::string&,
+                                                const std::string&);
+extern template nn::NetworkD ParseFannNet<double>(const std::string&,
+                                                  const std::string&);
+extern template nn::Network ReadFannNet<float>(const std::filesystem::path&);
+extern template nn::NetworkD ReadFannNet<double>(const std::filesystem::path&);
+extern template std::string FormatFannNet(const nn::Network&);
+extern template std::string FormatFannNet(const nn::NetworkD&);
+extern template void WriteFannNet(const std::filesystem::path&,
+                                  const nn::Network&);
+extern template void WriteFannNet(const std::filesystem::path&,
+                                  const nn::NetworkD&);
 
 }  // namespace annloc::io
 

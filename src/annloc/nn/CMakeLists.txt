@@ -7,6 +7,12 @@ endif()
 # no contraction of a*b+c into fused multiply-adds in the scalar code.
 # Eigen's kernels use explicit FMA intrinsics and are unaffected.
 set_source_files_properties(activation.cc trainer.cc PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+# GCC 12 also reports the GCC bug 105593 false positive as a definite
+# -Wuninitialized inside avx512fintrin.h for Eigen's double-precision AVX-512
+# kernels; only in the files that instantiate them.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  set_property(SOURCE network.cc trainer.cc APPEND PROPERTY COMPILE_OPTIONS -Wno-uninitialized)
+endif()
 annloc_layer(NAME nn
   SRCS activation.cc train_data.cc network.cc trainer.cc
   DEPS annloc::common Eigen3::Eigen Threads::Threads
@@ -14,6 +20,19 @@ annloc_layer(NAME nn
   TEST_DEPS ${NN_TEST_DEPS})
 if(TARGET nn_test AND FANN_FOUND)
   target_compile_definitions(nn_test PRIVATE ANNLOC_HAVE_FANN=1)
+endif()
+# Agreement with libdoublefann (FANN's double build) needs its own binary:
+# libdoublefann and libfann export the same symbols. It also reads and writes
+# double .net files through annloc::io (test only; the library does not
+# depend on io).
+if(ANNLOC_BUILD_TESTS AND ANNLOC_DOUBLEFANN_LIB)
+  add_executable(nn_doublefann_test doublefann_agreement_test.cc)
+  target_link_libraries(nn_doublefann_test PRIVATE annloc_nn annloc::io
+                        ${ANNLOC_DOUBLEFANN_LIB} GTest::gtest_main)
+  gtest_discover_tests(nn_doublefann_test
+      WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+      DISCOVERY_MODE PRE_TEST
+      PROPERTIES LABELS nn)
 endif()
 # GCC 12 reports false 'maybe-uninitialized' warnings inside its own
 # avx512fintrin.h when Eigen's AVX-512 kernels are inlined (GCC bug 105593);

@@ -37,13 +37,15 @@ constexpr std::array<Activation, kNumActivations> kAll = [] {
   return a;
 }();
 
-// FANN's fann_linear_func / fann_stepwise macros, evaluated in float.
-inline float LinearFunc(float v1, float r1, float v2, float r2, float sum) {
+// FANN's fann_linear_func / fann_stepwise macros, evaluated in T (float in
+// float networks; FANN's double build evaluates them in double).
+template <typename T>
+inline T LinearFunc(T v1, T r1, T v2, T r2, T sum) {
   return (((r2 - r1) * (sum - v1)) / (v2 - v1)) + r1;
 }
-inline float Stepwise(float v1, float v2, float v3, float v4, float v5,
-                      float v6, float r1, float r2, float r3, float r4,
-                      float r5, float r6, float min, float max, float sum) {
+template <typename T>
+inline T Stepwise(T v1, T v2, T v3, T v4, T v5, T v6, T r1, T r2, T r3, T r4,
+                  T r5, T r6, T min, T max, T sum) {
   if (sum < v5) {
     if (sum < v3) {
       if (sum < v2) {
@@ -69,7 +71,8 @@ std::string_view ActivationName(Activation a) {
 std::optional<Activation> ActivationFromName(std::string_view name) {
   std::string up;
   for (char c : name) {
-    up.push_back(static_cast<char>(std::toupper(static_cast<unsigned char>(c))));
+    up.push_back(
+        static_cast<char>(std::toupper(static_cast<unsigned char>(c))));
   }
   if (up.rfind("FANN_", 0) == 0) up = up.substr(5);
   if (up == "RELU") return Activation::kRelu;
@@ -131,112 +134,132 @@ bool NeedsSum(Activation a) {
   }
 }
 
-float ActivationValue(Activation a, float u) {
+namespace {
+
+// One implementation for both precisions. The literals follow FANN's source:
+// where FANN writes a float literal (0.01f, 2.0f) that value is used in T;
+// exp/sin/cos are evaluated in double as in both FANN builds.
+template <typename T>
+T Value(Activation a, T u) {
   switch (a) {
     case Activation::kLinear:
       return u;
     case Activation::kThreshold:
-      return u < 0 ? 0.0f : 1.0f;
+      return u < 0 ? T(0) : T(1);
     case Activation::kThresholdSymmetric:
-      return u < 0 ? -1.0f : 1.0f;
+      return u < 0 ? T(-1) : T(1);
     case Activation::kSigmoid:
-      return static_cast<float>(1.0f / (1.0f + std::exp(-2.0 * u)));
+      return static_cast<T>(1.0 / (1.0 + std::exp(-2.0 * u)));
     case Activation::kSigmoidStepwise:
-      return Stepwise(-2.64665246009826660156e+00f, -1.47221946716308593750e+00f,
-                      -5.49306154251098632812e-01f, 5.49306154251098632812e-01f,
-                      1.47221934795379638672e+00f, 2.64665293693542480469e+00f,
-                      4.99999988824129104614e-03f, 5.00000007450580596924e-02f,
-                      2.50000000000000000000e-01f, 7.50000000000000000000e-01f,
-                      9.49999988079071044922e-01f, 9.95000004768371582031e-01f,
-                      0.0f, 1.0f, u);
+      return Stepwise<T>(
+          T(-2.64665246009826660156e+00), T(-1.47221946716308593750e+00),
+          T(-5.49306154251098632812e-01), T(5.49306154251098632812e-01),
+          T(1.47221934795379638672e+00), T(2.64665293693542480469e+00),
+          T(4.99999988824129104614e-03), T(5.00000007450580596924e-02),
+          T(2.50000000000000000000e-01), T(7.50000000000000000000e-01),
+          T(9.49999988079071044922e-01), T(9.95000004768371582031e-01), T(0),
+          T(1), u);
     case Activation::kSigmoidSymmetric:
-      return static_cast<float>(2.0f / (1.0f + std::exp(-2.0 * u)) - 1.0f);
+      return static_cast<T>(2.0 / (1.0 + std::exp(-2.0 * u)) - 1.0);
     case Activation::kSigmoidSymmetricStepwise:
-      return Stepwise(-2.64665293693542480469e+00f, -1.47221934795379638672e+00f,
-                      -5.49306154251098632812e-01f, 5.49306154251098632812e-01f,
-                      1.47221934795379638672e+00f, 2.64665293693542480469e+00f,
-                      -9.90000009536743164062e-01f, -8.99999976158142089844e-01f,
-                      -5.00000000000000000000e-01f, 5.00000000000000000000e-01f,
-                      8.99999976158142089844e-01f, 9.90000009536743164062e-01f,
-                      -1.0f, 1.0f, u);
+      return Stepwise<T>(
+          T(-2.64665293693542480469e+00), T(-1.47221934795379638672e+00),
+          T(-5.49306154251098632812e-01), T(5.49306154251098632812e-01),
+          T(1.47221934795379638672e+00), T(2.64665293693542480469e+00),
+          T(-9.90000009536743164062e-01), T(-8.99999976158142089844e-01),
+          T(-5.00000000000000000000e-01), T(5.00000000000000000000e-01),
+          T(8.99999976158142089844e-01), T(9.90000009536743164062e-01), T(-1),
+          T(1), u);
     case Activation::kGaussian:
-      return static_cast<float>(std::exp(static_cast<double>(-u * u)));
+      return static_cast<T>(std::exp(static_cast<double>(-u * u)));
     case Activation::kGaussianSymmetric:
-      return static_cast<float>(std::exp(static_cast<double>(-u * u)) * 2.0f - 1.0f);
+      return static_cast<T>(std::exp(static_cast<double>(-u * u)) * 2.0 - 1.0);
     case Activation::kGaussianStepwise:
-      return 0.0f;
+      return T(0);
     case Activation::kElliot:
-      return ((u) / 2.0f) / (1.0f + std::fabs(u)) + 0.5f;
+      return (u / T(2)) / (T(1) + std::fabs(u)) + T(0.5);
     case Activation::kElliotSymmetric:
-      return u / (1.0f + std::fabs(u));
+      return u / (T(1) + std::fabs(u));
     case Activation::kLinearPiece:
-      return u < 0 ? 0.0f : (u > 1 ? 1.0f : u);
+      return u < 0 ? T(0) : (u > 1 ? T(1) : u);
     case Activation::kLinearPieceSymmetric:
-      return u < -1 ? -1.0f : (u > 1 ? 1.0f : u);
+      return u < -1 ? T(-1) : (u > 1 ? T(1) : u);
     case Activation::kSinSymmetric:
-      return static_cast<float>(std::sin(static_cast<double>(u)));
+      return static_cast<T>(std::sin(static_cast<double>(u)));
     case Activation::kCosSymmetric:
-      return static_cast<float>(std::cos(static_cast<double>(u)));
+      return static_cast<T>(std::cos(static_cast<double>(u)));
     case Activation::kSin:
-      return static_cast<float>(std::sin(static_cast<double>(u)) / 2.0f + 0.5f);
+      return static_cast<T>(std::sin(static_cast<double>(u)) / 2.0 + 0.5);
     case Activation::kCos:
-      return static_cast<float>(std::cos(static_cast<double>(u)) / 2.0f + 0.5f);
+      return static_cast<T>(std::cos(static_cast<double>(u)) / 2.0 + 0.5);
     case Activation::kRelu:
-      return u < 0 ? 0.0f : u;
+      return u < 0 ? T(0) : u;
     case Activation::kLeakyRelu:
-      return u < 0 ? static_cast<float>(u * 0.01) : u;
+      return u < 0 ? static_cast<T>(u * 0.01) : u;
     case Activation::kSoftmax:
       return std::exp(u);
   }
-  return 0.0f;
+  return T(0);
 }
 
-float ActivationDerivative(Activation a, float s, float y, float u) {
+template <typename T>
+T Derivative(Activation a, T s, T y, T u) {
   switch (a) {
     case Activation::kLinear:
     case Activation::kLinearPiece:
     case Activation::kLinearPieceSymmetric:
       return s;
     case Activation::kLeakyRelu:
-      return u < 0 ? static_cast<float>(s * 0.01) : s;
+      return u < 0 ? static_cast<T>(s * 0.01) : s;
     case Activation::kRelu:
       // FANN master tests y < 0, which never holds for y = max(0, u), so its
       // ReLU derivative is s everywhere; annloc uses the true one.
-      return u < 0 ? 0.0f : s;
+      return u < 0 ? T(0) : s;
     case Activation::kSigmoid:
     case Activation::kSigmoidStepwise: {
-      const float v = std::clamp(y, 0.01f, 0.99f);
-      return 2.0f * s * v * (1.0f - v);
+      const T v = std::clamp(y, T(0.01f), T(0.99f));
+      return T(2) * s * v * (T(1) - v);
     }
     case Activation::kSigmoidSymmetric:
     case Activation::kSigmoidSymmetricStepwise: {
-      const float v = std::clamp(y, -0.98f, 0.98f);
-      return s * (1.0f - (v * v));
+      const T v = std::clamp(y, T(-0.98f), T(0.98f));
+      return s * (T(1) - (v * v));
     }
     case Activation::kGaussian:
-      return -2.0f * u * y * s * s;
+      return T(-2) * u * y * s * s;
     case Activation::kGaussianSymmetric:
-      return -2.0f * u * (y + 1.0f) * s * s;
+      return T(-2) * u * (y + T(1)) * s * s;
     case Activation::kElliot:
-      return s * 1.0f / (2.0f * (1.0f + std::fabs(u)) * (1.0f + std::fabs(u)));
+      return s * T(1) / (T(2) * (T(1) + std::fabs(u)) * (T(1) + std::fabs(u)));
     case Activation::kElliotSymmetric:
-      return s * 1.0f / ((1.0f + std::fabs(u)) * (1.0f + std::fabs(u)));
+      return s * T(1) / ((T(1) + std::fabs(u)) * (T(1) + std::fabs(u)));
     case Activation::kSinSymmetric:
-      return static_cast<float>(s * std::cos(static_cast<double>(s * u)));
+      return static_cast<T>(s * std::cos(static_cast<double>(s * u)));
     case Activation::kCosSymmetric:
-      return static_cast<float>(s * -std::sin(static_cast<double>(s * u)));
+      return static_cast<T>(s * -std::sin(static_cast<double>(s * u)));
     case Activation::kSin:
-      return static_cast<float>(s * std::cos(static_cast<double>(s * u)) / 2.0f);
+      return static_cast<T>(s * std::cos(static_cast<double>(s * u)) / 2.0);
     case Activation::kCos:
-      return static_cast<float>(s * -std::sin(static_cast<double>(s * u)) / 2.0f);
+      return static_cast<T>(s * -std::sin(static_cast<double>(s * u)) / 2.0);
     case Activation::kSoftmax:
-      return 1.0f;  // Softmax + cross-entropy: delta = t - y directly.
+      return T(1);  // Softmax + cross-entropy: delta = t - y directly.
     case Activation::kThreshold:
     case Activation::kThresholdSymmetric:
     case Activation::kGaussianStepwise:
-      return 0.0f;
+      return T(0);
   }
-  return 0.0f;
+  return T(0);
+}
+
+}  // namespace
+
+float ActivationValue(Activation a, float u) { return Value(a, u); }
+double ActivationValue(Activation a, double u) { return Value(a, u); }
+float ActivationDerivative(Activation a, float s, float y, float u) {
+  return Derivative(a, s, y, u);
+}
+double ActivationDerivative(Activation a, double s, double y, double u) {
+  return Derivative(a, s, y, u);
 }
 
 }  // namespace annloc::nn

@@ -34,7 +34,7 @@ enum class Activation : int {
   kCos = 17,
   kRelu = 18,       // FANN master: FANN_LINEAR_PIECE_RECT.
   kLeakyRelu = 19,  // FANN master: FANN_LINEAR_PIECE_RECT_LEAKY (slope 0.01).
-  kSoftmax = 20,    // annloc only: output layer only; trained with cross-entropy.
+  kSoftmax = 20,  // annloc only: output layer only; trained with cross-entropy.
 };
 
 inline constexpr int kNumActivations = 21;
@@ -63,16 +63,21 @@ bool NeedsSum(Activation a);
 bool IsValidActivation(int id);
 
 // y = g(u) exactly as FANN 2.2's fann_activation_switch computes it in float
-// builds (double-precision exp/sin/cos, rounded to float). kSoftmax is not an
-// element-wise function; here it returns exp(u) (normalised by the caller).
+// builds (double-precision exp/sin/cos, rounded to float), and in double
+// builds for the double overload. kSoftmax is not an element-wise function;
+// here it returns exp(u) (normalised by the caller).
 float ActivationValue(Activation a, float u);
+double ActivationValue(Activation a, double u);
 
 // The derivative FANN's training uses (fann_activation_derived): from the
 // output y, the clamped sum u and the steepness s, including FANN's flat-spot
 // clipping of y for the sigmoid family and its extra factor s for Gaussian,
 // sin and cos. kThreshold* and kGaussianStepwise give 0. ReLU uses the true
 // derivative (0 for u < 0), not FANN master's (s everywhere, a bug).
+// The double overload is FANN's double build (same constants, fann_type
+// double).
 float ActivationDerivative(Activation a, float s, float y, float u);
+double ActivationDerivative(Activation a, double s, double y, double u);
 
 }  // namespace annloc::nn
 

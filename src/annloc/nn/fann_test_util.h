@@ -1,11 +1,15 @@
 #ifndef ANNLOC_NN_FANN_TEST_UTIL_H_
 #define ANNLOC_NN_FANN_TEST_UTIL_H_
 
-// Test-only helpers that move networks and data between libfann (float
-// build) and annloc in memory, reading FANN's structures the way fann_save
-// does. Never included by library code.
+// Test-only helpers that move networks and data between libfann and annloc
+// in memory, reading FANN's structures the way fann_save does. Never
+// included by library code. The FANN build is whichever header the includer
+// chose first (floatfann.h by default, or doublefann.h): Scalar is its
+// fann_type, and the networks and data are annloc's of that precision.
 
+#if !defined(__doublefann_h__) && !defined(__floatfann_h__)
 #include <floatfann.h>
+#endif
 
 #include <cstdlib>
 #include <vector>
@@ -14,6 +18,10 @@
 #include "annloc/nn/train_data.h"
 
 namespace annloc::nn::fann_test {
+
+using Scalar = fann_type;
+using Net = BasicNetwork<Scalar>;
+using Data = BasicTrainData<Scalar>;
 
 inline FannLayout LayoutFromFann(struct fann* ann) {
   FannLayout f;
@@ -38,29 +46,32 @@ inline FannLayout LayoutFromFann(struct fann* ann) {
   return f;
 }
 
-inline Network NetworkFromFann(struct fann* ann) {
-  return Network::FromFannLayout(LayoutFromFann(ann), "fann");
+inline Net NetworkFromFann(struct fann* ann) {
+  return Net::FromFannLayout(LayoutFromFann(ann), "fann");
 }
 
 // FANN's weights in its own order.
-inline std::vector<float> FannWeights(struct fann* ann) {
-  return std::vector<float>(ann->weights, ann->weights + ann->total_connections);
+inline std::vector<Scalar> FannWeights(struct fann* ann) {
+  return std::vector<Scalar>(ann->weights,
+                             ann->weights + ann->total_connections);
 }
-inline std::vector<float> AnnlocWeights(const Network& net) {
-  std::vector<float> w;
-  for (const auto& c : net.ToFannLayout().connections) w.push_back(c.weight);
+inline std::vector<Scalar> AnnlocWeights(const Net& net) {
+  std::vector<Scalar> w;
+  for (const auto& c : net.ToFannLayout().connections)
+    w.push_back(static_cast<Scalar>(c.weight));
   return w;
 }
 
 // Owns a fann_train_data copy of 'd'.
 struct FannData {
   struct fann_train_data* d = nullptr;
-  explicit FannData(const TrainData& src) {
+  explicit FannData(const Data& src) {
     d = fann_create_train(static_cast<unsigned>(src.size()), src.num_inputs,
                           src.num_outputs);
     for (size_t i = 0; i < src.size(); ++i) {
       for (int j = 0; j < src.num_inputs; ++j) d->input[i][j] = src.input(i)[j];
-      for (int j = 0; j < src.num_outputs; ++j) d->output[i][j] = src.output(i)[j];
+      for (int j = 0; j < src.num_outputs; ++j)
+        d->output[i][j] = src.output(i)[j];
     }
   }
   ~FannData() { fann_destroy_train(d); }
@@ -69,16 +80,18 @@ struct FannData {
 };
 
 // Random data in [-1, 1] from glibc rand() after srand(seed).
-inline TrainData RandomData(unsigned seed, size_t rows, int nin, int nout,
-                            float out_lo = -1.0f, float out_hi = 1.0f) {
+inline Data RandomData(unsigned seed, size_t rows, int nin, int nout,
+                       float out_lo = -1.0f, float out_hi = 1.0f) {
   srand(seed);
-  TrainData d;
+  Data d;
   d.num_inputs = nin;
   d.num_outputs = nout;
   for (size_t i = 0; i < rows; ++i) {
-    for (int j = 0; j < nin; ++j) d.inputs.push_back(2.0f * rand() / RAND_MAX - 1.0f);
+    for (int j = 0; j < nin; ++j)
+      d.inputs.push_back(2.0f * rand() / RAND_MAX - 1.0f);
     for (int j = 0; j < nout; ++j) {
-      d.outputs.push_back(out_lo + (out_hi - out_lo) * static_cast<float>(rand()) / RAND_MAX);
+      d.outputs.push_back(out_lo + (out_hi - out_lo) *
+                                       static_cast<float>(rand()) / RAND_MAX);
     }
   }
   return d;

@@ -1,6 +1,8 @@
 #include "annloc/nn/network.h"
 
+#include <algorithm>
 #include <cmath>
+#include <span>
 #include <thread>
 #include <vector>
 
@@ -39,7 +41,8 @@ TEST(NetworkTest, ShapesAndConnectionCounts) {
   EXPECT_EQ(a.num_connections(), 10923u);  // FANN's figure for 360-30-3
   EXPECT_EQ(a.ByteSize(), 10923u * sizeof(float));
   const Network s = Network::Create(Opts({2, 2, 1}, Topology::kShortcut), rng);
-  EXPECT_EQ(s.num_connections(), 3u + 3u + 5u);  // FANN: output neuron has 5 links
+  EXPECT_EQ(s.num_connections(),
+            3u + 3u + 5u);  // FANN: output neuron has 5 links
   for (const auto& l : a.layers()) {
     EXPECT_LE(l.weights.maxCoeff(), 0.1f);
     EXPECT_GE(l.weights.minCoeff(), -0.1f);
@@ -48,7 +51,8 @@ TEST(NetworkTest, ShapesAndConnectionCounts) {
 
 TEST(NetworkTest, SparseRespectsRateAndMask) {
   Rng rng(2);
-  const Network n = Network::Create(Opts({20, 10, 4}, Topology::kLayered, 0.3f), rng);
+  const Network n =
+      Network::Create(Opts({20, 10, 4}, Topology::kLayered, 0.3f), rng);
   EXPECT_TRUE(n.sparse());
   // Layer 1: max(max(20, 10), round(0.3 * 200)) = 60 links + 10 biases.
   EXPECT_EQ(n.layers()[0].file_cols.size(), 70u);
@@ -83,11 +87,12 @@ TEST(NetworkTest, RunMatchesHandComputation) {
   o.output_activation = Activation::kLinear;
   o.output_steepness = 0.5f;
   Network n = Network::Create(o, rng);
-  n.mutable_weights(1) << 0.5f, -1.0f, 0.25f;
+  n.SetWeights(1, (MatrixRM(1, 3) << 0.5f, -1.0f, 0.25f).finished());
   float out[1];
   const float in[2] = {2.0f, 3.0f};
   n.Run(in, out);
-  EXPECT_FLOAT_EQ(out[0], 0.5f * (0.5f * 2 - 3 + 0.25f));  // LINEAR outputs s * net
+  EXPECT_FLOAT_EQ(out[0],
+                  0.5f * (0.5f * 2 - 3 + 0.25f));  // LINEAR outputs s * net
 }
 
 TEST(NetworkTest, BatchEqualsSingleAndThreadsAgree) {
@@ -104,7 +109,8 @@ TEST(NetworkTest, BatchEqualsSingleAndThreadsAgree) {
     for (size_t i = 0; i < rows; ++i) {
       n.Run({in.data() + 7 * i, 7}, {single.data() + 3 * i, 3});
     }
-    for (size_t i = 0; i < batch.size(); ++i) EXPECT_NEAR(batch[i], single[i], 1e-6);
+    for (size_t i = 0; i < batch.size(); ++i)
+      EXPECT_NEAR(batch[i], single[i], 1e-6);
     // Concurrent Run() on one shared network gives the same answers.
     std::vector<std::vector<float>> res(4, std::vector<float>(rows * 3));
     std::vector<std::thread> th;
@@ -121,7 +127,8 @@ TEST(NetworkTest, BatchEqualsSingleAndThreadsAgree) {
 }
 
 TEST(NetworkTest, LayoutRoundTripIsExact) {
-  for (auto [t, rate] : {std::pair{Topology::kLayered, 1.0f}, std::pair{Topology::kShortcut, 1.0f},
+  for (auto [t, rate] : {std::pair{Topology::kLayered, 1.0f},
+                         std::pair{Topology::kShortcut, 1.0f},
                          std::pair{Topology::kLayered, 0.5f}}) {
     Rng rng(5);
     const Network n = Network::Create(Opts({4, 6, 3, 2}, t, rate), rng);
@@ -146,7 +153,8 @@ TEST(NetworkTest, FromFannLayoutRejectsBrokenWiring) {
       Network::FromFannLayout(f, "x.net");
       ADD_FAILURE() << "accepted: " << what;
     } catch (const InputError& e) {
-      EXPECT_NE(std::string(e.what()).find("x.net:"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("x.net:"), std::string::npos)
+          << e.what();
     }
   };
   FannLayout f = good;
@@ -217,6 +225,128 @@ TEST(NetworkTest, ScalingIsRobustToConstantColumns) {
   float y[1];
   n.RunScaled(std::vector<float>{2, 5}, y);
   EXPECT_TRUE(std::isfinite(y[0]));
+}
+
+// A plain reference forward pass in double on the weight matrices.
+template <typename T>
+std::vector<double> NaiveRun(const BasicNetwork<T>& n, std::span<const T> in) {
+  std::vector<double> v(in.begin(), in.end());
+  for (const auto& l : n.layers()) {
+    v.resize(l.offset + l.size);
+    for (int j = 0; j < l.size; ++j) {
+      double z = l.weights(j, l.src_count);
+      for (int c = 0; c < l.src_count; ++c)
+        z += l.weights(j, c) * v[l.src_offset + c];
+      const double st = l.steepness[j];
+      const double u = std::clamp(st * z, -150.0 / st, 150.0 / st);
+      v[l.offset + j] = ActivationValue(l.activation[j], u);
+    }
+  }
+  return {v.end() - n.num_outputs(), v.end()};
+}
+
+// Run() packs each layer to a SIMD width chosen by its size and splits it
+// into chunks of up to 4 packets; every size and topology gives the
+// reference outputs (and RunBatch's, a different code path).
+TEST(NetworkTest, PackedRunMatchesReferenceForManyLayerSizes) {
+  const std::vector<int> sizes = {1,  2,  3,  4,  5,  7,  8,  9,  15, 16,
+                                  17, 20, 30, 31, 33, 47, 64, 65, 100};
+  Rng rng(11);
+  for (Topology t : {Topology::kLayered, Topology::kShortcut}) {
+    for (size_t k = 0; k < sizes.size(); ++k) {
+      const int h = sizes[k], o = sizes[(k * 7 + 3) % sizes.size()];
+      NetworkOptions opt = Opts({13, h, o}, t);
+      opt.output_activation = Activation::kLinear;
+      opt.init_min = -0.5f;
+      opt.init_max = 0.5f;
+      const Network n = Network::Create(opt, rng);
+      const NetworkD nd = n.Cast<double>();
+      std::vector<float> in(13), out(o), batch(o);
+      std::vector<double> in_d(13), out_d(o);
+      for (int rep = 0; rep < 5; ++rep) {
+        for (int i = 0; i < 13; ++i)
+          in_d[i] = in[i] = static_cast<float>(Uniform(rng, -1, 1));
+        n.Run(in, out);
+        n.RunBatch(in, 1, batch);
+        nd.Run(in_d, out_d);
+        const std::vector<double> ref = NaiveRun<float>(n, in);
+        for (int j = 0; j < o; ++j) {
+          EXPECT_NEAR(out[j], ref[j], 1e-5 * (1 + std::fabs(ref[j])))
+              << h << "-" << o;
+          EXPECT_NEAR(batch[j], ref[j], 1e-5 * (1 + std::fabs(ref[j])))
+              << h << "-" << o;
+          EXPECT_NEAR(out_d[j], ref[j], 1e-12 * (1 + std::fabs(ref[j])))
+              << h << "-" << o;
+        }
+      }
+    }
+  }
+}
+
+// Writes through mutable_weights() are seen by Run() (on its slower path);
+// a copy, or SetWeight, packs again.
+TEST(NetworkTest, MutableWeightsAreSeenByRunAndCopies) {
+  Rng rng(12);
+  Network n = Network::Create(Opts({6, 5, 2}), rng);
+  const std::vector<float> in = {0.3f, -0.2f, 0.9f, 0.1f, -0.7f, 0.5f};
+  std::vector<float> before(2), after(2), copied(2), set(2);
+  n.Run(in, before);
+  n.mutable_weights(1)(2, 3) += 0.8f;
+  n.mutable_weights(2)(1, 5) = -0.6f;  // a bias
+  n.Run(in, after);
+  const std::vector<double> ref = NaiveRun<float>(n, in);
+  for (int j = 0; j < 2; ++j) EXPECT_NEAR(after[j], ref[j], 1e-6);
+  EXPECT_NE(after, before);
+  const Network copy = n;  // packed again: other summation order
+  copy.Run(in, copied);
+  for (int j = 0; j < 2; ++j) EXPECT_NEAR(copied[j], after[j], 1e-6);
+  n.SetWeight(1, 0, 0, 0.25f);
+  n.Run(in, set);
+  const std::vector<double> ref2 = NaiveRun<float>(n, in);
+  for (int j = 0; j < 2; ++j) EXPECT_NEAR(set[j], ref2[j], 1e-6);
+}
+
+// A double network from the same options and seed holds the float
+// network's uniform draws unrounded (Nguyen-Widrow rescales them, so only
+// nearly); Cast converts exactly (float -> double) and back.
+TEST(NetworkTest, DoubleNetworksMirrorFloatOnes) {
+  for (WeightInit init : {WeightInit::kUniform, WeightInit::kNguyenWidrow}) {
+    NetworkOptions o = Opts({9, 7, 3});
+    o.init = init;
+    Rng r1(13), r2(13);
+    const Network f = Network::Create(o, r1);
+    const NetworkD d = NetworkD::Create(o, r2);
+    for (size_t li = 0; li < f.layers().size(); ++li) {
+      const auto& wf = f.layers()[li].weights;
+      const auto& wd = d.layers()[li].weights;
+      for (Eigen::Index i = 0; i < wf.size(); ++i) {
+        if (init == WeightInit::kUniform) {
+          EXPECT_EQ(wf.data()[i], static_cast<float>(wd.data()[i]));
+        } else {
+          EXPECT_NEAR(wf.data()[i], wd.data()[i], 1e-6);
+        }
+      }
+    }
+    const NetworkD c = f.Cast<double>();
+    const Network back = c.Cast<float>();
+    EXPECT_EQ(back.layers()[0].weights, f.layers()[0].weights);
+    EXPECT_EQ(c.layers()[1].weights, f.layers()[1].weights.cast<double>());
+    std::vector<float> in(9, 0.3f), yf(3);
+    std::vector<double> in_d(9, static_cast<double>(0.3f)), yc(3), yd(3);
+    f.Run(in, yf);
+    c.Run(in_d, yc);
+    d.Run(in_d, yd);
+    for (int j = 0; j < 3; ++j) {
+      EXPECT_NEAR(yc[j], yf[j], 1e-6);
+      EXPECT_NEAR(yd[j], yf[j], 1e-6);
+    }
+  }
+  // FANN's fann_type defaults in each build's precision.
+  Rng r1(1), r2(1);
+  EXPECT_EQ(Network::Create(Opts({2, 2, 1}), r1).fann_params().bit_fail_limit,
+            static_cast<double>(0.35f));
+  EXPECT_EQ(NetworkD::Create(Opts({2, 2, 1}), r2).fann_params().bit_fail_limit,
+            0.35);
 }
 
 }  // namespace

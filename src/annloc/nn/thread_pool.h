@@ -14,11 +14,14 @@ namespace annloc::nn {
 // Trainer runs one job per epoch). Run(fn) calls fn(0) on the calling thread
 // and fn(1) .. fn(size()-1) on the workers, and returns when all are done.
 // Workers sleep on a condition variable between jobs (no spinning: the
-// machines this runs on are often shared). Not reentrant; one job at a time.
+// machines this runs on are often shared; a bounded 100 us spin before
+// sleeping was measured 23% slower for 2-thread RPROP with a third process
+// on the 2 cores). Not reentrant; one job at a time.
 class ThreadPool {
  public:
   explicit ThreadPool(int threads) {
-    for (int t = 1; t < threads; ++t) workers_.emplace_back([this, t] { Loop(t); });
+    for (int t = 1; t < threads; ++t)
+      workers_.emplace_back([this, t] { Loop(t); });
   }
   ~ThreadPool() {
     {

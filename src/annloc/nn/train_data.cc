@@ -6,13 +6,16 @@
 
 namespace annloc::nn {
 
-size_t TrainData::size() const {
+template <typename T>
+size_t BasicTrainData<T>::size() const {
   return num_inputs > 0 ? inputs.size() / num_inputs
                         : (num_outputs > 0 ? outputs.size() / num_outputs : 0);
 }
 
-void TrainData::Add(std::span<const float> in, std::span<const float> out) {
-  if (inputs.empty() && outputs.empty() && num_inputs == 0 && num_outputs == 0) {
+template <typename T>
+void BasicTrainData<T>::Add(std::span<const T> in, std::span<const T> out) {
+  if (inputs.empty() && outputs.empty() && num_inputs == 0 &&
+      num_outputs == 0) {
     num_inputs = static_cast<int>(in.size());
     num_outputs = static_cast<int>(out.size());
   }
@@ -26,9 +29,10 @@ void TrainData::Add(std::span<const float> in, std::span<const float> out) {
   outputs.insert(outputs.end(), out.begin(), out.end());
 }
 
-TrainData TrainData::Subset(size_t pos, size_t length) const {
+template <typename T>
+BasicTrainData<T> BasicTrainData<T>::Subset(size_t pos, size_t length) const {
   if (pos + length > size()) throw std::out_of_range("TrainData::Subset");
-  TrainData d;
+  BasicTrainData d;
   d.num_inputs = num_inputs;
   d.num_outputs = num_outputs;
   d.inputs.assign(inputs.begin() + pos * num_inputs,
@@ -38,8 +42,14 @@ TrainData TrainData::Subset(size_t pos, size_t length) const {
   return d;
 }
 
-ColumnScaling ColumnScaling::Fit(std::span<const float> values, int cols,
-                                 float new_min, float new_max) {
+template struct BasicTrainData<float>;
+template struct BasicTrainData<double>;
+
+namespace {
+
+template <typename T>
+ColumnScaling FitColumns(std::span<const T> values, int cols, float new_min,
+                         float new_max) {
   ColumnScaling s;
   const size_t rows = cols > 0 ? values.size() / cols : 0;
   s.mean.assign(cols, 0.0f);
@@ -58,22 +68,47 @@ ColumnScaling ColumnScaling::Fit(std::span<const float> values, int cols,
     }
     const double dev = std::sqrt(var / rows);
     s.mean[c] = static_cast<float>(mean);
-    // FANN 2.2 divides by 0 here (issue #99); a constant column maps to new_min + factor.
-    s.deviation[c] = dev > 0 && std::isfinite(dev) ? static_cast<float>(dev) : 1.0f;
+    // FANN 2.2 divides by 0 here (issue #99); a constant column maps to new_min
+    // + factor.
+    s.deviation[c] =
+        dev > 0 && std::isfinite(dev) ? static_cast<float>(dev) : 1.0f;
   }
   return s;
 }
 
-void ColumnScaling::Scale(std::span<float> row) const {
-  for (size_t c = 0; c < row.size() && c < mean.size(); ++c) {
-    row[c] = ((row[c] - mean[c]) / deviation[c] + 1.0f) * factor[c] + new_min[c];
+// FANN's fann_scale_input / fann_descale_output arithmetic in T.
+template <typename T>
+void ScaleRow(const ColumnScaling& s, std::span<T> row) {
+  for (size_t c = 0; c < row.size() && c < s.mean.size(); ++c) {
+    row[c] = ((row[c] - s.mean[c]) / s.deviation[c] + T(1)) * s.factor[c] +
+             s.new_min[c];
+  }
+}
+template <typename T>
+void DescaleRow(const ColumnScaling& s, std::span<T> row) {
+  for (size_t c = 0; c < row.size() && c < s.mean.size(); ++c) {
+    row[c] = ((row[c] - s.new_min[c]) / s.factor[c] - T(1)) * s.deviation[c] +
+             s.mean[c];
   }
 }
 
+}  // namespace
+
+ColumnScaling ColumnScaling::Fit(std::span<const float> values, int cols,
+                                 float new_min, float new_max) {
+  return FitColumns(values, cols, new_min, new_max);
+}
+ColumnScaling ColumnScaling::Fit(std::span<const double> values, int cols,
+                                 float new_min, float new_max) {
+  return FitColumns(values, cols, new_min, new_max);
+}
+void ColumnScaling::Scale(std::span<float> row) const { ScaleRow(*this, row); }
+void ColumnScaling::Scale(std::span<double> row) const { ScaleRow(*this, row); }
 void ColumnScaling::Descale(std::span<float> row) const {
-  for (size_t c = 0; c < row.size() && c < mean.size(); ++c) {
-    row[c] = ((row[c] - new_min[c]) / factor[c] - 1.0f) * deviation[c] + mean[c];
-  }
+  DescaleRow(*this, row);
+}
+void ColumnScaling::Descale(std::span<double> row) const {
+  DescaleRow(*this, row);
 }
 
 }  // namespace annloc::nn

@@ -7,17 +7,21 @@
 #include <locale>
 #include <sstream>
 #include <thread>
+#include <type_traits>
 
 #include "annloc/common/error.h"
+#include "annloc/nn/kernels.h"
 #include "annloc/nn/thread_pool.h"
 
 namespace annloc::nn {
 namespace {
 
-constexpr int kBlockRows = 512;  // samples per blocked matrix product
+// Samples per blocked matrix product: a block's inputs (256 x 360 floats,
+// 360 KB) and values stay in L2 between the forward and backward products.
+constexpr int kBlockRows = 256;
 
 constexpr std::array<std::string_view, kNumAlgorithms> kAlgoNames = {
-    "incremental", "batch", "rprop", "quickprop",
+    "incremental", "batch",   "rprop",   "quickprop",
     "sarprop",     "irprop-", "irprop+", "adam"};
 
 constexpr std::array<Algorithm, kNumAlgorithms> kAllAlgos = [] {
@@ -26,50 +30,102 @@ constexpr std::array<Algorithm, kNumAlgorithms> kAllAlgos = [] {
   return a;
 }();
 
-using ConstRef = Eigen::Ref<const MatrixRM, 0, Eigen::OuterStride<>>;
+// FANN writes some constants as (fann_type) of a double literal; in the float
+// build those are exactly the float literals the float code used before.
+static_assert(static_cast<float>(0.0001) == 0.0001f);
+static_assert(static_cast<float>(0.000001) == 0.000001f);
+static_assert(static_cast<float>(-.9999999) == -.9999999f);
 
-// FANN's TANH error function (fann_compute_MSE).
-inline float TanhError(float d) {
-  if (d < -.9999999) return -17.0f;
-  if (d > .9999999) return 17.0f;
-  return static_cast<float>(std::log((1.0 + d) / (1.0 - d)));
+template <typename T>
+using MatrixCM = kernels::MatrixCM<T>;
+template <typename T>
+using BlockRef = kernels::BlockRef<T>;
+
+// FANN's TANH error function (fann_compute_MSE), in double as FANN does.
+template <typename T>
+inline T TanhError(T d) {
+  if (d < -.9999999) return T(-17);
+  if (d > .9999999) return T(17);
+  return static_cast<T>(std::log((1.0 + d) / (1.0 - d)));
 }
 
-// e *= f'(y, u) column-wise for the layer (fann_activation_derived).
-void MultiplyDerivative(const Network::Layer& l, const ConstRef& y,
-                        const ConstRef& u, Eigen::Ref<MatrixRM> e) {
+// e *= f'(y, u) (fann_activation_derived) on a block's column-major values
+// y, sums u and errors e: whole packets for the sigmoid and linear families,
+// over the whole block at once if it is contiguous and the layer uniform,
+// else column by column.
+template <typename T, typename EA, typename YA>
+bool MultiplyDerivativeVectorised(Activation a, T s, EA&& ec, const YA& yc) {
+  switch (a) {
+    case Activation::kSigmoidSymmetric:
+    case Activation::kSigmoidSymmetricStepwise:
+      ec *= s * (T(1) - yc.cwiseMax(T(-0.98f)).cwiseMin(T(0.98f)).square());
+      return true;
+    case Activation::kSigmoid:
+    case Activation::kSigmoidStepwise: {
+      const auto v = yc.cwiseMax(T(0.01f)).cwiseMin(T(0.99f));
+      ec *= T(2) * s * v * (T(1) - v);
+      return true;
+    }
+    case Activation::kLinear:
+    case Activation::kLinearPiece:
+    case Activation::kLinearPieceSymmetric:
+      ec *= s;
+      return true;
+    case Activation::kSoftmax:
+      return true;
+    default:
+      return false;
+  }
+}
+
+template <typename T, typename Layer, typename Y, typename U, typename E>
+void MultiplyDerivative(const Layer& l, const Y& y, const U& u, E e) {
+  using Array = Eigen::Array<T, Eigen::Dynamic, 1>;
+  const Eigen::Index n = e.rows();
+  if (l.uniform && e.outerStride() == n && y.outerStride() == n) {
+    Eigen::Map<Array> ef(e.data(), n * l.size);
+    const Eigen::Map<const Array> yf(y.data(), n * l.size);
+    if (MultiplyDerivativeVectorised<T>(l.activation[0], l.steepness[0], ef,
+                                        yf))
+      return;
+  }
+  for (int j = 0; j < l.size; ++j) {
+    const T s = l.steepness[j];
+    const Activation a = l.activation[j];
+    auto ec = e.col(j).array();
+    const auto yc = y.col(j).array();
+    if (MultiplyDerivativeVectorised<T>(a, s, ec, yc)) continue;
+    for (Eigen::Index r = 0; r < n; ++r)
+      ec(r) *= ActivationDerivative(a, s, yc(r), u(r, j));
+  }
+}
+
+// The same on sample-major blocks (n rows of 'ld' values, the layer's size
+// first): whole rows for uniform vectorised functions (the padding of e is 0
+// and stays 0), else the layer's columns.
+template <typename T, typename Layer>
+void MultiplyDerivativeRows(const Layer& l, const T* y, const T* u, T* e,
+                            int ld, Eigen::Index n) {
+  using Array = Eigen::Array<T, Eigen::Dynamic, 1>;
   if (l.uniform) {
-    const float s = l.steepness[0];
-    switch (l.activation[0]) {
-      case Activation::kSigmoidSymmetric:
-      case Activation::kSigmoidSymmetricStepwise:
-        e.array() *= s * (1.0f - y.array().cwiseMax(-0.98f).cwiseMin(0.98f).square());
-        return;
-      case Activation::kSigmoid:
-      case Activation::kSigmoidStepwise: {
-        auto v = y.array().cwiseMax(0.01f).cwiseMin(0.99f);
-        e.array() *= 2.0f * s * v * (1.0f - v);
-        return;
-      }
-      case Activation::kLinear:
-      case Activation::kLinearPiece:
-      case Activation::kLinearPieceSymmetric:
-        e *= s;
-        return;
-      case Activation::kSoftmax:
-        return;
-      default:
-        break;
-    }
+    Eigen::Map<Array> ef(e, n * ld);
+    const Eigen::Map<const Array> yf(y, n * ld);
+    if (MultiplyDerivativeVectorised<T>(l.activation[0], l.steepness[0], ef,
+                                        yf))
+      return;
   }
-  for (Eigen::Index r = 0; r < e.rows(); ++r) {
-    for (Eigen::Index c = 0; c < e.cols(); ++c) {
-      e(r, c) *= ActivationDerivative(l.activation[c], l.steepness[c], y(r, c), u(r, c));
+  for (Eigen::Index r = 0; r < n; ++r) {
+    for (int j = 0; j < l.size; ++j) {
+      const size_t i = static_cast<size_t>(r) * ld + j;
+      e[i] *= ActivationDerivative(l.activation[j], l.steepness[j], y[i],
+                                   u ? u[i] : T(0));
     }
   }
 }
 
-void PutArray(std::ostream& os, const char* name, const std::vector<MatrixRM>& m) {
+template <typename T>
+void PutArray(std::ostream& os, const char* name,
+              const std::vector<MatrixRMT<T>>& m) {
   os << name;
   for (const auto& x : m) {
     for (Eigen::Index i = 0; i < x.size(); ++i) {
@@ -90,7 +146,9 @@ std::string_view AlgorithmName(Algorithm a) {
 
 std::optional<Algorithm> AlgorithmFromName(std::string_view name) {
   std::string low;
-  for (char c : name) low.push_back(static_cast<char>(std::tolower(static_cast<unsigned char>(c))));
+  for (char c : name)
+    low.push_back(
+        static_cast<char>(std::tolower(static_cast<unsigned char>(c))));
   if (low.rfind("fann_train_", 0) == 0) low = low.substr(11);
   if (low == "irpropm" || low == "irprop_minus") low = "irprop-";
   if (low == "irpropp" || low == "irprop_plus") low = "irprop+";
@@ -103,12 +161,15 @@ std::optional<Algorithm> AlgorithmFromName(std::string_view name) {
 std::span<const Algorithm> AllAlgorithms() { return kAllAlgos; }
 
 void TrainerOptions::Validate() const {
-  Require(static_cast<int>(algorithm) >= 0 && static_cast<int>(algorithm) < kNumAlgorithms,
+  Require(static_cast<int>(algorithm) >= 0 &&
+              static_cast<int>(algorithm) < kNumAlgorithms,
           "algorithm: unknown");
   Require(max_epochs >= 0, "max_epochs: must be >= 0");
-  Require(desired_error >= 0 && std::isfinite(desired_error), "desired_error: must be >= 0");
+  Require(desired_error >= 0 && std::isfinite(desired_error),
+          "desired_error: must be >= 0");
   Require(bit_fail_limit > 0, "bit_fail_limit: must be > 0");
-  Require(learning_rate > 0 && std::isfinite(learning_rate), "learning_rate: must be > 0");
+  Require(learning_rate > 0 && std::isfinite(learning_rate),
+          "learning_rate: must be > 0");
   Require(learning_momentum >= 0 && learning_momentum < 1,
           "learning_momentum: must be in [0, 1)");
   Require(rprop_increase_factor > 1, "rprop_increase_factor: must be > 1");
@@ -130,9 +191,11 @@ TrainerOptions TrainerOptions::FromFannParams(const FannParams& p) {
   if (p.training_algorithm >= 0 && p.training_algorithm <= 4) {
     o.algorithm = static_cast<Algorithm>(p.training_algorithm);
   }
-  o.error_function = p.train_error_function == 0 ? ErrorFunction::kLinear : ErrorFunction::kTanh;
-  o.stop_function = p.train_stop_function == 1 ? StopFunction::kBit : StopFunction::kMse;
-  o.bit_fail_limit = p.bit_fail_limit;
+  o.error_function = p.train_error_function == 0 ? ErrorFunction::kLinear
+                                                 : ErrorFunction::kTanh;
+  o.stop_function =
+      p.train_stop_function == 1 ? StopFunction::kBit : StopFunction::kMse;
+  o.bit_fail_limit = static_cast<float>(p.bit_fail_limit);
   o.learning_rate = p.learning_rate;
   o.learning_momentum = p.learning_momentum;
   o.rprop_increase_factor = p.rprop_increase_factor;
@@ -145,23 +208,35 @@ TrainerOptions TrainerOptions::FromFannParams(const FannParams& p) {
   return o;
 }
 
-// Per-thread buffers, allocated once: neuron values, sums and deltas for a
-// block of samples, and slope accumulators.
-struct Trainer::Workspace {
-  MatrixRM values, sums, deltas;
-  std::vector<MatrixRM> slopes;
+// Per-thread buffers, allocated once: the values, sums and deltas of the
+// non-input neurons for a block of samples (column-major, kernels.h), and
+// slope accumulators (threads > 0; thread 0 adds into the trainer's).
+template <typename T>
+struct BasicTrainer<T>::Workspace {
+  using Buffer = std::vector<T, Eigen::aligned_allocator<T>>;
+  // Incremental training (BlockPass): one sample, column-major.
+  MatrixCM<T> values, sums, deltas;
+  // Batch training (PackedBlockPass): per layer, sample-major values, sums
+  // (layers whose derivative needs them) and deltas for a block, and the
+  // slopes in the packed weights' layout.
+  std::vector<Buffer> vals, sums_p, dels, pslopes;
+  std::vector<const T*> val_ptrs;
+  std::vector<int> strides;
+  std::vector<kernels::SourceRun<T>> runs;
   Eigen::ArrayXd err_scratch;  // rows x outputs, the TANH error in double
   double mse_fann = 0, mse = 0;
   long bit_fail = 0;
 };
 
-Trainer::Trainer(Network net, TrainerOptions options)
+template <typename T>
+BasicTrainer<T>::BasicTrainer(Net net, TrainerOptions options)
     : net_(std::move(net)), options_(options), rng_(options.seed) {
   options_.Validate();
   Require(!net_.layers_.empty(), "trainer: empty network");
   for (const auto& l : net_.layers_) {
     for (Activation a : l.activation) {
-      Require(IsTrainable(a), "trainer: activation " + std::string(ActivationName(a)) +
+      Require(IsTrainable(a), "trainer: activation " +
+                                  std::string(ActivationName(a)) +
                                   " cannot be trained");
     }
   }
@@ -178,24 +253,48 @@ Trainer::Trainer(Network net, TrainerOptions options)
                           options_.algorithm == Algorithm::kIrpropPlus;
   for (const auto& l : net_.layers_) {
     const auto r = l.weights.rows(), c = l.weights.cols();
-    slopes_.push_back(MatrixRM::Zero(r, c));
-    prev_slopes_.push_back(MatrixRM::Zero(r, c));
+    slopes_.push_back(Matrix::Zero(r, c));
+    prev_slopes_.push_back(Matrix::Zero(r, c));
     // fann_clear_train_arrays: delta_zero for RPROP, 0 otherwise.
-    prev_steps_.push_back(rprop_like ? MatrixRM::Constant(r, c, options_.rprop_delta_zero)
-                                     : MatrixRM::Zero(r, c));
-    moment2_.push_back(MatrixRM::Zero(r, c));
+    prev_steps_.push_back(
+        rprop_like ? Matrix::Constant(r, c, T(options_.rprop_delta_zero))
+                   : Matrix::Zero(r, c));
+    moment2_.push_back(Matrix::Zero(r, c));
   }
+  for (Activation a : out_activations())
+    halve_.push_back(IsFannSymmetric(a) ? T(0.5) : T(1));
   workspaces_.resize(options_.threads);
-  const int rows = options_.algorithm == Algorithm::kIncremental ? 1 : kBlockRows;
+  const bool incremental = options_.algorithm == Algorithm::kIncremental;
+  const int rows = incremental ? 1 : kBlockRows;
+  const int values = net_.total_values_ - net_.num_inputs_;
+  if (!net_.packed_current_) net_.Pack();
+  const size_t nl = net_.layers_.size();
   for (int t = 0; t < options_.threads; ++t) {
     Workspace& w = workspaces_[t];
-    w.values = MatrixRM::Zero(rows, net_.total_values_);
-    w.sums = MatrixRM::Zero(rows, net_.total_values_);
-    w.deltas = MatrixRM::Zero(rows, net_.total_values_);
-    w.err_scratch = Eigen::ArrayXd::Zero(static_cast<Eigen::Index>(rows) * net_.num_outputs());
-    if (t > 0) {
-      for (const auto& s : slopes_) w.slopes.push_back(MatrixRM::Zero(s.rows(), s.cols()));
+    w.err_scratch = Eigen::ArrayXd::Zero(static_cast<Eigen::Index>(rows) *
+                                         net_.num_outputs());
+    if (incremental) {
+      w.values = MatrixCM<T>::Zero(rows, values);
+      w.sums = MatrixCM<T>::Zero(rows, values);
+      w.deltas = MatrixCM<T>::Zero(rows, values);
+      continue;
     }
+    w.vals.resize(nl);
+    w.sums_p.resize(nl);
+    w.dels.resize(nl);
+    w.pslopes.resize(nl);
+    for (size_t li = 0; li < nl; ++li) {
+      const auto& l = net_.layers_[li];
+      const int stride = net_.packed_[li].stride;
+      w.vals[li].assign(static_cast<size_t>(rows) * stride, T(0));
+      if (kernels::LayerNeedsSum(l))
+        w.sums_p[li].assign(static_cast<size_t>(rows) * stride, T(0));
+      w.dels[li].assign(static_cast<size_t>(rows) * stride, T(0));
+      w.pslopes[li].assign(static_cast<size_t>(l.src_count + 1) * stride, T(0));
+      w.val_ptrs.push_back(w.vals[li].data());
+      w.strides.push_back(stride);
+    }
+    w.runs.resize(nl + 1);
   }
   if (options_.threads > 1 && !options_.fann_order &&
       options_.algorithm != Algorithm::kIncremental) {
@@ -203,109 +302,276 @@ Trainer::Trainer(Network net, TrainerOptions options)
   }
 }
 
-Trainer::~Trainer() = default;
-Trainer::Trainer(Trainer&&) noexcept = default;
-Trainer& Trainer::operator=(Trainer&&) noexcept = default;
+template <typename T>
+BasicTrainer<T>::~BasicTrainer() = default;
+template <typename T>
+BasicTrainer<T>::BasicTrainer(BasicTrainer&&) noexcept = default;
+template <typename T>
+BasicTrainer<T>& BasicTrainer<T>::operator=(BasicTrainer&&) noexcept = default;
 
-void Trainer::CheckData(const TrainData& data) const {
-  Require(data.num_inputs == net_.num_inputs() && data.num_outputs == net_.num_outputs(),
-          "training data has " + std::to_string(data.num_inputs) + " inputs and " +
-              std::to_string(data.num_outputs) + " outputs, the network " +
-              std::to_string(net_.num_inputs()) + " and " +
-              std::to_string(net_.num_outputs()));
+template <typename T>
+void BasicTrainer<T>::CheckData(const Data& data) const {
+  Require(data.num_inputs == net_.num_inputs() &&
+              data.num_outputs == net_.num_outputs(),
+          "training data has " + std::to_string(data.num_inputs) +
+              " inputs and " + std::to_string(data.num_outputs) +
+              " outputs, the network " + std::to_string(net_.num_inputs()) +
+              " and " + std::to_string(net_.num_outputs()));
   Require(data.size() > 0, "training data is empty");
 }
 
-// Forward + backward over rows [r0, r1) in blocks; adds slopes and errors to
-// the workspace. 'slopes' is the accumulator to use.
-static void BlockPass(const Network& net, const std::vector<Network::Layer>& layers,
-                      const TrainerOptions& opt, const TrainData& data, size_t r0,
-                      size_t r1, MatrixRM& values, MatrixRM& sums, MatrixRM& deltas,
-                      std::vector<MatrixRM>& slopes, Eigen::ArrayXd& err_scratch,
-                      double& mse_fann, double& mse, long& bit_fail,
-                      bool accumulate = true) {
-  const int nin = net.num_inputs();
-  const Network::Layer& out = layers.back();
+// Incremental training's forward + backward over one sample (r1 = r0 + 1),
+// column-major (kernels::ForwardLayer): assigns
+// the slopes to 'slopes' (kAssign) or adds apply_rate times them straight
+// to the weights (kApply: incremental training without momentum), and adds
+// the errors to the workspace.
+template <typename T>
+void BasicTrainer<T>::BlockPass(const Data& data, size_t r0, size_t r1,
+                                Workspace& w, std::vector<Matrix>& slopes,
+                                SlopeUse use, T apply_rate) {
+  const int nin = net_.num_inputs_;
+  const auto& layers = net_.layers_;
+  const auto& out = layers.back();
   const int nout = out.size;
-  const bool copy_inputs = net.topology() == Topology::kShortcut;
-  const Eigen::Index total = values.cols();
-  Eigen::RowVectorXf halve(nout);
-  for (int c = 0; c < nout; ++c) halve[c] = IsFannSymmetric(out.activation[c]) ? 0.5f : 1.0f;
+  const int out_col = out.offset - nin;
   const bool softmax = out.activation[0] == Activation::kSoftmax;
-  for (size_t b0 = r0; b0 < r1; b0 += values.rows()) {
-    const Eigen::Index n = static_cast<Eigen::Index>(std::min<size_t>(values.rows(), r1 - b0));
-    Eigen::Map<const MatrixRM> x(data.inputs.data() + b0 * nin, n, nin);
-    Eigen::Map<const MatrixRM> t(data.outputs.data() + b0 * nout, n, nout);
-    if (copy_inputs) values.topLeftCorner(n, nin) = x;
-    auto source = [&](const Network::Layer& l) -> ConstRef {
-      if (!copy_inputs && l.src_offset == 0) return ConstRef(x);
-      return ConstRef(values.block(0, l.src_offset, n, l.src_count));
-    };
-    for (const auto& l : layers) {
-      auto z = values.block(0, l.offset, n, l.size);
-      z.noalias() = source(l) * l.weights.leftCols(l.src_count).transpose();
-      z.rowwise() += l.weights.col(l.src_count).transpose();
-      ActivateBlock(l, z, sums.block(0, l.offset, n, l.size));
-    }
+  const bool tanh_error =
+      !softmax && options_.error_function == ErrorFunction::kTanh;
+  const bool shortcut = net_.topology_ == Topology::kShortcut;
+  const T bit_fail_limit = static_cast<T>(options_.bit_fail_limit);
+  for (size_t b0 = r0; b0 < r1; b0 += w.values.rows()) {
+    const Eigen::Index n =
+        static_cast<Eigen::Index>(std::min<size_t>(w.values.rows(), r1 - b0));
+    const kernels::ConstRowMap<T> x(data.inputs.data() + b0 * nin, n, nin);
+    const kernels::ConstRowMap<T> t(data.outputs.data() + b0 * nout, n, nout);
+    BlockRef<T> v(w.values.topRows(n)), u(w.sums.topRows(n)),
+        d(w.deltas.topRows(n));
+    for (const auto& l : layers) kernels::ForwardLayer<T>(l, nin, x, v, &u);
     // Output error (fann_compute_MSE).
-    auto y = values.block(0, out.offset, n, nout);
-    auto e = deltas.block(0, out.offset, n, nout);
+    const auto y = v.middleCols(out_col, nout);
+    auto e = d.middleCols(out_col, nout);
     e = t - y;
-    mse += e.squaredNorm();
-    e.array().rowwise() *= halve.array();
-    mse_fann += e.squaredNorm();
-    bit_fail += (e.array().abs() >= opt.bit_fail_limit).count();
-    if (!softmax && opt.error_function == ErrorFunction::kTanh) {
+    w.mse += e.squaredNorm();
+    for (int c = 0; c < nout; ++c) {
+      if (halve_[c] != T(1)) e.col(c) *= halve_[c];
+    }
+    w.mse_fann += e.squaredNorm();
+    w.bit_fail += (e.array().abs() >= bit_fail_limit).count();
+    if (tanh_error) {
       // FANN's TANH error function, vectorised; in double like FANN (a float
       // log changes RPROP's sign decisions enough to drift from libfann).
       auto ea = e.array();
-      Eigen::Map<Eigen::ArrayXXd> dd(err_scratch.data(), n, nout);
-      dd = ea.cast<double>();
+      Eigen::Map<Eigen::ArrayXXd> dd(w.err_scratch.data(), n, nout);
+      dd = ea.template cast<double>();
       dd = ((1.0 + dd) / (1.0 - dd)).log();
-      ea = (ea < -.9999999f)
-               .select(-17.0f, (ea > .9999999f).select(17.0f, dd.cast<float>()));
+      ea = (ea < T(-.9999999))
+               .select(T(-17),
+                       (ea > T(.9999999)).select(T(17), dd.template cast<T>()));
     }
-    if (total > nin + nout) deltas.block(0, nin, n, total - nin - nout).setZero();
+    MultiplyDerivative<T>(out, y, u.middleCols(out_col, nout), e);
+    // Backward, last layer first: a layer's deltas are complete (and get its
+    // derivative) once every later layer has added its share.
+    const int hidden_values = out_col;
+    if (shortcut && hidden_values > 0) d.leftCols(hidden_values).setZero();
     for (size_t li = layers.size(); li-- > 0;) {
-      const Network::Layer& l = layers[li];
-      auto d = deltas.block(0, l.offset, n, l.size);
-      MultiplyDerivative(l, values.block(0, l.offset, n, l.size),
-                         sums.block(0, l.offset, n, l.size), d);
-      MatrixRM& s = slopes[li];
-      if (accumulate) {
-        s.leftCols(l.src_count).noalias() += d.transpose() * source(l);
-        s.col(l.src_count) += d.colwise().sum().transpose();
+      auto& l = net_.layers_[li];
+      const int col = l.offset - nin;
+      auto dl = d.middleCols(col, l.size);
+      if (li + 1 < layers.size()) {
+        MultiplyDerivative<T>(l, v.middleCols(col, l.size),
+                              u.middleCols(col, l.size), dl);
+      }
+      const kernels::Sources src = kernels::SourcesOf(l, nin);
+      // Deltas of the earlier layers (inputs need none), with this layer's
+      // weights before any update (FANN backpropagates before updating).
+      if (src.hidden > 0) {
+        auto dh = d.middleCols(src.hidden_offset, src.hidden);
+        const auto wh = l.weights.middleCols(src.inputs, src.hidden);
+        if (shortcut) {
+          dh.noalias() += dl * wh;
+        } else {
+          dh.noalias() = dl * wh;  // the only layer fed by it
+        }
+      }
+      // Slopes dl^T [inputs | values] and the bias column, into the
+      // accumulators or (kApply) rate * them straight into the weights.
+      Matrix& s = use == SlopeUse::kApply ? l.weights : slopes[li];
+      const bool add = use != SlopeUse::kAssign;
+      const T rate = use == SlopeUse::kApply ? apply_rate : T(1);
+      auto product = [&](auto&& dst, const auto& from) {
+        if (n == 1) {  // one sample: an outer product, row by row
+          for (int i = 0; i < l.size; ++i) {
+            const T a = rate * dl(0, i);
+            if (add) {
+              dst.row(i) += a * from.row(0);
+            } else {
+              dst.row(i) = a * from.row(0);
+            }
+          }
+        } else if (add) {
+          dst.noalias() += dl.transpose() * from;
+        } else {
+          dst.noalias() = dl.transpose() * from;
+        }
+      };
+      if (src.inputs > 0)
+        product(s.leftCols(src.inputs), x.middleCols(l.src_offset, src.inputs));
+      if (src.hidden > 0) {
+        product(s.middleCols(src.inputs, src.hidden),
+                v.middleCols(src.hidden_offset, src.hidden));
+      }
+      if (n == 1) {
+        if (add) {
+          s.col(l.src_count) += rate * dl.row(0).transpose();
+        } else {
+          s.col(l.src_count) = dl.row(0).transpose();
+        }
+      } else if (add) {
+        s.col(l.src_count) += dl.colwise().sum().transpose();
       } else {
-        s.leftCols(l.src_count).noalias() = d.transpose() * source(l);
-        s.col(l.src_count) = d.colwise().sum().transpose();
+        s.col(l.src_count) = dl.colwise().sum().transpose();
       }
-      const int c0 = std::max(0, nin - l.src_offset);
-      const int cnt = l.src_count - c0;
-      if (cnt > 0) {
-        deltas.block(0, l.src_offset + c0, n, cnt).noalias() +=
-            d * l.weights.block(0, c0, l.size, cnt);
-      }
+      if (use == SlopeUse::kApply && l.mask.size() > 0)
+        l.weights.array() *= l.mask.array();
     }
   }
 }
 
-void Trainer::BatchGradient(const TrainData& data, EpochStats& stats) {
+// The batch trainers' pass over rows [r0, r1), in blocks of kBlockRows, in
+// the packed layout (kernels.h): per layer and block one PackedForward
+// (inputs x W^T, bias included) and one PackedSlopes (deltas^T x sources,
+// into the workspace's packed slopes), the activation and derivative passes
+// over whole rows, and a small product for the deltas of earlier layers.
+template <typename T>
+void BasicTrainer<T>::PackedBlockPass(const Data& data, size_t r0, size_t r1,
+                                      Workspace& w) {
+  using MapRM = Eigen::Map<Matrix, 0, Eigen::OuterStride<>>;
+  using ConstMapRM = Eigen::Map<const Matrix, 0, Eigen::OuterStride<>>;
+  const int nin = net_.num_inputs_;
+  const auto& layers = net_.layers_;
+  const size_t nl = layers.size();
+  const auto& out = layers.back();
+  const int nout = out.size;
+  const int ldo = w.strides[nl - 1];
+  const bool softmax = out.activation[0] == Activation::kSoftmax;
+  const bool tanh_error =
+      !softmax && options_.error_function == ErrorFunction::kTanh;
+  const bool shortcut = net_.topology_ == Topology::kShortcut;
+  const double bit_fail_limit = options_.bit_fail_limit;
+  for (size_t b0 = r0; b0 < r1; b0 += kBlockRows) {
+    const int n = static_cast<int>(std::min<size_t>(kBlockRows, r1 - b0));
+    const T* x = data.inputs.data() + b0 * nin;
+    const T* t = data.outputs.data() + b0 * nout;
+    for (size_t li = 0; li < nl; ++li) {
+      const auto& l = layers[li];
+      const auto& p = net_.packed_[li];
+      const int nr = kernels::LayerRuns(layers, li, nin, x, w.val_ptrs.data(),
+                                        w.strides.data(), w.runs.data());
+      kernels::PackedForward(w.runs.data(), nr, p.w.data(), p.width, p.stride,
+                             l.src_count, n, w.vals[li].data(), p.stride);
+      kernels::ActivateRows(
+          l, w.vals[li].data(), p.stride, n,
+          w.sums_p[li].empty() ? nullptr : w.sums_p[li].data());
+    }
+    // Output error (fann_compute_MSE); the padding of e stays 0.
+    const T* y = w.vals[nl - 1].data();
+    T* e = w.dels[nl - 1].data();
+    for (int r = 0; r < n; ++r) {
+      for (int c = 0; c < nout; ++c) {
+        const size_t i = static_cast<size_t>(r) * ldo + c;
+        T diff = t[static_cast<size_t>(r) * nout + c] - y[i];
+        w.mse += static_cast<double>(diff) * diff;
+        diff *= halve_[c];
+        w.mse_fann += static_cast<double>(diff) * diff;
+        if (std::fabs(diff) >= bit_fail_limit) ++w.bit_fail;
+        e[i] = diff;
+      }
+    }
+    if (tanh_error) {
+      // FANN's TANH error function, vectorised; in double like FANN (a float
+      // log changes RPROP's sign decisions enough to drift from libfann).
+      Eigen::Map<Eigen::ArrayXd> dd(w.err_scratch.data(),
+                                    static_cast<Eigen::Index>(n) * nout);
+      for (int r = 0; r < n; ++r) {
+        for (int c = 0; c < nout; ++c)
+          dd[r * nout + c] = e[static_cast<size_t>(r) * ldo + c];
+      }
+      dd = ((1.0 + dd) / (1.0 - dd)).log();  // vectorised; |d| ~ 1 fixed below
+      for (int r = 0; r < n; ++r) {
+        for (int c = 0; c < nout; ++c) {
+          T& ei = e[static_cast<size_t>(r) * ldo + c];
+          ei = ei < -.9999999
+                   ? T(-17)
+                   : (ei > .9999999 ? T(17) : static_cast<T>(dd[r * nout + c]));
+        }
+      }
+    }
+    MultiplyDerivativeRows(
+        out, y, w.sums_p[nl - 1].empty() ? nullptr : w.sums_p[nl - 1].data(), e,
+        ldo, n);
+    // Backward, last layer first: a layer's deltas are complete (and get its
+    // derivative) once every later layer has added its share.
+    if (shortcut) {
+      for (size_t li = 0; li + 1 < nl; ++li)
+        std::fill(w.dels[li].begin(), w.dels[li].end(), T(0));
+    }
+    for (size_t li = nl; li-- > 0;) {
+      const auto& l = layers[li];
+      const auto& p = net_.packed_[li];
+      T* dl = w.dels[li].data();
+      if (li + 1 < nl) {
+        MultiplyDerivativeRows(
+            l, w.vals[li].data(),
+            w.sums_p[li].empty() ? nullptr : w.sums_p[li].data(), dl, p.stride,
+            n);
+      }
+      // Deltas of the earlier (non-input) layers this one reads.
+      const ConstMapRM dmat(dl, n, l.size, Eigen::OuterStride<>(p.stride));
+      for (size_t m = 0; m < li; ++m) {
+        const auto& lm = layers[m];
+        const int col = lm.offset - l.src_offset;
+        if (col < 0 || col + lm.size > l.src_count) continue;
+        MapRM dm(w.dels[m].data(), n, lm.size,
+                 Eigen::OuterStride<>(w.strides[m]));
+        const auto wm = l.weights.middleCols(col, lm.size);
+        if (l.size <= 16) {  // few neurons: row updates beat GEMM's packing
+          for (int r = 0; r < n; ++r) {
+            auto dr = dm.row(r);
+            if (!shortcut) dr.setZero();
+            for (int k = 0; k < l.size; ++k)
+              dr.noalias() += dmat(r, k) * wm.row(k);
+          }
+        } else if (shortcut) {
+          dm.noalias() += dmat * wm;
+        } else {
+          dm.noalias() = dmat * wm;
+        }
+      }
+      const int nr = kernels::LayerRuns(layers, li, nin, x, w.val_ptrs.data(),
+                                        w.strides.data(), w.runs.data());
+      kernels::PackedSlopes(w.runs.data(), nr, dl, p.stride, p.width, p.stride,
+                            l.src_count, n, w.pslopes[li].data());
+    }
+  }
+}
+
+template <typename T>
+void BasicTrainer<T>::BatchGradient(const Data& data, EpochStats& stats) {
   const size_t rows = data.size();
-  const int threads = std::min<int>(options_.threads,
-                                    static_cast<int>((rows + kBlockRows - 1) / kBlockRows));
+  const int threads = std::min<int>(
+      options_.threads, static_cast<int>((rows + kBlockRows - 1) / kBlockRows));
+  if (!net_.packed_current_) net_.Pack();
   for (auto& w : workspaces_) {
     w.mse_fann = w.mse = 0;
     w.bit_fail = 0;
-    for (auto& s : w.slopes) s.setZero();
+    for (auto& g : w.pslopes) std::fill(g.begin(), g.end(), T(0));
   }
   auto run = [&](int t) {
-    Workspace& w = workspaces_[t];
     // Contiguous ranges aligned to blocks.
     const size_t blocks = (rows + kBlockRows - 1) / kBlockRows;
     const size_t b0 = blocks * t / threads, b1 = blocks * (t + 1) / threads;
     const size_t r0 = b0 * kBlockRows, r1 = std::min(rows, b1 * kBlockRows);
-    BlockPass(net_, net_.layers_, options_, data, r0, r1, w.values, w.sums, w.deltas,
-              t == 0 ? slopes_ : w.slopes, w.err_scratch, w.mse_fann, w.mse, w.bit_fail);
+    PackedBlockPass(data, r0, r1, workspaces_[t]);
   };
   if (threads <= 1 || !pool_) {
     for (int t = 0; t < threads; ++t) run(t);
@@ -318,8 +584,20 @@ void Trainer::BatchGradient(const TrainData& data, EpochStats& stats) {
     mf += workspaces_[t].mse_fann;
     m += workspaces_[t].mse;
     bf += workspaces_[t].bit_fail;
-    if (t > 0) {
-      for (size_t li = 0; li < slopes_.size(); ++li) slopes_[li] += workspaces_[t].slopes[li];
+  }
+  // Sum the threads' packed slopes and store them in the weights' layout.
+  Workspace& w0 = workspaces_[0];
+  for (size_t li = 0; li < slopes_.size(); ++li) {
+    auto& g = w0.pslopes[li];
+    for (int t = 1; t < threads; ++t) {
+      const auto& gt = workspaces_[t].pslopes[li];
+      for (size_t i = 0; i < g.size(); ++i) g[i] += gt[i];
+    }
+    const int stride = net_.packed_[li].stride;
+    Matrix& s = slopes_[li];
+    for (Eigen::Index c = 0; c < s.cols(); ++c) {
+      const T* row = g.data() + static_cast<size_t>(c) * stride;
+      for (Eigen::Index j = 0; j < s.rows(); ++j) s(j, c) = row[j];
     }
   }
   const double count = static_cast<double>(rows) * net_.num_outputs();
@@ -330,7 +608,8 @@ void Trainer::BatchGradient(const TrainData& data, EpochStats& stats) {
 
 // Incremental training (fann_train per sample): forward, backward, and a
 // weight update after every sample, with Eigen kernels.
-void Trainer::SampleGradient(const TrainData& data, EpochStats& stats) {
+template <typename T>
+void BasicTrainer<T>::SampleGradient(const Data& data, EpochStats& stats) {
   const size_t rows = data.size();
   order_.resize(rows);
   for (size_t i = 0; i < rows; ++i) order_[i] = static_cast<uint32_t>(i);
@@ -342,22 +621,20 @@ void Trainer::SampleGradient(const TrainData& data, EpochStats& stats) {
   Workspace& w = workspaces_[0];
   w.mse_fann = w.mse = 0;
   w.bit_fail = 0;
-  const float lr = options_.learning_rate, mom = options_.learning_momentum;
+  const T lr = options_.learning_rate, mom = options_.learning_momentum;
   for (size_t k = 0; k < rows; ++k) {
     const size_t i = order_[k];
-    BlockPass(net_, net_.layers_, options_, data, i, i + 1, w.values, w.sums, w.deltas,
-              slopes_, w.err_scratch, w.mse_fann, w.mse, w.bit_fail, /*accumulate=*/false);
     // fann_update_weights: delta_w = lr * delta * y_prev + momentum * prev.
+    if (mom == 0) {
+      BlockPass(data, i, i + 1, w, slopes_, SlopeUse::kApply, lr);
+      continue;
+    }
+    BlockPass(data, i, i + 1, w, slopes_, SlopeUse::kAssign);
     for (size_t li = 0; li < net_.layers_.size(); ++li) {
       auto& l = net_.layers_[li];
-      if (mom == 0) {
-        l.weights.noalias() += lr * slopes_[li];
-        if (l.mask.size() > 0) l.weights.array() *= l.mask.array();
-      } else {
-        prev_steps_[li] = lr * slopes_[li] + mom * prev_steps_[li];
-        if (l.mask.size() > 0) prev_steps_[li].array() *= l.mask.array();
-        l.weights += prev_steps_[li];
-      }
+      prev_steps_[li] = lr * slopes_[li] + mom * prev_steps_[li];
+      if (l.mask.size() > 0) prev_steps_[li].array() *= l.mask.array();
+      l.weights += prev_steps_[li];
     }
   }
   for (auto& s : slopes_) s.setZero();
@@ -373,80 +650,97 @@ void Trainer::SampleGradient(const TrainData& data, EpochStats& stats) {
 // with FANN's 4-way unrolled association, errors accumulated in reverse
 // connection order, the MSE accumulated in a float. Used when
 // options.fann_order is set; bit-identical to libfann on an FMA-free build.
-void Trainer::FannExactEpoch(const TrainData& data, EpochStats& stats, bool update) {
+template <typename T>
+void BasicTrainer<T>::FannExactEpoch(const Data& data, EpochStats& stats,
+                                     bool update) {
   const size_t rows = data.size();
   order_.resize(rows);
   for (size_t i = 0; i < rows; ++i) order_[i] = static_cast<uint32_t>(i);
   if (options_.shuffle) {
-    for (size_t i = rows; i > 1; --i) std::swap(order_[i - 1], order_[UniformIndex(rng_, i)]);
+    for (size_t i = rows; i > 1; --i)
+      std::swap(order_[i - 1], order_[UniformIndex(rng_, i)]);
   }
   const int nin = net_.num_inputs_;
-  std::vector<float>& val = exact_values_;
-  std::vector<float>& sum = exact_sums_;
-  std::vector<float>& err = exact_errors_;
-  val.assign(net_.total_values_ + 1, 0.0f);
-  sum.assign(net_.total_values_, 0.0f);
-  err.assign(net_.total_values_ + 1, 0.0f);
+  std::vector<T>& val = exact_values_;
+  std::vector<T>& sum = exact_sums_;
+  std::vector<T>& err = exact_errors_;
+  val.assign(net_.total_values_ + 1, T(0));
+  sum.assign(net_.total_values_, T(0));
+  err.assign(net_.total_values_ + 1, T(0));
   const int kBias = net_.total_values_;  // index of the constant 1
-  val[kBias] = 1.0f;
-  auto src_index = [](const Network::Layer& l, int col, int bias) {
+  val[kBias] = T(1);
+  auto src_index = [](const typename Net::Layer& l, int col, int bias) {
     return col == l.src_count ? bias : l.src_offset + col;
   };
-  float mse_value = 0;
+  float mse_value = 0;  // a float in both FANN builds
   double conventional = 0;
   long bit_fail = 0;
   const float lr = options_.learning_rate, mom = options_.learning_momentum;
   for (size_t k = 0; k < rows; ++k) {
     const size_t r = order_[k];
-    const float* x = data.inputs.data() + r * nin;
-    const float* t = data.outputs.data() + r * data.num_outputs;
+    const T* x = data.inputs.data() + r * nin;
+    const T* t = data.outputs.data() + r * data.num_outputs;
     std::copy(x, x + nin, val.begin());
     for (auto& l : net_.layers_) {
       size_t c0 = 0;
       for (int j = 0; j < l.size; ++j) {
         const int n = l.file_count[j];
         const int* cols = l.file_cols.data() + c0;
-        const float* wrow = &l.weights(j, 0);
-        auto term = [&](int i) { return wrow[cols[i]] * val[src_index(l, cols[i], kBias)]; };
-        float acc = 0;
+        const T* wrow = &l.weights(j, 0);
+        auto term = [&](int i) {
+          return wrow[cols[i]] * val[src_index(l, cols[i], kBias)];
+        };
+        T acc = 0;
         int i = n & 3;
         switch (i) {
-          case 3: acc += term(2); [[fallthrough]];
-          case 2: acc += term(1); [[fallthrough]];
-          case 1: acc += term(0); [[fallthrough]];
-          default: break;
+          case 3:
+            acc += term(2);
+            [[fallthrough]];
+          case 2:
+            acc += term(1);
+            [[fallthrough]];
+          case 1:
+            acc += term(0);
+            [[fallthrough]];
+          default:
+            break;
         }
-        for (; i != n; i += 4) acc += term(i) + term(i + 1) + term(i + 2) + term(i + 3);
-        const float s = l.steepness[j];
+        for (; i != n; i += 4)
+          acc += term(i) + term(i + 1) + term(i + 2) + term(i + 3);
+        const T s = l.steepness[j];
         acc = s * acc;
-        const float max_sum = 150 / s;
-        if (acc > max_sum) acc = max_sum;
-        else if (acc < -max_sum) acc = -max_sum;
+        const T max_sum = 150 / s;
+        if (acc > max_sum)
+          acc = max_sum;
+        else if (acc < -max_sum)
+          acc = -max_sum;
         sum[l.offset + j] = acc;
         val[l.offset + j] = ActivationValue(l.activation[j], acc);
         c0 += n;
       }
     }
-    std::fill(err.begin(), err.end(), 0.0f);
-    const Network::Layer& out = net_.layers_.back();
+    std::fill(err.begin(), err.end(), T(0));
+    const auto& out = net_.layers_.back();
     for (int j = 0; j < out.size; ++j) {
       const int g = out.offset + j;
-      float diff = t[j] - val[g];
+      T diff = t[j] - val[g];
       conventional += static_cast<double>(diff) * diff;
-      if (IsFannSymmetric(out.activation[j])) diff /= 2.0f;
-      mse_value += diff * diff;
+      if (IsFannSymmetric(out.activation[j])) diff /= T(2);
+      mse_value += static_cast<float>(diff * diff);
       if (std::fabs(diff) >= options_.bit_fail_limit) ++bit_fail;
       if (options_.error_function == ErrorFunction::kTanh &&
           out.activation[j] != Activation::kSoftmax) {
         diff = TanhError(diff);
       }
-      err[g] = ActivationDerivative(out.activation[j], out.steepness[j], val[g], sum[g]) * diff;
+      err[g] = ActivationDerivative(out.activation[j], out.steepness[j], val[g],
+                                    sum[g]) *
+               diff;
     }
     for (size_t li = net_.layers_.size(); li-- > 1;) {
-      const Network::Layer& l = net_.layers_[li];
+      const auto& l = net_.layers_[li];
       size_t c0 = 0;
       for (int j = 0; j < l.size; ++j) {
-        const float te = err[l.offset + j];
+        const T te = err[l.offset + j];
         const int n = l.file_count[j];
         for (int i = n; i--;) {
           const int col = l.file_cols[c0 + i];
@@ -454,28 +748,29 @@ void Trainer::FannExactEpoch(const TrainData& data, EpochStats& stats, bool upda
         }
         c0 += n;
       }
-      const Network::Layer& p = net_.layers_[li - 1];
+      const auto& p = net_.layers_[li - 1];
       for (int j = 0; j < p.size; ++j) {
         const int g = p.offset + j;
-        err[g] *= ActivationDerivative(p.activation[j], p.steepness[j], val[g], sum[g]);
+        err[g] *= ActivationDerivative(p.activation[j], p.steepness[j], val[g],
+                                       sum[g]);
       }
     }
     for (size_t li = 0; li < net_.layers_.size(); ++li) {
-      Network::Layer& l = net_.layers_[li];
+      auto& l = net_.layers_[li];
       size_t c0 = 0;
       for (int j = 0; j < l.size; ++j) {
         const int n = l.file_count[j];
         if (update) {
-          const float te = err[l.offset + j] * lr;
+          const T te = err[l.offset + j] * lr;
           for (int i = 0; i < n; ++i) {
             const int col = l.file_cols[c0 + i];
-            float& pd = prev_steps_[li](j, col);
-            const float dw = te * val[src_index(l, col, kBias)] + mom * pd;
+            T& pd = prev_steps_[li](j, col);
+            const T dw = te * val[src_index(l, col, kBias)] + mom * pd;
             l.weights(j, col) += dw;
             pd = dw;
           }
         } else {
-          const float te = err[l.offset + j];
+          const T te = err[l.offset + j];
           for (int i = 0; i < n; ++i) {
             const int col = l.file_cols[c0 + i];
             slopes_[li](j, col) += te * val[src_index(l, col, kBias)];
@@ -491,18 +786,19 @@ void Trainer::FannExactEpoch(const TrainData& data, EpochStats& stats, bool upda
   stats.bit_fail = bit_fail;
 }
 
-void Trainer::UpdateWeights(size_t num_data, double mse_fann) {
+template <typename T>
+void BasicTrainer<T>::UpdateWeights(size_t num_data, double mse_fann) {
   const TrainerOptions& o = options_;
   // SARPROP's next_step is carried from one weight to the next, across
   // layers too, exactly as in fann_update_weights_sarprop.
-  float sarprop_next_step = 0;
+  T sarprop_next_step = 0;
   for (size_t li = 0; li < net_.layers_.size(); ++li) {
-    Network::Layer& l = net_.layers_[li];
-    float* w = l.weights.data();
-    float* g = slopes_[li].data();
-    float* pg = prev_slopes_[li].data();
-    float* ps = prev_steps_[li].data();
-    float* m2 = moment2_[li].data();
+    auto& l = net_.layers_[li];
+    T* w = l.weights.data();
+    T* g = slopes_[li].data();
+    T* pg = prev_slopes_[li].data();
+    T* ps = prev_steps_[li].data();
+    T* m2 = moment2_[li].data();
     const Eigen::Index n = l.weights.size();
     switch (o.algorithm) {
       case Algorithm::kIncremental:
@@ -512,24 +808,18 @@ void Trainer::UpdateWeights(size_t num_data, double mse_fann) {
         for (Eigen::Index i = 0; i < n; ++i) w[i] += g[i] * eps;
         break;
       }
-      case Algorithm::kRprop: {  // fann_update_weights_irpropm
+      case Algorithm::kRprop: {  // fann_update_weights_irpropm, branch-free
+        const T inc = o.rprop_increase_factor, dec = o.rprop_decrease_factor;
+        const T dmin = o.rprop_delta_min, dmax = o.rprop_delta_max;
         for (Eigen::Index i = 0; i < n; ++i) {
-          const float prev_step = std::max(ps[i], 0.0001f);
-          float slope = g[i];
-          float next_step;
-          if (pg[i] * slope >= 0.0f) {
-            next_step = std::min(prev_step * o.rprop_increase_factor, o.rprop_delta_max);
-          } else {
-            next_step = std::max(prev_step * o.rprop_decrease_factor, o.rprop_delta_min);
-            slope = 0;
-          }
-          if (slope < 0) {
-            w[i] -= next_step;
-            if (w[i] < -1500) w[i] = -1500;
-          } else {
-            w[i] += next_step;
-            if (w[i] > 1500) w[i] = 1500;
-          }
+          const T prev_step = std::max(ps[i], static_cast<T>(0.0001));
+          const bool same = pg[i] * g[i] >= T(0);
+          const T next_step = same ? std::min(prev_step * inc, dmax)
+                                   : std::max(prev_step * dec, dmin);
+          const T slope = same ? g[i] : T(0);
+          const T wi = w[i];
+          w[i] = slope < 0 ? std::max(wi - next_step, T(-1500))
+                           : std::min(wi + next_step, T(1500));
           ps[i] = next_step;
           pg[i] = slope;
         }
@@ -540,23 +830,25 @@ void Trainer::UpdateWeights(size_t num_data, double mse_fann) {
         const bool plus = o.algorithm == Algorithm::kIrpropPlus;
         const bool worse = mse_fann > prev_mse_;
         for (Eigen::Index i = 0; i < n; ++i) {
-          float slope = g[i];
-          const float prod = pg[i] * slope;
-          float step = ps[i];
+          T slope = g[i];
+          const T prod = pg[i] * slope;
+          T step = ps[i];
           if (prod > 0) {
-            step = std::min(step * o.rprop_increase_factor, o.rprop_delta_max);
+            step =
+                std::min(step * o.rprop_increase_factor, T(o.rprop_delta_max));
             m2[i] = slope > 0 ? step : -step;
             w[i] += m2[i];
           } else if (prod < 0) {
-            step = std::max(step * o.rprop_decrease_factor, o.rprop_delta_min);
+            step =
+                std::max(step * o.rprop_decrease_factor, T(o.rprop_delta_min));
             if (plus && worse) w[i] -= m2[i];
             m2[i] = 0;
             slope = 0;
           } else {
-            m2[i] = slope > 0 ? step : (slope < 0 ? -step : 0.0f);
+            m2[i] = slope > 0 ? step : (slope < 0 ? -step : T(0));
             w[i] += m2[i];
           }
-          w[i] = std::clamp(w[i], -1500.0f, 1500.0f);
+          w[i] = std::clamp(w[i], T(-1500), T(1500));
           ps[i] = step;
           pg[i] = slope;
         }
@@ -567,25 +859,29 @@ void Trainer::UpdateWeights(size_t num_data, double mse_fann) {
         const float decay = o.quickprop_decay, mu = o.quickprop_mu;
         const float shrink = static_cast<float>(mu / (1.0 + mu));
         for (Eigen::Index i = 0; i < n; ++i) {
-          float wi = w[i];
-          const float prev_step = ps[i];
-          const float slope = g[i] + decay * wi;
-          const float prev_slope = pg[i];
-          float next_step = 0;
+          T wi = w[i];
+          const T prev_step = ps[i];
+          const T slope = g[i] + decay * wi;
+          const T prev_slope = pg[i];
+          T next_step = 0;
           if (prev_step > 0.001) {  // double comparison, as in FANN
             if (slope > 0.0f) next_step += epsilon * slope;
-            if (slope > shrink * prev_slope) next_step += mu * prev_step;
-            else next_step += prev_step * slope / (prev_slope - slope);
+            if (slope > shrink * prev_slope)
+              next_step += mu * prev_step;
+            else
+              next_step += prev_step * slope / (prev_slope - slope);
           } else if (prev_step < -0.001) {
             if (slope < 0.0f) next_step += epsilon * slope;
-            if (slope < shrink * prev_slope) next_step += mu * prev_step;
-            else next_step += prev_step * slope / (prev_slope - slope);
+            if (slope < shrink * prev_slope)
+              next_step += mu * prev_step;
+            else
+              next_step += prev_step * slope / (prev_slope - slope);
           } else {
             next_step += epsilon * slope;
           }
           ps[i] = next_step;
           wi += next_step;
-          w[i] = std::clamp(wi, -1500.0f, 1500.0f);
+          w[i] = std::clamp(wi, T(-1500), T(1500));
           pg[i] = slope;
         }
         break;
@@ -595,49 +891,54 @@ void Trainer::UpdateWeights(size_t num_data, double mse_fann) {
         const float rmse = std::sqrt(mse);
         const float t = o.sarprop_temperature;
         const float ep = static_cast<float>(sarprop_epoch_);
-        // fann_exp2(x) = exp(ln 2 * x) in double, rounded to float.
-        auto exp2f = [](float x) {
-          return static_cast<float>(std::exp(0.69314718055994530942 * x));
+        // (fann_type) fann_exp2(x) = exp(ln 2 * x) in double, rounded to T.
+        auto exp2t = [](float x) {
+          return static_cast<T>(std::exp(0.69314718055994530942 * x));
         };
-        const float decay = exp2f(-t * ep + o.sarprop_weight_decay_shift);
-        const float step_err = exp2f(-t * ep + o.sarprop_step_error_shift);
+        const T decay = exp2t(-t * ep + o.sarprop_weight_decay_shift);
+        const T step_err = exp2t(-t * ep + o.sarprop_step_error_shift);
+        const T threshold = o.sarprop_step_error_threshold_factor * mse;
+        // Branch-free except for the (rarer) random step; the same arithmetic
+        // and draw order as FANN's loop.
         for (Eigen::Index i = 0; i < n; ++i) {
-          const float prev_step = std::max(ps[i], 0.000001f);
-          float slope = -g[i] - w[i] * decay;
-          const float same = pg[i] * slope;
-          if (same > 0) {
-            sarprop_next_step = std::min(prev_step * o.rprop_increase_factor, o.rprop_delta_max);
-            if (slope < 0) w[i] += sarprop_next_step;
-            else w[i] -= sarprop_next_step;
-          } else if (same < 0) {
-            if (prev_step < o.sarprop_step_error_threshold_factor * mse) {
-              sarprop_next_step = prev_step * o.rprop_decrease_factor +
-                          (o.sarprop_uniform ? o.sarprop_uniform()
-                                             : static_cast<float>(UniformUnit(rng_))) *
-                              rmse * step_err;
-            } else {
-              sarprop_next_step = std::max(prev_step * o.rprop_decrease_factor, 0.000001f);
-            }
-            slope = 0;
-          } else {
-            if (slope < 0) w[i] += prev_step;
-            else w[i] -= prev_step;
+          const T prev_step = std::max(ps[i], static_cast<T>(0.000001));
+          const T slope = -g[i] - w[i] * decay;
+          const T same = pg[i] * slope;
+          const bool grow = same > 0, shrink = same < 0;
+          const T grown = std::min(prev_step * o.rprop_increase_factor,
+                                   T(o.rprop_delta_max));
+          T shrunk =
+              std::max(prev_step * o.rprop_decrease_factor, T(0.000001f));
+          if (shrink && prev_step < threshold) {
+            shrunk =
+                prev_step * o.rprop_decrease_factor +
+                (o.sarprop_uniform ? o.sarprop_uniform()
+                                   : static_cast<float>(UniformUnit(rng_))) *
+                    rmse * step_err;
           }
+          sarprop_next_step =
+              grow ? grown : (shrink ? shrunk : sarprop_next_step);
+          const T move =
+              grow ? grown : prev_step;  // same == 0 moves by prev_step
+          const T wi = w[i];
+          w[i] = shrink ? wi : (slope < 0 ? wi + move : wi - move);
           ps[i] = sarprop_next_step;
-          pg[i] = slope;
+          pg[i] = shrink ? T(0) : slope;
         }
         break;
       }
       case Algorithm::kAdam: {
         const double b1 = o.adam_beta1, b2 = o.adam_beta2;
-        const double c1 = 1 - std::pow(b1, epoch_), c2 = 1 - std::pow(b2, epoch_);
+        const double c1 = 1 - std::pow(b1, epoch_),
+                     c2 = 1 - std::pow(b2, epoch_);
         const float inv_n = 1.0f / static_cast<float>(num_data);
         for (Eigen::Index i = 0; i < n; ++i) {
-          const float grad = -g[i] * inv_n;  // dE/dw (slopes are -dE/dw)
-          pg[i] = static_cast<float>(b1 * pg[i] + (1 - b1) * grad);
-          m2[i] = static_cast<float>(b2 * m2[i] + (1 - b2) * grad * grad);
+          const T grad = -g[i] * inv_n;  // dE/dw (slopes are -dE/dw)
+          pg[i] = static_cast<T>(b1 * pg[i] + (1 - b1) * grad);
+          m2[i] = static_cast<T>(b2 * m2[i] + (1 - b2) * grad * grad);
           const double mhat = pg[i] / c1, vhat = m2[i] / c2;
-          w[i] -= static_cast<float>(o.adam_learning_rate * mhat / (std::sqrt(vhat) + o.adam_epsilon));
+          w[i] -= static_cast<T>(o.adam_learning_rate * mhat /
+                                 (std::sqrt(vhat) + o.adam_epsilon));
         }
         break;
       }
@@ -649,7 +950,8 @@ void Trainer::UpdateWeights(size_t num_data, double mse_fann) {
   prev_mse_ = mse_fann;
 }
 
-std::vector<MatrixRM> Trainer::Slopes(const TrainData& data) {
+template <typename T>
+std::vector<MatrixRMT<T>> BasicTrainer<T>::Slopes(const Data& data) {
   CheckData(data);
   EpochStats stats;
   if (options_.fann_order) {
@@ -657,12 +959,13 @@ std::vector<MatrixRM> Trainer::Slopes(const TrainData& data) {
   } else {
     BatchGradient(data, stats);
   }
-  std::vector<MatrixRM> out = slopes_;
+  std::vector<Matrix> out = slopes_;
   for (auto& s : slopes_) s.setZero();
   return out;
 }
 
-EpochStats Trainer::TrainEpoch(const TrainData& data) {
+template <typename T>
+EpochStats BasicTrainer<T>::TrainEpoch(const Data& data) {
   CheckData(data);
   ++epoch_;
   EpochStats stats;
@@ -681,15 +984,19 @@ EpochStats Trainer::TrainEpoch(const TrainData& data) {
     }
     UpdateWeights(data.size(), stats.mse_fann);
   }
+  net_.Pack();  // Run()'s copy of the weights
   return stats;
 }
 
-TrainResult Trainer::Train(const TrainData& data, const TrainData* validation,
-                           const Callback& callback) {
-  TrainResult result;
+template <typename T>
+BasicTrainResult<T> BasicTrainer<T>::Train(const Data& data,
+                                           const Data* validation,
+                                           const Callback& callback) {
+  Result result;
   if (validation) {
     Require(validation->num_inputs == net_.num_inputs() &&
-                validation->num_outputs == net_.num_outputs() && validation->size() > 0,
+                validation->num_outputs == net_.num_outputs() &&
+                validation->size() > 0,
             "validation data does not match the network or is empty");
   }
   for (int e = 0; e < options_.max_epochs; ++e) {
@@ -707,9 +1014,10 @@ TrainResult Trainer::Train(const TrainData& data, const TrainData* validation,
       result.best_epoch = s.epoch;
       if (validation) result.best_network = net_;
     }
-    const bool reached = options_.stop_function == StopFunction::kMse
-                             ? s.mse_fann <= options_.desired_error
-                             : s.bit_fail <= static_cast<long>(options_.desired_error);
+    const bool reached =
+        options_.stop_function == StopFunction::kMse
+            ? s.mse_fann <= options_.desired_error
+            : s.bit_fail <= static_cast<long>(options_.desired_error);
     if (callback && !callback(s)) {
       result.stopped_by_callback = true;
       break;
@@ -722,7 +1030,8 @@ TrainResult Trainer::Train(const TrainData& data, const TrainData* validation,
   return result;
 }
 
-std::string Trainer::SaveState() const {
+template <typename T>
+std::string BasicTrainer<T>::SaveState() const {
   std::ostringstream os;
   os.imbue(std::locale::classic());
   os << "annloc-trainer-state 1\n";
@@ -742,15 +1051,19 @@ std::string Trainer::SaveState() const {
   return os.str();
 }
 
-void Trainer::LoadState(const std::string& state) {
+template <typename T>
+void BasicTrainer<T>::LoadState(const std::string& state) {
   std::istringstream is(state);
   is.imbue(std::locale::classic());
   std::string line;
   auto next = [&](const std::string& key) -> std::istringstream {
-    Require(static_cast<bool>(std::getline(is, line)), "trainer state: missing '" + key + "'");
+    Require(static_cast<bool>(std::getline(is, line)),
+            "trainer state: missing '" + key + "'");
     if (!line.empty() && line.back() == '\r') line.pop_back();
-    Require(line.rfind(key, 0) == 0 && (line.size() == key.size() || line[key.size()] == ' '),
-            "trainer state: expected '" + key + "', got '" + line.substr(0, 40) + "'");
+    Require(line.rfind(key, 0) == 0 &&
+                (line.size() == key.size() || line[key.size()] == ' '),
+            "trainer state: expected '" + key + "', got '" +
+                line.substr(0, 40) + "'");
     std::istringstream ls(line.substr(key.size()));
     ls.imbue(std::locale::classic());
     return ls;
@@ -766,7 +1079,8 @@ void Trainer::LoadState(const std::string& state) {
           "trainer state: saved for algorithm '" + algo + "', trainer uses '" +
               std::string(AlgorithmName(options_.algorithm)) + "'");
   int epoch = 0, sep = 0;
-  Require(static_cast<bool>(next("epoch") >> epoch) && epoch >= 0, "trainer state: bad epoch");
+  Require(static_cast<bool>(next("epoch") >> epoch) && epoch >= 0,
+          "trainer state: bad epoch");
   Require(static_cast<bool>(next("sarprop_epoch") >> sep) && sep >= 0,
           "trainer state: bad sarprop_epoch");
   std::string pm;
@@ -780,23 +1094,26 @@ void Trainer::LoadState(const std::string& state) {
     }
     std::string tok;
     while (ls >> tok) got += tok + " ";
-    Require(expect == got, "trainer state: network shape " + got + "does not match " + expect);
+    Require(expect == got,
+            "trainer state: network shape " + got + "does not match " + expect);
   }
-  auto read = [&](const char* key, std::vector<MatrixRM>& dst) {
+  auto read = [&](const char* key, std::vector<Matrix>& dst) {
     auto ls = next(key);
-    std::vector<MatrixRM> tmp = dst;
+    std::vector<Matrix> tmp = dst;
     std::string tok;
     for (auto& m : tmp) {
       for (Eigen::Index i = 0; i < m.size(); ++i) {
-        Require(static_cast<bool>(ls >> tok), std::string("trainer state: short ") + key);
+        Require(static_cast<bool>(ls >> tok),
+                std::string("trainer state: short ") + key);
         char* end = nullptr;
         const double v = std::strtod(tok.c_str(), &end);
         Require(end && *end == 0 && std::isfinite(v),
                 std::string("trainer state: bad number in ") + key);
-        m.data()[i] = static_cast<float>(v);
+        m.data()[i] = static_cast<T>(v);
       }
     }
-    Require(!(ls >> tok), std::string("trainer state: too many values in ") + key);
+    Require(!(ls >> tok),
+            std::string("trainer state: too many values in ") + key);
     return tmp;
   };
   auto ps = read("prev_slopes", prev_slopes_);
@@ -813,22 +1130,26 @@ void Trainer::LoadState(const std::string& state) {
   rng_ = rng;
 }
 
-TestResult Evaluate(const Network& net, const TrainData& data, float bit_fail_limit) {
-  Require(data.num_inputs == net.num_inputs() && data.num_outputs == net.num_outputs(),
+template <typename T>
+TestResult Evaluate(const BasicNetwork<T>& net, const BasicTrainData<T>& data,
+                    float bit_fail_limit) {
+  Require(data.num_inputs == net.num_inputs() &&
+              data.num_outputs == net.num_outputs(),
           "test data has " + std::to_string(data.num_inputs) + " inputs and " +
               std::to_string(data.num_outputs) + " outputs, the network " +
-              std::to_string(net.num_inputs()) + " and " + std::to_string(net.num_outputs()));
+              std::to_string(net.num_inputs()) + " and " +
+              std::to_string(net.num_outputs()));
   TestResult r;
   const size_t rows = data.size();
   if (rows == 0) return r;
   const int nout = net.num_outputs();
-  std::vector<float> out(rows * nout);
+  std::vector<T> out(rows * nout);
   net.RunBatch(data.inputs, rows, out);
   const auto& last = net.layers().back();
   for (size_t i = 0; i < rows; ++i) {
     for (int c = 0; c < nout; ++c) {
-      const float diff = data.outputs[i * nout + c] - out[i * nout + c];
-      const float d = IsFannSymmetric(last.activation[c]) ? diff / 2.0f : diff;
+      const T diff = data.outputs[i * nout + c] - out[i * nout + c];
+      const T d = IsFannSymmetric(last.activation[c]) ? diff / T(2) : diff;
       r.mse += static_cast<double>(diff) * diff;
       r.mse_fann += static_cast<double>(d) * d;
       if (std::fabs(d) >= bit_fail_limit) ++r.bit_fail;
@@ -838,5 +1159,10 @@ TestResult Evaluate(const Network& net, const TrainData& data, float bit_fail_li
   r.mse_fann /= static_cast<double>(rows) * nout;
   return r;
 }
+
+template TestResult Evaluate(const Network&, const TrainData&, float);
+template TestResult Evaluate(const NetworkD&, const TrainDataD&, float);
+template class BasicTrainer<float>;
+template class BasicTrainer<double>;
 
 }  // namespace annloc::nn

@@ -22,23 +22,27 @@ namespace annloc::nn {
 enum class Algorithm : int {
   kIncremental = 0,  // per-sample back-propagation with momentum
   kBatch = 1,        // full-batch gradient step, lr / num_data
-  kRprop = 2,        // FANN's iRPROP- (moves +step on a zeroed slope; issue #85)
-  kQuickprop = 3,    // Fahlman (1988), as fann_update_weights_quickprop
-  kSarprop = 4,      // Treadgold & Gedeon (1998), as fann_update_weights_sarprop
-  kIrpropMinus = 5,  // textbook iRPROP- (Igel & Huesken 2000): no move on sign change
+  kRprop = 2,      // FANN's iRPROP- (moves +step on a zeroed slope; issue #85)
+  kQuickprop = 3,  // Fahlman (1988), as fann_update_weights_quickprop
+  kSarprop = 4,    // Treadgold & Gedeon (1998), as fann_update_weights_sarprop
+  kIrpropMinus = 5,  // iRPROP- (Igel & Huesken 2000): no step on a sign change
   kIrpropPlus = 6,   // iRPROP+ (Igel & Huesken 2000): weight backtracking
   kAdam = 7,         // Kingma & Ba (2015) on the mean gradient
 };
 inline constexpr int kNumAlgorithms = 8;
 
-// CLI names: incremental, batch, rprop, quickprop, sarprop, irprop-, irprop+, adam.
+// CLI names: incremental, batch, rprop, quickprop, sarprop, irprop-, irprop+,
+// adam.
 std::string_view AlgorithmName(Algorithm a);
 std::optional<Algorithm> AlgorithmFromName(std::string_view name);
 std::span<const Algorithm> AllAlgorithms();
 
-enum class ErrorFunction : int { kLinear = 0, kTanh = 1 };  // fann_errorfunc_enum
-enum class StopFunction : int { kMse = 0, kBit = 1 };       // fann_stopfunc_enum
+// fann_errorfunc_enum and fann_stopfunc_enum.
+enum class ErrorFunction : int { kLinear = 0, kTanh = 1 };
+enum class StopFunction : int { kMse = 0, kBit = 1 };
 
+// Shared by both precisions: the rates and factors are float, as in FANN's
+// double build (struct fann keeps them float there too).
 struct TrainerOptions {
   Algorithm algorithm = Algorithm::kRprop;
   // FANN's default TANH error function e = ln((1+d)/(1-d)), d the (halved
@@ -48,8 +52,8 @@ struct TrainerOptions {
   StopFunction stop_function = StopFunction::kMse;
   int max_epochs = 1000;       // epochs per Train() call, >= 0
   float desired_error = 0.0f;  // FANN MSE (or bit-fail count) to stop at, >= 0
-  float bit_fail_limit = 0.35f;  // |d| at or above this is a failed bit, > 0
-  float learning_rate = 0.7f;    // incremental, batch, quickprop; > 0
+  float bit_fail_limit = 0.35f;    // |d| at or above this is a failed bit, > 0
+  float learning_rate = 0.7f;      // incremental, batch, quickprop; > 0
   float learning_momentum = 0.0f;  // incremental only; [0, 1)
   float rprop_increase_factor = 1.2f;  // > 1
   float rprop_decrease_factor = 0.5f;  // (0, 1)
@@ -74,9 +78,10 @@ struct TrainerOptions {
   // rand() / RAND_MAX; a test can pass exactly that to reproduce libfann).
   // Empty: draws from the trainer's own Rng seeded with 'seed'.
   std::function<float()> sarprop_uniform;
-  int threads = 1;    // worker threads over sample blocks, [1, 256]
-  // FANN-exact mode: every sample processed in order with FANN's own float
-  // arithmetic and summation order (slow; for verification against libfann).
+  int threads = 1;  // worker threads over sample blocks, [1, 256]
+  // FANN-exact mode: every sample processed in order with FANN's own
+  // arithmetic and summation order (float for Trainer, double for TrainerD,
+  // as libfann / libdoublefann; slow, for verification against them).
   // The default fast path uses blocked matrix products, whose different
   // rounding makes trajectories close but not bit-identical.
   bool fann_order = false;
@@ -94,7 +99,11 @@ struct TestResult {
   double mse = 0;
   long bit_fail = 0;
 };
-TestResult Evaluate(const Network& net, const TrainData& data, float bit_fail_limit = 0.35f);
+template <typename T>
+TestResult Evaluate(const BasicNetwork<T>& net, const BasicTrainData<T>& data,
+                    float bit_fail_limit = 0.35f);
+extern template TestResult Evaluate(const Network&, const TrainData&, float);
+extern template TestResult Evaluate(const NetworkD&, const TrainDataD&, float);
 
 struct EpochStats {
   int epoch = 0;  // 1-based, counted over the trainer's life
@@ -107,45 +116,57 @@ struct EpochStats {
   double test_mse = std::numeric_limits<double>::quiet_NaN();
 };
 
-struct TrainResult {
+template <typename T>
+struct BasicTrainResult {
   std::vector<EpochStats> curve;
-  int best_epoch = 0;  // lowest validation FANN MSE (training MSE without validation)
+  // Lowest validation FANN MSE (training MSE without validation).
+  int best_epoch = 0;
   double best_mse_fann = std::numeric_limits<double>::infinity();
   // Weights at best_epoch (only when a validation set was given).
-  std::optional<Network> best_network;
+  std::optional<BasicNetwork<T>> best_network;
   bool reached_desired_error = false;
   bool stopped_by_callback = false;
 };
+using TrainResult = BasicTrainResult<float>;
+using TrainResultD = BasicTrainResult<double>;
 
 // Trains a copy of a network. A Trainer owns all of its state (weights,
 // steps, previous slopes, epoch counters, random engine); different Trainers
 // may run concurrently. Results are deterministic for given options (seed,
-// threads) and data.
+// threads) and data. Trainer trains float networks (Network), TrainerD
+// double ones (NetworkD) with the same algorithms in double arithmetic, as
+// libdoublefann does (whose MSE accumulator stays a float).
 class ThreadPool;
 
-class Trainer {
+template <typename T>
+class BasicTrainer {
  public:
+  using Scalar = T;
+  using Net = BasicNetwork<T>;
+  using Data = BasicTrainData<T>;
+  using Matrix = MatrixRMT<T>;
+  using Result = BasicTrainResult<T>;
   using Callback = std::function<bool(const EpochStats&)>;  // false stops
 
-  Trainer(Network net, TrainerOptions options);
-  ~Trainer();
-  Trainer(Trainer&&) noexcept;
-  Trainer& operator=(Trainer&&) noexcept;
+  BasicTrainer(Net net, TrainerOptions options);
+  ~BasicTrainer();
+  BasicTrainer(BasicTrainer&&) noexcept;
+  BasicTrainer& operator=(BasicTrainer&&) noexcept;
 
   // One epoch over 'data' (like fann_train_epoch). Throws InputError if the
   // data's widths do not match the network or it is empty.
-  EpochStats TrainEpoch(const TrainData& data);
+  EpochStats TrainEpoch(const Data& data);
   // Up to options.max_epochs epochs; stops at the desired error, or when the
   // callback returns false. 'validation' may be null.
-  TrainResult Train(const TrainData& data, const TrainData* validation = nullptr,
-                    const Callback& callback = {});
+  Result Train(const Data& data, const Data* validation = nullptr,
+               const Callback& callback = {});
 
   // FANN's slopes (-dE/dw summed over the data, E the training error
   // function) at the current weights, without training; for gradient checks.
-  std::vector<MatrixRM> Slopes(const TrainData& data);
+  std::vector<Matrix> Slopes(const Data& data);
 
-  const Network& network() const { return net_; }
-  Network TakeNetwork() { return std::move(net_); }
+  const Net& network() const { return net_; }
+  Net TakeNetwork() { return std::move(net_); }
   const TrainerOptions& options() const { return options_; }
   int epoch() const { return epoch_; }
 
@@ -159,29 +180,41 @@ class Trainer {
 
  private:
   struct Workspace;
-  void CheckData(const TrainData& data) const;
-  void BatchGradient(const TrainData& data, EpochStats& stats);
-  void SampleGradient(const TrainData& data, EpochStats& stats);
-  void FannExactEpoch(const TrainData& data, EpochStats& stats, bool update);
+  enum class SlopeUse { kAssign, kApply };
+  void CheckData(const Data& data) const;
+  void BlockPass(const Data& data, size_t r0, size_t r1, Workspace& w,
+                 std::vector<Matrix>& slopes, SlopeUse use,
+                 T apply_rate = T(0));
+  void PackedBlockPass(const Data& data, size_t r0, size_t r1, Workspace& w);
+  void BatchGradient(const Data& data, EpochStats& stats);
+  void SampleGradient(const Data& data, EpochStats& stats);
+  void FannExactEpoch(const Data& data, EpochStats& stats, bool update);
   void UpdateWeights(size_t num_data, double mse_fann);
   const std::vector<Activation>& out_activations() const {
     return net_.layers_.back().activation;
   }
 
-  Network net_;
+  Net net_;
   TrainerOptions options_;
   int epoch_ = 0;
   int sarprop_epoch_ = 0;
   double prev_mse_ = std::numeric_limits<double>::infinity();  // iRPROP+
   Rng rng_;
   // Per layer, shaped like the weights.
-  std::vector<MatrixRM> slopes_, prev_slopes_, prev_steps_, moment2_;
+  std::vector<Matrix> slopes_, prev_slopes_, prev_steps_, moment2_;
+  // Per output: 1/2 for FANN's symmetric functions, else 1.
+  std::vector<T> halve_;
   std::vector<Workspace> workspaces_;
   // Workers for BatchGradient (threads > 1), created once per Trainer.
   std::unique_ptr<ThreadPool> pool_;
   std::vector<uint32_t> order_;
-  std::vector<float> exact_values_, exact_sums_, exact_errors_;
+  std::vector<T> exact_values_, exact_sums_, exact_errors_;
 };
+
+using Trainer = BasicTrainer<float>;
+using TrainerD = BasicTrainer<double>;
+extern template class BasicTrainer<float>;
+extern template class BasicTrainer<double>;
 
 }  // namespace annloc::nn
 
