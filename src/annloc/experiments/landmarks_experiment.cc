@@ -19,18 +19,19 @@
 
 namespace annloc {
 
-ExperimentResult RunSpiralExperiment(const ExperimentContext& ctx);       // spiral_experiment.cc
-ExperimentResult RunPathfindingExperiment(const ExperimentContext& ctx);  // pathfinding_experiment.cc
+ExperimentResult RunSpiralExperiment(const ExperimentContext& ctx);  // spiral_experiment.cc
+ExperimentResult RunPathfindingExperiment(
+    const ExperimentContext& ctx);  // pathfinding_experiment.cc
 
 RoomTrainingSettings ReadRoomTrainingSettings(ConfigReader& cfg, bool quick, uint64_t seed,
                                               int threads) {
   RoomTrainingSettings s;
-  s.per_room = cfg.Get("per_room", quick ? 60 : 150, 1, 1000000);
-  s.headings = cfg.Get("headings", quick ? 4 : 8, 1, 3600);
-  s.test_per_room = cfg.Get("test_per_room", quick ? 15 : 40, 1, 1000000);
-  s.test_headings = cfg.Get("test_headings", quick ? 2 : 4, 1, 3600);
+  s.per_room = cfg.Get("per_room", quick ? 300 : 1000, 1, 1000000);
+  s.headings = cfg.Get("headings", 1, 1, 3600);
+  s.test_per_room = cfg.Get("test_per_room", quick ? 60 : 200, 1, 1000000);
+  s.test_headings = cfg.Get("test_headings", 2, 1, 3600);
   RoomClassifierOptions def;
-  def.network.trainer.max_epochs = quick ? 80 : 300;
+  def.network.trainer.max_epochs = quick ? 150 : 300;
   s.classifier = ReadRoomClassifierOptions(cfg.Section("classifier"), def, seed, threads);
   return s;
 }
@@ -85,8 +86,7 @@ nlohmann::json ScoresJson(const RoomEvaluation& e) {
           {"accuracy_in_doors", e.doors.accuracy()},
           {"unknown_rate", e.rooms.unknown_rate()},
           {"unknown_rate_in_doors", e.doors.unknown_rate()},
-          {"wrong_rate_in_rooms",
-           e.rooms.total ? double(e.rooms.wrong) / e.rooms.total : 0.0},
+          {"wrong_rate_in_rooms", e.rooms.total ? double(e.rooms.wrong) / e.rooms.total : 0.0},
           {"samples_in_rooms", e.rooms.total},
           {"samples_in_doors", e.doors.total}};
 }
@@ -117,6 +117,7 @@ ExperimentResult RunLandmarks(const ExperimentContext& ctx) {
   RoomTrainingSettings s = ReadRoomTrainingSettings(cfg, ctx.quick, ctx.seed, ctx.threads);
   const int door_samples = cfg.Get("door_samples", ctx.quick ? 100 : 400, 1, 1000000);
   const bool compare_sigmoid = cfg.Get("compare_sigmoid", true);
+  const bool compare_inputs = cfg.Get("compare_inputs", true);
   const double live_s = cfg.Get("live_duration_s", ctx.quick ? 90.0 : 150.0, 1.0, 1e6);
   cfg.Finish();
   ExperimentResult r;
@@ -130,9 +131,9 @@ ExperimentResult RunLandmarks(const ExperimentContext& ctx) {
   soft.classifier.Save(ctx.Path("rooms_" + RoomOutputName(s.classifier.output) + ".net"));
 
   Rng door_rng(DeriveSeed(ctx.seed, 2));
-  const Dataset doors = ScanPoses(
-      spec, DoorPoses(spec.world, spec.robot.radius + 0.05, door_samples, door_rng), true,
-      DeriveSeed(ctx.seed, 3));
+  const Dataset doors =
+      ScanPoses(spec, DoorPoses(spec.world, spec.robot.radius + 0.05, door_samples, door_rng), true,
+                DeriveSeed(ctx.seed, 3));
   Dataset eval = soft.test;
   eval.samples.insert(eval.samples.end(), doors.samples.begin(), doors.samples.end());
   const RoomEvaluation e = EvaluateRooms(soft.classifier, spec.world, eval, ctx.threads);
@@ -146,27 +147,40 @@ ExperimentResult RunLandmarks(const ExperimentContext& ctx) {
   std::vector<NamedCurve> curves = {{RoomOutputName(s.classifier.output), &soft.info.curve}};
   std::optional<TrainedRooms> sig;
   io::ReportTable cmp = MakeTable("Room classifiers on held-out poses (unknown: confidence below " +
-                          io::FormatNumber(s.classifier.unknown_threshold) + ")",
-                      {"output", "accuracy in rooms", "accuracy in doors", "unknown in rooms",
-                       "wrong in rooms", "epochs", "train s"});
+                                      io::FormatNumber(s.classifier.unknown_threshold) + ")",
+                                  {"classifier", "accuracy in rooms", "accuracy in doors",
+                                   "unknown in rooms", "wrong in rooms", "epochs", "train s"});
   auto add_row = [&](const std::string& name, const RoomEvaluation& ev, const TrainedScanNet& t) {
     cmp.rows.push_back({name, io::FormatNumber(ev.rooms.accuracy()),
                         io::FormatNumber(ev.doors.accuracy()),
-                        io::FormatNumber(ev.rooms.unknown_rate()),
-                        std::to_string(ev.rooms.wrong), std::to_string(t.epochs),
-                        io::FormatNumber(t.training_time_s)});
+                        io::FormatNumber(ev.rooms.unknown_rate()), std::to_string(ev.rooms.wrong),
+                        std::to_string(t.epochs), io::FormatNumber(t.training_time_s)});
   };
-  add_row(RoomOutputName(s.classifier.output), e, soft.info);
+  const std::string input = RoomFeaturesName(s.classifier.features);
+  add_row(RoomOutputName(s.classifier.output) + ", " + input, e, soft.info);
   if (compare_sigmoid) {
     RoomTrainingSettings s2 = s;
-    s2.classifier.output = s.classifier.output == RoomOutput::kSoftmax ? RoomOutput::kSigmoid
-                                                                       : RoomOutput::kSoftmax;
+    s2.classifier.output =
+        s.classifier.output == RoomOutput::kSoftmax ? RoomOutput::kSigmoid : RoomOutput::kSoftmax;
     sig = TrainRoomClassifier(spec, s2, ctx.seed);
     sig->classifier.Save(ctx.Path("rooms_" + RoomOutputName(s2.classifier.output) + ".net"));
     const RoomEvaluation e2 = EvaluateRooms(sig->classifier, spec.world, eval, ctx.threads);
     r.metrics[RoomOutputName(s2.classifier.output)] = ScoresJson(e2);
     curves.push_back({RoomOutputName(s2.classifier.output), &sig->info.curve});
-    add_row(RoomOutputName(s2.classifier.output), e2, sig->info);
+    add_row(RoomOutputName(s2.classifier.output) + ", " + input, e2, sig->info);
+  }
+  if (compare_inputs) {
+    // The same classifier on the other inputs (the thesis' raw ranges, the
+    // DFT magnitudes), same samples.
+    for (RoomFeatures f : {RoomFeatures::kShape, RoomFeatures::kFourier, RoomFeatures::kRanges}) {
+      if (f == s.classifier.features) continue;
+      RoomTrainingSettings s3 = s;
+      s3.classifier.features = f;
+      const TrainedRooms other = TrainRoomClassifier(spec, s3, ctx.seed);
+      const RoomEvaluation e3 = EvaluateRooms(other.classifier, spec.world, eval, ctx.threads);
+      r.metrics["inputs"][RoomFeaturesName(f)] = ScoresJson(e3);
+      add_row(RoomOutputName(s3.classifier.output) + ", " + RoomFeaturesName(f), e3, other.info);
+    }
   }
   r.tables.push_back({cmp, {}});
   r.figures.push_back(FigureRef::From(
@@ -178,8 +192,8 @@ ExperimentResult RunLandmarks(const ExperimentContext& ctx) {
   const std::vector<std::string>& names = soft.classifier.room_names();
   std::vector<std::string> cols = names;
   cols.push_back("unknown");
-  io::HeatmapSpec cm = io::ConfusionMatrix("room confusion (held-out poses in rooms)", names,
-                                           e.confusion);
+  io::HeatmapSpec cm =
+      io::ConfusionMatrix("room confusion (held-out poses in rooms)", names, e.confusion);
   cm.column_labels = cols;
   r.figures.push_back(FigureRef::From(
       io::WriteHeatmap(cm, ctx.Path("confusion.png")),
@@ -251,20 +265,20 @@ ExperimentResult RunLandmarks(const ExperimentContext& ctx) {
       "Door-zone poses count as right when the answer is any room within 0.6 m of the pose "
       "(the rooms the doorway joins); 'unknown' answers are never right.");
   r.notes.push_back(
-      "The default input is the magnitude of the scan's Fourier transform, invariant to the "
-      "heading; set classifier.features: ranges for the thesis' raw-range input.");
+      "The default input is a set of heading-invariant shape features of the scan (area and "
+      "perimeter of the scan polygon, range quantiles, spectrum of the inverse ranges), "
+      "standardised; set classifier.features: ranges for the thesis' raw-range input or "
+      "fourier for the DFT magnitudes of the scan.");
   return r;
 }
 
 }  // namespace
 
 void RegisterLandmarks() {
-  RegisterExperiment("landmarks", "room recognition from one scan (thesis 3.5, 4.2)",
-                     RunLandmarks);
+  RegisterExperiment("landmarks", "room recognition from one scan (thesis 3.5, 4.2)", RunLandmarks);
   RegisterExperiment("spiral", "spiral search until a room is recognised (thesis 3.5, 4.2)",
                      RunSpiralExperiment);
-  RegisterExperiment("pathfinding",
-                     "a network steers to a goal room from the scan (thesis 4.3)",
+  RegisterExperiment("pathfinding", "a network steers to a goal room from the scan (thesis 4.3)",
                      RunPathfindingExperiment);
 }
 

@@ -6,18 +6,21 @@
 // use as well.
 //
 // Config keys (defaults; quick-mode defaults in brackets):
-//   per_room: 150 [60]        training points per room (rooms pattern), >= 1
-//   headings: 8 [4]           headings per training point, >= 1
-//   test_per_room: 40 [15]    held-out points per room (fresh random poses)
-//   test_headings: 4 [2]
+//   per_room: 1000 [300]      training points per room (rooms pattern), >= 1
+//   headings: 1               headings per training point, >= 1 (1: random)
+//   test_per_room: 200 [60]   held-out points per room (fresh random poses)
+//   test_headings: 2
 //   door_samples: 400 [100]   held-out poses in door zones, >= 1
 //   compare_sigmoid: true     also train the thesis' sigmoid-per-room net
+//   compare_inputs: true      also train on the other inputs (fourier,
+//                             ranges), reported under metrics.inputs
 //   live_duration_s: 150 [90] live drive through all rooms (s, > 0)
-//   classifier: {output: softmax, features: fourier, fourier_terms: 32,
-//                unknown_threshold: 0.8, hidden: [24], epochs: 300 [80],
-//                algorithm: rprop, keep_best: true, ...}  (ReadScanNetOptions)
+//   classifier: {output: softmax, features: shape, fourier_terms: 16,
+//                unknown_threshold: 0.8, hidden: [32], epochs: 300 [150],
+//                algorithm: rprop, keep_best: false, ...}  (ReadScanNetOptions)
 #include <cstdint>
 #include <vector>
+
 #include "annloc/experiments/config.h"
 #include "annloc/experiments/room_classifier.h"
 #include "annloc/io/report.h"
@@ -25,10 +28,10 @@
 namespace annloc {
 // How the room classifier is trained (the keys above).
 struct RoomTrainingSettings {
-  int per_room = 150;
-  int headings = 8;
-  int test_per_room = 40;
-  int test_headings = 4;
+  int per_room = 1000;
+  int headings = 1;
+  int test_per_room = 200;
+  int test_headings = 2;
   RoomClassifierOptions classifier;
 };
 // Reads per_room, headings, test_per_room, test_headings and the

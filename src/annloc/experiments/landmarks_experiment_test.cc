@@ -25,9 +25,10 @@ class LandmarksTest : public ExperimentTestBase {
   LandmarksTest() : ExperimentTestBase("landmarks") {}
 };
 
+// A small room classifier (about 0.3 s to train).
 constexpr const char* kTinyRooms =
-    "per_room: 20\nheadings: 2\ntest_per_room: 8\ntest_headings: 2\n"
-    "classifier: {hidden: [12], epochs: 50, unknown_threshold: 0.6}\n";
+    "per_room: 120\nheadings: 1\ntest_per_room: 30\ntest_headings: 2\n"
+    "classifier: {hidden: [16], epochs: 100, unknown_threshold: 0.6}\n";
 
 TEST_F(LandmarksTest, WorldWithoutRoomsIsAClearError) {
   for (const char* name : {"landmarks", "spiral", "pathfinding"}) {
@@ -44,20 +45,30 @@ TEST_F(LandmarksTest, UnknownKeyIsRejected) {
   EXPECT_THROW(RunExperiment("landmarks", Context("per_rom: 3\n")), InputError);
 }
 
-// Golden fixed-seed run of the landmarks experiment at a tiny size.
-// DISABLED: first measured run (2026-12-12) falls short; see the issue 5 note.
-// Golden values not yet pinned or accuracy below the test bound.
-TEST_F(LandmarksTest, DISABLED_LandmarksGolden) {
-  const std::string yaml = std::string(kTinyRooms) +
-                           "door_samples: 40\ncompare_sigmoid: true\nlive_duration_s: 20\n";
+// Golden fixed-seed runs at a tiny size (quick mode, seed 5, 2 threads).
+// The pinned values were measured in the Release build; the tolerances
+// cover the ASan/UBSan build and the previous NN engine (other rounding, so
+// other training results; measured). Closed-loop rates over a few runs move
+// in steps of 1 / runs, hence the wide bands there.
+TEST_F(LandmarksTest, LandmarksGolden) {
+  const std::string yaml =
+      std::string(kTinyRooms) + "door_samples: 40\ncompare_sigmoid: true\nlive_duration_s: 20\n";
   const ExperimentRun run = RunExperiment("landmarks", Context(yaml));
   const json m = io::ReadJsonFile(dir_ / "metrics.json");
   const json& x = run.result.metrics;
   EXPECT_TRUE(m.contains("metrics") || m.contains("accuracy_in_rooms"));
-  EXPECT_NEAR(x["accuracy_in_rooms"].get<double>(), 0.0, 0.05);
-  EXPECT_NEAR(x["accuracy_in_doors"].get<double>(), 0.0, 0.1);
-  EXPECT_NEAR(x["unknown_rate"].get<double>(), 0.0, 0.05);
-  EXPECT_TRUE(x.contains("sigmoid"));
+  // 7 rooms x 30 points x 2 headings, those in door zones scored apart.
+  EXPECT_EQ(x["samples_in_rooms"].get<int>() + x["samples_in_doors"].get<int>(), 420 + 40);
+  EXPECT_NEAR(x["accuracy_in_rooms"].get<double>(), 0.961, 0.03);
+  EXPECT_NEAR(x["accuracy_in_doors"].get<double>(), 0.76, 0.15);
+  EXPECT_NEAR(x["unknown_rate"].get<double>(), 0.007, 0.02);
+  // Statistical sanity: well above chance (1/7) and the sigmoid variant too.
+  EXPECT_GT(x["sigmoid"]["accuracy_in_rooms"].get<double>(), 0.8);
+  EXPECT_GT(x["live"]["accuracy_in_rooms"].get<double>(), 0.65);  // measured 0.79 and 0.96
+  // The heading-invariant shape input beats the thesis' raw ranges.
+  EXPECT_GT(x["accuracy_in_rooms"].get<double>(),
+            x["inputs"]["ranges"]["accuracy_in_rooms"].get<double>() + 0.1);
+  EXPECT_TRUE(x["inputs"].contains("fourier"));
   EXPECT_EQ(x["live"]["collisions"].get<int>(), 0);
   EXPECT_TRUE(fs::exists(dir_ / "rooms_softmax.net"));
   EXPECT_TRUE(fs::exists(dir_ / "rooms_sigmoid.net"));
@@ -65,56 +76,66 @@ TEST_F(LandmarksTest, DISABLED_LandmarksGolden) {
   EXPECT_TRUE(fs::exists(dir_ / "live_probabilities.csv"));
 }
 
-// DISABLED: first measured run (2026-12-12) falls short; see the issue 5 note.
-// Golden values not yet pinned or accuracy below the test bound.
-TEST_F(LandmarksTest, DISABLED_SpiralGolden) {
-  const std::string yaml = std::string(kTinyRooms) + "starts: 4\nmax_time_s: 40\n";
+TEST_F(LandmarksTest, SpiralGolden) {
+  const std::string yaml =
+      std::string(kTinyRooms) + "starts: 10\nmax_time_s: 40\ncompare_features: ranges\n";
   const ExperimentRun run = RunExperiment("spiral", Context(yaml));
   const json& x = run.result.metrics;
-  EXPECT_EQ(x["starts"].get<int>(), 4);
+  EXPECT_EQ(x["starts"].get<int>(), 10);
   EXPECT_EQ(x["collisions"].get<int>(), 0);
-  EXPECT_NEAR(x["success_rate"].get<double>(), 0.0, 0.01);
+  EXPECT_EQ(x["ranges"]["collisions"].get<int>(), 0);
+  EXPECT_NEAR(x["success_rate"].get<double>(), 1.0, 0.1);
+  // Recognised within K = 5 scans of the start (0.1 s apart, 0.3 m/s).
+  EXPECT_NEAR(x["distance_to_recognition_m"]["median"].get<double>(), 0.12, 0.05);
+  // The raw-range classifier is far less sure: fewer right answers.
+  EXPECT_NEAR(x["ranges"]["success_rate"].get<double>(), 0.2, 0.3);
+  EXPECT_LT(x["ranges"]["success_rate"].get<double>(), x["success_rate"].get<double>());
   EXPECT_TRUE(fs::exists(dir_ / "runs.csv"));
   EXPECT_TRUE(fs::exists(dir_ / "spiral_runs.png"));
+  EXPECT_TRUE(fs::exists(dir_ / "spiral_runs_ranges.png"));
   // Same seed, same result.
   fs::remove_all(dir_);
   const ExperimentRun again = RunExperiment("spiral", Context(yaml));
-  EXPECT_EQ(again.result.metrics["distance_to_recognition_m"],
-            x["distance_to_recognition_m"]);
+  EXPECT_EQ(again.result.metrics["distance_to_recognition_m"], x["distance_to_recognition_m"]);
+  EXPECT_EQ(again.result.metrics["ranges"], x["ranges"]);
 }
 
-// DISABLED: first measured run (2026-12-12) falls short; see the issue 5 note.
-// Golden values not yet pinned or accuracy below the test bound.
-TEST_F(LandmarksTest, DISABLED_PathfindingGolden) {
+TEST_F(LandmarksTest, PathfindingGolden) {
   const std::string yaml = std::string(kTinyRooms) +
-                           "train_poses: 300\npairs: 4\nmax_time_s: 60\n"
-                           "network: {hidden: [16], epochs: 30}\n";
+                           "train_poses: 800\ndagger_rounds: 2\ndagger_runs: 20\n"
+                           "dagger_epochs: 30\npairs: 8\nmax_time_s: 60\n"
+                           "network: {hidden: [32], epochs: 60}\n";
   const ExperimentRun run = RunExperiment("pathfinding", Context(yaml));
   const json& x = run.result.metrics;
-  EXPECT_EQ(x["pairs"].get<int>(), 4);
+  EXPECT_EQ(x["pairs"].get<int>(), 8);
+  // The map-based baselines are near perfect.
   EXPECT_EQ(x["oracle"]["collisions"].get<int>(), 0);
   EXPECT_GE(x["oracle"]["success_rate"].get<double>(), 0.99);
   EXPECT_LE(x["oracle"]["path_length_ratio"].get<double>(), 1.15);
-  EXPECT_NEAR(x["success_rate"].get<double>(), 0.0, 0.01);
-  EXPECT_NEAR(x["action_accuracy_test"].get<double>(), 0.0, 0.05);
-  EXPECT_TRUE(x["spiral_astar"].contains("success_rate"));
+  EXPECT_GE(x["spiral_astar"]["success_rate"].get<double>(), 0.75);
+  // The network: no collision ever (the guard), pinned success and accuracy.
+  EXPECT_EQ(x["collisions"].get<int>(), 0);
+  EXPECT_EQ(x["spiral_astar"]["collisions"].get<int>(), 0);
+  EXPECT_NEAR(x["success_rate"].get<double>(), 0.375, 0.3);
+  EXPECT_NEAR(x["bearing_accuracy_test"].get<double>(), 0.74, 0.06);
+  EXPECT_EQ(x["dagger_rows"].size(), 2u);
+  EXPECT_GT(x["train_rows"].get<int>(), x["train_rows_map"].get<int>());
   EXPECT_TRUE(fs::exists(dir_ / "steering.net"));
   EXPECT_TRUE(fs::exists(dir_ / "pairs.csv"));
+  EXPECT_TRUE(fs::exists(dir_ / "network_runs.png"));
 }
 
 // The search controller stops once one room has been named K times in a row
 // and never hits a wall on the way.
-// DISABLED: first measured run (2026-12-12) falls short; see the issue 5 note.
-// Golden values not yet pinned or accuracy below the test bound.
-TEST(LandmarkSearchControllerTest, DISABLED_RecognisesTheStartRoom) {
+TEST(LandmarkSearchControllerTest, RecognisesTheStartRoom) {
   const WorldSpec spec = io::LoadWorld("rooms");
   RoomTrainingSettings s;
-  s.per_room = 20;
-  s.headings = 2;
+  s.per_room = 120;
+  s.headings = 1;
   s.test_per_room = 5;
   s.test_headings = 1;
-  s.classifier.network.hidden = {12};
-  s.classifier.network.trainer.max_epochs = 50;
+  s.classifier.network.hidden = {16};
+  s.classifier.network.trainer.max_epochs = 100;
   s.classifier.unknown_threshold = 0.6;
   const TrainedRooms t = TrainRoomClassifier(spec, s, 9);
   SpiralOptions so;
@@ -128,12 +149,45 @@ TEST(LandmarkSearchControllerTest, DISABLED_RecognisesTheStartRoom) {
   EXPECT_EQ(run.collisions, 0);
   ASSERT_TRUE(c.recognised().has_value());
   EXPECT_EQ(t.classifier.room_names()[*c.recognised()], "lab");
+  EXPECT_TRUE(run.completed);
   // The last four answers name the lab with enough confidence.
   ASSERT_GE(c.observations().size(), 4u);
   for (size_t i = c.observations().size() - 4; i < c.observations().size(); ++i) {
     EXPECT_FALSE(c.observations()[i].result.unknown);
+    EXPECT_EQ(c.observations()[i].result.room, *c.recognised());
   }
   EXPECT_THROW(LandmarkSearchController(t.classifier, so, 0), InputError);
+}
+
+// With a classifier that never reaches the threshold, the controller keeps
+// spiralling (and avoiding walls) until its time is up.
+TEST(LandmarkSearchControllerTest, KeepsSearchingWhileUnsure) {
+  const WorldSpec spec = io::LoadWorld("rooms");
+  RoomTrainingSettings s;
+  s.per_room = 30;
+  s.test_per_room = 5;
+  s.test_headings = 1;
+  s.classifier.network.hidden = {8};
+  s.classifier.network.trainer.max_epochs = 20;
+  s.classifier.unknown_threshold = 1.0;  // never sure
+  const TrainedRooms t = TrainRoomClassifier(spec, s, 9);
+  SpiralOptions so;
+  so.robot_radius = spec.robot.radius;
+  so.duration = 30.0;
+  LandmarkSearchController c(t.classifier, so, 3);
+  SimulatorOptions simo;
+  simo.steer_by_odometry = true;
+  const Simulator sim(spec, simo);
+  const SimRun run = sim.Drive(c, {10.0, 2.5, 0.0}, 40.0, 4);  // in the lounge
+  EXPECT_FALSE(c.recognised().has_value());
+  EXPECT_EQ(run.collisions, 0);
+  double dist = 0.0;
+  for (size_t k = 1; k < run.steps.size(); ++k) {
+    dist +=
+        (run.steps[k].true_pose.translation() - run.steps[k - 1].true_pose.translation()).norm();
+  }
+  EXPECT_GT(dist, 3.0);  // it did drive
+  EXPECT_NEAR(run.steps.back().time, 30.0, 0.2);
 }
 
 }  // namespace

@@ -11,6 +11,23 @@
 
 namespace annloc {
 
+namespace {
+
+// nn::Network::Run's last bits depend on where its output buffer lies (the
+// vectorised activations peel a different head for a different alignment),
+// so closed-loop runs would not repeat bit for bit with buffers from the
+// heap. Running through buffers with Eigen's alignment makes them repeat.
+void RunAligned(const nn::Network& net, std::span<const float> in, std::span<float> out) {
+  thread_local Eigen::VectorXf a, b;
+  a.resize(static_cast<Eigen::Index>(in.size()));
+  b.resize(static_cast<Eigen::Index>(out.size()));
+  std::copy(in.begin(), in.end(), a.data());
+  net.Run(std::span<const float>(a.data(), in.size()), std::span<float>(b.data(), out.size()));
+  std::copy(b.data(), b.data() + out.size(), out.begin());
+}
+
+}  // namespace
+
 std::string RoomOutputName(RoomOutput o) {
   return o == RoomOutput::kSoftmax ? "softmax" : "sigmoid";
 }
@@ -19,6 +36,151 @@ RoomOutput RoomOutputFromName(const std::string& name, const std::string& where)
   if (name == "softmax") return RoomOutput::kSoftmax;
   if (name == "sigmoid") return RoomOutput::kSigmoid;
   throw InputError(where + "'" + name + "' is not a room output (valid: softmax, sigmoid)");
+}
+
+std::string RoomFeaturesName(RoomFeatures f) {
+  switch (f) {
+    case RoomFeatures::kShape:
+      return "shape";
+    case RoomFeatures::kFourier:
+      return "fourier";
+    case RoomFeatures::kRanges:
+      return "ranges";
+  }
+  return "?";
+}
+
+RoomFeatures RoomFeaturesFromName(const std::string& name, const std::string& where) {
+  if (name == "shape") return RoomFeatures::kShape;
+  if (name == "fourier") return RoomFeatures::kFourier;
+  if (name == "ranges") return RoomFeatures::kRanges;
+  throw InputError(where + "'" + name +
+                   "' is not a room feature set (valid: shape, fourier, ranges)");
+}
+
+int RoomShapeFeatureCount(int fourier_terms) { return 24 + fourier_terms; }
+
+void RoomShapeFeatures(std::span<const float> ranges, double max_range, double angle_increment,
+                       bool full_circle, int fourier_terms, std::span<float> out) {
+  const int n = static_cast<int>(ranges.size());
+  Require(n >= 2, "room features: a scan needs at least 2 beams");
+  Require(fourier_terms >= 1 && fourier_terms <= n / 2 + 1,
+          "room features: 'fourier_terms' must be in [1, beams / 2 + 1]");
+  Require(static_cast<int>(out.size()) == RoomShapeFeatureCount(fourier_terms),
+          "room features: output size");
+  thread_local std::vector<double> r;
+  r.resize(n);
+  int no_return = 0;
+  for (int i = 0; i < n; ++i) {
+    const double v = std::isnan(ranges[i]) ? max_range : ranges[i];
+    r[i] = std::clamp(v, 0.0, max_range);
+    if (r[i] >= max_range - 1e-6) ++no_return;
+  }
+  const double sin_a = std::sin(angle_increment), cos_a = std::cos(angle_increment);
+  double area = 0.0, perimeter = 0.0;
+  const int edges = full_circle ? n : n - 1;
+  for (int i = 0; i < edges; ++i) {
+    const double a = r[i], b = r[(i + 1) % n];
+    area += 0.5 * a * b * sin_a;
+    perimeter += std::sqrt(std::max(0.0, a * a + b * b - 2.0 * a * b * cos_a));
+  }
+  out[0] = static_cast<float>(area);
+  out[1] = static_cast<float>(perimeter);
+  thread_local std::vector<double> sorted;
+  sorted = r;
+  std::sort(sorted.begin(), sorted.end());
+  for (int q = 0; q <= 20; ++q) out[2 + q] = static_cast<float>(sorted[q * (n - 1) / 20]);
+  out[23] = static_cast<float>(static_cast<double>(no_return) / n);
+  // cos/sin table of the DFT, cached per thread for the last (n, terms).
+  thread_local std::vector<double> table;
+  thread_local int table_n = 0, table_terms = 0;
+  if (table_n != n || table_terms != fourier_terms) {
+    table.resize(2 * static_cast<size_t>(n) * fourier_terms);
+    for (int k = 0; k < fourier_terms; ++k) {
+      for (int i = 0; i < n; ++i) {
+        const double ang = 2.0 * kPi * static_cast<double>(k) * i / n;
+        table[(2 * static_cast<size_t>(k)) * n + i] = std::cos(ang);
+        table[(2 * static_cast<size_t>(k) + 1) * n + i] = std::sin(ang);
+      }
+    }
+    table_n = n;
+    table_terms = fourier_terms;
+  }
+  for (int i = 0; i < n; ++i) r[i] = 1.0 / std::max(r[i], 0.1);
+  for (int k = 0; k < fourier_terms; ++k) {
+    const double* c = table.data() + (2 * static_cast<size_t>(k)) * n;
+    const double* sn = c + n;
+    double re = 0.0, im = 0.0;
+    for (int i = 0; i < n; ++i) {
+      re += r[i] * c[i];
+      im += r[i] * sn[i];
+    }
+    out[24 + k] = static_cast<float>((k == 0 ? 1.0 : 2.0) * std::hypot(re, im) / n);
+  }
+}
+
+RoomFeatureEncoder RoomFeatureEncoder::For(const LaserOptions& laser, RoomFeatures features,
+                                           int fourier_terms) {
+  RoomFeatureEncoder e;
+  e.features = features;
+  e.fourier_terms = fourier_terms;
+  e.beams = laser.beams;
+  e.max_range = laser.max_range;
+  e.angle_increment = laser.angle_increment();
+  e.full_circle = laser.fov >= 2 * kPi - 1e-9;
+  if (features != RoomFeatures::kRanges && fourier_terms > laser.beams / 2 + 1) {
+    throw InputError("room_classifier: 'fourier_terms' must be <= beams / 2 + 1 = " +
+                     std::to_string(laser.beams / 2 + 1));
+  }
+  if (features == RoomFeatures::kShape && laser.beams < 2) {
+    throw InputError("room_classifier: shape features need at least 2 beams");
+  }
+  e.codec.targets.room = true;
+  e.codec.beams = laser.beams;
+  e.codec.max_range = laser.max_range;
+  e.codec.scan_scale = ScanScale::kSymmetric;
+  e.codec.SetFeatures(
+      features == RoomFeatures::kFourier ? ScanFeatures::kFourierMagnitude : ScanFeatures::kRanges,
+      std::min(fourier_terms, laser.beams / 2 + 1));
+  return e;
+}
+
+int RoomFeatureEncoder::num_inputs() const {
+  return features == RoomFeatures::kShape ? RoomShapeFeatureCount(fourier_terms)
+                                          : codec.num_inputs();
+}
+
+void RoomFeatureEncoder::Encode(std::span<const float> ranges, std::span<float> out) const {
+  Require(static_cast<int>(ranges.size()) == beams,
+          "room_classifier: a scan has " + std::to_string(ranges.size()) + " beams, the laser " +
+              std::to_string(beams));
+  if (features == RoomFeatures::kShape) {
+    RoomShapeFeatures(ranges, max_range, angle_increment, full_circle, fourier_terms, out);
+  } else {
+    codec.EncodeInput(ranges, out);
+  }
+}
+
+void FoldInputStandardization(nn::Network& net, std::span<const float> mean,
+                              std::span<const float> deviation) {
+  const int n = net.num_inputs();
+  Require(net.num_layers() >= 2 && static_cast<int>(mean.size()) == n &&
+              static_cast<int>(deviation.size()) == n,
+          "FoldInputStandardization: sizes do not match the network");
+  const nn::Network::Layer& first = net.layers().front();
+  Require(first.src_offset == 0 && first.src_count == n,
+          "FoldInputStandardization: the first layer must read exactly the inputs");
+  nn::MatrixRM& w = net.mutable_weights(1);
+  for (int j = 0; j < static_cast<int>(w.rows()); ++j) {
+    double bias = w(j, n);
+    for (int i = 0; i < n; ++i) {
+      Require(deviation[i] > 0, "FoldInputStandardization: deviation must be > 0");
+      const double wi = w(j, i) / deviation[i];
+      bias -= wi * mean[i];
+      w(j, i) = static_cast<float>(wi);
+    }
+    w(j, n) = static_cast<float>(bias);
+  }
 }
 
 void RoomClassifierOptions::Validate() const {
@@ -35,62 +197,50 @@ RoomClassifierOptions ReadRoomClassifierOptions(ConfigReader& c,
   RoomClassifierOptions o = defaults;
   o.output = RoomOutputFromName(
       c.GetChoice("output", RoomOutputName(defaults.output), {"softmax", "sigmoid"}));
-  o.features = ScanFeaturesFromName(
-      c.GetChoice("features", std::string(ScanFeaturesName(defaults.features)),
-                  {"ranges", "fourier"}),
+  o.features = RoomFeaturesFromName(
+      c.GetChoice("features", RoomFeaturesName(defaults.features), {"shape", "fourier", "ranges"}),
       c.Where("features"));
   o.fourier_terms = c.Get("fourier_terms", defaults.fourier_terms, 1, 100000);
   o.unknown_threshold = c.Get("unknown_threshold", defaults.unknown_threshold, 0.0, 1.0);
   ScanNetOptions net = defaults.network;
-  net.output_activation = o.output == RoomOutput::kSoftmax ? nn::Activation::kSoftmax
-                                                           : nn::Activation::kSigmoid;
+  net.output_activation =
+      o.output == RoomOutput::kSoftmax ? nn::Activation::kSoftmax : nn::Activation::kSigmoid;
   o.network = ReadScanNetOptions(c, net, seed, threads);
   return o;
 }
 
 namespace {
 
-ScanNetCodec MakeCodec(const LaserOptions& laser, int num_rooms,
-                       const RoomClassifierOptions& o) {
-  ScanNetCodec codec;
-  codec.targets.room = true;
-  codec.num_rooms = num_rooms;
-  codec.beams = laser.beams;
-  codec.max_range = laser.max_range;
-  codec.scan_scale = ScanScale::kSymmetric;
-  if (o.features == ScanFeatures::kFourierMagnitude &&
-      o.fourier_terms > laser.beams / 2 + 1) {
-    throw InputError("room_classifier: 'fourier_terms' must be <= beams / 2 + 1 = " +
-                     std::to_string(laser.beams / 2 + 1));
-  }
-  codec.SetFeatures(o.features, o.fourier_terms);
-  return codec;
-}
-
 // Network layout forced by the output kind.
 void ApplyOutput(RoomClassifierOptions& o) {
-  o.network.output_activation = o.output == RoomOutput::kSoftmax ? nn::Activation::kSoftmax
-                                                                 : nn::Activation::kSigmoid;
+  o.network.output_activation =
+      o.output == RoomOutput::kSoftmax ? nn::Activation::kSoftmax : nn::Activation::kSigmoid;
   if (o.output == RoomOutput::kSigmoid) o.network.output_steepness = 0.5f;
 }
 
-nn::TrainData RoomTrainData(const Dataset& data, const ScanNetCodec& codec) {
+nn::TrainData RoomTrainData(const Dataset& data, const RoomFeatureEncoder& enc, int num_rooms) {
   nn::TrainData td;
-  td.num_inputs = codec.num_inputs();
-  td.num_outputs = codec.num_rooms;
-  std::vector<float> in(codec.num_inputs()), out(codec.num_rooms);
+  td.num_inputs = enc.num_inputs();
+  td.num_outputs = num_rooms;
+  std::vector<float> in(enc.num_inputs()), out(num_rooms);
   for (const Sample& s : data.samples) {
-    if (s.room < 0 || s.room >= codec.num_rooms) continue;
-    if (static_cast<int>(s.ranges.size()) != codec.beams) {
-      throw InputError("room_classifier: a sample has " + std::to_string(s.ranges.size()) +
-                       " beams, the laser " + std::to_string(codec.beams));
-    }
-    codec.EncodeInput(s.ranges, in);
+    if (s.room < 0 || s.room >= num_rooms) continue;
+    enc.Encode(s.ranges, in);
     std::fill(out.begin(), out.end(), 0.0f);
     out[s.room] = 1.0f;
     td.Add(in, out);
   }
   return td;
+}
+
+void Standardize(nn::TrainData& td, std::span<const float> mean, std::span<const float> dev) {
+  const int n = td.num_inputs;
+  for (size_t r = 0; r < td.size(); ++r) {
+    for (int i = 0; i < n; ++i) {
+      float& v = td.inputs[r * n + i];
+      v = (v - mean[i]) / dev[i];
+    }
+  }
 }
 
 }  // namespace
@@ -111,13 +261,35 @@ RoomClassifier RoomClassifier::Train(const Dataset& train, const Dataset* test,
   RoomClassifier c;
   c.room_names_ = train.meta.room_names;
   c.options_ = options;
-  c.codec_ = MakeCodec(train.meta.laser, rooms, options);
-  const nn::TrainData td = RoomTrainData(train, c.codec_);
+  c.encoder_ = RoomFeatureEncoder::For(train.meta.laser, options.features, options.fourier_terms);
+  nn::TrainData td = RoomTrainData(train, c.encoder_, rooms);
   if (td.size() == 0) throw InputError("landmarks: no training sample lies in a room");
   nn::TrainData vd;
-  if (test) vd = RoomTrainData(*test, c.codec_);
+  if (test) vd = RoomTrainData(*test, c.encoder_, rooms);
+  // Standardisation over the training rows (a constant column keeps
+  // deviation 1).
+  const int n = td.num_inputs;
+  std::vector<double> sum(n, 0.0), sq(n, 0.0);
+  for (size_t r = 0; r < td.size(); ++r) {
+    for (int i = 0; i < n; ++i) sum[i] += td.inputs[r * n + i];
+  }
+  std::vector<float> mean(n), dev(n);
+  for (int i = 0; i < n; ++i) mean[i] = static_cast<float>(sum[i] / td.size());
+  for (size_t r = 0; r < td.size(); ++r) {
+    for (int i = 0; i < n; ++i) {
+      const double d = td.inputs[r * n + i] - mean[i];
+      sq[i] += d * d;
+    }
+  }
+  for (int i = 0; i < n; ++i) {
+    const double s = std::sqrt(sq[i] / td.size());
+    dev[i] = s > 1e-6 ? static_cast<float>(s) : 1.0f;
+  }
+  Standardize(td, mean, dev);
+  Standardize(vd, mean, dev);
   TrainedScanNet t = TrainScanNetwork(options.network, td, vd.size() ? &vd : nullptr,
                                       "rooms " + RoomOutputName(options.output));
+  FoldInputStandardization(t.network, mean, dev);
   c.network_ = t.network;
   if (info) *info = std::move(t);
   return c;
@@ -128,20 +300,18 @@ RoomClassifier::RoomClassifier(nn::Network network, std::vector<std::string> roo
     : network_(std::move(network)), room_names_(std::move(room_names)), options_(options) {
   ApplyOutput(options_);
   options_.Validate();
-  codec_ = MakeCodec(laser, static_cast<int>(room_names_.size()), options_);
-  if (network_.num_inputs() != codec_.num_inputs() ||
-      network_.num_outputs() != codec_.num_rooms) {
-    throw InputError("room_classifier: the network has " +
-                     std::to_string(network_.num_inputs()) + " inputs and " +
-                     std::to_string(network_.num_outputs()) + " outputs, expected " +
-                     std::to_string(codec_.num_inputs()) + " and " +
-                     std::to_string(codec_.num_rooms));
+  encoder_ = RoomFeatureEncoder::For(laser, options_.features, options_.fourier_terms);
+  if (network_.num_inputs() != encoder_.num_inputs() || network_.num_outputs() != num_rooms()) {
+    throw InputError("room_classifier: the network has " + std::to_string(network_.num_inputs()) +
+                     " inputs and " + std::to_string(network_.num_outputs()) +
+                     " outputs, expected " + std::to_string(encoder_.num_inputs()) + " and " +
+                     std::to_string(num_rooms()));
   }
 }
 
 RoomClassifier RoomClassifier::Load(const std::filesystem::path& path,
-                                    std::vector<std::string> room_names,
-                                    const LaserOptions& laser, RoomClassifierOptions options) {
+                                    std::vector<std::string> room_names, const LaserOptions& laser,
+                                    RoomClassifierOptions options) {
   nn::Network net = io::ReadFannNet(path);
   if (options.output == RoomOutput::kSoftmax) {
     net.SetActivation(net.num_layers() - 1, nn::Activation::kSoftmax);
@@ -158,12 +328,13 @@ void RoomClassifier::Save(const std::filesystem::path& path) const {
 }
 
 RoomClassification RoomClassifier::Classify(std::span<const float> ranges) const {
-  std::vector<float> in(codec_.num_inputs());
+  thread_local std::vector<float> in;
+  in.resize(encoder_.num_inputs());
   RoomClassification r;
   r.probabilities.assign(num_rooms(), 0.0f);
-  if (static_cast<int>(ranges.size()) != codec_.beams || num_rooms() == 0) return r;
-  codec_.EncodeInput(ranges, in);
-  network_.Run(in, r.probabilities);
+  if (static_cast<int>(ranges.size()) != encoder_.beams || num_rooms() == 0) return r;
+  encoder_.Encode(ranges, in);
+  RunAligned(network_, in, r.probabilities);
   const auto best = std::max_element(r.probabilities.begin(), r.probabilities.end());
   r.room = static_cast<int>(best - r.probabilities.begin());
   if (options_.output == RoomOutput::kSoftmax) {
@@ -172,7 +343,8 @@ RoomClassification RoomClassifier::Classify(std::span<const float> ranges) const
     r.confidence = std::clamp(static_cast<double>(*best), 0.0, 1.0);
     double sum = 0.0;
     for (float p : r.probabilities) sum += std::max(0.0f, p);
-    for (float& p : r.probabilities) p = sum > 0 ? static_cast<float>(std::max(0.0f, p) / sum) : 0.0f;
+    for (float& p : r.probabilities)
+      p = sum > 0 ? static_cast<float>(std::max(0.0f, p) / sum) : 0.0f;
   }
   if (!std::isfinite(r.confidence)) r.confidence = 0.0;
   r.unknown = r.confidence < options_.unknown_threshold;

@@ -8,9 +8,13 @@
 //
 // `spiral` experiment config keys (defaults; quick in brackets):
 //   starts: 60 [20]           random unknown start poses, >= 1
-//   max_time_s: 120 [90]      give up after this long (s, > 0)
+//   max_time_s: 120 [60]      give up after this long (s, > 0)
 //   consecutive: 5            K, scans in a row needed, >= 1
 //   figure_runs: 4            runs drawn on the map, >= 0
+//   compare_features: ranges  also search with a classifier on these inputs
+//                             (none | shape | fourier | ranges; ranges is the
+//                             thesis' raw scan, a weaker, less certain
+//                             classifier), reported under metrics.<features>
 //   spiral: {linear_speed: 0.3, start_radius: 0.3, spacing: 0.5,
 //            max_radius: 6, lookahead: 0.5, side_margin: 0.1,
 //            avoid_angular_speed: 1.0}   (SpiralOptions; robot radius = world's)
@@ -19,6 +23,7 @@
 #include <optional>
 #include <string>
 #include <vector>
+
 #include "annloc/experiments/config.h"
 #include "annloc/experiments/room_classifier.h"
 #include "annloc/sim/controller.h"
@@ -33,8 +38,7 @@ struct SearchObservation {
 // duration). Keeps a reference to the classifier.
 class LandmarkSearchController : public Controller {
  public:
-  LandmarkSearchController(const RoomClassifier& classifier, SpiralOptions spiral,
-                           int consecutive);
+  LandmarkSearchController(const RoomClassifier& classifier, SpiralOptions spiral, int consecutive);
   VelocityCommand Update(const ControllerInput& input) override;
   bool done() const override { return recognised_.has_value() || spiral_.done(); }
   std::string name() const override { return "landmark-search"; }
@@ -44,6 +48,7 @@ class LandmarkSearchController : public Controller {
   double recognition_time() const { return recognition_time_; }
   // Every classifier answer, one per scan.
   const std::vector<SearchObservation>& observations() const { return observations_; }
+
  private:
   const RoomClassifier& classifier_;
   SpiralController spiral_;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <thread>
 #include <utility>
 
 #include "annloc/common/error.h"
@@ -10,15 +11,40 @@
 
 namespace annloc {
 
-std::string SteeringActionName(SteeringAction a) {
-  switch (a) {
-    case SteeringAction::kForward: return "forward";
-    case SteeringAction::kForwardLeft: return "forward-left";
-    case SteeringAction::kForwardRight: return "forward-right";
-    case SteeringAction::kTurnLeft: return "turn-left";
-    case SteeringAction::kTurnRight: return "turn-right";
+namespace {
+
+// nn::Network::Run's last bits depend on where its output buffer lies (the
+// vectorised activations peel a different head for a different alignment),
+// so closed-loop runs would not repeat bit for bit with buffers from the
+// heap. Running through buffers with Eigen's alignment makes them repeat.
+void RunAligned(const nn::Network& net, std::span<const float> in, std::span<float> out) {
+  thread_local Eigen::VectorXf a, b;
+  a.resize(static_cast<Eigen::Index>(in.size()));
+  b.resize(static_cast<Eigen::Index>(out.size()));
+  std::copy(in.begin(), in.end(), a.data());
+  net.Run(std::span<const float>(a.data(), in.size()), std::span<float>(b.data(), out.size()));
+  std::copy(b.data(), b.data() + out.size(), out.begin());
+}
+
+}  // namespace
+
+std::string SteeringFrameName(SteeringFrame f) {
+  switch (f) {
+    case SteeringFrame::kRobot:
+      return "robot";
+    case SteeringFrame::kHarmonic:
+      return "harmonic";
+    case SteeringFrame::kWalls:
+      return "walls";
   }
   return "?";
+}
+
+SteeringFrame SteeringFrameFromName(const std::string& name) {
+  if (name == "robot") return SteeringFrame::kRobot;
+  if (name == "harmonic") return SteeringFrame::kHarmonic;
+  if (name == "walls") return SteeringFrame::kWalls;
+  throw InputError("steering: '" + name + "' is not a frame (valid: robot, harmonic, walls)");
 }
 
 void SteeringOptions::Validate() const {
@@ -26,69 +52,303 @@ void SteeringOptions::Validate() const {
     throw InputError("steering: '" + k + "' " + what);
   };
   if (sectors < 1) bad("sectors", "must be >= 1");
+  if (bins < 4) bad("bins", "must be >= 4");
   if (!(lookahead_m > 0)) bad("lookahead_m", "must be > 0");
-  if (!(forward_deg > 0 && forward_deg < turn_deg)) bad("forward_deg", "must be in (0, turn_deg)");
-  if (!(turn_deg < 180)) bad("turn_deg", "must be < 180");
   if (!(planner_margin_m >= 0)) bad("planner_margin_m", "must be >= 0");
-  if (!(forward_speed > 0)) bad("forward_speed", "must be > 0");
-  if (!(curve_speed > 0)) bad("curve_speed", "must be > 0");
-  if (!(curve_omega > 0)) bad("curve_omega", "must be > 0");
-  if (!(turn_omega > 0)) bad("turn_omega", "must be > 0");
-  if (!(safety_sector_deg > 0 && safety_sector_deg <= 90)) {
-    bad("safety_sector_deg", "must be in (0, 90]");
+  if (!(preferred_clearance_m > 0)) bad("preferred_clearance_m", "must be > 0");
+  if (!(clearance_weight >= 0)) bad("clearance_weight", "must be >= 0");
+  if (!(goal_depth_m >= 0)) bad("goal_depth_m", "must be >= 0");
+  if (!(max_speed > 0)) bad("max_speed", "must be > 0");
+  if (!(max_omega > 0)) bad("max_omega", "must be > 0");
+  if (!(heading_gain > 0)) bad("heading_gain", "must be > 0");
+  if (!(turn_in_place_deg > 0 && turn_in_place_deg <= 180)) {
+    bad("turn_in_place_deg", "must be in (0, 180]");
   }
-  if (!(safety_margin_m >= 0)) bad("safety_margin_m", "must be >= 0");
+  if (!(mode_hysteresis >= 0 && mode_hysteresis <= 1)) bad("mode_hysteresis", "must be in [0, 1]");
+  if (!(smoothing >= 0 && smoothing < 1)) bad("smoothing", "must be in [0, 1)");
   if (!(robot_radius > 0)) bad("robot_radius", "must be > 0");
+  if (!(safety_margin_m >= 0)) bad("safety_margin_m", "must be >= 0");
+  if (!(safety_horizon_s > 0)) bad("safety_horizon_s", "must be > 0");
 }
 
 SteeringOptions ReadSteeringOptions(ConfigReader& c, const SteeringOptions& d) {
   SteeringOptions o = d;
   o.sectors = c.Get("sectors", d.sectors, 1, 100000);
+  o.frame = SteeringFrameFromName(
+      c.GetChoice("frame", SteeringFrameName(d.frame), {"robot", "harmonic", "walls"}));
+  o.edges = c.Get("edges", d.edges);
+  o.bins = c.Get("bins", d.bins, 4, 3600);
   o.lookahead_m = c.Get("lookahead_m", d.lookahead_m, 1e-3, 100.0);
-  o.forward_deg = c.Get("forward_deg", d.forward_deg, 1e-3, 179.0);
-  o.turn_deg = c.Get("turn_deg", d.turn_deg, 1e-3, 179.0);
   o.planner_margin_m = c.Get("planner_margin_m", d.planner_margin_m, 0.0, 10.0);
-  o.forward_speed = c.Get("forward_speed", d.forward_speed, 1e-3, 10.0);
-  o.curve_speed = c.Get("curve_speed", d.curve_speed, 1e-3, 10.0);
-  o.curve_omega = c.Get("curve_omega", d.curve_omega, 1e-3, 10.0);
-  o.turn_omega = c.Get("turn_omega", d.turn_omega, 1e-3, 10.0);
+  o.preferred_clearance_m = c.Get("preferred_clearance_m", d.preferred_clearance_m, 1e-3, 100.0);
+  o.clearance_weight = c.Get("clearance_weight", d.clearance_weight, 0.0, 1000.0);
+  o.goal_depth_m = c.Get("goal_depth_m", d.goal_depth_m, 0.0, 100.0);
+  o.max_speed = c.Get("max_speed", d.max_speed, 1e-3, 10.0);
+  o.max_omega = c.Get("max_omega", d.max_omega, 1e-3, 10.0);
+  o.heading_gain = c.Get("heading_gain", d.heading_gain, 1e-3, 100.0);
+  o.turn_in_place_deg = c.Get("turn_in_place_deg", d.turn_in_place_deg, 1e-3, 180.0);
+  o.mode_hysteresis = c.Get("mode_hysteresis", d.mode_hysteresis, 0.0, 1.0);
+  o.smoothing = c.Get("smoothing", d.smoothing, 0.0, 0.99);
   o.safety = c.Get("safety", d.safety);
-  o.safety_sector_deg = c.Get("safety_sector_deg", d.safety_sector_deg, 1e-3, 90.0);
   o.safety_margin_m = c.Get("safety_margin_m", d.safety_margin_m, 0.0, 10.0);
-  if (!(o.forward_deg < o.turn_deg)) {
-    throw InputError(c.Where("forward_deg") + "key '" + c.KeyName("forward_deg") +
-                     "' must be below turn_deg");
-  }
+  o.safety_horizon_s = c.Get("safety_horizon_s", d.safety_horizon_s, 1e-3, 100.0);
   o.Validate();
   return o;
 }
 
-VelocityCommand ActionCommand(SteeringAction a, const SteeringOptions& o) {
-  switch (a) {
-    case SteeringAction::kForward: return {o.forward_speed, 0.0};
-    case SteeringAction::kForwardLeft: return {o.curve_speed, o.curve_omega};
-    case SteeringAction::kForwardRight: return {o.curve_speed, -o.curve_omega};
-    case SteeringAction::kTurnLeft: return {0.0, o.turn_omega};
-    case SteeringAction::kTurnRight: return {0.0, -o.turn_omega};
+int CanonicalShift(std::span<const float> ranges, double max_range, const SteeringOptions& o) {
+  const int n = static_cast<int>(ranges.size());
+  if (o.frame == SteeringFrame::kRobot || n == 0) return 0;
+  // cos / sin of 2 pi i / n, cached per thread for the last n.
+  thread_local std::vector<double> cs;
+  thread_local int cs_n = 0;
+  if (cs_n != n) {
+    cs.resize(2 * static_cast<size_t>(n));
+    for (int i = 0; i < n; ++i) {
+      cs[2 * i] = std::cos(2 * kPi * i / n);
+      cs[2 * i + 1] = std::sin(2 * kPi * i / n);
+    }
+    cs_n = n;
   }
-  return {};
+  auto range = [&](int i) {
+    const float r = ranges[((i % n) + n) % n];
+    return std::isnan(r) ? max_range : std::clamp<double>(r, 0.0, max_range);
+  };
+  // First harmonic of the clamped ranges.
+  double x = 0.0, y = 0.0;
+  for (int i = 0; i < n; ++i) {
+    x += range(i) * cs[2 * i];
+    y += range(i) * cs[2 * i + 1];
+  }
+  double a = (x == 0.0 && y == 0.0) ? 0.0 : std::atan2(y, x);
+  if (o.frame == SteeringFrame::kWalls) {
+    // Wall orientation: 4th harmonic of the directions of short chords
+    // between end points two beams apart on one surface, weighted by length.
+    double wx = 0.0, wy = 0.0;
+    for (int i = 0; i < n; ++i) {
+      const int j = (i + 2) % n;
+      const double ri = range(i), rj = range(j);
+      if (!(ri < max_range && rj < max_range) || ri <= 0 || rj <= 0) continue;
+      const double dx = rj * cs[2 * j] - ri * cs[2 * i];
+      const double dy = rj * cs[2 * j + 1] - ri * cs[2 * i + 1];
+      const double len = std::hypot(dx, dy);
+      if (len < 1e-6 || len > 0.05 + 0.06 * std::max(ri, rj)) continue;  // a depth jump
+      const double al = std::atan2(dy, dx);
+      wx += len * std::cos(4 * al);
+      wy += len * std::sin(4 * al);
+    }
+    const double psi = (wx == 0.0 && wy == 0.0) ? 0.0 : std::atan2(wy, wx) / 4;
+    // Of the four wall axes, the one nearest the first harmonic.
+    double best = -2.0, pick = psi;
+    for (int q = 0; q < 4; ++q) {
+      const double c = psi + q * kPi / 2;
+      const double v = std::cos(c - a);
+      if (v > best) {
+        best = v;
+        pick = c;
+      }
+    }
+    a = pick;
+  }
+  const int k = static_cast<int>(std::lround(NormalizeAngle(a) / (2 * kPi) * n));
+  return ((k % n) + n) % n;
 }
 
-void EncodeSteeringInput(std::span<const float> ranges, double max_range, int goal,
-                         int num_rooms, const SteeringOptions& o, std::span<float> out) {
+double CanonicalAngle(int shift, int beams) {
+  return beams > 0 ? NormalizeAngle(2 * kPi * shift / beams) : 0.0;
+}
+
+void EncodeSteeringInput(std::span<const float> ranges, double max_range, int goal, int num_rooms,
+                         const SteeringOptions& o, std::span<float> out, int shift) {
   const int n = static_cast<int>(ranges.size());
   Require(n % o.sectors == 0, "steering: 'sectors' must divide the beam count");
-  Require(static_cast<int>(out.size()) == o.sectors + num_rooms, "steering: input size");
+  Require(static_cast<int>(out.size()) == SteeringInputs(o, num_rooms), "steering: input size");
   const int per = n / o.sectors;
   for (int s = 0; s < o.sectors; ++s) {
     double m = max_range;
     for (int k = 0; k < per; ++k) {
-      const float r = ranges[s * per + k];
+      const float r = ranges[(s * per + k + shift) % n];
       if (std::isfinite(r) && r > 0) m = std::min<double>(m, r);
     }
     out[s] = static_cast<float>(2.0 * std::clamp(m / max_range, 0.0, 1.0) - 1.0);
   }
-  for (int g = 0; g < num_rooms; ++g) out[o.sectors + g] = g == goal ? 1.0f : -1.0f;
+  int at = o.sectors;
+  if (o.edges) {
+    // Largest jump between neighbouring beams in each sector, / max_range.
+    for (int s = 0; s < o.sectors; ++s) {
+      double m = 0.0;
+      for (int k = 0; k < per; ++k) {
+        const int i = (s * per + k + shift) % n;
+        auto rd = [&](int j) {
+          const float r = ranges[((j % n) + n) % n];
+          return std::isfinite(r) && r > 0 ? std::min<double>(r, max_range) : max_range;
+        };
+        m = std::max(m, std::abs(rd(i + 1) - rd(i)));
+      }
+      out[at++] = static_cast<float>(2.0 * std::min(1.0, m / max_range * 4.0) - 1.0);
+    }
+  }
+  for (int g = 0; g < num_rooms; ++g) out[at + g] = g == goal ? 1.0f : -1.0f;
+}
+
+int SteeringInputs(const SteeringOptions& o, int num_rooms) {
+  return o.sectors * (o.edges ? 2 : 1) + num_rooms;
+}
+
+void EncodeBearing(double bearing, std::span<float> out) {
+  const int bins = static_cast<int>(out.size());
+  Require(bins >= 1, "steering: EncodeBearing needs at least one bin");
+  std::fill(out.begin(), out.end(), 0.0f);
+  double u = NormalizeAngle(bearing) / (2 * kPi) * bins;  // bin units, (-bins/2, bins/2]
+  if (u < 0) u += bins;
+  const int lo = static_cast<int>(std::floor(u)) % bins;
+  const double f = u - std::floor(u);
+  out[lo] += static_cast<float>(1.0 - f);
+  out[(lo + 1) % bins] += static_cast<float>(f);
+}
+
+namespace {
+
+// Circular mean of bin k and its neighbours, weighted by probability, and
+// their summed probability.
+double ModeBearing(std::span<const float> p, int k, double* mass) {
+  const int bins = static_cast<int>(p.size());
+  double x = 0.0, y = 0.0, m = 0.0;
+  for (int d = -1; d <= 1; ++d) {
+    const int j = ((k + d) % bins + bins) % bins;
+    const double a = 2 * kPi * j / bins;
+    x += p[j] * std::cos(a);
+    y += p[j] * std::sin(a);
+    m += p[j];
+  }
+  if (mass) *mass = m;
+  if (x == 0.0 && y == 0.0) return NormalizeAngle(2 * kPi * k / bins);
+  return NormalizeAngle(std::atan2(y, x));
+}
+
+}  // namespace
+
+double DecodeBearing(std::span<const float> p) {
+  const int bins = static_cast<int>(p.size());
+  if (bins == 0) return 0.0;
+  const int k = static_cast<int>(std::max_element(p.begin(), p.end()) - p.begin());
+  return ModeBearing(p, k, nullptr);
+}
+
+double DecodeBearingNear(std::span<const float> p, double previous, double min_ratio) {
+  const int bins = static_cast<int>(p.size());
+  if (bins < 3) return DecodeBearing(p);
+  struct Mode {
+    double bearing, mass;
+  };
+  std::vector<Mode> modes;
+  double best = 0.0;
+  for (int k = 0; k < bins; ++k) {
+    const float l = p[(k + bins - 1) % bins], r = p[(k + 1) % bins];
+    if (!(p[k] >= l && p[k] > r)) continue;  // local maxima (plateaus once)
+    Mode m{};
+    m.bearing = ModeBearing(p, k, &m.mass);
+    best = std::max(best, m.mass);
+    modes.push_back(m);
+  }
+  if (modes.empty()) return DecodeBearing(p);
+  double pick = DecodeBearing(p), dist = std::numeric_limits<double>::infinity();
+  for (const Mode& m : modes) {
+    if (m.mass < min_ratio * best) continue;
+    const double d = std::abs(AngleDiff(m.bearing, previous));
+    if (d < dist) {
+      dist = d;
+      pick = m.bearing;
+    }
+  }
+  return pick;
+}
+
+VelocityCommand BearingCommand(double bearing, const SteeringOptions& o) {
+  const double b = NormalizeAngle(bearing);
+  if (std::abs(b) > DegToRad(o.turn_in_place_deg)) {
+    return {0.0, b >= 0 ? o.max_omega : -o.max_omega};
+  }
+  return {o.max_speed * std::max(0.0, std::cos(b)),
+          std::clamp(o.heading_gain * b, -o.max_omega, o.max_omega)};
+}
+
+namespace {
+
+// End points of the scan's returns in the robot frame, within 'reach' m.
+void ScanPoints(const LaserScan& scan, const Pose2D& mount, double reach,
+                std::vector<Eigen::Vector2d>* pts) {
+  pts->clear();
+  for (size_t i = 0; i < scan.size(); ++i) {
+    const double r = scan.ranges[i];
+    if (!(r < scan.max_range) || r <= 0.0) continue;  // no return
+    const double b = scan.BeamAngle(i);
+    const Eigen::Vector2d q = mount * Eigen::Vector2d(r * std::cos(b), r * std::sin(b));
+    if (q.norm() <= reach) pts->push_back(q);
+  }
+}
+
+// True if driving 'cmd' for 'horizon' s brings the robot's centre within
+// 'keep' of a point that is not already that close (and getting closer).
+bool CommandIsSafe(const VelocityCommand& cmd, const std::vector<Eigen::Vector2d>& pts, double keep,
+                   double horizon) {
+  if (cmd.v == 0.0) return true;  // a disc turning in place
+  constexpr int kSamples = 10;
+  Eigen::Vector2d arc[kSamples];
+  for (int j = 0; j < kSamples; ++j) {
+    arc[j] = IntegrateUnicycle({}, cmd, horizon * (j + 1) / kSamples).translation();
+  }
+  for (const Eigen::Vector2d& q : pts) {
+    const double now = q.norm();
+    for (const Eigen::Vector2d& a : arc) {
+      const double d = (q - a).norm();
+      if (d < keep && d < now - 1e-4) return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
+VelocityCommand SafeCommand(const VelocityCommand& desired, const LaserScan& scan,
+                            const Pose2D& mount, const SteeringOptions& o, bool* overridden) {
+  if (overridden) *overridden = false;
+  const double keep = o.robot_radius + o.safety_margin_m;
+  thread_local std::vector<Eigen::Vector2d> pts;
+  ScanPoints(scan, mount, std::abs(desired.v) * o.safety_horizon_s + keep + 0.05, &pts);
+  if (CommandIsSafe(desired, pts, keep, o.safety_horizon_s)) return desired;
+  if (overridden) *overridden = true;
+  // The nearest safe command of a fan of slower and sharper ones.
+  VelocityCommand best{0.0, 0.0};
+  double best_cost = std::numeric_limits<double>::infinity();
+  for (double scale : {1.0, 0.75, 0.5, 0.25}) {
+    for (int k = -4; k <= 4; ++k) {
+      const VelocityCommand c{desired.v * scale,
+                              std::clamp(desired.omega + 0.3 * k, -o.max_omega, o.max_omega)};
+      const double cost = std::abs(c.omega - desired.omega) / o.max_omega + (1.0 - scale);
+      if (cost < best_cost && CommandIsSafe(c, pts, keep, o.safety_horizon_s)) {
+        best = c;
+        best_cost = cost;
+      }
+    }
+  }
+  if (std::isfinite(best_cost)) return best;
+  // None: turn in place, the way the network turns or else toward the side
+  // whose beams read farther.
+  double w = desired.omega;
+  if (std::abs(w) < 0.2 * o.max_omega) {
+    double left = 0.0, right = 0.0;
+    for (size_t i = 0; i < scan.size(); ++i) {
+      const double a = AngleDiff(scan.BeamAngle(i) + mount.theta, 0.0);
+      const double r = std::isfinite(scan.ranges[i])
+                           ? std::min<double>(scan.ranges[i], scan.max_range)
+                           : scan.max_range;
+      if (a > 0 && a < kPi / 2) left += r;
+      if (a < 0 && a > -kPi / 2) right += r;
+    }
+    w = left >= right ? 1.0 : -1.0;
+  }
+  return {0.0, w >= 0 ? o.max_omega : -o.max_omega};
 }
 
 SteeringTeacher::SteeringTeacher(const WorldSpec& spec, std::vector<int> rooms,
@@ -98,8 +358,18 @@ SteeringTeacher::SteeringTeacher(const WorldSpec& spec, std::vector<int> rooms,
       planner_(spec.world.grid,
                {.robot_radius = spec.robot.radius, .clearance_margin = o.planner_margin_m}) {
   for (int room : rooms_) {
-    cells_.push_back(planner_.CellsInPolygon(spec.world.rooms.at(room).area));
-    fields_.push_back(planner_.CostToGoal(cells_.back()));
+    const Polygon& area = spec.world.rooms.at(room).area;
+    cells_.push_back(planner_.CellsInPolygon(area));
+    std::vector<CellIndex> deep;
+    for (const CellIndex& c : cells_.back()) {
+      if (planner_.IsTraversable(c) &&
+          area.DistanceToBoundary(planner_.CellCenter(c)) >= o.goal_depth_m) {
+        deep.push_back(c);
+      }
+    }
+    targets_.push_back(deep.empty() ? cells_.back() : deep);
+    fields_.push_back(planner_.CostToGoal(
+        targets_.back(), {.preferred_m = o.preferred_clearance_m, .weight = o.clearance_weight}));
   }
 }
 
@@ -112,7 +382,7 @@ double SteeringTeacher::PathCost(const Eigen::Vector2d& p, int goal) const {
   return f.At(c);
 }
 
-std::optional<SteeringAction> SteeringTeacher::Action(const Pose2D& pose, int goal) const {
+std::optional<double> SteeringTeacher::Bearing(const Pose2D& pose, int goal) const {
   const CostToGo& f = fields_.at(goal);
   CellIndex c = planner_.WorldToCell(pose.translation());
   auto inside = [&](const CellIndex& q) {
@@ -122,8 +392,8 @@ std::optional<SteeringAction> SteeringTeacher::Action(const Pose2D& pose, int go
   if (!f.Reachable(c)) {
     // Near a wall (inside the inflation): join the field at the best nearby
     // reachable cell.
-    const int k = static_cast<int>(std::ceil((options_.planner_margin_m + 0.15) /
-                                             planner_.resolution()));
+    const int k =
+        static_cast<int>(std::ceil((options_.planner_margin_m + 0.15) / planner_.resolution()));
     double best = std::numeric_limits<double>::infinity();
     CellIndex bc = c;
     for (int dy = -k; dy <= k; ++dy) {
@@ -151,34 +421,88 @@ std::optional<SteeringAction> SteeringTeacher::Action(const Pose2D& pose, int go
     len += planner_.resolution() * ((kMoveDx[m] != 0 && kMoveDy[m] != 0) ? std::sqrt(2.0) : 1.0);
   }
   const Eigen::Vector2d d = planner_.CellCenter(c) - pose.translation();
-  if (d.norm() < 1e-9) return SteeringAction::kForward;
-  const double bearing = RadToDeg(AngleDiff(std::atan2(d.y(), d.x()), pose.theta));
-  const double a = std::abs(bearing);
-  if (a <= options_.forward_deg) return SteeringAction::kForward;
-  if (a <= options_.turn_deg) {
-    return bearing > 0 ? SteeringAction::kForwardLeft : SteeringAction::kForwardRight;
-  }
-  return bearing > 0 ? SteeringAction::kTurnLeft : SteeringAction::kTurnRight;
+  if (d.norm() < 1e-9) return 0.0;
+  return AngleDiff(std::atan2(d.y(), d.x()), pose.theta);
 }
 
 nn::TrainData BuildSteeringData(const Dataset& data, const SteeringTeacher& teacher,
                                 double max_range, const SteeringOptions& o) {
   const int goals = teacher.num_goals();
   nn::TrainData td;
-  td.num_inputs = o.sectors + goals;
-  td.num_outputs = kNumSteeringActions;
-  std::vector<float> in(td.num_inputs), out(kNumSteeringActions);
+  td.num_inputs = SteeringInputs(o, goals);
+  td.num_outputs = o.bins;
+  std::vector<float> in(td.num_inputs), out(o.bins);
   for (const Sample& s : data.samples) {
     for (int g = 0; g < goals; ++g) {
-      const auto a = teacher.Action(s.pose, g);
-      if (!a) continue;
-      EncodeSteeringInput(s.ranges, max_range, g, goals, o, in);
-      std::fill(out.begin(), out.end(), 0.0f);
-      out[static_cast<int>(*a)] = 1.0f;
+      const auto b = teacher.Bearing(s.pose, g);
+      if (!b) continue;
+      const int shift = CanonicalShift(s.ranges, max_range, o);
+      EncodeSteeringInput(s.ranges, max_range, g, goals, o, in, shift);
+      EncodeBearing(*b - CanonicalAngle(shift, static_cast<int>(s.ranges.size())), out);
       td.Add(in, out);
     }
   }
   return td;
+}
+
+double BearingAccuracy(const nn::Network& net, const nn::TrainData& data) {
+  if (data.size() == 0) return 0.0;
+  const int bins = data.num_outputs;
+  std::vector<float> out(bins);
+  size_t right = 0;
+  for (size_t i = 0; i < data.size(); ++i) {
+    RunAligned(net, data.input(i), out);
+    const auto t = data.output(i);
+    const int a = static_cast<int>(std::max_element(out.begin(), out.end()) - out.begin());
+    const int b = static_cast<int>(std::max_element(t.begin(), t.end()) - t.begin());
+    const int d = std::abs(a - b) % bins;
+    if (std::min(d, bins - d) <= 1) ++right;
+  }
+  return static_cast<double>(right) / data.size();
+}
+
+nn::TrainData CollectOnPolicyRows(const nn::Network& net, const SteeringTeacher& teacher,
+                                  const Simulator& sim, const SteeringOptions& o,
+                                  const std::vector<Pose2D>& starts, const std::vector<int>& goals,
+                                  double duration, int every, uint64_t seed, int threads) {
+  Require(starts.size() == goals.size(), "steering: one goal per start");
+  Require(every >= 1, "steering: 'every' must be >= 1");
+  const int num_rooms = teacher.num_goals();
+  const double max_range = sim.spec().laser.max_range;
+  std::vector<nn::TrainData> parts(starts.size());
+  const int t = std::max(1, std::min<int>(threads, static_cast<int>(starts.size())));
+  std::vector<std::thread> pool;
+  for (int w = 0; w < t; ++w) {
+    pool.emplace_back([&, w] {
+      std::vector<float> in(SteeringInputs(o, num_rooms)), out(o.bins);
+      for (size_t i = w; i < starts.size(); i += t) {
+        SteeringController c(net, goals[i], num_rooms, max_range, o);
+        const SimRun run = sim.Drive(c, starts[i], duration, DeriveSeed(seed, i));
+        nn::TrainData& td = parts[i];
+        td.num_inputs = static_cast<int>(in.size());
+        td.num_outputs = o.bins;
+        for (size_t k = 0; k < run.steps.size(); k += every) {
+          const RunStep& st = run.steps[k];
+          if (st.ranges.empty()) continue;
+          const auto b = teacher.Bearing(st.true_pose, goals[i]);
+          if (!b) break;  // in the goal room (or cut off from it)
+          const int shift = CanonicalShift(st.ranges, max_range, o);
+          EncodeSteeringInput(st.ranges, max_range, goals[i], num_rooms, o, in, shift);
+          EncodeBearing(*b - CanonicalAngle(shift, static_cast<int>(st.ranges.size())), out);
+          td.Add(in, out);
+        }
+      }
+    });
+  }
+  for (auto& th : pool) th.join();
+  nn::TrainData all;
+  all.num_inputs = SteeringInputs(o, num_rooms);
+  all.num_outputs = o.bins;
+  for (const nn::TrainData& p : parts) {
+    all.inputs.insert(all.inputs.end(), p.inputs.begin(), p.inputs.end());
+    all.outputs.insert(all.outputs.end(), p.outputs.begin(), p.outputs.end());
+  }
+  return all;
 }
 
 SteeringController::SteeringController(const nn::Network& net, int goal, int num_rooms,
@@ -190,13 +514,13 @@ SteeringController::SteeringController(const nn::Network& net, int goal, int num
       max_range_(max_range),
       options_(options),
       arrived_(std::move(arrived)),
-      in_(options.sectors + num_rooms),
-      out_(kNumSteeringActions) {
+      in_(SteeringInputs(options, num_rooms)),
+      out_(options.bins) {
   options_.Validate();
-  if (net.num_inputs() != options.sectors + num_rooms ||
-      net.num_outputs() != kNumSteeringActions) {
+  if (net.num_inputs() != SteeringInputs(options, num_rooms) || net.num_outputs() != options.bins) {
     throw InputError("steering: the network does not fit " + std::to_string(options.sectors) +
-                     " sectors + " + std::to_string(num_rooms) + " rooms -> 5 actions");
+                     " sectors + " + std::to_string(num_rooms) + " rooms -> " +
+                     std::to_string(options.bins) + " bearing bins");
   }
   if (goal < 0 || goal >= num_rooms) throw InputError("steering: goal out of range");
 }
@@ -208,30 +532,59 @@ VelocityCommand SteeringController::Update(const ControllerInput& in) {
     done_ = true;
     return {};
   }
-  EncodeSteeringInput(scan.ranges, max_range_, goal_, num_rooms_, options_, in_);
-  net_.Run(in_, out_);
-  auto action = static_cast<SteeringAction>(
-      std::max_element(out_.begin(), out_.end()) - out_.begin());
-  if (options_.safety &&
-      (action == SteeringAction::kForward || action == SteeringAction::kForwardLeft ||
-       action == SteeringAction::kForwardRight)) {
-    const double sector = DegToRad(options_.safety_sector_deg);
-    double front = std::numeric_limits<double>::infinity(), left = 0.0, right = 0.0;
-    for (size_t i = 0; i < scan.ranges.size(); ++i) {
-      const double a = AngleDiff(scan.BeamAngle(i) + in.laser_mount.theta, 0.0);
-      const double r = std::isfinite(scan.ranges[i]) ? std::min<double>(scan.ranges[i], scan.max_range)
-                                                     : scan.max_range;
-      if (std::abs(a) <= sector) front = std::min(front, r);
-      if (a > 0 && a < kPi / 2) left += r;
-      if (a < 0 && a > -kPi / 2) right += r;
+  ++steps_;
+  const int shift = CanonicalShift(scan.ranges, max_range_, options_);
+  EncodeSteeringInput(scan.ranges, max_range_, goal_, num_rooms_, options_, in_, shift);
+  RunAligned(net_, in_, out_);
+  // The bins are in the network's frame; turn them into the robot frame
+  // (bin k at 2 pi k / bins), by linear interpolation.
+  const double frame = CanonicalAngle(shift, static_cast<int>(scan.ranges.size()));
+  const int bins = options_.bins;
+  auto rotate = [bins](const std::vector<float>& p, double angle, std::vector<float>* out) {
+    out->assign(bins, 0.0f);
+    const double u = angle / (2 * kPi) * bins;
+    const double fl = std::floor(u);
+    const double f = u - fl;
+    const int k0 = static_cast<int>(fl);
+    for (int j = 0; j < bins; ++j) {
+      const int a = (((j + k0) % bins) + bins) % bins;
+      (*out)[a] += static_cast<float>((1.0 - f) * p[j]);
+      (*out)[(a + 1) % bins] += static_cast<float>(f * p[j]);
     }
-    if (front < options_.robot_radius + options_.safety_margin_m) {
-      ++overrides_;
-      action = left >= right ? SteeringAction::kTurnLeft : SteeringAction::kTurnRight;
+  };
+  rotate(out_, frame, &robot_);
+  if (have_previous_ && options_.smoothing > 0) {
+    // The belief of the last step, turned by the turn just commanded, mixed
+    // with the new output.
+    rotate(belief_, -last_command_.omega * (in.time - last_time_), &turned_);
+    for (int j = 0; j < bins; ++j) {
+      belief_[j] = static_cast<float>(options_.smoothing * turned_[j] +
+                                      (1.0 - options_.smoothing) * robot_[j]);
     }
+  } else {
+    belief_ = robot_;
   }
-  ++counts_[static_cast<int>(action)];
-  return ActionCommand(action, options_);
+  double bearing;
+  if (have_previous_ && options_.mode_hysteresis > 0) {
+    // Where the previous bearing is now, after the turn just commanded.
+    const double predicted =
+        AngleDiff(previous_bearing_, last_command_.omega * (in.time - last_time_));
+    bearing = DecodeBearingNear(belief_, predicted, options_.mode_hysteresis);
+  } else {
+    bearing = DecodeBearing(belief_);
+  }
+  const VelocityCommand want = BearingCommand(bearing, options_);
+  VelocityCommand cmd = want;
+  if (options_.safety) {
+    bool overridden = false;
+    cmd = SafeCommand(want, scan, in.laser_mount, options_, &overridden);
+    if (overridden) ++overrides_;
+  }
+  previous_bearing_ = bearing;
+  have_previous_ = true;
+  last_command_ = cmd;
+  last_time_ = in.time;
+  return cmd;
 }
 
 }  // namespace annloc

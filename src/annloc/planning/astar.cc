@@ -37,10 +37,15 @@ struct Node {
 }  // namespace
 
 void PlannerOptions::Validate() const {
-  Require(std::isfinite(robot_radius) && robot_radius >= 0,
-          "planner: 'robot_radius' must be >= 0");
+  Require(std::isfinite(robot_radius) && robot_radius >= 0, "planner: 'robot_radius' must be >= 0");
   Require(std::isfinite(clearance_margin) && clearance_margin >= 0,
           "planner: 'clearance_margin' must be >= 0");
+}
+
+void ClearancePenalty::Validate() const {
+  Require(std::isfinite(preferred_m) && preferred_m > 0,
+          "planner: 'preferred_clearance_m' must be > 0");
+  Require(std::isfinite(weight) && weight >= 0, "planner: 'clearance_weight' must be >= 0");
 }
 
 std::string PlanStatusName(PlanStatus s) {
@@ -81,7 +86,11 @@ int CostToGo::NextMove(const CellIndex& c) const {
                        !std::isfinite(At({c.x, c.y + kMoveDy[m]})))) {
       continue;
     }
-    const double total = cn + MoveCost(m) * resolution;
+    const double w = step_weight.empty()
+                         ? 1.0
+                         : 0.5 * (step_weight[static_cast<size_t>(c.y) * width + c.x] +
+                                  step_weight[static_cast<size_t>(n.y) * width + n.x]);
+    const double total = cn + MoveCost(m) * resolution * w;
     if (total < best_cost - 1e-9) {
       best_cost = total;
       best = m;
@@ -99,17 +108,18 @@ GridPlanner::GridPlanner(const OccupancyGrid& grid, const PlannerOptions& option
   resolution_ = grid.resolution();
   origin_ = grid.origin();
   const double need = options_.robot_radius + options_.clearance_margin;
-  const DistanceMap dm(grid, need + 2 * resolution_, options_.unknown_is_occupied);
+  const DistanceMap dm(grid, need + 2 * resolution_ + 1.0, options_.unknown_is_occupied);
   traversable_.assign(static_cast<size_t>(width_) * height_, 0);
+  clearance_.assign(static_cast<size_t>(width_) * height_, 0.0f);
   for (int y = 0; y < height_; ++y) {
     for (int x = 0; x < width_; ++x) {
       const CellState s = grid.state(x, y);
-      const bool open = s == CellState::kFree ||
-                        (s == CellState::kUnknown && !options_.unknown_is_occupied);
+      const bool open =
+          s == CellState::kFree || (s == CellState::kUnknown && !options_.unknown_is_occupied);
       // Centre-to-centre distance minus half a cell: clearance to the edge.
-      if (open && dm.At({x, y}) - 0.5 * resolution_ >= need - 1e-9) {
-        traversable_[Index({x, y})] = 1;
-      }
+      const double clearance = open ? std::max(0.0, dm.At({x, y}) - 0.5 * resolution_) : 0.0;
+      clearance_[Index({x, y})] = static_cast<float>(clearance);
+      if (open && clearance >= need - 1e-9) traversable_[Index({x, y})] = 1;
     }
   }
 }
@@ -133,8 +143,7 @@ bool GridPlanner::CanMove(int x, int y, int m) const {
   return true;
 }
 
-Plan GridPlanner::PlanPath(const Eigen::Vector2d& start,
-                           const Eigen::Vector2d& goal) const {
+Plan GridPlanner::PlanPath(const Eigen::Vector2d& start, const Eigen::Vector2d& goal) const {
   return PlanPathCells(WorldToCell(start), WorldToCell(goal));
 }
 
@@ -154,8 +163,7 @@ Plan GridPlanner::PlanPathCells(const CellIndex& start, const CellIndex& goal) c
   return PlanToAny(start, {goal});
 }
 
-Plan GridPlanner::PlanToAny(const CellIndex& start,
-                            const std::vector<CellIndex>& goals) const {
+Plan GridPlanner::PlanToAny(const CellIndex& start, const std::vector<CellIndex>& goals) const {
   Plan p;
   if (start.x < 0 || start.y < 0 || start.x >= width_ || start.y >= height_) {
     p.status = PlanStatus::kStartOutsideMap;
@@ -176,8 +184,7 @@ Plan GridPlanner::PlanToAny(const CellIndex& start,
   return Search(start, usable);
 }
 
-Plan GridPlanner::Search(const CellIndex& start,
-                         const std::vector<CellIndex>& goals) const {
+Plan GridPlanner::Search(const CellIndex& start, const std::vector<CellIndex>& goals) const {
   const size_t n = traversable_.size();
   std::vector<uint8_t> is_goal(n, 0);
   int lo_x = width_, lo_y = height_, hi_x = -1, hi_y = -1;
@@ -255,12 +262,21 @@ std::vector<CellIndex> GridPlanner::CellsInPolygon(const Polygon& region) const 
   return out;
 }
 
-CostToGo GridPlanner::CostToGoal(const std::vector<CellIndex>& goals) const {
+CostToGo GridPlanner::CostToGoal(const std::vector<CellIndex>& goals,
+                                 const ClearancePenalty& penalty) const {
+  penalty.Validate();
   CostToGo field;
   field.width = width_;
   field.height = height_;
   field.resolution = resolution_;
   const size_t n = traversable_.size();
+  if (penalty.weight > 0) {
+    field.step_weight.resize(n);
+    for (size_t i = 0; i < n; ++i) {
+      const double shortfall = std::max(0.0, 1.0 - clearance_[i] / penalty.preferred_m);
+      field.step_weight[i] = static_cast<float>(1.0 + penalty.weight * shortfall);
+    }
+  }
   std::vector<double> g(n, kInf);
   std::priority_queue<Node> open;
   for (const CellIndex& c : goals) {
@@ -281,9 +297,11 @@ CostToGo GridPlanner::CostToGoal(const std::vector<CellIndex>& goals) const {
     // from the goals gives the cost *to* them.
     for (int m = 0; m < 8; ++m) {
       if (!CanMove(x, y, m)) continue;
-      const uint32_t ni =
-          static_cast<uint32_t>(Index({x + kMoveDx[m], y + kMoveDy[m]}));
-      const double ng = cur.g + MoveCost(m);
+      const uint32_t ni = static_cast<uint32_t>(Index({x + kMoveDx[m], y + kMoveDy[m]}));
+      const double w = field.step_weight.empty()
+                           ? 1.0
+                           : 0.5 * (field.step_weight[cur.index] + field.step_weight[ni]);
+      const double ng = cur.g + MoveCost(m) * w;
       if (!closed[ni] && ng < g[ni]) {
         g[ni] = ng;
         open.push({ng, ng, ni});

@@ -73,13 +73,29 @@ struct Plan {
 inline constexpr int kMoveDx[8] = {1, 1, 0, -1, -1, -1, 0, 1};
 inline constexpr int kMoveDy[8] = {0, 1, 1, 1, 0, -1, -1, -1};
 
-// Cost-to-go (m) from every cell to the nearest goal cell along traversable
-// cells; +infinity where no goal is reachable.
+// A soft preference for clearance in a cost-to-go field: a step between two
+// cells costs its length times 1 + weight * mean of the two cells' shortfall
+// max(0, 1 - clearance / preferred_m), clearance as in PlannerOptions (the
+// distance to the nearest blocking cell's edge, before the robot radius).
+// The field then keeps away from walls and corners where it can and runs
+// through the middle of doors. weight = 0: plain path lengths.
+struct ClearancePenalty {
+  double preferred_m = 0.6;  // m, > 0
+  double weight = 0.0;       // >= 0
+  // Throws InputError naming the bad key ("planner: ...").
+  void Validate() const;
+};
+
+// Cost-to-go from every cell to the nearest goal cell along traversable
+// cells (m, or penalised m with a ClearancePenalty); +infinity where no goal
+// is reachable.
 struct CostToGo {
   int width = 0;
   int height = 0;
   double resolution = 0.0;
   std::vector<float> cost;
+  // Per-cell step weights 1 + weight * shortfall (empty: all 1).
+  std::vector<float> step_weight;
 
   double At(const CellIndex& c) const;
   bool Reachable(const CellIndex& c) const { return std::isfinite(At(c)); }
@@ -96,8 +112,7 @@ class GridPlanner {
   GridPlanner(const OccupancyGrid& grid, const PlannerOptions& options);
 
   bool IsTraversable(const CellIndex& c) const {
-    return c.x >= 0 && c.y >= 0 && c.x < width_ && c.y < height_ &&
-           traversable_[Index(c)] != 0;
+    return c.x >= 0 && c.y >= 0 && c.x < width_ && c.y < height_ && traversable_[Index(c)] != 0;
   }
   CellIndex WorldToCell(const Eigen::Vector2d& p) const;
   Eigen::Vector2d CellCenter(const CellIndex& c) const;
@@ -112,18 +127,25 @@ class GridPlanner {
   Plan PlanToAny(const CellIndex& start, const std::vector<CellIndex>& goals) const;
   // The cells whose centres lie inside 'region' (e.g. a room polygon).
   std::vector<CellIndex> CellsInPolygon(const Polygon& region) const;
-  // Dijkstra from the goal set outwards.
-  CostToGo CostToGoal(const std::vector<CellIndex>& goals) const;
+  // Dijkstra from the goal set outwards, optionally with a clearance
+  // penalty.
+  CostToGo CostToGoal(const std::vector<CellIndex>& goals,
+                      const ClearancePenalty& penalty = {}) const;
+  // Clearance (m) of a cell: distance from its centre to the nearest
+  // blocking cell's edge, capped at robot_radius + clearance_margin + 1 m;
+  // 0 outside the map.
+  double Clearance(const CellIndex& c) const {
+    return c.x >= 0 && c.y >= 0 && c.x < width_ && c.y < height_ ? clearance_[Index(c)] : 0.0;
+  }
 
   int width() const { return width_; }
   int height() const { return height_; }
   double resolution() const { return resolution_; }
-  size_t ByteSize() const { return traversable_.size(); }
+  // Bytes held (traversability and clearance per cell).
+  size_t ByteSize() const { return traversable_.size() + clearance_.size() * sizeof(float); }
 
  private:
-  size_t Index(const CellIndex& c) const {
-    return static_cast<size_t>(c.y) * width_ + c.x;
-  }
+  size_t Index(const CellIndex& c) const { return static_cast<size_t>(c.y) * width_ + c.x; }
   bool CanMove(int x, int y, int m) const;
   Plan Search(const CellIndex& start, const std::vector<CellIndex>& goals) const;
 
@@ -133,6 +155,7 @@ class GridPlanner {
   double resolution_ = 0.0;
   Pose2D origin_;
   std::vector<uint8_t> traversable_;
+  std::vector<float> clearance_;
 };
 
 }  // namespace annloc

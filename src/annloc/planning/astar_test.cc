@@ -243,5 +243,61 @@ TEST(CostToGoTest, NextMovesFollowOptimalPaths) {
   EXPECT_GT(reachable, 200);
 }
 
+TEST(CostToGoTest, ClearancePenaltyKeepsAwayFromWallsAndStaysConsistent) {
+  // A 4 m x 3 m room (0.1 m cells) with a wall across x = 2 m and a 1.4 m
+  // gap at its top: paths from the bottom-left hug the gap's lower jamb
+  // unless clearance is rewarded.
+  OccupancyGrid grid(40, 30, 0.1);
+  for (int i = 0; i < 40; ++i) {
+    grid.Set({i, 0}, CellState::kOccupied);
+    grid.Set({i, 29}, CellState::kOccupied);
+  }
+  for (int j = 0; j < 30; ++j) {
+    grid.Set({0, j}, CellState::kOccupied);
+    grid.Set({39, j}, CellState::kOccupied);
+    if (j < 15) grid.Set({20, j}, CellState::kOccupied);
+  }
+  const GridPlanner p(grid, PointRobot());
+  EXPECT_NEAR(p.Clearance({5, 5}), 0.5 - 0.05, 1e-6);  // 5 cells to the walls' centres
+  EXPECT_EQ(p.Clearance({20, 5}), 0.0);
+  const std::vector<CellIndex> goal = {{35, 3}};
+  const CostToGo plain = p.CostToGoal(goal);
+  const CostToGo careful = p.CostToGoal(goal, {.preferred_m = 0.6, .weight = 5.0});
+  EXPECT_TRUE(plain.step_weight.empty());
+  // Weight 0 is the plain field.
+  EXPECT_EQ(p.CostToGoal(goal, {.preferred_m = 0.6, .weight = 0.0}).cost, plain.cost);
+  auto follow = [&](const CostToGo& f, CellIndex c, double* min_clearance, double* weighted) {
+    *min_clearance = 1e9;
+    *weighted = 0.0;
+    int steps = 0;
+    for (int m = f.NextMove(c); m >= 0; m = f.NextMove(c)) {
+      const CellIndex n{c.x + kMoveDx[m], c.y + kMoveDy[m]};
+      const double w =
+          f.step_weight.empty()
+              ? 1.0
+              : 0.5 * (f.step_weight[c.y * f.width + c.x] + f.step_weight[n.y * f.width + n.x]);
+      *weighted += (m % 2 ? kSqrt2 : 1.0) * 0.1 * w;
+      c = n;
+      if (c.x == 20) *min_clearance = std::min(*min_clearance, p.Clearance(c));  // in the gap
+      EXPECT_LT(++steps, 400);
+    }
+    return c;
+  };
+  double clear_plain, clear_careful, w_plain, w_careful;
+  EXPECT_EQ(follow(plain, {3, 3}, &clear_plain, &w_plain), goal[0]);
+  EXPECT_EQ(follow(careful, {3, 3}, &clear_careful, &w_careful), goal[0]);
+  // Both fields are consistent with their own next moves ...
+  EXPECT_NEAR(w_plain, plain.At({3, 3}), 1e-4);
+  EXPECT_NEAR(w_careful, careful.At({3, 3}), 1e-4);
+  // ... and the penalised one keeps more clearance in the gap (0.65 m in
+  // its middle) at the price of a longer cost.
+  EXPECT_LT(clear_plain, 0.2);
+  EXPECT_GT(clear_careful, 0.5);
+  EXPECT_GT(careful.At({3, 3}), plain.At({3, 3}));
+  ClearancePenalty bad;
+  bad.preferred_m = 0.0;
+  EXPECT_THROW(p.CostToGoal(goal, bad), InputError);
+}
+
 }  // namespace
 }  // namespace annloc
