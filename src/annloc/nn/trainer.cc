@@ -260,6 +260,8 @@ BasicTrainer<T>::BasicTrainer(Net net, TrainerOptions options)
         rprop_like ? Matrix::Constant(r, c, T(options_.rprop_delta_zero))
                    : Matrix::Zero(r, c));
     moment2_.push_back(Matrix::Zero(r, c));
+    if (options_.algorithm == Algorithm::kSarprop)
+      sarprop_kind_.resize(std::max<size_t>(sarprop_kind_.size(), static_cast<size_t>(r * c)));
   }
   for (Activation a : out_activations())
     halve_.push_back(IsFannSymmetric(a) ? T(0.5) : T(1));
@@ -898,32 +900,38 @@ void BasicTrainer<T>::UpdateWeights(size_t num_data, double mse_fann) {
         const T decay = exp2t(-t * ep + o.sarprop_weight_decay_shift);
         const T step_err = exp2t(-t * ep + o.sarprop_step_error_shift);
         const T threshold = o.sarprop_step_error_threshold_factor * mse;
-        // Branch-free except for the (rarer) random step; the same arithmetic
-        // and draw order as FANN's loop.
+        // Two passes. The first, vectorisable, does everything except the
+        // two sequential parts of FANN's loop: the random step (drawn in
+        // weight order) and next_step carried over from the previous weight
+        // when the slope product is exactly zero. It leaves in kind[i]
+        // 0 (carry), 1 (step final) or 2 (add the random term). The second
+        // pass does those two in order.
+        T* kind = sarprop_kind_.data();
+        const T inc = o.rprop_increase_factor, dec = o.rprop_decrease_factor;
+        const T dmax = o.rprop_delta_max;
         for (Eigen::Index i = 0; i < n; ++i) {
           const T prev_step = std::max(ps[i], static_cast<T>(0.000001));
           const T slope = -g[i] - w[i] * decay;
           const T same = pg[i] * slope;
           const bool grow = same > 0, shrink = same < 0;
-          const T grown = std::min(prev_step * o.rprop_increase_factor,
-                                   T(o.rprop_delta_max));
-          T shrunk =
-              std::max(prev_step * o.rprop_decrease_factor, T(0.000001f));
-          if (shrink && prev_step < threshold) {
-            shrunk =
-                prev_step * o.rprop_decrease_factor +
-                (o.sarprop_uniform ? o.sarprop_uniform()
-                                   : static_cast<float>(UniformUnit(rng_))) *
-                    rmse * step_err;
-          }
-          sarprop_next_step =
-              grow ? grown : (shrink ? shrunk : sarprop_next_step);
-          const T move =
-              grow ? grown : prev_step;  // same == 0 moves by prev_step
+          const bool random = shrink && prev_step < threshold;
+          const T grown = std::min(prev_step * inc, dmax);
+          const T shrunk = random ? prev_step * dec : std::max(prev_step * dec, T(0.000001f));
+          ps[i] = grow ? grown : shrunk;
+          kind[i] = random ? T(2) : (grow || shrink ? T(1) : T(0));
+          const T move = grow ? grown : prev_step;  // same == 0 moves by prev_step
           const T wi = w[i];
           w[i] = shrink ? wi : (slope < 0 ? wi + move : wi - move);
-          ps[i] = sarprop_next_step;
           pg[i] = shrink ? T(0) : slope;
+        }
+        for (Eigen::Index i = 0; i < n; ++i) {
+          if (kind[i] == T(2)) {
+            const float u = o.sarprop_uniform ? o.sarprop_uniform()
+                                              : static_cast<float>(UniformUnit(rng_));
+            ps[i] += u * rmse * step_err;
+          }
+          sarprop_next_step = kind[i] != T(0) ? ps[i] : sarprop_next_step;
+          ps[i] = sarprop_next_step;
         }
         break;
       }

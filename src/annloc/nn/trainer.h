@@ -209,6 +209,8 @@ class BasicTrainer {
   std::unique_ptr<ThreadPool> pool_;
   std::vector<uint32_t> order_;
   std::vector<T> exact_values_, exact_sums_, exact_errors_;
+  // SARPROP's per-weight step kind of the current layer (see UpdateWeights).
+  std::vector<T> sarprop_kind_;
 };
 
 using Trainer = BasicTrainer<float>;
