@@ -69,6 +69,7 @@ struct Settings {
   LatticeOptions lattice;
   ResponsibleNetsOptions nets;
   int test_poses = 200;
+  HybridOptions hybrid;  // proposal keys only; the filter's come from above
 };
 
 // One world, prepared once and shared (read-only) by all runs.
@@ -255,6 +256,9 @@ LocalizerOptions MakeOptions(const Settings& s, bool fixed_particles) {
     o.mcl.kld_sampling = false;
     o.mcl.recovery_alpha_slow = o.mcl.recovery_alpha_fast = 0.0;
   }
+  const MclOptions hybrid_mcl = o.hybrid.mcl;
+  o.hybrid = s.hybrid;
+  o.hybrid.mcl = hybrid_mcl;
   o.hybrid.mcl.max_particles = s.particles;
   o.hybrid.mcl.sensor.max_beams = s.beams;
   o.hybrid.mcl.update_min_d = 0.0;
@@ -274,7 +278,8 @@ Eigen::Matrix3d TrackingCov(const Settings& s) {
 
 ItemResult RunItem(const Settings& s, const ExperimentContext& ctx, const WorldData& w,
                    const RunSpec& it) {
-  ResponsibleNetsSource source(w.nets, w.stddev_xy, w.stddev_theta);
+  ResponsibleNetsSource source(w.nets, w.stddev_xy, w.stddev_theta, s.hybrid.max_hypotheses,
+                               s.hybrid.min_hypothesis_confidence);
   const LocalizerOptions opts = MakeOptions(s, false);
   const uint64_t seed = DeriveSeed(ctx.seed, 100000 + it.world * 1000 + it.seed);
   std::unique_ptr<Localizer> loc = MakeMethod(it.method, w.spec.world.grid, w.spec.laser, opts,
@@ -348,6 +353,11 @@ nlohmann::json Aggregate(const Settings& s, const std::vector<const ItemResult*>
 //   within_scans: 10: the "localized within N scans" rate.
 //   scoring: {position_m: 0.5, heading_deg: 10, hold_scans: 10}.
 //   test_poses: 200 / 100: held-out poses that give the network's noise.
+//   hybrid: {proposal_fraction: 0.3, min_source_confidence: 0.5,
+//     max_hypotheses: 4, min_hypothesis_confidence: 0.02,
+//     min_hypothesis_share: 0.1, disagree_mass: 1e-9}: HybridOptions (their
+//     ranges); the network
+//     source offers that many candidates (its next regions).
 //   lattice: see ReadLatticeOptions; networks: see ReadNetsOptions
 //     (defaults: DefaultGridNets with 9 regions, as in grid).
 ExperimentResult RunCompare(const ExperimentContext& ctx) {
@@ -379,6 +389,19 @@ ExperimentResult RunCompare(const ExperimentContext& ctx) {
     s.scoring.heading_deg = sc.Get("heading_deg", 10.0, 1e-6, 180.0);
     s.scoring.hold_scans = sc.Get("hold_scans", 10, 1, 100000);
   }
+  {
+    ConfigReader& hc = cfg.Section("hybrid");
+    const HybridOptions hd;
+    s.hybrid.proposal_fraction = hc.Get("proposal_fraction", hd.proposal_fraction, 1e-6, 1.0);
+    s.hybrid.min_source_confidence =
+        hc.Get("min_source_confidence", hd.min_source_confidence, 0.0, 1.0);
+    s.hybrid.max_hypotheses = hc.Get("max_hypotheses", hd.max_hypotheses, 1, 100);
+    s.hybrid.min_hypothesis_confidence =
+        hc.Get("min_hypothesis_confidence", hd.min_hypothesis_confidence, 0.0, 1.0);
+    s.hybrid.min_hypothesis_share =
+        hc.Get("min_hypothesis_share", hd.min_hypothesis_share, 0.0, 1.0);
+    s.hybrid.disagree_mass = hc.Get("disagree_mass", hd.disagree_mass, 0.0, 1.0);
+  }
   s.test_poses = cfg.Get("test_poses", ctx.quick ? 100 : 200, 1, 1000000);
   s.lattice = ReadLatticeOptions(cfg.Section("lattice"), ctx.quick);
   // The grid experiment's networks (aligned features for the built-in
@@ -399,7 +422,8 @@ ExperimentResult RunCompare(const ExperimentContext& ctx) {
     w.name = s.worlds[wi];
     w.spec = io::LoadWorld(w.name);
     w.distance_map = std::make_shared<const DistanceMap>(
-        w.spec.world.grid, LocalizerOptions{}.mcl.sensor.max_distance);
+        w.spec.world.grid, LocalizerOptions{}.mcl.sensor.max_distance,
+        LocalizerOptions{}.mcl.sensor.unknown_is_occupied);
     const double cell = std::max(MarkovOptions{}.xy_resolution, w.spec.world.grid.resolution());
     const double cells =
         std::ceil(w.spec.world.grid.width() * w.spec.world.grid.resolution() / cell) *
@@ -458,7 +482,7 @@ ExperimentResult RunCompare(const ExperimentContext& ctx) {
 
   // In-experiment timing: MCL with a fixed 5000 particles (no KLD, no
   // recovery) and 'beams' beams, tracking seed 0 of every world, and the
-  // network alone on the same scans.
+  // network's candidates (as the hybrid asks for them) on the same scans.
   std::vector<double> mcl_us, net_us;
   for (const WorldData& w : worlds) {
     Settings fixed = s;
@@ -469,10 +493,15 @@ ExperimentResult RunCompare(const ExperimentContext& ctx) {
     mcl->Reset(w.tracking_start[0], TrackingCov(s));
     const LocalizeTrace t = RunLocalizer(*mcl, w.records[0][0]);
     mcl_us.insert(mcl_us.end(), t.update_us.begin(), t.update_us.end());
-    ResponsibleNetsSource src(w.nets, w.stddev_xy, w.stddev_theta);
-    NetworkLocalizer ann(w.spec.laser, &src, w.nets.ByteSize());
-    const LocalizeTrace a = RunLocalizer(ann, w.records[0][0]);
-    net_us.insert(net_us.end(), a.update_us.begin(), a.update_us.end());
+    // The hybrid's per-scan network cost: all its candidates.
+    ResponsibleNetsSource src(w.nets, w.stddev_xy, w.stddev_theta, s.hybrid.max_hypotheses,
+                              s.hybrid.min_hypothesis_confidence);
+    for (const LocalizeRecord& rec : w.records[0][0]) {
+      const double t0 = ThreadCpuMicros();
+      const std::vector<PoseEstimate> h = src.Hypotheses(rec.scan);
+      net_us.push_back(ThreadCpuMicros() - t0);
+      Require(!h.empty(), "compare: the network gave no estimate");
+    }
   }
   const double mcl_med = Summarize(mcl_us).median, net_med = Summarize(net_us).median;
   r.metrics["timing"] = {{"mcl_5000_update_us", mcl_med},

@@ -19,12 +19,6 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-double ThreadCpuMicros() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return ts.tv_sec * 1e6 + ts.tv_nsec * 1e-3;
-}
-
 LaserScan ScanOf(const LaserOptions& laser, std::vector<float> ranges) {
   LaserScan s;
   s.angle_min = laser.angle_min();
@@ -178,24 +172,41 @@ PoseEstimate NetworkLocalizer::Update(const OdometryPair& /*odom*/, const LaserS
 }
 
 ResponsibleNetsSource::ResponsibleNetsSource(const ResponsibleNets& nets, double stddev_xy_m,
-                                             double stddev_theta_rad)
-    : nets_(nets) {
+                                             double stddev_theta_rad, int max_hypotheses,
+                                             double min_probability)
+    : nets_(nets), max_hypotheses_(max_hypotheses), min_probability_(min_probability) {
   Require(stddev_xy_m > 0 && stddev_theta_rad > 0,
           "network source: standard deviations must be > 0");
+  Require(max_hypotheses >= 1, "network source: max_hypotheses must be >= 1");
+  Require(min_probability >= 0 && min_probability <= 1,
+          "network source: min_probability must be in [0, 1]");
   cov_ = Eigen::Matrix3d::Zero();
   cov_(0, 0) = cov_(1, 1) = stddev_xy_m * stddev_xy_m;
   cov_(2, 2) = stddev_theta_rad * stddev_theta_rad;
 }
 
-std::optional<PoseEstimate> ResponsibleNetsSource::Measure(const LaserScan& scan) {
-  if (static_cast<int>(scan.ranges.size()) != nets_.beams()) return std::nullopt;
-  const ResponsibleEstimate e = nets_.Estimate(scan.ranges);
+PoseEstimate ResponsibleNetsSource::ToMeasurement(const ResponsibleEstimate& e) const {
   PoseEstimate p;
   p.pose = e.pose;
   p.covariance = cov_;
   p.confidence = std::clamp(e.confidence, 0.0, 1.0);
   p.valid = true;
   return p;
+}
+
+std::optional<PoseEstimate> ResponsibleNetsSource::Measure(const LaserScan& scan) {
+  if (static_cast<int>(scan.ranges.size()) != nets_.beams()) return std::nullopt;
+  return ToMeasurement(nets_.Estimate(scan.ranges));
+}
+
+std::vector<PoseEstimate> ResponsibleNetsSource::Hypotheses(const LaserScan& scan) {
+  std::vector<PoseEstimate> out;
+  if (static_cast<int>(scan.ranges.size()) != nets_.beams()) return out;
+  for (const ResponsibleEstimate& e :
+       nets_.Hypotheses(scan.ranges, max_hypotheses_, min_probability_)) {
+    out.push_back(ToMeasurement(e));
+  }
+  return out;
 }
 
 std::unique_ptr<Localizer> MakeMethod(const std::string& method, const OccupancyGrid& grid,
@@ -213,6 +224,12 @@ std::unique_ptr<Localizer> MakeMethod(const std::string& method, const Occupancy
 }
 
 // ---------------------------------------------------------------------------
+
+double ThreadCpuMicros() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e6 + ts.tv_nsec * 1e-3;
+}
 
 LocalizeTrace RunLocalizer(Localizer& loc, const std::vector<LocalizeRecord>& records) {
   LocalizeTrace t;

@@ -116,15 +116,23 @@ class NetworkLocalizer : public Localizer {
 // Responsible networks (one or more regions) as a pose measurement: pose =
 // ResponsibleNets::Estimate(ranges) (no prediction), covariance = diag(
 // stddev_xy^2, stddev_xy^2, stddev_theta^2), confidence = the estimate's.
+// Hypotheses() adds the next regions' answers (ResponsibleNets::Hypotheses,
+// at most max_hypotheses >= 1 in all, probability >= min_probability).
 // Thread-compatible; 'nets' must outlive it.
 class ResponsibleNetsSource : public PoseMeasurementSource {
  public:
-  ResponsibleNetsSource(const ResponsibleNets& nets, double stddev_xy_m, double stddev_theta_rad);
+  ResponsibleNetsSource(const ResponsibleNets& nets, double stddev_xy_m, double stddev_theta_rad,
+                        int max_hypotheses = 4, double min_probability = 0.02);
   std::optional<PoseEstimate> Measure(const LaserScan& scan) override;
+  std::vector<PoseEstimate> Hypotheses(const LaserScan& scan) override;
 
  private:
+  PoseEstimate ToMeasurement(const ResponsibleEstimate& e) const;
+
   const ResponsibleNets& nets_;
   Eigen::Matrix3d cov_;
+  int max_hypotheses_;
+  double min_probability_;
 };
 
 // MakeLocalizer for the layer's methods; "ann" builds a NetworkLocalizer
@@ -147,6 +155,9 @@ struct LocalizeTrace {
   std::vector<double> update_us;        // thread CPU time of each Update (us)
   size_t runtime_bytes = 0;             // Localizer::RuntimeBytes() at the end
 };
+
+// The calling thread's CPU time (CLOCK_THREAD_CPUTIME_ID), in microseconds.
+double ThreadCpuMicros();
 
 // Calls loc.Update once per record, in order, timing each call with the
 // thread's CPU clock (CLOCK_THREAD_CPUTIME_ID). The caller resets it first.

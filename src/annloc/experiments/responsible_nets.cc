@@ -507,6 +507,35 @@ ResponsibleEstimate ResponsibleNets::Estimate(std::span<const float> ranges,
   return e;
 }
 
+std::vector<ResponsibleEstimate> ResponsibleNets::Hypotheses(std::span<const float> ranges,
+                                                             int max_count,
+                                                             double min_probability) const {
+  Require(max_count >= 1, "responsible nets: max_count must be >= 1");
+  std::vector<ResponsibleEstimate> out;
+  out.push_back(Estimate(ranges));
+  if (max_count == 1 || regions() == 1) return out;
+  const std::vector<double> p = RegionProbabilities(ranges);
+  std::vector<int> order(p.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(),
+            [&](int a, int b) { return p[a] > p[b] || (p[a] == p[b] && a < b); });
+  for (int k : order) {
+    if (static_cast<int>(out.size()) >= max_count || p[k] < min_probability) break;
+    if (k == out.front().region) continue;
+    ResponsibleEstimate e;
+    e.pose = RegionEstimate(k, ranges, &e.heading_norm);
+    const std::vector<int> m = split_.Members(e.pose.translation(), options_.split.overlap_m);
+    if (std::find(m.begin(), m.end(), k) == m.end()) continue;
+    e.region = k;
+    e.classified_region = order[0];
+    e.probability = p[k];
+    e.margin = p[order[0]] - p[k];
+    e.confidence = std::clamp(p[k] * std::min(1.0, e.heading_norm), 0.0, 1.0);
+    out.push_back(e);
+  }
+  return out;
+}
+
 size_t ResponsibleNets::ByteSize() const {
   size_t b = regions() > 1 ? classifier_.ByteSize() : 0;
   for (const nn::Network& n : region_nets_) b += n.ByteSize();

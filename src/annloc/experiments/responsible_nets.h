@@ -198,6 +198,14 @@ class ResponsibleNets {
   // it breaks classifier ties and scores the consistency. Thread-compatible.
   ResponsibleEstimate Estimate(std::span<const float> ranges,
                                const std::optional<Pose2D>& predicted = std::nullopt) const;
+  // Candidate poses for one scan: Estimate(ranges) first, then the other
+  // regions by decreasing classifier probability (each >= min_probability,
+  // at most max_count candidates in all) whose network places the robot in
+  // its own region (overlap included; a network that answers outside its
+  // region was asked the wrong question). A candidate's confidence is its
+  // region's probability times min(1, heading_norm). REQUIRES max_count >= 1.
+  std::vector<ResponsibleEstimate> Hypotheses(std::span<const float> ranges, int max_count,
+                                              double min_probability) const;
   // The classifier's probabilities over the regions (size K; {1} for K = 1).
   std::vector<double> RegionProbabilities(std::span<const float> ranges) const;
   // The answer of region k's network alone.

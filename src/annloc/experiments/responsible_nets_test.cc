@@ -180,6 +180,46 @@ TEST(ResponsibleNetsTest, EveryTrainingSampleTrainsItsRegion) {
   }
 }
 
+TEST(ResponsibleNetsTest, HypothesesStartWithTheEstimateAndStayInTheirRegions) {
+  const WorldSpec spec = TinyWorld();
+  const Dataset train = Lattice(spec, 0.4, 2, 5);
+  const ResponsibleNets nets = ResponsibleNets::Train(train, SmallOptions(4, 60));
+  const Dataset test = RandomPoses(spec, 40, 8);
+  int several = 0;
+  for (const Sample& s : test.samples) {
+    const ResponsibleEstimate e = nets.Estimate(s.ranges);
+    const std::vector<double> p = nets.RegionProbabilities(s.ranges);
+    const std::vector<ResponsibleEstimate> h = nets.Hypotheses(s.ranges, 3, 0.0);
+    ASSERT_FALSE(h.empty());
+    ASSERT_LE(h.size(), 3u);
+    // The first is the estimate itself.
+    EXPECT_EQ(h[0].region, e.region);
+    EXPECT_EQ(h[0].pose.x, e.pose.x);
+    EXPECT_EQ(h[0].confidence, e.confidence);
+    std::set<int> seen{h[0].region};
+    for (size_t j = 1; j < h.size(); ++j) {
+      // Other regions, by decreasing probability, each answering inside
+      // itself, confidence = probability * min(1, |(sin, cos)|).
+      EXPECT_TRUE(seen.insert(h[j].region).second);
+      EXPECT_DOUBLE_EQ(h[j].probability, p[h[j].region]);
+      if (j > 1) {
+        EXPECT_LE(h[j].probability, h[j - 1].probability);
+      }
+      EXPECT_NEAR(h[j].confidence, p[h[j].region] * std::min(1.0, h[j].heading_norm), 1e-12);
+      const auto m = nets.split().Members(h[j].pose.translation(), 0.4);
+      EXPECT_NE(std::find(m.begin(), m.end(), h[j].region), m.end());
+      const Pose2D alone = nets.RegionEstimate(h[j].region, s.ranges);
+      EXPECT_EQ(h[j].pose.x, alone.x);
+    }
+    several += h.size() > 1;
+    // A probability floor above every alternative leaves the estimate alone.
+    EXPECT_EQ(nets.Hypotheses(s.ranges, 3, 1.01).size(), 1u);
+    EXPECT_EQ(nets.Hypotheses(s.ranges, 1, 0.0).size(), 1u);
+  }
+  EXPECT_GT(several, 0);  // the checks above were not vacuous
+  EXPECT_THROW(nets.Hypotheses(test.samples[0].ranges, 0, 0.0), InputError);
+}
+
 // Fixed seed: on poses not in the training set the classifier picks the
 // right region and the responsible networks beat one network of the same
 // size.

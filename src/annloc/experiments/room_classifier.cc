@@ -170,7 +170,9 @@ void FoldInputStandardization(nn::Network& net, std::span<const float> mean,
   const nn::Network::Layer& first = net.layers().front();
   Require(first.src_offset == 0 && first.src_count == n,
           "FoldInputStandardization: the first layer must read exactly the inputs");
-  nn::MatrixRM& w = net.mutable_weights(1);
+  // A copy set back with SetWeights, so the network stays packed (Run's
+  // fast path, bit-reproducible).
+  nn::MatrixRM w = first.weights;
   for (int j = 0; j < static_cast<int>(w.rows()); ++j) {
     double bias = w(j, n);
     for (int i = 0; i < n; ++i) {
@@ -181,6 +183,7 @@ void FoldInputStandardization(nn::Network& net, std::span<const float> mean,
     }
     w(j, n) = static_cast<float>(bias);
   }
+  net.SetWeights(1, w);
 }
 
 void RoomClassifierOptions::Validate() const {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "annloc/common/error.h"
 
@@ -13,7 +14,8 @@ std::shared_ptr<const DistanceMap> OrMake(std::shared_ptr<const DistanceMap> dm,
                                           const MclOptions& o) {
   if (dm || o.sensor.type != SensorModelType::kLikelihoodField) return dm;
   Require(!grid.empty(), "hybrid: empty grid");
-  return std::make_shared<const DistanceMap>(grid, o.sensor.max_distance);
+  return std::make_shared<const DistanceMap>(grid, o.sensor.max_distance,
+                                             o.sensor.unknown_is_occupied);
 }
 
 }  // namespace
@@ -45,6 +47,11 @@ void HybridOptions::Validate() const {
           "hybrid: 'min_proposal_stddev_xy' must be >= 0");
   Require(std::isfinite(min_proposal_stddev_theta) && min_proposal_stddev_theta >= 0,
           "hybrid: 'min_proposal_stddev_theta' must be >= 0");
+  Require(max_hypotheses >= 1 && max_hypotheses <= 100,
+          "hybrid: 'max_hypotheses' must be in [1, 100]");
+  unit(min_hypothesis_confidence, "min_hypothesis_confidence");
+  unit(min_hypothesis_share, "min_hypothesis_share");
+  unit(disagree_mass, "disagree_mass");
 }
 
 HybridLocalizer::HybridLocalizer(const OccupancyGrid& grid, const LaserOptions& laser,
@@ -82,46 +89,106 @@ void HybridLocalizer::BeforeMeasurement(const LaserScan& scan) {
     }
   }
   have_previous_ = true;
-  const std::optional<PoseEstimate> z = source_->Measure(scan);
-  if (!z || !z->valid || !z->pose.IsFinite() || !z->covariance.allFinite() ||
-      z->confidence < hybrid_.min_source_confidence) {
-    return;
+  // The usable candidates: finite, the first always, the others above the
+  // confidence floor, at most max_hypotheses.
+  std::vector<PoseEstimate> hyps;
+  for (PoseEstimate& z : source_->Hypotheses(scan)) {
+    if (static_cast<int>(hyps.size()) >= hybrid_.max_hypotheses) break;
+    if (!z.valid || !z.pose.IsFinite() || !z.covariance.allFinite()) continue;
+    z.confidence = std::clamp(z.confidence, 0.0, 1.0);
+    if (!hyps.empty() && z.confidence < hybrid_.min_hypothesis_confidence) continue;
+    hyps.push_back(z);
   }
+  if (hyps.empty()) return;
   ++hstats_.measurements;
+  const PoseEstimate& z = hyps.front();
+  const bool confident = z.confidence >= hybrid_.min_source_confidence;
   // The filter's view: the last estimate moved by odometry, with the spread
   // of the last update.
   const PoseEstimate& f = estimate_;
   const double spread = std::sqrt(std::max(0.0, f.covariance(0, 0) + f.covariance(1, 1)));
-  const bool uncertain = f.confidence < hybrid_.uncertain_confidence ||
-                         spread > hybrid_.uncertain_spread_m ||
-                         (w_slow_ > 0 && w_fast_ / w_slow_ < hybrid_.likelihood_ratio);
+  // Lost: the heaviest cluster holds little of the belief (global start,
+  // several modes). The other signals - the per-beam likelihood's fast
+  // average well below the slow one (augmented MCL's kidnap signal, Thrun
+  // et al. 8.3.5; but its level also varies from place to place), one wide
+  // cluster (as along a corridor), a confident network far from the
+  // filter - propose too, but with only disagree_mass of the belief.
+  const bool lost = f.confidence < hybrid_.uncertain_confidence;
+  const bool kidnap_signal = w_slow_ > 0 && w_fast_ / w_slow_ < hybrid_.likelihood_ratio;
+  const bool wide = spread > hybrid_.uncertain_spread_m;
   const Pose2D& moved = predicted_pose_;
-  const bool disagrees =
-      std::hypot(z->pose.x - moved.x, z->pose.y - moved.y) > hybrid_.disagree_distance_m ||
-      std::abs(AngleDiff(z->pose.theta, moved.theta)) > hybrid_.disagree_angle;
-  if (!uncertain && !disagrees) return;
-  Eigen::Matrix3d cov = hybrid_.proposal_cov_scale * z->covariance;
-  const double vxy = hybrid_.min_proposal_stddev_xy * hybrid_.min_proposal_stddev_xy;
-  const double vt = hybrid_.min_proposal_stddev_theta * hybrid_.min_proposal_stddev_theta;
-  cov(0, 0) = std::max(cov(0, 0), vxy);
-  cov(1, 1) = std::max(cov(1, 1), vxy);
-  cov(2, 2) = std::max(cov(2, 2), vt);
+  const bool disagrees = confident && std::none_of(hyps.begin(), hyps.end(), [&](const auto& h) {
+                           return std::hypot(h.pose.x - moved.x, h.pose.y - moved.y) <=
+                                      hybrid_.disagree_distance_m &&
+                                  std::abs(AngleDiff(h.pose.theta, moved.theta)) <=
+                                      hybrid_.disagree_angle;
+                         });
+  const bool uncertain = lost || kidnap_signal || wide;
+  // A lone unconfident candidate is no evidence.
+  if (!(uncertain || disagrees) || !(confident || hyps.size() > 1)) return;
+
   const size_t n = poses_.size();
   const size_t k = std::max<size_t>(
       1, static_cast<size_t>(std::lround(hybrid_.proposal_fraction * n)));
-  Pose2D draw;
-  const double mean_w = 1.0 / static_cast<double>(n);
-  for (size_t j = 0; j < k; ++j) {
-    const size_t i = UniformIndex(rng_, n);
-    DrawGaussian(z->pose, cov, 1, &draw);
-    poses_[i] = draw;
-    weights_[i] = mean_w;
+  // Particles per candidate: proportional to confidence, floored at
+  // min_hypothesis_share of k; the first takes the rounding remainder.
+  double total_conf = 0.0;
+  for (const PoseEstimate& h : hyps) total_conf += h.confidence;
+  std::vector<size_t> counts(hyps.size(), 0);
+  size_t assigned = 0;
+  for (size_t j = 1; j < hyps.size(); ++j) {
+    const double share =
+        std::max(hybrid_.min_hypothesis_share,
+                 total_conf > 0 ? hyps[j].confidence / total_conf : 1.0 / hyps.size());
+    counts[j] = std::min(k - assigned, static_cast<size_t>(std::lround(share * k)));
+    assigned += counts[j];
   }
-  double total = 0.0;
-  for (double w : weights_) total += w;
-  for (double& w : weights_) w /= total;
+  counts[0] = k - assigned;
+
+  const double vxy = hybrid_.min_proposal_stddev_xy * hybrid_.min_proposal_stddev_xy;
+  const double vt = hybrid_.min_proposal_stddev_theta * hybrid_.min_proposal_stddev_theta;
+  injected_.assign(n, 0);
+  Pose2D draw;
+  for (size_t h = 0; h < hyps.size(); ++h) {
+    Eigen::Matrix3d cov = hybrid_.proposal_cov_scale * hyps[h].covariance;
+    cov(0, 0) = std::max(cov(0, 0), vxy);
+    cov(1, 1) = std::max(cov(1, 1), vxy);
+    cov(2, 2) = std::max(cov(2, 2), vt);
+    for (size_t j = 0; j < counts[h]; ++j) {
+      const size_t i = UniformIndex(rng_, n);
+      DrawGaussian(hyps[h].pose, cov, 1, &draw);
+      poses_[i] = draw;
+      injected_[i] = 1;
+    }
+  }
+  // Mixture weights: the injected particles share 'mass' equally, the
+  // others keep their relative weights in the rest.
+  size_t injected = 0;
+  double kept = 0.0;
+  for (size_t i = 0; i < n; ++i) {
+    if (injected_[i]) {
+      ++injected;
+    } else {
+      kept += weights_[i];
+    }
+  }
+  // Lost: sensor resetting (the injected particles' own share). On the
+  // likelihood-drop signal: augmented MCL's injection probability
+  // max(0, 1 - w_fast / w_slow) (Thrun et al. table 8.3), floored at
+  // disagree_mass, capped at that share. Otherwise disagree_mass.
+  const double share = static_cast<double>(injected) / static_cast<double>(n);
+  const double augmented = w_slow_ > 0 ? std::max(0.0, 1.0 - w_fast_ / w_slow_) : 0.0;
+  const double mass = (lost || kept <= 0.0 || injected == n) ? share
+                      : kidnap_signal ? std::clamp(augmented, hybrid_.disagree_mass, share)
+                                      : hybrid_.disagree_mass;
+  const double w_injected = mass / static_cast<double>(injected);
+  const double w_scale = kept > 0.0 ? (1.0 - mass) / kept : 0.0;
+  for (size_t i = 0; i < n; ++i) {
+    weights_[i] = injected_[i] ? w_injected : weights_[i] * w_scale;
+  }
   ++hstats_.injections;
   hstats_.injected_particles += static_cast<long>(k);
+  hstats_.hypotheses += static_cast<long>(hyps.size());
   hstats_.last_uncertain = uncertain;
   hstats_.last_disagreed = disagrees;
 }

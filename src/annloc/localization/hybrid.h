@@ -12,17 +12,21 @@
 // recovery in a few scans with a tracking-size particle budget.
 //
 // At every filter update, after the motion update and before weighting, the
-// source is asked for a measurement z of the scan. If z is confident enough
-// and the filter is uncertain (its heaviest-cluster confidence is low or its
+// source is asked for its candidate poses z_1..z_m of the scan (m >= 1 when
+// the network has alternatives, e.g. the responsible networks' next regions).
+// If the filter is uncertain (its heaviest-cluster confidence is low or its
 // spread large, or the per-beam likelihood's fast average fell well below
-// the slow one) or z disagrees with the filter's estimate, a fraction of the
-// particles (chosen at random) is replaced by draws from N(z, R') with R' the
-// measurement covariance, scaled and floored. The sensor update then weights
+// the slow one), or z_1 is confident and the filter's estimate is far from
+// every z_j, a fraction of the particles (chosen at random) is replaced by
+// draws from the mixture of N(z_j, R'_j) with R'_j the measurement
+// covariance, scaled and floored. The sensor update then weights
 // old and new particles alike, so wrong proposals die at the next
 // resampling. (The injected particles are weighted by the scan they came
 // from: the same evidence counts twice for them, as in sensor resetting.)
 
+#include <cstdint>
 #include <string>
+#include <vector>
 
 #include "annloc/localization/mcl.h"
 
@@ -38,13 +42,13 @@ struct HybridOptions {
     return o;
   }();
   // Fraction of the particles replaced by proposals when triggered, (0, 1].
-  double proposal_fraction = 0.2;
+  double proposal_fraction = 0.3;
   // Measurements below this confidence are ignored, [0, 1].
   double min_source_confidence = 0.5;
-  // "Uncertain": filter confidence below uncertain_confidence ([0, 1]), or
-  // position spread above uncertain_spread_m (m, > 0), or w_fast / w_slow
-  // below likelihood_ratio ([0, 1]; the averages use likelihood_alpha_slow
-  // < likelihood_alpha_fast, in (0, 1]).
+  // "Uncertain": filter confidence below uncertain_confidence ([0, 1];
+  // "lost"), or position spread above uncertain_spread_m (m, > 0), or
+  // w_fast / w_slow below likelihood_ratio ([0, 1]; the averages use
+  // likelihood_alpha_slow < likelihood_alpha_fast, in (0, 1]).
   double uncertain_confidence = 0.3;
   double uncertain_spread_m = 0.5;
   double likelihood_ratio = 0.7;
@@ -60,6 +64,32 @@ struct HybridOptions {
   double proposal_cov_scale = 1.0;
   double min_proposal_stddev_xy = 0.1;
   double min_proposal_stddev_theta = DegToRad(5.0);
+  // Several candidates (PoseMeasurementSource::Hypotheses): at most
+  // max_hypotheses ([1, 100]) of them are used, the first (the source's
+  // answer) and the alternatives with confidence >= min_hypothesis_confidence
+  // ([0, 1]). When the filter is uncertain they are all proposed, even if the
+  // first is below min_source_confidence: the sensor update, not the network,
+  // decides between them. The injected particles are split in proportion to
+  // the candidates' confidences, each getting at least min_hypothesis_share
+  // ([0, 1]) of them. A disagreement alone (the filter is sure of itself)
+  // triggers only when the first candidate is confident and the filter's
+  // estimate is far from every candidate.
+  int max_hypotheses = 4;
+  double min_hypothesis_confidence = 0.02;
+  double min_hypothesis_share = 0.1;
+  // The injected particles' share of the belief, as in a mixture: about
+  // proposal_fraction when the filter is lost (confidence below
+  // uncertain_confidence: global start, several modes; sensor resetting);
+  // on a likelihood drop (w_fast / w_slow below likelihood_ratio) augmented
+  // MCL's 1 - w_fast / w_slow (Thrun et al. table 8.3), within
+  // [disagree_mass, proposal_fraction]; for the other triggers (a wide
+  // cluster, a disagreement) only disagree_mass ([0, 1]). A filter that is
+  // sure of itself then gives way only if the proposals explain the scan
+  // 1 / disagree_mass times better than its own particles: e^20.7 at 1e-9,
+  // about 0.35 nats per beam at 60 beams. A kidnapping does so within a scan
+  // or two; a confidently wrong network in a look-alike office of the
+  // willow map beat a correct track at 1e-3 (measured), not at 1e-9.
+  double disagree_mass = 1e-9;
 
   // Throws InputError naming the bad key ("hybrid: ...").
   void Validate() const;
@@ -69,6 +99,7 @@ struct HybridStats {
   long measurements = 0;
   long injections = 0;
   long injected_particles = 0;
+  long hypotheses = 0;  // candidates proposed, summed over injections
   // Why the last injection happened.
   bool last_uncertain = false;
   bool last_disagreed = false;
@@ -99,6 +130,7 @@ class HybridLocalizer : public MclLocalizer {
   double w_fast_ = 0.0;
   // Whether stats_.w_avg holds the likelihood of an update since the reset.
   bool have_previous_ = false;
+  std::vector<uint8_t> injected_;  // per particle, this update (scratch)
 };
 
 }  // namespace annloc

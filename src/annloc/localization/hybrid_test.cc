@@ -118,6 +118,71 @@ TEST(HybridTest, GarbageMeasurementsDoNotDisturbTracking) {
   EXPECT_GT(hybrid.hybrid_stats().injections, 0);  // garbage disagrees
 }
 
+// A network that is sure of the wrong place: its answer is a decoy (the
+// truth rotated half a turn about the world's centre, confidence 0.9), and
+// only its second candidate is the truth (confidence 0.1, 10 cm / 3 deg).
+class DecoyFirstSource : public PoseMeasurementSource {
+ public:
+  explicit DecoyFirstSource(uint64_t seed) : rng_(seed) {}
+  void set_truth(const Pose2D& p) { truth_ = p; }
+  std::optional<PoseEstimate> Measure(const LaserScan&) override { return Decoy(); }
+  std::vector<PoseEstimate> Hypotheses(const LaserScan&) override {
+    PoseEstimate t = Decoy();
+    t.pose = {truth_.x + Gaussian(rng_, 0, 0.1), truth_.y + Gaussian(rng_, 0, 0.1),
+              NormalizeAngle(truth_.theta + Gaussian(rng_, 0, DegToRad(3)))};
+    t.confidence = 0.1;
+    return {Decoy(), t};
+  }
+
+ private:
+  PoseEstimate Decoy() const {
+    PoseEstimate e;
+    e.valid = true;
+    e.confidence = 0.9;
+    e.pose = {8.0 - truth_.x, 6.0 - truth_.y, NormalizeAngle(truth_.theta + kPi)};
+    e.covariance = Eigen::Vector3d(0.01, 0.01, 0.003).asDiagonal();
+    return e;
+  }
+  Rng rng_;
+  Pose2D truth_;
+};
+
+TEST(HybridTest, TheSensorUpdateChoosesBetweenTheNetworksCandidates) {
+  const OccupancyGrid grid = AsymmetricWorld();
+  const LaserOptions lo = TestLaser();
+  const auto run = SimulateRun(grid, lo, {1.0, 1.0, kPi / 2}, 60, 50);
+  auto errors = [&](int max_hypotheses, HybridStats* stats) {
+    DecoyFirstSource source(51);
+    HybridOptions ho;
+    ho.mcl.max_particles = 300;
+    ho.mcl.seed = 52;
+    ho.max_hypotheses = max_hypotheses;
+    HybridLocalizer hybrid(grid, lo, ho, &source);
+    hybrid.ResetGlobal();
+    std::vector<double> err;
+    for (const auto& s : run) {
+      source.set_truth(s.truth);
+      err.push_back(PositionError(hybrid.Update(s.odom, s.scan), s.truth));
+    }
+    *stats = hybrid.hybrid_stats();
+    return err;
+  };
+  HybridStats both, first_only;
+  const std::vector<double> with_alternatives = errors(2, &both);
+  const std::vector<double> decoy_only = errors(1, &first_only);
+  // With both candidates the decoy's particles die at every update and the
+  // true candidate's survive: localized within a few updates ...
+  const int r = RecoveredAt(with_alternatives, 0, 0.25);
+  ASSERT_GE(r, 0);
+  EXPECT_LE(r, 8);
+  EXPECT_GT(both.hypotheses, both.injections);  // the alternative was proposed
+  // ... whereas proposing only the network's answer does not get there
+  // within those updates (300 uniform particles are too few to find it).
+  EXPECT_EQ(first_only.hypotheses, first_only.injections);
+  const int r1 = RecoveredAt(decoy_only, 0, 0.25);
+  EXPECT_TRUE(r1 < 0 || r1 > r + 5) << r1;
+}
+
 TEST(HybridTest, NeedsASourceAndValidOptions) {
   const OccupancyGrid grid = AsymmetricWorld();
   try {
@@ -129,6 +194,12 @@ TEST(HybridTest, NeedsASourceAndValidOptions) {
   NoisyOracle oracle(grid, 0.1, 0.1, 0.0, 1);
   HybridOptions ho;
   ho.proposal_fraction = 0.0;
+  EXPECT_THROW(HybridLocalizer(grid, TestLaser(), ho, &oracle), InputError);
+  ho = {};
+  ho.max_hypotheses = 0;
+  EXPECT_THROW(HybridLocalizer(grid, TestLaser(), ho, &oracle), InputError);
+  ho = {};
+  ho.min_hypothesis_share = 1.5;
   EXPECT_THROW(HybridLocalizer(grid, TestLaser(), ho, &oracle), InputError);
 }
 

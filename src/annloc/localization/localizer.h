@@ -56,6 +56,15 @@ class PoseMeasurementSource {
  public:
   virtual ~PoseMeasurementSource() = default;
   virtual std::optional<PoseEstimate> Measure(const LaserScan& scan) = 0;
+  // Candidate poses for one scan, the one Measure() returns first, then the
+  // alternatives by decreasing confidence (each confidence the source's
+  // belief in that candidate, [0, 1]). A source that knows only one answer
+  // keeps this default: Measure()'s answer alone (or nothing).
+  virtual std::vector<PoseEstimate> Hypotheses(const LaserScan& scan) {
+    std::vector<PoseEstimate> h;
+    if (std::optional<PoseEstimate> z = Measure(scan)) h.push_back(*z);
+    return h;
+  }
 };
 
 class Localizer {

@@ -11,10 +11,11 @@ namespace annloc {
 namespace {
 
 std::shared_ptr<const DistanceMap> OrMake(std::shared_ptr<const DistanceMap> dm,
-                                          const OccupancyGrid& grid, double cap) {
+                                          const OccupancyGrid& grid, double cap,
+                                          bool unknown_is_occupied) {
   if (dm) return dm;
   Require(!grid.empty(), "markov: empty grid");
-  return std::make_shared<const DistanceMap>(grid, cap);
+  return std::make_shared<const DistanceMap>(grid, cap, unknown_is_occupied);
 }
 
 // Gaussian kernel of standard deviation 'sigma' (in cells), radius
@@ -64,7 +65,8 @@ MarkovLocalizer::MarkovLocalizer(const OccupancyGrid& grid,
                                  std::shared_ptr<const DistanceMap> distance_map)
     : options_(options),
       laser_(laser),
-      field_(grid, OrMake(std::move(distance_map), grid, options.sensor.max_distance),
+      field_(grid, OrMake(std::move(distance_map), grid, options.sensor.max_distance,
+                          options.sensor.unknown_is_occupied),
              options.sensor, laser.max_range) {
   options_.Validate();
   laser_.Validate();

@@ -60,7 +60,7 @@ MclLocalizer::MclLocalizer(const OccupancyGrid& grid, const LaserOptions& laser,
     : MclLocalizer(grid, laser, options,
                    options.sensor.type == SensorModelType::kLikelihoodField
                        ? std::make_shared<const DistanceMap>(
-                             grid, options.sensor.max_distance)
+                             grid, options.sensor.max_distance, options.sensor.unknown_is_occupied)
                        : nullptr) {}
 
 MclLocalizer::MclLocalizer(const OccupancyGrid& grid, const LaserOptions& laser,

@@ -101,7 +101,8 @@ LikelihoodField::LikelihoodField(const OccupancyGrid& grid,
                                  double max_range)
     : options_(options) {
   options_.Validate();
-  distance_map_ = std::make_shared<const DistanceMap>(grid, options.max_distance);
+  distance_map_ = std::make_shared<const DistanceMap>(grid, options.max_distance,
+                                                       options.unknown_is_occupied);
   Build(grid, max_range);
 }
 

@@ -47,6 +47,13 @@ struct SensorModelOptions {
   // Likelihood field: distances to obstacles are capped here (m, > 0;
   // AMCL laser_likelihood_max_dist 2.0).
   double max_distance = 2.0;
+  // Likelihood field: unknown cells count as obstacles, as they stop the
+  // simulator's rays (RayCasterOptions::unknown_is_occupied, true): the
+  // model then sees the walls the simulated laser sees, e.g. the unknown
+  // outside of a ROS map whose outline is not drawn as walls. false is
+  // AMCL's field (occupied cells only), right for maps whose unknown cells
+  // were merely never observed.
+  bool unknown_is_occupied = true;
   // The scan likelihood is raised to this power, (0, 1]: 1 is the book's
   // product of independent beams; smaller values flatten the posterior to
   // allow for correlated beams and map discretisation (not in AMCL).
@@ -99,7 +106,8 @@ void PrepareScan(const LaserScan& scan, const LaserOptions& laser,
 // several models can share one.
 class LikelihoodField {
  public:
-  // Builds its own DistanceMap (unknown cells are not obstacles, as in AMCL).
+  // Builds its own DistanceMap (unknown cells are obstacles unless
+  // options.unknown_is_occupied is false, AMCL's field).
   LikelihoodField(const OccupancyGrid& grid, const SensorModelOptions& options,
                   double max_range);
   // Uses a precomputed 'distance_map', which must have the grid's size and

@@ -124,6 +124,26 @@ TEST_F(LikelihoodFieldTest, EndpointsOffTheMapCountAsFarFromObstacles) {
               std::log(LikelihoodFieldBeamProbability(0.0, o, 4.0)), 1e-6);
 }
 
+TEST(LikelihoodFieldUnknownTest, UnknownCellsAreWallsUnlessAsked) {
+  // 4 x 2 m of free cells at 0.1 m whose right half is unknown and has no
+  // occupied cell: the simulator's rays stop at x = 2 m, so the default
+  // field puts an obstacle there; AMCL's (occupied only) has none at all.
+  OccupancyGrid g(40, 20, 0.1);
+  for (int y = 0; y < 20; ++y)
+    for (int x = 20; x < 40; ++x) g.Set({x, y}, CellState::kUnknown);
+  SensorModelOptions o;
+  ASSERT_TRUE(o.unknown_is_occupied);
+  const LikelihoodField walls(g, o, 8.0);
+  EXPECT_NEAR(walls.PointLogLikelihood({2.05, 1.0}),
+              std::log(LikelihoodFieldBeamProbability(0.0, o, 8.0)), 1e-6);
+  EXPECT_NEAR(walls.PointLogLikelihood({1.55, 1.0}),
+              std::log(LikelihoodFieldBeamProbability(0.5, o, 8.0)), 1e-5);
+  o.unknown_is_occupied = false;
+  const LikelihoodField amcl(g, o, 8.0);
+  EXPECT_NEAR(amcl.PointLogLikelihood({2.05, 1.0}),
+              std::log(LikelihoodFieldBeamProbability(o.max_distance, o, 8.0)), 1e-6);
+}
+
 TEST_F(LikelihoodFieldTest, PrecomputedDistanceMapMustMatchTheGrid) {
   SensorModelOptions o;
   const OccupancyGrid coarse(10, 10, 0.2);

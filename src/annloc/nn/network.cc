@@ -544,12 +544,13 @@ void BasicNetwork<T>::Run(std::span<const T> in, std::span<T> out) const {
     const Packed& p = packed_[li];
     T* z = scratch[li % 2];
     if (!packed_current_) {  // after mutable_weights(): the same on the
-                             // matrices
-      using Vector = Eigen::Matrix<T, Eigen::Dynamic, 1>;
-      Eigen::Map<Vector> zv(z, l.size);
-      zv.noalias() = l.weights.leftCols(l.src_count) *
-                     Eigen::Map<const Vector>(src, l.src_count);
-      zv += l.weights.col(l.src_count);
+      // matrices, in a fixed order (an Eigen product would peel loops by
+      // the pointers' alignment and change the last bits from call to call)
+      for (int j = 0; j < l.size; ++j) {
+        T acc = T(0);
+        for (int k = 0; k < l.src_count; ++k) acc += l.weights(j, k) * src[k];
+        z[j] = acc + l.weights(j, l.src_count);
+      }
       std::fill(z + l.size, z + p.stride, T(0));
     } else if (p.width == kWidth<typename P::P1>) {
       PackedProduct<typename P::P1>(p.w.data(), l.src_count, p.stride, src, z);
