@@ -240,21 +240,22 @@ LocalizeScore ScoreTrace(const LocalizeTrace& trace, const std::vector<LocalizeR
   Require(trace.estimates.size() == records.size(),
           "ScoreTrace: the trace and the records differ in length");
   LocalizeScore s;
+  // Consecutive good scans among those with a truth; records without a truth
+  // neither extend nor break the run. run_start: record index of its first.
   int run = 0;
+  size_t run_start = from;
   for (size_t i = from; i < records.size(); ++i) {
     const PoseEstimate& e = trace.estimates[i];
-    if (!records[i].truth) {
-      run = 0;
-      continue;
-    }
+    if (!records[i].truth) continue;
     const Pose2D& truth = *records[i].truth;
     const double pe = e.valid ? Distance(e.pose, truth) : kInf;
     const double he = e.valid ? HeadingErrorDeg(e.pose.theta, truth.theta) : kInf;
     s.position_error_m.push_back(pe);
     s.heading_error_deg.push_back(he);
     if (pe <= scoring.position_m && he <= scoring.heading_deg) {
-      if (++run == scoring.hold_scans && !s.time_to_localize) {
-        s.time_to_localize = static_cast<int>(i - from) - (scoring.hold_scans - 1);
+      if (run++ == 0) run_start = i;
+      if (run == scoring.hold_scans && !s.time_to_localize) {
+        s.time_to_localize = static_cast<int>(run_start - from);
       }
     } else {
       run = 0;

@@ -17,10 +17,12 @@
 // every scan that has a truth and a valid estimate (scans without a valid
 // estimate count as errors of +infinity, so they show in ErrorStats'
 // non_finite count and in the percentiles' absence rather than vanishing);
-// the time to localize: the index (in scans, counted from 'from') of the
+// the time to localize: the index (in records, counted from 'from') of the
 // first of 'hold_scans' consecutive scans within 'position_m' and
 // 'heading_deg' of the truth (the task's "first of 10 consecutive scans
-// within 0.5 m / 10 degrees"); success = the run localized at all.
+// within 0.5 m / 10 degrees"), where "consecutive" counts only the records
+// that have a truth (records without one neither extend nor break a run);
+// success = the run localized at all.
 
 #include <cstddef>
 #include <cstdint>

@@ -92,6 +92,36 @@ TEST(LocalizeRunTest, ScoresKnownErrors) {
   EXPECT_FALSE(j["success"].get<bool>());
 }
 
+TEST(LocalizeRunTest, RecordsWithoutTruthDoNotBreakTheConsecutiveRun) {
+  const WorldSpec spec = MakeArena();
+  const std::vector<LocalizeRecord> recs = SimRecords(spec, 20);
+  ASSERT_GE(recs.size(), 20u);
+  // 2 m off for scans 0-4, then 0.1 m; scans 6 and 8 lose their truth (as
+  // the raw CSAIL scans between two reference poses).
+  std::vector<double> off(recs.size(), 0.1);
+  for (int i = 0; i < 5; ++i) off[i] = 2.0;
+  OffsetLocalizer loc(recs, off);
+  const LocalizeTrace trace = RunLocalizer(loc, recs);
+  std::vector<LocalizeRecord> sparse = recs;
+  sparse[6].truth.reset();
+  sparse[8].truth.reset();
+  LocalizeScoring sc;
+  sc.hold_scans = 3;
+  const LocalizeScore s = ScoreTrace(trace, sparse, sc);
+  // Scans 5, 7, 9 are three consecutive scans with a truth, all good: the
+  // run starts at record 5 (a reset at 6 and 8 would give 9).
+  ASSERT_TRUE(s.time_to_localize.has_value());
+  EXPECT_EQ(*s.time_to_localize, 5);
+  EXPECT_EQ(s.position_error_m.size(), recs.size() - 2);
+  // Counted from 'from' in records: from 3, the run still starts at 5.
+  EXPECT_EQ(*ScoreTrace(trace, sparse, sc, 3).time_to_localize, 2);
+  // A bad scan with a truth still breaks the run: 1 m at 7 -> 9, 10, 11.
+  off[7] = 1.0;
+  OffsetLocalizer loc2(recs, off);
+  const LocalizeScore broken = ScoreTrace(RunLocalizer(loc2, recs), sparse, sc);
+  EXPECT_EQ(*broken.time_to_localize, 9);
+}
+
 TEST(LocalizeRunTest, DeadReckoningMatchesOdometryError) {
   const WorldSpec spec = MakeArena();
   const std::vector<LocalizeRecord> recs = SimRecords(spec, 30);
