@@ -116,6 +116,16 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
+// 'scan' with max_range lowered to 'max_range' (m): readings at or beyond
+// it become no returns (== max_range).
+LaserScan ClipScan(const LaserScan& scan, double max_range) {
+  LaserScan out = scan;
+  out.max_range = std::min(scan.max_range, max_range);
+  const float m = static_cast<float>(out.max_range);
+  for (float& r : out.ranges) r = std::min(r, m);
+  return out;
+}
+
 struct Building {
   std::string name;                 // "intel-lab", "aces", "mit-csail"
   std::vector<PosedScan> scans;     // at the GMapping-corrected reference poses
@@ -123,6 +133,13 @@ struct Building {
   std::vector<Pose2D> raw_odometry;
   std::vector<LaserScan> raw_scans;
   std::vector<double> times;
+  // MIT CSAIL: every raw scan from the first to the last paired one (about
+  // 0.2 s apart), with its raw odometry, logger time (s) and, for the paired
+  // scans only, the corrected reference pose.
+  std::vector<LaserScan> all_raw_scans;
+  std::vector<Pose2D> all_raw_odometry;
+  std::vector<double> all_raw_times;
+  std::vector<std::optional<Pose2D>> all_raw_truth;
   // Malformed lines of the corrected log skipped by the reader, and the
   // first error among them.
   int skipped_lines = 0;
@@ -180,6 +197,19 @@ Building LoadBuilding(const std::filesystem::path& root, const std::string& name
     b.times.push_back(p.logger_time);
   }
   b.scans = std::move(paired);
+  size_t next_pair = 0;
+  for (int ri = pairs.front().raw_index; ri <= pairs.back().raw_index; ++ri) {
+    const io::CarmenLaser& l = raw.lasers[static_cast<size_t>(ri)];
+    b.all_raw_scans.push_back(l.scan);
+    b.all_raw_odometry.push_back(l.odom);
+    b.all_raw_times.push_back(l.stamp.logger_timestamp);
+    if (next_pair < pairs.size() && pairs[next_pair].raw_index == ri) {
+      b.all_raw_truth.push_back(b.scans[next_pair].robot_pose);
+      ++next_pair;
+    } else {
+      b.all_raw_truth.push_back(std::nullopt);
+    }
+  }
   return b;
 }
 
@@ -257,7 +287,54 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
   ConfigReader& net_section = cfg.Section("network");
   const ScanNetOptions net_opt =
       ReadScanNetOptions(net_section, net_defaults, ctx.seed, ctx.threads);
-  const int mcl_particles = cfg.Get("mcl_particles", 1000, 10, 1000000);
+  // The CSAIL localizers (MCL, and the filter inside the hybrid). Defaults
+  // differ from MclOptions' (AMCL's) where this robot and budget call for it.
+  // Full CSAIL run, seeds 1-3, MCL tracking median with all defaults 3.5-3.6
+  // cm; with one default reverted:
+  //  - mcl_particles 5000, mcl.min_particles 2000 (AMCL 5000 / 100; min 100:
+  //    4.4-4.5 cm): KLD-sampling over 0.5 m x 10 degree bins shrinks a
+  //    tracking cloud to min_particles, too few to resolve centimetres;
+  //    2000 particles x 60 beams cost about 0.5 ms a scan, a tenth of the
+  //    5 ms budget.
+  //  - mcl.motion_alphas 0.2 each (MclOptions 0.02/0.004/0.02/0.004: 5.5-5.6
+  //    cm), in this model's variance form (std = sqrt(alpha1 rot^2 + alpha2
+  //    trans^2), AMCL's "diff-corrected" form): this robot's odometry
+  //    heading is poor (PROVENANCE.md: p95 16 degrees a second).
+  //  - mcl.max_beams 60, mcl.resample_interval 1 (nav2's; AMCL's 30 and 2:
+  //    3.8 cm and 3.9-4.3 cm).
+  //  - mcl.update_min_d 0, mcl.update_min_a_deg 0: filter every scan (AMCL's
+  //    0.2 m / 30 degree gates only save CPU).
+  // sigma_hit, z_hit, z_rand and kld_bin_xy keep AMCL's values (sigma_hit
+  // 0.1 gave 3.1-3.3 cm tracking, but global MCL then failed on seeds 1-3).
+  const int mcl_particles = cfg.Get("mcl_particles", 5000, 10, 1000000);
+  ConfigReader& mcl_section = cfg.Section("mcl");
+  MclOptions mcl_opt;
+  mcl_opt.min_particles = mcl_section.Get("min_particles", 2000, 1, 1000000);
+  mcl_opt.sensor.max_beams = mcl_section.Get("max_beams", 60, 1, 100000);
+  mcl_opt.sensor.sigma_hit = mcl_section.Get("sigma_hit", mcl_opt.sensor.sigma_hit, 1e-3, 10.0);
+  mcl_opt.sensor.z_hit = mcl_section.Get("z_hit", mcl_opt.sensor.z_hit, 1e-6, 1.0);
+  mcl_opt.sensor.z_rand = mcl_section.Get("z_rand", mcl_opt.sensor.z_rand, 0.0, 1.0);
+  mcl_opt.update_min_d = mcl_section.Get("update_min_d", 0.0, 0.0, 100.0);
+  mcl_opt.update_min_a = DegToRad(mcl_section.Get("update_min_a_deg", 0.0, 0.0, 360.0));
+  mcl_opt.resample_interval = mcl_section.Get("resample_interval", 1, 1, 1000);
+  mcl_opt.kld_bin_xy = mcl_section.Get("kld_bin_xy", mcl_opt.kld_bin_xy, 1e-3, 100.0);
+  {
+    const std::vector<double> a =
+        mcl_section.Get("motion_alphas", std::vector<double>{0.2, 0.2, 0.2, 0.2});
+    Require(a.size() == 4, mcl_section.Where("motion_alphas") +
+                               "'mcl.motion_alphas' must be 4 numbers (alpha1..alpha4)");
+    mcl_opt.motion = {a[0], a[1], a[2], a[3]};
+  }
+  // Readings at or beyond this range (m) are no returns for the localizers:
+  // the map holds only what the mapper saw within 'map_max_range', so a
+  // longer beam may end at a wall that is not in the map. Default:
+  // map_max_range.
+  const double loc_max_range = mcl_section.Get("laser_max_range", map_max_range, 1.0, 200.0);
+  // Run the CSAIL localizers on every raw scan from the first to the last
+  // paired one (about 0.2 s apart, as MRPT's anchor did; false: only on the
+  // paired scans, about 1 s apart: 5.1-5.6 cm). Scores are taken at the
+  // paired scans (the reference poses) either way.
+  const bool all_scans = cfg.Get("all_scans", true);
   const int global_particles = cfg.Get("global_particles", ctx.quick ? 5000 : 20000, 10, 10000000);
   const int hybrid_particles = cfg.Get("hybrid_particles", 2000, 10, 1000000);
   cfg.Finish();
@@ -417,20 +494,30 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
     bm["ann_real_minus_dr_median_m"] = Median(real_eval.position_m) - Median(dr_err);
 
     // 5. Baselines on the raw odometry at the reference scans.
-    std::vector<LocalizeRecord> recs(b.scans.size());
+    const std::vector<LaserScan>& rec_scans = all_scans ? b.all_raw_scans : b.raw_scans;
+    const std::vector<Pose2D>& rec_odo = all_scans ? b.all_raw_odometry : b.raw_odometry;
+    std::vector<LocalizeRecord> recs(rec_scans.size());
     for (size_t i = 0; i < recs.size(); ++i) {
-      recs[i].time = b.times[i];
-      recs[i].odometry = {b.raw_odometry[i > 0 ? i - 1 : 0], b.raw_odometry[i]};
-      recs[i].odometry_pose = b.raw_odometry[i];
-      recs[i].scan = b.raw_scans[i];
-      recs[i].truth = b.scans[i].robot_pose;
+      recs[i].time = all_scans ? b.all_raw_times[i] : b.times[i];
+      recs[i].odometry = {rec_odo[i > 0 ? i - 1 : 0], rec_odo[i]};
+      recs[i].odometry_pose = rec_odo[i];
+      recs[i].scan = ClipScan(rec_scans[i], loc_max_range);
+      recs[i].truth = all_scans ? b.all_raw_truth[i] : std::optional(b.scans[i].robot_pose);
     }
-    const LaserOptions loc_laser = LaserForScan(b.raw_scans.front(), 0.03, 0.0);
+    const LaserOptions loc_laser = LaserForScan(recs.front().scan, 0.03, 0.0);
     NetworkPoseSourceOptions so;
     so.stddev_x = so.stddev_y = std::max(0.3, Median(sim_eval.position_m));
     so.stddev_theta = DegToRad(std::max(5.0, Median(sim_eval.heading_deg)));
     NetworkPoseSource source({NetworkPart{&sim_net.network, codec}}, so);
     LocalizerOptions lo;
+    lo.mcl = mcl_opt;
+    // The hybrid's filter keeps its own resampling interval and seed.
+    lo.hybrid.mcl.motion = mcl_opt.motion;
+    lo.hybrid.mcl.sensor = mcl_opt.sensor;
+    lo.hybrid.mcl.min_particles = std::min(mcl_opt.min_particles, hybrid_particles);
+    lo.hybrid.mcl.update_min_d = mcl_opt.update_min_d;
+    lo.hybrid.mcl.update_min_a = mcl_opt.update_min_a;
+    lo.hybrid.mcl.kld_bin_xy = mcl_opt.kld_bin_xy;
     lo.mcl.max_particles = mcl_particles;
     lo.mcl.global_particles = global_particles;
     lo.hybrid.mcl.max_particles = hybrid_particles;
@@ -505,10 +592,13 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
       " are the test set (temporally disjoint; the robot revisits corridors, so test places "
       "may have been seen at other times).");
   r.notes.push_back(
-      "CSAIL localizers run on the 406 paired scans only (about 1 s apart, raw odometry of "
-      "mit-csail.clf.gz, truth = corrected pose), so every scan is scored; MRPT's anchor ran on "
-      "all 1,988 scans. The EKF and hybrid use the sim-trained network (no real scan in its "
-      "training). Responsible-region networks are not run here.");
+      std::string(all_scans ? "CSAIL localizers run on every raw scan from the first to the last "
+                              "paired one (about 0.2 s apart, as MRPT's anchor),"
+                            : "CSAIL localizers run on the paired scans only (about 1 s apart),") +
+      " on the raw odometry of mit-csail.clf.gz, and are scored at the paired scans (truth = "
+      "corrected pose); time_to_localize counts raw scans. The EKF and hybrid use the "
+      "sim-trained network (no real scan in its training). Responsible-region networks are "
+      "not run here.");
   r.metrics["wall_time_s"] =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   return r;

@@ -11,10 +11,12 @@
 // (temporally disjoint, see SegmentSplit), trained on the real scans and,
 // for the sim-to-real gap, only on scans simulated in the built map at the
 // same poses with the log's laser geometry and no-return rate. On MIT CSAIL
-// also dead reckoning, MCL, EKF and the hybrid on the raw odometry
-// (mit-csail.clf.gz) at the 406 scans that have a corrected reference pose
-// (csail-corrected-to-raw.txt), from the true start (tracking) and from
-// no prior (global).
+// also dead reckoning, MCL, EKF and the hybrid on the raw odometry and raw
+// scans (mit-csail.clf.gz; every scan from the first to the last paired one,
+// config 'all_scans'), scored at the 406 scans that have a corrected
+// reference pose (csail-corrected-to-raw.txt), from the true start
+// (tracking) and from no prior (global). Their filter settings are the
+// config section 'mcl' (real_experiment.cc documents each default).
 //
 // Dataset lookup (config key 'datasets_dir', default ""): the key if given,
 // else $ANNLOC_DATASETS_DIR, else ANNLOC_SOURCE_DIR "/../shared/datasets";
