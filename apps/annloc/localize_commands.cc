@@ -11,6 +11,9 @@
 // Outputs in OUTDIR: trajectory.csv (localize_run.h's WriteTrajectoryCsv),
 // metrics.json (ScoreJson plus the run's settings; scores need a truth:
 // TRUEPOS lines in a log), map.png (truth green, odometry red, estimate blue).
+// On a log, the laser (beams, field of view, beam angles, max range) is the
+// one of the log's first front laser message unless --beams is given (then
+// the world's laser with that many beams, and every scan must match it).
 // The networks of ekf/ann/hybrid come from --net (a ResponsibleNets
 // directory, as saved by the compare and grid experiments); without it a
 // small one is trained for the world and saved in OUTDIR/net.
@@ -107,7 +110,13 @@ void RunLocalize(const LocalizeArgs& a, bool replay) {
   Require(!world_name.empty(), (replay ? std::string("replay") : std::string("localize")) +
                                    ": a log needs --world WORLD or --map MAP.yaml");
   WorldSpec spec = io::LoadWorld(world_name);
-  if (a.beams) {
+  std::optional<io::CarmenLog> log;
+  if (is_log) log = io::ReadCarmenLog(a.input);
+  // A log without laser options: the laser is the one that took its scans.
+  const bool laser_from_log = is_log && !a.beams;
+  if (laser_from_log) {
+    spec.laser = LaserFromCarmen(*log, spec.laser, a.input);
+  } else if (a.beams) {
     io::LaserOverrides ov;
     ov.beams = a.beams;
     spec.laser = io::ApplyLaserOverrides(spec.laser, ov);
@@ -117,8 +126,7 @@ void RunLocalize(const LocalizeArgs& a, bool replay) {
   std::vector<LocalizeRecord> records;
   size_t score_from = 0;
   if (is_log) {
-    const io::CarmenLog log = io::ReadCarmenLog(a.input);
-    records = RecordsFromCarmen(log, spec.laser, a.input);
+    records = RecordsFromCarmen(*log, spec.laser, a.input);
     if (a.scenario == "kidnapped") {
       throw InputError("--scenario kidnapped needs a simulated run (a log cannot be teleported)");
     }
@@ -186,6 +194,11 @@ void RunLocalize(const LocalizeArgs& a, bool replay) {
   m["has_truth"] = std::any_of(records.begin(), records.end(),
                                [](const LocalizeRecord& r) { return r.truth.has_value(); });
   m["scored_from_scan"] = score_from;
+  m["laser"] = {{"source", laser_from_log ? "log" : "world"},
+                {"beams", spec.laser.beams},
+                {"fov_deg", RadToDeg(spec.laser.fov)},
+                {"first_beam_deg", RadToDeg(spec.laser.mount.theta + spec.laser.angle_min())},
+                {"max_range_m", spec.laser.max_range}};
   io::WriteJsonFile(out / "metrics.json", m);
 
   io::RenderOptions ro;
@@ -227,7 +240,9 @@ void AddCommon(CLI::App* c, LocalizeArgs* a) {
   c->add_option("--method", a->method, "dr|markov|mcl|ekf|ann|hybrid")->capture_default_str();
   c->add_option("--net", a->net, "network directory (ResponsibleNets; default: train one)");
   c->add_option("--particles", a->particles, "max particles of mcl/hybrid");
-  c->add_option("--beams", a->beams, "laser beams (override the world's laser)");
+  c->add_option("--beams", a->beams,
+                "laser beams (override the world's laser; without it, a log's laser geometry "
+                "comes from its scans)");
   c->add_option("--scenario", a->scenario, "tracking|global|kidnapped")
       ->check(CLI::IsMember({"tracking", "global", "kidnapped"}))
       ->capture_default_str();

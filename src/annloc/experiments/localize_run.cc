@@ -91,17 +91,35 @@ std::vector<LocalizeRecord> RecordsFromCarmen(const io::CarmenLog& log, const La
     } else {
       continue;  // no odometry yet
     }
+    const std::string where = log_name + ":" + std::to_string(l.stamp.line) + ": ";
     if (static_cast<int>(l.scan.ranges.size()) != laser.beams) {
-      throw InputError(log_name + ":" + std::to_string(l.stamp.line) + ": scan has " +
-                       std::to_string(l.scan.ranges.size()) + " beams, the world's laser has " +
-                       std::to_string(laser.beams) + " (give a matching laser, e.g. --beams)");
+      throw InputError(where + "scan has " + std::to_string(l.scan.ranges.size()) +
+                       " beams, the world's laser has " + std::to_string(laser.beams) +
+                       " (give a matching laser, e.g. --beams)");
+    }
+    const double first_beam = l.mount.theta + l.scan.angle_min;
+    if (std::abs(NormalizeAngle(first_beam - (laser.mount.theta + laser.angle_min()))) > 1e-5) {
+      throw InputError(where + "scan's first beam is at " + std::to_string(RadToDeg(first_beam)) +
+                       " deg (robot frame), the laser's at " +
+                       std::to_string(RadToDeg(laser.mount.theta + laser.angle_min())) + " deg");
+    }
+    if (std::abs(l.scan.angle_increment - laser.angle_increment()) > 1e-5) {
+      throw InputError(where + "scan's angle increment is " +
+                       std::to_string(RadToDeg(l.scan.angle_increment)) + " deg, the laser's " +
+                       std::to_string(RadToDeg(laser.angle_increment())) + " deg");
+    }
+    if (std::abs(l.scan.max_range - laser.max_range) > 1e-6) {
+      throw InputError(where + "scan's max range is " + std::to_string(l.scan.max_range) +
+                       " m, the laser's 'max_range' " + std::to_string(laser.max_range) + " m");
     }
     LocalizeRecord r;
     r.time = t;
     r.odometry = {prev.value_or(odom), odom};
     r.odometry_pose = odom;
     r.scan = l.scan;
-    // The log's own beam geometry is kept; only the count must match.
+    r.scan.angle_min = laser.angle_min();
+    r.scan.angle_increment = laser.angle_increment();
+    r.scan.max_range = laser.max_range;
     if (!log.true_poses.empty()) {
       while (truth_i + 1 < log.true_poses.size() &&
              std::abs(log.true_poses[truth_i + 1].stamp.ipc_timestamp - t) <=
@@ -117,6 +135,24 @@ std::vector<LocalizeRecord> RecordsFromCarmen(const io::CarmenLog& log, const La
   }
   Require(!out.empty(), log_name + ": no front laser scans with odometry");
   return out;
+}
+
+LaserOptions LaserFromCarmen(const io::CarmenLog& log, const LaserOptions& base,
+                             const std::string& log_name) {
+  const auto it = std::find_if(log.lasers.begin(), log.lasers.end(), [](const io::CarmenLaser& l) {
+    return l.kind != io::CarmenLaser::Kind::kRlaser;
+  });
+  Require(it != log.lasers.end(), log_name + ": no front laser scans");
+  const LaserScan& scan = it->scan;
+  LaserOptions o = base;
+  o.beams = static_cast<int>(scan.size());
+  const double span = scan.angle_increment * o.beams;
+  o.fov = std::abs(span - 2 * kPi) < 1e-4 ? 2 * kPi : scan.angle_increment * (o.beams - 1);
+  o.max_range = scan.max_range;
+  if (!(o.min_range < o.max_range)) o.min_range = 0.0;
+  o.mount = it->mount * Pose2D{0.0, 0.0, scan.angle_min - o.angle_min()};
+  o.Validate();
+  return o;
 }
 
 std::vector<LocalizeRecord> KidnapRecords(const std::vector<LocalizeRecord>& drive, size_t start,

@@ -68,12 +68,29 @@ std::vector<LocalizeRecord> MakeRecords(const std::vector<double>& times,
 // RAWLASER1; RLASER is skipped) in file order, with their odometry fields
 // (RAWLASER1, which has none, takes the last ODOM before it) and, when the
 // log has TRUEPOS messages, the truth of the nearest one in time (within
-// 'truth_tolerance_s', else none). Every scan must have 'laser.beams' beams:
-// InputError "<log>:<line>: scan has B beams, the world's laser has M" (a
-// log from another laser is a different laser; pass a matching --beams).
+// 'truth_tolerance_s', else none). Every scan must have the laser's beam
+// count, and in the robot frame its first beam angle (message mount
+// rotation + angle_min) and angle increment (both within 1e-5 rad: logs
+// print angles with 6 decimals) and its max range (within 1e-6 m); else
+// InputError "<log>:<line>: scan has B beams, the world's laser has M" (or
+// naming the differing field). The records' scans are re-expressed in the
+// laser's frame (angle_min = laser.angle_min(), angle_increment =
+// laser.angle_increment()), so that they pass the localizers' CheckScan.
+// The laser's mount position is used as given (the message's is not
+// compared).
 std::vector<LocalizeRecord> RecordsFromCarmen(const io::CarmenLog& log, const LaserOptions& laser,
                                               const std::string& log_name,
                                               double truth_tolerance_s = 0.05);
+
+// 'base' with the beam geometry of the log's first front laser message
+// (FLASER, ROBOTLASER1 or RAWLASER1): beams, fov (angle_increment * beams
+// for a full circle, else * (beams - 1)), max_range, and the mount (the
+// message's mount, turned so that mount.theta + BeamAngle(i) is the
+// message's beam angle i in the robot frame); min_range is kept when below
+// max_range, else 0; noise and dropout are kept. InputError "<log>: no
+// front laser scans" when there is none.
+LaserOptions LaserFromCarmen(const io::CarmenLog& log, const LaserOptions& base,
+                             const std::string& log_name);
 
 // A kidnapped run cut from a drive: records [start, start + n/2) of 'drive',
 // then, from the record farthest (by truth) from the last of those, as many

@@ -194,6 +194,78 @@ class OracleSource : public PoseMeasurementSource {
   size_t i_ = 0;
 };
 
+// A FLASER line with n beams (1 m, and 'no_echo' at beams 0 and 1) at
+// logger time t.
+std::string FlaserLine(int n, double no_echo, double t) {
+  std::string line = "FLASER " + std::to_string(n);
+  for (int i = 0; i < n; ++i) line += i < 2 ? " " + std::to_string(no_echo) : " 1.0";
+  const std::string ts = std::to_string(t);
+  return line + " 0.5 0.25 0.1 0.5 0.25 0.1 " + ts + " host " + ts + "\n";
+}
+
+TEST(LocalizeRunTest, LaserFromCarmenTakesTheLogsBeamGeometry) {
+  // An old 180-beam FLASER log (1 degree steps from -90 degrees, 81.83 m =
+  // no echo, PROVENANCE.md): not a centred laser, so the mount turns.
+  const io::CarmenLog log =
+      io::ParseCarmenLog(FlaserLine(180, 81.83, 1.0) + FlaserLine(180, 81.83, 2.0), "old.log");
+  LaserOptions base = LaserPreset("360");
+  base.range_noise_stddev = 0.02;
+  const LaserOptions laser = LaserFromCarmen(log, base, "old.log");
+  EXPECT_EQ(laser.beams, 180);
+  EXPECT_NEAR(laser.fov, DegToRad(179.0), 1e-9);
+  EXPECT_NEAR(laser.max_range, 81.83, 1e-4);
+  EXPECT_DOUBLE_EQ(laser.range_noise_stddev, 0.02);
+  for (int i : {0, 90, 179}) {
+    EXPECT_NEAR(laser.mount.theta + laser.BeamAngle(i), DegToRad(-90.0 + i), 1e-9) << i;
+  }
+  // The records' scans are in the laser's frame: the localizers accept them.
+  const std::vector<LocalizeRecord> recs = RecordsFromCarmen(log, laser, "old.log");
+  ASSERT_EQ(recs.size(), 2u);
+  EXPECT_NO_THROW(CheckScan(recs[0].scan, laser, "test"));
+  EXPECT_EQ(recs[0].scan.ranges[0], static_cast<float>(laser.max_range));
+  EXPECT_EQ(recs[0].scan.ranges[5], 1.0f);
+  // A laser of another geometry is an error naming the line and the field.
+  LaserOptions shorter = laser;
+  shorter.max_range = 8.0;
+  try {
+    RecordsFromCarmen(log, shorter, "old.log");
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("old.log:1:"), std::string::npos) << m;
+    EXPECT_NE(m.find("max range"), std::string::npos) << m;
+  }
+  LaserOptions turned = laser;
+  turned.mount.theta += DegToRad(1.0);
+  EXPECT_THROW(RecordsFromCarmen(log, turned, "old.log"), InputError);
+  EXPECT_THROW(LaserFromCarmen(io::ParseCarmenLog("# empty\n", "e.log"), base, "e.log"),
+               InputError);
+}
+
+TEST(LocalizeRunTest, LaserFromCarmenReproducesASimulatedLaser) {
+  // annloc's own log (ROBOTLASER1) of a 360-degree laser and of a mounted,
+  // turned 180-degree one: the derived laser has the world's geometry.
+  WorldSpec spec = MakeArena();
+  for (const bool turned : {false, true}) {
+    if (turned) {
+      spec.laser = LaserPreset("sick");
+      spec.laser.mount = Pose2D{0.1, 0.0, DegToRad(30.0)};
+    }
+    const SimRun run = Drive(spec, "loop", 1.0, 2);
+    const io::CarmenLog log = io::ParseCarmenLog(io::FormatCarmenLog(run), "run.log");
+    const LaserOptions laser = LaserFromCarmen(log, LaserPreset("hokuyo"), "run.log");
+    EXPECT_EQ(laser.beams, spec.laser.beams) << turned;
+    EXPECT_NEAR(laser.fov, spec.laser.fov, 1e-6) << turned;
+    EXPECT_NEAR(laser.max_range, spec.laser.max_range, 1e-6) << turned;
+    EXPECT_NEAR(NormalizeAngle(laser.mount.theta + laser.angle_min() -
+                               (spec.laser.mount.theta + spec.laser.angle_min())),
+                0.0, 1e-6)
+        << turned;
+    EXPECT_NEAR(laser.angle_increment(), spec.laser.angle_increment(), 1e-8) << turned;
+    EXPECT_FALSE(RecordsFromCarmen(log, laser, "run.log").empty());
+  }
+}
+
 TEST(LocalizeRunTest, NetworkLocalizerReportsTheSource) {
   const WorldSpec spec = MakeArena();
   const std::vector<LocalizeRecord> recs = SimRecords(spec, 15);
