@@ -281,6 +281,9 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
   const double sim_noise = cfg.Get("sim_noise_stddev", 0.03, 0.0, 1.0);
   const int sim_repeats = cfg.Get("sim_repeats", 3, 1, 100);
   const double sim_jitter = cfg.Get("sim_jitter_m", 0.1, 0.0, 2.0);
+  // Extra simulated training poses drawn uniformly over the built map's free
+  // cells with uniform headings (0: none, only the jittered training poses).
+  const int sim_free_poses = cfg.Get("sim_free_poses", 0, 0, 10000000);
   ScanNetOptions net_defaults;
   net_defaults.hidden = {40};
   net_defaults.trainer.max_epochs = ctx.quick ? 40 : 250;
@@ -427,6 +430,12 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
     const AnnEval real_eval = EvaluateNet(real_net.network, codec, real, split.test);
     bm["ann_real"] = ErrJson(real_eval);
     bm["ann_real"]["training_time_s"] = real_net.training_time_s;
+    // On its own training scans: tells underfitting from failing to
+    // generalise to the held-out places.
+    bm["ann_real"]["train_position_error_m"] =
+        ToJson(Summarize(EvaluateNet(real_net.network, codec, real, split.train).position_m));
+    bm["ann_real"]["epochs"] = real_net.epochs;
+    bm["ann_real"]["best_epoch"] = real_net.best_epoch;
 
     // 3. Simulation to reality: scans simulated in the built map at the
     // training poses (jittered, repeated), tested on the real test scans.
@@ -446,6 +455,22 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
           p.y += Uniform(jitter_rng, -sim_jitter, sim_jitter);
         }
         sim_poses.push_back(p);
+      }
+    }
+    if (sim_free_poses > 0) {
+      std::vector<CellIndex> free;
+      for (int y = 0; y < map.grid.height(); ++y) {
+        for (int x = 0; x < map.grid.width(); ++x) {
+          if (map.grid.state(x, y) == CellState::kFree) free.push_back({x, y});
+        }
+      }
+      Require(!free.empty(), "real: " + name + ": the built map has no free cell");
+      const double half = 0.5 * map.grid.resolution();
+      for (int k = 0; k < sim_free_poses; ++k) {
+        const Eigen::Vector2d c = map.grid.CellCenter(free[UniformIndex(jitter_rng, free.size())]);
+        sim_poses.push_back({c.x() + Uniform(jitter_rng, -half, half),
+                             c.y() + Uniform(jitter_rng, -half, half),
+                             Uniform(jitter_rng, -kPi, kPi)});
       }
     }
     const Dataset sim_data = ScanPoses(sim_world, sim_poses, true, DeriveSeed(ctx.seed, 200 + bi));
