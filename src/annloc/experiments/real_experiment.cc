@@ -18,6 +18,7 @@
 #include "annloc/common/progress.h"
 #include "annloc/common/random.h"
 #include "annloc/experiments/experiment.h"
+#include "annloc/experiments/grid_experiment.h"
 #include "annloc/experiments/known_pose_mapper.h"
 #include "annloc/experiments/localize_run.h"
 #include "annloc/experiments/metrics.h"
@@ -284,6 +285,13 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
   // Extra simulated training poses drawn uniformly over the built map's free
   // cells with uniform headings (0: none, only the jittered training poses).
   const int sim_free_poses = cfg.Get("sim_free_poses", 0, 0, 10000000);
+  // Responsible-region networks (grid_experiment.h DefaultGridNets, raw
+  // ranges for a partial-FOV laser, inputs standardised) with this many
+  // k-means regions, trained on the real training scans (0: not run).
+  const int responsible_regions = cfg.Get("responsible_regions", 0, 0, 1000);
+  // What they are trained on: "real" (the real training scans) or "sim"
+  // (the simulated scans of the sim-to-real step, sim_free_poses included).
+  const std::string responsible_train = cfg.GetChoice("responsible_train", "real", {"real", "sim"});
   ScanNetOptions net_defaults;
   net_defaults.hidden = {40};
   net_defaults.trainer.max_epochs = ctx.quick ? 40 : 250;
@@ -341,6 +349,10 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
   const int global_particles = cfg.Get("global_particles", ctx.quick ? 5000 : 20000, 10, 10000000);
   const int hybrid_particles = cfg.Get("hybrid_particles", 2000, 10, 1000000);
   cfg.Finish();
+  Require(global_particles >= mcl_opt.min_particles && mcl_particles >= mcl_opt.min_particles,
+          cfg.Where("global_particles") +
+              "'global_particles' and 'mcl_particles' must be >= 'mcl.min_particles' (" +
+              std::to_string(mcl_opt.min_particles) + ")");
   Require(holdout_offset < holdout_every, cfg.Where("holdout_offset") +
                                               "'holdout_offset' must be < 'holdout_every'");
 
@@ -474,6 +486,26 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
       }
     }
     const Dataset sim_data = ScanPoses(sim_world, sim_poses, true, DeriveSeed(ctx.seed, 200 + bi));
+    if (responsible_regions > 0) {
+      Dataset rtrain = real, rtest = real;
+      rtrain.samples.clear();
+      rtest.samples.clear();
+      for (size_t i : split.train) rtrain.samples.push_back(real.samples[i]);
+      for (size_t i : split.test) rtest.samples.push_back(real.samples[i]);
+      ResponsibleNetsOptions ro = DefaultGridNets(net_laser, ctx.quick, responsible_regions);
+      ro.standardize = true;
+      ro.seed = DeriveSeed(ctx.seed, 400 + bi);
+      const ResponsibleNets nets =
+          ResponsibleNets::Train(responsible_train == "sim" ? sim_data : rtrain, ro);
+      const PoseErrors te = EvaluateNets(nets, rtest), tr = EvaluateNets(nets, rtrain);
+      bm["ann_responsible"] = {{"regions", responsible_regions},
+                               {"trained_on", responsible_train},
+                               {"position_error_m", ToJson(Summarize(te.position_m))},
+                               {"heading_error_deg", ToJson(Summarize(te.heading_deg))},
+                               {"region_accuracy", te.region_accuracy},
+                               {"train_position_error_m", ToJson(Summarize(tr.position_m))}};
+    }
+
     const nn::TrainData sim_train = BuildTrainData(sim_data, codec);
     opt.seed = DeriveSeed(ctx.seed, 300 + bi);
     const TrainedScanNet sim_net = TrainScanNetwork(opt, sim_train, &test, name + " sim");

@@ -116,6 +116,33 @@ TEST(RealExperimentTest, QuickRunOnRealExcerpt) {
   std::filesystem::remove_all(ctx.out_dir);
 }
 
+TEST(RealExperimentTest, ResponsibleNetsOnSimulatedFreeSpace) {
+  RegisterAllExperiments();
+  ExperimentContext ctx;
+  ctx.out_dir = TempDir("responsible");
+  ctx.quick = true;
+  ctx.seed = 3;
+  ctx.config = YAML::Load("{datasets_dir: '" + kTestData +
+                          "', dataset: mit-csail, segments: 5, network: {epochs: 5}, "
+                          "global_particles: 2000, sim_free_poses: 200, responsible_regions: 2, "
+                          "responsible_train: sim}");
+  const ExperimentRun run = RunExperiment("real", ctx);
+  const nlohmann::json& b = run.result.metrics["buildings"]["mit-csail"];
+  // 3 repeats of the 48 training poses plus the 200 free-space poses.
+  EXPECT_EQ(b["ann_sim"]["train_scans"].get<int>(), 3 * 48 + 200);
+  const nlohmann::json& r = b["ann_responsible"];
+  EXPECT_EQ(r["regions"].get<int>(), 2);
+  EXPECT_EQ(r["trained_on"].get<std::string>(), "sim");
+  EXPECT_EQ(r["position_error_m"]["count"].get<int>(), 12);
+  EXPECT_EQ(r["train_position_error_m"]["count"].get<int>(), 48);
+  EXPECT_TRUE(std::isfinite(r["position_error_m"]["median"].get<double>()));
+  EXPECT_TRUE(std::isfinite(b["ann_real"]["train_position_error_m"]["median"].get<double>()));
+  // Fewer global particles than the filter's floor: a config error.
+  ctx.config["global_particles"] = 500;
+  EXPECT_THROW(RunExperiment("real", ctx), InputError);
+  std::filesystem::remove_all(ctx.out_dir);
+}
+
 TEST(RealExperimentTest, UnknownBuildingIsAnError) {
   RegisterAllExperiments();
   ExperimentContext ctx;
