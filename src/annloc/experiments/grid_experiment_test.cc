@@ -6,6 +6,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "annloc/common/error.h"
 #include "annloc/experiments/experiment_test_helpers.h"
@@ -107,11 +109,21 @@ TEST_F(GridExperimentTest, BadKeyNamesTheKey) {
       EXPECT_NE(std::string(e.what()).find("spacingg"), std::string::npos) << e.what();
     }
   }
-  try {
-    RunExperiment("grid", Context("responsible: {regions: 0}"));
-    FAIL() << "no InputError";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("responsible.regions"), std::string::npos) << e.what();
+  // Out-of-range values name their section and key.
+  for (const auto& [config, key] : std::vector<std::pair<std::string, std::string>>{
+           {"responsible: {regions: 0}", "responsible.regions"},
+           {"responsible: {max_alternatives: -1}", "responsible.max_alternatives"},
+           {"responsible: {max_alternatives: 64}", "responsible.max_alternatives"},
+           {"responsible: {min_alternative_probability: 1.5}",
+            "responsible.min_alternative_probability"},
+           {"responsible: {min_alternative_probability: -0.1}",
+            "responsible.min_alternative_probability"}}) {
+    try {
+      RunExperiment("grid", Context(config));
+      FAIL() << config << ": no InputError";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+    }
   }
 }
 

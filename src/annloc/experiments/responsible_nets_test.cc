@@ -220,6 +220,70 @@ TEST(ResponsibleNetsTest, HypothesesStartWithTheEstimateAndStayInTheirRegions) {
   EXPECT_THROW(nets.Hypotheses(test.samples[0].ranges, 0, 0.0), InputError);
 }
 
+// The self-consistency check on a constructed failure: region k's network
+// is rewired to answer a corner of its box that lies in another region, so
+// every scan the classifier gives to k gets a wrong answer from k. The
+// check must then take the next region's answer (when it lies inside that
+// region), never k's.
+TEST(ResponsibleNetsTest, SelfCheckReplacesAnAnswerOutsideItsRegion) {
+  const WorldSpec spec = TinyWorld();
+  const Dataset train = Lattice(spec, 0.4, 2, 5);
+  ResponsibleNetsOptions o = SmallOptions(4, 60);
+  o.max_alternatives = 3;
+  o.min_alternative_probability = 0.0;
+  ResponsibleNets nets = ResponsibleNets::Train(train, o);
+  // A region and a corner of its box that is outside the region.
+  int k = -1;
+  Pose2D corner;
+  for (int r = 0; r < nets.regions() && k < 0; ++r) {
+    const PositionScaler& box = nets.region_codec(r).positions;
+    for (int c = 0; c < 4 && k < 0; ++c) {
+      const Eigen::Vector2d p{c & 1 ? box.max.x() : box.min.x(), c & 2 ? box.max.y() : box.min.y()};
+      const std::vector<int> m = nets.split().Members(p, o.split.overlap_m);
+      if (std::find(m.begin(), m.end(), r) == m.end()) {
+        k = r;
+        corner = {p.x(), p.y(), 0.0};
+      }
+    }
+  }
+  ASSERT_GE(k, 0) << "no box corner outside its region";
+  // Output layer: no weights, biases saturating at the corner's targets.
+  nn::Network& net = nets.mutable_region_network(k);
+  const int last = net.num_layers() - 1;
+  nn::Network::Matrix w = net.layers().back().weights;
+  w.setZero();
+  std::vector<float> target(nets.region_codec(k).num_outputs());
+  nets.region_codec(k).EncodeTarget(corner, -1, target, 0.0);
+  for (size_t j = 0; j < target.size(); ++j) {
+    w(static_cast<Eigen::Index>(j), w.cols() - 1) =
+        target[j] > 0.5f ? 100.0f : (target[j] < -0.5f ? -100.0f : 0.0f);
+  }
+  net.SetWeights(last, w);
+
+  const Dataset test = RandomPoses(spec, 200, 8);
+  int classified_k = 0, checked = 0;
+  for (const Sample& s : test.samples) {
+    const ResponsibleEstimate e = nets.Estimate(s.ranges);
+    if (e.classified_region != k) continue;
+    ++classified_k;
+    const Pose2D alone = nets.RegionEstimate(k, s.ranges);
+    ASSERT_NEAR(alone.x, corner.x, 1e-3);  // the rewired network
+    ASSERT_NEAR(alone.y, corner.y, 1e-3);
+    if (e.self_checked) {
+      ++checked;
+      EXPECT_NE(e.region, k);
+      const std::vector<int> m = nets.split().Members(e.pose.translation(), o.split.overlap_m);
+      EXPECT_NE(std::find(m.begin(), m.end(), e.region), m.end());
+    } else {
+      // No other region answered inside itself: k's answer stands.
+      EXPECT_EQ(e.region, k);
+    }
+  }
+  ASSERT_GT(classified_k, 5);
+  // Most scans of region k are rescued by a neighbour.
+  EXPECT_GT(checked, classified_k / 2) << checked << " of " << classified_k;
+}
+
 // Fixed seed: on poses not in the training set the classifier picks the
 // right region and the responsible networks beat one network of the same
 // size.
