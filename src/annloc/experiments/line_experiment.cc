@@ -44,9 +44,20 @@ ExperimentResult RunLineExperiment(const ExperimentContext& ctx) {
       cfg.GetChoice("scan_scale", "symmetric", {"symmetric", "unit"}) == "unit"
           ? ScanScale::kUnit
           : ScanScale::kSymmetric;
+  const WorldSpec spec = io::LoadWorld(world_name);
+  // x features: for a 360-degree laser the scan's DFT aligned to its first
+  // harmonic's phase (as in grid; standardised), which keeps the position
+  // information the magnitudes drop. Measured (seeds 1-3, full run,
+  // arena-items): aligned with 16 terms 2.2 / 1.9 / 1.6 cm median x error,
+  // magnitudes with 48 terms 4.8 / 6.3 / 7.7 cm. Other lasers: magnitudes.
+  const bool full_circle = std::abs(spec.laser.fov - 2 * kPi) < 1e-9;
   const ScanFeatures x_features = ScanFeaturesFromName(
-      cfg.GetChoice("x_features", "fourier", {"ranges", "fourier"}), cfg.Where("x_features"));
-  const int fourier_terms = cfg.Get("fourier_terms", ctx.quick ? 32 : 48, 1, 100000);
+      cfg.GetChoice("x_features", full_circle ? "aligned" : "fourier",
+                    {"ranges", "fourier", "aligned"}),
+      cfg.Where("x_features"));
+  const bool aligned = x_features == ScanFeatures::kAlignedFourier;
+  const int fourier_terms =
+      cfg.Get("fourier_terms", aligned ? 16 : (ctx.quick ? 32 : 48), 1, 100000);
   ScanNetOptions h_defaults;
   h_defaults.hidden = {ctx.quick ? 16 : 32};
   h_defaults.trainer.max_epochs = ctx.quick ? 150 : 500;
@@ -69,7 +80,6 @@ ExperimentResult RunLineExperiment(const ExperimentContext& ctx) {
   std::cout << "line: seed " << ctx.seed << (ctx.quick ? " (quick)" : "") << ", world "
             << world_name << "\n";
 
-  const WorldSpec spec = io::LoadWorld(world_name);
   const FreeSpace fs(spec.world.grid);
   Rng rng(DeriveSeed(ctx.seed, 7));
 
@@ -140,6 +150,7 @@ ExperimentResult RunLineExperiment(const ExperimentContext& ctx) {
                                              std::min(fourier_terms, spec.laser.beams / 2 + 1)),
                     {}});
     nets.push_back({"heading", ScanNetCodec::ForDataset(train_set.meta, th, scan_scale), {}});
+    if (aligned) nets[0].codec.FitStandardization(train_set);
   }
   double training_time = 0;
   size_t bytes = 0;
@@ -349,6 +360,15 @@ ExperimentResult RunLineExperiment(const ExperimentContext& ctx) {
         "x network need "
         "not learn to ignore the heading (x_features: ranges gives the thesis' "
         "input).");
+  }
+  if (!combined && aligned) {
+    r.notes.push_back(
+        "Beyond the thesis: the x network reads the scan's discrete Fourier transform (" +
+        std::to_string(nets[0].codec.fourier_terms) +
+        " terms) rotated to the phase of its first harmonic, standardised (as grid's "
+        "networks). Turning the robot only shifts that phase, so the inputs depend on the "
+        "position alone, and unlike the magnitudes they keep the harmonics' relative phases "
+        "(x_features: fourier gives the magnitudes, ranges the thesis' input).");
   }
   r.notes.push_back(
       "position_error_m is the |x error| (the networks estimate x only); "

@@ -25,8 +25,8 @@ ExperimentContext Ctx(const std::string& name) {
 // --seed 1`), Release build, 2026-12-12. Same build and seed give these bit
 // for bit; kRelTol allows for float reassociation across builds (ASan -O1,
 // other -march) and thread counts.
-constexpr double kGoldenXMedian = 0.079768278708049589;  // m
-constexpr double kGoldenHMedian = 20.211245444695514;    // deg
+constexpr double kGoldenXMedian = 0.031337209824059187;  // m (aligned x features)
+constexpr double kGoldenHMedian = 19.745005115043654;    // deg
 constexpr double kRelTol = 0.05;
 // The line networks' training amplifies rounding differences between builds:
 // measured x median 0.0798 m in Release (-O3 -march=native) and 0.0998 m in
