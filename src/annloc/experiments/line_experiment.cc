@@ -51,10 +51,10 @@ ExperimentResult RunLineExperiment(const ExperimentContext& ctx) {
   // arena-items): aligned with 16 terms 2.2 / 1.9 / 1.6 cm median x error,
   // magnitudes with 48 terms 4.8 / 6.3 / 7.7 cm. Other lasers: magnitudes.
   const bool full_circle = std::abs(spec.laser.fov - 2 * kPi) < 1e-9;
-  const ScanFeatures x_features = ScanFeaturesFromName(
-      cfg.GetChoice("x_features", full_circle ? "aligned" : "fourier",
-                    {"ranges", "fourier", "aligned"}),
-      cfg.Where("x_features"));
+  const ScanFeatures x_features =
+      ScanFeaturesFromName(cfg.GetChoice("x_features", full_circle ? "aligned" : "fourier",
+                                         {"ranges", "fourier", "aligned"}),
+                           cfg.Where("x_features"));
   const bool aligned = x_features == ScanFeatures::kAlignedFourier;
   const int fourier_terms =
       cfg.Get("fourier_terms", aligned ? 16 : (ctx.quick ? 32 : 48), 1, 100000);
