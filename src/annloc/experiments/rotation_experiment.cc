@@ -92,7 +92,11 @@ ExperimentResult RunRotationExperiment(const ExperimentContext& ctx) {
                      "key 'points' must be a flat list of x, y pairs (m), e.g. [5, 5, 3, 4]");
   }
   s.headings = cfg.Get("headings", ctx.quick ? 180 : 360, 1, 100000);
-  s.repeats = cfg.Get("repeats", ctx.quick ? 4 : 8, 1, 1000);
+  // Full-run heading error in arena-items, seeds 1-3 (median / p95 deg):
+  // 8 repeats 0.64-0.78 / 2.6-3.2, 16 repeats 0.53-0.64 / 2.0-2.6, 24 repeats
+  // 0.50-0.58 / 1.8-2.1; a larger or longer-trained network overfits instead
+  // (64 hidden: p95 3.0-3.6).
+  s.repeats = cfg.Get("repeats", ctx.quick ? 4 : 24, 1, 1000);
   s.train_jitter_m = cfg.Get("train_jitter_m", 0.08, 0.0, 1.0);
   s.test_headings = cfg.Get("test_headings", ctx.quick ? 180 : 360, 1, 100000);
   s.test_jitter_m = cfg.Get("test_jitter_m", 0.05, 0.0, 1.0);
