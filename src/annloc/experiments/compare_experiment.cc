@@ -119,6 +119,10 @@ nlohmann::json NetKey(const Settings& s, const std::string& world, uint64_t seed
   j["classifier_epochs"] = s.nets.classifier.trainer.max_epochs;
   j["tie_margin"] = s.nets.tie_margin;
   j["consistency_stddev_m"] = s.nets.consistency_stddev_m;
+  j["features"] = std::string(ScanFeaturesName(s.nets.features));
+  j["fourier_terms"] = s.nets.fourier_terms;
+  j["standardize"] = s.nets.standardize;
+  j["heading_augment"] = s.nets.heading_augment;
   j["test_poses"] = s.test_poses;
   return j;
 }
@@ -355,8 +359,9 @@ nlohmann::json Aggregate(const Settings& s, const std::vector<const ItemResult*>
 //   test_poses: 200 / 100: held-out poses that give the network's noise.
 //   hybrid: {proposal_fraction: 0.3, min_source_confidence: 0.5,
 //     max_hypotheses: 4, min_hypothesis_confidence: 0.02,
-//     min_hypothesis_share: 0.1, disagree_mass: 1e-9}: HybridOptions (their
-//     ranges); the network
+//     min_hypothesis_share: 0.1, disagree_mass: 1e-9, lost_hold_updates: 5,
+//     lost_full_budget: true, disagree_hold_updates: 5,
+//     uncertain_confidence: 0.3}: HybridOptions (their ranges); the network
 //     source offers that many candidates (its next regions).
 //   lattice: see ReadLatticeOptions; networks: see ReadNetsOptions
 //     (defaults: DefaultGridNets with 9 regions, as in grid).
@@ -401,6 +406,12 @@ ExperimentResult RunCompare(const ExperimentContext& ctx) {
     s.hybrid.min_hypothesis_share =
         hc.Get("min_hypothesis_share", hd.min_hypothesis_share, 0.0, 1.0);
     s.hybrid.disagree_mass = hc.Get("disagree_mass", hd.disagree_mass, 0.0, 1.0);
+    s.hybrid.lost_hold_updates = hc.Get("lost_hold_updates", hd.lost_hold_updates, 0, 1000);
+    s.hybrid.lost_full_budget = hc.Get("lost_full_budget", hd.lost_full_budget);
+    s.hybrid.disagree_hold_updates =
+        hc.Get("disagree_hold_updates", hd.disagree_hold_updates, 0, 1000);
+    s.hybrid.uncertain_confidence =
+        hc.Get("uncertain_confidence", hd.uncertain_confidence, 0.0, 1.0);
   }
   s.test_poses = cfg.Get("test_poses", ctx.quick ? 100 : 200, 1, 1000000);
   s.lattice = ReadLatticeOptions(cfg.Section("lattice"), ctx.quick);

@@ -52,6 +52,10 @@ void HybridOptions::Validate() const {
   unit(min_hypothesis_confidence, "min_hypothesis_confidence");
   unit(min_hypothesis_share, "min_hypothesis_share");
   unit(disagree_mass, "disagree_mass");
+  Require(lost_hold_updates >= 0 && lost_hold_updates <= 1000,
+          "hybrid: 'lost_hold_updates' must be in [0, 1000]");
+  Require(disagree_hold_updates >= 0 && disagree_hold_updates <= 1000,
+          "hybrid: 'disagree_hold_updates' must be in [0, 1000]");
 }
 
 HybridLocalizer::HybridLocalizer(const OccupancyGrid& grid, const LaserOptions& laser,
@@ -70,12 +74,18 @@ void HybridLocalizer::Reset(const Pose2D& initial, const Eigen::Matrix3d& cov) {
   MclLocalizer::Reset(initial, cov);
   w_slow_ = w_fast_ = 0.0;
   have_previous_ = false;
+  lost_hold_ = 0;
+  disagree_run_ = 0;
+  have_network_ = false;
 }
 
 void HybridLocalizer::ResetGlobal() {
   MclLocalizer::ResetGlobal();
   w_slow_ = w_fast_ = 0.0;
   have_previous_ = false;
+  lost_hold_ = 0;
+  disagree_run_ = 0;
+  have_network_ = false;
 }
 
 void HybridLocalizer::BeforeMeasurement(const LaserScan& scan) {
@@ -113,7 +123,15 @@ void HybridLocalizer::BeforeMeasurement(const LaserScan& scan) {
   // et al. 8.3.5; but its level also varies from place to place), one wide
   // cluster (as along a corridor), a confident network far from the
   // filter - propose too, but with only disagree_mass of the belief.
-  const bool lost = f.confidence < hybrid_.uncertain_confidence;
+  // A filter that was lost within the last lost_hold_updates updates still
+  // counts as lost: one scan's weights can pile the whole belief onto one
+  // particle (KLD then shrinks the set to its minimum), and that confidence
+  // says nothing until the cluster has held against the proposals a while.
+  if (f.confidence < hybrid_.uncertain_confidence) {
+    lost_hold_ = hybrid_.lost_hold_updates + 1;
+  }
+  bool lost = lost_hold_ > 0;
+  if (lost_hold_ > 0) --lost_hold_;
   const bool kidnap_signal = w_slow_ > 0 && w_fast_ / w_slow_ < hybrid_.likelihood_ratio;
   const bool wide = spread > hybrid_.uncertain_spread_m;
   const Pose2D& moved = predicted_pose_;
@@ -123,10 +141,46 @@ void HybridLocalizer::BeforeMeasurement(const LaserScan& scan) {
                                   std::abs(AngleDiff(h.pose.theta, moved.theta)) <=
                                       hybrid_.disagree_angle;
                          });
+  // A persistent disagreement: the network's confident first candidate has
+  // disagreed with the filter at disagree_hold_updates updates in a row,
+  // each time agreeing (within disagree_distance_m / disagree_angle) with
+  // its previous answer moved by the odometry. Sensor resetting then starts
+  // (the filter counts as lost): the proposals get proposal_fraction of the
+  // belief and the scans decide between them and the old track.
+  const Pose2D step = Between(f.pose, moved);
+  const bool self_consistent = have_network_ && [&] {
+    const Pose2D expected = network_pose_ * step;
+    return std::hypot(z.pose.x - expected.x, z.pose.y - expected.y) <=
+               hybrid_.disagree_distance_m &&
+           std::abs(AngleDiff(z.pose.theta, expected.theta)) <= hybrid_.disagree_angle;
+  }();
+  disagree_run_ = (disagrees && self_consistent) ? disagree_run_ + 1 : (disagrees ? 1 : 0);
+  have_network_ = confident;
+  network_pose_ = z.pose;
+  if (hybrid_.disagree_hold_updates > 0 && disagree_run_ >= hybrid_.disagree_hold_updates &&
+      !lost) {
+    lost_hold_ = hybrid_.lost_hold_updates;
+    lost = true;
+    disagree_run_ = 0;
+  }
   const bool uncertain = lost || kidnap_signal || wide;
   // A lone unconfident candidate is no evidence.
   if (!(uncertain || disagrees) || !(confident || hyps.size() > 1)) return;
 
+  // Lost: KLD sampling may have shrunk the set to a few particles around
+  // one (possibly wrong) particle; the proposals then get a share of the
+  // full budget. The set is grown to max_particles by copies of random
+  // particles (the belief is unchanged up to sampling) before the
+  // replacement.
+  if (lost && hybrid_.lost_full_budget) {
+    const size_t have = poses_.size();
+    const size_t want = static_cast<size_t>(options().max_particles);
+    for (size_t i = have; i < want; ++i) {
+      const size_t j = UniformIndex(rng_, have);
+      poses_.push_back(poses_[j]);
+      weights_.push_back(weights_[j]);
+    }
+  }
   const size_t n = poses_.size();
   const size_t k = std::max<size_t>(
       1, static_cast<size_t>(std::lround(hybrid_.proposal_fraction * n)));

@@ -23,6 +23,9 @@
 // old and new particles alike, so wrong proposals die at the next
 // resampling. (The injected particles are weighted by the scan they came
 // from: the same evidence counts twice for them, as in sensor resetting.)
+// "Lost" has a hysteresis (lost_hold_updates), refills the particle budget
+// that KLD sampling shrank (lost_full_budget), and is also entered when the
+// network disagrees consistently for several updates (disagree_hold_updates).
 
 #include <cstdint>
 #include <string>
@@ -90,6 +93,27 @@ struct HybridOptions {
   // or two; a confidently wrong network in a look-alike office of the
   // willow map beat a correct track at 1e-3 (measured), not at 1e-9.
   double disagree_mass = 1e-9;
+  // Hysteresis of "lost": the filter counts as lost for this many further
+  // updates (an integer in [0, 1000]; 0 = only while its confidence is low)
+  // after its confidence was last below uncertain_confidence. From a global
+  // start on a large map one scan's weights can pile the belief onto a
+  // single particle (confidence near 1, KLD then shrinks the set to its
+  // minimum) at a look-alike place; held lost, the network's candidates
+  // keep proposal_fraction of the belief until the scans have decided.
+  int lost_hold_updates = 5;
+  // When lost, first grow the particle set back to mcl.max_particles
+  // (copies of random particles) so that proposal_fraction is a share of
+  // the full budget, not of the few particles KLD sampling kept.
+  bool lost_full_budget = true;
+  // A persistent disagreement counts as lost: after this many updates in a
+  // row (an integer in [0, 1000]; 0 = never) at which the network's first
+  // candidate is confident, far from the filter (disagree_distance_m,
+  // disagree_angle) and close (the same thresholds) to its own previous
+  // answer moved by the odometry. A network that keeps placing the robot at
+  // one consistent place elsewhere is evidence that accumulates, which the
+  // single-scan disagree_mass cannot weigh; the scans still decide between
+  // the proposals and the old track.
+  int disagree_hold_updates = 5;
 
   // Throws InputError naming the bad key ("hybrid: ...").
   void Validate() const;
@@ -130,6 +154,12 @@ class HybridLocalizer : public MclLocalizer {
   double w_fast_ = 0.0;
   // Whether stats_.w_avg holds the likelihood of an update since the reset.
   bool have_previous_ = false;
+  int lost_hold_ = 0;  // updates still counted as lost (lost_hold_updates)
+  // Persistent disagreement (disagree_hold_updates): the run length, and
+  // the network's last first candidate (when it was confident).
+  int disagree_run_ = 0;
+  bool have_network_ = false;
+  Pose2D network_pose_;
   std::vector<uint8_t> injected_;  // per particle, this update (scratch)
 };
 

@@ -201,6 +201,12 @@ TEST(HybridTest, NeedsASourceAndValidOptions) {
   ho = {};
   ho.min_hypothesis_share = 1.5;
   EXPECT_THROW(HybridLocalizer(grid, TestLaser(), ho, &oracle), InputError);
+  ho = {};
+  ho.lost_hold_updates = -1;
+  EXPECT_THROW(HybridLocalizer(grid, TestLaser(), ho, &oracle), InputError);
+  ho = {};
+  ho.disagree_hold_updates = 1001;
+  EXPECT_THROW(HybridLocalizer(grid, TestLaser(), ho, &oracle), InputError);
 }
 
 }  // namespace
