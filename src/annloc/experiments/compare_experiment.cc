@@ -360,7 +360,7 @@ nlohmann::json Aggregate(const Settings& s, const std::vector<const ItemResult*>
 //   hybrid: {proposal_fraction: 0.3, min_source_confidence: 0.5,
 //     max_hypotheses: 4, min_hypothesis_confidence: 0.02,
 //     min_hypothesis_share: 0.1, disagree_mass: 1e-9, lost_hold_updates: 5,
-//     lost_full_budget: true, disagree_hold_updates: 5,
+//     lost_full_budget: true, disagree_hold_updates: 0,
 //     uncertain_confidence: 0.3}: HybridOptions (their ranges); the network
 //     source offers that many candidates (its next regions).
 //   lattice: see ReadLatticeOptions; networks: see ReadNetsOptions

@@ -112,8 +112,11 @@ struct HybridOptions {
   // answer moved by the odometry. A network that keeps placing the robot at
   // one consistent place elsewhere is evidence that accumulates, which the
   // single-scan disagree_mass cannot weigh; the scans still decide between
-  // the proposals and the old track.
-  int disagree_hold_updates = 5;
+  // the proposals and the old track. Off by default: on willow with 48
+  // regions (region accuracy 0.625) 5 raised kidnap recovery from 6/20 to
+  // 18/20, but 6, 7 and 8 gave 10, 8 and 6 of 20, and with the default 9
+  // regions (accuracy 0.435) 5 moved hybrid tracking's p95 from 5 cm to 31 m.
+  int disagree_hold_updates = 0;
 
   // Throws InputError naming the bad key ("hybrid: ...").
   void Validate() const;
