@@ -43,8 +43,7 @@ OccupancyGrid BenchWorld(double w, double h, double res) {
   const int n = static_cast<int>(w * h / 6.0);
   for (int i = 0; i < n; ++i) {
     Item it;
-    it.pose = {Uniform(rng, 1.0, w - 1.0), Uniform(rng, 1.0, h - 1.0),
-               Uniform(rng, -kPi, kPi)};
+    it.pose = {Uniform(rng, 1.0, w - 1.0), Uniform(rng, 1.0, h - 1.0), Uniform(rng, -kPi, kPi)};
     it.size = {Uniform(rng, 0.2, 1.5), Uniform(rng, 0.2, 0.6)};
     items.push_back(it);
   }
@@ -109,8 +108,8 @@ void RunMcl(benchmark::State& state, int particles, int beams) {
     odom = next;
     ++i;
   }
-  state.counters["particles/s"] = benchmark::Counter(
-      static_cast<double>(particles), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["particles/s"] = benchmark::Counter(static_cast<double>(particles),
+                                                     benchmark::Counter::kIsIterationInvariantRate);
   state.counters["runtime_MB"] = static_cast<double>(mcl.RuntimeBytes()) / 1e6;
 }
 

@@ -51,9 +51,7 @@ using annloc::nn::TrainerD;
 using annloc::nn::TrainerOptions;
 
 double Now() {
-  return std::chrono::duration<double>(
-             std::chrono::steady_clock::now().time_since_epoch())
-      .count();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
 // Eigen's packet types carry alignment attributes that GCC warns about as
@@ -77,8 +75,7 @@ double MeasuredPeakGflops(double seconds, int& width) {
     P a0 = ei::pset1<P>(0.1f), a1 = ei::pset1<P>(0.2f), a2 = ei::pset1<P>(0.3f);
     P a3 = ei::pset1<P>(0.4f), a4 = ei::pset1<P>(0.5f), a5 = ei::pset1<P>(0.6f);
     P a6 = ei::pset1<P>(0.7f), a7 = ei::pset1<P>(0.8f), a8 = ei::pset1<P>(0.9f);
-    P a9 = ei::pset1<P>(1.0f), a10 = ei::pset1<P>(1.1f),
-      a11 = ei::pset1<P>(1.2f);
+    P a9 = ei::pset1<P>(1.0f), a10 = ei::pset1<P>(1.1f), a11 = ei::pset1<P>(1.2f);
     long iters = 0;
     const double t0 = Now();
     double t = 0;
@@ -99,13 +96,11 @@ double MeasuredPeakGflops(double seconds, int& width) {
       }
       iters += 4096;
     } while ((t = Now() - t0) < seconds / 3);
-    const P sum =
-        ei::padd(ei::padd(ei::padd(ei::padd(a0, a1), ei::padd(a2, a3)),
-                          ei::padd(ei::padd(a4, a5), ei::padd(a6, a7))),
-                 ei::padd(ei::padd(a8, a9), ei::padd(a10, a11)));
+    const P sum = ei::padd(ei::padd(ei::padd(ei::padd(a0, a1), ei::padd(a2, a3)),
+                                    ei::padd(ei::padd(a4, a5), ei::padd(a6, a7))),
+                           ei::padd(ei::padd(a8, a9), ei::padd(a10, a11)));
     sink += ei::predux(sum);
-    best =
-        std::max(best, static_cast<double>(iters) * 12 * width * 2 / t * 1e-9);
+    best = std::max(best, static_cast<double>(iters) * 12 * width * 2 / t * 1e-9);
   }
   if (sink == 1.2345f) std::printf(" ");  // keeps the chains alive
   return best;
@@ -134,8 +129,8 @@ struct Row {
 
 // Epochs/s of an annloc trainer (float or double) from 'start'.
 template <typename Tr, typename Net, typename Data>
-double AnnlocEpochsPerSecond(const Net& start, const Data& data, Algorithm alg,
-                             int threads, int n, double& mse) {
+double AnnlocEpochsPerSecond(const Net& start, const Data& data, Algorithm alg, int threads, int n,
+                             double& mse) {
   TrainerOptions o;
   o.algorithm = alg;
   o.threads = threads;
@@ -161,15 +156,13 @@ int main(int argc, char** argv) {
     } else if (!std::strcmp(argv[i], "--rounds") && i + 1 < argc) {
       rounds = std::max(1, std::atoi(argv[++i]));
     } else {
-      std::fprintf(stderr,
-                   "usage: nn_vs_fann [--quick] [--epochs N] [--rounds R]\n");
+      std::fprintf(stderr, "usage: nn_vs_fann [--quick] [--epochs N] [--rounds R]\n");
       return 2;
     }
   }
   const unsigned kIn = 360, kHidden = 30, kOut = 3, kSamples = 2000;
   const int incr_epochs = std::max(1, epochs / 4);
-  const TrainData data =
-      annloc::nn::fann_test::RandomData(12345, kSamples, kIn, kOut);
+  const TrainData data = annloc::nn::fann_test::RandomData(12345, kSamples, kIn, kOut);
   const TrainDataD data_d = data.Cast<double>();
   annloc::nn::fann_test::FannData fd(data);
 
@@ -196,8 +189,7 @@ int main(int argc, char** argv) {
       "%d epochs per batch-trainer run, %d incremental, %d round(s); load "
       "average %.1f "
       "at start; %u hardware threads\n",
-      epochs, incr_epochs, rounds, LoadAverage(),
-      std::thread::hardware_concurrency());
+      epochs, incr_epochs, rounds, LoadAverage(), std::thread::hardware_concurrency());
   int width = 0;
   const double peak_start = MeasuredPeakGflops(0.3, width);
   std::printf(
@@ -216,14 +208,13 @@ int main(int argc, char** argv) {
       {"rprop", FANN_TRAIN_RPROP, Algorithm::kRprop, epochs},
       {"quickprop", FANN_TRAIN_QUICKPROP, Algorithm::kQuickprop, epochs},
       {"sarprop", FANN_TRAIN_SARPROP, Algorithm::kSarprop, epochs},
-      {"incremental", FANN_TRAIN_INCREMENTAL, Algorithm::kIncremental,
-       incr_epochs},
+      {"incremental", FANN_TRAIN_INCREMENTAL, Algorithm::kIncremental, incr_epochs},
   };
   // Rows: the trainers, then rprop in double, forward, forward double, batch
   // forward.
   std::vector<Row> rows(algs.size() + 4);
-  const size_t kRpropD = algs.size(), kFwd = algs.size() + 1,
-               kFwdD = algs.size() + 2, kFwdBatch = algs.size() + 3;
+  const size_t kRpropD = algs.size(), kFwd = algs.size() + 1, kFwdD = algs.size() + 2,
+               kFwdBatch = algs.size() + 3;
 
   auto annloc_eps = [&](Algorithm alg, int threads, int n, double& mse) {
     return AnnlocEpochsPerSecond<Trainer>(start, data, alg, threads, n, mse);
@@ -251,10 +242,10 @@ int main(int argc, char** argv) {
         Row& d = rows[kRpropD];
         d.fann.push_back(rows[a].fann.back());
         d.fann_mse = rows[a].fann_mse;
-        d.one.push_back(AnnlocEpochsPerSecond<TrainerD>(
-            start_d, data_d, g.alg, 1, g.epochs, d.one_mse));
-        d.two.push_back(AnnlocEpochsPerSecond<TrainerD>(
-            start_d, data_d, g.alg, 2, g.epochs, d.two_mse));
+        d.one.push_back(
+            AnnlocEpochsPerSecond<TrainerD>(start_d, data_d, g.alg, 1, g.epochs, d.one_mse));
+        d.two.push_back(
+            AnnlocEpochsPerSecond<TrainerD>(start_d, data_d, g.alg, 2, g.epochs, d.two_mse));
       }
     }
     // Single-sample forward pass (what a localizer does per scan): us/sample,
@@ -265,10 +256,8 @@ int main(int argc, char** argv) {
       std::vector<double> tf, ta, td;
       std::vector<double> in_d(kIn), out_d(kOut);
       float sink = 0;
-      for (unsigned i = 0; i < kSamples; ++i)
-        start.Run(data.input(i), out);  // warm-up
-      for (unsigned i = 0; i < kSamples; ++i)
-        start_d.Run(data_d.input(i), out_d);
+      for (unsigned i = 0; i < kSamples; ++i) start.Run(data.input(i), out);  // warm-up
+      for (unsigned i = 0; i < kSamples; ++i) start_d.Run(data_d.input(i), out_d);
       for (int rep = 0; rep < 4 * fwd_reps; ++rep) {
         double t0 = Now();
         for (unsigned i = 0; i < kSamples; ++i) {
@@ -320,8 +309,7 @@ int main(int argc, char** argv) {
       std::vector<float> all(kSamples * kOut);
       start.RunBatch(data.inputs, kSamples, all);
       const double t0 = Now();
-      for (int rep = 0; rep < fwd_reps; ++rep)
-        start.RunBatch(data.inputs, kSamples, all);
+      for (int rep = 0; rep < fwd_reps; ++rep) start.RunBatch(data.inputs, kSamples, all);
       r.one.push_back(1e6 * (Now() - t0) / (fwd_reps * kSamples));
     }
   }
@@ -334,9 +322,8 @@ int main(int argc, char** argv) {
       "chains, best of "
       "start and end; = %.2f GHz x %d FLOP/cycle with 2 FMA ports)\n\n",
       peak, width, peak / (4.0 * width), 4 * width);
-  std::printf("%-12s %12s %12s %7s %12s %7s %16s %16s\n", "trainer",
-              "FANN ep/s", "annloc 1t", "x FANN", "annloc 2t", "x FANN",
-              "GFLOP/s 1t (%pk)", "GFLOP/s 2t (%pk)");
+  std::printf("%-12s %12s %12s %7s %12s %7s %16s %16s\n", "trainer", "FANN ep/s", "annloc 1t",
+              "x FANN", "annloc 2t", "x FANN", "GFLOP/s 1t (%pk)", "GFLOP/s 2t (%pk)");
   // Rows 0..algs.size()-1: the float trainers; then rprop in double, whose
   // percentages are of the double peak (half the float one: same FMA
   // throughput, half the lanes).
@@ -355,18 +342,15 @@ int main(int argc, char** argv) {
                     100 * t * fl * 1e-9 / (2 * pk));
     }
     char one_g[32];
-    std::snprintf(one_g, sizeof one_g, "%.1f (%.0f%%)", o * fl * 1e-9,
-                  100 * o * fl * 1e-9 / pk);
+    std::snprintf(one_g, sizeof one_g, "%.1f (%.0f%%)", o * fl * 1e-9, 100 * o * fl * 1e-9 / pk);
     std::printf("%-12s %12.1f %12.1f %7.1f %12s %7s %16s %16s\n",
-                dbl ? "rprop double" : algs[a].name, f, o, o / f, two, two_x,
-                one_g, two_g);
+                dbl ? "rprop double" : algs[a].name, f, o, o / f, two, two_x, one_g, two_g);
   }
   {
     const Row& r = rows[kFwd];
     const double f = Median(r.fann), o = Median(r.one), t = Median(r.two);
-    std::printf("%-12s %10.2fus %10.2fus %7.1f %10.2fus %7.1f %16s %16s\n",
-                "forward", f, o, f / o, t, f / t, "(us per sample;",
-                "2t = throughput)");
+    std::printf("%-12s %10.2fus %10.2fus %7.1f %10.2fus %7.1f %16s %16s\n", "forward", f, o, f / o,
+                t, f / t, "(us per sample;", "2t = throughput)");
     const double d = Median(rows[kFwdD].one), b = Median(rows[kFwdBatch].one);
     std::printf("%-12s %12s %10.2fus %7.1f\n", "fwd double", "-", d, f / d);
     std::printf("%-12s %12s %10.2fus %7.1f\n", "fwd batch", "-", b, f / b);
@@ -380,9 +364,8 @@ int main(int argc, char** argv) {
       "timed run):\n",
       kSamples);
   for (size_t a = 0; a <= algs.size(); ++a) {
-    std::printf("  %-12s FANN %.6f  annloc 1t %.6f",
-                a == kRpropD ? "rprop double" : algs[a].name, rows[a].fann_mse,
-                rows[a].one_mse);
+    std::printf("  %-12s FANN %.6f  annloc 1t %.6f", a == kRpropD ? "rprop double" : algs[a].name,
+                rows[a].fann_mse, rows[a].one_mse);
     if (!rows[a].two.empty()) std::printf("  2t %.6f", rows[a].two_mse);
     std::printf("\n");
   }
@@ -392,8 +375,7 @@ int main(int argc, char** argv) {
       std::printf("  %-12s", algs[a].name);
       for (int k = 0; k < rounds; ++k) {
         std::printf(" %.1f", rows[a].one[k] / rows[a].fann[k]);
-        if (!rows[a].two.empty())
-          std::printf("/%.1f", rows[a].two[k] / rows[a].fann[k]);
+        if (!rows[a].two.empty()) std::printf("/%.1f", rows[a].two[k] / rows[a].fann[k]);
       }
       std::printf("\n");
     }

@@ -156,8 +156,8 @@ void BM_ScanAllCores(benchmark::State& state) {
     for (auto& th : pool) th.join();
   }
   state.SetLabel(std::string(kWorlds[state.range(0)]) +
-                 (state.range(1) ? " accelerated" : " pure") + ", " +
-                 std::to_string(threads) + " threads");
+                 (state.range(1) ? " accelerated" : " pure") + ", " + std::to_string(threads) +
+                 " threads");
   state.counters["rays/s"] = benchmark::Counter(static_cast<double>(n) * kBeams,
                                                 benchmark::Counter::kIsIterationInvariantRate);
   state.counters["scans/s"] =

@@ -83,9 +83,8 @@ std::string Join(const std::vector<std::string>& v) {
 
 void PrintTargets(const ExperimentRun& run) {
   for (const TargetOutcome& o : run.outcomes) {
-    std::printf("  %-4s %s = %s (target %s %g; %s)\n",
-                o.met ? (*o.met ? "ok" : "MISS") : "n/a", o.target.metric.c_str(),
-                o.value ? std::to_string(*o.value).c_str() : "n/a",
+    std::printf("  %-4s %s = %s (target %s %g; %s)\n", o.met ? (*o.met ? "ok" : "MISS") : "n/a",
+                o.target.metric.c_str(), o.value ? std::to_string(*o.value).c_str() : "n/a",
                 ComparisonText(o.target.comparison).c_str(), o.target.threshold,
                 o.target.source.c_str());
   }
@@ -106,10 +105,11 @@ ExperimentRun RunOne(const std::string& name, const CommonArgs& a, const ConfigH
   const ExperimentRun run = RunExperiment(name, ctx);
   int met = 0;
   for (const auto& o : run.outcomes) met += o.met.value_or(false) ? 1 : 0;
-  std::printf("%s: done in %.1f s; %d/%zu targets met; wrote %s/{metrics.json,"
-              "config_used.yaml,report.md}\n",
-              name.c_str(), run.wall_time_s, met, run.outcomes.size(),
-              run.context.out_dir.string().c_str());
+  std::printf(
+      "%s: done in %.1f s; %d/%zu targets met; wrote %s/{metrics.json,"
+      "config_used.yaml,report.md}\n",
+      name.c_str(), run.wall_time_s, met, run.outcomes.size(),
+      run.context.out_dir.string().c_str());
   PrintTargets(run);
   return run;
 }
@@ -335,8 +335,8 @@ void RegisterExperimentCommands(CLI::App& app) {
   rep->get_option("--output")->capture_default_str();
   rep->get_option("--set")->description(
       "Override a config key of one experiment: --set rotation.epochs=50 (repeatable)");
-  rep->get_option("--config")->description(
-      "YAML file with one section per experiment ({rotation: {epochs: 50}, ...})");
+  rep->get_option("--config")
+      ->description("YAML file with one section per experiment ({rotation: {epochs: 50}, ...})");
   auto only = std::make_shared<std::vector<std::string>>();
   rep->add_option("--only", *only, "Comma-separated experiments to run (default: all)")
       ->delimiter(',');
@@ -353,10 +353,11 @@ void RegisterExperimentCommands(CLI::App& app) {
       std::fprintf(stderr, "annloc: warning: no experiments are registered\n");
     }
     const ReproduceSummary s = Reproduce(o);
-    std::printf("reproduce: %zu experiment(s), %d/%d targets met, %d failed\n"
-                "report: %s\n        %s\n",
-                s.runs.size(), s.targets_met, s.targets_total, s.failed,
-                s.report_html.string().c_str(), s.report_md.string().c_str());
+    std::printf(
+        "reproduce: %zu experiment(s), %d/%d targets met, %d failed\n"
+        "report: %s\n        %s\n",
+        s.runs.size(), s.targets_met, s.targets_total, s.failed, s.report_html.string().c_str(),
+        s.report_md.string().c_str());
     if (s.failed > 0) {
       std::string names;
       for (const auto& r : s.runs) {

@@ -62,7 +62,8 @@ struct LocalizeArgs {
 
 bool LooksLikeLog(const std::string& s) {
   const auto ends = [&](const std::string& suffix) {
-    return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+    return s.size() >= suffix.size() &&
+           s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
   };
   return ends(".log") || ends(".log.gz") || ends(".clf") || ends(".txt") || ends(".gz");
 }
@@ -90,8 +91,8 @@ ResponsibleNets LoadOrTrainNet(const LocalizeArgs& a, const WorldSpec& spec, con
     nets.Save(out / "net");
   }
   Require(nets.beams() == spec.laser.beams,
-          "--net: the network reads " + std::to_string(nets.beams()) +
-              " beams, the laser has " + std::to_string(spec.laser.beams));
+          "--net: the network reads " + std::to_string(nets.beams()) + " beams, the laser has " +
+              std::to_string(spec.laser.beams));
   // Measurement noise from held-out poses (median error, floored).
   const Dataset test = CollectTestPoses(spec, 100, 0.1, DeriveSeed(a.seed, 3));
   const PoseErrors e = EvaluateNets(nets, test);
@@ -167,9 +168,8 @@ void RunLocalize(const LocalizeArgs& a, bool replay) {
     nets = LoadOrTrainNet(a, spec, out, &sxy, &sth);
     source = std::make_unique<ResponsibleNetsSource>(*nets, sxy, sth);
   }
-  std::unique_ptr<Localizer> loc =
-      MakeMethod(a.method, spec.world.grid, spec.laser, opts, a.seed, source.get(), nullptr,
-                 nets ? nets->ByteSize() : 0);
+  std::unique_ptr<Localizer> loc = MakeMethod(a.method, spec.world.grid, spec.laser, opts, a.seed,
+                                              source.get(), nullptr, nets ? nets->ByteSize() : 0);
   const std::optional<Pose2D> start = records.front().truth;
   if (a.scenario == "global") {
     loc->ResetGlobal();
@@ -202,9 +202,8 @@ void RunLocalize(const LocalizeArgs& a, bool replay) {
   io::WriteJsonFile(out / "metrics.json", m);
 
   io::RenderOptions ro;
-  ro.scale = std::clamp(800 / std::max(1, std::max(spec.world.grid.width(),
-                                                   spec.world.grid.height())),
-                        1, 8);
+  ro.scale = std::clamp(
+      800 / std::max(1, std::max(spec.world.grid.width(), spec.world.grid.height())), 1, 8);
   ro.line_width = 2;
   io::Polyline truth_line{{}, io::kTruthColor, "truth"};
   io::Polyline odo_line{{}, io::kOdometryColor, "odometry"};
@@ -226,12 +225,13 @@ void RunLocalize(const LocalizeArgs& a, bool replay) {
   ro.trajectories = {truth_line, odo_line, est_line};
   io::WritePng((out / "map.png").string(), io::RenderWorld(spec.world, ro));
 
-  std::printf("%s %s on %s: %zu scans, position error median %.3f m p95 %.3f m, heading "
-              "median %.2f deg, localized at scan %s, %.1f us per update\n",
-              a.method.c_str(), a.scenario.c_str(), a.input.c_str(), records.size(),
-              score.position.median, score.position.p95, score.heading.median,
-              score.time_to_localize ? std::to_string(*score.time_to_localize).c_str() : "never",
-              score.update_us_median);
+  std::printf(
+      "%s %s on %s: %zu scans, position error median %.3f m p95 %.3f m, heading "
+      "median %.2f deg, localized at scan %s, %.1f us per update\n",
+      a.method.c_str(), a.scenario.c_str(), a.input.c_str(), records.size(), score.position.median,
+      score.position.p95, score.heading.median,
+      score.time_to_localize ? std::to_string(*score.time_to_localize).c_str() : "never",
+      score.update_us_median);
   std::printf("wrote %s, %s, %s\n", (out / "trajectory.csv").c_str(),
               (out / "metrics.json").c_str(), (out / "map.png").c_str());
 }
@@ -257,7 +257,8 @@ void RegisterLocalizeCommands(CLI::App& app) {
   CLI::App* loc = app.add_subcommand(
       "localize", "run a localizer on a simulated run in WORLD or on a CARMEN log");
   loc->add_option("input", args->input, "world (name or file) or CARMEN log")->required();
-  loc->add_option("--world,--map", args->world, "the world of a log (name, world file or map YAML)");
+  loc->add_option("--world,--map", args->world,
+                  "the world of a log (name, world file or map YAML)");
   loc->add_option("--path", args->path, "simulated path: loop|lawnmower|spiral|line|rotate")
       ->capture_default_str();
   loc->add_option("--duration", args->duration, "simulated run length (s)")
@@ -271,8 +272,9 @@ void RegisterLocalizeCommands(CLI::App& app) {
 
   auto rargs = std::make_shared<LocalizeArgs>();
   CLI::App* rep = app.add_subcommand("replay", "run a localizer on a CARMEN log");
-  rep->add_option("log", rargs->input, "CARMEN log (plain or gzip)")->required()->check(
-      CLI::ExistingFile);
+  rep->add_option("log", rargs->input, "CARMEN log (plain or gzip)")
+      ->required()
+      ->check(CLI::ExistingFile);
   rep->add_option("--world,--map", rargs->world, "the log's world (name, world file or map YAML)")
       ->required();
   AddCommon(rep, rargs.get());

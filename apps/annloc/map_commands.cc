@@ -59,17 +59,17 @@ void RunMap(const MapArgs& a) {
                "%d occupied, %d free; wrote %s, %s, %s\n",
                map.scans, map.beams, map.hits, map.grid.width(), map.grid.height(),
                map.grid.resolution(), map.grid.CountState(CellState::kOccupied),
-               map.grid.CountState(CellState::kFree), a.output.c_str(), pgm.c_str(),
-               png.c_str());
+               map.grid.CountState(CellState::kFree), a.output.c_str(), pgm.c_str(), png.c_str());
 }
 
 }  // namespace
 
 void RegisterMapCommands(CLI::App& app) {
   auto args = std::make_shared<MapArgs>();
-  CLI::App* c = app.add_subcommand(
-      "map", "Build an occupancy grid from a CARMEN log's scans at known poses "
-             "(log-odds, Thrun et al. ch. 9); writes OUT.yaml + OUT.pgm + OUT.png");
+  CLI::App* c =
+      app.add_subcommand("map",
+                         "Build an occupancy grid from a CARMEN log's scans at known poses "
+                         "(log-odds, Thrun et al. ch. 9); writes OUT.yaml + OUT.pgm + OUT.png");
   c->add_option("log", args->log, "CARMEN log (plain or .gz)")->required();
   c->add_option("-o,--output", args->output, "Output map_server YAML (OUT.yaml)")->required();
   c->add_option("--resolution", args->resolution, "Cell size (m), [0.005, 2]")

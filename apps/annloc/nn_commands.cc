@@ -25,8 +25,7 @@ namespace {
 namespace fs = std::filesystem;
 
 struct TrainArgs {
-  std::string data, output, layers, hidden = "SIGMOID_STEPWISE",
-                                    out_act = "SIGMOID_STEPWISE";
+  std::string data, output, layers, hidden = "SIGMOID_STEPWISE", out_act = "SIGMOID_STEPWISE";
   float steepness = 0.5f;
   std::string algorithm = "rprop";
   int epochs = 1000;
@@ -47,8 +46,8 @@ bool IsDouble(const std::string& precision) {
 
 nn::Activation ParseActivation(const std::string& name, const char* option) {
   auto a = nn::ActivationFromName(name);
-  Require(a.has_value(), std::string(option) + ": unknown activation '" + name +
-                             "' (one of " + nn::ActivationNameList() + ")");
+  Require(a.has_value(), std::string(option) + ": unknown activation '" + name + "' (one of " +
+                             nn::ActivationNameList() + ")");
   return *a;
 }
 
@@ -67,8 +66,7 @@ std::vector<int> ParseLayers(const std::string& s) {
   return out;
 }
 
-void WriteCurve(const fs::path& net_path,
-                const std::vector<nn::EpochStats>& curve) {
+void WriteCurve(const fs::path& net_path, const std::vector<nn::EpochStats>& curve) {
   io::Figure f;
   f.title = "training error";
   f.x_label = "epoch";
@@ -89,8 +87,7 @@ void WriteCurve(const fs::path& net_path,
   f.AddColumn("bit_fail", bits);
   f.AddColumn("test_mse_fann", test_fann);
   f.AddColumn("test_mse", test);
-  f.series.push_back(
-      {"epoch", "mse", "training MSE", io::SeriesStyle::kLines, "", {}});
+  f.series.push_back({"epoch", "mse", "training MSE", io::SeriesStyle::kLines, "", {}});
   f.series.push_back({"epoch",
                       "mse_fann",
                       "training MSE (FANN, halved symmetric)",
@@ -98,15 +95,13 @@ void WriteCurve(const fs::path& net_path,
                       "",
                       {}});
   if (!curve.empty() && !std::isnan(curve.front().test_mse)) {
-    f.series.push_back(
-        {"epoch", "test_mse", "test MSE", io::SeriesStyle::kLines, "", {}});
+    f.series.push_back({"epoch", "test_mse", "test MSE", io::SeriesStyle::kLines, "", {}});
   }
   fs::path png = net_path;
   png.replace_extension(".png");
   const io::FigureFiles files = io::WriteFigure(f, png);
   if (!files.rendered) {
-    std::fprintf(stderr, "annloc: warning: no PNG of the MSE curve: %s\n",
-                 files.message.c_str());
+    std::fprintf(stderr, "annloc: warning: no PNG of the MSE curve: %s\n", files.message.c_str());
   }
 }
 
@@ -116,28 +111,24 @@ void RunTrain(const TrainArgs& a) {
   using Data = nn::BasicTrainData<T>;
   const Data data = io::ReadFannData<T>(a.data);
   std::unique_ptr<Data> test;
-  if (!a.test_data.empty())
-    test = std::make_unique<Data>(io::ReadFannData<T>(a.test_data));
+  if (!a.test_data.empty()) test = std::make_unique<Data>(io::ReadFannData<T>(a.test_data));
   Rng rng(a.seed);
   nn::BasicNetwork<T> net;
   if (!a.init.empty()) {
     net = io::ReadFannNet<T>(a.init);
   } else {
     nn::NetworkOptions o;
-    o.layers = a.layers.empty()
-                   ? std::vector<int>{data.num_inputs, 30, data.num_outputs}
-                   : ParseLayers(a.layers);
+    o.layers = a.layers.empty() ? std::vector<int>{data.num_inputs, 30, data.num_outputs}
+                                : ParseLayers(a.layers);
     o.hidden_activation = ParseActivation(a.hidden, "--hidden-activation");
     o.output_activation = ParseActivation(a.out_act, "--output-activation");
     o.hidden_steepness = o.output_steepness = a.steepness;
     net = nn::BasicNetwork<T>::Create(o, rng);
   }
-  Require(net.num_inputs() == data.num_inputs &&
-              net.num_outputs() == data.num_outputs,
-          a.data + ": data has " + std::to_string(data.num_inputs) +
-              " inputs and " + std::to_string(data.num_outputs) +
-              " outputs, the network " + std::to_string(net.num_inputs()) +
-              " and " + std::to_string(net.num_outputs()));
+  Require(net.num_inputs() == data.num_inputs && net.num_outputs() == data.num_outputs,
+          a.data + ": data has " + std::to_string(data.num_inputs) + " inputs and " +
+              std::to_string(data.num_outputs) + " outputs, the network " +
+              std::to_string(net.num_inputs()) + " and " + std::to_string(net.num_outputs()));
   const fs::path out(a.output);
   if (a.epochs == 0 && a.resume.empty() && !a.save_state) {
     // Nothing to train: save the network as it is (a FANN-written --init net
@@ -146,40 +137,35 @@ void RunTrain(const TrainArgs& a) {
     return;
   }
   nn::TrainerOptions t =
-      a.init.empty() ? nn::TrainerOptions{}
-                     : nn::TrainerOptions::FromFannParams(net.fann_params());
+      a.init.empty() ? nn::TrainerOptions{} : nn::TrainerOptions::FromFannParams(net.fann_params());
   const auto alg = nn::AlgorithmFromName(a.algorithm);
-  Require(alg.has_value(),
-          "--algorithm: unknown '" + a.algorithm +
-              "' (rprop, irprop-, irprop+, quickprop, sarprop, batch, "
-              "incremental, adam)");
+  Require(alg.has_value(), "--algorithm: unknown '" + a.algorithm +
+                               "' (rprop, irprop-, irprop+, quickprop, sarprop, batch, "
+                               "incremental, adam)");
   t.algorithm = *alg;
   t.max_epochs = a.epochs;
   t.desired_error = a.desired_error;
   t.seed = a.seed;
   t.threads = a.threads;
-  std::fprintf(stderr,
-               "annloc nn train: seed %llu, %s, %d epochs, %s precision\n",
-               static_cast<unsigned long long>(a.seed), a.algorithm.c_str(),
-               a.epochs, a.precision.c_str());
+  std::fprintf(stderr, "annloc nn train: seed %llu, %s, %d epochs, %s precision\n",
+               static_cast<unsigned long long>(a.seed), a.algorithm.c_str(), a.epochs,
+               a.precision.c_str());
   nn::BasicTrainer<T> trainer(std::move(net), t);
   if (!a.resume.empty()) trainer.LoadState(io::ReadFile(a.resume));
   Progress progress("train", a.epochs);
   const int start_epoch = trainer.epoch();
   char extra[128];
-  const nn::BasicTrainResult<T> r =
-      trainer.Train(data, test.get(), [&](const nn::EpochStats& s) {
-        if (progress.enabled()) {
-          if (test) {
-            std::snprintf(extra, sizeof extra, "MSE %.6g test %.6g", s.mse,
-                          s.test_mse);
-          } else {
-            std::snprintf(extra, sizeof extra, "MSE %.6g", s.mse);
-          }
-          progress.Update(s.epoch - start_epoch, extra);
-        }
-        return true;
-      });
+  const nn::BasicTrainResult<T> r = trainer.Train(data, test.get(), [&](const nn::EpochStats& s) {
+    if (progress.enabled()) {
+      if (test) {
+        std::snprintf(extra, sizeof extra, "MSE %.6g test %.6g", s.mse, s.test_mse);
+      } else {
+        std::snprintf(extra, sizeof extra, "MSE %.6g", s.mse);
+      }
+      progress.Update(s.epoch - start_epoch, extra);
+    }
+    return true;
+  });
   progress.Finish();
   io::WriteFannNet(out, trainer.network());
   if (a.save_state) {
@@ -190,25 +176,23 @@ void RunTrain(const TrainArgs& a) {
   if (!r.curve.empty()) {
     WriteCurve(out, r.curve);
     const auto& last = r.curve.back();
-    std::printf("epochs %d  MSE %.9g  MSE(FANN) %.9g  bit_fail %ld%s\n",
-                last.epoch, last.mse, last.mse_fann, last.bit_fail,
+    std::printf("epochs %d  MSE %.9g  MSE(FANN) %.9g  bit_fail %ld%s\n", last.epoch, last.mse,
+                last.mse_fann, last.bit_fail,
                 r.reached_desired_error ? "  (desired error reached)" : "");
     if (test)
-      std::printf("best test epoch %d  test MSE(FANN) %.9g\n", r.best_epoch,
-                  r.best_mse_fann);
+      std::printf("best test epoch %d  test MSE(FANN) %.9g\n", r.best_epoch, r.best_mse_fann);
   }
 }
 
 template <typename T>
-void RunTest(const std::string& net_path, const std::string& data_path,
-             bool json) {
+void RunTest(const std::string& net_path, const std::string& data_path, bool json) {
   const nn::BasicNetwork<T> net = io::ReadFannNet<T>(net_path);
   const nn::BasicTrainData<T> d = io::ReadFannData<T>(data_path);
-  const nn::TestResult r = nn::Evaluate(
-      net, d, static_cast<float>(net.fann_params().bit_fail_limit));
+  const nn::TestResult r =
+      nn::Evaluate(net, d, static_cast<float>(net.fann_params().bit_fail_limit));
   if (json) {
-    std::printf("{\"mse_fann\": %.9g, \"mse\": %.9g, \"bit_fail\": %ld}\n",
-                r.mse_fann, r.mse, r.bit_fail);
+    std::printf("{\"mse_fann\": %.9g, \"mse\": %.9g, \"bit_fail\": %ld}\n", r.mse_fann, r.mse,
+                r.bit_fail);
   } else {
     std::printf(
         "MSE (FANN, symmetric outputs halved): %.9g\nMSE (conventional): %.9g\n"
@@ -218,13 +202,12 @@ void RunTest(const std::string& net_path, const std::string& data_path,
 }
 
 template <typename T>
-void RunRun(const std::string& net_path, const std::string& data_path,
-            const std::string& out) {
+void RunRun(const std::string& net_path, const std::string& data_path, const std::string& out) {
   const nn::BasicNetwork<T> net = io::ReadFannNet<T>(net_path);
   const nn::BasicTrainData<T> d = io::ReadFannData<T>(data_path);
-  Require(d.num_inputs == net.num_inputs(),
-          data_path + ": " + std::to_string(d.num_inputs) +
-              " inputs, network expects " + std::to_string(net.num_inputs()));
+  Require(d.num_inputs == net.num_inputs(), data_path + ": " + std::to_string(d.num_inputs) +
+                                                " inputs, network expects " +
+                                                std::to_string(net.num_inputs()));
   io::AtomicFile f(out);
   std::vector<T> y(net.num_outputs());
   char buf[40];
@@ -233,8 +216,7 @@ void RunRun(const std::string& net_path, const std::string& data_path,
   for (size_t i = 0; i < d.size(); ++i) {
     net.RunScaled(d.input(i), y);
     for (size_t k = 0; k < y.size(); ++k) {
-      std::snprintf(buf, sizeof buf, "%s%.*g", k ? " " : "", digits,
-                    static_cast<double>(y[k]));
+      std::snprintf(buf, sizeof buf, "%s%.*g", k ? " " : "", digits, static_cast<double>(y[k]));
       f.stream() << buf;
     }
     f.stream() << '\n';
@@ -245,44 +227,29 @@ void RunRun(const std::string& net_path, const std::string& data_path,
 }  // namespace
 
 void RegisterNnCommands(CLI::App& app) {
-  CLI::App* nn =
-      app.add_subcommand("nn", "train, test and run FANN-compatible networks");
+  CLI::App* nn = app.add_subcommand("nn", "train, test and run FANN-compatible networks");
   nn->require_subcommand(1);
 
   auto args = std::make_shared<TrainArgs>();
-  CLI::App* train =
-      nn->add_subcommand("train", "train a network on a FANN .data file");
-  train->add_option("data", args->data, "training data (FANN .data)")
-      ->required();
-  train->add_option("-o,--output", args->output, "network to write (FANN .net)")
-      ->required();
-  train->add_option("--layers", args->layers,
-                    "sizes, e.g. 360,30,3 (default inputs,30,outputs)");
-  train->add_option("--hidden-activation", args->hidden,
-                    "FANN activation name");
-  train->add_option("--output-activation", args->out_act,
-                    "FANN activation name");
-  train->add_option("--steepness", args->steepness,
-                    "hidden and output steepness");
-  train->add_option(
-      "--algorithm", args->algorithm,
-      "rprop|irprop-|irprop+|quickprop|sarprop|batch|incremental|adam");
+  CLI::App* train = nn->add_subcommand("train", "train a network on a FANN .data file");
+  train->add_option("data", args->data, "training data (FANN .data)")->required();
+  train->add_option("-o,--output", args->output, "network to write (FANN .net)")->required();
+  train->add_option("--layers", args->layers, "sizes, e.g. 360,30,3 (default inputs,30,outputs)");
+  train->add_option("--hidden-activation", args->hidden, "FANN activation name");
+  train->add_option("--output-activation", args->out_act, "FANN activation name");
+  train->add_option("--steepness", args->steepness, "hidden and output steepness");
+  train->add_option("--algorithm", args->algorithm,
+                    "rprop|irprop-|irprop+|quickprop|sarprop|batch|incremental|adam");
   train->add_option("--epochs", args->epochs, "maximum epochs (0: just save)");
-  train->add_option("--desired-error", args->desired_error,
-                    "stop at this FANN MSE");
-  train->add_option("--test-data", args->test_data,
-                    "validation data (FANN .data)");
+  train->add_option("--desired-error", args->desired_error, "stop at this FANN MSE");
+  train->add_option("--test-data", args->test_data, "validation data (FANN .data)");
   train->add_option("--seed", args->seed, "random seed");
   train->add_option("--threads", args->threads, "worker threads");
-  train->add_option("--init", args->init,
-                    "start from this network (FANN .net)");
-  train->add_option("--resume", args->resume,
-                    "trainer state saved by --save-state");
-  train->add_flag("--save-state", args->save_state,
-                  "also write NET.state for exact resume");
-  train->add_option(
-      "--precision", args->precision,
-      "float (default, like libfann) or double (like libdoublefann)");
+  train->add_option("--init", args->init, "start from this network (FANN .net)");
+  train->add_option("--resume", args->resume, "trainer state saved by --save-state");
+  train->add_flag("--save-state", args->save_state, "also write NET.state for exact resume");
+  train->add_option("--precision", args->precision,
+                    "float (default, like libfann) or double (like libdoublefann)");
   train->callback([args] {
     Require(args->epochs >= 0, "--epochs: must be >= 0");
     if (IsDouble(args->precision)) {
@@ -296,8 +263,7 @@ void RegisterNnCommands(CLI::App& app) {
   auto data_path = std::make_shared<std::string>();
   auto json = std::make_shared<bool>(false);
   auto test_precision = std::make_shared<std::string>("float");
-  CLI::App* test =
-      nn->add_subcommand("test", "error of a network on a data set");
+  CLI::App* test = nn->add_subcommand("test", "error of a network on a data set");
   test->add_option("net", *net_path, "network (FANN .net)")->required();
   test->add_option("data", *data_path, "data (FANN .data)")->required();
   test->add_flag("--json", *json, "print JSON");
@@ -314,8 +280,7 @@ void RegisterNnCommands(CLI::App& app) {
   auto run_data = std::make_shared<std::string>();
   auto run_out = std::make_shared<std::string>();
   auto run_precision = std::make_shared<std::string>("float");
-  CLI::App* run =
-      nn->add_subcommand("run", "outputs of a network, one line per sample");
+  CLI::App* run = nn->add_subcommand("run", "outputs of a network, one line per sample");
   run->add_option("net", *run_net, "network (FANN .net)")->required();
   run->add_option("data", *run_data, "inputs (FANN .data)")->required();
   run->add_option("-o,--output", *run_out, "output file")->required();
@@ -332,9 +297,7 @@ void RegisterNnCommands(CLI::App& app) {
   auto info_net = std::make_shared<std::string>();
   CLI::App* info = nn->add_subcommand("info", "describe a network");
   info->add_option("net", *info_net, "network (FANN .net)")->required();
-  info->callback([info_net] {
-    std::printf("%s", io::ReadFannNet(*info_net).Describe().c_str());
-  });
+  info->callback([info_net] { std::printf("%s", io::ReadFannNet(*info_net).Describe().c_str()); });
 }
 
 }  // namespace annloc::cli

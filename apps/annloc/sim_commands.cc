@@ -101,8 +101,8 @@ void RunCollect(const CollectArgs& a) {
         cs.rotation.points.push_back({a.points[i], a.points[i + 1]});
       }
     } else if (a.pattern == "line") {
-      Require(a.points.size() == 1 && a.points[0] >= 1 &&
-                  a.points[0] == std::floor(a.points[0]) && a.points[0] <= 1e6,
+      Require(a.points.size() == 1 && a.points[0] >= 1 && a.points[0] == std::floor(a.points[0]) &&
+                  a.points[0] <= 1e6,
               "--points: line takes one count >= 1");
       cs.line.points = static_cast<int>(a.points[0]);
     } else {
@@ -125,13 +125,12 @@ void RunCollect(const CollectArgs& a) {
     Require(a.pattern == "rooms", "--per-room applies to the rooms pattern only");
     cs.rooms.per_room = *a.per_room;
   }
-  std::fprintf(stderr, "annloc: collect: world %s, pattern %s, seed %llu\n",
-               spec.source.c_str(), a.pattern.c_str(),
-               static_cast<unsigned long long>(a.seed));
+  std::fprintf(stderr, "annloc: collect: world %s, pattern %s, seed %llu\n", spec.source.c_str(),
+               a.pattern.c_str(), static_cast<unsigned long long>(a.seed));
   const Dataset data = Collect(spec, cs, a.seed);
   io::WriteDataset(a.output, data, !a.plain);
-  std::fprintf(stderr, "annloc: wrote %s (%zu samples, %d beams)\n", a.output.c_str(),
-               data.size(), data.meta.laser.beams);
+  std::fprintf(stderr, "annloc: wrote %s (%zu samples, %d beams)\n", a.output.c_str(), data.size(),
+               data.meta.laser.beams);
   if (!a.fann.empty()) {
     io::FannExportOptions fo;
     fo.target = io::ParseFannTarget(a.target.empty() ? DefaultTarget(a.pattern) : a.target);
@@ -146,9 +145,8 @@ void RunDrive(const DriveArgs& a) {
   SimulatorOptions so;
   so.laser_noise = a.laser.noise == "on";
   so.steer_by_odometry = a.steer_by_odometry;
-  std::fprintf(stderr, "annloc: drive: world %s, path %s, %.1f s, seed %llu\n",
-               spec.source.c_str(), a.path.c_str(), a.duration,
-               static_cast<unsigned long long>(a.seed));
+  std::fprintf(stderr, "annloc: drive: world %s, path %s, %.1f s, seed %llu\n", spec.source.c_str(),
+               a.path.c_str(), a.duration, static_cast<unsigned long long>(a.seed));
   const SimRun run = Drive(spec, a.path, a.duration, a.seed, {}, so);
   io::WriteCarmenLog(a.output, run);
   const RunStep& last = run.steps.back();
@@ -184,7 +182,8 @@ void RegisterSimCommands(CLI::App& app) {
       ->check(CLI::Range(1, 100000000));
   c->add_option("--per-room", collect->per_room, "rooms: points per room")
       ->check(CLI::Range(1, 100000000));
-  c->add_option("--margin", collect->margin, "Extra clearance from walls beyond the robot radius (m)")
+  c->add_option("--margin", collect->margin,
+                "Extra clearance from walls beyond the robot radius (m)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   AddLaserOptions(c, &collect->laser);
@@ -208,7 +207,8 @@ void RegisterSimCommands(CLI::App& app) {
   d->add_option("--path", drive->path, "Path laid out over the world's free space")
       ->check(CLI::IsMember(PathNames()))
       ->required();
-  d->add_option("--duration", drive->duration, "Simulated time (s); the run also ends when the path is done")
+  d->add_option("--duration", drive->duration,
+                "Simulated time (s); the run also ends when the path is done")
       ->check(CLI::Range(0.1, 1e7))
       ->capture_default_str();
   d->add_option("--seed", drive->seed, "Random seed (odometry and laser noise)")

@@ -51,8 +51,8 @@ void RunWorldList() {
     const Eigen::Vector2d size = g.size_m();
     char dims[32];
     std::snprintf(dims, sizeof(dims), "%.1f x %.1f", size.x(), size.y());
-    std::printf("%-14s %-13s %-6.3g %5zu %5zu  %d beams over %.0f deg, %g m\n", name.c_str(),
-                dims, g.resolution(), spec.world.items.size(), spec.world.RoomNames().size(),
+    std::printf("%-14s %-13s %-6.3g %5zu %5zu  %d beams over %.0f deg, %g m\n", name.c_str(), dims,
+                g.resolution(), spec.world.items.size(), spec.world.RoomNames().size(),
                 spec.laser.beams, RadToDeg(spec.laser.fov), spec.laser.max_range);
   }
 }
@@ -84,8 +84,8 @@ void RunWorldRender(const RenderArgs& a) {
                                       .c_str());
     }
     if (log.skipped_lines > 0) {
-      std::fprintf(stderr, "annloc: %s: skipped %d malformed lines (first: %s)\n",
-                   a.log.c_str(), log.skipped_lines, log.first_error.c_str());
+      std::fprintf(stderr, "annloc: %s: skipped %d malformed lines (first: %s)\n", a.log.c_str(),
+                   log.skipped_lines, log.first_error.c_str());
     }
   }
   const io::RgbImage img = io::RenderWorld(spec.world, o);
@@ -101,12 +101,12 @@ void CheckPose(const WorldSpec& spec, const Pose2D& pose) {
   const CellIndex c = g.WorldToCell(pose.translation());
   char where[96];
   std::snprintf(where, sizeof(where), "--pose: (%g, %g)", pose.x, pose.y);
-  Require(g.Contains(c), std::string(where) + " is outside the map of world '" +
-                             spec.world.name + "'");
-  Require(g.IsFree(c), std::string(where) + " is not in free space (" +
-                           (g.state(c) == CellState::kOccupied ? "inside a wall or item"
-                                                               : "unknown cell") +
-                           ")");
+  Require(g.Contains(c),
+          std::string(where) + " is outside the map of world '" + spec.world.name + "'");
+  Require(g.IsFree(c),
+          std::string(where) + " is not in free space (" +
+              (g.state(c) == CellState::kOccupied ? "inside a wall or item" : "unknown cell") +
+              ")");
 }
 
 void RunScan(const ScanArgs& a) {
@@ -139,8 +139,8 @@ void RunScan(const ScanArgs& a) {
     return;
   }
   std::printf("# world %s, pose %g %g %g, %zu beams, max range %g m, noise %s, seed %llu\n",
-              spec.world.name.c_str(), pose.x, pose.y, pose.theta, scan.size(),
-              scan.max_range, a.noise.c_str(), static_cast<unsigned long long>(a.seed));
+              spec.world.name.c_str(), pose.x, pose.y, pose.theta, scan.size(), scan.max_range,
+              a.noise.c_str(), static_cast<unsigned long long>(a.seed));
   std::printf("%6s %12s %10s\n", "beam", "angle_deg", "range_m");
   for (size_t i = 0; i < scan.size(); ++i) {
     std::printf("%6zu %12.3f %10.4f%s\n", i, RadToDeg(scan.BeamAngle(i)), scan.ranges[i],
@@ -157,9 +157,10 @@ void RegisterWorldCommands(CLI::App& app) {
   world->add_subcommand("list", "List the built-in worlds")->callback([] { RunWorldList(); });
 
   auto render = std::make_shared<RenderArgs>();
-  CLI::App* r = world->add_subcommand(
-      "render", "Draw a world to a PNG: free white, walls black, unknown grey, items "
-                "tinted, rooms coloured and labelled");
+  CLI::App* r =
+      world->add_subcommand("render",
+                            "Draw a world to a PNG: free white, walls black, unknown grey, items "
+                            "tinted, rooms coloured and labelled");
   r->add_option("world", render->world, "Built-in world name, world .yaml or map_server .yaml")
       ->required();
   r->add_option("-o,--output", render->output, "Output PNG file")->required();
@@ -189,8 +190,7 @@ void RegisterWorldCommands(CLI::App& app) {
   s->add_option("--laser", scan->laser, "Laser preset replacing the world's laser: 360|sick|hokuyo")
       ->check(CLI::IsMember(LaserPresetNames()));
   s->add_option("--beams", scan->beams, "Number of beams")->check(CLI::Range(1, 100000));
-  s->add_option("--max-range", scan->max_range, "Maximum range (m)")
-      ->check(CLI::PositiveNumber);
+  s->add_option("--max-range", scan->max_range, "Maximum range (m)")->check(CLI::PositiveNumber);
   s->add_option("--seed", scan->seed, "Seed of the noise generator")->capture_default_str();
   s->add_flag("--json", scan->json,
               "Print {\"pose\":[x,y,theta],\"angles\":[...],\"ranges\":[...]} "

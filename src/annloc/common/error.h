@@ -12,8 +12,7 @@ namespace annloc {
 // The CLI turns it into "annloc: error: <message>" and exit status 2.
 class InputError : public std::runtime_error {
  public:
-  explicit InputError(const std::string& message)
-      : std::runtime_error(message) {}
+  explicit InputError(const std::string& message) : std::runtime_error(message) {}
 };
 
 // Throws InputError(message) unless 'condition' holds.

@@ -27,9 +27,8 @@ void Progress::Update(long done, const std::string& extra) {
   const double rate = elapsed > 0 ? done / elapsed : 0.0;
   const double eta = rate > 0 ? (total_ - done) / rate : 0.0;
   const int eta_s = static_cast<int>(eta + 0.5);
-  std::fprintf(stream_, "\r\033[K%s  %ld/%ld  %5.1f%%  %s  %.1f/s  ETA %d:%02d",
-               label_.c_str(), done, total_,
-               total_ > 0 ? 100.0 * done / total_ : 100.0, extra.c_str(), rate,
+  std::fprintf(stream_, "\r\033[K%s  %ld/%ld  %5.1f%%  %s  %.1f/s  ETA %d:%02d", label_.c_str(),
+               done, total_, total_ > 0 ? 100.0 * done / total_ : 100.0, extra.c_str(), rate,
                eta_s / 60, eta_s % 60);
   std::fflush(stream_);
   drawn_ = true;

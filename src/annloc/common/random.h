@@ -24,13 +24,9 @@ inline uint64_t DeriveSeed(uint64_t seed, uint64_t index) {
 // bit-for-bit across implementations, these are.
 //
 // Uniform double in [0, 1) from the top 53 bits.
-inline double UniformUnit(Rng& rng) {
-  return static_cast<double>(rng() >> 11) * 0x1.0p-53;
-}
+inline double UniformUnit(Rng& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
 // Uniform double in [lo, hi).
-inline double Uniform(Rng& rng, double lo, double hi) {
-  return lo + (hi - lo) * UniformUnit(rng);
-}
+inline double Uniform(Rng& rng, double lo, double hi) { return lo + (hi - lo) * UniformUnit(rng); }
 // Uniform integer in [0, n), n > 0 (Lemire's nearly-divisionless method).
 uint64_t UniformIndex(Rng& rng, uint64_t n);
 // Standard normal deviate (Marsaglia polar method, one value per call).

@@ -11,11 +11,11 @@ namespace annloc {
 // void RegisterRotation();   // e.g. defined in rotation.cc
 void RegisterRotationExperiment();  // rotation_experiment.cc
 void RegisterLineExperiment();      // line_experiment.cc
-void RegisterSelection();  // selection_experiment.cc
-void RegisterGrid();       // grid_experiment.cc: grid, adapt, kidnap
-void RegisterLandmarks();  // landmarks_experiment.cc: landmarks, spiral, pathfinding
-void RegisterCompare();    // compare_experiment.cc
-void RegisterRealExperiment();  // real_experiment.cc
+void RegisterSelection();           // selection_experiment.cc
+void RegisterGrid();                // grid_experiment.cc: grid, adapt, kidnap
+void RegisterLandmarks();           // landmarks_experiment.cc: landmarks, spiral, pathfinding
+void RegisterCompare();             // compare_experiment.cc
+void RegisterRealExperiment();      // real_experiment.cc
 
 void RegisterAllExperiments() {
   static std::once_flag once;

@@ -18,7 +18,8 @@ std::string Position(const std::string& source, const YAML::Mark& mark) {
 // A deep copy without source positions (for values that came from --set).
 YAML::Node WithoutMarks(const YAML::Node& n) {
   switch (n.Type()) {
-    case YAML::NodeType::Scalar: return YAML::Node(n.Scalar());
+    case YAML::NodeType::Scalar:
+      return YAML::Node(n.Scalar());
     case YAML::NodeType::Sequence: {
       YAML::Node out(YAML::NodeType::Sequence);
       for (const auto& e : n) out.push_back(WithoutMarks(e));
@@ -29,7 +30,8 @@ YAML::Node WithoutMarks(const YAML::Node& n) {
       for (const auto& kv : n) out[kv.first.Scalar()] = WithoutMarks(kv.second);
       return out;
     }
-    default: return YAML::Node();
+    default:
+      return YAML::Node();
   }
 }
 
@@ -90,15 +92,14 @@ void ConfigReader::BadType(const std::string& key, const std::string& type) cons
   throw InputError(message);
 }
 
-std::string ConfigReader::GetChoice(const std::string& key,
-                                    const std::string& default_value,
+std::string ConfigReader::GetChoice(const std::string& key, const std::string& default_value,
                                     const std::vector<std::string>& choices) {
   const std::string v = Get<std::string>(key, default_value);
   if (std::find(choices.begin(), choices.end(), v) == choices.end()) {
     std::string list;
     for (const auto& c : choices) list += (list.empty() ? "" : ", ") + c;
-    throw InputError(Where(key) + "key '" + KeyName(key) + "' must be one of " + list +
-                     ", got '" + v + "'");
+    throw InputError(Where(key) + "key '" + KeyName(key) + "' must be one of " + list + ", got '" +
+                     v + "'");
   }
   return v;
 }
@@ -131,8 +132,8 @@ void ConfigReader::Finish() const {
       }
       std::string message = Position(source_, kv.first.Mark());
       message += "unknown key '" + KeyName(key) + "'";
-      message += known.empty() ? std::string(" (this config takes no keys)")
-                               : " (known: " + known + ")";
+      message +=
+          known.empty() ? std::string(" (this config takes no keys)") : " (known: " + known + ")";
       throw InputError(message);
     }
   }

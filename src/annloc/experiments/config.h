@@ -108,14 +108,30 @@ YAML::Node LoadConfigFile(const std::string& path);
 namespace config_internal {
 template <typename T>
 struct TypeName;
-template <> struct TypeName<bool> { static constexpr const char* kName = "a boolean"; };
-template <> struct TypeName<int> { static constexpr const char* kName = "an integer"; };
-template <> struct TypeName<int64_t> { static constexpr const char* kName = "an integer"; };
-template <> struct TypeName<uint64_t> {
+template <>
+struct TypeName<bool> {
+  static constexpr const char* kName = "a boolean";
+};
+template <>
+struct TypeName<int> {
+  static constexpr const char* kName = "an integer";
+};
+template <>
+struct TypeName<int64_t> {
+  static constexpr const char* kName = "an integer";
+};
+template <>
+struct TypeName<uint64_t> {
   static constexpr const char* kName = "a non-negative integer";
 };
-template <> struct TypeName<double> { static constexpr const char* kName = "a number"; };
-template <> struct TypeName<std::string> { static constexpr const char* kName = "a string"; };
+template <>
+struct TypeName<double> {
+  static constexpr const char* kName = "a number";
+};
+template <>
+struct TypeName<std::string> {
+  static constexpr const char* kName = "a string";
+};
 template <typename T>
 struct TypeName<std::vector<T>> {
   // "a number" -> "a list of numbers".
@@ -181,8 +197,7 @@ T ConfigReader::Get(const std::string& key, const T& default_value) {
 }
 
 template <typename T>
-T ConfigReader::Get(const std::string& key, const T& default_value, const T& min,
-                    const T& max) {
+T ConfigReader::Get(const std::string& key, const T& default_value, const T& min, const T& max) {
   static_assert(std::is_arithmetic_v<T>, "ranges are for numbers");
   const T value = Get<T>(key, default_value);
   if (!(value >= min && value <= max)) {
@@ -190,8 +205,8 @@ T ConfigReader::Get(const std::string& key, const T& default_value, const T& min
     lo << min;
     hi << max;
     v << value;
-    throw InputError(Where(key) + "key '" + KeyName(key) + "' must be in [" + lo.c_str() +
-                     ", " + hi.c_str() + "], got " + v.c_str());
+    throw InputError(Where(key) + "key '" + KeyName(key) + "' must be in [" + lo.c_str() + ", " +
+                     hi.c_str() + "], got " + v.c_str());
   }
   return value;
 }

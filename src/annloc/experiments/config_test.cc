@@ -26,8 +26,9 @@ std::string ErrorOf(F&& f) {
 }
 
 TEST(ConfigReaderTest, ReadsValuesAndDefaults) {
-  const YAML::Node n = YAML::Load("epochs: 50\nrate: 0.25\nname: tanh\nquick: yes\n"
-                                  "hidden: [20, 10]\n");
+  const YAML::Node n = YAML::Load(
+      "epochs: 50\nrate: 0.25\nname: tanh\nquick: yes\n"
+      "hidden: [20, 10]\n");
   ConfigReader r(n, "rot.yaml");
   EXPECT_EQ(r.Get("epochs", 200), 50);
   EXPECT_DOUBLE_EQ(r.Get("rate", 0.7), 0.25);
@@ -64,13 +65,13 @@ TEST(ConfigReaderTest, UnknownKeyInSectionIsDotted) {
   ConfigReader& net = r.Section("network");
   EXPECT_EQ(net.Get("hidden", 1), 3);
   net.Get("activation", "sigmoid");
-  EXPECT_THAT(ErrorOf([&] { r.Finish(); }),
-              HasSubstr("c.yaml:3: unknown key 'network.activaton'"));
+  EXPECT_THAT(ErrorOf([&] { r.Finish(); }), HasSubstr("c.yaml:3: unknown key 'network.activaton'"));
 }
 
 TEST(ConfigReaderTest, WrongTypeNamesKeyLineAndValue) {
-  const YAML::Node n = YAML::Load("a: 1\nepochs: many\nrate: [1, 2]\nlist: 3\nflag: maybe\n"
-                                  "n: 2.5\nu: -1\n");
+  const YAML::Node n = YAML::Load(
+      "a: 1\nepochs: many\nrate: [1, 2]\nlist: 3\nflag: maybe\n"
+      "n: 2.5\nu: -1\n");
   ConfigReader r(n, "x.yaml");
   EXPECT_EQ(ErrorOf([&] { r.Get("epochs", 1); }),
             "x.yaml:2: key 'epochs' must be an integer, got 'many'");
@@ -81,8 +82,7 @@ TEST(ConfigReaderTest, WrongTypeNamesKeyLineAndValue) {
   EXPECT_THAT(ErrorOf([&] { r.Get("flag", true); }), HasSubstr("must be a boolean"));
   EXPECT_THAT(ErrorOf([&] { r.Get("n", 1); }), HasSubstr("x.yaml:6: key 'n'"));
   EXPECT_THAT(ErrorOf([&] { r.Get<uint64_t>("u", 1); }), HasSubstr("x.yaml:7: key 'u'"));
-  EXPECT_THAT(ErrorOf([&] { r.Get<std::string>("rate", "x"); }),
-              HasSubstr("must be a string"));
+  EXPECT_THAT(ErrorOf([&] { r.Get<std::string>("rate", "x"); }), HasSubstr("must be a string"));
 }
 
 TEST(ConfigReaderTest, RangesAndChoices) {
@@ -90,7 +90,9 @@ TEST(ConfigReaderTest, RangesAndChoices) {
   ConfigReader r(n, "x.yaml");
   EXPECT_EQ(ErrorOf([&] { r.Get("epochs", 10, 1, 1000); }),
             "x.yaml:1: key 'epochs' must be in [1, 1000], got 0");
-  EXPECT_EQ(ErrorOf([&] { r.GetChoice("method", "rprop", {"rprop", "batch"}); }),
+  EXPECT_EQ(ErrorOf([&] {
+              r.GetChoice("method", "rprop", {"rprop", "batch"});
+            }),
             "x.yaml:2: key 'method' must be one of rprop, batch, got 'qprop'");
   EXPECT_EQ(r.Get("other", 5, 1, 10), 5);
 }
@@ -137,8 +139,7 @@ TEST(ApplyOverrideTest, SetsScalarsListsAndNestedKeys) {
   ApplyOverride(c, "name=a=b");
   ConfigReader r(c, "config");
   EXPECT_EQ(r.Get("epochs", 1), 20);
-  EXPECT_EQ(r.Section("network").Get("hidden", std::vector<int>{}),
-            (std::vector<int>{8, 4}));
+  EXPECT_EQ(r.Section("network").Get("hidden", std::vector<int>{}), (std::vector<int>{8, 4}));
   EXPECT_EQ(r.Section("network").Get("activation", "x"), "tanh");
   EXPECT_EQ(r.Get("name", ""), "a=b");
   r.Finish();

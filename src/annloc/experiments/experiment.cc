@@ -87,10 +87,14 @@ fs::path Absolute(const fs::path& p, const fs::path& base) {
 
 std::string ComparisonText(Comparison c) {
   switch (c) {
-    case Comparison::kLess: return "<";
-    case Comparison::kLessEqual: return "<=";
-    case Comparison::kGreater: return ">";
-    case Comparison::kGreaterEqual: return ">=";
+    case Comparison::kLess:
+      return "<";
+    case Comparison::kLessEqual:
+      return "<=";
+    case Comparison::kGreater:
+      return ">";
+    case Comparison::kGreaterEqual:
+      return ">=";
   }
   return "?";
 }
@@ -111,16 +115,23 @@ TargetOutcome EvaluateTarget(const Target& target, const json& metrics) {
   if (std::isnan(x)) return out;
   out.value = x;
   switch (target.comparison) {
-    case Comparison::kLess: out.met = x < target.threshold; break;
-    case Comparison::kLessEqual: out.met = x <= target.threshold; break;
-    case Comparison::kGreater: out.met = x > target.threshold; break;
-    case Comparison::kGreaterEqual: out.met = x >= target.threshold; break;
+    case Comparison::kLess:
+      out.met = x < target.threshold;
+      break;
+    case Comparison::kLessEqual:
+      out.met = x <= target.threshold;
+      break;
+    case Comparison::kGreater:
+      out.met = x > target.threshold;
+      break;
+    case Comparison::kGreaterEqual:
+      out.met = x >= target.threshold;
+      break;
   }
   return out;
 }
 
-void RegisterExperiment(const std::string& name, const std::string& description,
-                        ExperimentFn fn) {
+void RegisterExperiment(const std::string& name, const std::string& description, ExperimentFn fn) {
   if (!ValidName(name)) {
     throw std::logic_error("RegisterExperiment: invalid name '" + name + "'");
   }
@@ -137,8 +148,8 @@ void RegisterExperiment(const std::string& name, const std::string& description,
 bool UnregisterExperiment(const std::string& name) {
   std::lock_guard<std::mutex> lock(g_mutex);
   auto& r = Registry();
-  const auto it = std::find_if(r.begin(), r.end(),
-                               [&](const ExperimentInfo& e) { return e.name == name; });
+  const auto it =
+      std::find_if(r.begin(), r.end(), [&](const ExperimentInfo& e) { return e.name == name; });
   if (it == r.end()) return false;
   r.erase(it);
   return true;
@@ -192,8 +203,9 @@ void AppendRunToReport(const ExperimentRun& run, io::Report& report, int* figure
   for (const FigureRef& f : run.result.figures) {
     std::string caption = "Figure " + std::to_string((*figure_number)++) + ". " + f.caption;
     if (!f.rendered) {
-      caption += " (PNG not rendered: gnuplot unavailable or failed; the data (.csv) and "
-                 "script (.gp) are beside it.)";
+      caption +=
+          " (PNG not rendered: gnuplot unavailable or failed; the data (.csv) and "
+          "script (.gp) are beside it.)";
     }
     report.Figure(f.path, caption);
   }
@@ -208,8 +220,8 @@ void AppendRunToReport(const ExperimentRun& run, io::Report& report, int* figure
     targets.caption = "Targets of " + run.name;
     targets.header = {"metric", "value", "source"};
     for (const TargetOutcome& o : run.outcomes) {
-      targets.rows.push_back({o.target.metric, o.value ? FormatValue(*o.value) : "n/a",
-                              o.target.source});
+      targets.rows.push_back(
+          {o.target.metric, o.value ? FormatValue(*o.value) : "n/a", o.target.source});
       targets.targets.push_back(TargetText(o.target));
       targets.met.push_back(o.met);
     }
@@ -259,8 +271,7 @@ ExperimentRun RunExperiment(const std::string& name, const ExperimentContext& ct
 
   const auto start = std::chrono::steady_clock::now();
   run.result = info->fn(run.context);
-  run.wall_time_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  run.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
   const fs::path& out = run.context.out_dir;
   for (FigureRef& f : run.result.figures) f.path = Absolute(f.path, out);
@@ -280,8 +291,8 @@ ExperimentRun RunExperiment(const std::string& name, const ExperimentContext& ct
       e << cfg;
     }
     std::string text = "# Effective config of 'annloc experiment " + name +
-                       "' (every setting, defaults included).\n# Re-run: " +
-                       RerunCommand(run) + "\n";
+                       "' (every setting, defaults included).\n# Re-run: " + RerunCommand(run) +
+                       "\n";
     text += e.c_str();
     text += "\n";
     io::WriteFileAtomic(out / "config_used.yaml", text);

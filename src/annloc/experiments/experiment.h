@@ -51,13 +51,13 @@
 namespace annloc {
 
 struct ExperimentContext {
-  std::filesystem::path out_dir;  // created by RunExperiment before the call
-  uint64_t seed = 1;              // seed every Rng from this (DeriveSeed for more)
-  bool quick = false;             // smaller sizes for a smoke run (minutes, not hours)
-  std::string world;              // world name or file; empty = experiment's default
-  YAML::Node config;              // the user's config for this experiment; may be null
+  std::filesystem::path out_dir;         // created by RunExperiment before the call
+  uint64_t seed = 1;                     // seed every Rng from this (DeriveSeed for more)
+  bool quick = false;                    // smaller sizes for a smoke run (minutes, not hours)
+  std::string world;                     // world name or file; empty = experiment's default
+  YAML::Node config;                     // the user's config for this experiment; may be null
   std::string config_source = "config";  // file name for error messages
-  int threads = 1;                // worker threads the experiment may use, >= 1
+  int threads = 1;                       // worker threads the experiment may use, >= 1
 
   // A reader over 'config' (see config.h).
   ConfigReader Config() const { return ConfigReader(config, config_source); }
@@ -69,8 +69,8 @@ struct ExperimentContext {
 // the experiment's out_dir.
 struct FigureRef {
   std::filesystem::path path;
-  std::string caption;  // one or two sentences: what is shown, with units
-  bool rendered = true; // false if gnuplot was missing/failed (data + .gp exist)
+  std::string caption;   // one or two sentences: what is shown, with units
+  bool rendered = true;  // false if gnuplot was missing/failed (data + .gp exist)
 
   static FigureRef From(const io::FigureFiles& files, std::string caption) {
     return {files.png, std::move(caption), files.rendered};
@@ -126,8 +126,7 @@ struct ExperimentInfo {
 
 // Adds an experiment. Throws std::logic_error for a duplicate or invalid
 // name (a programming error). Thread-safe.
-void RegisterExperiment(const std::string& name, const std::string& description,
-                        ExperimentFn fn);
+void RegisterExperiment(const std::string& name, const std::string& description, ExperimentFn fn);
 // Removes one (for tests); returns whether it existed.
 bool UnregisterExperiment(const std::string& name);
 // All experiments in registration order.
@@ -166,12 +165,11 @@ std::string RerunCommand(const ExperimentRun& run);
 // "Figure N." using and advancing *figure_number), tables, metrics against
 // targets, notes, run settings and config. Used for the per-experiment
 // fragment and the reproduce report.
-void AppendRunToReport(const ExperimentRun& run, io::Report& report,
-                       int* figure_number, int* table_number);
+void AppendRunToReport(const ExperimentRun& run, io::Report& report, int* figure_number,
+                       int* table_number);
 
 // Flattens the numeric leaves of 'metrics' into (JSON pointer, value) rows.
-std::vector<std::pair<std::string, std::string>> FlattenMetrics(
-    const nlohmann::json& metrics);
+std::vector<std::pair<std::string, std::string>> FlattenMetrics(const nlohmann::json& metrics);
 
 }  // namespace annloc
 

@@ -1,6 +1,8 @@
 // Tests of the registry, RunExperiment and Reproduce with experiments that
 // exist only in this test binary: a least-squares line fit (real numbers,
 // a real figure and table) and one that fails.
+#include "annloc/experiments/experiment.h"
+
 #include <unistd.h>
 
 #include <cmath>
@@ -9,7 +11,6 @@
 #include "annloc/common/error.h"
 #include "annloc/common/random.h"
 #include "annloc/experiments/config.h"
-#include "annloc/experiments/experiment.h"
 #include "annloc/experiments/metrics.h"
 #include "annloc/experiments/reproduce.h"
 #include "annloc/io/atomic_file.h"
@@ -249,8 +250,8 @@ TEST_F(ExperimentTest, ReproduceRunsAllAndWritesTheReport) {
   EXPECT_EQ(s.targets_met, 1);
   EXPECT_THAT(s.runs[1].error, HasSubstr("always fails"));
   EXPECT_TRUE(fs::exists(opt.out_dir / "test_line_fit" / "metrics.json"));
-  EXPECT_EQ(io::ReadJsonFile(opt.out_dir / "test_line_fit" / "metrics.json")["metrics"]
-                           ["abs_residual"]["count"],
+  EXPECT_EQ(io::ReadJsonFile(opt.out_dir / "test_line_fit" /
+                             "metrics.json")["metrics"]["abs_residual"]["count"],
             30);
 
   const std::string md = io::ReadFile(s.report_md);

@@ -53,10 +53,8 @@ void KnownPoseMapperOptions::Validate() const {
         "'no_return_free_m' must be >= 0 m, got " + Num(no_return_free_m));
   check(log_odds_occupied > 0.0, "'log_odds_occupied' must be > 0");
   check(log_odds_free < 0.0, "'log_odds_free' must be < 0");
-  check(log_odds_min < 0.0 && log_odds_max > 0.0,
-        "'log_odds_min' must be < 0 < 'log_odds_max'");
-  check(free_thresh >= 0.0 && free_thresh < 0.5 && occupied_thresh > 0.5 &&
-            occupied_thresh <= 1.0,
+  check(log_odds_min < 0.0 && log_odds_max > 0.0, "'log_odds_min' must be < 0 < 'log_odds_max'");
+  check(free_thresh >= 0.0 && free_thresh < 0.5 && occupied_thresh > 0.5 && occupied_thresh <= 1.0,
         "thresholds need 0 <= 'free_thresh' < 0.5 < 'occupied_thresh' <= 1");
   check(std::isfinite(margin_m) && margin_m >= 0.0, "'margin_m' must be >= 0 m");
   check(max_cells >= 1, "'max_cells' must be >= 1");
@@ -160,8 +158,8 @@ KnownPoseMap BuildKnownPoseMap(const std::vector<PosedScan>& scans,
   }
   // Trinary thresholds in log-odds: p > t  <=>  l > ln(t / (1 - t)).
   const double l_occ = std::log(o.occupied_thresh / (1.0 - o.occupied_thresh));
-  const double l_free =
-      o.free_thresh > 0.0 ? std::log(o.free_thresh / (1.0 - o.free_thresh)) : -std::numeric_limits<double>::infinity();
+  const double l_free = o.free_thresh > 0.0 ? std::log(o.free_thresh / (1.0 - o.free_thresh))
+                                            : -std::numeric_limits<double>::infinity();
   for (int y = 0; y < ny; ++y) {
     for (int x = 0; x < nx; ++x) {
       const size_t k = static_cast<size_t>(y) * nx + x;
@@ -178,9 +176,8 @@ KnownPoseMap BuildKnownPoseMap(const std::vector<PosedScan>& scans,
 
 std::vector<PosedScan> PosedScansFromCarmen(const io::CarmenLog& log, const std::string& name,
                                             MapPoseSource source) {
-  const bool use_truth =
-      source == MapPoseSource::kTruePos ||
-      (source == MapPoseSource::kAuto && !log.true_poses.empty());
+  const bool use_truth = source == MapPoseSource::kTruePos ||
+                         (source == MapPoseSource::kAuto && !log.true_poses.empty());
   std::vector<PosedScan> out;
   size_t truth_i = 0;
   const io::CarmenTruePos* last_truth = nullptr;
@@ -193,8 +190,7 @@ std::vector<PosedScan> PosedScansFromCarmen(const io::CarmenLog& log, const std:
     p.mount = l.mount;
     p.scan = l.scan;
     if (use_truth) {
-      while (truth_i < log.true_poses.size() &&
-             log.true_poses[truth_i].stamp.line < l.stamp.line) {
+      while (truth_i < log.true_poses.size() && log.true_poses[truth_i].stamp.line < l.stamp.line) {
         last_truth = &log.true_poses[truth_i];
         ++truth_i;
       }

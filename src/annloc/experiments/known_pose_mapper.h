@@ -40,7 +40,7 @@ struct PosedScan {
   Pose2D robot_pose;  // map frame (m, rad)
   Pose2D mount;       // laser in the robot frame
   LaserScan scan;
-  int line = 0;       // source line (for messages), 0 if none
+  int line = 0;  // source line (for messages), 0 if none
 };
 
 struct KnownPoseMapperOptions {
@@ -77,8 +77,8 @@ struct KnownPoseMap {
   OccupancyGrid grid;           // trinary
   std::vector<float> log_odds;  // per cell, grid.Linear order
   size_t scans = 0;
-  size_t beams = 0;             // beams traversed
-  size_t hits = 0;              // beams that ended in an occupied update
+  size_t beams = 0;  // beams traversed
+  size_t hits = 0;   // beams that ended in an occupied update
 };
 
 // Builds the map (origin at the lower-left of the bounding box, yaw 0).
@@ -129,8 +129,7 @@ std::vector<Eigen::Vector2d> Trajectory(const std::vector<PosedScan>& scans);
 // drawn over it in kTruthColor; 'scale' pixels per cell, [1, 16], 0 =
 // automatic (so the longer side has at least ~800 pixels, at most 4).
 io::RgbImage RenderMapWithTrajectory(const OccupancyGrid& grid,
-                                     const std::vector<Eigen::Vector2d>& trajectory,
-                                     int scale = 0);
+                                     const std::vector<Eigen::Vector2d>& trajectory, int scale = 0);
 
 }  // namespace annloc
 

@@ -120,8 +120,8 @@ TEST(KnownPoseMapperTest, BadLogsGiveClearErrors) {
     EXPECT_THAT(e.what(), HasSubstr("short.log:1"));
   }
   // TRUEPOS requested but absent.
-  const io::CarmenLog flaser = io::ParseCarmenLog(
-      "FLASER 3 1.0 2.0 3.0 0 0 0 0 0 0 1.0 host 1.0\n", "flaser.log");
+  const io::CarmenLog flaser =
+      io::ParseCarmenLog("FLASER 3 1.0 2.0 3.0 0 0 0 0 0 0 1.0 host 1.0\n", "flaser.log");
   EXPECT_EQ(PosedScansFromCarmen(flaser, "flaser.log").size(), 1u);
   try {
     PosedScansFromCarmen(flaser, "flaser.log", MapPoseSource::kTruePos);
@@ -142,9 +142,8 @@ TEST(KnownPoseMapperTest, SimulatedLogReproducesTheWorldsWalls) {
   SimulatorOptions sim;
   sim.scan_every = 5;
   const SimRun run = Drive(spec, "loop", 60.0, /*seed=*/7, {}, sim);
-  const std::filesystem::path log =
-      std::filesystem::temp_directory_path() /
-      ("real_mapper_test_" + std::to_string(::getpid()) + ".log.gz");
+  const std::filesystem::path log = std::filesystem::temp_directory_path() /
+                                    ("real_mapper_test_" + std::to_string(::getpid()) + ".log.gz");
   io::WriteCarmenLog(log, run);
   const io::CarmenLog read = io::ReadCarmenLog(log);
   std::filesystem::remove(log);
@@ -155,8 +154,7 @@ TEST(KnownPoseMapperTest, SimulatedLogReproducesTheWorldsWalls) {
   RecordProperty("known_agreement", std::to_string(a.known_agreement));
   RecordProperty("wall_recall", std::to_string(a.wall_recall));
   std::printf("agreement %.4f over %zu cells, precision %.4f, wall recall %.4f over %zu\n",
-              a.known_agreement, a.known_cells, a.occupied_precision, a.wall_recall,
-              a.wall_cells);
+              a.known_agreement, a.known_cells, a.occupied_precision, a.wall_recall, a.wall_cells);
   EXPECT_GT(a.known_cells, 10000u);
   EXPECT_GE(a.known_agreement, 0.97);
   EXPECT_GE(a.occupied_precision, 0.90);

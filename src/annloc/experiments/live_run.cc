@@ -77,8 +77,8 @@ LiveTrace RunLive(const WorldSpec& spec, const LiveRunOptions& options,
   SimulatorOptions so;
   so.laser_noise = options.laser_noise;
   so.scan_every = options.scan_every;
-  const SimRun run = Drive(s, options.path, options.duration_s, options.seed,
-                           options.path_options, so);
+  const SimRun run =
+      Drive(s, options.path, options.duration_s, options.seed, options.path_options, so);
 
   LiveTrace trace;
   trace.world = spec.source;
@@ -95,8 +95,8 @@ LiveTrace RunLive(const WorldSpec& spec, const LiveRunOptions& options,
   for (const RunStep& st : run.steps) {
     if (st.ranges.empty()) continue;
     scan.ranges = st.ranges;
-    LiveInput in{st.time, scan, {first ? st.odom_pose : prev_odom, st.odom_pose}, st.odom_pose,
-                 first};
+    LiveInput in{
+        st.time, scan, {first ? st.odom_pose : prev_odom, st.odom_pose}, st.odom_pose, first};
     LiveRecord rec;
     rec.time = st.time;
     rec.truth = st.true_pose;
@@ -170,16 +170,20 @@ nlohmann::json LiveErrorsJson(const LiveTrace& trace) {
 }
 
 void WriteLiveCsv(const LiveTrace& trace, const std::filesystem::path& path) {
-  std::vector<std::string> header = {"time",       "truth_x",    "truth_y",
-                                     "truth_theta_deg", "odometry_x", "odometry_y",
-                                     "odometry_theta_deg"};
+  std::vector<std::string> header = {
+      "time",       "truth_x",    "truth_y",           "truth_theta_deg",
+      "odometry_x", "odometry_y", "odometry_theta_deg"};
   for (const std::string& n : trace.names) {
     for (const char* c : {"_x", "_y", "_theta_deg", "_confidence"}) header.push_back(n + c);
   }
   io::CsvWriter w(path, header);
   for (const LiveRecord& r : trace.records) {
-    std::vector<double> row = {r.time,       r.truth.x,    r.truth.y,
-                               RadToDeg(r.truth.theta), r.odometry.x, r.odometry.y,
+    std::vector<double> row = {r.time,
+                               r.truth.x,
+                               r.truth.y,
+                               RadToDeg(r.truth.theta),
+                               r.odometry.x,
+                               r.odometry.y,
                                RadToDeg(r.odometry.theta)};
     for (const auto& e : r.estimates) {
       row.push_back(e && e->x ? *e->x : kNaN);
@@ -194,8 +198,7 @@ void WriteLiveCsv(const LiveTrace& trace, const std::filesystem::path& path) {
 
 std::vector<FigureRef> WriteLiveFigures(const LiveTrace& trace, const World& world,
                                         const std::filesystem::path& out_dir,
-                                        const std::string& stem,
-                                        const LiveFigureOptions& options) {
+                                        const std::string& stem, const LiveFigureOptions& options) {
   std::vector<FigureRef> figs;
   std::vector<double> t;
   for (const LiveRecord& r : trace.records) t.push_back(r.time);
@@ -224,8 +227,8 @@ std::vector<FigureRef> WriteLiveFigures(const LiveTrace& trace, const World& wor
     }
     const char* names[] = {"x", "y", "heading"};
     const char* labels[] = {"x (m)", "y (m)", "heading (deg)"};
-    io::Figure f = io::LinePlot(options.title + ": " + names[q] + " over time", "time (s)",
-                                labels[q], t, ys);
+    io::Figure f =
+        io::LinePlot(options.title + ": " + names[q] + " over time", "time (s)", labels[q], t, ys);
     if (!f.series.empty()) {
       f.series[0].color = "#00a000";
       if (f.series.size() > 1) f.series[1].color = "#dc1e1e";
@@ -278,9 +281,9 @@ std::vector<FigureRef> WriteLiveFigures(const LiveTrace& trace, const World& wor
       }
       if (ys.size() <= 1 && kind == 0 && trace.names.empty()) continue;
       const std::string name = kind == 0 ? "position_error" : "heading_error";
-      io::Figure f = io::LinePlot(
-          options.title + (kind == 0 ? ": position error" : ": heading error"), "time (s)",
-          kind == 0 ? "position error (m)" : "heading error (deg)", t, ys);
+      io::Figure f =
+          io::LinePlot(options.title + (kind == 0 ? ": position error" : ": heading error"),
+                       "time (s)", kind == 0 ? "position error (m)" : "heading error (deg)", t, ys);
       if (!f.series.empty()) f.series[0].color = "#dc1e1e";
       if (f.series.size() > 1) f.series[1].color = "#1e3ce6";
       f.key = "outside right";
@@ -315,11 +318,11 @@ std::vector<FigureRef> WriteLiveFigures(const LiveTrace& trace, const World& wor
     ro.point_color = io::kEstimateColor;
     const std::filesystem::path png = out_dir / (stem + "_map.png");
     io::WritePng(png.string(), io::RenderWorld(world, ro));
-    figs.push_back({png,
-                    "The " + what + " on the map: truth (green), odometry (red)" +
-                        std::string(trace.names.empty() ? "" : ", full-pose estimates (blue dots)") +
-                        ".",
-                    true});
+    figs.push_back(
+        {png,
+         "The " + what + " on the map: truth (green), odometry (red)" +
+             std::string(trace.names.empty() ? "" : ", full-pose estimates (blue dots)") + ".",
+         true});
   }
   return figs;
 }

@@ -36,11 +36,11 @@ namespace annloc {
 
 // What an estimator sees at one scan.
 struct LiveInput {
-  double time = 0.0;         // s since the start
-  const LaserScan& scan;     // noisy scan from the true pose
-  OdometryPair odometry;     // odometry at the previous scan -> now
-  Pose2D dead_reckoning;     // odometry pose (map frame; starts at the truth)
-  bool first = false;        // the first scan of the run (odometry.previous == current)
+  double time = 0.0;      // s since the start
+  const LaserScan& scan;  // noisy scan from the true pose
+  OdometryPair odometry;  // odometry at the previous scan -> now
+  Pose2D dead_reckoning;  // odometry pose (map frame; starts at the truth)
+  bool first = false;     // the first scan of the run (odometry.previous == current)
 };
 
 // An estimate; components an estimator does not produce stay nullopt (e.g.
@@ -85,8 +85,8 @@ struct LiveTrace {
   std::string world;
   std::string path;
   uint64_t seed = 0;
-  std::vector<std::string> names;  // estimator names
-  std::vector<LiveRecord> records; // one per scan
+  std::vector<std::string> names;    // estimator names
+  std::vector<LiveRecord> records;   // one per scan
   std::vector<double> estimator_us;  // median wall time per call, per estimator
   bool completed = false;            // the path finished within the duration
   int collisions = 0;
@@ -120,12 +120,12 @@ void WriteLiveCsv(const LiveTrace& trace, const std::filesystem::path& path);
 
 struct LiveFigureOptions {
   std::string title = "live run";  // prefix of the figure titles
-  bool x = true;        // x over time
-  bool y = false;       // y over time
-  bool heading = true;  // heading over time (deg in [0, 360), breaks at wraps)
-  bool errors = true;   // position / heading error over time
-  bool map = true;      // the trajectories drawn on the map (RenderWorld PNG)
-  int map_scale = 4;    // pixels per grid cell for the map, [1, 16]
+  bool x = true;                   // x over time
+  bool y = false;                  // y over time
+  bool heading = true;             // heading over time (deg in [0, 360), breaks at wraps)
+  bool errors = true;              // position / heading error over time
+  bool map = true;                 // the trajectories drawn on the map (RenderWorld PNG)
+  int map_scale = 4;               // pixels per grid cell for the map, [1, 16]
 };
 // Writes <stem>_x, <stem>_y, <stem>_heading, <stem>_position_error,
 // <stem>_heading_error (gnuplot figures with their CSV) and <stem>_map.png

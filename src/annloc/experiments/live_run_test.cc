@@ -22,20 +22,20 @@ LiveRunOptions Rotate() {
 TEST(RunLive, OracleHasNoErrorAndOdometryDrifts) {
   const WorldSpec spec = io::LoadWorld("arena");
   int calls = 0;
-  const LiveTrace t = RunLive(
-      spec, Rotate(),
-      {{"oracle",
-        [&](const LiveInput& in) -> std::optional<LiveEstimate> {
-          ++calls;
-          EXPECT_EQ(in.scan.ranges.size(), 360u);
-          EXPECT_EQ(in.first, calls == 1);
-          return std::nullopt;  // replaced below
-        }},
-       {"heading_only", [](const LiveInput& in) -> std::optional<LiveEstimate> {
-          LiveEstimate e;
-          e.theta = in.dead_reckoning.theta + DegToRad(2.0);  // odometry + 2 deg
-          return e;
-        }}});
+  const LiveTrace t =
+      RunLive(spec, Rotate(),
+              {{"oracle",
+                [&](const LiveInput& in) -> std::optional<LiveEstimate> {
+                  ++calls;
+                  EXPECT_EQ(in.scan.ranges.size(), 360u);
+                  EXPECT_EQ(in.first, calls == 1);
+                  return std::nullopt;  // replaced below
+                }},
+               {"heading_only", [](const LiveInput& in) -> std::optional<LiveEstimate> {
+                  LiveEstimate e;
+                  e.theta = in.dead_reckoning.theta + DegToRad(2.0);  // odometry + 2 deg
+                  return e;
+                }}});
   ASSERT_FALSE(t.records.empty());
   EXPECT_EQ(calls, static_cast<int>(t.records.size()));
   const auto errs = SummarizeLive(t);
@@ -67,10 +67,9 @@ TEST(RunLive, NoOdometryNoiseMeansExactDeadReckoning) {
 TEST(RunLive, WritesCsvAndFigures) {
   const WorldSpec spec = io::LoadWorld("arena");
   const LiveTrace t = RunLive(spec, Rotate(), {{"truth_copy", [](const LiveInput& in) {
-                                                  return std::optional<LiveEstimate>(
-                                                      LiveEstimate{in.dead_reckoning.x,
-                                                                   in.dead_reckoning.y,
-                                                                   in.dead_reckoning.theta, 0.5});
+                                                  return std::optional<LiveEstimate>(LiveEstimate{
+                                                      in.dead_reckoning.x, in.dead_reckoning.y,
+                                                      in.dead_reckoning.theta, 0.5});
                                                 }}});
   const auto dir = std::filesystem::temp_directory_path() / "annloc_live_run_test";
   std::filesystem::create_directories(dir);

@@ -40,8 +40,8 @@ std::string Join(const std::vector<std::string>& v) {
 std::vector<LocalizeRecord> MakeRecords(const std::vector<double>& times,
                                         const std::vector<Pose2D>& odometry,
                                         const std::vector<std::vector<float>>& ranges,
-                                        const std::vector<Pose2D>& truth,
-                                        const LaserOptions& laser, const std::string& who) {
+                                        const std::vector<Pose2D>& truth, const LaserOptions& laser,
+                                        const std::string& who) {
   Require(times.size() == odometry.size() && ranges.size() == odometry.size() &&
               (truth.empty() || truth.size() == odometry.size()),
           who + ": times, odometry, scans and truth differ in length");
@@ -246,9 +246,8 @@ std::vector<PoseEstimate> ResponsibleNetsSource::Hypotheses(const LaserScan& sca
 }
 
 std::unique_ptr<Localizer> MakeMethod(const std::string& method, const OccupancyGrid& grid,
-                                      const LaserOptions& laser,
-                                      const LocalizerOptions& options, uint64_t seed,
-                                      PoseMeasurementSource* source,
+                                      const LaserOptions& laser, const LocalizerOptions& options,
+                                      uint64_t seed, PoseMeasurementSource* source,
                                       std::shared_ptr<const DistanceMap> distance_map,
                                       size_t network_bytes) {
   CheckMethod(method);
@@ -357,11 +356,11 @@ void WriteTrajectoryCsv(const std::filesystem::path& path,
     c[11].push_back(e.valid ? 1.0 : 0.0);
     c[12].push_back(i < trace.update_us.size() ? trace.update_us[i] : kNaN);
   }
-  io::WriteCsvColumns(path,
-                      {"time", "truth_x", "truth_y", "truth_theta_deg", "odom_x", "odom_y",
-                       "odom_theta_deg", "est_x", "est_y", "est_theta_deg", "confidence", "valid",
-                       "update_us"},
-                      c);
+  io::WriteCsvColumns(
+      path,
+      {"time", "truth_x", "truth_y", "truth_theta_deg", "odom_x", "odom_y", "odom_theta_deg",
+       "est_x", "est_y", "est_theta_deg", "confidence", "valid", "update_us"},
+      c);
 }
 
 }  // namespace annloc

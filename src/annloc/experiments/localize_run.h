@@ -46,11 +46,11 @@ namespace annloc {
 
 // One scan with the odometry step that led to it.
 struct LocalizeRecord {
-  double time = 0.0;             // s
-  OdometryPair odometry;         // odometry at the previous record -> now
+  double time = 0.0;      // s
+  OdometryPair odometry;  // odometry at the previous record -> now
   LaserScan scan;
-  std::optional<Pose2D> truth;   // map frame, when known
-  Pose2D odometry_pose;          // raw odometry pose (odometry frame), for plots
+  std::optional<Pose2D> truth;  // map frame, when known
+  Pose2D odometry_pose;         // raw odometry pose (odometry frame), for plots
 };
 
 // Records from a scan sequence in the robot's odometry frame: record i gets
@@ -61,8 +61,8 @@ struct LocalizeRecord {
 std::vector<LocalizeRecord> MakeRecords(const std::vector<double>& times,
                                         const std::vector<Pose2D>& odometry,
                                         const std::vector<std::vector<float>>& ranges,
-                                        const std::vector<Pose2D>& truth,
-                                        const LaserOptions& laser, const std::string& who);
+                                        const std::vector<Pose2D>& truth, const LaserOptions& laser,
+                                        const std::string& who);
 
 // Records from a CARMEN log: the front laser messages (FLASER, ROBOTLASER1,
 // RAWLASER1; RLASER is skipped) in file order, with their odometry fields
@@ -118,8 +118,7 @@ void CheckMethod(const std::string& method, const std::string& where = "");
 // opinion). Reset/ResetGlobal do nothing. The source must outlive it.
 class NetworkLocalizer : public Localizer {
  public:
-  NetworkLocalizer(const LaserOptions& laser, PoseMeasurementSource* source,
-                   size_t network_bytes);
+  NetworkLocalizer(const LaserOptions& laser, PoseMeasurementSource* source, size_t network_bytes);
   std::string name() const override { return "ann"; }
   void Reset(const Pose2D& /*initial*/, const Eigen::Matrix3d& /*cov*/) override {}
   void ResetGlobal() override {}
@@ -159,9 +158,8 @@ class ResponsibleNetsSource : public PoseMeasurementSource {
 // Throws InputError for an unknown method (listing LocalizeMethods()) or a
 // missing source for ekf/ann/hybrid.
 std::unique_ptr<Localizer> MakeMethod(const std::string& method, const OccupancyGrid& grid,
-                                      const LaserOptions& laser,
-                                      const LocalizerOptions& options, uint64_t seed,
-                                      PoseMeasurementSource* source,
+                                      const LaserOptions& laser, const LocalizerOptions& options,
+                                      uint64_t seed, PoseMeasurementSource* source,
                                       std::shared_ptr<const DistanceMap> distance_map,
                                       size_t network_bytes = 0);
 
@@ -183,14 +181,14 @@ double ThreadCpuMicros();
 LocalizeTrace RunLocalizer(Localizer& loc, const std::vector<LocalizeRecord>& records);
 
 struct LocalizeScoring {
-  double position_m = 0.5;   // "localized" radius (m, > 0)
-  double heading_deg = 10.0; // and heading tolerance (deg, > 0)
-  int hold_scans = 10;       // consecutive scans within both, >= 1
-  void Validate() const;     // InputError naming the field
+  double position_m = 0.5;    // "localized" radius (m, > 0)
+  double heading_deg = 10.0;  // and heading tolerance (deg, > 0)
+  int hold_scans = 10;        // consecutive scans within both, >= 1
+  void Validate() const;      // InputError naming the field
 };
 
 struct LocalizeScore {
-  std::vector<double> position_error_m;   // per record with truth (+inf: no estimate)
+  std::vector<double> position_error_m;  // per record with truth (+inf: no estimate)
   std::vector<double> heading_error_deg;
   ErrorStats position, heading;
   // Scans from 'from' to the first of hold_scans consecutive good scans;

@@ -150,8 +150,7 @@ TEST(LocalizeRunTest, BadMethodListsValidNames) {
     EXPECT_NE(m.find("'amcl'"), std::string::npos) << m;
     EXPECT_NE(m.find("dr, markov, mcl, ekf, ann, hybrid"), std::string::npos) << m;
   }
-  EXPECT_THROW(MakeMethod("ann", spec.world.grid, spec.laser, {}, 1, nullptr, nullptr),
-               InputError);
+  EXPECT_THROW(MakeMethod("ann", spec.world.grid, spec.laser, {}, 1, nullptr, nullptr), InputError);
 }
 
 TEST(LocalizeRunTest, LogWithWrongBeamCountIsAClearError) {
@@ -171,8 +170,7 @@ TEST(LocalizeRunTest, LogWithWrongBeamCountIsAClearError) {
   } catch (const InputError& e) {
     const std::string m = e.what();
     EXPECT_NE(m.find("run.log:"), std::string::npos) << m;
-    EXPECT_NE(m.find("has " + std::to_string(spec.laser.beams) + " beams"), std::string::npos)
-        << m;
+    EXPECT_NE(m.find("has " + std::to_string(spec.laser.beams) + " beams"), std::string::npos) << m;
     EXPECT_NE(m.find("181"), std::string::npos) << m;
   }
 }

@@ -32,8 +32,8 @@ double Percentile(std::vector<double> values, double p) {
 
 ErrorStats Summarize(std::vector<double> values) {
   ErrorStats s;
-  const auto end = std::remove_if(values.begin(), values.end(),
-                                  [](double v) { return !std::isfinite(v); });
+  const auto end =
+      std::remove_if(values.begin(), values.end(), [](double v) { return !std::isfinite(v); });
   s.non_finite = static_cast<std::size_t>(values.end() - end);
   values.erase(end, values.end());
   s.count = values.size();
@@ -57,7 +57,7 @@ ErrorStats Summarize(std::vector<double> values) {
 }
 
 nlohmann::json ToJson(const ErrorStats& s) {
-  nlohmann::json j = {{"median", s.median}, {"p95", s.p95}, {"max", s.max},
+  nlohmann::json j = {{"median", s.median}, {"p95", s.p95},   {"max", s.max},
                       {"mean", s.mean},     {"rmse", s.rmse}, {"count", s.count}};
   if (s.non_finite) j["non_finite"] = s.non_finite;
   return j;

@@ -18,10 +18,10 @@ namespace annloc {
 // value every statistic is NaN (written as null in metrics.json).
 struct ErrorStats {
   double median = 0.0;
-  double p95 = 0.0;   // 95th percentile
+  double p95 = 0.0;  // 95th percentile
   double max = 0.0;
   double mean = 0.0;
-  double rmse = 0.0;  // sqrt(mean(x^2))
+  double rmse = 0.0;           // sqrt(mean(x^2))
   std::size_t count = 0;       // finite values summarised
   std::size_t non_finite = 0;  // NaN/inf values left out
 };

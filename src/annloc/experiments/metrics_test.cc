@@ -36,8 +36,7 @@ TEST(SummarizeTest, HandComputedValues) {
 }
 
 TEST(SummarizeTest, NonFiniteValuesAreCountedNotSummarised) {
-  const ErrorStats s =
-      Summarize({1.0, std::nan(""), 3.0, std::numeric_limits<double>::infinity()});
+  const ErrorStats s = Summarize({1.0, std::nan(""), 3.0, std::numeric_limits<double>::infinity()});
   EXPECT_EQ(s.count, 2u);
   EXPECT_EQ(s.non_finite, 2u);
   EXPECT_DOUBLE_EQ(s.median, 2.0);

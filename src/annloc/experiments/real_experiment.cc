@@ -75,8 +75,8 @@ std::vector<CsailPair> ReadCsailPairing(const std::filesystem::path& path) {
                        "logger_time raw_x raw_y raw_theta corrected_x corrected_y "
                        "corrected_theta)");
     }
-    if (!out.empty() && (p.corrected_index <= out.back().corrected_index ||
-                         p.raw_index <= out.back().raw_index)) {
+    if (!out.empty() &&
+        (p.corrected_index <= out.back().corrected_index || p.raw_index <= out.back().raw_index)) {
       throw InputError(path.string() + ":" + std::to_string(line_no) +
                        ": scan indices must increase");
     }
@@ -128,8 +128,8 @@ LaserScan ClipScan(const LaserScan& scan, double max_range) {
 }
 
 struct Building {
-  std::string name;                 // "intel-lab", "aces", "mit-csail"
-  std::vector<PosedScan> scans;     // at the GMapping-corrected reference poses
+  std::string name;              // "intel-lab", "aces", "mit-csail"
+  std::vector<PosedScan> scans;  // at the GMapping-corrected reference poses
   // MIT CSAIL: the raw odometry of each scan (same order), the raw scans.
   std::vector<Pose2D> raw_odometry;
   std::vector<LaserScan> raw_scans;
@@ -215,8 +215,7 @@ Building LoadBuilding(const std::filesystem::path& root, const std::string& name
 }
 
 // A dataset of real scans at their reference poses.
-Dataset RealDataset(const Building& b, const LaserOptions& net_laser,
-                    const OccupancyGrid& grid) {
+Dataset RealDataset(const Building& b, const LaserOptions& net_laser, const OccupancyGrid& grid) {
   Dataset d;
   d.meta.world_source = b.name;
   d.meta.laser = net_laser;
@@ -353,8 +352,8 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
           cfg.Where("global_particles") +
               "'global_particles' and 'mcl_particles' must be >= 'mcl.min_particles' (" +
               std::to_string(mcl_opt.min_particles) + ")");
-  Require(holdout_offset < holdout_every, cfg.Where("holdout_offset") +
-                                              "'holdout_offset' must be < 'holdout_every'");
+  Require(holdout_offset < holdout_every,
+          cfg.Where("holdout_offset") + "'holdout_offset' must be < 'holdout_every'");
 
   ExperimentResult r;
   r.config_used = cfg.Effective();
@@ -513,9 +512,8 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
     bm["ann_sim"] = ErrJson(sim_eval);
     bm["ann_sim"]["train_scans"] = sim_data.size();
     bm["sim_to_real_gap_median_m"] = Median(sim_eval.position_m) - Median(real_eval.position_m);
-    bm["laser"] = {{"beams", geom.size()},
-                   {"no_return_fraction", dropout},
-                   {"no_return_m", geom.max_range}};
+    bm["laser"] = {
+        {"beams", geom.size()}, {"no_return_fraction", dropout}, {"no_return_m", geom.max_range}};
     {
       for (const auto& [label, eval] : {std::pair<std::string, const AnnEval*>{"real", &real_eval},
                                         std::pair<std::string, const AnnEval*>{"sim", &sim_eval}}) {
@@ -591,7 +589,7 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
     const std::string tcol = err_fig.AddColumn("time_s", b.times);
     LocalizeScoring scoring;
     const std::vector<std::pair<std::string, bool>> runs = {
-        {"dr", false}, {"mcl", false}, {"ekf", false}, {"hybrid", false},
+        {"dr", false}, {"mcl", false}, {"ekf", false},  {"hybrid", false},
         {"mcl", true}, {"ekf", true},  {"hybrid", true}};
     Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
     cov.diagonal() << 0.1 * 0.1, 0.1 * 0.1, DegToRad(5.0) * DegToRad(5.0);
@@ -608,9 +606,8 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
       const LocalizeTrace trace = RunLocalizer(*loc, recs);
       const LocalizeScore score = ScoreTrace(trace, recs, scoring);
       cm[key] = ScoreJson(score, trace);
-      std::fprintf(stderr, "real: csail %s: median %.3f m, p95 %.3f m, %.0f us/scan\n",
-                   key.c_str(), score.position.median, score.position.p95,
-                   score.update_us_median);
+      std::fprintf(stderr, "real: csail %s: median %.3f m, p95 %.3f m, %.0f us/scan\n", key.c_str(),
+                   score.position.median, score.position.p95, score.update_us_median);
       std::vector<double> e = score.position_error_m;
       for (double& v : e) v = std::isfinite(v) ? std::max(v, 1e-3) : kNaN;
       io::Series series;
@@ -632,12 +629,11 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
         "held-out trajectory segments, trained on real scans vs only on scans simulated in "
         "the built map"));
   }
-  r.targets.push_back({"/csail/mcl_tracking/position_error_m/median", Comparison::kLessEqual,
-                       0.05, "task: annloc MCL tracking on CSAIL (MRPT anchor 0.037 m)"});
+  r.targets.push_back({"/csail/mcl_tracking/position_error_m/median", Comparison::kLessEqual, 0.05,
+                       "task: annloc MCL tracking on CSAIL (MRPT anchor 0.037 m)"});
   r.targets.push_back({"/csail/mcl_tracking/update_us_median", Comparison::kLessEqual, 5000.0,
                        "task: <= 5 ms per scan (MRPT anchor 51 ms)"});
-  r.targets.push_back({"/csail/hybrid_global/time_to_localize_scans", Comparison::kLessEqual,
-                       20.0,
+  r.targets.push_back({"/csail/hybrid_global/time_to_localize_scans", Comparison::kLessEqual, 20.0,
                        "task: hybrid localizes globally (10 consecutive reference scans within "
                        "0.5 m) within the first 30 scans"});
   r.targets.push_back({"/buildings/mit-csail/ann_real_minus_dr_median_m", Comparison::kLess, 0.0,

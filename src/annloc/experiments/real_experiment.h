@@ -35,12 +35,12 @@ std::filesystem::path FindDatasetsDirectory(const std::string& configured);
 
 // One row of csail-corrected-to-raw.txt.
 struct CsailPair {
-  int corrected_index = 0;  // 0-based FLASER index in csail-corrected.log.gz
-  int raw_index = 0;        // 0-based FLASER index in mit-csail.clf.gz
-  double ipc_time = 0.0;    // s (Unix)
-  double logger_time = 0.0; // s since the start of logging
-  Pose2D raw_odometry;      // odometry frame
-  Pose2D corrected;         // GMapping map frame
+  int corrected_index = 0;   // 0-based FLASER index in csail-corrected.log.gz
+  int raw_index = 0;         // 0-based FLASER index in mit-csail.clf.gz
+  double ipc_time = 0.0;     // s (Unix)
+  double logger_time = 0.0;  // s since the start of logging
+  Pose2D raw_odometry;       // odometry frame
+  Pose2D corrected;          // GMapping map frame
 };
 // Reads the pairing ('#' lines are comments; 10 numbers a row, indices
 // increasing). Throws InputError "path:line: ..." on a malformed row.

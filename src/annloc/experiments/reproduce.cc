@@ -75,8 +75,7 @@ ReproduceSummary Reproduce(const ReproduceOptions& options) {
   config.Finish();
   std::vector<YAML::Node> sections;
   for (const ExperimentInfo& e : selected) {
-    sections.push_back(config.Has(e.name) ? YAML::Node(options.config[e.name])
-                                          : YAML::Node());
+    sections.push_back(config.Has(e.name) ? YAML::Node(options.config[e.name]) : YAML::Node());
   }
 
   const fs::path out = fs::absolute(options.out_dir).lexically_normal();
@@ -132,13 +131,12 @@ ReproduceSummary Reproduce(const ReproduceOptions& options) {
 
   // The report.
   io::Report report("annloc: reproduction of Swords (2012), ANN localization");
-  report.Paragraph(std::string("Generated ") + UtcNow() + " by 'annloc reproduce" +
-                   (options.quick ? " --quick" : "") + " --seed " +
-                   std::to_string(options.seed) + "'. " +
-                   (options.quick ? "Quick mode: reduced sizes, numbers are indicative only. "
-                                  : "") +
-                   "Every experiment has its own directory with metrics.json, "
-                   "config_used.yaml, CSVs and gnuplot scripts behind each figure.");
+  report.Paragraph(
+      std::string("Generated ") + UtcNow() + " by 'annloc reproduce" +
+      (options.quick ? " --quick" : "") + " --seed " + std::to_string(options.seed) + "'. " +
+      (options.quick ? "Quick mode: reduced sizes, numbers are indicative only. " : "") +
+      "Every experiment has its own directory with metrics.json, "
+      "config_used.yaml, CSVs and gnuplot scripts behind each figure.");
   report.Section("Summary");
   {
     io::ReportTable t;
@@ -152,11 +150,10 @@ ReproduceSummary Reproduce(const ReproduceOptions& options) {
                         std::to_string(met) + "/" + std::to_string(r.outcomes.size()),
                         r.description});
     }
-    t.rows.push_back({"total", summary.failed ? std::to_string(summary.failed) + " failed" : "ok",
-                      Seconds(total),
-                      std::to_string(summary.targets_met) + "/" +
-                          std::to_string(summary.targets_total),
-                      ""});
+    t.rows.push_back(
+        {"total", summary.failed ? std::to_string(summary.failed) + " failed" : "ok",
+         Seconds(total),
+         std::to_string(summary.targets_met) + "/" + std::to_string(summary.targets_total), ""});
     report.Table(t);
   }
   report.Section("Targets");
@@ -166,8 +163,8 @@ ReproduceSummary Reproduce(const ReproduceOptions& options) {
     t.header = {"experiment", "metric", "value", "source"};
     for (const ExperimentRun& r : summary.runs) {
       for (const TargetOutcome& o : r.outcomes) {
-        t.rows.push_back({r.name, o.target.metric, o.value ? ShortValue(*o.value) : "n/a",
-                          o.target.source});
+        t.rows.push_back(
+            {r.name, o.target.metric, o.value ? ShortValue(*o.value) : "n/a", o.target.source});
         t.targets.push_back(ComparisonText(o.target.comparison) + " " +
                             ShortValue(o.target.threshold));
         t.met.push_back(o.met);

@@ -100,8 +100,8 @@ ExperimentResult RunRotationExperiment(const ExperimentContext& ctx) {
   s.train_jitter_m = cfg.Get("train_jitter_m", 0.08, 0.0, 1.0);
   s.test_headings = cfg.Get("test_headings", ctx.quick ? 180 : 360, 1, 100000);
   s.test_jitter_m = cfg.Get("test_jitter_m", 0.05, 0.0, 1.0);
-  s.encoding = HeadingEncodingFromName(
-      cfg.GetChoice("encoding", "sincos", {"sincos", "single"}), cfg.Where("encoding"));
+  s.encoding = HeadingEncodingFromName(cfg.GetChoice("encoding", "sincos", {"sincos", "single"}),
+                                       cfg.Where("encoding"));
   s.scan_scale = cfg.GetChoice("scan_scale", "symmetric", {"symmetric", "unit"}) == "unit"
                      ? ScanScale::kUnit
                      : ScanScale::kSymmetric;
@@ -203,16 +203,16 @@ ExperimentResult RunRotationExperiment(const ExperimentContext& ctx) {
     const nn::Network& netref = o.trained.network;
     const ScanNetCodec codec = o.codec;
     std::vector<float> in(codec.num_inputs()), outbuf(codec.num_outputs());
-    o.live = RunLive(spec, lo,
-                     {{"network", [&](const LiveInput& li) -> std::optional<LiveEstimate> {
-                         codec.EncodeInput(li.scan.ranges, in);
-                         netref.Run(in, outbuf);
-                         const ScanNetOutput d = codec.Decode(outbuf);
-                         LiveEstimate e;
-                         e.theta = d.theta;
-                         e.confidence = d.heading_norm ? std::min(1.0, *d.heading_norm) : 1.0;
-                         return e;
-                       }}});
+    o.live =
+        RunLive(spec, lo, {{"network", [&](const LiveInput& li) -> std::optional<LiveEstimate> {
+                              codec.EncodeInput(li.scan.ranges, in);
+                              netref.Run(in, outbuf);
+                              const ScanNetOutput d = codec.Decode(outbuf);
+                              LiveEstimate e;
+                              e.theta = d.theta;
+                              e.confidence = d.heading_norm ? std::min(1.0, *d.heading_norm) : 1.0;
+                              return e;
+                            }}});
 
     std::vector<std::vector<float>> scans;
     for (size_t i = 0; i < std::min<size_t>(test_set.size(), 200); ++i) {
@@ -250,8 +250,7 @@ ExperimentResult RunRotationExperiment(const ExperimentContext& ctx) {
     m["inference_us_per_scan"] = us;
     m["network_bytes"] = o.trained.network.ByteSize();
     m["final_train_mse_fann"] = o.trained.curve.empty() ? 0.0 : o.trained.curve.back().mse_fann;
-    m["final_test_mse_fann"] =
-        o.trained.curve.empty() ? 0.0 : o.trained.curve.back().test_mse_fann;
+    m["final_test_mse_fann"] = o.trained.curve.empty() ? 0.0 : o.trained.curve.back().test_mse_fann;
     o.metrics = m;
     r.metrics["worlds"][wname] = m;
 
@@ -338,8 +337,8 @@ ExperimentResult RunRotationExperiment(const ExperimentContext& ctx) {
   {
     io::ReportTable t;
     t.caption = "Heading error (deg) on held-out poses and in the live run";
-    t.header = {"world",       "test median", "test p95",   "test max",   "live net median",
-                "live odom median", "near 90 deg", "near 180 deg"};
+    t.header = {"world",           "test median",      "test p95",    "test max",
+                "live net median", "live odom median", "near 90 deg", "near 180 deg"};
     for (const auto& o : outcomes) {
       const auto& m = o.metrics;
       auto num = [](const nlohmann::json& v) {
@@ -370,13 +369,14 @@ ExperimentResult RunRotationExperiment(const ExperimentContext& ctx) {
                        "task: rotation in " + s.primary + " (thesis 4.1.1)"});
   r.targets.push_back({"/network/heading_error_deg/p95", Comparison::kLessEqual, 3.0,
                        "task: rotation in " + s.primary});
-  r.targets.push_back({"/inference_us_per_scan", Comparison::kLessEqual, 20.0,
-                       "task: inference per scan"});
+  r.targets.push_back(
+      {"/inference_us_per_scan", Comparison::kLessEqual, 20.0, "task: inference per scan"});
 
   r.notes.push_back(
       "Test poses are not in the training set: headings half a training step off the "
       "training headings, positions jittered by up to " +
-      io::FormatNumber(s.test_jitter_m) + " m, fresh laser noise. Odometry is dead reckoning "
+      io::FormatNumber(s.test_jitter_m) +
+      " m, fresh laser noise. Odometry is dead reckoning "
       "during the live turn in place (odometry noise on).");
   r.notes.push_back(
       "Heading encoding '" + std::string(HeadingEncodingName(s.encoding)) +
@@ -385,16 +385,14 @@ ExperimentResult RunRotationExperiment(const ExperimentContext& ctx) {
       "errors near the wrap are large.");
   for (const auto& o : outcomes) {
     const auto& sym = o.metrics["symmetry"];
-    r.notes.push_back(o.name + ": " +
-                      io::FormatNumber(std::round(sym["fraction_below_10_deg"].get<double>() * 1000) /
-                                       10) +
-                      " % of test errors below 10 deg, " +
-                      io::FormatNumber(std::round(sym["fraction_near_90_deg"].get<double>() * 1000) /
-                                       10) +
-                      " % within 10 deg of 90 deg, " +
-                      io::FormatNumber(std::round(sym["fraction_near_180_deg"].get<double>() * 1000) /
-                                       10) +
-                      " % above 170 deg.");
+    r.notes.push_back(
+        o.name + ": " +
+        io::FormatNumber(std::round(sym["fraction_below_10_deg"].get<double>() * 1000) / 10) +
+        " % of test errors below 10 deg, " +
+        io::FormatNumber(std::round(sym["fraction_near_90_deg"].get<double>() * 1000) / 10) +
+        " % within 10 deg of 90 deg, " +
+        io::FormatNumber(std::round(sym["fraction_near_180_deg"].get<double>() * 1000) / 10) +
+        " % above 170 deg.");
   }
   return r;
 }

@@ -42,8 +42,7 @@ double NumOf(const json& j, const char* key) {
 }
 
 double MedianOf(std::vector<double> v) {
-  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }),
-          v.end());
+  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
   if (v.empty()) return kNaN;
   std::sort(v.begin(), v.end());
   const size_t n = v.size();
@@ -80,10 +79,8 @@ std::string DataFingerprint(const nn::TrainData& train, const nn::TrainData& tes
   auto add = [&bytes](const nn::TrainData& d) {
     const int64_t head[3] = {d.num_inputs, d.num_outputs, static_cast<int64_t>(d.size())};
     bytes.append(reinterpret_cast<const char*>(head), sizeof head);
-    bytes.append(reinterpret_cast<const char*>(d.inputs.data()),
-                 d.inputs.size() * sizeof(float));
-    bytes.append(reinterpret_cast<const char*>(d.outputs.data()),
-                 d.outputs.size() * sizeof(float));
+    bytes.append(reinterpret_cast<const char*>(d.inputs.data()), d.inputs.size() * sizeof(float));
+    bytes.append(reinterpret_cast<const char*>(d.outputs.data()), d.outputs.size() * sizeof(float));
   };
   add(train);
   add(test);
@@ -92,12 +89,9 @@ std::string DataFingerprint(const nn::TrainData& train, const nn::TrainData& tes
 
 // The settings every cell depends on.
 json CellSettingsJson(const SelectionOptions& o) {
-  return json{{"epochs", o.epochs},
-              {"seeds", o.seeds},
-              {"seed", o.seed},
-              {"hidden_neurons", o.hidden_neurons},
-              {"steepness", o.steepness},
-              {"divergence_factor", o.divergence_factor}};
+  return json{{"epochs", o.epochs},       {"seeds", o.seeds},
+              {"seed", o.seed},           {"hidden_neurons", o.hidden_neurons},
+              {"steepness", o.steepness}, {"divergence_factor", o.divergence_factor}};
 }
 
 std::string CellFingerprint(const SelectionOptions& o, const SelectionCellSpec& c,
@@ -328,9 +322,8 @@ ActivationChoice ParseSelectionActivations(const std::vector<std::string>& names
     } else {
       a = nn::ActivationFromName(n);
     }
-    Require(a.has_value(), "unknown activation function '" + n + "' (valid: " +
-                               nn::ActivationNameList() +
-                               ", their FANN indices 0-" +
+    Require(a.has_value(), "unknown activation function '" + n +
+                               "' (valid: " + nn::ActivationNameList() + ", their FANN indices 0-" +
                                std::to_string(nn::kNumActivations - 1) + ", all)");
     if (*a == nn::Activation::kSoftmax) softmax_named = true;
     add(*a);
@@ -339,10 +332,10 @@ ActivationChoice ParseSelectionActivations(const std::vector<std::string>& names
   for (nn::Activation a : nn::AllActivations()) {
     const bool in = std::find(wanted.begin(), wanted.end(), a) != wanted.end();
     if (a == nn::Activation::kSoftmax) {
-      choice.skipped.push_back(
-          {a, softmax_named ? "hidden layer: SOFTMAX is an output-layer function only"
-                            : "annloc's output-only function for class-probability "
-                              "targets; name it to include it as an output function"});
+      choice.skipped.push_back({a, softmax_named
+                                       ? "hidden layer: SOFTMAX is an output-layer function only"
+                                       : "annloc's output-only function for class-probability "
+                                         "targets; name it to include it as an output function"});
       continue;
     }
     if (in && !nn::IsTrainable(a)) choice.skipped.push_back({a, SkipReason(a)});
@@ -387,14 +380,13 @@ SelectionPlan MakeSelectionPlan(const std::vector<SelectionProblem>& problems,
   plan.skipped = skipped;
   std::set<std::string> names;
   for (const SelectionProblem& p : problems) {
-    Require(ValidProblemName(p.name), "selection: problem name '" + p.name +
-                                          "' must be 1-64 characters of [a-z0-9_-]");
+    Require(ValidProblemName(p.name),
+            "selection: problem name '" + p.name + "' must be 1-64 characters of [a-z0-9_-]");
     Require(names.insert(p.name).second, "selection: duplicate problem '" + p.name + "'");
     Require(p.train.size() > 0 && p.test.size() > 0,
             "selection: problem '" + p.name + "' needs non-empty training and test sets");
-    Require(p.train.num_inputs == p.test.num_inputs &&
-                p.train.num_outputs == p.test.num_outputs && p.train.num_inputs > 0 &&
-                p.train.num_outputs > 0,
+    Require(p.train.num_inputs == p.test.num_inputs && p.train.num_outputs == p.test.num_outputs &&
+                p.train.num_inputs > 0 && p.train.num_outputs > 0,
             "selection: problem '" + p.name + "': training and test sets differ in width");
     SelectionProblemInfo info;
     info.name = p.name;
@@ -408,8 +400,7 @@ SelectionPlan MakeSelectionPlan(const std::vector<SelectionProblem>& problems,
   }
   auto add = [&plan](SelectionCellSpec c) {
     c.index = static_cast<int>(plan.cells.size());
-    c.fingerprint = CellFingerprint(plan.options, c,
-                                    plan.problems[c.problem].data_fingerprint);
+    c.fingerprint = CellFingerprint(plan.options, c, plan.problems[c.problem].data_fingerprint);
     plan.cells.push_back(std::move(c));
   };
   for (int p = 0; p < static_cast<int>(problems.size()); ++p) {
@@ -433,8 +424,8 @@ SelectionPlan MakeSelectionPlan(const std::vector<SelectionProblem>& problems,
         c.algorithm = options.activation_algorithm;
         c.hidden = h;
         c.output = o;
-        c.id = "activation-" + problems[p].name + "-" + std::string(nn::ActivationName(h)) +
-               "-" + std::string(nn::ActivationName(o));
+        c.id = "activation-" + problems[p].name + "-" + std::string(nn::ActivationName(h)) + "-" +
+               std::string(nn::ActivationName(o));
         add(std::move(c));
       }
     }
@@ -508,8 +499,7 @@ SelectionPlan SelectionPlan::FromJson(const json& j, const std::string& origin) 
       cell.hidden = ActivationOrThrow(c.at("hidden").get<std::string>(), origin);
       cell.output = ActivationOrThrow(c.at("output").get<std::string>(), origin);
       cell.fingerprint = c.at("fingerprint").get<std::string>();
-      Require(cell.index == static_cast<int>(plan.cells.size()),
-              origin + ": cells out of order");
+      Require(cell.index == static_cast<int>(plan.cells.size()), origin + ": cells out of order");
       plan.cells.push_back(std::move(cell));
     }
     return plan;
@@ -589,8 +579,8 @@ json ComputeSelectionCell(const SelectionPlan& plan, const SelectionCellSpec& ce
     }
     const nn::TestResult fr = nn::Evaluate(trainer.network(), problem.train);
     const nn::TestResult ft = nn::Evaluate(trainer.network(), problem.test);
-    nan = nan || !std::isfinite(fr.mse) || !std::isfinite(ft.mse) ||
-          !std::isfinite(fr.mse_fann) || !std::isfinite(ft.mse_fann);
+    nan = nan || !std::isfinite(fr.mse) || !std::isfinite(ft.mse) || !std::isfinite(fr.mse_fann) ||
+          !std::isfinite(ft.mse_fann);
     std::string status = "ok";
     if (nan) {
       status = "nan";
@@ -646,8 +636,7 @@ SelectionSummary RunSelection(const SelectionPlan& plan,
   Require(run.threads >= 1 && run.threads <= 256, "selection: threads must be in [1, 256]");
   Require(run.shard_count >= 1 && run.shard_index >= 1 && run.shard_index <= run.shard_count,
           "selection: shard must be I/N with 1 <= I <= N");
-  Require(problems.size() == plan.problems.size(),
-          "selection: the problems do not match the plan");
+  Require(problems.size() == plan.problems.size(), "selection: the problems do not match the plan");
   for (size_t i = 0; i < problems.size(); ++i) {
     Require(problems[i].name == plan.problems[i].name &&
                 DataFingerprint(problems[i].train, problems[i].test) ==
@@ -672,8 +661,8 @@ SelectionSummary RunSelection(const SelectionPlan& plan,
   std::fprintf(stderr,
                "selection: %zu cells in the grid, %ld in this shard already done, %ld to "
                "train (shard %d/%d, %d threads, seed %llu)\n",
-               plan.cells.size(), existing, limit, run.shard_index, run.shard_count,
-               run.threads, static_cast<unsigned long long>(plan.options.seed));
+               plan.cells.size(), existing, limit, run.shard_index, run.shard_count, run.threads,
+               static_cast<unsigned long long>(plan.options.seed));
 
   const auto start = std::chrono::steady_clock::now();
   std::atomic<long> next{0};
@@ -772,9 +761,9 @@ SelectionSummary RenderSelection(const SelectionPlan& plan, const fs::path& out_
     const bool out = std::find(o.output_activations.begin(), o.output_activations.end(), a) !=
                      o.output_activations.end();
     index_json.push_back(json{{"index", static_cast<int>(a)},
-                         {"function", std::string(nn::ActivationName(a))},
-                         {"hidden", h},
-                         {"output", out}});
+                              {"function", std::string(nn::ActivationName(a))},
+                              {"hidden", h},
+                              {"output", out}});
   }
   sel["activation_index"] = index_json;
   json mg = json::array(), ag = json::array();
@@ -806,10 +795,9 @@ SelectionSummary RenderSelection(const SelectionPlan& plan, const fs::path& out_
     t.header = {"problem", "network", "train samples", "test samples", "description"};
     for (const auto& p : plan.problems) {
       t.rows.push_back({p.name,
-                        std::to_string(p.inputs) + "-" + std::to_string(o.hidden_neurons) +
-                            "-" + std::to_string(p.outputs),
-                        std::to_string(p.train_size), std::to_string(p.test_size),
-                        p.description});
+                        std::to_string(p.inputs) + "-" + std::to_string(o.hidden_neurons) + "-" +
+                            std::to_string(p.outputs),
+                        std::to_string(p.train_size), std::to_string(p.test_size), p.description});
     }
     md.Table(t);
     summary.tables.push_back(t);
@@ -857,10 +845,9 @@ SelectionSummary RenderSelection(const SelectionPlan& plan, const fs::path& out_
       if (bs >= 0) h_test.marked.emplace_back(bs, p);
       io::ReportTable t;
       t.caption = "The MSE after " + std::to_string(o.epochs) +
-                  " epochs using each training method for " + plan.problems[p].name + " (" +
-                  fixed + ")";
-      t.header = {"method", "train MSE (FANN)", "train MSE", "test MSE", "best epoch",
-                  "status"};
+                  " epochs using each training method for " + plan.problems[p].name + " (" + fixed +
+                  ")";
+      t.header = {"method", "train MSE (FANN)", "train MSE", "test MSE", "best epoch", "status"};
       for (size_t m = 0; m < row.size(); ++m) {
         const json& c = *row[m];
         const double be = NumOf(c, "best_epoch");
@@ -875,8 +862,8 @@ SelectionSummary RenderSelection(const SelectionPlan& plan, const fs::path& out_
       md.Table(t);
       summary.tables.push_back(t);
       json b = json::object();
-      b["by_train_mse_fann"] = bt >= 0 ? json(std::string(nn::AlgorithmName(o.methods[bt])))
-                                       : json(nullptr);
+      b["by_train_mse_fann"] =
+          bt >= 0 ? json(std::string(nn::AlgorithmName(o.methods[bt]))) : json(nullptr);
       b["by_test_mse"] =
           bs >= 0 ? json(std::string(nn::AlgorithmName(o.methods[bs]))) : json(nullptr);
       best_m[plan.problems[p].name] = b;
@@ -987,8 +974,8 @@ SelectionSummary RenderSelection(const SelectionPlan& plan, const fs::path& out_
                         " of " + pname + " after " + std::to_string(o.epochs) +
                         " epochs per hidden (row) x output (column) activation function, "
                         "trained with " +
-                        std::string(nn::AlgorithmName(o.activation_algorithm)) +
-                        ", median over " + std::to_string(o.seeds) +
+                        std::string(nn::AlgorithmName(o.activation_algorithm)) + ", median over " +
+                        std::to_string(o.seeds) +
                         " seeds; the best cell (lowest among cells with status ok, * in the "
                         "table) is outlined, n/a: no finite result.");
       }
@@ -1017,8 +1004,8 @@ SelectionSummary MergeSelection(const std::vector<fs::path>& dirs, const fs::pat
   std::string plan_text;
   for (const fs::path& d : dirs) {
     const fs::path p = d / "plan.json";
-    Require(fs::is_regular_file(p), "selection --merge: '" + p.string() +
-                                        "' does not exist (not a selection output?)");
+    Require(fs::is_regular_file(p),
+            "selection --merge: '" + p.string() + "' does not exist (not a selection output?)");
     SelectionPlan dp = SelectionPlan::FromJson(io::ReadJsonFile(p), p.string());
     const std::string text = dp.ToJson().dump();
     if (!plan) {
@@ -1027,7 +1014,8 @@ SelectionSummary MergeSelection(const std::vector<fs::path>& dirs, const fs::pat
     } else {
       Require(text == plan_text, "selection --merge: '" + p.string() +
                                      "' is a different grid (settings, problems or data) "
-                                     "than '" + (dirs[0] / "plan.json").string() + "'");
+                                     "than '" +
+                                     (dirs[0] / "plan.json").string() + "'");
     }
   }
   // Read everything before writing, so out_dir may be one of the inputs.

@@ -101,11 +101,11 @@ struct SelectionOptions {
   // Rows / columns of the activation grid; either empty = no activation grid.
   std::vector<nn::Activation> hidden_activations;
   std::vector<nn::Activation> output_activations;
-  int epochs = 2000;         // training epochs per seed, [1, 1000000]
-  int seeds = 3;             // seeds per cell (K), [1, 1000]
-  uint64_t seed = 1;         // base seed; seed k = DeriveSeed(seed, k)
-  int hidden_neurons = 16;   // one hidden layer, [1, 10000]
-  float steepness = 0.5f;    // hidden and output steepness, (0, 1000]
+  int epochs = 2000;        // training epochs per seed, [1, 1000000]
+  int seeds = 3;            // seeds per cell (K), [1, 1000]
+  uint64_t seed = 1;        // base seed; seed k = DeriveSeed(seed, k)
+  int hidden_neurons = 16;  // one hidden layer, [1, 10000]
+  float steepness = 0.5f;   // hidden and output steepness, (0, 1000]
   // The fixed functions of the method grid (FANN's symmetric sigmoid = tanh,
   // matching targets in [-1, 1]).
   nn::Activation method_hidden = nn::Activation::kSigmoidSymmetric;
@@ -125,7 +125,7 @@ struct SelectionOptions {
 
 // One cell of the plan.
 struct SelectionCellSpec {
-  int index = 0;  // position in the plan (the sharding index)
+  int index = 0;   // position in the plan (the sharding index)
   std::string id;  // file name stem, e.g. "method-line-rprop",
                    // "activation-line-SIGMOID_SYMMETRIC-LINEAR"
   SelectionGrid grid = SelectionGrid::kMethod;
@@ -193,7 +193,7 @@ struct SelectionSummary {
   nlohmann::json selection;  // the content of selection.json
   bool complete = false;     // no cell missing
   long cells_total = 0, cells_done = 0;
-  long cells_computed = 0;   // trained in this run (RunSelection only)
+  long cells_computed = 0;          // trained in this run (RunSelection only)
   long cells_skipped_existing = 0;  // valid files found (RunSelection only)
   double compute_seconds = 0.0;     // wall time of the training phase
   std::vector<io::ReportTable> tables;
@@ -208,13 +208,11 @@ struct SelectionSummary {
 // cell stops the run after the running cells finish (finished cells stay).
 SelectionSummary RunSelection(const SelectionPlan& plan,
                               const std::vector<SelectionProblem>& problems,
-                              const SelectionRunOptions& run,
-                              const std::filesystem::path& out_dir);
+                              const SelectionRunOptions& run, const std::filesystem::path& out_dir);
 
 // Reads OUT/cells for the plan's cells and writes selection.json,
 // selection.md and the heatmaps (figures/). Missing cells are marked.
-SelectionSummary RenderSelection(const SelectionPlan& plan,
-                                 const std::filesystem::path& out_dir);
+SelectionSummary RenderSelection(const SelectionPlan& plan, const std::filesystem::path& out_dir);
 
 // Joins the shards in 'dirs' (each with plan.json and cells/): their plans
 // must be identical (InputError otherwise, naming the directory); every

@@ -46,8 +46,7 @@ std::string Join(const std::vector<std::string>& v) {
 }
 
 // A list key that may also be written as "a,b,c" (e.g. from --set key=a,b).
-std::vector<std::string> GetList(ConfigReader& cfg, const YAML::Node& node,
-                                 const std::string& key,
+std::vector<std::string> GetList(ConfigReader& cfg, const YAML::Node& node, const std::string& key,
                                  const std::vector<std::string>& def) {
   if (node && node.IsMap() && node[key] && node[key].IsScalar()) {
     return SplitList(cfg.Get(key, ""));
@@ -103,18 +102,18 @@ SelectionProblem LineProblem(const SelectionProblemSizes& sizes, uint64_t seed) 
   p.name = "line";
   p.train = BuildTrainData(d, codec, split.train);
   p.test = BuildTrainData(d, codec, split.test);
-  p.description = "x position (scaled to [-1, 1]) in 'arena' on the line through the most "
-                  "open point: " + std::to_string(sizes.line_points) + " points x " +
-                  std::to_string(sizes.line_headings) + " headings, " +
-                  std::to_string(sizes.beams) + " beams; every 4th point is test";
+  p.description =
+      "x position (scaled to [-1, 1]) in 'arena' on the line through the most "
+      "open point: " +
+      std::to_string(sizes.line_points) + " points x " + std::to_string(sizes.line_headings) +
+      " headings, " + std::to_string(sizes.beams) + " beams; every 4th point is test";
   return p;
 }
 
 const std::vector<std::string>& QuickActivations() {
-  static const std::vector<std::string> kList = {"LINEAR",           "SIGMOID",
-                                                 "SIGMOID_SYMMETRIC", "GAUSSIAN",
-                                                 "ELLIOT_SYMMETRIC", "SIN_SYMMETRIC",
-                                                 "RELU"};
+  static const std::vector<std::string> kList = {
+      "LINEAR",        "SIGMOID", "SIGMOID_SYMMETRIC", "GAUSSIAN", "ELLIOT_SYMMETRIC",
+      "SIN_SYMMETRIC", "RELU"};
   return kList;
 }
 
@@ -153,8 +152,9 @@ std::vector<SelectionProblem> BuildSelectionProblems(const std::vector<std::stri
 
 SelectionProblem SelectionProblemFromFannData(const fs::path& path) {
   const nn::TrainData all = io::ReadFannData(path);
-  Require(all.size() >= 4, path.string() + ": selection needs at least 4 rows (every 4th "
-                                           "row is the test set)");
+  Require(all.size() >= 4, path.string() +
+                               ": selection needs at least 4 rows (every 4th "
+                               "row is the test set)");
   SelectionProblem p;
   std::string name;
   for (char c : path.stem().string()) {
@@ -177,13 +177,11 @@ ExperimentResult RunSelectionExperiment(const ExperimentContext& ctx) {
   ConfigReader cfg = ctx.Config();
   const YAML::Node& node = ctx.config;
   const std::vector<std::string> data = GetList(cfg, node, "data", {});
-  const std::vector<std::string> problem_names =
-      GetList(cfg, node, "problems", data.empty() ? SelectionProblemNames()
-                                                  : std::vector<std::string>{});
+  const std::vector<std::string> problem_names = GetList(
+      cfg, node, "problems", data.empty() ? SelectionProblemNames() : std::vector<std::string>{});
   const std::vector<std::string> method_names = GetList(cfg, node, "methods", {"all"});
-  const std::vector<std::string> act_names =
-      GetList(cfg, node, "activations", ctx.quick ? QuickActivations()
-                                                  : std::vector<std::string>{"all"});
+  const std::vector<std::string> act_names = GetList(
+      cfg, node, "activations", ctx.quick ? QuickActivations() : std::vector<std::string>{"all"});
   SelectionOptions opt;
   opt.epochs = cfg.Get("epochs", ctx.quick ? 200 : 2000, 1, 1000000);
   opt.seeds = cfg.Get("seeds", ctx.quick ? 1 : 3, 1, 1000);
@@ -199,8 +197,7 @@ ExperimentResult RunSelectionExperiment(const ExperimentContext& ctx) {
     sizes.line_headings = 4;
   }
   sizes.beams = cfg.Get("beams", sizes.beams, 1, 3600);
-  sizes.rotation_headings =
-      cfg.Get("rotation_headings", sizes.rotation_headings, 4, 100000);
+  sizes.rotation_headings = cfg.Get("rotation_headings", sizes.rotation_headings, 4, 100000);
   sizes.line_points = cfg.Get("line_points", sizes.line_points, 4, 100000);
   sizes.line_headings = cfg.Get("line_headings", sizes.line_headings, 1, 3600);
   cfg.Finish();
@@ -220,8 +217,7 @@ ExperimentResult RunSelectionExperiment(const ExperimentContext& ctx) {
     const ActivationChoice act = ParseSelectionActivations(act_names);
     opt.hidden_activations = act.hidden;
     opt.output_activations = act.output;
-    std::vector<SelectionProblem> problems =
-        BuildSelectionProblems(problem_names, sizes, ctx.seed);
+    std::vector<SelectionProblem> problems = BuildSelectionProblems(problem_names, sizes, ctx.seed);
     std::set<std::string> names;
     for (const auto& p : problems) names.insert(p.name);
     for (const std::string& d : data) {
@@ -238,8 +234,8 @@ ExperimentResult RunSelectionExperiment(const ExperimentContext& ctx) {
     r.notes.push_back(
         "Every cell trains an inputs-" + std::to_string(opt.hidden_neurons) +
         "-outputs network (steepness 0.5, weights U[-0.1, 0.1], FANN's TANH error "
-        "function and default parameters) for " + std::to_string(opt.epochs) +
-        " epochs from " + std::to_string(opt.seeds) +
+        "function and default parameters) for " +
+        std::to_string(opt.epochs) + " epochs from " + std::to_string(opt.seeds) +
         " seeds; seed k initialises every cell's weights alike (common random numbers). "
         "Grid 1 fixes SIGMOID_SYMMETRIC in both layers; grid 2 uses RPROP.");
     r.notes.push_back(
@@ -251,9 +247,10 @@ ExperimentResult RunSelectionExperiment(const ExperimentContext& ctx) {
                         sk.reason + ".");
     }
     if (ctx.quick) {
-      r.notes.push_back("Quick mode: reduced problems (72 headings; 16 points x 4 headings), "
-                        "200 epochs, 1 seed, activation subset " +
-                        Join(QuickActivations()) + ".");
+      r.notes.push_back(
+          "Quick mode: reduced problems (72 headings; 16 points x 4 headings), "
+          "200 epochs, 1 seed, activation subset " +
+          Join(QuickActivations()) + ".");
     }
   }
   const double wall =
@@ -273,8 +270,7 @@ ExperimentResult RunSelectionExperiment(const ExperimentContext& ctx) {
   m["threads"] = ctx.threads;
   m["compute_seconds"] = s.compute_seconds;
   m["wall_seconds"] = wall;
-  m["cells_per_second"] =
-      s.compute_seconds > 0 ? s.cells_computed / s.compute_seconds : 0.0;
+  m["cells_per_second"] = s.compute_seconds > 0 ? s.cells_computed / s.compute_seconds : 0.0;
   m["best"] = s.selection.value("best", json::object());
   for (auto& t : s.tables) r.tables.push_back({std::move(t), {}});
   for (auto& [files, caption] : s.figures) {

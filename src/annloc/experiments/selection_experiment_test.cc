@@ -15,8 +15,8 @@ namespace annloc {
 namespace {
 
 namespace fs = std::filesystem;
-using ::testing::HasSubstr;
 using nlohmann::json;
+using ::testing::HasSubstr;
 
 class SelectionExperimentTest : public ::testing::Test {
  protected:

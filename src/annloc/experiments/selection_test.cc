@@ -18,9 +18,9 @@ namespace annloc {
 namespace {
 
 namespace fs = std::filesystem;
+using nlohmann::json;
 using ::testing::HasSubstr;
 using ::testing::Not;
-using nlohmann::json;
 
 // A smooth 2-input regression y = 0.5 sin(x0) + 0.3 x1 on [-1, 1]^2.
 SelectionProblem TinyProblem(const std::string& name, uint64_t seed) {
@@ -98,8 +98,7 @@ TEST_F(SelectionTest, PlanEnumeratesBothGridsInFixedOrder) {
   // A cell's fingerprint changes with its settings and its data.
   SelectionOptions more = TinyOptions();
   more.epochs = 16;
-  EXPECT_NE(MakeSelectionPlan(problems_, more).cells[0].fingerprint,
-            plan_.cells[0].fingerprint);
+  EXPECT_NE(MakeSelectionPlan(problems_, more).cells[0].fingerprint, plan_.cells[0].fingerprint);
   std::vector<SelectionProblem> other = problems_;
   other[0].train.outputs[0] += 0.25f;
   const SelectionPlan p2 = MakeSelectionPlan(other, TinyOptions());
@@ -348,9 +347,9 @@ TEST(SelectionNamesTest, NonTrainableFunctionsAreSkippedWithReason) {
   const ActivationChoice some = ParseSelectionActivations({"5", "linear", "SOFTMAX", "THRESHOLD"});
   EXPECT_EQ(some.hidden, (std::vector<nn::Activation>{nn::Activation::kSigmoidSymmetric,
                                                       nn::Activation::kLinear}));
-  EXPECT_EQ(some.output, (std::vector<nn::Activation>{nn::Activation::kSigmoidSymmetric,
-                                                      nn::Activation::kLinear,
-                                                      nn::Activation::kSoftmax}));
+  EXPECT_EQ(some.output,
+            (std::vector<nn::Activation>{nn::Activation::kSigmoidSymmetric, nn::Activation::kLinear,
+                                         nn::Activation::kSoftmax}));
   EXPECT_EQ(some.skipped.size(), 2u);  // THRESHOLD, SOFTMAX as hidden
 }
 

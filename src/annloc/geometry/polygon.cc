@@ -41,8 +41,7 @@ Eigen::Vector2d Polygon::Centroid() const {
   double cx = 0, cy = 0;
   const size_t n = vertices.size();
   for (size_t i = 0, j = n - 1; i < n; j = i++) {
-    const double f =
-        vertices[j].x() * vertices[i].y() - vertices[i].x() * vertices[j].y();
+    const double f = vertices[j].x() * vertices[i].y() - vertices[i].x() * vertices[j].y();
     cx += (vertices[j].x() + vertices[i].x()) * f;
     cy += (vertices[j].y() + vertices[i].y()) * f;
   }

@@ -5,9 +5,7 @@
 namespace annloc {
 namespace {
 
-Polygon LShape() {
-  return Polygon{{{0, 0}, {2, 0}, {2, 1}, {1, 1}, {1, 2}, {0, 2}}};
-}
+Polygon LShape() { return Polygon{{{0, 0}, {2, 0}, {2, 1}, {1, 1}, {1, 2}, {0, 2}}}; }
 
 TEST(PolygonTest, ContainsLShape) {
   const Polygon p = LShape();

@@ -7,13 +7,10 @@ namespace annloc {
 
 std::string Pose2D::DebugString() const {
   char buf[96];
-  std::snprintf(buf, sizeof(buf), "{x: %.4f, y: %.4f, theta: %.4f}", x, y,
-                theta);
+  std::snprintf(buf, sizeof(buf), "{x: %.4f, y: %.4f, theta: %.4f}", x, y, theta);
   return buf;
 }
 
-std::ostream& operator<<(std::ostream& os, const Pose2D& p) {
-  return os << p.DebugString();
-}
+std::ostream& operator<<(std::ostream& os, const Pose2D& p) { return os << p.DebugString(); }
 
 }  // namespace annloc

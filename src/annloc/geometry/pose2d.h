@@ -40,8 +40,7 @@ struct Pose2D {
   // Composition: (a * b) is b expressed in a's parent frame.
   Pose2D operator*(const Pose2D& b) const {
     const double c = std::cos(theta), s = std::sin(theta);
-    return {x + c * b.x - s * b.y, y + s * b.x + c * b.y,
-            NormalizeAngle(theta + b.theta)};
+    return {x + c * b.x - s * b.y, y + s * b.x + c * b.y, NormalizeAngle(theta + b.theta)};
   }
   Eigen::Vector2d operator*(const Eigen::Vector2d& p) const {
     const double c = std::cos(theta), s = std::sin(theta);
@@ -52,16 +51,12 @@ struct Pose2D {
     return {-(c * x + s * y), -(-s * x + c * y), NormalizeAngle(-theta)};
   }
 
-  bool IsFinite() const {
-    return std::isfinite(x) && std::isfinite(y) && std::isfinite(theta);
-  }
+  bool IsFinite() const { return std::isfinite(x) && std::isfinite(y) && std::isfinite(theta); }
   std::string DebugString() const;
 };
 
 // The pose of 'b' relative to 'a': a.inverse() * b.
-inline Pose2D Between(const Pose2D& a, const Pose2D& b) {
-  return a.inverse() * b;
-}
+inline Pose2D Between(const Pose2D& a, const Pose2D& b) { return a.inverse() * b; }
 
 // Euclidean distance between the positions of two poses (m).
 inline double Distance(const Pose2D& a, const Pose2D& b) {

@@ -63,22 +63,21 @@ int ParseCount(std::string_view s, const char* what, int max) {
   int v = 0;
   const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
   if (ec != std::errc() || ptr != s.data() + s.size() || v < 0 || v > max) {
-    throw LineError{std::string(what) + " '" + std::string(s) +
-                    "' is not a count in [0, " + std::to_string(max) + "]"};
+    throw LineError{std::string(what) + " '" + std::string(s) + "' is not a count in [0, " +
+                    std::to_string(max) + "]"};
   }
   return v;
 }
 
 void RequireTokens(const LineTokens& t, size_t n, const char* message) {
   if (t.size() != n) {
-    throw LineError{std::string(message) + ": expected " + std::to_string(n) +
-                    " fields, found " + std::to_string(t.size())};
+    throw LineError{std::string(message) + ": expected " + std::to_string(n) + " fields, found " +
+                    std::to_string(t.size())};
   }
 }
 
 Pose2D ParsePose(const LineTokens& t, size_t i, const char* what) {
-  Pose2D p{ParseDouble(t[i], what), ParseDouble(t[i + 1], what),
-           ParseDouble(t[i + 2], what)};
+  Pose2D p{ParseDouble(t[i], what), ParseDouble(t[i + 1], what), ParseDouble(t[i + 2], what)};
   p.theta = NormalizeAngle(p.theta);
   return p;
 }
@@ -183,8 +182,8 @@ void AppendStamp(std::string* out, double t) {
 }
 
 bool HasFlaserGeometry(const LaserOptions& o) {
-  return std::abs(o.fov - kPi) < 1e-9 && o.beams % 2 == 1 && o.beams >= 3 &&
-         o.mount.x == 0 && o.mount.y == 0 && o.mount.theta == 0;
+  return std::abs(o.fov - kPi) < 1e-9 && o.beams % 2 == 1 && o.beams >= 3 && o.mount.x == 0 &&
+         o.mount.y == 0 && o.mount.theta == 0;
 }
 
 }  // namespace
@@ -222,8 +221,7 @@ std::string GzipCompress(const std::string& data, int level) {
   std::memset(&zs, 0, sizeof(zs));
   // windowBits 15 + 16: a gzip wrapper with an empty header (mtime 0, no
   // name), so the output depends on the data only.
-  int rc = deflateInit2(&zs, std::clamp(level, 0, 9), Z_DEFLATED, 15 + 16, 8,
-                        Z_DEFAULT_STRATEGY);
+  int rc = deflateInit2(&zs, std::clamp(level, 0, 9), Z_DEFLATED, 15 + 16, 8, Z_DEFAULT_STRATEGY);
   if (rc != Z_OK) throw InputError(GzipError("cannot compress", rc));
   std::string out;
   out.resize(deflateBound(&zs, data.size()) + 32);
@@ -239,8 +237,7 @@ std::string GzipCompress(const std::string& data, int level) {
   return out;
 }
 
-void FlaserGeometry(int n, double resolution_deg, double* angle_min,
-                    double* angle_increment) {
+void FlaserGeometry(int n, double resolution_deg, double* angle_min, double* angle_increment) {
   *angle_min = -kPi / 2;
   if (resolution_deg > 0) {
     *angle_increment = DegToRad(resolution_deg);
@@ -320,8 +317,7 @@ CarmenLog ParseCarmenLog(const std::string& text, const std::string& origin,
         // The value is one token; older logs omit the stamp, and some (the
         // Intel and ACES logs) write only "hostname timestamp" after it.
         if (t.size() != 3 && t.size() != 5 && t.size() != 6) {
-          throw LineError{"PARAM: expected 3, 5 or 6 fields, found " +
-                          std::to_string(t.size())};
+          throw LineError{"PARAM: expected 3, 5 or 6 fields, found " + std::to_string(t.size())};
         }
         log.params.emplace_back(std::string(t[1]), std::string(t[2]));
       } else if (kind == "NEFF") {
@@ -331,8 +327,8 @@ CarmenLog ParseCarmenLog(const std::string& text, const std::string& origin,
         ++log.unknown_lines;
       }
     } catch (const LineError& e) {
-      const std::string message = origin + ":" + std::to_string(line_no) + ": " +
-                                  std::string(t[0]) + ": " + e.message;
+      const std::string message =
+          origin + ":" + std::to_string(line_no) + ": " + std::string(t[0]) + ": " + e.message;
       if (!options.skip_bad_lines) throw InputError(message);
       if (log.skipped_lines++ == 0) log.first_error = message;
     }
@@ -383,8 +379,7 @@ CarmenLog ParseCarmenLog(const std::string& text, const std::string& origin,
     const bool rear = l.kind == CarmenLaser::Kind::kRlaser;
     if (l.kind != CarmenLaser::Kind::kFlaser && !rear) continue;
     const int n = static_cast<int>(l.scan.ranges.size());
-    FlaserGeometry(n, rear ? rear_res : front_res, &l.scan.angle_min,
-                   &l.scan.angle_increment);
+    FlaserGeometry(n, rear ? rear_res : front_res, &l.scan.angle_min, &l.scan.angle_increment);
     l.scan.max_range = max_range;
     l.scan.min_range = 0.0;
     l.mount = rear ? Pose2D{-rear_off, 0.0, kPi} : Pose2D{front_off, 0.0, 0.0};
@@ -393,8 +388,7 @@ CarmenLog ParseCarmenLog(const std::string& text, const std::string& origin,
   return log;
 }
 
-CarmenLog ReadCarmenLog(const std::filesystem::path& path,
-                        const CarmenReadOptions& options) {
+CarmenLog ReadCarmenLog(const std::filesystem::path& path, const CarmenReadOptions& options) {
   return ParseCarmenLog(ReadMaybeGzipped(path), path.string(), options);
 }
 

@@ -143,8 +143,7 @@ struct CarmenReadOptions {
 
 // Reads a CARMEN log, plain or gzip-compressed (detected by the magic bytes,
 // not the extension). Tolerates CRLF line ends, tabs and '#' comments.
-CarmenLog ReadCarmenLog(const std::filesystem::path& path,
-                        const CarmenReadOptions& options = {});
+CarmenLog ReadCarmenLog(const std::filesystem::path& path, const CarmenReadOptions& options = {});
 // Same from text in memory; 'origin' names it in error messages.
 CarmenLog ParseCarmenLog(const std::string& text, const std::string& origin,
                          const CarmenReadOptions& options = {});
@@ -157,8 +156,7 @@ void WriteCarmenLog(const std::filesystem::path& path, const SimRun& run);
 // The beam geometry of an old-style FLASER line with n readings: angle_min
 // -pi/2 and increment pi/(n-1) for odd n, pi/n for even n
 // ('resolution_deg' > 0 overrides the increment).
-void FlaserGeometry(int n, double resolution_deg, double* angle_min,
-                    double* angle_increment);
+void FlaserGeometry(int n, double resolution_deg, double* angle_min, double* angle_increment);
 
 // Reads a whole file, gunzipping it when it starts with the gzip magic
 // bytes 1f 8b. Throws InputError "cannot read 'path'" or a zlib error.

@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <cstdlib>
-
 #include <filesystem>
 #include <fstream>
 
@@ -72,8 +71,7 @@ TEST(CarmenReadTest, AcesExcerptUsesItsOwnSentinel) {
 TEST(CarmenReadTest, GzippedCsailExcerptDetectedByMagicBytes) {
   // Copy to a name without ".gz": detection must not rely on the extension.
   const fs::path p = TempPath("csail_no_extension.log");
-  fs::copy_file(kTestData + "csail-corrected-head.log.gz", p,
-                fs::copy_options::overwrite_existing);
+  fs::copy_file(kTestData + "csail-corrected-head.log.gz", p, fs::copy_options::overwrite_existing);
   const CarmenLog log = ReadCarmenLog(p);
   fs::remove(p);
   ASSERT_EQ(log.lasers.size(), 2u);
@@ -172,7 +170,7 @@ TEST(CarmenParseTest, NewStyleMessagesCrlfCommentsAndTabs) {
   const CarmenLaser& rear = log.lasers[2];
   EXPECT_EQ(rear.kind, CarmenLaser::Kind::kRlaser);
   EXPECT_DOUBLE_EQ(rear.mount.theta, kPi);
-  EXPECT_DOUBLE_EQ(rear.scan.max_range, 8.0);  // from the PARAM
+  EXPECT_DOUBLE_EQ(rear.scan.max_range, 8.0);              // from the PARAM
   EXPECT_NEAR(rear.scan.angle_increment, kPi / 2, 1e-12);  // 3 beams, inclusive
   ASSERT_EQ(log.true_poses.size(), 1u);
   EXPECT_DOUBLE_EQ(log.true_poses[0].odom_pose.y, 2.1);
@@ -248,8 +246,8 @@ TEST(CarmenWriteTest, SimulatedRunRoundTripsThroughTheReader) {
     ASSERT_EQ(log.lasers.size(), run.steps.size()) << preset;
     ASSERT_EQ(log.odometry.size(), run.steps.size());
     ASSERT_EQ(log.true_poses.size(), run.steps.size());
-    EXPECT_EQ(log.lasers[0].kind, preset == "sick" ? CarmenLaser::Kind::kFlaser
-                                                   : CarmenLaser::Kind::kRobotLaser1);
+    EXPECT_EQ(log.lasers[0].kind,
+              preset == "sick" ? CarmenLaser::Kind::kFlaser : CarmenLaser::Kind::kRobotLaser1);
     for (size_t i = 0; i < run.steps.size(); ++i) {
       const RunStep& s = run.steps[i];
       const CarmenLaser& l = log.lasers[i];

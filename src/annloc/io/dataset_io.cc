@@ -62,30 +62,29 @@ json MetaJson(const Dataset& d) {
                 {"mount", PoseJson(m.laser.mount)},
                 {"range_noise_stddev", m.laser.range_noise_stddev},
                 {"dropout_probability", m.laser.dropout_probability}};
-  j["spec"] = {
-      {"pattern", s.pattern},
-      {"margin", s.margin},
-      {"laser_noise", s.laser_noise},
-      {"rotation",
-       {{"points", points},
-        {"headings", s.rotation.headings},
-        {"heading_offset", s.rotation.heading_offset},
-        {"repeats", s.rotation.repeats}}},
-      {"line",
-       {{"points", s.line.points},
-        {"headings", s.line.headings},
-        {"heading_offset", s.line.heading_offset},
-        {"y", Num(s.line.y)},
-        {"x_min", Num(s.line.x_min)},
-        {"x_max", Num(s.line.x_max)}}},
-      {"grid",
-       {{"spacing", s.grid.spacing},
-        {"headings", s.grid.headings},
-        {"heading_offset", s.grid.heading_offset},
-        {"jitter", s.grid.jitter},
-        {"random_heading_offset", s.grid.random_heading_offset}}},
-      {"rooms", {{"per_room", s.rooms.per_room}, {"headings", s.rooms.headings}}},
-      {"random", {{"count", s.random.count}}}};
+  j["spec"] = {{"pattern", s.pattern},
+               {"margin", s.margin},
+               {"laser_noise", s.laser_noise},
+               {"rotation",
+                {{"points", points},
+                 {"headings", s.rotation.headings},
+                 {"heading_offset", s.rotation.heading_offset},
+                 {"repeats", s.rotation.repeats}}},
+               {"line",
+                {{"points", s.line.points},
+                 {"headings", s.line.headings},
+                 {"heading_offset", s.line.heading_offset},
+                 {"y", Num(s.line.y)},
+                 {"x_min", Num(s.line.x_min)},
+                 {"x_max", Num(s.line.x_max)}}},
+               {"grid",
+                {{"spacing", s.grid.spacing},
+                 {"headings", s.grid.headings},
+                 {"heading_offset", s.grid.heading_offset},
+                 {"jitter", s.grid.jitter},
+                 {"random_heading_offset", s.grid.random_heading_offset}}},
+               {"rooms", {{"per_room", s.rooms.per_room}, {"headings", s.rooms.headings}}},
+               {"random", {{"count", s.random.count}}}};
   j["room_names"] = m.room_names;
   j["world_min"] = VecJson(m.world_min);
   j["world_max"] = VecJson(m.world_max);
@@ -106,8 +105,7 @@ DatasetMeta JsonMeta(const json& j) {
   m.laser.max_range = GetNum(l, "max_range", m.laser.max_range);
   if (l.contains("mount")) m.laser.mount = JsonPose(l.at("mount"));
   m.laser.range_noise_stddev = GetNum(l, "range_noise_stddev", m.laser.range_noise_stddev);
-  m.laser.dropout_probability =
-      GetNum(l, "dropout_probability", m.laser.dropout_probability);
+  m.laser.dropout_probability = GetNum(l, "dropout_probability", m.laser.dropout_probability);
   m.laser.Validate();
   const json& s = j.at("spec");
   CollectionSpec& c = m.spec;
@@ -247,8 +245,7 @@ Dataset ParseDataset(const std::string& text, const std::string& origin) {
       fail("bad pose");
     }
     if (!ParseNumber(tokens[3], &s.room) || s.room < -1 || s.room >= rooms) {
-      fail("bad room index '" + std::string(tokens[3]) + "' (" + std::to_string(rooms) +
-           " rooms)");
+      fail("bad room index '" + std::string(tokens[3]) + "' (" + std::to_string(rooms) + " rooms)");
     }
     int door = 0;
     if (!ParseNumber(tokens[4], &door) || (door != 0 && door != 1)) fail("bad door flag");
@@ -286,30 +283,41 @@ FannTarget ParseFannTarget(const std::string& name) {
   if (name == "xy") return FannTarget::kXY;
   if (name == "pose") return FannTarget::kPose;
   if (name == "room") return FannTarget::kRoom;
-  throw InputError("unknown target '" + name +
-                   "' (valid: heading, sincos, x, xy, pose, room)");
+  throw InputError("unknown target '" + name + "' (valid: heading, sincos, x, xy, pose, room)");
 }
 
 std::string FannTargetName(FannTarget target) {
   switch (target) {
-    case FannTarget::kHeading: return "heading";
-    case FannTarget::kSinCos: return "sincos";
-    case FannTarget::kX: return "x";
-    case FannTarget::kXY: return "xy";
-    case FannTarget::kPose: return "pose";
-    case FannTarget::kRoom: return "room";
+    case FannTarget::kHeading:
+      return "heading";
+    case FannTarget::kSinCos:
+      return "sincos";
+    case FannTarget::kX:
+      return "x";
+    case FannTarget::kXY:
+      return "xy";
+    case FannTarget::kPose:
+      return "pose";
+    case FannTarget::kRoom:
+      return "room";
   }
   return "?";
 }
 
 int FannTargetWidth(const DatasetMeta& meta, FannTarget target) {
   switch (target) {
-    case FannTarget::kHeading: return 1;
-    case FannTarget::kSinCos: return 2;
-    case FannTarget::kX: return 1;
-    case FannTarget::kXY: return 2;
-    case FannTarget::kPose: return 4;
-    case FannTarget::kRoom: return static_cast<int>(meta.room_names.size());
+    case FannTarget::kHeading:
+      return 1;
+    case FannTarget::kSinCos:
+      return 2;
+    case FannTarget::kX:
+      return 1;
+    case FannTarget::kXY:
+      return 2;
+    case FannTarget::kPose:
+      return 4;
+    case FannTarget::kRoom:
+      return static_cast<int>(meta.room_names.size());
   }
   return 0;
 }
@@ -319,8 +327,7 @@ nn::TrainData MakeTrainData(const Dataset& data, const FannExportOptions& option
   const int width = FannTargetWidth(m, options.target);
   Require(width > 0, "export: target 'room' needs a dataset with rooms");
   const Eigen::Vector2d lo = m.world_min, span = m.world_max - m.world_min;
-  const bool need_box = options.target == FannTarget::kX ||
-                        options.target == FannTarget::kXY ||
+  const bool need_box = options.target == FannTarget::kX || options.target == FannTarget::kXY ||
                         options.target == FannTarget::kPose;
   Require(!need_box || (span.x() > 0 && span.y() > 0),
           "export: the dataset has no world bounding box");
@@ -348,8 +355,8 @@ nn::TrainData MakeTrainData(const Dataset& data, const FannExportOptions& option
         target = {scaled(s.pose.x, 0), scaled(s.pose.y, 1)};
         break;
       case FannTarget::kPose:
-        target = {scaled(s.pose.x, 0), scaled(s.pose.y, 1),
-                  static_cast<float>(std::sin(th)), static_cast<float>(std::cos(th))};
+        target = {scaled(s.pose.x, 0), scaled(s.pose.y, 1), static_cast<float>(std::sin(th)),
+                  static_cast<float>(std::cos(th))};
         break;
       case FannTarget::kRoom:
         if (s.room < 0) continue;

@@ -33,8 +33,7 @@ namespace annloc::io {
 
 // Writes 'data' atomically (io::AtomicFile); gzip-compressed unless
 // 'compress' is false.
-void WriteDataset(const std::filesystem::path& path, const Dataset& data,
-                  bool compress = true);
+void WriteDataset(const std::filesystem::path& path, const Dataset& data, bool compress = true);
 // Reads a dataset; throws InputError "file:line: message" for bad input
 // (unknown version, bad JSON, wrong number of ranges, bad room index, ...).
 Dataset ReadDataset(const std::filesystem::path& path);

@@ -14,8 +14,7 @@ namespace {
 // Whitespace tokenizer that tracks line numbers ('\r' is whitespace).
 class Tokens {
  public:
-  Tokens(const std::string& text, std::string origin)
-      : text_(text), origin_(std::move(origin)) {}
+  Tokens(const std::string& text, std::string origin) : text_(text), origin_(std::move(origin)) {}
   // False at the end of the text.
   bool Next(std::string_view& tok) {
     while (pos_ < text_.size() && IsSpace(text_[pos_])) {
@@ -30,14 +29,11 @@ class Tokens {
     return true;
   }
   // Line of the last token read (the last line with content at the end).
-  std::string Where() const {
-    return origin_ + ":" + std::to_string(token_line_) + ": ";
-  }
+  std::string Where() const { return origin_ + ":" + std::to_string(token_line_) + ": "; }
 
  private:
   static bool IsSpace(char c) {
-    return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\v' ||
-           c == '\f';
+    return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\v' || c == '\f';
   }
   const std::string& text_;
   std::string origin_;
@@ -55,18 +51,16 @@ T ParseNumber(std::string_view tok, const std::string& where) {
   const auto r = std::from_chars(tok.data(), tok.data() + tok.size(), v);
   Require(r.ec == std::errc() && r.ptr == tok.data() + tok.size(),
           where + "'" + std::string(tok.substr(0, 40)) + "' is not a number");
-  Require(std::isfinite(v),
-          where + "value " + std::string(tok) + " is not finite");
+  Require(std::isfinite(v), where + "value " + std::string(tok) + " is not finite");
   return v;
 }
 
 long ParseCount(std::string_view tok, const std::string& where, long max) {
   long v = 0;
   const auto r = std::from_chars(tok.data(), tok.data() + tok.size(), v);
-  Require(r.ec == std::errc() && r.ptr == tok.data() + tok.size() && v >= 0 &&
-              v <= max,
-          where + "'" + std::string(tok.substr(0, 40)) +
-              "' is not a count in [0, " + std::to_string(max) + "]");
+  Require(r.ec == std::errc() && r.ptr == tok.data() + tok.size() && v >= 0 && v <= max,
+          where + "'" + std::string(tok.substr(0, 40)) + "' is not a count in [0, " +
+              std::to_string(max) + "]");
   return v;
 }
 
@@ -74,13 +68,11 @@ void AppendValue(std::string& s, double d) {
   char buf[64];
   const double r = std::floor(d + 0.5);
   if (std::fabs(d) < 2e9 &&
-      static_cast<int64_t>(r) * 1000000 ==
-          static_cast<int64_t>(std::floor(d * 1000000.0 + 0.5))) {
+      static_cast<int64_t>(r) * 1000000 == static_cast<int64_t>(std::floor(d * 1000000.0 + 0.5))) {
     auto res = std::to_chars(buf, buf + sizeof buf, static_cast<int64_t>(r));
     s.append(buf, res.ptr);
   } else {
-    auto res =
-        std::to_chars(buf, buf + sizeof buf, d, std::chars_format::fixed, 6);
+    auto res = std::to_chars(buf, buf + sizeof buf, d, std::chars_format::fixed, 6);
     s.append(buf, res.ptr);
   }
   s.push_back(' ');
@@ -89,22 +81,18 @@ void AppendValue(std::string& s, double d) {
 }  // namespace
 
 template <typename T>
-nn::BasicTrainData<T> ParseFannData(const std::string& text,
-                                    const std::string& origin) {
+nn::BasicTrainData<T> ParseFannData(const std::string& text, const std::string& origin) {
   Tokens t(text, origin);
   std::string_view tok;
   long counts[3];
-  const char* names[3] = {"number of pairs", "number of inputs",
-                          "number of outputs"};
+  const char* names[3] = {"number of pairs", "number of inputs", "number of outputs"};
   for (int i = 0; i < 3; ++i) {
     const bool more = t.Next(tok);
     Require(more, t.Where() + "missing " + names[i] + " in the header");
     counts[i] = ParseCount(tok, t.Where(), i == 0 ? 100000000L : 1000000L);
   }
-  Require(counts[1] > 0 && counts[2] > 0,
-          t.Where() + "inputs and outputs must be > 0");
-  Require(counts[0] * (counts[1] + counts[2]) <= 2000000000L,
-          t.Where() + "data set too large");
+  Require(counts[1] > 0 && counts[2] > 0, t.Where() + "inputs and outputs must be > 0");
+  Require(counts[0] * (counts[1] + counts[2]) <= 2000000000L, t.Where() + "data set too large");
   nn::BasicTrainData<T> d;
   d.num_inputs = static_cast<int>(counts[1]);
   d.num_outputs = static_cast<int>(counts[2]);
@@ -115,10 +103,9 @@ nn::BasicTrainData<T> ParseFannData(const std::string& text,
       const long n = k == 0 ? counts[1] : counts[2];
       for (long j = 0; j < n; ++j) {
         const bool more = t.Next(tok);
-        Require(more, t.Where() + "file ends in pair " + std::to_string(i + 1) +
-                          " of " + std::to_string(counts[0]) + " (truncated?)");
-        (k == 0 ? d.inputs : d.outputs)
-            .push_back(ParseNumber<T>(tok, t.Where()));
+        Require(more, t.Where() + "file ends in pair " + std::to_string(i + 1) + " of " +
+                          std::to_string(counts[0]) + " (truncated?)");
+        (k == 0 ? d.inputs : d.outputs).push_back(ParseNumber<T>(tok, t.Where()));
       }
     }
   }
@@ -135,8 +122,7 @@ nn::BasicTrainData<T> ReadFannData(const std::filesystem::path& path) {
 
 template <typename T>
 std::string FormatFannData(const nn::BasicTrainData<T>& data) {
-  std::string s = std::to_string(data.size()) + " " +
-                  std::to_string(data.num_inputs) + " " +
+  std::string s = std::to_string(data.size()) + " " + std::to_string(data.num_inputs) + " " +
                   std::to_string(data.num_outputs) + "\n";
   for (size_t i = 0; i < data.size(); ++i) {
     for (T v : data.input(i)) AppendValue(s, v);
@@ -148,21 +134,17 @@ std::string FormatFannData(const nn::BasicTrainData<T>& data) {
 }
 
 template <typename T>
-void WriteFannData(const std::filesystem::path& path,
-                   const nn::BasicTrainData<T>& data) {
+void WriteFannData(const std::filesystem::path& path, const nn::BasicTrainData<T>& data) {
   WriteFileAtomic(path, FormatFannData(data));
 }
 
-template nn::TrainData ParseFannData<float>(const std::string&,
-                                            const std::string&);
-template nn::TrainDataD ParseFannData<double>(const std::string&,
-                                              const std::string&);
+template nn::TrainData ParseFannData<float>(const std::string&, const std::string&);
+template nn::TrainDataD ParseFannData<double>(const std::string&, const std::string&);
 template nn::TrainData ReadFannData<float>(const std::filesystem::path&);
 template nn::TrainDataD ReadFannData<double>(const std::filesystem::path&);
 template std::string FormatFannData(const nn::TrainData&);
 template std::string FormatFannData(const nn::TrainDataD&);
 template void WriteFannData(const std::filesystem::path&, const nn::TrainData&);
-template void WriteFannData(const std::filesystem::path&,
-                            const nn::TrainDataD&);
+template void WriteFannData(const std::filesystem::path&, const nn::TrainDataD&);
 
 }  // namespace annloc::io

@@ -93,8 +93,8 @@ TEST_F(FannDataIoTest, LibfannFilesRoundTripByteIdentical) {
   srand(3);
   for (unsigned i = 0; i < 50; ++i) {
     for (unsigned j = 0; j < 7; ++j) {
-      f->input[i][j] = (j % 3 == 0) ? static_cast<float>(rand() % 5 - 2)
-                                    : 20.0f * rand() / RAND_MAX - 10.0f;
+      f->input[i][j] =
+          (j % 3 == 0) ? static_cast<float>(rand() % 5 - 2) : 20.0f * rand() / RAND_MAX - 10.0f;
     }
     for (unsigned j = 0; j < 3; ++j) f->output[i][j] = 2.0f * rand() / RAND_MAX - 1.0f;
   }

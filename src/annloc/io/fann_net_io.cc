@@ -20,8 +20,7 @@ struct Entry {
 
 class NetFile {
  public:
-  NetFile(const std::string& text, std::string origin)
-      : origin_(std::move(origin)) {
+  NetFile(const std::string& text, std::string origin) : origin_(std::move(origin)) {
     size_t pos = 0;
     int line = 0;
     while (pos <= text.size()) {
@@ -30,9 +29,7 @@ class NetFile {
       std::string l = text.substr(pos, end - pos);
       ++line;
       pos = end + 1;
-      while (!l.empty() &&
-             (l.back() == '\r' || l.back() == ' ' || l.back() == '\t'))
-        l.pop_back();
+      while (!l.empty() && (l.back() == '\r' || l.back() == ' ' || l.back() == '\t')) l.pop_back();
       if (line == 1) {
         version_ = l;
         continue;
@@ -42,16 +39,13 @@ class NetFile {
       Require(eq != std::string::npos, At(line) + "expected 'key=value'");
       std::string key = l.substr(0, eq);
       while (!key.empty() && key.front() == ' ') key.erase(key.begin());
-      Require(entries_.count(key) == 0,
-              At(line) + "duplicate key '" + key + "'");
+      Require(entries_.count(key) == 0, At(line) + "duplicate key '" + key + "'");
       entries_[key] = {l.substr(eq + 1), line, false};
       if (end == text.size()) break;
     }
   }
   const std::string& version() const { return version_; }
-  std::string At(int line) const {
-    return origin_ + ":" + std::to_string(line) + ": ";
-  }
+  std::string At(int line) const { return origin_ + ":" + std::to_string(line) + ": "; }
   bool Has(const std::string& key) const { return entries_.count(key) > 0; }
   Entry& Get(const std::string& key) {
     auto it = entries_.find(key);
@@ -109,20 +103,17 @@ class NetFile {
     return out;
   }
   // "(a, b, c) (a, b, c) ..." with 'fields' numbers per group.
-  std::vector<std::vector<std::string_view>> Groups(Entry& e,
-                                                    const std::string& key,
-                                                    int fields) {
+  std::vector<std::vector<std::string_view>> Groups(Entry& e, const std::string& key, int fields) {
     std::vector<std::vector<std::string_view>> out;
     std::string_view s(e.value);
     while (true) {
       s = Trim(s);
       if (s.empty()) break;
-      Require(s.front() == '(', At(e.line) + key + ": expected '(' in group " +
-                                    std::to_string(out.size() + 1));
+      Require(s.front() == '(',
+              At(e.line) + key + ": expected '(' in group " + std::to_string(out.size() + 1));
       const size_t close = s.find(')');
       Require(close != std::string_view::npos,
-              At(e.line) + key + ": unterminated group " +
-                  std::to_string(out.size() + 1));
+              At(e.line) + key + ": unterminated group " + std::to_string(out.size() + 1));
       std::string_view inner = s.substr(1, close - 1);
       std::vector<std::string_view> g;
       while (true) {
@@ -131,9 +122,9 @@ class NetFile {
         if (comma == std::string_view::npos) break;
         inner.remove_prefix(comma + 1);
       }
-      Require(static_cast<int>(g.size()) == fields,
-              At(e.line) + key + ": group " + std::to_string(out.size() + 1) +
-                  " needs " + std::to_string(fields) + " values");
+      Require(static_cast<int>(g.size()) == fields, At(e.line) + key + ": group " +
+                                                        std::to_string(out.size() + 1) + " needs " +
+                                                        std::to_string(fields) + " values");
       out.push_back(std::move(g));
       s.remove_prefix(close + 1);
     }
@@ -145,22 +136,17 @@ class NetFile {
     T v = 0;
     const auto r = std::from_chars(tok.data(), tok.data() + tok.size(), v);
     Require(r.ec == std::errc() && r.ptr == tok.data() + tok.size(),
-            At(line) + key + ": '" + std::string(tok.substr(0, 40)) +
-                "' is not a number");
-    Require(std::isfinite(v),
-            At(line) + key + ": value " + std::string(tok) + " is not finite");
+            At(line) + key + ": '" + std::string(tok.substr(0, 40)) + "' is not a number");
+    Require(std::isfinite(v), At(line) + key + ": value " + std::string(tok) + " is not finite");
     return v;
   }
-  long ParseInt(std::string_view tok, int line, const std::string& key,
-                long min, long max) const {
+  long ParseInt(std::string_view tok, int line, const std::string& key, long min, long max) const {
     long v = 0;
     const auto r = std::from_chars(tok.data(), tok.data() + tok.size(), v);
     Require(r.ec == std::errc() && r.ptr == tok.data() + tok.size(),
-            At(line) + key + ": '" + std::string(tok.substr(0, 40)) +
-                "' is not an integer");
-    Require(v >= min && v <= max, At(line) + key + ": " + std::to_string(v) +
-                                      " out of range [" + std::to_string(min) +
-                                      ", " + std::to_string(max) + "]");
+            At(line) + key + ": '" + std::string(tok.substr(0, 40)) + "' is not an integer");
+    Require(v >= min && v <= max, At(line) + key + ": " + std::to_string(v) + " out of range [" +
+                                      std::to_string(min) + ", " + std::to_string(max) + "]");
     return v;
   }
   void CheckAllUsed() const {
@@ -171,10 +157,8 @@ class NetFile {
 
  private:
   static std::string_view Trim(std::string_view s) {
-    while (!s.empty() && (s.front() == ' ' || s.front() == '\t'))
-      s.remove_prefix(1);
-    while (!s.empty() && (s.back() == ' ' || s.back() == '\t'))
-      s.remove_suffix(1);
+    while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
+    while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
     return s;
   }
   std::string origin_;
@@ -184,24 +168,22 @@ class NetFile {
 
 constexpr const char* kNeuronsKey =
     "neurons (num_inputs, activation_function, activation_steepness)";
-constexpr const char* kConnectionsKey =
-    "connections (connected_to_neuron, weight)";
+constexpr const char* kConnectionsKey = "connections (connected_to_neuron, weight)";
 constexpr long kMaxCount = 100000000L;
 // annloc extension, written after the connections line (see the header).
 constexpr const char* kSoftmaxKey = "annloc_output_activation";
 
 void F6(std::string& s, float v) {
   char buf[400];
-  auto r = std::to_chars(buf, buf + sizeof buf, static_cast<double>(v),
-                         std::chars_format::fixed, 6);
+  auto r =
+      std::to_chars(buf, buf + sizeof buf, static_cast<double>(v), std::chars_format::fixed, 6);
   s.append(buf, r.ptr);
 }
 // FANN's %.20e: exact for a float (what floatfann writes) and 21
 // significant digits, more than enough to round-trip a double (doublefann).
 void E20(std::string& s, double v) {
   char buf[64];
-  auto r = std::to_chars(buf, buf + sizeof buf, v,
-                         std::chars_format::scientific, 20);
+  auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::scientific, 20);
   s.append(buf, r.ptr);
 }
 void Line(std::string& s, const char* key, float v) {
@@ -234,16 +216,15 @@ void ListF6(std::string& s, const char* key, const std::vector<float>& v) {
 
 }  // namespace
 
-nn::FannLayout ParseFannLayout(const std::string& text,
-                               const std::string& origin) {
+nn::FannLayout ParseFannLayout(const std::string& text, const std::string& origin) {
   NetFile f(text, origin);
   if (f.version().rfind("FANN_FIX", 0) == 0) {
     throw InputError(f.At(1) + "fixed-point FANN networks (" + f.version() +
                      ") are not supported; save the float network instead");
   }
-  Require(f.version() == "FANN_FLO_2.1" || f.version() == "FANN_FLO_2.0",
-          f.At(1) + "not a FANN_FLO_2.1 network file (first line '" +
-              f.version().substr(0, 40) + "')");
+  Require(
+      f.version() == "FANN_FLO_2.1" || f.version() == "FANN_FLO_2.0",
+      f.At(1) + "not a FANN_FLO_2.1 network file (first line '" + f.version().substr(0, 40) + "')");
   nn::FannLayout l;
   nn::FannParams& p = l.params;
   const long num_layers = f.Int("num_layers", 2, 10000);
@@ -252,8 +233,7 @@ nn::FannLayout ParseFannLayout(const std::string& text,
   l.network_type = static_cast<int>(f.Int("network_type", 0, 1));
   p.learning_momentum = f.Float("learning_momentum");
   p.training_algorithm = static_cast<int>(f.Int("training_algorithm", 0, 4));
-  p.train_error_function =
-      static_cast<int>(f.Int("train_error_function", 0, 1));
+  p.train_error_function = static_cast<int>(f.Int("train_error_function", 0, 1));
   p.train_stop_function = static_cast<int>(f.Int("train_stop_function", 0, 1));
   p.cascade_output_change_fraction = f.Float("cascade_output_change_fraction");
   p.quickprop_decay = f.Float("quickprop_decay");
@@ -265,20 +245,15 @@ nn::FannLayout ParseFannLayout(const std::string& text,
   p.rprop_delta_zero = f.Float("rprop_delta_zero");
   p.cascade_output_stagnation_epochs =
       static_cast<int>(f.Int("cascade_output_stagnation_epochs", 0, kMaxCount));
-  p.cascade_candidate_change_fraction =
-      f.Float("cascade_candidate_change_fraction");
-  p.cascade_candidate_stagnation_epochs = static_cast<int>(
-      f.Int("cascade_candidate_stagnation_epochs", 0, kMaxCount));
-  p.cascade_max_out_epochs =
-      static_cast<int>(f.Int("cascade_max_out_epochs", 0, kMaxCount));
+  p.cascade_candidate_change_fraction = f.Float("cascade_candidate_change_fraction");
+  p.cascade_candidate_stagnation_epochs =
+      static_cast<int>(f.Int("cascade_candidate_stagnation_epochs", 0, kMaxCount));
+  p.cascade_max_out_epochs = static_cast<int>(f.Int("cascade_max_out_epochs", 0, kMaxCount));
   if (f.Has("cascade_min_out_epochs"))
-    p.cascade_min_out_epochs =
-        static_cast<int>(f.Int("cascade_min_out_epochs", 0, kMaxCount));
-  p.cascade_max_cand_epochs =
-      static_cast<int>(f.Int("cascade_max_cand_epochs", 0, kMaxCount));
+    p.cascade_min_out_epochs = static_cast<int>(f.Int("cascade_min_out_epochs", 0, kMaxCount));
+  p.cascade_max_cand_epochs = static_cast<int>(f.Int("cascade_max_cand_epochs", 0, kMaxCount));
   if (f.Has("cascade_min_cand_epochs"))
-    p.cascade_min_cand_epochs =
-        static_cast<int>(f.Int("cascade_min_cand_epochs", 0, kMaxCount));
+    p.cascade_min_cand_epochs = static_cast<int>(f.Int("cascade_min_cand_epochs", 0, kMaxCount));
   p.cascade_num_candidate_groups =
       static_cast<int>(f.Int("cascade_num_candidate_groups", 0, kMaxCount));
   p.bit_fail_limit = f.Double("bit_fail_limit");
@@ -288,33 +263,30 @@ nn::FannLayout ParseFannLayout(const std::string& text,
     const long n = f.Int("cascade_activation_functions_count", 0, 10000);
     nn::FannParams defaults;
     auto& e = f.Get("cascade_activation_functions");
-    auto v = f.Ints(e, "cascade_activation_functions", 0,
-                    nn::kNumFann22Activations + 1);
-    Require(static_cast<long>(v.size()) == n,
-            f.At(e.line) + "cascade_activation_functions: expected " +
-                std::to_string(n) + " values");
+    auto v = f.Ints(e, "cascade_activation_functions", 0, nn::kNumFann22Activations + 1);
+    Require(
+        static_cast<long>(v.size()) == n,
+        f.At(e.line) + "cascade_activation_functions: expected " + std::to_string(n) + " values");
     p.cascade_activation_functions.assign(v.begin(), v.end());
   }
   {
     const long n = f.Int("cascade_activation_steepnesses_count", 0, 10000);
     auto& e = f.Get("cascade_activation_steepnesses");
     auto v = f.Numbers<double>(e, "cascade_activation_steepnesses");
-    Require(static_cast<long>(v.size()) == n,
-            f.At(e.line) + "cascade_activation_steepnesses: expected " +
-                std::to_string(n) + " values");
+    Require(
+        static_cast<long>(v.size()) == n,
+        f.At(e.line) + "cascade_activation_steepnesses: expected " + std::to_string(n) + " values");
     p.cascade_activation_steepnesses = v;
   }
   {
     auto& e = f.Get("layer_sizes");
     auto v = f.Ints(e, "layer_sizes", 1, 1000001);
     Require(static_cast<long>(v.size()) == num_layers,
-            f.At(e.line) + "layer_sizes: expected " +
-                std::to_string(num_layers) + " sizes (num_layers), got " +
-                std::to_string(v.size()));
+            f.At(e.line) + "layer_sizes: expected " + std::to_string(num_layers) +
+                " sizes (num_layers), got " + std::to_string(v.size()));
     l.layer_sizes.assign(v.begin(), v.end());
   }
-  l.scale_included =
-      f.Has("scale_included") && f.Int("scale_included", 0, 1) == 1;
+  l.scale_included = f.Has("scale_included") && f.Int("scale_included", 0, 1) == 1;
   if (l.scale_included) {
     auto get = [&](const char* key, std::vector<float>& dst) {
       auto& e = f.Get(key);
@@ -334,10 +306,8 @@ nn::FannLayout ParseFannLayout(const std::string& text,
     l.neurons_line = e.line;
     for (const auto& g : f.Groups(e, "neurons", 3)) {
       nn::FannNeuron n;
-      n.num_inputs =
-          static_cast<int>(f.ParseInt(g[0], e.line, "neurons", 0, kMaxCount));
-      n.activation =
-          static_cast<int>(f.ParseInt(g[1], e.line, "neurons", 0, 1000));
+      n.num_inputs = static_cast<int>(f.ParseInt(g[0], e.line, "neurons", 0, kMaxCount));
+      n.activation = static_cast<int>(f.ParseInt(g[1], e.line, "neurons", 0, 1000));
       n.steepness = f.ParseNumber<double>(g[2], e.line, "neurons");
       l.neurons.push_back(n);
     }
@@ -347,8 +317,7 @@ nn::FannLayout ParseFannLayout(const std::string& text,
     l.connections_line = e.line;
     for (const auto& g : f.Groups(e, "connections", 2)) {
       nn::FannConnection c;
-      c.from = static_cast<int>(
-          f.ParseInt(g[0], e.line, "connections", 0, kMaxCount));
+      c.from = static_cast<int>(f.ParseInt(g[0], e.line, "connections", 0, kMaxCount));
       c.weight = f.ParseNumber<double>(g[1], e.line, "connections");
       l.connections.push_back(c);
     }
@@ -356,10 +325,8 @@ nn::FannLayout ParseFannLayout(const std::string& text,
   if (f.Has(kSoftmaxKey)) {
     auto& e = f.Get(kSoftmaxKey);
     std::string_view v(e.value);
-    while (!v.empty() && (v.front() == ' ' || v.front() == '\t'))
-      v.remove_prefix(1);
-    Require(v == "SOFTMAX", f.At(e.line) + kSoftmaxKey +
-                                ": only SOFTMAX is supported, got '" +
+    while (!v.empty() && (v.front() == ' ' || v.front() == '\t')) v.remove_prefix(1);
+    Require(v == "SOFTMAX", f.At(e.line) + kSoftmaxKey + ": only SOFTMAX is supported, got '" +
                                 std::string(v.substr(0, 40)) + "'");
     l.softmax_output = true;
   }
@@ -368,14 +335,12 @@ nn::FannLayout ParseFannLayout(const std::string& text,
 }
 
 template <typename T>
-nn::BasicNetwork<T> ParseFannNet(const std::string& text,
-                                 const std::string& origin) {
+nn::BasicNetwork<T> ParseFannNet(const std::string& text, const std::string& origin) {
   const nn::FannLayout layout = ParseFannLayout(text, origin);
   for (const auto& n : layout.neurons) {
     Require(n.activation < nn::kNumFann22Activations + 2,
-            origin + ":" + std::to_string(layout.neurons_line) +
-                ": activation function " + std::to_string(n.activation) +
-                " is not a FANN activation");
+            origin + ":" + std::to_string(layout.neurons_line) + ": activation function " +
+                std::to_string(n.activation) + " is not a FANN activation");
   }
   return nn::BasicNetwork<T>::FromFannLayout(layout, origin);
 }
@@ -406,20 +371,14 @@ std::string FormatFannLayout(const nn::FannLayout& l) {
   Line(s, "rprop_delta_zero", p.rprop_delta_zero);
   Line(s, "cascade_output_stagnation_epochs",
        static_cast<long>(p.cascade_output_stagnation_epochs));
-  Line(s, "cascade_candidate_change_fraction",
-       p.cascade_candidate_change_fraction);
+  Line(s, "cascade_candidate_change_fraction", p.cascade_candidate_change_fraction);
   Line(s, "cascade_candidate_stagnation_epochs",
        static_cast<long>(p.cascade_candidate_stagnation_epochs));
-  Line(s, "cascade_max_out_epochs",
-       static_cast<long>(p.cascade_max_out_epochs));
-  Line(s, "cascade_min_out_epochs",
-       static_cast<long>(p.cascade_min_out_epochs));
-  Line(s, "cascade_max_cand_epochs",
-       static_cast<long>(p.cascade_max_cand_epochs));
-  Line(s, "cascade_min_cand_epochs",
-       static_cast<long>(p.cascade_min_cand_epochs));
-  Line(s, "cascade_num_candidate_groups",
-       static_cast<long>(p.cascade_num_candidate_groups));
+  Line(s, "cascade_max_out_epochs", static_cast<long>(p.cascade_max_out_epochs));
+  Line(s, "cascade_min_out_epochs", static_cast<long>(p.cascade_min_out_epochs));
+  Line(s, "cascade_max_cand_epochs", static_cast<long>(p.cascade_max_cand_epochs));
+  Line(s, "cascade_min_cand_epochs", static_cast<long>(p.cascade_min_cand_epochs));
+  Line(s, "cascade_num_candidate_groups", static_cast<long>(p.cascade_num_candidate_groups));
   LineE(s, "bit_fail_limit", p.bit_fail_limit);
   LineE(s, "cascade_candidate_limit", p.cascade_candidate_limit);
   LineE(s, "cascade_weight_multiplier", p.cascade_weight_multiplier);
@@ -490,25 +449,20 @@ std::string FormatFannNet(const nn::BasicNetwork<T>& net) {
   const auto& layers = net.layers();
   for (size_t li = 0; li < layers.size(); ++li) {
     for (nn::Activation a : layers[li].activation) {
-      Require(
-          a != nn::Activation::kSoftmax ||
-              (li + 1 == layers.size() && layers[li].uniform),
-          "SOFTMAX is only saved for a whole output layer with one steepness");
+      Require(a != nn::Activation::kSoftmax || (li + 1 == layers.size() && layers[li].uniform),
+              "SOFTMAX is only saved for a whole output layer with one steepness");
     }
   }
   return FormatFannLayout(net.ToFannLayout());
 }
 
 template <typename T>
-void WriteFannNet(const std::filesystem::path& path,
-                  const nn::BasicNetwork<T>& net) {
+void WriteFannNet(const std::filesystem::path& path, const nn::BasicNetwork<T>& net) {
   WriteFileAtomic(path, FormatFannNet(net));
 }
 
-template nn::Network ParseFannNet<float>(const std::string&,
-                                         const std::string&);
-template nn::NetworkD ParseFannNet<double>(const std::string&,
-                                           const std::string&);
+template nn::Network ParseFannNet<float>(const std::string&, const std::string&);
+template nn::NetworkD ParseFannNet<double>(const std::string&, const std::string&);
 template nn::Network ReadFannNet<float>(const std::filesystem::path&);
 template nn::NetworkD ReadFannNet<double>(const std::filesystem::path&);
 template std::string FormatFannNet(const nn::Network&);

@@ -23,10 +23,8 @@ namespace annloc::io {
 template <typename T = float>
 nn::BasicNetwork<T> ReadFannNet(const std::filesystem::path& path);
 template <typename T = float>
-nn::BasicNetwork<T> ParseFannNet(const std::string& text,
-                                 const std::string& origin);
-nn::FannLayout ParseFannLayout(const std::string& text,
-                               const std::string& origin);
+nn::BasicNetwork<T> ParseFannNet(const std::string& text, const std::string& origin);
+nn::FannLayout ParseFannLayout(const std::string& text, const std::string& origin);
 
 // Writes byte for byte what fann_save writes for the same network (libfann
 // for a Network, libdoublefann for a NetworkD; weights and steepnesses as
@@ -42,24 +40,19 @@ nn::FannLayout ParseFannLayout(const std::string& text,
 // SOFTMAX anywhere else (hidden layers, or mixed with other activations or
 // steepnesses in the output layer).
 template <typename T>
-void WriteFannNet(const std::filesystem::path& path,
-                  const nn::BasicNetwork<T>& net);
+void WriteFannNet(const std::filesystem::path& path, const nn::BasicNetwork<T>& net);
 template <typename T>
 std::string FormatFannNet(const nn::BasicNetwork<T>& net);
 std::string FormatFannLayout(const nn::FannLayout& layout);
 
-extern template nn::Network ParseFannNet<float>(const std::string&,
-                                                const std::string&);
-extern template nn::NetworkD ParseFannNet<double>(const std::string&,
-                                                  const std::string&);
+extern template nn::Network ParseFannNet<float>(const std::string&, const std::string&);
+extern template nn::NetworkD ParseFannNet<double>(const std::string&, const std::string&);
 extern template nn::Network ReadFannNet<float>(const std::filesystem::path&);
 extern template nn::NetworkD ReadFannNet<double>(const std::filesystem::path&);
 extern template std::string FormatFannNet(const nn::Network&);
 extern template std::string FormatFannNet(const nn::NetworkD&);
-extern template void WriteFannNet(const std::filesystem::path&,
-                                  const nn::Network&);
-extern template void WriteFannNet(const std::filesystem::path&,
-                                  const nn::NetworkD&);
+extern template void WriteFannNet(const std::filesystem::path&, const nn::Network&);
+extern template void WriteFannNet(const std::filesystem::path&, const nn::NetworkD&);
 
 }  // namespace annloc::io
 

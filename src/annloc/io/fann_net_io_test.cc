@@ -59,9 +59,9 @@ std::string ToCrlf(const std::string& s) {
 }
 
 TEST_F(FannNetIoTest, OwnFilesRoundTripForEveryType) {
-  for (auto [t, rate] : {std::pair{nn::Topology::kLayered, 1.0f},
-                         std::pair{nn::Topology::kShortcut, 1.0f},
-                         std::pair{nn::Topology::kLayered, 0.5f}}) {
+  for (auto [t, rate] :
+       {std::pair{nn::Topology::kLayered, 1.0f}, std::pair{nn::Topology::kShortcut, 1.0f},
+        std::pair{nn::Topology::kLayered, 0.5f}}) {
     nn::Network n = MakeNet(t, rate, 3);
     nn::TrainData d;
     d.Add(std::vector<float>{1, 2, 3, 4}, std::vector<float>{0, 1});
@@ -103,8 +103,8 @@ TEST_F(FannNetIoTest, RejectsMalformedFilesWithFileAndLine) {
       {replace("training_algorithm=2", "training_algorithm=2\nbogus=1"), "x.net:8:"},
       {replace("(5, 5, 5.0", "(5, 5 5.0"), "x.net:35:"},
       {replace("(5, 5, 5.0", "(5, 99, 5.0"), "x.net:35:"},
-      {replace("(5, 5, 5.0", "(6, 5, 5.0"), "x.net:36:"},  // counts disagree
-      {good.substr(0, good.size() - 200), "x.net:36:"},  // truncated connections
+      {replace("(5, 5, 5.0", "(6, 5, 5.0"), "x.net:36:"},       // counts disagree
+      {good.substr(0, good.size() - 200), "x.net:36:"},         // truncated connections
       {replace("weight)=(0, ", "weight)=(5, "), "x.net:36:"},   // neuron 5 wired to itself
       {replace("weight)=(0, ", "weight)=(11, "), "x.net:36:"},  // wired to a later neuron
       {replace("weight)=(0, ", "weight)=(0, nan) (0, 1"), "x.net:36:"},

@@ -42,9 +42,7 @@ class RgbImage {
 
   int width() const { return width_; }
   int height() const { return height_; }
-  bool Contains(int x, int y) const {
-    return x >= 0 && y >= 0 && x < width_ && y < height_;
-  }
+  bool Contains(int x, int y) const { return x >= 0 && y >= 0 && x < width_ && y < height_; }
   // REQUIRES: Contains(x, y).
   Rgb At(int x, int y) const;
   // Pixels outside the image are ignored (drawing clips).
@@ -85,8 +83,7 @@ RawImage DecodeImage(const std::string& bytes, const std::string& name);
 
 // Writes an 8-bit binary PGM (P5) of row-major gray 'pixels' (row 0 = top),
 // atomically.
-void WritePgm(const std::string& path, int width, int height,
-              const std::vector<uint8_t>& pixels);
+void WritePgm(const std::string& path, int width, int height, const std::vector<uint8_t>& pixels);
 // Writes an RGB PNG atomically (stb_image_write).
 void WritePng(const std::string& path, const RgbImage& image);
 
@@ -147,8 +144,7 @@ Rgb RoomColor(int index);
 
 // Draws 'text' (ASCII; lower case is drawn as upper case, unknown characters
 // as '?') with its top-left corner at (x, y), 'size' pixels per font dot.
-void DrawText(RgbImage* image, int x, int y, const std::string& text, Rgb color,
-              int size = 1);
+void DrawText(RgbImage* image, int x, int y, const std::string& text, Rgb color, int size = 1);
 
 }  // namespace annloc::io
 

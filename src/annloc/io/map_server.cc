@@ -29,8 +29,7 @@ double GetDouble(const std::string& file, const std::string& key, const YAML::No
     if (!std::isfinite(v)) throw YAML::Exception(n.Mark(), "not finite");
     return v;
   } catch (const YAML::Exception&) {
-    throw InputError(Where(file, n) + ": '" + key + "' must be a number, got '" +
-                     n.Scalar() + "'");
+    throw InputError(Where(file, n) + ": '" + key + "' must be a number, got '" + n.Scalar() + "'");
   }
 }
 
@@ -88,10 +87,14 @@ MapMetadata ReadMapMetadata(const std::string& yaml_path) {
       m.free_thresh = GetDouble(yaml_path, key, v);
     } else if (key == "mode") {
       const std::string s = v.IsScalar() ? v.Scalar() : "";
-      if (s == "trinary") m.mode = MapMode::kTrinary;
-      else if (s == "scale") m.mode = MapMode::kScale;
-      else if (s == "raw") m.mode = MapMode::kRaw;
-      else throw InputError(Where(yaml_path, v) + ": 'mode' must be trinary, scale or raw");
+      if (s == "trinary")
+        m.mode = MapMode::kTrinary;
+      else if (s == "scale")
+        m.mode = MapMode::kScale;
+      else if (s == "raw")
+        m.mode = MapMode::kRaw;
+      else
+        throw InputError(Where(yaml_path, v) + ": 'mode' must be trinary, scale or raw");
     } else {
       throw InputError(Where(yaml_path, kv.first) + ": unknown key '" + key +
                        "' (valid: image, resolution, origin, negate, occupied_thresh, "
@@ -107,8 +110,7 @@ MapMetadata ReadMapMetadata(const std::string& yaml_path) {
   return m;
 }
 
-OccupancyGrid ImageToGrid(const RawImage& img, const MapMetadata& meta,
-                          const std::string& name) {
+OccupancyGrid ImageToGrid(const RawImage& img, const MapMetadata& meta, const std::string& name) {
   Require(img.width > 0 && img.height > 0, name + ": empty image");
   OccupancyGrid grid(img.width, img.height, meta.resolution, meta.origin, CellState::kUnknown);
   const int n = img.channels;
@@ -131,9 +133,9 @@ OccupancyGrid ImageToGrid(const RawImage& img, const MapMetadata& meta,
         CellState s = CellState::kUnknown;
         if (v <= 100) {
           const double p = v / 100.0;
-          s = p > meta.occupied_thresh  ? CellState::kOccupied
-              : p < meta.free_thresh    ? CellState::kFree
-                                        : CellState::kUnknown;
+          s = p > meta.occupied_thresh ? CellState::kOccupied
+              : p < meta.free_thresh   ? CellState::kFree
+                                       : CellState::kUnknown;
         }
         grid.Set({i, y}, s, value);
         continue;
@@ -174,8 +176,9 @@ void WriteMapServer(const std::string& yaml_path, const OccupancyGrid& grid) {
   for (int y = 0; y < h; ++y) {
     for (int x = 0; x < w; ++x) {
       const CellState s = grid.state(x, y);
-      pixels[static_cast<size_t>(h - 1 - y) * w + x] =
-          s == CellState::kOccupied ? 0 : s == CellState::kFree ? 254 : 205;
+      pixels[static_cast<size_t>(h - 1 - y) * w + x] = s == CellState::kOccupied ? 0
+                                                       : s == CellState::kFree   ? 254
+                                                                                 : 205;
     }
   }
   std::ostringstream out;
@@ -183,8 +186,8 @@ void WriteMapServer(const std::string& yaml_path, const OccupancyGrid& grid) {
   out << std::setprecision(17);
   out << "image: " << pgm.filename().string() << "\n"
       << "resolution: " << grid.resolution() << "\n"
-      << "origin: [" << grid.origin().x << ", " << grid.origin().y << ", "
-      << grid.origin().theta << "]\n"
+      << "origin: [" << grid.origin().x << ", " << grid.origin().y << ", " << grid.origin().theta
+      << "]\n"
       << "negate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\nmode: trinary\n";
   WritePgm(pgm.string(), w, h, pixels);
   WriteFileAtomic(yaml_path, out.str());

@@ -50,8 +50,7 @@ MapMetadata ReadMapMetadata(const std::string& yaml_path);
 
 // Converts an image to a grid with map_server semantics. 'name' is used in
 // error messages.
-OccupancyGrid ImageToGrid(const RawImage& image, const MapMetadata& meta,
-                          const std::string& name);
+OccupancyGrid ImageToGrid(const RawImage& image, const MapMetadata& meta, const std::string& name);
 
 // Loads the YAML and its image (path relative to the YAML).
 OccupancyGrid LoadMapServer(const std::string& yaml_path);

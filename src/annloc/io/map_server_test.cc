@@ -1,6 +1,10 @@
 #include "annloc/io/map_server.h"
 
+#include <stb/stb_image_write.h>
+#include <unistd.h>
+
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -8,11 +12,6 @@
 #include "annloc/io/atomic_file.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
-
-#include <stb/stb_image_write.h>
-#include <unistd.h>
-
-#include <functional>
 
 namespace annloc::io {
 namespace {
@@ -92,14 +91,14 @@ TEST_F(MapServerTest, TrinaryFollowsMapServerThresholds) {
 
 TEST_F(MapServerTest, NegateInvertsAndScaleKeepsIntermediateValues) {
   WriteSmallPgm("m.pgm");
-  const OccupancyGrid neg = LoadMapServer(
-      Write("n.yaml", "image: m.pgm\nresolution: 0.1\nnegate: 1\n"));
+  const OccupancyGrid neg =
+      LoadMapServer(Write("n.yaml", "image: m.pgm\nresolution: 0.1\nnegate: 1\n"));
   EXPECT_EQ(neg.state(0, 1), CellState::kFree);      // v=0 -> 255
   EXPECT_EQ(neg.state(1, 0), CellState::kOccupied);  // v=255 -> 0
   EXPECT_EQ(neg.state(1, 1), CellState::kUnknown);   // 155: p=0.39
 
-  const OccupancyGrid scale = LoadMapServer(
-      Write("s.yaml", "image: m.pgm\nresolution: 0.1\nmode: scale\n"));
+  const OccupancyGrid scale =
+      LoadMapServer(Write("s.yaml", "image: m.pgm\nresolution: 0.1\nmode: scale\n"));
   EXPECT_EQ(scale.state(0, 1), CellState::kOccupied);
   // v=100: p = 155/255; value = 1 + 98 * (p - 0.196) / (0.65 - 0.196).
   const double p = 155.0 / 255.0;
@@ -107,8 +106,8 @@ TEST_F(MapServerTest, NegateInvertsAndScaleKeepsIntermediateValues) {
   EXPECT_EQ(scale.state(1, 1), CellState::kUnknown);
   EXPECT_EQ(scale.value({1, 0}), 0);
 
-  const OccupancyGrid raw = LoadMapServer(
-      Write("r.yaml", "image: m.pgm\nresolution: 0.1\nmode: raw\n"));
+  const OccupancyGrid raw =
+      LoadMapServer(Write("r.yaml", "image: m.pgm\nresolution: 0.1\nmode: raw\n"));
   EXPECT_EQ(raw.value({0, 1}), 0);    // pixel 0
   EXPECT_EQ(raw.value({1, 1}), 100);  // pixel 100
   EXPECT_EQ(raw.value({1, 0}), -1);   // pixel 255 wraps to -1 as in map_server
@@ -136,8 +135,7 @@ TEST_F(MapServerTest, AsciiAnd16BitPgmAndPngGiveTheSameGrid) {
   const std::string meta = "\nresolution: 0.25\norigin: [-1, -2, 0.5]\nmode: scale\n";
   const OccupancyGrid ref = LoadMapServer(Write("m.yaml", "image: m.pgm" + meta));
   for (const char* image : {"a.pgm", "b.pgm", "c.png", "d.png"}) {
-    const OccupancyGrid g =
-        LoadMapServer(Write("x.yaml", std::string("image: ") + image + meta));
+    const OccupancyGrid g = LoadMapServer(Write("x.yaml", std::string("image: ") + image + meta));
     EXPECT_EQ(g.states(), ref.states()) << image;
     EXPECT_EQ(g.values(), ref.values()) << image;
     EXPECT_DOUBLE_EQ(g.origin().theta, 0.5) << image;
@@ -170,8 +168,9 @@ TEST_F(MapServerTest, WriteThenLoadIsExact) {
   for (int y = 0; y < 23; ++y) {
     for (int x = 0; x < 37; ++x) {
       const int k = (x * 7 + y * 3) % 5;
-      g.Set({x, y}, k == 0 ? CellState::kOccupied : k == 1 ? CellState::kUnknown
-                                                           : CellState::kFree);
+      g.Set({x, y}, k == 0   ? CellState::kOccupied
+                    : k == 1 ? CellState::kUnknown
+                             : CellState::kFree);
     }
   }
   const std::string yaml = Path("out/map.yaml");
@@ -194,8 +193,7 @@ TEST_F(MapServerTest, ErrorsNameFileLineAndKey) {
   EXPECT_THAT(InputErrorMessage([&] { LoadMapServer(missing); }), HasSubstr("nope.yaml"));
 
   const std::string no_image = Write("a.yaml", "image: gone.pgm\nresolution: 0.1\n");
-  EXPECT_THAT(InputErrorMessage([&] { LoadMapServer(no_image); }),
-              HasSubstr("gone.pgm"));
+  EXPECT_THAT(InputErrorMessage([&] { LoadMapServer(no_image); }), HasSubstr("gone.pgm"));
 
   Write("junk.pgm", "this is not an image");
   const std::string junk = Write("b.yaml", "image: junk.pgm\nresolution: 0.1\n");
@@ -220,8 +218,7 @@ TEST_F(MapServerTest, ErrorsNameFileLineAndKey) {
   EXPECT_THAT(InputErrorMessage([&] { LoadMapServer(bad_origin); }),
               HasSubstr("g.yaml:3: 'origin' must be [x, y, yaw]"));
   const std::string bad_mode = Write("h.yaml", "image: m.pgm\nresolution: 1\nmode: fuzzy\n");
-  EXPECT_THAT(InputErrorMessage([&] { LoadMapServer(bad_mode); }),
-              HasSubstr("h.yaml:3: 'mode'"));
+  EXPECT_THAT(InputErrorMessage([&] { LoadMapServer(bad_mode); }), HasSubstr("h.yaml:3: 'mode'"));
   const std::string no_res = Write("i.yaml", "image: m.pgm\n");
   EXPECT_THAT(InputErrorMessage([&] { LoadMapServer(no_res); }),
               HasSubstr("missing key 'resolution'"));
@@ -230,8 +227,7 @@ TEST_F(MapServerTest, ErrorsNameFileLineAndKey) {
 
   Write("t.pgm", "P5\n4 4\n255\nab");
   const std::string truncated = Write("k.yaml", "image: t.pgm\nresolution: 1\n");
-  EXPECT_THAT(InputErrorMessage([&] { LoadMapServer(truncated); }),
-              HasSubstr("truncated PGM"));
+  EXPECT_THAT(InputErrorMessage([&] { LoadMapServer(truncated); }), HasSubstr("truncated PGM"));
 }
 
 }  // namespace

@@ -66,8 +66,7 @@ std::string SlugName(const std::string& title, std::size_t index) {
 
 bool IsExecutable(const fs::path& p) {
   struct stat st;
-  return ::stat(p.c_str(), &st) == 0 && S_ISREG(st.st_mode) &&
-         ::access(p.c_str(), X_OK) == 0;
+  return ::stat(p.c_str(), &st) == 0 && S_ISREG(st.st_mode) && ::access(p.c_str(), X_OK) == 0;
 }
 
 std::once_flag g_missing_warning;
@@ -84,16 +83,14 @@ std::atomic<unsigned> g_counter{0};
 
 // Runs 'exe args...' in 'cwd' with stdin from /dev/null and stdout+stderr
 // captured into 'output'. Returns the exit status, or -1 if it could not run.
-int RunCaptured(const std::string& exe, const std::vector<std::string>& args,
-                const fs::path& cwd, std::string* output) {
-  const fs::path log =
-      fs::absolute(cwd) / (".gnuplot" + std::to_string(::getpid()) + "_" +
-                           std::to_string(g_counter.fetch_add(1)) + ".log");
+int RunCaptured(const std::string& exe, const std::vector<std::string>& args, const fs::path& cwd,
+                std::string* output) {
+  const fs::path log = fs::absolute(cwd) / (".gnuplot" + std::to_string(::getpid()) + "_" +
+                                            std::to_string(g_counter.fetch_add(1)) + ".log");
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
-  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(),
-                                   O_WRONLY | O_CREAT | O_TRUNC, 0600);
+  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
   posix_spawn_file_actions_adddup2(&actions, 1, 2);
   const std::string dir = fs::absolute(cwd).string();
   posix_spawn_file_actions_addchdir_np(&actions, dir.c_str());
@@ -157,14 +154,11 @@ std::string Preamble(const std::string& what, const std::string& png_name,
   s.imbue(std::locale::classic());
   s << "# " << what << "\n"
     << "# Written by annloc. Data: " << csv_name
-    << ". Re-style and re-run in this directory: gnuplot " << fs::path(png_name)
-                                                               .replace_extension(".gp")
-                                                               .string()
-    << "\n"
+    << ". Re-style and re-run in this directory: gnuplot "
+    << fs::path(png_name).replace_extension(".gp").string() << "\n"
     << "if (!exists(\"outfile\")) outfile = " << GnuplotQuote(png_name) << "\n"
     << "if (strstrt(GPVAL_TERMINALS, \"pngcairo\") > 0) {\n"
-    << "  set terminal pngcairo noenhanced size " << width << "," << height
-    << " font \"sans,10\"\n"
+    << "  set terminal pngcairo noenhanced size " << width << "," << height << " font \"sans,10\"\n"
     << "} else {\n"
     << "  set terminal png noenhanced size " << width << "," << height << "\n"
     << "}\n"
@@ -174,9 +168,7 @@ std::string Preamble(const std::string& what, const std::string& png_name,
   return s.str();
 }
 
-std::string Title(const std::string& t) {
-  return "set title " + GnuplotQuote(t) + "\n";
-}
+std::string Title(const std::string& t) { return "set title " + GnuplotQuote(t) + "\n"; }
 
 std::string Labels(const std::string& x, const std::string& y) {
   std::string s;
@@ -194,18 +186,21 @@ std::string RangeText(const std::optional<AxisRange>& r) {
 
 std::string StyleText(SeriesStyle style) {
   switch (style) {
-    case SeriesStyle::kLines: return "lines lw 2";
-    case SeriesStyle::kPoints: return "points pt 7 ps 0.6";
-    case SeriesStyle::kLinesPoints: return "linespoints lw 2 pt 7 ps 0.6";
-    case SeriesStyle::kSteps: return "steps lw 2";
+    case SeriesStyle::kLines:
+      return "lines lw 2";
+    case SeriesStyle::kPoints:
+      return "points pt 7 ps 0.6";
+    case SeriesStyle::kLinesPoints:
+      return "linespoints lw 2 pt 7 ps 0.6";
+    case SeriesStyle::kSteps:
+      return "steps lw 2";
   }
   return "lines";
 }
 
 // Writes the script and runs gnuplot on it. The PNG is produced under a
 // temporary name and renamed into place only if it is a valid PNG.
-FigureFiles Render(const fs::path& png_path, const std::string& script,
-                   FigureFiles files) {
+FigureFiles Render(const fs::path& png_path, const std::string& script, FigureFiles files) {
   files.png = png_path;
   files.script = fs::path(png_path).replace_extension(".gp");
   WriteFileAtomic(files.script, script);
@@ -220,10 +215,9 @@ FigureFiles Render(const fs::path& png_path, const std::string& script,
                                std::to_string(::getpid()) + "_" +
                                std::to_string(g_counter.fetch_add(1));
   std::string output;
-  const int status =
-      RunCaptured(gnuplot, {"-e", "outfile=" + GnuplotQuote(tmp_name),
-                            files.script.filename().string()},
-                  dir, &output);
+  const int status = RunCaptured(
+      gnuplot, {"-e", "outfile=" + GnuplotQuote(tmp_name), files.script.filename().string()}, dir,
+      &output);
   const fs::path tmp = dir / tmp_name;
   std::error_code ec;
   if (status == 0 && HasPngMagic(tmp) && fs::file_size(tmp, ec) > 0) {
@@ -235,10 +229,10 @@ FigureFiles Render(const fs::path& png_path, const std::string& script,
     output = "cannot rename into place: " + ec.message();
   }
   fs::remove(tmp, ec);
-  files.message = "gnuplot failed (status " + std::to_string(status) +
-                  "): " + FirstLines(output, 3);
-  std::fprintf(stderr, "annloc: warning: figure '%s' not rendered: %s\n",
-               png_path.string().c_str(), files.message.c_str());
+  files.message =
+      "gnuplot failed (status " + std::to_string(status) + "): " + FirstLines(output, 3);
+  std::fprintf(stderr, "annloc: warning: figure '%s' not rendered: %s\n", png_path.string().c_str(),
+               files.message.c_str());
   return files;
 }
 
@@ -249,8 +243,7 @@ constexpr const char* kPalette =
 
 std::size_t ColumnIndex(const Figure& fig, const std::string& name) {
   return static_cast<std::size_t>(
-      std::find(fig.column_names.begin(), fig.column_names.end(), name) -
-      fig.column_names.begin());
+      std::find(fig.column_names.begin(), fig.column_names.end(), name) - fig.column_names.begin());
 }
 
 }  // namespace
@@ -304,8 +297,7 @@ FigureFiles WriteFigure(const Figure& fig, const fs::path& png_path) {
   }
   for (const auto& n : fig.column_names) CheckColumnName(n);
   auto has_column = [&](const std::string& n) {
-    return std::find(fig.column_names.begin(), fig.column_names.end(), n) !=
-           fig.column_names.end();
+    return std::find(fig.column_names.begin(), fig.column_names.end(), n) != fig.column_names.end();
   };
   for (const Series& s : fig.series) {
     CheckColumnName(s.x);
@@ -325,8 +317,8 @@ FigureFiles WriteFigure(const Figure& fig, const fs::path& png_path) {
   const std::string csv_name = files.data.filename().string();
   std::ostringstream s;
   s.imbue(std::locale::classic());
-  s << Preamble(fig.title.empty() ? "figure" : fig.title,
-                png_path.filename().string(), csv_name, fig.width, fig.height)
+  s << Preamble(fig.title.empty() ? "figure" : fig.title, png_path.filename().string(), csv_name,
+                fig.width, fig.height)
     << Title(fig.title) << Labels(fig.x_label, fig.y_label);
   if (fig.log_x) s << "set logscale x\n";
   if (fig.log_y) s << "set logscale y\n";
@@ -366,15 +358,14 @@ FigureFiles WriteFigure(const Figure& fig, const fs::path& png_path) {
   if (fig.background) {
     const BackgroundImage& b = *fig.background;
     // gnuplot's origin is the centre of the lower-left pixel.
-    items.push_back(GnuplotQuote(b.png.string()) +
-                    " binary filetype=png dx=" + Num(b.resolution) + " dy=" +
-                    Num(b.resolution) + " origin=(" + Num(b.origin_x + b.resolution / 2) +
+    items.push_back(GnuplotQuote(b.png.string()) + " binary filetype=png dx=" + Num(b.resolution) +
+                    " dy=" + Num(b.resolution) + " origin=(" + Num(b.origin_x + b.resolution / 2) +
                     "," + Num(b.origin_y + b.resolution / 2) + ") with rgbimage notitle");
   }
   for (const Series& se : fig.series) {
     const std::string file = se.csv.empty() ? csv_name : se.csv.string();
-    std::string item = GnuplotQuote(file) + " using " + ColumnRef(se.x) + ":" +
-                       ColumnRef(se.y) + " with " + StyleText(se.style);
+    std::string item = GnuplotQuote(file) + " using " + ColumnRef(se.x) + ":" + ColumnRef(se.y) +
+                       " with " + StyleText(se.style);
     if (!se.color.empty()) item += " lc rgb " + GnuplotQuote(se.color);
     item += se.title.empty() ? std::string(" notitle")
                              : std::string(" title ") + GnuplotQuote(se.title);
@@ -392,8 +383,8 @@ FigureFiles WriteFigure(const Figure& fig, const fs::path& png_path) {
   return Render(png_path, s.str(), files);
 }
 
-Figure LinePlot(const std::string& title, const std::string& x_label,
-                const std::string& y_label, const std::vector<double>& x,
+Figure LinePlot(const std::string& title, const std::string& x_label, const std::string& y_label,
+                const std::vector<double>& x,
                 const std::vector<std::pair<std::string, std::vector<double>>>& ys,
                 SeriesStyle style) {
   Figure f;
@@ -403,8 +394,7 @@ Figure LinePlot(const std::string& title, const std::string& x_label,
   f.AddColumn("x", x);
   for (std::size_t i = 0; i < ys.size(); ++i) {
     std::string name = SlugName(ys[i].first, i);
-    while (std::find(f.column_names.begin(), f.column_names.end(), name) !=
-           f.column_names.end()) {
+    while (std::find(f.column_names.begin(), f.column_names.end(), name) != f.column_names.end()) {
       name += '_';
       name += std::to_string(i + 1);
     }
@@ -448,9 +438,8 @@ FigureFiles WriteHeatmap(const HeatmapSpec& spec, const fs::path& png_path) {
   CheckSize(spec.width, spec.height, "WriteHeatmap");
   const std::size_t rows = spec.row_labels.size(), cols = spec.column_labels.size();
   if (spec.values.size() != rows) {
-    throw std::invalid_argument("WriteHeatmap: values has " +
-                                std::to_string(spec.values.size()) + " rows, expected " +
-                                std::to_string(rows));
+    throw std::invalid_argument("WriteHeatmap: values has " + std::to_string(spec.values.size()) +
+                                " rows, expected " + std::to_string(rows));
   }
   for (const auto& r : spec.values) {
     if (r.size() != cols) {
@@ -477,8 +466,7 @@ FigureFiles WriteHeatmap(const HeatmapSpec& spec, const fs::path& png_path) {
                   spec.column_labels[c], v});
       if (!std::isfinite(v) || (spec.log_color && v <= 0)) continue;
       const bool better =
-          best_r < 0 ||
-          (spec.best == HeatmapSpec::Best::kMin && v < spec.values[best_r][best_c]) ||
+          best_r < 0 || (spec.best == HeatmapSpec::Best::kMin && v < spec.values[best_r][best_c]) ||
           (spec.best == HeatmapSpec::Best::kMax && v > spec.values[best_r][best_c]);
       if (better) {
         best_r = static_cast<int>(r);
@@ -493,8 +481,8 @@ FigureFiles WriteHeatmap(const HeatmapSpec& spec, const fs::path& png_path) {
   std::ostringstream s;
   s.imbue(std::locale::classic());
   const std::string csv_name = files.data.filename().string();
-  s << Preamble(spec.title.empty() ? "heatmap" : spec.title,
-                png_path.filename().string(), csv_name, spec.width, spec.height)
+  s << Preamble(spec.title.empty() ? "heatmap" : spec.title, png_path.filename().string(), csv_name,
+                spec.width, spec.height)
     << Title(spec.title) << Labels(spec.x_label, spec.y_label);
   if (!spec.value_label.empty()) s << "set cblabel " << GnuplotQuote(spec.value_label) << "\n";
   s << kPalette << "unset key\nset tics nomirror out\n";
@@ -533,8 +521,8 @@ FigureFiles WriteHeatmap(const HeatmapSpec& spec, const fs::path& png_path) {
   } else if (best_r >= 0 && spec.best != HeatmapSpec::Best::kNone) {
     s << "# the best cell (" << (spec.best == HeatmapSpec::Best::kMin ? "lowest" : "highest")
       << " value)\n"
-      << "set object 1 rectangle from " << Num(best_c - 0.48) << "," << Num(best_r - 0.48)
-      << " to " << Num(best_c + 0.48) << "," << Num(best_r + 0.48)
+      << "set object 1 rectangle from " << Num(best_c - 0.48) << "," << Num(best_r - 0.48) << " to "
+      << Num(best_c + 0.48) << "," << Num(best_r + 0.48)
       << " front fillstyle empty border lc rgb '#e41a1c' lw 4\n";
   }
   // Light text on dark cells, dark text on light cells.
@@ -552,8 +540,7 @@ FigureFiles WriteHeatmap(const HeatmapSpec& spec, const fs::path& png_path) {
   return Render(png_path, s.str(), files);
 }
 
-HeatmapSpec ConfusionMatrix(const std::string& title,
-                            const std::vector<std::string>& labels,
+HeatmapSpec ConfusionMatrix(const std::string& title, const std::vector<std::string>& labels,
                             const std::vector<std::vector<double>>& counts) {
   HeatmapSpec h;
   h.title = title;
@@ -602,8 +589,8 @@ FigureFiles WriteBarChart(const BarChartSpec& spec, const fs::path& png_path) {
   std::ostringstream s;
   s.imbue(std::locale::classic());
   const std::string csv_name = files.data.filename().string();
-  s << Preamble(spec.title.empty() ? "bar chart" : spec.title,
-                png_path.filename().string(), csv_name, spec.width, spec.height)
+  s << Preamble(spec.title.empty() ? "bar chart" : spec.title, png_path.filename().string(),
+                csv_name, spec.width, spec.height)
     << Title(spec.title) << Labels(spec.x_label, spec.y_label);
   const double width = 0.8 / std::max<std::size_t>(g, 1);
   s << "set style fill solid 0.85 border -1\n"
@@ -642,8 +629,8 @@ FigureFiles WriteBarChart(const BarChartSpec& spec, const fs::path& png_path) {
     items.push_back(GnuplotQuote(j == 0 ? csv_name : "") + " using " + x + ":" + col +
                     " with boxes title " + GnuplotQuote(spec.groups[j].first));
     if (spec.show_values) {
-      items.push_back("'' using " + x + ":" + col + ":(sprintf(" + fmt + ", column(" +
-                      col + "))) with labels offset 0,0.7 notitle");
+      items.push_back("'' using " + x + ":" + col + ":(sprintf(" + fmt + ", column(" + col +
+                      "))) with labels offset 0,0.7 notitle");
     }
   }
   if (items.empty()) items.push_back("NaN notitle");

@@ -99,8 +99,8 @@ FigureFiles WriteFigure(const Figure& figure, const std::filesystem::path& png_p
 
 // A line plot of y-columns over one shared x-column: each entry of 'ys' is
 // (legend title, values). Column names are derived from the titles.
-Figure LinePlot(const std::string& title, const std::string& x_label,
-                const std::string& y_label, const std::vector<double>& x,
+Figure LinePlot(const std::string& title, const std::string& x_label, const std::string& y_label,
+                const std::vector<double>& x,
                 const std::vector<std::pair<std::string, std::vector<double>>>& ys,
                 SeriesStyle style = SeriesStyle::kLines);
 
@@ -121,9 +121,9 @@ Figure MapOverlay(const std::string& title, const BackgroundImage& map,
 // the top. NaN cells are left blank and labelled "n/a".
 struct HeatmapSpec {
   std::string title;
-  std::string x_label;         // what the columns are, e.g. "activation"
-  std::string y_label;         // what the rows are, e.g. "training method"
-  std::string value_label;     // colour-bar label with units, e.g. "test MSE"
+  std::string x_label;      // what the columns are, e.g. "activation"
+  std::string y_label;      // what the rows are, e.g. "training method"
+  std::string value_label;  // colour-bar label with units, e.g. "test MSE"
   std::vector<std::string> row_labels;
   std::vector<std::string> column_labels;
   std::vector<std::vector<double>> values;  // [row][column]
@@ -146,8 +146,7 @@ FigureFiles WriteHeatmap(const HeatmapSpec& spec, const std::filesystem::path& p
 
 // A confusion matrix: counts[true class][predicted class], cells coloured by
 // the row-normalised fraction and labelled with the counts.
-HeatmapSpec ConfusionMatrix(const std::string& title,
-                            const std::vector<std::string>& labels,
+HeatmapSpec ConfusionMatrix(const std::string& title, const std::vector<std::string>& labels,
                             const std::vector<std::vector<double>>& counts);
 
 // Bars per category, one bar per group side by side (clustered), e.g. CPU
@@ -160,9 +159,9 @@ struct BarChartSpec {
   // (legend title, one value per category); NaN = no bar.
   std::vector<std::pair<std::string, std::vector<double>>> groups;
   bool log_y = false;
-  bool show_values = true;  // print each value above its bar
+  bool show_values = true;            // print each value above its bar
   std::string value_format = "%.3g";  // gnuplot sprintf format
-  int width = 800;  // pixels, [100, 10000]
+  int width = 800;                    // pixels, [100, 10000]
   int height = 500;
 };
 FigureFiles WriteBarChart(const BarChartSpec& spec, const std::filesystem::path& png_path);

@@ -101,8 +101,8 @@ TEST_F(PlotTest, ScriptReRunsStandaloneInItsDirectory) {
       WriteFigure(LinePlot("t", "x", "y", {0, 1}, {{"y", {0, 1}}}), dir_ / "a.png");
   ASSERT_TRUE(out.rendered) << out.message;
   fs::remove(dir_ / "a.png");
-  const std::string cmd = "cd '" + dir_.string() + "' && '" + GnuplotPath() +
-                          "' a.gp >/dev/null 2>&1";
+  const std::string cmd =
+      "cd '" + dir_.string() + "' && '" + GnuplotPath() + "' a.gp >/dev/null 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   EXPECT_TRUE(IsPng(dir_ / "a.png"));
 }

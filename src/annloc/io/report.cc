@@ -44,8 +44,7 @@ void ReplaceNonFiniteRec(json& v, const std::string& pointer,
     }
   } else if (v.is_object()) {
     for (auto it = v.begin(); it != v.end(); ++it) {
-      ReplaceNonFiniteRec(it.value(), pointer + "/" + EscapePointerToken(it.key()),
-                          non_finite);
+      ReplaceNonFiniteRec(it.value(), pointer + "/" + EscapePointerToken(it.key()), non_finite);
     }
   } else if (v.is_array()) {
     for (std::size_t i = 0; i < v.size(); ++i) {
@@ -75,8 +74,7 @@ json ReadJsonFile(const fs::path& path) {
   try {
     return json::parse(text);
   } catch (const json::parse_error& e) {
-    throw InputError(path.string() + ": byte " + std::to_string(e.byte) +
-                     ": invalid JSON");
+    throw InputError(path.string() + ": byte " + std::to_string(e.byte) + ": invalid JSON");
   }
 }
 
@@ -119,8 +117,7 @@ void CsvWriter::AddRow(const std::vector<CsvCell>& cells) {
   }
   for (std::size_t i = 0; i < cells.size(); ++i) {
     if (i) text_ += ',';
-    text_ += cells[i].is_number ? FormatNumber(cells[i].number)
-                                : CsvField(cells[i].text);
+    text_ += cells[i].is_number ? FormatNumber(cells[i].number) : CsvField(cells[i].text);
   }
   text_ += '\n';
   ++rows_;
@@ -170,8 +167,8 @@ bool IsNumericCell(const std::string& s) {
 struct FlatTable {
   std::vector<std::string> header;
   std::vector<std::vector<std::string>> rows;
-  std::vector<bool> right;      // per column
-  int met_column = -1;          // index of the met column, -1 if none
+  std::vector<bool> right;  // per column
+  int met_column = -1;      // index of the met column, -1 if none
 };
 
 std::string MetText(const std::optional<bool>& m) {
@@ -305,12 +302,23 @@ std::string HtmlEscape(const std::string& text) {
   out.reserve(text.size());
   for (char c : text) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&#39;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&#39;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -347,8 +355,7 @@ std::string MarkdownTable(const ReportTable& table) {
   line(header);
   out << '|';
   for (std::size_t c = 0; c < cols; ++c) {
-    out << ' ' << (f.right[c] ? std::string(width[c] - 1, '-') + ":"
-                              : std::string(width[c], '-'))
+    out << ' ' << (f.right[c] ? std::string(width[c] - 1, '-') + ":" : std::string(width[c], '-'))
         << " |";
   }
   out << '\n';
@@ -370,9 +377,7 @@ void Report::Paragraph(const std::string& text) {
 void Report::List(const std::vector<std::string>& items) {
   blocks_.push_back({Kind::kList, {}, items, {}, {}});
 }
-void Report::Code(const std::string& text) {
-  blocks_.push_back({Kind::kCode, text, {}, {}, {}});
-}
+void Report::Code(const std::string& text) { blocks_.push_back({Kind::kCode, text, {}, {}, {}}); }
 void Report::Table(const ReportTable& table) {
   Flatten(table);  // checks the contract now, not at render time
   blocks_.push_back({Kind::kTable, {}, {}, table, {}});
@@ -392,9 +397,15 @@ std::string Report::RenderMarkdown(const fs::path& report_dir) const {
   out << "# " << title_ << "\n\n";
   for (const Block& b : blocks_) {
     switch (b.kind) {
-      case Kind::kSection: out << "## " << b.text << "\n\n"; break;
-      case Kind::kSubsection: out << "### " << b.text << "\n\n"; break;
-      case Kind::kParagraph: out << b.text << "\n\n"; break;
+      case Kind::kSection:
+        out << "## " << b.text << "\n\n";
+        break;
+      case Kind::kSubsection:
+        out << "### " << b.text << "\n\n";
+        break;
+      case Kind::kParagraph:
+        out << b.text << "\n\n";
+        break;
       case Kind::kList:
         for (const auto& item : b.items) out << "- " << item << "\n";
         out << "\n";
@@ -406,10 +417,12 @@ std::string Report::RenderMarkdown(const fs::path& report_dir) const {
         break;
       }
       case Kind::kTable:
-      case Kind::kKeyValues: out << MarkdownTable(b.table) << "\n"; break;
+      case Kind::kKeyValues:
+        out << MarkdownTable(b.table) << "\n";
+        break;
       case Kind::kFigure:
-        out << "![" << MdEscapeCell(b.text) << "](" << RelativeLink(b.path, report_dir)
-            << ")\n\n*" << b.text << "*\n\n";
+        out << "![" << MdEscapeCell(b.text) << "](" << RelativeLink(b.path, report_dir) << ")\n\n*"
+            << b.text << "*\n\n";
         break;
     }
   }
@@ -425,8 +438,7 @@ std::string Report::RenderHtml(const fs::path& report_dir) const {
   std::vector<std::string> used_ids;
   auto unique_id = [&](const std::string& text) {
     std::string id = Slug(text), base = id;
-    for (int k = 2; std::find(used_ids.begin(), used_ids.end(), id) != used_ids.end();
-         ++k) {
+    for (int k = 2; std::find(used_ids.begin(), used_ids.end(), id) != used_ids.end(); ++k) {
       id = base + "-" + std::to_string(k);
     }
     used_ids.push_back(id);
@@ -435,20 +447,22 @@ std::string Report::RenderHtml(const fs::path& report_dir) const {
   for (const Block& b : blocks_) {
     switch (b.kind) {
       case Kind::kSection:
-        out << "<h2 id=\"" << unique_id(b.text) << "\">" << HtmlEscape(b.text)
-            << "</h2>\n";
+        out << "<h2 id=\"" << unique_id(b.text) << "\">" << HtmlEscape(b.text) << "</h2>\n";
         break;
       case Kind::kSubsection:
-        out << "<h3 id=\"" << unique_id(b.text) << "\">" << HtmlEscape(b.text)
-            << "</h3>\n";
+        out << "<h3 id=\"" << unique_id(b.text) << "\">" << HtmlEscape(b.text) << "</h3>\n";
         break;
-      case Kind::kParagraph: out << "<p>" << HtmlEscape(b.text) << "</p>\n"; break;
+      case Kind::kParagraph:
+        out << "<p>" << HtmlEscape(b.text) << "</p>\n";
+        break;
       case Kind::kList:
         out << "<ul>\n";
         for (const auto& item : b.items) out << "<li>" << HtmlEscape(item) << "</li>\n";
         out << "</ul>\n";
         break;
-      case Kind::kCode: out << "<pre>" << HtmlEscape(b.text) << "</pre>\n"; break;
+      case Kind::kCode:
+        out << "<pre>" << HtmlEscape(b.text) << "</pre>\n";
+        break;
       case Kind::kTable:
       case Kind::kKeyValues: {
         const FlatTable f = Flatten(b.table);
@@ -471,8 +485,8 @@ std::string Report::RenderHtml(const fs::path& report_dir) const {
             } else if (f.right[c]) {
               cls = "num";
             }
-            out << (cls.empty() ? "<td>" : "<td class=\"" + cls + "\">")
-                << HtmlEscape(r[c]) << "</td>";
+            out << (cls.empty() ? "<td>" : "<td class=\"" + cls + "\">") << HtmlEscape(r[c])
+                << "</td>";
           }
           out << "</tr>\n";
         }
@@ -481,8 +495,8 @@ std::string Report::RenderHtml(const fs::path& report_dir) const {
       }
       case Kind::kFigure:
         out << "<figure>\n<img src=\"" << HtmlEscape(RelativeLink(b.path, report_dir))
-            << "\" alt=\"" << HtmlEscape(b.text) << "\">\n<figcaption>"
-            << HtmlEscape(b.text) << "</figcaption>\n</figure>\n";
+            << "\" alt=\"" << HtmlEscape(b.text) << "\">\n<figcaption>" << HtmlEscape(b.text)
+            << "</figcaption>\n</figure>\n";
         break;
     }
   }

@@ -20,8 +20,7 @@ namespace annloc::io {
 // Returns a copy of 'value' in which every non-finite number (NaN, +-inf) is
 // replaced by null. The JSON pointers of the replaced values ("/a/0/b") are
 // appended to 'non_finite' when it is not null.
-nlohmann::json ReplaceNonFinite(const nlohmann::json& value,
-                                std::vector<std::string>* non_finite);
+nlohmann::json ReplaceNonFinite(const nlohmann::json& value, std::vector<std::string>* non_finite);
 
 // Writes 'value' to 'path' atomically, pretty-printed (2-space indent, one
 // trailing newline). Non-finite numbers are written as null; if there were
@@ -81,8 +80,7 @@ class CsvWriter {
 
 // Writes numeric columns of equal or different lengths as one CSV (shorter
 // columns are padded with NaN). Contract: names.size() == columns.size().
-void WriteCsvColumns(const std::filesystem::path& path,
-                     const std::vector<std::string>& names,
+void WriteCsvColumns(const std::filesystem::path& path, const std::vector<std::string>& names,
                      const std::vector<std::vector<double>>& columns);
 
 // Quotes one CSV field if needed (RFC 4180).
@@ -144,15 +142,13 @@ class Report {
 
   // Writes report_dir/<md_name> and report_dir/<html_name> atomically
   // (creating report_dir). Empty names skip that format.
-  void Write(const std::filesystem::path& report_dir,
-             const std::string& md_name = "report.md",
+  void Write(const std::filesystem::path& report_dir, const std::string& md_name = "report.md",
              const std::string& html_name = "index.html") const;
 
   const std::string& title() const { return title_; }
 
  private:
-  enum class Kind { kSection, kSubsection, kParagraph, kList, kCode, kTable,
-                    kFigure, kKeyValues };
+  enum class Kind { kSection, kSubsection, kParagraph, kList, kCode, kTable, kFigure, kKeyValues };
   struct Block {
     Kind kind;
     std::string text;

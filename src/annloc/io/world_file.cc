@@ -36,9 +36,9 @@ class Reader {
 
   // Iterates a mapping, dispatching each key to its handler; an unknown key
   // is an error listing the valid ones.
-  void ForEachKey(const YAML::Node& map, const std::string& context,
-                  const std::map<std::string, std::function<void(const YAML::Node&)>>& handlers)
-      const {
+  void ForEachKey(
+      const YAML::Node& map, const std::string& context,
+      const std::map<std::string, std::function<void(const YAML::Node&)>>& handlers) const {
     if (!map.IsMap()) Fail(map, "'" + context + "' must be a mapping of keys");
     std::set<std::string> seen;
     for (const auto& kv : map) {
@@ -136,7 +136,8 @@ OccupancyGrid ReadMap(const Reader& r, const YAML::Node& n) {
   r.ForEachKey(n, "map",
                {{"yaml", [&](const YAML::Node& v) { yaml = r.String(v, "yaml"); }},
                 {"image", [&](const YAML::Node& v) { image = r.String(v, "image"); }},
-                {"size", [&](const YAML::Node& v) {
+                {"size",
+                 [&](const YAML::Node& v) {
                    size = r.Doubles(v, "size", 2, "[width_m, height_m]");
                    if (!((*size)[0] > 0 && (*size)[1] > 0)) r.Fail(v, "'size' must be > 0");
                  }},
@@ -173,11 +174,13 @@ Item ReadItem(const Reader& r, const YAML::Node& n) {
   r.ForEachKey(n, "item",
                {{"name", [&](const YAML::Node& v) { item.name = r.String(v, "name"); }},
                 {"shape", [&](const YAML::Node& v) { shape = r.String(v, "shape"); }},
-                {"pose", [&](const YAML::Node& v) {
+                {"pose",
+                 [&](const YAML::Node& v) {
                    item.pose = r.Pose(v, "pose");
                    have_pose = true;
                  }},
-                {"size", [&](const YAML::Node& v) {
+                {"size",
+                 [&](const YAML::Node& v) {
                    const auto s = r.Doubles(v, "size", 2, "[width_m, height_m]");
                    if (!(s[0] > 0 && s[1] > 0)) r.Fail(v, "'size' must be > 0");
                    item.size = {s[0], s[1]};
@@ -244,7 +247,8 @@ LaserOptions ReadLaser(const Reader& r, const YAML::Node& n) {
        {"min_range", [&](const YAML::Node& v) { laser.min_range = r.Double(v, "min_range"); }},
        {"max_range", [&](const YAML::Node& v) { laser.max_range = r.Double(v, "max_range"); }},
        {"noise", [&](const YAML::Node& v) { laser.range_noise_stddev = r.Double(v, "noise"); }},
-       {"dropout", [&](const YAML::Node& v) { laser.dropout_probability = r.Double(v, "dropout"); }},
+       {"dropout",
+        [&](const YAML::Node& v) { laser.dropout_probability = r.Double(v, "dropout"); }},
        {"mount", [&](const YAML::Node& v) { laser.mount = r.Pose(v, "mount"); }}});
   r.Check(n, [&] { laser.Validate(); });
   return laser;
@@ -300,15 +304,18 @@ WorldSpec LoadWorldFile(const std::string& path) {
   r.ForEachKey(root, "world",
                {{"name", [&](const YAML::Node& v) { spec.world.name = r.String(v, "name"); }},
                 {"description", [&](const YAML::Node& v) { r.String(v, "description"); }},
-                {"map", [&](const YAML::Node& v) {
+                {"map",
+                 [&](const YAML::Node& v) {
                    base = ReadMap(r, v);
                    have_map = true;
                  }},
-                {"items", [&](const YAML::Node& v) {
+                {"items",
+                 [&](const YAML::Node& v) {
                    if (!v.IsSequence()) r.Fail(v, "'items' must be a list");
                    for (const auto& it : v) spec.world.items.push_back(ReadItem(r, it));
                  }},
-                {"rooms", [&](const YAML::Node& v) {
+                {"rooms",
+                 [&](const YAML::Node& v) {
                    if (!v.IsSequence()) r.Fail(v, "'rooms' must be a list");
                    for (const auto& it : v) spec.world.rooms.push_back(ReadRoom(r, it));
                  }},
@@ -357,8 +364,7 @@ std::vector<std::string> BuiltinWorldNames() {
 WorldSpec LoadWorld(const std::string& name_or_path) {
   Require(!name_or_path.empty(), "empty world name");
   const bool looks_like_path = name_or_path.find('/') != std::string::npos ||
-                               name_or_path.ends_with(".yaml") ||
-                               name_or_path.ends_with(".yml");
+                               name_or_path.ends_with(".yaml") || name_or_path.ends_with(".yml");
   if (looks_like_path || (fs::exists(name_or_path) && !fs::is_directory(name_or_path))) {
     if (!fs::exists(name_or_path)) {
       throw InputError("world file '" + name_or_path + "' does not exist");

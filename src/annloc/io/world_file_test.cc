@@ -120,12 +120,16 @@ TEST_F(WorldFileTest, ErrorsNameFileLineAndKey) {
   expect_error("map: {image: floor.pgm, size: [4, 3]}\n", "non-square pixels");
   expect_error("map: {image: nope.pgm, size: [4, 2]}\n", "nope.pgm' does not exist");
   expect_error("name: x\n", "missing key 'map'");
-  expect_error("map: {image: floor.pgm, size: [4, 2]}\nitems:\n  - {shape: circle, pose: [1, 1, 0]}\n",
-               "e.yaml:3: circle item '' needs 'radius'");
-  expect_error("map: {image: floor.pgm, size: [4, 2]}\nitems:\n  - {shape: blob, pose: [1, 1, 0]}\n",
-               "e.yaml:3: 'shape' must be rectangle or circle");
-  expect_error("map: {image: floor.pgm, size: [4, 2]}\nitems:\n  - {pose: [1, 1, 0], size: [1, 1], weight: 3}\n",
-               "e.yaml:3: unknown key 'weight' in item");
+  expect_error(
+      "map: {image: floor.pgm, size: [4, 2]}\nitems:\n  - {shape: circle, pose: [1, 1, 0]}\n",
+      "e.yaml:3: circle item '' needs 'radius'");
+  expect_error(
+      "map: {image: floor.pgm, size: [4, 2]}\nitems:\n  - {shape: blob, pose: [1, 1, 0]}\n",
+      "e.yaml:3: 'shape' must be rectangle or circle");
+  expect_error(
+      "map: {image: floor.pgm, size: [4, 2]}\nitems:\n  - {pose: [1, 1, 0], size: [1, 1], weight: "
+      "3}\n",
+      "e.yaml:3: unknown key 'weight' in item");
   expect_error("map: {image: floor.pgm, size: [4, 2]}\nlaser:\n  beams: many\n",
                "e.yaml:3: 'beams' must be an integer");
   expect_error("map: {image: floor.pgm, size: [4, 2]}\nlaser:\n  beams: 0\n",
@@ -136,10 +140,13 @@ TEST_F(WorldFileTest, ErrorsNameFileLineAndKey) {
                "e.yaml:3: unknown key 'alpha5' in odometry_noise");
   expect_error("map: {image: floor.pgm, size: [4, 2]}\nrobot: {radius: -1}\n",
                "robot: 'radius' must be > 0");
-  expect_error("map: {image: floor.pgm, size: [4, 2]}\nrooms:\n  - {name: a, polygon: [[0, 0], [1, 1]]}\n",
-               "e.yaml:3: 'polygon' must be a list of at least 3");
-  expect_error("map: {image: floor.pgm, size: [4, 2]}\nrooms:\n  - {name: a, door: maybe, polygon: [[0, 0], [1, 0], [1, 1]]}\n",
-               "e.yaml:3: 'door' must be true or false");
+  expect_error(
+      "map: {image: floor.pgm, size: [4, 2]}\nrooms:\n  - {name: a, polygon: [[0, 0], [1, 1]]}\n",
+      "e.yaml:3: 'polygon' must be a list of at least 3");
+  expect_error(
+      "map: {image: floor.pgm, size: [4, 2]}\nrooms:\n  - {name: a, door: maybe, polygon: [[0, 0], "
+      "[1, 0], [1, 1]]}\n",
+      "e.yaml:3: 'door' must be true or false");
   EXPECT_THAT(InputErrorMessage([] { LoadWorld("no-such-world"); }),
               HasSubstr("unknown world 'no-such-world' (built-in: arena"));
   EXPECT_THAT(InputErrorMessage([&] { LoadWorld((dir_ / "missing.yaml").string()); }),

@@ -13,8 +13,7 @@ void DeadReckoningOptions::Validate() const {
           "dr: 'confidence_stddev_m' must be > 0");
 }
 
-DeadReckoning::DeadReckoning(const LaserOptions& laser,
-                             const DeadReckoningOptions& options)
+DeadReckoning::DeadReckoning(const LaserOptions& laser, const DeadReckoningOptions& options)
     : laser_(laser), options_(options) {
   laser_.Validate();
   options_.Validate();
@@ -36,16 +35,14 @@ void DeadReckoning::ResetGlobal() {
 
 PoseEstimate DeadReckoning::Update(const OdometryPair& odom, const LaserScan& scan) {
   CheckScan(scan, laser_, name());
-  Require(odom.previous.IsFinite() && odom.current.IsFinite(),
-          "dr: odometry poses must be finite");
-  PredictOdometry(OdometryDelta::Between(odom.previous, odom.current),
-                  options_.motion, &pose_, &cov_);
+  Require(odom.previous.IsFinite() && odom.current.IsFinite(), "dr: odometry poses must be finite");
+  PredictOdometry(OdometryDelta::Between(odom.previous, odom.current), options_.motion, &pose_,
+                  &cov_);
   PoseEstimate e;
   e.pose = pose_;
   e.covariance = cov_;
   e.valid = known_;
-  e.confidence =
-      known_ ? ConfidenceFromCovariance(cov_, options_.confidence_stddev_m) : 0.0;
+  e.confidence = known_ ? ConfidenceFromCovariance(cov_, options_.confidence_stddev_m) : 0.0;
   return e;
 }
 

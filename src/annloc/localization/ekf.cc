@@ -19,15 +19,14 @@ OdometryJacobians LinearizeOdometry(const Pose2D& pose, const OdometryDelta& u,
       u.trans * c, s, 0,      //
       1, 0, 1;
   const double r1 = u.rot1 * u.rot1, t = u.trans * u.trans, r2 = u.rot2 * u.rot2;
-  j.M = Eigen::Vector3d(n.alpha1 * r1 + n.alpha2 * t,
-                        n.alpha3 * t + n.alpha4 * (r1 + r2),
+  j.M = Eigen::Vector3d(n.alpha1 * r1 + n.alpha2 * t, n.alpha3 * t + n.alpha4 * (r1 + r2),
                         n.alpha1 * r2 + n.alpha2 * t)
             .asDiagonal();
   return j;
 }
 
-void PredictOdometry(const OdometryDelta& u, const OdometryNoise& noise,
-                     Pose2D* pose, Eigen::Matrix3d* cov) {
+void PredictOdometry(const OdometryDelta& u, const OdometryNoise& noise, Pose2D* pose,
+                     Eigen::Matrix3d* cov) {
   const OdometryJacobians j = LinearizeOdometry(*pose, u, noise);
   *pose = u.ApplyTo(*pose);
   *cov = j.G * *cov * j.G.transpose() + j.V * j.M * j.V.transpose();
@@ -69,8 +68,7 @@ PoseEstimate EkfLocalizer::estimate() const {
   e.pose = mean_;
   e.covariance = cov_;
   e.valid = initialized_;
-  e.confidence =
-      initialized_ ? ConfidenceFromCovariance(cov_, options_.confidence_stddev_m) : 0.0;
+  e.confidence = initialized_ ? ConfidenceFromCovariance(cov_, options_.confidence_stddev_m) : 0.0;
   return e;
 }
 
@@ -120,8 +118,8 @@ PoseEstimate EkfLocalizer::Update(const OdometryPair& odom, const LaserScan& sca
   Require(odom.previous.IsFinite() && odom.current.IsFinite(),
           "ekf: odometry poses must be finite");
   if (initialized_) {
-    PredictOdometry(OdometryDelta::Between(odom.previous, odom.current),
-                    options_.motion, &mean_, &cov_);
+    PredictOdometry(OdometryDelta::Between(odom.previous, odom.current), options_.motion, &mean_,
+                    &cov_);
   }
   if (source_ != nullptr) {
     const std::optional<PoseEstimate> z = source_->Measure(scan);

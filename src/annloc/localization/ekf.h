@@ -33,8 +33,8 @@ OdometryJacobians LinearizeOdometry(const Pose2D& pose, const OdometryDelta& u,
 
 // EKF prediction (Table 7.3 lines 2-7 for the odometry model): mean
 // g(pose, u), covariance G cov G^T + V M V^T.
-void PredictOdometry(const OdometryDelta& u, const OdometryNoise& noise,
-                     Pose2D* pose, Eigen::Matrix3d* cov);
+void PredictOdometry(const OdometryDelta& u, const OdometryNoise& noise, Pose2D* pose,
+                     Eigen::Matrix3d* cov);
 
 struct EkfOptions {
   // Motion noise (book form), as MclOptions::motion.

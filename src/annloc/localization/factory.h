@@ -40,12 +40,11 @@ std::vector<std::string> LocalizerMethods();
 // When 'log' is set, one line describing the localizer (method, seed, main
 // sizes) is written to it. Throws InputError for an unknown method or bad
 // options.
-std::unique_ptr<Localizer> MakeLocalizer(
-    const std::string& method, const OccupancyGrid& grid, const LaserOptions& laser,
-    const LocalizerOptions& options, uint64_t seed,
-    PoseMeasurementSource* source = nullptr,
-    std::shared_ptr<const DistanceMap> distance_map = nullptr,
-    std::ostream* log = nullptr);
+std::unique_ptr<Localizer> MakeLocalizer(const std::string& method, const OccupancyGrid& grid,
+                                         const LaserOptions& laser, const LocalizerOptions& options,
+                                         uint64_t seed, PoseMeasurementSource* source = nullptr,
+                                         std::shared_ptr<const DistanceMap> distance_map = nullptr,
+                                         std::ostream* log = nullptr);
 
 }  // namespace annloc
 

@@ -10,8 +10,7 @@ namespace annloc {
 namespace {
 
 std::shared_ptr<const DistanceMap> OrMake(std::shared_ptr<const DistanceMap> dm,
-                                          const OccupancyGrid& grid,
-                                          const MclOptions& o) {
+                                          const OccupancyGrid& grid, const MclOptions& o) {
   if (dm || o.sensor.type != SensorModelType::kLikelihoodField) return dm;
   Require(!grid.empty(), "hybrid: empty grid");
   return std::make_shared<const DistanceMap>(grid, o.sensor.max_distance,
@@ -26,8 +25,7 @@ void HybridOptions::Validate() const {
     Require(std::isfinite(v) && v >= 0 && v <= 1,
             std::string("hybrid: '") + key + "' must be in [0, 1]");
   };
-  Require(std::isfinite(proposal_fraction) && proposal_fraction > 0 &&
-              proposal_fraction <= 1,
+  Require(std::isfinite(proposal_fraction) && proposal_fraction > 0 && proposal_fraction <= 1,
           "hybrid: 'proposal_fraction' must be in (0, 1]");
   unit(min_source_confidence, "min_source_confidence");
   unit(uncertain_confidence, "uncertain_confidence");
@@ -59,11 +57,9 @@ void HybridOptions::Validate() const {
 }
 
 HybridLocalizer::HybridLocalizer(const OccupancyGrid& grid, const LaserOptions& laser,
-                                 const HybridOptions& options,
-                                 PoseMeasurementSource* source,
+                                 const HybridOptions& options, PoseMeasurementSource* source,
                                  std::shared_ptr<const DistanceMap> distance_map)
-    : MclLocalizer(grid, laser, options.mcl,
-                   OrMake(std::move(distance_map), grid, options.mcl)),
+    : MclLocalizer(grid, laser, options.mcl, OrMake(std::move(distance_map), grid, options.mcl)),
       hybrid_(options),
       source_(source) {
   hybrid_.Validate();
@@ -135,12 +131,11 @@ void HybridLocalizer::BeforeMeasurement(const LaserScan& scan) {
   const bool kidnap_signal = w_slow_ > 0 && w_fast_ / w_slow_ < hybrid_.likelihood_ratio;
   const bool wide = spread > hybrid_.uncertain_spread_m;
   const Pose2D& moved = predicted_pose_;
-  const bool disagrees = confident && std::none_of(hyps.begin(), hyps.end(), [&](const auto& h) {
-                           return std::hypot(h.pose.x - moved.x, h.pose.y - moved.y) <=
-                                      hybrid_.disagree_distance_m &&
-                                  std::abs(AngleDiff(h.pose.theta, moved.theta)) <=
-                                      hybrid_.disagree_angle;
-                         });
+  const bool disagrees =
+      confident && std::none_of(hyps.begin(), hyps.end(), [&](const auto& h) {
+        return std::hypot(h.pose.x - moved.x, h.pose.y - moved.y) <= hybrid_.disagree_distance_m &&
+               std::abs(AngleDiff(h.pose.theta, moved.theta)) <= hybrid_.disagree_angle;
+      });
   // A persistent disagreement: the network's confident first candidate has
   // disagreed with the filter at disagree_hold_updates updates in a row,
   // each time agreeing (within disagree_distance_m / disagree_angle) with
@@ -182,8 +177,8 @@ void HybridLocalizer::BeforeMeasurement(const LaserScan& scan) {
     }
   }
   const size_t n = poses_.size();
-  const size_t k = std::max<size_t>(
-      1, static_cast<size_t>(std::lround(hybrid_.proposal_fraction * n)));
+  const size_t k =
+      std::max<size_t>(1, static_cast<size_t>(std::lround(hybrid_.proposal_fraction * n)));
   // Particles per candidate: proportional to confidence, floored at
   // min_hypothesis_share of k; the first takes the rounding remainder.
   double total_conf = 0.0;

@@ -64,8 +64,7 @@ struct Step {
 
 // A loop through AsymmetricWorld's free space (robot radius 0.2 m).
 inline std::vector<Eigen::Vector2d> LoopWaypoints() {
-  return {{1.0, 1.0}, {1.0, 3.4}, {6.5, 3.4}, {6.8, 0.8},
-          {4.5, 0.8}, {4.5, 2.8}, {1.0, 2.8}};
+  return {{1.0, 1.0}, {1.0, 3.4}, {6.5, 3.4}, {6.8, 0.8}, {4.5, 0.8}, {4.5, 2.8}, {1.0, 2.8}};
 }
 
 // Drives a unicycle from 'start' through the waypoints (cyclically) for
@@ -75,8 +74,8 @@ inline std::vector<Eigen::Vector2d> LoopWaypoints() {
 // 'kidnap_to' without any odometry.
 inline std::vector<Step> SimulateRun(const OccupancyGrid& grid, const LaserOptions& lo,
                                      const Pose2D& start, int steps, uint64_t seed,
-                                     const OdometryNoise& true_noise = {},
-                                     int kidnap_at = -1, Pose2D kidnap_to = {}) {
+                                     const OdometryNoise& true_noise = {}, int kidnap_at = -1,
+                                     Pose2D kidnap_to = {}) {
   Rng rng(seed);
   const RayCaster caster(grid);
   const Laser laser(lo);
@@ -108,8 +107,8 @@ inline std::vector<Step> SimulateRun(const OccupancyGrid& grid, const LaserOptio
 // with the same confidence.
 class NoisyOracle : public PoseMeasurementSource {
  public:
-  NoisyOracle(const OccupancyGrid& grid, double sigma_xy, double sigma_theta,
-              double garbage, uint64_t seed)
+  NoisyOracle(const OccupancyGrid& grid, double sigma_xy, double sigma_theta, double garbage,
+              uint64_t seed)
       : grid_(grid), sxy_(sigma_xy), sth_(sigma_theta), garbage_(garbage), rng_(seed) {}
   void set_truth(const Pose2D& p) { truth_ = p; }
 

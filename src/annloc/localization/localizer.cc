@@ -7,11 +7,10 @@
 
 namespace annloc {
 
-void CheckScan(const LaserScan& scan, const LaserOptions& laser,
-               const std::string& who) {
+void CheckScan(const LaserScan& scan, const LaserOptions& laser, const std::string& who) {
   Require(static_cast<int>(scan.ranges.size()) == laser.beams,
-          who + ": scan has " + std::to_string(scan.ranges.size()) +
-              " beams, laser 'beams' is " + std::to_string(laser.beams));
+          who + ": scan has " + std::to_string(scan.ranges.size()) + " beams, laser 'beams' is " +
+              std::to_string(laser.beams));
   Require(std::abs(scan.angle_min - laser.angle_min()) < 1e-6,
           who + ": scan 'angle_min' differs from the laser's");
   Require(std::abs(scan.angle_increment - laser.angle_increment()) < 1e-6,
@@ -22,8 +21,7 @@ void CheckScan(const LaserScan& scan, const LaserOptions& laser,
 
 void CheckCovariance(const Eigen::Matrix3d& cov, const std::string& key) {
   Require(cov.allFinite(), key + ": covariance must be finite");
-  Require((cov - cov.transpose()).cwiseAbs().maxCoeff() <=
-              1e-9 * (1.0 + cov.cwiseAbs().maxCoeff()),
+  Require((cov - cov.transpose()).cwiseAbs().maxCoeff() <= 1e-9 * (1.0 + cov.cwiseAbs().maxCoeff()),
           key + ": covariance must be symmetric");
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
   Require(eig.eigenvalues().minCoeff() >= -1e-12,
@@ -58,8 +56,7 @@ PoseMoments WeightedPoseMoments(const std::vector<Pose2D>& poses,
   return m;
 }
 
-double ConfidenceFromCovariance(const Eigen::Matrix3d& cov,
-                                double reference_stddev_m) {
+double ConfidenceFromCovariance(const Eigen::Matrix3d& cov, double reference_stddev_m) {
   const double var = std::max(0.0, cov(0, 0) + cov(1, 1));
   if (!std::isfinite(var)) return 0.0;
   return 1.0 / (1.0 + var / (reference_stddev_m * reference_stddev_m));

@@ -89,8 +89,7 @@ class Localizer {
 
 // Throws InputError ("<who>: scan has N beams, laser 'beams' is M", ...) when
 // 'scan' does not come from a laser with 'laser's geometry.
-void CheckScan(const LaserScan& scan, const LaserOptions& laser,
-               const std::string& who);
+void CheckScan(const LaserScan& scan, const LaserOptions& laser, const std::string& who);
 
 // Throws InputError naming 'key' unless 'cov' is a finite, symmetric,
 // positive semi-definite 3x3 matrix.
@@ -112,8 +111,7 @@ PoseMoments WeightedPoseMoments(const std::vector<Pose2D>& poses,
 // A confidence in [0, 1] from a pose covariance: 1 / (1 + var_xy / s^2)
 // with var_xy = cov(0,0) + cov(1,1) and s = 'reference_stddev_m' (the
 // position spread at which the confidence is one half).
-double ConfidenceFromCovariance(const Eigen::Matrix3d& cov,
-                                double reference_stddev_m);
+double ConfidenceFromCovariance(const Eigen::Matrix3d& cov, double reference_stddev_m);
 
 }  // namespace annloc
 

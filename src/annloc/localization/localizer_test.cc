@@ -84,8 +84,8 @@ TEST(CheckCovarianceTest, RejectsNonPsd) {
 }
 
 TEST(ConfidenceTest, HalfAtTheReferenceSpread) {
-  EXPECT_NEAR(ConfidenceFromCovariance(Eigen::Vector3d(0.045, 0.045, 1).asDiagonal(), 0.3),
-              0.5, 1e-12);
+  EXPECT_NEAR(ConfidenceFromCovariance(Eigen::Vector3d(0.045, 0.045, 1).asDiagonal(), 0.3), 0.5,
+              1e-12);
   EXPECT_EQ(ConfidenceFromCovariance(Eigen::Matrix3d::Zero(), 0.3), 1.0);
 }
 

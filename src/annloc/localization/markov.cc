@@ -39,18 +39,13 @@ void MakeKernel(double sigma, std::vector<float>* k) {
 void MarkovOptions::Validate() const {
   motion.Validate();
   sensor.Validate();
-  Require(std::isfinite(xy_resolution) && xy_resolution > 0,
-          "markov: 'xy_resolution' must be > 0");
-  Require(angle_bins >= 4 && angle_bins <= 3600,
-          "markov: 'angle_bins' must be in [4, 3600]");
-  Require(std::isfinite(min_sigma_xy) && min_sigma_xy >= 0,
-          "markov: 'min_sigma_xy' must be >= 0");
+  Require(std::isfinite(xy_resolution) && xy_resolution > 0, "markov: 'xy_resolution' must be > 0");
+  Require(angle_bins >= 4 && angle_bins <= 3600, "markov: 'angle_bins' must be in [4, 3600]");
+  Require(std::isfinite(min_sigma_xy) && min_sigma_xy >= 0, "markov: 'min_sigma_xy' must be >= 0");
   Require(std::isfinite(min_sigma_theta) && min_sigma_theta >= 0,
           "markov: 'min_sigma_theta' must be >= 0");
-  Require(std::isfinite(update_min_d) && update_min_d >= 0,
-          "markov: 'update_min_d' must be >= 0");
-  Require(std::isfinite(update_min_a) && update_min_a >= 0,
-          "markov: 'update_min_a' must be >= 0");
+  Require(std::isfinite(update_min_d) && update_min_d >= 0, "markov: 'update_min_d' must be >= 0");
+  Require(std::isfinite(update_min_a) && update_min_a >= 0, "markov: 'update_min_a' must be >= 0");
   Require(std::isfinite(uniform_floor) && uniform_floor >= 0 && uniform_floor < 1,
           "markov: 'uniform_floor' must be in [0, 1)");
   Require(std::isfinite(estimate_window_m) && estimate_window_m > 0,
@@ -59,14 +54,14 @@ void MarkovOptions::Validate() const {
           "markov: 'estimate_window_theta' must be > 0");
 }
 
-MarkovLocalizer::MarkovLocalizer(const OccupancyGrid& grid,
-                                 const LaserOptions& laser,
+MarkovLocalizer::MarkovLocalizer(const OccupancyGrid& grid, const LaserOptions& laser,
                                  const MarkovOptions& options,
                                  std::shared_ptr<const DistanceMap> distance_map)
     : options_(options),
       laser_(laser),
-      field_(grid, OrMake(std::move(distance_map), grid, options.sensor.max_distance,
-                          options.sensor.unknown_is_occupied),
+      field_(grid,
+             OrMake(std::move(distance_map), grid, options.sensor.max_distance,
+                    options.sensor.unknown_is_occupied),
              options.sensor, laser.max_range) {
   options_.Validate();
   laser_.Validate();
@@ -105,8 +100,7 @@ size_t MarkovLocalizer::RuntimeBytes() const {
 }
 
 Pose2D MarkovLocalizer::CellPose(int i, int j, int k) const {
-  const Eigen::Vector2d g((i + 0.5) * options_.xy_resolution,
-                          (j + 0.5) * options_.xy_resolution);
+  const Eigen::Vector2d g((i + 0.5) * options_.xy_resolution, (j + 0.5) * options_.xy_resolution);
   const Eigen::Vector2d p = origin_ * g;
   return {p.x(), p.y(), NormalizeAngle(-kPi + (k + 0.5) * dtheta_)};
 }
@@ -273,8 +267,7 @@ void MarkovLocalizer::Predict(const OdometryDelta& d) {
   const double var_trans = n.alpha3 * t + n.alpha4 * (r1 + r2);
   const double sigma_xy =
       std::hypot(std::sqrt(std::max(var_trans, t * var_rot1)), options_.min_sigma_xy);
-  const double sigma_theta =
-      std::hypot(std::sqrt(var_rot1 + var_rot2), options_.min_sigma_theta);
+  const double sigma_theta = std::hypot(std::sqrt(var_rot1 + var_rot2), options_.min_sigma_theta);
   BlurXY(sigma_xy / res);
   BlurTheta(sigma_theta / dtheta_);
   // Occupied cells cannot hold the robot.
@@ -337,8 +330,8 @@ void MarkovLocalizer::Correct(const LaserScan& scan) {
   }
   Normalize();
   if (options_.uniform_floor > 0) {
-    const float floor = static_cast<float>(
-        options_.uniform_floor / (static_cast<double>(free_count_) * nt_));
+    const float floor =
+        static_cast<float>(options_.uniform_floor / (static_cast<double>(free_count_) * nt_));
     for (int k = 0; k < nt_; ++k) {
       float* b = belief_.data() + k * n2;
       for (size_t c = 0; c < n2; ++c) {
@@ -350,17 +343,15 @@ void MarkovLocalizer::Correct(const LaserScan& scan) {
 }
 
 void MarkovLocalizer::ComputeEstimate() {
-  const size_t best = static_cast<size_t>(
-      std::max_element(belief_.begin(), belief_.end()) - belief_.begin());
+  const size_t best =
+      static_cast<size_t>(std::max_element(belief_.begin(), belief_.end()) - belief_.begin());
   const size_t n2 = free_.size();
   const int bk = static_cast<int>(best / n2);
   const int bj = static_cast<int>((best % n2) / nx_);
   const int bi = static_cast<int>(best % nx_);
-  const int wr = static_cast<int>(std::ceil(options_.estimate_window_m /
-                                            options_.xy_resolution));
-  const int wt = std::min(
-      (nt_ - 1) / 2,
-      static_cast<int>(std::ceil(options_.estimate_window_theta / dtheta_)));
+  const int wr = static_cast<int>(std::ceil(options_.estimate_window_m / options_.xy_resolution));
+  const int wt = std::min((nt_ - 1) / 2,
+                          static_cast<int>(std::ceil(options_.estimate_window_theta / dtheta_)));
   std::vector<Pose2D> poses;
   std::vector<double> weights;
   for (int dk = -wt; dk <= wt; ++dk) {
@@ -392,8 +383,7 @@ PoseEstimate MarkovLocalizer::Update(const OdometryPair& odom, const LaserScan& 
   if (!initialized_) return PoseEstimate{};
   odom_ = odom_ * Between(odom.previous, odom.current);
   const Pose2D moved = Between(odom_at_update_, odom_);
-  const bool due = force_update_ ||
-                   std::hypot(moved.x, moved.y) >= options_.update_min_d ||
+  const bool due = force_update_ || std::hypot(moved.x, moved.y) >= options_.update_min_d ||
                    std::abs(moved.theta) >= options_.update_min_a;
   if (!due) {
     PoseEstimate e = estimate_;

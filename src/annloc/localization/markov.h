@@ -86,9 +86,7 @@ class MarkovLocalizer : public Localizer {
   int ny() const { return ny_; }
   int ntheta() const { return nt_; }
   // Probability of cell (i, j, k); sums to 1 over all cells.
-  double Probability(int i, int j, int k) const {
-    return belief_[Index(i, j, k)];
-  }
+  double Probability(int i, int j, int k) const { return belief_[Index(i, j, k)]; }
   // Centre of cell (i, j, k) in the map frame.
   Pose2D CellPose(int i, int j, int k) const;
   const std::vector<float>& belief() const { return belief_; }
@@ -100,9 +98,7 @@ class MarkovLocalizer : public Localizer {
   void Correct(const LaserScan& scan);
 
  private:
-  size_t Index(int i, int j, int k) const {
-    return (static_cast<size_t>(k) * ny_ + j) * nx_ + i;
-  }
+  size_t Index(int i, int j, int k) const { return (static_cast<size_t>(k) * ny_ + j) * nx_ + i; }
   void Normalize();
   void ComputeEstimate();
   void BlurXY(double sigma_cells);

@@ -133,7 +133,8 @@ TEST(MarkovTest, TracksFromAKnownStart) {
   MarkovLocalizer m(grid, lo, {});
   m.Reset(start, Eigen::Vector3d(0.01, 0.01, 0.01).asDiagonal());
   double worst = 0.0;
-  for (const auto& s : run) worst = std::max(worst, PositionError(m.Update(s.odom, s.scan), s.truth));
+  for (const auto& s : run)
+    worst = std::max(worst, PositionError(m.Update(s.odom, s.scan), s.truth));
   EXPECT_LT(worst, 0.3);
 }
 

@@ -36,18 +36,15 @@ void MclOptions::Validate() const {
           "mcl: 'global_particles' must be 0 or in [min_particles, 10^7]");
   Require(std::isfinite(kld_err) && kld_err > 0, "mcl: 'kld_err' must be > 0");
   Require(std::isfinite(kld_z), "mcl: 'kld_z' must be finite");
-  Require(std::isfinite(kld_bin_xy) && kld_bin_xy > 0,
-          "mcl: 'kld_bin_xy' must be > 0");
+  Require(std::isfinite(kld_bin_xy) && kld_bin_xy > 0, "mcl: 'kld_bin_xy' must be > 0");
   Require(std::isfinite(kld_bin_theta) && kld_bin_theta > 0 && kld_bin_theta <= 2 * kPi,
           "mcl: 'kld_bin_theta' must be in (0, 2 pi]");
   Require(recovery_alpha_slow >= 0 && recovery_alpha_fast <= 1 &&
               (recovery_alpha_slow == 0 ? recovery_alpha_fast >= 0
                                         : recovery_alpha_slow < recovery_alpha_fast),
           "mcl: need 0 <= 'recovery_alpha_slow' < 'recovery_alpha_fast' <= 1");
-  Require(std::isfinite(update_min_d) && update_min_d >= 0,
-          "mcl: 'update_min_d' must be >= 0");
-  Require(std::isfinite(update_min_a) && update_min_a >= 0,
-          "mcl: 'update_min_a' must be >= 0");
+  Require(std::isfinite(update_min_d) && update_min_d >= 0, "mcl: 'update_min_d' must be >= 0");
+  Require(std::isfinite(update_min_a) && update_min_a >= 0, "mcl: 'update_min_a' must be >= 0");
   Require(resample_interval >= 1, "mcl: 'resample_interval' must be >= 1");
   Require(std::isfinite(cluster_spread_m) && cluster_spread_m > 0,
           "mcl: 'cluster_spread_m' must be > 0");
@@ -59,8 +56,8 @@ MclLocalizer::MclLocalizer(const OccupancyGrid& grid, const LaserOptions& laser,
                            const MclOptions& options)
     : MclLocalizer(grid, laser, options,
                    options.sensor.type == SensorModelType::kLikelihoodField
-                       ? std::make_shared<const DistanceMap>(
-                             grid, options.sensor.max_distance, options.sensor.unknown_is_occupied)
+                       ? std::make_shared<const DistanceMap>(grid, options.sensor.max_distance,
+                                                             options.sensor.unknown_is_occupied)
                        : nullptr) {}
 
 MclLocalizer::MclLocalizer(const OccupancyGrid& grid, const LaserOptions& laser,
@@ -94,8 +91,8 @@ void MclLocalizer::Init(const OccupancyGrid& grid) {
   }
   Require(!free_cells_.empty(), "mcl: the grid has no free cell");
   beam_subset_ = EvenBeamSubset(laser_.beams, options_.sensor.max_beams);
-  const size_t cap = static_cast<size_t>(
-      std::max(options_.max_particles, options_.global_particles));
+  const size_t cap =
+      static_cast<size_t>(std::max(options_.max_particles, options_.global_particles));
   poses_.reserve(cap);
   weights_.reserve(cap);
   for (auto* v : {&gx_, &gy_, &gc_, &gs_}) v->reserve(cap);
@@ -117,8 +114,7 @@ size_t MclLocalizer::RuntimeBytes() const {
     bytes += static_cast<size_t>(caster_->grid().width()) * caster_->grid().height();
   }
   const size_t cap = poses_.capacity();
-  bytes += cap * (sizeof(Pose2D) * 2 + sizeof(double) * 3 + sizeof(float) * 4 +
-                  sizeof(uint32_t));
+  bytes += cap * (sizeof(Pose2D) * 2 + sizeof(double) * 3 + sizeof(float) * 4 + sizeof(uint32_t));
   return bytes;
 }
 
@@ -132,13 +128,12 @@ Pose2D MclLocalizer::RandomFreePose() {
   return {p.x(), p.y(), Uniform(rng_, -kPi, kPi)};
 }
 
-void MclLocalizer::DrawGaussian(const Pose2D& mean, const Eigen::Matrix3d& cov,
-                                size_t n, Pose2D* out) {
+void MclLocalizer::DrawGaussian(const Pose2D& mean, const Eigen::Matrix3d& cov, size_t n,
+                                Pose2D* out) {
   const Eigen::LLT<Eigen::Matrix3d> llt(cov + 1e-12 * Eigen::Matrix3d::Identity());
   const Eigen::Matrix3d l = llt.matrixL();
   for (size_t i = 0; i < n; ++i) {
-    const Eigen::Vector3d z(StandardNormal(rng_), StandardNormal(rng_),
-                            StandardNormal(rng_));
+    const Eigen::Vector3d z(StandardNormal(rng_), StandardNormal(rng_), StandardNormal(rng_));
     const Eigen::Vector3d d = l * z;
     out[i] = {mean.x + d.x(), mean.y + d.y(), NormalizeAngle(mean.theta + d.z())};
   }
@@ -163,9 +158,8 @@ void MclLocalizer::Reset(const Pose2D& initial, const Eigen::Matrix3d& cov) {
 }
 
 void MclLocalizer::ResetGlobal() {
-  const size_t n = static_cast<size_t>(
-      options_.global_particles > 0 ? options_.global_particles
-                                    : options_.max_particles);
+  const size_t n = static_cast<size_t>(options_.global_particles > 0 ? options_.global_particles
+                                                                     : options_.max_particles);
   poses_.resize(n);
   for (size_t i = 0; i < n; ++i) poses_[i] = RandomFreePose();
   weights_.assign(n, 1.0 / n);
@@ -195,8 +189,7 @@ PoseEstimate MclLocalizer::Update(const OdometryPair& odom, const LaserScan& sca
   if (!initialized_) return PoseEstimate{};
   odom_ = odom_ * Between(odom.previous, odom.current);
   const Pose2D moved = Between(odom_at_update_, odom_);
-  const bool due = force_update_ ||
-                   std::hypot(moved.x, moved.y) >= options_.update_min_d ||
+  const bool due = force_update_ || std::hypot(moved.x, moved.y) >= options_.update_min_d ||
                    std::abs(moved.theta) >= options_.update_min_a;
   if (!due) {
     // Between updates, the estimate follows the odometry (AMCL's map->odom
@@ -262,12 +255,11 @@ void MclLocalizer::SensorUpdate(const LaserScan& scan) {
       gc_[i] = static_cast<float>(std::cos(g.theta));
       gs_[i] = static_cast<float>(std::sin(g.theta));
     }
-    field_->ScanLogLikelihoodGrid(gx_.data(), gy_.data(), gc_.data(), gs_.data(),
-                                  n, prepared_, loglik_.data());
+    field_->ScanLogLikelihoodGrid(gx_.data(), gy_.data(), gc_.data(), gs_.data(), n, prepared_,
+                                  loglik_.data());
   } else {
     for (size_t i = 0; i < n; ++i) {
-      loglik_[i] =
-          BeamModelScanLogLikelihood(*caster_, poses_[i], prepared_, options_.sensor);
+      loglik_[i] = BeamModelScanLogLikelihood(*caster_, poses_[i], prepared_, options_.sensor);
     }
   }
   const double gamma = options_.sensor.exponent;
@@ -280,8 +272,7 @@ void MclLocalizer::SensorUpdate(const LaserScan& scan) {
   const double log_total = LogSumExp(loglik_, &scratch_weights_);
   // Augmented MCL: w_avg = sum_i w_i p(z | x_i) (Table 8.3 line 6 with the
   // prior weights of a not-yet-resampled set), per beam.
-  const int beams_used = field_ ? static_cast<int>(prepared_.end_x.size())
-                                : prepared_.used_beams;
+  const int beams_used = field_ ? static_cast<int>(prepared_.end_x.size()) : prepared_.used_beams;
   const double w_avg = std::exp(log_total / std::max(1, beams_used));
   if (options_.recovery_alpha_fast > 0) {
     if (w_slow_ == 0.0) {
@@ -302,14 +293,12 @@ void MclLocalizer::SensorUpdate(const LaserScan& scan) {
 void MclLocalizer::ComputeEstimate() {
   PoseMoments all = WeightedPoseMoments(poses_, weights_);
   double cluster_weight = 1.0;
-  if (std::sqrt(all.covariance(0, 0) + all.covariance(1, 1)) >
-      options_.cluster_spread_m) {
+  if (std::sqrt(all.covariance(0, 0) + all.covariance(1, 1)) > options_.cluster_spread_m) {
     int count = 0;
     const std::vector<int> label = ClusterPoses(poses_, bins_, &count);
     std::vector<double> mass(count, 0.0);
     for (size_t i = 0; i < poses_.size(); ++i) mass[label[i]] += weights_[i];
-    const int best = static_cast<int>(
-        std::max_element(mass.begin(), mass.end()) - mass.begin());
+    const int best = static_cast<int>(std::max_element(mass.begin(), mass.end()) - mass.begin());
     scratch_weights_.resize(poses_.size());
     for (size_t i = 0; i < poses_.size(); ++i) {
       scratch_weights_[i] = label[i] == best ? weights_[i] : 0.0;
@@ -320,21 +309,18 @@ void MclLocalizer::ComputeEstimate() {
   estimate_.pose = all.mean;
   estimate_.covariance = all.covariance;
   estimate_.confidence =
-      cluster_weight *
-      ConfidenceFromCovariance(all.covariance, options_.confidence_stddev_m);
+      cluster_weight * ConfidenceFromCovariance(all.covariance, options_.confidence_stddev_m);
   estimate_.valid = true;
   stats_.particles = poses_.size();
 }
 
 void MclLocalizer::Resample() {
-  const double p_random =
-      (options_.recovery_alpha_fast > 0 && w_slow_ > 0)
-          ? std::max(0.0, 1.0 - w_fast_ / w_slow_)
-          : 0.0;
+  const double p_random = (options_.recovery_alpha_fast > 0 && w_slow_ > 0)
+                              ? std::max(0.0, 1.0 - w_fast_ / w_slow_)
+                              : 0.0;
   stats_.random_fraction = p_random;
   const size_t n_old = poses_.size();
-  const size_t m_max =
-      options_.kld_sampling ? static_cast<size_t>(options_.max_particles) : n_old;
+  const size_t m_max = options_.kld_sampling ? static_cast<size_t>(options_.max_particles) : n_old;
   const size_t m_min = static_cast<size_t>(options_.min_particles);
   // A systematic sample of the largest admissible size; with KLD-sampling it
   // is consumed in random order (a partial Fisher-Yates shuffle), so every
@@ -348,13 +334,11 @@ void MclLocalizer::Resample() {
       const size_t k = j + static_cast<size_t>(UniformIndex(rng_, m_max - j));
       std::swap(indices_[j], indices_[k]);
     }
-    const Pose2D p = (p_random > 0 && UniformUnit(rng_) < p_random)
-                         ? RandomFreePose()
-                         : poses_[indices_[j]];
+    const Pose2D p =
+        (p_random > 0 && UniformUnit(rng_) < p_random) ? RandomFreePose() : poses_[indices_[j]];
     new_poses_.push_back(p);
     if (bins_.Insert(p.x, p.y, p.theta) && options_.kld_sampling) {
-      target = std::clamp(KldBound(bins_.size(), options_.kld_err, options_.kld_z),
-                          m_min, m_max);
+      target = std::clamp(KldBound(bins_.size(), options_.kld_err, options_.kld_z), m_min, m_max);
     }
     if (options_.kld_sampling && new_poses_.size() >= std::max(target, m_min)) break;
   }

@@ -107,12 +107,10 @@ struct MclStats {
 // Thread-compatible.
 class MclLocalizer : public Localizer {
  public:
-  MclLocalizer(const OccupancyGrid& grid, const LaserOptions& laser,
-               const MclOptions& options);
+  MclLocalizer(const OccupancyGrid& grid, const LaserOptions& laser, const MclOptions& options);
   // Shares a precomputed likelihood field (e.g. between the localizers of
   // one experiment); its grid must be 'grid' (InputError otherwise).
-  MclLocalizer(const OccupancyGrid& grid, const LaserOptions& laser,
-               const MclOptions& options,
+  MclLocalizer(const OccupancyGrid& grid, const LaserOptions& laser, const MclOptions& options,
                std::shared_ptr<const DistanceMap> distance_map);
 
   std::string name() const override { return "mcl"; }
@@ -143,8 +141,7 @@ class MclLocalizer : public Localizer {
   // A uniform pose over the free cells (Rng draws: cell, x, y, theta).
   Pose2D RandomFreePose();
   // Replaces the particle set by 'n' draws from N(mean, cov).
-  void DrawGaussian(const Pose2D& mean, const Eigen::Matrix3d& cov, size_t n,
-                    Pose2D* out);
+  void DrawGaussian(const Pose2D& mean, const Eigen::Matrix3d& cov, size_t n, Pose2D* out);
 
   Rng rng_;
   MclOptions options_;

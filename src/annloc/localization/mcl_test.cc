@@ -38,8 +38,7 @@ TEST(MclTest, MotionUpdateHasTheVariancesOfTable56) {
   MclLocalizer mcl(grid, TestLaser(), o);
   mcl.Reset({2.0, 3.0, 0.0}, Eigen::Matrix3d::Zero());
   mcl.Update({{0, 0, 0}, {0, 0, 0}}, NoReturnScan(TestLaser()));  // forced first update
-  mcl.Update({{5, 5, 1.0}, {5 + std::cos(1.0), 5 + std::sin(1.0), 1.0}},
-             NoReturnScan(TestLaser()));
+  mcl.Update({{5, 5, 1.0}, {5 + std::cos(1.0), 5 + std::sin(1.0), 1.0}}, NoReturnScan(TestLaser()));
   ASSERT_TRUE(mcl.stats().filter_updated);
   const PoseMoments m = WeightedPoseMoments(mcl.particles(), {});
   EXPECT_NEAR(m.mean.x, 3.0, 0.01);
@@ -112,8 +111,7 @@ TEST(MclTest, TracksASimulatedRun) {
 TEST(MclTest, ConvergesGloballyFromAUniformStart) {
   const OccupancyGrid grid = AsymmetricWorld();
   const LaserOptions lo = TestLaser();
-  const std::vector<testing_util::Step> run =
-      SimulateRun(grid, lo, {1.0, 1.0, kPi / 2}, 250, 12);
+  const std::vector<testing_util::Step> run = SimulateRun(grid, lo, {1.0, 1.0, kPi / 2}, 250, 12);
   MclOptions o;
   // Over seeds 1..10, 9 runs converge within 100 steps; the other locks
   // on the world's near-twin under a half turn (6 m away), which augmented
@@ -155,7 +153,8 @@ TEST(MclTest, BeamModelTracksToo) {
   MclLocalizer mcl(grid, lo, o);
   mcl.Reset(start, Eigen::Vector3d(0.01, 0.01, 0.005).asDiagonal());
   double worst = 0.0;
-  for (const auto& s : run) worst = std::max(worst, PositionError(mcl.Update(s.odom, s.scan), s.truth));
+  for (const auto& s : run)
+    worst = std::max(worst, PositionError(mcl.Update(s.odom, s.scan), s.truth));
   EXPECT_LT(worst, 0.3);
 }
 

@@ -15,8 +15,7 @@ constexpr uint64_t kMask = (uint64_t{1} << 21) - 1;
 
 uint64_t Pack(int64_t ix, int64_t iy, int64_t it) {
   return (static_cast<uint64_t>(ix + kOffset) & kMask) << 42 |
-         (static_cast<uint64_t>(iy + kOffset) & kMask) << 21 |
-         (static_cast<uint64_t>(it) & kMask);
+         (static_cast<uint64_t>(iy + kOffset) & kMask) << 21 | (static_cast<uint64_t>(it) & kMask);
 }
 
 uint64_t Hash(uint64_t k) {
@@ -109,8 +108,8 @@ void PoseBinSet::Grow() { Reserve(keys_.size()); }
 uint64_t PoseBinSet::Key(double x, double y, double theta) const {
   const int64_t ix = static_cast<int64_t>(std::floor(x * inv_xy_));
   const int64_t iy = static_cast<int64_t>(std::floor(y * inv_xy_));
-  int64_t it = static_cast<int64_t>(
-      std::floor((NormalizeAngle(theta) + kPi) / (2 * kPi) * bins_theta_));
+  int64_t it =
+      static_cast<int64_t>(std::floor((NormalizeAngle(theta) + kPi) / (2 * kPi) * bins_theta_));
   it = std::clamp<int64_t>(it, 0, bins_theta_ - 1);
   return Pack(ix, iy, it);
 }
@@ -130,8 +129,8 @@ bool PoseBinSet::Insert(double x, double y, double theta) {
   return true;
 }
 
-std::vector<int> ClusterPoses(const std::vector<Pose2D>& poses,
-                              const PoseBinSet& bins, int* count) {
+std::vector<int> ClusterPoses(const std::vector<Pose2D>& poses, const PoseBinSet& bins,
+                              int* count) {
   const size_t n = poses.size();
   std::vector<uint64_t> key(n);
   for (size_t i = 0; i < n; ++i) {
@@ -171,8 +170,8 @@ std::vector<int> ClusterPoses(const std::vector<Pose2D>& poses,
   }
   std::vector<int> out(n);
   for (size_t i = 0; i < n; ++i) {
-    const int b = static_cast<int>(
-        std::lower_bound(unique.begin(), unique.end(), key[i]) - unique.begin());
+    const int b =
+        static_cast<int>(std::lower_bound(unique.begin(), unique.end(), key[i]) - unique.begin());
     out[i] = label[b];
   }
   *count = next;

@@ -69,8 +69,7 @@ class PoseBinSet {
 // Groups poses into clusters of 26-connected occupied bins (theta wraps) and
 // returns, per pose, its cluster id in [0, *count). The bins are those of
 // 'bins' (only its geometry is used).
-std::vector<int> ClusterPoses(const std::vector<Pose2D>& poses,
-                              const PoseBinSet& bins, int* count);
+std::vector<int> ClusterPoses(const std::vector<Pose2D>& poses, const PoseBinSet& bins, int* count);
 
 }  // namespace annloc
 

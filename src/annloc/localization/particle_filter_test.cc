@@ -105,8 +105,8 @@ TEST(PoseBinSetTest, CountsDistinctBinsAndWrapsTheta) {
   EXPECT_EQ(bins.bins_theta(), 36);
   EXPECT_TRUE(bins.Insert(0.1, 0.1, 0.0));
   EXPECT_FALSE(bins.Insert(0.4, 0.2, DegToRad(5.0)));  // same bin
-  EXPECT_TRUE(bins.Insert(0.6, 0.1, 0.0));              // next x bin
-  EXPECT_TRUE(bins.Insert(-0.1, 0.1, 0.0));             // negative x
+  EXPECT_TRUE(bins.Insert(0.6, 0.1, 0.0));             // next x bin
+  EXPECT_TRUE(bins.Insert(-0.1, 0.1, 0.0));            // negative x
   EXPECT_TRUE(bins.Insert(0.1, 0.1, kPi - 0.01));
   EXPECT_FALSE(bins.Insert(0.1, 0.1, -kPi - 0.01));  // wraps to the same bin
   EXPECT_EQ(bins.size(), 4u);
@@ -122,9 +122,11 @@ TEST(PoseBinSetTest, CountsDistinctBinsAndWrapsTheta) {
 
 TEST(ClusterPosesTest, SeparatesGroupsAndJoinsAcrossPi) {
   PoseBinSet bins(0.5, DegToRad(10.0));
-  std::vector<Pose2D> poses = {{0.1, 0.1, kPi - 0.02}, {0.2, 0.1, -kPi + 0.02},
+  std::vector<Pose2D> poses = {{0.1, 0.1, kPi - 0.02},
+                               {0.2, 0.1, -kPi + 0.02},
                                {0.7, 0.2, kPi - 0.05},  // neighbour bin in x
-                               {5.0, 5.0, 0.0},         {5.2, 5.1, 0.1}};
+                               {5.0, 5.0, 0.0},
+                               {5.2, 5.1, 0.1}};
   int count = 0;
   const std::vector<int> label = ClusterPoses(poses, bins, &count);
   EXPECT_EQ(count, 2);

@@ -15,8 +15,7 @@ double NormalPdf(double x, double sigma) {
 double NormalCdf(double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); }
 
 void RequireNonNegative(double v, const char* key) {
-  Require(std::isfinite(v) && v >= 0,
-          std::string("sensor model: '") + key + "' must be >= 0");
+  Require(std::isfinite(v) && v >= 0, std::string("sensor model: '") + key + "' must be >= 0");
 }
 
 }  // namespace
@@ -28,8 +27,7 @@ void SensorModelOptions::Validate() const {
   RequireNonNegative(z_short, "z_short");
   RequireNonNegative(z_max, "z_max");
   RequireNonNegative(z_rand, "z_rand");
-  Require(std::isfinite(sigma_hit) && sigma_hit > 0,
-          "sensor model: 'sigma_hit' must be > 0");
+  Require(std::isfinite(sigma_hit) && sigma_hit > 0, "sensor model: 'sigma_hit' must be > 0");
   Require(std::isfinite(lambda_short) && lambda_short > 0,
           "sensor model: 'lambda_short' must be > 0");
   Require(std::isfinite(max_distance) && max_distance > 0,
@@ -48,8 +46,7 @@ std::vector<int> EvenBeamSubset(int beams, int max_beams) {
   return out;
 }
 
-double LikelihoodFieldBeamProbability(double dist, const SensorModelOptions& o,
-                                      double max_range) {
+double LikelihoodFieldBeamProbability(double dist, const SensorModelOptions& o, double max_range) {
   return o.z_hit * NormalPdf(dist, o.sigma_hit) + o.z_rand / max_range;
 }
 
@@ -57,8 +54,8 @@ double BeamModelProbability(double z, double z_star, const SensorModelOptions& o
                             double max_range) {
   double p = 0.0;
   if (z >= 0 && z <= max_range) {
-    const double eta = 1.0 / (NormalCdf((max_range - z_star) / o.sigma_hit) -
-                              NormalCdf(-z_star / o.sigma_hit));
+    const double eta =
+        1.0 / (NormalCdf((max_range - z_star) / o.sigma_hit) - NormalCdf(-z_star / o.sigma_hit));
     p += o.z_hit * eta * NormalPdf(z - z_star, o.sigma_hit);
   }
   if (z >= 0 && z <= z_star && z_star > 0) {
@@ -70,8 +67,8 @@ double BeamModelProbability(double z, double z_star, const SensorModelOptions& o
   return p;
 }
 
-void PrepareScan(const LaserScan& scan, const LaserOptions& laser,
-                 const std::vector<int>& subset, PreparedScan* out) {
+void PrepareScan(const LaserScan& scan, const LaserOptions& laser, const std::vector<int>& subset,
+                 PreparedScan* out) {
   out->end_x.clear();
   out->end_y.clear();
   out->range.clear();
@@ -96,30 +93,26 @@ void PrepareScan(const LaserScan& scan, const LaserOptions& laser,
   }
 }
 
-LikelihoodField::LikelihoodField(const OccupancyGrid& grid,
-                                 const SensorModelOptions& options,
+LikelihoodField::LikelihoodField(const OccupancyGrid& grid, const SensorModelOptions& options,
                                  double max_range)
     : options_(options) {
   options_.Validate();
-  distance_map_ = std::make_shared<const DistanceMap>(grid, options.max_distance,
-                                                       options.unknown_is_occupied);
+  distance_map_ =
+      std::make_shared<const DistanceMap>(grid, options.max_distance, options.unknown_is_occupied);
   Build(grid, max_range);
 }
 
 LikelihoodField::LikelihoodField(const OccupancyGrid& grid,
                                  std::shared_ptr<const DistanceMap> distance_map,
-                                 const SensorModelOptions& options,
-                                 double max_range)
+                                 const SensorModelOptions& options, double max_range)
     : distance_map_(std::move(distance_map)), options_(options) {
   options_.Validate();
   Require(distance_map_ != nullptr, "likelihood field: no distance map");
-  Require(std::abs(distance_map_->resolution() - grid.resolution()) <
-              1e-9 * grid.resolution(),
+  Require(std::abs(distance_map_->resolution() - grid.resolution()) < 1e-9 * grid.resolution(),
           "likelihood field: distance map 'resolution' " +
               std::to_string(distance_map_->resolution()) + " m differs from the grid's " +
               std::to_string(grid.resolution()) + " m");
-  Require(distance_map_->width() == grid.width() &&
-              distance_map_->height() == grid.height(),
+  Require(distance_map_->width() == grid.width() && distance_map_->height() == grid.height(),
           "likelihood field: distance map size differs from the grid's "
           "'width'/'height'");
   Require(std::abs(distance_map_->max_distance() - options.max_distance) < 1e-9,
@@ -138,11 +131,11 @@ void LikelihoodField::Build(const OccupancyGrid& grid, double max_range) {
   const std::vector<float>& d = distance_map_->data();
   table_.resize(d.size());
   for (size_t i = 0; i < d.size(); ++i) {
-    table_[i] = static_cast<float>(
-        std::log(LikelihoodFieldBeamProbability(d[i], options_, max_range)));
+    table_[i] =
+        static_cast<float>(std::log(LikelihoodFieldBeamProbability(d[i], options_, max_range)));
   }
-  log_off_map_ = static_cast<float>(std::log(
-      LikelihoodFieldBeamProbability(options_.max_distance, options_, max_range)));
+  log_off_map_ = static_cast<float>(
+      std::log(LikelihoodFieldBeamProbability(options_.max_distance, options_, max_range)));
 }
 
 double LikelihoodField::PointLogLikelihood(const Eigen::Vector2d& p) const {
@@ -154,8 +147,7 @@ double LikelihoodField::PointLogLikelihood(const Eigen::Vector2d& p) const {
   return log_off_map_;
 }
 
-double LikelihoodField::ScanLogLikelihood(const Pose2D& pose,
-                                          const PreparedScan& scan) const {
+double LikelihoodField::ScanLogLikelihood(const Pose2D& pose, const PreparedScan& scan) const {
   const Pose2D g = ToGridFrame(pose);
   const float x = static_cast<float>(g.x), y = static_cast<float>(g.y);
   const float c = static_cast<float>(std::cos(g.theta));
@@ -165,9 +157,8 @@ double LikelihoodField::ScanLogLikelihood(const Pose2D& pose,
   return out;
 }
 
-void LikelihoodField::ScanLogLikelihoodGrid(const float* gx, const float* gy,
-                                            const float* gc, const float* gs,
-                                            size_t n, const PreparedScan& scan,
+void LikelihoodField::ScanLogLikelihoodGrid(const float* gx, const float* gy, const float* gc,
+                                            const float* gs, size_t n, const PreparedScan& scan,
                                             double* out) const {
   const size_t m = scan.end_x.size();
   const float* ex = scan.end_x.data();
@@ -194,16 +185,14 @@ void LikelihoodField::ScanLogLikelihoodGrid(const float* gx, const float* gy,
 }
 
 double BeamModelScanLogLikelihood(const RayCaster& caster, const Pose2D& pose,
-                                  const PreparedScan& scan,
-                                  const SensorModelOptions& options) {
+                                  const PreparedScan& scan, const SensorModelOptions& options) {
   const Pose2D sensor = pose * scan.mount;
   const Eigen::Vector2d origin = sensor.translation();
   double sum = 0.0;
   for (size_t k = 0; k < scan.range.size(); ++k) {
     // scan.angle already includes the mount's rotation.
     const double a = pose.theta + scan.angle[k];
-    const double z_star =
-        caster.CastDir(origin, std::cos(a), std::sin(a), scan.max_range);
+    const double z_star = caster.CastDir(origin, std::cos(a), std::sin(a), scan.max_range);
     const double z = scan.range[k] >= static_cast<float>(scan.max_range)
                          ? scan.max_range
                          : static_cast<double>(scan.range[k]);

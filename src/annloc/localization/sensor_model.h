@@ -72,16 +72,14 @@ std::vector<int> EvenBeamSubset(int beams, int max_beams);
 // Likelihood-field probability of one beam whose endpoint lies 'dist' metres
 // from the nearest obstacle (Table 6.3): z_hit * N(dist; 0, sigma_hit^2) +
 // z_rand / max_range. (AMCL leaves out the Gaussian's 1/(sqrt(2 pi) sigma).)
-double LikelihoodFieldBeamProbability(double dist, const SensorModelOptions& o,
-                                      double max_range);
+double LikelihoodFieldBeamProbability(double dist, const SensorModelOptions& o, double max_range);
 
 // Beam-model probability p(z | z*) of one reading (Table 6.1, eqs. 6.4-6.10):
 // z_hit * p_hit + z_short * p_short + z_max * p_max + z_rand * p_rand, with
 // p_hit the Gaussian N(z; z*, sigma_hit^2) normalised over [0, max_range],
 // p_short = lambda e^(-lambda z) / (1 - e^(-lambda z*)) on [0, z*], p_max = 1
 // at z >= max_range, p_rand = 1 / max_range on [0, max_range).
-double BeamModelProbability(double z, double z_star, const SensorModelOptions& o,
-                            double max_range);
+double BeamModelProbability(double z, double z_star, const SensorModelOptions& o, double max_range);
 
 // The beams of one scan that a model uses, in the robot frame. Buffers are
 // reused between updates (no allocation once sized).
@@ -98,8 +96,8 @@ struct PreparedScan {
   // Number of beams used (the subset size).
   int used_beams = 0;
 };
-void PrepareScan(const LaserScan& scan, const LaserOptions& laser,
-                 const std::vector<int>& subset, PreparedScan* out);
+void PrepareScan(const LaserScan& scan, const LaserOptions& laser, const std::vector<int>& subset,
+                 PreparedScan* out);
 
 // Thrun's likelihood field precomputed as log(z_hit N(d) + z_rand / z_max)
 // for every cell of the grid. Keeps a shared_ptr to its DistanceMap so that
@@ -108,12 +106,10 @@ class LikelihoodField {
  public:
   // Builds its own DistanceMap (unknown cells are obstacles unless
   // options.unknown_is_occupied is false, AMCL's field).
-  LikelihoodField(const OccupancyGrid& grid, const SensorModelOptions& options,
-                  double max_range);
+  LikelihoodField(const OccupancyGrid& grid, const SensorModelOptions& options, double max_range);
   // Uses a precomputed 'distance_map', which must have the grid's size and
   // resolution and options.max_distance as its cap (InputError otherwise).
-  LikelihoodField(const OccupancyGrid& grid,
-                  std::shared_ptr<const DistanceMap> distance_map,
+  LikelihoodField(const OccupancyGrid& grid, std::shared_ptr<const DistanceMap> distance_map,
                   const SensorModelOptions& options, double max_range);
 
   // Sum over the prepared endpoints of log p (not yet tempered) for the
@@ -122,9 +118,8 @@ class LikelihoodField {
   double ScanLogLikelihood(const Pose2D& pose, const PreparedScan& scan) const;
   // Same for 'n' poses given as float arrays in the *grid* frame (see
   // ToGridFrame), written to 'out'. The hot loop of MCL.
-  void ScanLogLikelihoodGrid(const float* gx, const float* gy, const float* gc,
-                             const float* gs, size_t n, const PreparedScan& scan,
-                             double* out) const;
+  void ScanLogLikelihoodGrid(const float* gx, const float* gy, const float* gc, const float* gs,
+                             size_t n, const PreparedScan& scan, double* out) const;
   // log p of one endpoint at map point 'p'.
   double PointLogLikelihood(const Eigen::Vector2d& p) const;
   // Same for a point given in the grid frame (m).
@@ -142,13 +137,9 @@ class LikelihoodField {
   Pose2D ToGridFrame(const Pose2D& map_pose) const { return origin_inv_ * map_pose; }
 
   const DistanceMap& distance_map() const { return *distance_map_; }
-  const std::shared_ptr<const DistanceMap>& shared_distance_map() const {
-    return distance_map_;
-  }
+  const std::shared_ptr<const DistanceMap>& shared_distance_map() const { return distance_map_; }
   double log_off_map() const { return log_off_map_; }
-  size_t ByteSize() const {
-    return distance_map_->ByteSize() + table_.size() * sizeof(float);
-  }
+  size_t ByteSize() const { return distance_map_->ByteSize() + table_.size() * sizeof(float); }
 
  private:
   void Build(const OccupancyGrid& grid, double max_range);
@@ -166,8 +157,7 @@ class LikelihoodField {
 // Beam-model scan log-likelihood for the robot at 'pose' (map frame): one
 // ray cast per used beam.
 double BeamModelScanLogLikelihood(const RayCaster& caster, const Pose2D& pose,
-                                  const PreparedScan& scan,
-                                  const SensorModelOptions& options);
+                                  const PreparedScan& scan, const SensorModelOptions& options);
 
 }  // namespace annloc
 

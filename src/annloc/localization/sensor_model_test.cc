@@ -33,8 +33,7 @@ TEST(SensorModelTest, BeamModelMatchesTable61) {
   EXPECT_NEAR(BeamModelProbability(3.9, 4.0, o, 8.0), 1.6990971, 1e-6);
   // Beyond z* there is no "short" term.
   const double p_hit_42 = std::exp(-0.5) / (std::sqrt(2 * kPi) * 0.2);
-  EXPECT_NEAR(BeamModelProbability(4.2, 4.0, o, 8.0), 0.95 * p_hit_42 + 0.05 / 8,
-              1e-9);
+  EXPECT_NEAR(BeamModelProbability(4.2, 4.0, o, 8.0), 0.95 * p_hit_42 + 0.05 / 8, 1e-9);
   // A max-range reading: the point mass z_max (+ the hit tail, ~0 here).
   EXPECT_NEAR(BeamModelProbability(8.0, 4.0, o, 8.0), 0.05, 1e-9);
   // eta normalises the hit Gaussian when z* is near z_max: at z* = z_max
@@ -106,10 +105,9 @@ TEST_F(LikelihoodFieldTest, ScanLikelihoodIsTheProductOfTable63) {
   for (size_t k = 0; k < prepared.end_x.size(); ++k) {
     const Eigen::Vector2d e = turned * Eigen::Vector2d(prepared.end_x[k], prepared.end_y[k]);
     const CellIndex c = grid_.WorldToCell(e);
-    const double d =
-        grid_.Contains(c)
-            ? std::min(2.0, (grid_.CellCenter(c) - Eigen::Vector2d(1.25, 1.05)).norm())
-            : 2.0;
+    const double d = grid_.Contains(c)
+                         ? std::min(2.0, (grid_.CellCenter(c) - Eigen::Vector2d(1.25, 1.05)).norm())
+                         : 2.0;
     brute += std::log(LikelihoodFieldBeamProbability(d, o, 4.0));
   }
   EXPECT_NEAR(field.ScanLogLikelihood(turned, prepared), brute, 1e-4);
@@ -176,8 +174,7 @@ TEST_F(LikelihoodFieldTest, BeamModelScanUsesExactRayCasts) {
   PrepareScan(scan, laser_, EvenBeamSubset(4, 30), &prepared);
   const double expected = 3 * std::log(BeamModelProbability(4.0, 4.0, o, 4.0)) +
                           std::log(BeamModelProbability(0.6f, 0.65, o, 4.0));
-  EXPECT_NEAR(BeamModelScanLogLikelihood(caster, {0.55, 1.05, 0.0}, prepared, o),
-              expected, 1e-5);
+  EXPECT_NEAR(BeamModelScanLogLikelihood(caster, {0.55, 1.05, 0.0}, prepared, o), expected, 1e-5);
 }
 
 TEST(SensorModelOptionsTest, ValidateNamesTheKey) {

@@ -44,8 +44,8 @@ inline T LinearFunc(T v1, T r1, T v2, T r2, T sum) {
   return (((r2 - r1) * (sum - v1)) / (v2 - v1)) + r1;
 }
 template <typename T>
-inline T Stepwise(T v1, T v2, T v3, T v4, T v5, T v6, T r1, T r2, T r3, T r4,
-                  T r5, T r6, T min, T max, T sum) {
+inline T Stepwise(T v1, T v2, T v3, T v4, T v5, T v6, T r1, T r2, T r3, T r4, T r5, T r6, T min,
+                  T max, T sum) {
   if (sum < v5) {
     if (sum < v3) {
       if (sum < v2) {
@@ -71,8 +71,7 @@ std::string_view ActivationName(Activation a) {
 std::optional<Activation> ActivationFromName(std::string_view name) {
   std::string up;
   for (char c : name) {
-    up.push_back(
-        static_cast<char>(std::toupper(static_cast<unsigned char>(c))));
+    up.push_back(static_cast<char>(std::toupper(static_cast<unsigned char>(c))));
   }
   if (up.rfind("FANN_", 0) == 0) up = up.substr(5);
   if (up == "RELU") return Activation::kRelu;
@@ -151,25 +150,23 @@ T Value(Activation a, T u) {
     case Activation::kSigmoid:
       return static_cast<T>(1.0 / (1.0 + std::exp(-2.0 * u)));
     case Activation::kSigmoidStepwise:
-      return Stepwise<T>(
-          T(-2.64665246009826660156e+00), T(-1.47221946716308593750e+00),
-          T(-5.49306154251098632812e-01), T(5.49306154251098632812e-01),
-          T(1.47221934795379638672e+00), T(2.64665293693542480469e+00),
-          T(4.99999988824129104614e-03), T(5.00000007450580596924e-02),
-          T(2.50000000000000000000e-01), T(7.50000000000000000000e-01),
-          T(9.49999988079071044922e-01), T(9.95000004768371582031e-01), T(0),
-          T(1), u);
+      return Stepwise<T>(T(-2.64665246009826660156e+00), T(-1.47221946716308593750e+00),
+                         T(-5.49306154251098632812e-01), T(5.49306154251098632812e-01),
+                         T(1.47221934795379638672e+00), T(2.64665293693542480469e+00),
+                         T(4.99999988824129104614e-03), T(5.00000007450580596924e-02),
+                         T(2.50000000000000000000e-01), T(7.50000000000000000000e-01),
+                         T(9.49999988079071044922e-01), T(9.95000004768371582031e-01), T(0), T(1),
+                         u);
     case Activation::kSigmoidSymmetric:
       return static_cast<T>(2.0 / (1.0 + std::exp(-2.0 * u)) - 1.0);
     case Activation::kSigmoidSymmetricStepwise:
-      return Stepwise<T>(
-          T(-2.64665293693542480469e+00), T(-1.47221934795379638672e+00),
-          T(-5.49306154251098632812e-01), T(5.49306154251098632812e-01),
-          T(1.47221934795379638672e+00), T(2.64665293693542480469e+00),
-          T(-9.90000009536743164062e-01), T(-8.99999976158142089844e-01),
-          T(-5.00000000000000000000e-01), T(5.00000000000000000000e-01),
-          T(8.99999976158142089844e-01), T(9.90000009536743164062e-01), T(-1),
-          T(1), u);
+      return Stepwise<T>(T(-2.64665293693542480469e+00), T(-1.47221934795379638672e+00),
+                         T(-5.49306154251098632812e-01), T(5.49306154251098632812e-01),
+                         T(1.47221934795379638672e+00), T(2.64665293693542480469e+00),
+                         T(-9.90000009536743164062e-01), T(-8.99999976158142089844e-01),
+                         T(-5.00000000000000000000e-01), T(5.00000000000000000000e-01),
+                         T(8.99999976158142089844e-01), T(9.90000009536743164062e-01), T(-1), T(1),
+                         u);
     case Activation::kGaussian:
       return static_cast<T>(std::exp(static_cast<double>(-u * u)));
     case Activation::kGaussianSymmetric:

@@ -34,7 +34,7 @@ enum class Activation : int {
   kCos = 17,
   kRelu = 18,       // FANN master: FANN_LINEAR_PIECE_RECT.
   kLeakyRelu = 19,  // FANN master: FANN_LINEAR_PIECE_RECT_LEAKY (slope 0.01).
-  kSoftmax = 20,  // annloc only: output layer only; trained with cross-entropy.
+  kSoftmax = 20,    // annloc only: output layer only; trained with cross-entropy.
 };
 
 inline constexpr int kNumActivations = 21;

@@ -33,8 +33,7 @@ using fann_test::FannData;
 using fann_test::FannWeights;
 using fann_test::NetworkFromFann;
 using fann_test::RandomData;
-static_assert(std::is_same_v<fann_test::Scalar, double>,
-              "doublefann.h must come first");
+static_assert(std::is_same_v<fann_test::Scalar, double>, "doublefann.h must come first");
 
 struct fann* CreateFann(int type, const std::vector<unsigned>& layers) {
   srand(4242 + type);  // the sparse connections (see fann_seed_rand above)
@@ -51,10 +50,8 @@ TEST(DoubleFannAgreementTest, ForwardEveryActivationAndType) {
   for (int act = 0; act < kNumFann22Activations; ++act) {
     for (int type = 0; type < 3; ++type) {
       struct fann* ann = CreateFann(type, layers);
-      fann_set_activation_function_hidden(
-          ann, static_cast<fann_activationfunc_enum>(act));
-      fann_set_activation_function_output(
-          ann, static_cast<fann_activationfunc_enum>(act));
+      fann_set_activation_function_hidden(ann, static_cast<fann_activationfunc_enum>(act));
+      fann_set_activation_function_output(ann, static_cast<fann_activationfunc_enum>(act));
       fann_set_activation_steepness_hidden(ann, 0.7);
       fann_set_activation_steepness_output(ann, 0.9);
       fann_set_activation_function(ann, FANN_SIGMOID_SYMMETRIC, 1, 2);
@@ -71,10 +68,8 @@ TEST(DoubleFannAgreementTest, ForwardEveryActivationAndType) {
         net.Run(d.input(i), mine);
         for (int k = 0; k < 3; ++k) {
           const double tol = 1e-12 * std::max(1.0, std::fabs(ref[k]));
-          EXPECT_NEAR(mine[k], ref[k], tol)
-              << "act " << act << " type " << type;
-          EXPECT_NEAR(batch[i * 3 + k], ref[k], tol)
-              << "act " << act << " type " << type;
+          EXPECT_NEAR(mine[k], ref[k], tol) << "act " << act << " type " << type;
+          EXPECT_NEAR(batch[i * 3 + k], ref[k], tol) << "act " << act << " type " << type;
         }
       }
       fann_destroy(ann);
@@ -96,10 +91,8 @@ struct Case {
 // quadratic step amplifies rounding differences (measured: 1.1e-6).
 TEST(DoubleFannAgreementTest, TrainingTrajectoriesMatch) {
   const std::vector<Case> cases = {
-      {FANN_TRAIN_INCREMENTAL, Algorithm::kIncremental, FANN_ERRORFUNC_LINEAR,
-       false},
-      {FANN_TRAIN_INCREMENTAL, Algorithm::kIncremental, FANN_ERRORFUNC_LINEAR,
-       true},
+      {FANN_TRAIN_INCREMENTAL, Algorithm::kIncremental, FANN_ERRORFUNC_LINEAR, false},
+      {FANN_TRAIN_INCREMENTAL, Algorithm::kIncremental, FANN_ERRORFUNC_LINEAR, true},
       {FANN_TRAIN_BATCH, Algorithm::kBatch, FANN_ERRORFUNC_TANH, false},
       {FANN_TRAIN_BATCH, Algorithm::kBatch, FANN_ERRORFUNC_TANH, true},
       {FANN_TRAIN_RPROP, Algorithm::kRprop, FANN_ERRORFUNC_TANH, false},
@@ -127,9 +120,8 @@ TEST(DoubleFannAgreementTest, TrainingTrajectoriesMatch) {
       fann_randomize_weights(ann, -0.1, 0.1);
       TrainerOptions o;
       o.algorithm = c.alg;
-      o.error_function = c.errfn == FANN_ERRORFUNC_TANH
-                             ? ErrorFunction::kTanh
-                             : ErrorFunction::kLinear;
+      o.error_function =
+          c.errfn == FANN_ERRORFUNC_TANH ? ErrorFunction::kTanh : ErrorFunction::kLinear;
       o.fann_order = c.fann_order;
       TrainerD tr(NetworkFromFann(ann), o);
       for (int e = 0; e < 50; ++e) {
@@ -137,14 +129,11 @@ TEST(DoubleFannAgreementTest, TrainingTrajectoriesMatch) {
         const unsigned ref_bits = fann_get_bit_fail(ann);
         const EpochStats s = tr.TrainEpoch(d);
         if (c.fann_order) {
-          ASSERT_EQ(s.mse_fann, static_cast<double>(ref))
-              << what << " epoch " << e + 1;
-          ASSERT_EQ(s.bit_fail, static_cast<long>(ref_bits))
-              << what << " epoch " << e + 1;
+          ASSERT_EQ(s.mse_fann, static_cast<double>(ref)) << what << " epoch " << e + 1;
+          ASSERT_EQ(s.bit_fail, static_cast<long>(ref_bits)) << what << " epoch " << e + 1;
         } else {
           // FANN accumulates the MSE in a float; compare at float resolution.
-          ASSERT_NEAR(s.mse_fann, ref, 1e-6 * ref)
-              << what << " epoch " << e + 1;
+          ASSERT_NEAR(s.mse_fann, ref, 1e-6 * ref) << what << " epoch " << e + 1;
         }
       }
       const auto fw = FannWeights(ann), mw = AnnlocWeights(tr.network());
@@ -155,8 +144,7 @@ TEST(DoubleFannAgreementTest, TrainingTrajectoriesMatch) {
       if (c.fann_order) {
         EXPECT_EQ(max_diff, 0.0) << what;
       } else {
-        EXPECT_LT(max_diff, c.alg == Algorithm::kQuickprop ? 1e-5 : 1e-9)
-            << what;
+        EXPECT_LT(max_diff, c.alg == Algorithm::kQuickprop ? 1e-5 : 1e-9) << what;
       }
       fann_destroy(ann);
     }
@@ -182,8 +170,7 @@ TEST(DoubleFannAgreementTest, SarpropMatchesFannExactly) {
     srand(1000 + e);
     const float ref = fann_train_epoch(ann, fd.d);
     srand(1000 + e);
-    ASSERT_EQ(same.TrainEpoch(d).mse_fann, static_cast<double>(ref))
-        << "epoch " << e + 1;
+    ASSERT_EQ(same.TrainEpoch(d).mse_fann, static_cast<double>(ref)) << "epoch " << e + 1;
   }
   EXPECT_EQ(AnnlocWeights(same.network()), FannWeights(ann));
   fann_destroy(ann);
@@ -209,8 +196,7 @@ TEST_F(DoubleFannFilesTest, DoubleFilesRoundTripBothWays) {
   FannData fd(d);
   for (int type = 0; type < 3; ++type) {
     for (bool scaled : {false, true}) {
-      const std::string what =
-          "type " + std::to_string(type) + (scaled ? " scaled" : "");
+      const std::string what = "type " + std::to_string(type) + (scaled ? " scaled" : "");
       struct fann* ann = CreateFann(type, {5, 6, 2});
       fann_set_activation_function_hidden(ann, FANN_SIGMOID_SYMMETRIC);
       fann_set_activation_function_output(ann, FANN_LINEAR);
@@ -238,8 +224,7 @@ TEST_F(DoubleFannFilesTest, DoubleFilesRoundTripBothWays) {
         const double* ref = fann_run(back, in.data());
         net.Run(d.input(i), mine);
         for (int k = 0; k < 2; ++k) {
-          EXPECT_NEAR(mine[k], ref[k], 1e-12 * std::max(1.0, std::fabs(ref[k])))
-              << what;
+          EXPECT_NEAR(mine[k], ref[k], 1e-12 * std::max(1.0, std::fabs(ref[k]))) << what;
         }
       }
       fann_destroy(back);

@@ -28,13 +28,10 @@ using fann_test::RandomData;
 struct fann* CreateFann(int type, const std::vector<unsigned>& layers) {
   srand(4242 + type);  // the sparse connections (see fann_seed_rand above)
   if (type == 1)
-    return fann_create_shortcut_array(static_cast<unsigned>(layers.size()),
-                                      layers.data());
+    return fann_create_shortcut_array(static_cast<unsigned>(layers.size()), layers.data());
   if (type == 2)
-    return fann_create_sparse_array(0.6f, static_cast<unsigned>(layers.size()),
-                                    layers.data());
-  return fann_create_standard_array(static_cast<unsigned>(layers.size()),
-                                    layers.data());
+    return fann_create_sparse_array(0.6f, static_cast<unsigned>(layers.size()), layers.data());
+  return fann_create_standard_array(static_cast<unsigned>(layers.size()), layers.data());
 }
 
 TEST(FannAgreementTest, ForwardEveryActivationAndType) {
@@ -42,10 +39,8 @@ TEST(FannAgreementTest, ForwardEveryActivationAndType) {
   for (int act = 0; act < kNumFann22Activations; ++act) {
     for (int type = 0; type < 3; ++type) {
       struct fann* ann = CreateFann(type, layers);
-      fann_set_activation_function_hidden(
-          ann, static_cast<fann_activationfunc_enum>(act));
-      fann_set_activation_function_output(
-          ann, static_cast<fann_activationfunc_enum>(act));
+      fann_set_activation_function_hidden(ann, static_cast<fann_activationfunc_enum>(act));
+      fann_set_activation_function_output(ann, static_cast<fann_activationfunc_enum>(act));
       fann_set_activation_steepness_hidden(ann, 0.7f);
       fann_set_activation_steepness_output(ann, 0.9f);
       // Per-neuron settings where FANN allows them.
@@ -63,10 +58,8 @@ TEST(FannAgreementTest, ForwardEveryActivationAndType) {
         net.Run(d.input(i), mine);
         for (int k = 0; k < 3; ++k) {
           const double tol = 1e-6 * std::max(1.0f, std::fabs(ref[k]));
-          EXPECT_NEAR(mine[k], ref[k], tol)
-              << "act " << act << " type " << type;
-          EXPECT_NEAR(batch[i * 3 + k], ref[k], tol)
-              << "act " << act << " type " << type;
+          EXPECT_NEAR(mine[k], ref[k], tol) << "act " << act << " type " << type;
+          EXPECT_NEAR(batch[i * 3 + k], ref[k], tol) << "act " << act << " type " << type;
         }
       }
       fann_destroy(ann);
@@ -87,10 +80,8 @@ struct Case {
 // relative, final weights close.
 TEST(FannAgreementTest, TrainingTrajectoriesMatch) {
   const std::vector<Case> cases = {
-      {FANN_TRAIN_INCREMENTAL, Algorithm::kIncremental, FANN_ERRORFUNC_LINEAR,
-       false},
-      {FANN_TRAIN_INCREMENTAL, Algorithm::kIncremental, FANN_ERRORFUNC_LINEAR,
-       true},
+      {FANN_TRAIN_INCREMENTAL, Algorithm::kIncremental, FANN_ERRORFUNC_LINEAR, false},
+      {FANN_TRAIN_INCREMENTAL, Algorithm::kIncremental, FANN_ERRORFUNC_LINEAR, true},
       {FANN_TRAIN_BATCH, Algorithm::kBatch, FANN_ERRORFUNC_TANH, true},
       {FANN_TRAIN_BATCH, Algorithm::kBatch, FANN_ERRORFUNC_TANH, false},
       {FANN_TRAIN_RPROP, Algorithm::kRprop, FANN_ERRORFUNC_TANH, false},
@@ -98,8 +89,7 @@ TEST(FannAgreementTest, TrainingTrajectoriesMatch) {
       {FANN_TRAIN_RPROP, Algorithm::kRprop, FANN_ERRORFUNC_LINEAR, false},
       // Quickprop's quadratic step amplifies rounding differences; the fast
       // path stays within 1e-3 for 20 epochs here, FANN order is exact.
-      {FANN_TRAIN_QUICKPROP, Algorithm::kQuickprop, FANN_ERRORFUNC_TANH, false,
-       20, 1e-2},
+      {FANN_TRAIN_QUICKPROP, Algorithm::kQuickprop, FANN_ERRORFUNC_TANH, false, 20, 1e-2},
       {FANN_TRAIN_QUICKPROP, Algorithm::kQuickprop, FANN_ERRORFUNC_TANH, true},
   };
   const TrainData d = RandomData(5, 120, 8, 3);
@@ -119,9 +109,8 @@ TEST(FannAgreementTest, TrainingTrajectoriesMatch) {
       fann_randomize_weights(ann, -0.1f, 0.1f);
       TrainerOptions o;
       o.algorithm = c.alg;
-      o.error_function = c.errfn == FANN_ERRORFUNC_TANH
-                             ? ErrorFunction::kTanh
-                             : ErrorFunction::kLinear;
+      o.error_function =
+          c.errfn == FANN_ERRORFUNC_TANH ? ErrorFunction::kTanh : ErrorFunction::kLinear;
       o.fann_order = c.fann_order;
       Trainer tr(NetworkFromFann(ann), o);
       for (int e = 0; e < c.epochs; ++e) {
@@ -130,28 +119,25 @@ TEST(FannAgreementTest, TrainingTrajectoriesMatch) {
         const EpochStats s = tr.TrainEpoch(d);
         if (std::fabs(s.mse_fann - ref) > 1e-3 * ref) {
           ADD_FAILURE() << "type " << type << " alg " << AlgorithmName(c.alg)
-                        << (c.fann_order ? " (FANN order)" : "") << " epoch "
-                        << e + 1 << ": " << s.mse_fann << " vs FANN " << ref;
+                        << (c.fann_order ? " (FANN order)" : "") << " epoch " << e + 1 << ": "
+                        << s.mse_fann << " vs FANN " << ref;
           break;
         }
         if (c.fann_order) {  // bit-identical to libfann
           EXPECT_EQ(s.mse_fann, static_cast<double>(ref));
           EXPECT_EQ(s.bit_fail, static_cast<long>(ref_bits))
-              << "type " << type << " alg " << AlgorithmName(c.alg) << " epoch "
-              << e + 1;
+              << "type " << type << " alg " << AlgorithmName(c.alg) << " epoch " << e + 1;
         }
       }
       const auto fw = FannWeights(ann), mw = AnnlocWeights(tr.network());
       ASSERT_EQ(fw.size(), mw.size());
       double max_diff = 0, max_w = 0;
       for (size_t i = 0; i < fw.size(); ++i) {
-        max_diff =
-            std::max(max_diff, static_cast<double>(std::fabs(fw[i] - mw[i])));
+        max_diff = std::max(max_diff, static_cast<double>(std::fabs(fw[i] - mw[i])));
         max_w = std::max(max_w, static_cast<double>(std::fabs(fw[i])));
       }
       if (c.fann_order) {
-        EXPECT_EQ(max_diff, 0.0)
-            << "type " << type << " alg " << AlgorithmName(c.alg);
+        EXPECT_EQ(max_diff, 0.0) << "type " << type << " alg " << AlgorithmName(c.alg);
       }
       EXPECT_LT(max_diff, c.weight_tol * std::max(1.0, max_w))
           << "type " << type << " alg " << AlgorithmName(c.alg);

@@ -35,13 +35,11 @@ inline FannLayout LayoutFromFann(struct fann* ann) {
     f.layer_sizes.push_back(static_cast<int>(l->last_neuron - l->first_neuron));
     for (struct fann_neuron* n = l->first_neuron; n != l->last_neuron; ++n) {
       f.neurons.push_back({static_cast<int>(n->last_con - n->first_con),
-                           static_cast<int>(n->activation_function),
-                           n->activation_steepness});
+                           static_cast<int>(n->activation_function), n->activation_steepness});
     }
   }
   for (unsigned i = 0; i < ann->total_connections; ++i) {
-    f.connections.push_back(
-        {static_cast<int>(ann->connections[i] - first), ann->weights[i]});
+    f.connections.push_back({static_cast<int>(ann->connections[i] - first), ann->weights[i]});
   }
   return f;
 }
@@ -52,13 +50,11 @@ inline Net NetworkFromFann(struct fann* ann) {
 
 // FANN's weights in its own order.
 inline std::vector<Scalar> FannWeights(struct fann* ann) {
-  return std::vector<Scalar>(ann->weights,
-                             ann->weights + ann->total_connections);
+  return std::vector<Scalar>(ann->weights, ann->weights + ann->total_connections);
 }
 inline std::vector<Scalar> AnnlocWeights(const Net& net) {
   std::vector<Scalar> w;
-  for (const auto& c : net.ToFannLayout().connections)
-    w.push_back(static_cast<Scalar>(c.weight));
+  for (const auto& c : net.ToFannLayout().connections) w.push_back(static_cast<Scalar>(c.weight));
   return w;
 }
 
@@ -66,12 +62,10 @@ inline std::vector<Scalar> AnnlocWeights(const Net& net) {
 struct FannData {
   struct fann_train_data* d = nullptr;
   explicit FannData(const Data& src) {
-    d = fann_create_train(static_cast<unsigned>(src.size()), src.num_inputs,
-                          src.num_outputs);
+    d = fann_create_train(static_cast<unsigned>(src.size()), src.num_inputs, src.num_outputs);
     for (size_t i = 0; i < src.size(); ++i) {
       for (int j = 0; j < src.num_inputs; ++j) d->input[i][j] = src.input(i)[j];
-      for (int j = 0; j < src.num_outputs; ++j)
-        d->output[i][j] = src.output(i)[j];
+      for (int j = 0; j < src.num_outputs; ++j) d->output[i][j] = src.output(i)[j];
     }
   }
   ~FannData() { fann_destroy_train(d); }
@@ -80,18 +74,16 @@ struct FannData {
 };
 
 // Random data in [-1, 1] from glibc rand() after srand(seed).
-inline Data RandomData(unsigned seed, size_t rows, int nin, int nout,
-                       float out_lo = -1.0f, float out_hi = 1.0f) {
+inline Data RandomData(unsigned seed, size_t rows, int nin, int nout, float out_lo = -1.0f,
+                       float out_hi = 1.0f) {
   srand(seed);
   Data d;
   d.num_inputs = nin;
   d.num_outputs = nout;
   for (size_t i = 0; i < rows; ++i) {
-    for (int j = 0; j < nin; ++j)
-      d.inputs.push_back(2.0f * rand() / RAND_MAX - 1.0f);
+    for (int j = 0; j < nin; ++j) d.inputs.push_back(2.0f * rand() / RAND_MAX - 1.0f);
     for (int j = 0; j < nout; ++j) {
-      d.outputs.push_back(out_lo + (out_hi - out_lo) *
-                                       static_cast<float>(rand()) / RAND_MAX);
+      d.outputs.push_back(out_lo + (out_hi - out_lo) * static_cast<float>(rand()) / RAND_MAX);
     }
   }
   return d;

@@ -75,14 +75,12 @@ struct SourceRun {
 // z rows r0 .. r0+M-1, packets [col0, col0 + C*W) of 'stride'-wide rows:
 // bias row + sum over the runs of x[r][k] * w[k]. M x C accumulators.
 template <typename P, int C, int M, typename T>
-inline void ForwardTile(const SourceRun<T>* runs, int num_runs, const T* w,
-                        int stride, int bias_row, int r0, int col0, T* z,
-                        int ldz) {
+inline void ForwardTile(const SourceRun<T>* runs, int num_runs, const T* w, int stride,
+                        int bias_row, int r0, int col0, T* z, int ldz) {
   constexpr int W = kWidth<P>;
   P acc[M][C];
   for (int c = 0; c < C; ++c) {
-    const P b =
-        ei::pload<P>(w + static_cast<size_t>(bias_row) * stride + col0 + c * W);
+    const P b = ei::pload<P>(w + static_cast<size_t>(bias_row) * stride + col0 + c * W);
     for (int m = 0; m < M; ++m) acc[m][c] = b;
   }
   for (int q = 0; q < num_runs; ++q) {
@@ -100,8 +98,7 @@ inline void ForwardTile(const SourceRun<T>* runs, int num_runs, const T* w,
   }
   for (int m = 0; m < M; ++m) {
     for (int c = 0; c < C; ++c) {
-      ei::pstore(z + static_cast<size_t>(r0 + m) * ldz + col0 + c * W,
-                 acc[m][c]);
+      ei::pstore(z + static_cast<size_t>(r0 + m) * ldz + col0 + c * W, acc[m][c]);
     }
   }
 }
@@ -109,8 +106,8 @@ inline void ForwardTile(const SourceRun<T>* runs, int num_runs, const T* w,
 // z (n x stride, row stride ldz) = the layer's pre-activations (bias
 // included) for n samples: tiles of 8 samples x 2 packets.
 template <typename T>
-void PackedForward(const SourceRun<T>* runs, int num_runs, const T* w,
-                   int width, int stride, int bias_row, int n, T* z, int ldz) {
+void PackedForward(const SourceRun<T>* runs, int num_runs, const T* w, int width, int stride,
+                   int bias_row, int n, T* z, int ldz) {
   WithPacket<T>(width, [&](auto packet) {
     using P = decltype(packet);
     constexpr int W = kWidth<P>;
@@ -121,29 +118,23 @@ void PackedForward(const SourceRun<T>* runs, int num_runs, const T* w,
       int r = 0;
       for (; r + 8 <= n; r += 8) {
         if (two) {
-          ForwardTile<P, 2, 8>(runs, num_runs, w, stride, bias_row, r, col0, z,
-                               ldz);
+          ForwardTile<P, 2, 8>(runs, num_runs, w, stride, bias_row, r, col0, z, ldz);
         } else {
-          ForwardTile<P, 1, 8>(runs, num_runs, w, stride, bias_row, r, col0, z,
-                               ldz);
+          ForwardTile<P, 1, 8>(runs, num_runs, w, stride, bias_row, r, col0, z, ldz);
         }
       }
       for (; r + 4 <= n; r += 4) {
         if (two) {
-          ForwardTile<P, 2, 4>(runs, num_runs, w, stride, bias_row, r, col0, z,
-                               ldz);
+          ForwardTile<P, 2, 4>(runs, num_runs, w, stride, bias_row, r, col0, z, ldz);
         } else {
-          ForwardTile<P, 1, 4>(runs, num_runs, w, stride, bias_row, r, col0, z,
-                               ldz);
+          ForwardTile<P, 1, 4>(runs, num_runs, w, stride, bias_row, r, col0, z, ldz);
         }
       }
       for (; r < n; ++r) {
         if (two) {
-          ForwardTile<P, 2, 1>(runs, num_runs, w, stride, bias_row, r, col0, z,
-                               ldz);
+          ForwardTile<P, 2, 1>(runs, num_runs, w, stride, bias_row, r, col0, z, ldz);
         } else {
-          ForwardTile<P, 1, 1>(runs, num_runs, w, stride, bias_row, r, col0, z,
-                               ldz);
+          ForwardTile<P, 1, 1>(runs, num_runs, w, stride, bias_row, r, col0, z, ldz);
         }
       }
     }
@@ -153,8 +144,8 @@ void PackedForward(const SourceRun<T>* runs, int num_runs, const T* w,
 // Slope rows s.row + k0 .. + M-1, packets [col0, col0 + C*W):
 // += sum over the n samples of x[r][k] * d[r]. M x C accumulators.
 template <typename P, int C, int M, typename T>
-inline void SlopeTile(const SourceRun<T>& s, int k0, const T* d, int ldd, int n,
-                      T* g, int stride, int col0) {
+inline void SlopeTile(const SourceRun<T>& s, int k0, const T* d, int ldd, int n, T* g, int stride,
+                      int col0) {
   constexpr int W = kWidth<P>;
   P acc[M][C];
   T* g0 = g + static_cast<size_t>(s.row + k0) * stride + col0;
@@ -173,8 +164,7 @@ inline void SlopeTile(const SourceRun<T>& s, int k0, const T* d, int ldd, int n,
     }
   }
   for (int m = 0; m < M; ++m) {
-    for (int c = 0; c < C; ++c)
-      ei::pstore(g0 + static_cast<size_t>(m) * stride + c * W, acc[m][c]);
+    for (int c = 0; c < C; ++c) ei::pstore(g0 + static_cast<size_t>(m) * stride + c * W, acc[m][c]);
   }
 }
 
@@ -182,8 +172,8 @@ inline void SlopeTile(const SourceRun<T>& s, int k0, const T* d, int ldd, int n,
 // the slopes d^T [sources] of n samples whose deltas are d (n x stride, row
 // stride ldd): tiles of 8 sources x 2 packets; the bias row += sum of d.
 template <typename T>
-void PackedSlopes(const SourceRun<T>* runs, int num_runs, const T* d, int ldd,
-                  int width, int stride, int bias_row, int n, T* g) {
+void PackedSlopes(const SourceRun<T>* runs, int num_runs, const T* d, int ldd, int width,
+                  int stride, int bias_row, int n, T* g) {
   WithPacket<T>(width, [&](auto packet) {
     using P = decltype(packet);
     constexpr int W = kWidth<P>;
@@ -198,8 +188,7 @@ void PackedSlopes(const SourceRun<T>* runs, int num_runs, const T* d, int ldd,
         for (int q = 0; q < num_runs; ++q) {
           const SourceRun<T>& s = runs[q];
           int k = 0;
-          for (; k + 8 <= s.count; k += 8)
-            SlopeTile<P, C, 8>(s, k, d, ldd, n, g, stride, col0);
+          for (; k + 8 <= s.count; k += 8) SlopeTile<P, C, 8>(s, k, d, ldd, n, g, stride, col0);
           if (k + 4 <= s.count) {
             SlopeTile<P, C, 4>(s, k, d, ldd, n, g, stride, col0);
             k += 4;
@@ -233,9 +222,8 @@ void PackedSlopes(const SourceRun<T>* runs, int num_runs, const T* d, int ldd,
 // the earlier layers' sample-major values (values[m] with row stride
 // strides[m]); returns the number of runs written to 'runs' (at most li + 1).
 template <typename T, typename Layer>
-int LayerRuns(const std::vector<Layer>& layers, size_t li, int num_inputs,
-              const T* x, const T* const* values, const int* strides,
-              SourceRun<T>* runs) {
+int LayerRuns(const std::vector<Layer>& layers, size_t li, int num_inputs, const T* x,
+              const T* const* values, const int* strides, SourceRun<T>* runs) {
   const Layer& l = layers[li];
   const int lo = l.src_offset, hi = l.src_offset + l.src_count;
   int n = 0;
@@ -244,14 +232,12 @@ int LayerRuns(const std::vector<Layer>& layers, size_t li, int num_inputs,
     if (a < b) runs[n++] = {data + (a - first), ld, b - a, a - lo};
   };
   add(x, num_inputs, 0, num_inputs);
-  for (size_t m = 0; m < li; ++m)
-    add(values[m], strides[m], layers[m].offset, layers[m].size);
+  for (size_t m = 0; m < li; ++m) add(values[m], strides[m], layers[m].offset, layers[m].size);
   return n;
 }
 
 template <typename T>
-using MatrixCM =
-    Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor>;
+using MatrixCM = Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor>;
 template <typename T>
 using BlockRef = Eigen::Ref<MatrixCM<T>>;
 template <typename T>
@@ -336,9 +322,7 @@ void ActivateRows(const Layer& l, T* z, int ld, Eigen::Index n, T* u) {
       const T m = T(150) / s;
       const T v = std::clamp(zr[j] * s, -m, m);
       if (u) u[r * ld + j] = v;
-      zr[j] = l.activation[j] == Activation::kSoftmax
-                  ? v
-                  : ActivationValue(l.activation[j], v);
+      zr[j] = l.activation[j] == Activation::kSoftmax ? v : ActivationValue(l.activation[j], v);
     }
     if (l.activation[0] == Activation::kSoftmax) {
       T mx = zr[0];
@@ -402,14 +386,14 @@ void ActivateColumns(const Layer& l, BlockRef<T> z, BlockRef<T>* u) {
 // and the earlier layers' values. 'sums' (same shape as 'values') receives u
 // for layers whose derivative needs it, if non-null.
 template <typename T, typename Layer>
-void ForwardLayer(const Layer& l, int num_inputs, const ConstRowMap<T>& x,
-                  BlockRef<T> values, BlockRef<T>* sums) {
+void ForwardLayer(const Layer& l, int num_inputs, const ConstRowMap<T>& x, BlockRef<T> values,
+                  BlockRef<T>* sums) {
   const Eigen::Index n = x.rows();
   const Sources src = SourcesOf(l, num_inputs);
   auto z = values.block(0, l.offset - num_inputs, n, l.size);
   if (src.inputs > 0) {
-    z.noalias() = x.middleCols(l.src_offset, src.inputs) *
-                  l.weights.leftCols(src.inputs).transpose();
+    z.noalias() =
+        x.middleCols(l.src_offset, src.inputs) * l.weights.leftCols(src.inputs).transpose();
   }
   if (src.hidden > 0) {
     const auto h = values.block(0, src.hidden_offset, n, src.hidden);

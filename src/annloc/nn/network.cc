@@ -26,19 +26,15 @@ T UniformT(Rng& rng, double lo, double hi) {
 }  // namespace
 
 void NetworkOptions::Validate() const {
-  Require(layers.size() >= 2,
-          "layers: need at least an input and an output layer");
+  Require(layers.size() >= 2, "layers: need at least an input and an output layer");
   for (int n : layers) {
     Require(n >= 1 && n <= 100000, "layers: every size must be in [1, 100000]");
   }
-  Require(std::isfinite(hidden_steepness) && hidden_steepness > 0 &&
-              hidden_steepness <= 1000,
+  Require(std::isfinite(hidden_steepness) && hidden_steepness > 0 && hidden_steepness <= 1000,
           "hidden_steepness: must be in (0, 1000]");
-  Require(std::isfinite(output_steepness) && output_steepness > 0 &&
-              output_steepness <= 1000,
+  Require(std::isfinite(output_steepness) && output_steepness > 0 && output_steepness <= 1000,
           "output_steepness: must be in (0, 1000]");
-  Require(connection_rate > 0 && connection_rate <= 1,
-          "connection_rate: must be in (0, 1]");
+  Require(connection_rate > 0 && connection_rate <= 1, "connection_rate: must be in (0, 1]");
   Require(topology == Topology::kLayered || connection_rate >= 1,
           "connection_rate: shortcut networks are always fully connected");
   Require(hidden_activation != Activation::kSoftmax,
@@ -47,14 +43,12 @@ void NetworkOptions::Validate() const {
           "hidden_activation: unknown activation");
   Require(IsValidActivation(static_cast<int>(output_activation)),
           "output_activation: unknown activation");
-  Require(
-      std::isfinite(init_min) && std::isfinite(init_max) && init_min < init_max,
-      "init_min/init_max: need init_min < init_max");
+  Require(std::isfinite(init_min) && std::isfinite(init_max) && init_min < init_max,
+          "init_min/init_max: need init_min < init_max");
 }
 
 template <typename T>
-BasicNetwork<T> BasicNetwork<T>::Create(const NetworkOptions& options,
-                                        Rng& rng) {
+BasicNetwork<T> BasicNetwork<T>::Create(const NetworkOptions& options, Rng& rng) {
   options.Validate();
   BasicNetwork net;
   net.num_inputs_ = options.layers[0];
@@ -69,13 +63,11 @@ BasicNetwork<T> BasicNetwork<T>::Create(const NetworkOptions& options,
     l.src_offset = shortcut ? 0 : offset - options.layers[li - 1];
     l.src_count = shortcut ? offset : options.layers[li - 1];
     const bool out = li + 1 == options.layers.size();
-    const Activation a =
-        out ? options.output_activation : options.hidden_activation;
+    const Activation a = out ? options.output_activation : options.hidden_activation;
     l.activation.assign(l.size, a);
-    l.steepness.assign(l.size, static_cast<T>(out ? options.output_steepness
-                                                  : options.hidden_steepness));
-    l.bias_activation =
-        static_cast<int>(a == Activation::kSoftmax ? Activation::kLinear : a);
+    l.steepness.assign(l.size,
+                       static_cast<T>(out ? options.output_steepness : options.hidden_steepness));
+    l.bias_activation = static_cast<int>(a == Activation::kSoftmax ? Activation::kLinear : a);
     l.weights = Matrix::Zero(l.size, l.src_count + 1);
     // Connections in FANN's order.
     if (options.connection_rate >= 1) {
@@ -84,8 +76,7 @@ BasicNetwork<T> BasicNetwork<T>::Create(const NetworkOptions& options,
         if (shortcut) {
           for (int c = 0; c < net.num_inputs_; ++c) l.file_cols.push_back(c);
           l.file_cols.push_back(l.src_count);
-          for (int c = net.num_inputs_; c < l.src_count; ++c)
-            l.file_cols.push_back(c);
+          for (int c = net.num_inputs_; c < l.src_count; ++c) l.file_cols.push_back(c);
         } else {
           for (int c = 0; c <= l.src_count; ++c) l.file_cols.push_back(c);
         }
@@ -95,14 +86,13 @@ BasicNetwork<T> BasicNetwork<T>::Create(const NetworkOptions& options,
       // non-bias connections spread evenly; every source used at least once;
       // bias listed first.
       const int n_in = l.src_count, n_out = l.size;
-      const int total = std::min(
-          n_in * n_out, std::max(std::max(n_in, n_out),
-                                 static_cast<int>(std::lround(
-                                     options.connection_rate * n_in * n_out))));
+      const int total =
+          std::min(n_in * n_out,
+                   std::max(std::max(n_in, n_out),
+                            static_cast<int>(std::lround(options.connection_rate * n_in * n_out))));
       l.mask = Matrix::Zero(l.size, l.src_count + 1);
       std::vector<std::vector<int>> cols(n_out);
-      for (int c = 0; c < n_in; ++c)
-        cols[c % n_out].push_back(c);  // if n_in > n_out
+      for (int c = 0; c < n_in; ++c) cols[c % n_out].push_back(c);  // if n_in > n_out
       for (int j = 0; j < n_out; ++j) {
         if (cols[j].empty()) cols[j].push_back(static_cast<int>(j % n_in));
       }
@@ -114,8 +104,7 @@ BasicNetwork<T> BasicNetwork<T>::Create(const NetworkOptions& options,
           int c;
           do {
             c = static_cast<int>(UniformIndex(rng, n_in));
-          } while (std::find(cols[j].begin(), cols[j].end(), c) !=
-                   cols[j].end());
+          } while (std::find(cols[j].begin(), cols[j].end(), c) != cols[j].end());
           cols[j].push_back(c);
           ++have;
         }
@@ -144,8 +133,7 @@ BasicNetwork<T> BasicNetwork<T>::Create(const NetworkOptions& options,
   if (options.init == WeightInit::kNguyenWidrow) {
     net.InitNguyenWidrow(rng);
   } else {
-    net.RandomizeWeights(static_cast<T>(options.init_min),
-                         static_cast<T>(options.init_max), rng);
+    net.RandomizeWeights(static_cast<T>(options.init_min), static_cast<T>(options.init_max), rng);
   }
   return net;
 }
@@ -154,8 +142,7 @@ template <typename T>
 void BasicNetwork<T>::RefreshUniform(Layer& l) {
   l.uniform = true;
   for (int j = 1; j < l.size; ++j) {
-    if (l.activation[j] != l.activation[0] ||
-        l.steepness[j] != l.steepness[0]) {
+    if (l.activation[j] != l.activation[0] || l.steepness[j] != l.steepness[0]) {
       l.uniform = false;
     }
   }
@@ -191,12 +178,10 @@ void BasicNetwork<T>::InitWeightsFann(const Data& data, Rng& rng) {
   int hidden = 0;
   for (size_t li = 0; li + 1 < layers_.size(); ++li) hidden += layers_[li].size;
   const T range = hi - lo > 0 ? hi - lo : T(1);  // FANN divides by 0 here
-  const T scale =
-      static_cast<T>(std::pow(0.7 * hidden, 1.0 / num_inputs_) / range);
+  const T scale = static_cast<T>(std::pow(0.7 * hidden, 1.0 / num_inputs_) / range);
   for (auto& l : layers_) {
     for (int j = 0; j < l.size; ++j) {
-      for (int c = 0; c < l.src_count; ++c)
-        l.weights(j, c) = UniformT<T>(rng, 0, scale);
+      for (int c = 0; c < l.src_count; ++c) l.weights(j, c) = UniformT<T>(rng, 0, scale);
       l.weights(j, l.src_count) = UniformT<T>(rng, -scale, scale);
     }
   }
@@ -207,8 +192,7 @@ void BasicNetwork<T>::InitWeightsFann(const Data& data, Rng& rng) {
 template <typename T>
 void BasicNetwork<T>::InitNguyenWidrow(Rng& rng) {
   for (auto& l : layers_) {
-    const double beta =
-        0.7 * std::pow(static_cast<double>(l.size), 1.0 / l.src_count);
+    const double beta = 0.7 * std::pow(static_cast<double>(l.size), 1.0 / l.src_count);
     for (int j = 0; j < l.size; ++j) {
       double norm2 = 0;
       for (int c = 0; c < l.src_count; ++c) {
@@ -221,8 +205,7 @@ void BasicNetwork<T>::InitNguyenWidrow(Rng& rng) {
       for (int c = 0; c < l.src_count; ++c) {
         l.weights(j, c) = static_cast<T>(l.weights(j, c) * f);
       }
-      l.weights(j, l.src_count) =
-          UniformT<T>(rng, static_cast<T>(-beta), static_cast<T>(beta));
+      l.weights(j, l.src_count) = UniformT<T>(rng, static_cast<T>(-beta), static_cast<T>(beta));
     }
   }
   ApplyMask();
@@ -232,11 +215,10 @@ void BasicNetwork<T>::InitNguyenWidrow(Rng& rng) {
 template <typename T>
 void BasicNetwork<T>::SetWeights(int layer, const Matrix& weights) {
   Layer& l = layers_.at(layer - 1);
-  Require(
-      weights.rows() == l.weights.rows() && weights.cols() == l.weights.cols(),
-      "SetWeights: layer " + std::to_string(layer) + " needs a " +
-          std::to_string(l.weights.rows()) + "x" +
-          std::to_string(l.weights.cols()) + " matrix");
+  Require(weights.rows() == l.weights.rows() && weights.cols() == l.weights.cols(),
+          "SetWeights: layer " + std::to_string(layer) + " needs a " +
+              std::to_string(l.weights.rows()) + "x" + std::to_string(l.weights.cols()) +
+              " matrix");
   l.weights = weights;
   if (l.mask.size() > 0) l.weights.array() *= l.mask.array();
   Pack();
@@ -342,13 +324,11 @@ Activation BasicNetwork<T>::output_activation() const {
 }
 
 template <typename T>
-void BasicNetwork<T>::SetScaling(const Data& data, float new_input_min,
-                                 float new_input_max, float new_output_min,
-                                 float new_output_max) {
-  scaling_.input = ColumnScaling::Fit(data.inputs, data.num_inputs,
-                                      new_input_min, new_input_max);
-  scaling_.output = ColumnScaling::Fit(data.outputs, data.num_outputs,
-                                       new_output_min, new_output_max);
+void BasicNetwork<T>::SetScaling(const Data& data, float new_input_min, float new_input_max,
+                                 float new_output_min, float new_output_max) {
+  scaling_.input = ColumnScaling::Fit(data.inputs, data.num_inputs, new_input_min, new_input_max);
+  scaling_.output =
+      ColumnScaling::Fit(data.outputs, data.num_outputs, new_output_min, new_output_max);
 }
 
 namespace {
@@ -380,15 +360,13 @@ inline void PackedChunk(const T* w, int count, int stride, const T* x, T* z) {
     for (int u = 0; u < U; ++u) {
       const P xb = ei::pset1<P>(x[i + u]);
       const T* r = w + static_cast<size_t>(i + u) * stride;
-      for (int k = 0; k < K; ++k)
-        acc[u][k] = ei::pmadd(ei::pload<P>(r + k * W), xb, acc[u][k]);
+      for (int k = 0; k < K; ++k) acc[u][k] = ei::pmadd(ei::pload<P>(r + k * W), xb, acc[u][k]);
     }
   }
   for (; i < count; ++i) {
     const P xb = ei::pset1<P>(x[i]);
     const T* r = w + static_cast<size_t>(i) * stride;
-    for (int k = 0; k < K; ++k)
-      acc[0][k] = ei::pmadd(ei::pload<P>(r + k * W), xb, acc[0][k]);
+    for (int k = 0; k < K; ++k) acc[0][k] = ei::pmadd(ei::pload<P>(r + k * W), xb, acc[0][k]);
   }
   for (int k = 0; k < K; ++k) {
     P sum = acc[0][k];
@@ -403,8 +381,7 @@ void PackedProduct(const T* w, int count, int stride, const T* x, T* z) {
   constexpr int W = kWidth<P>;
   const int packets = stride / W;
   int p = 0;
-  for (; p + 4 <= packets; p += 4)
-    PackedChunk<P, 4>(w + p * W, count, stride, x, z + p * W);
+  for (; p + 4 <= packets; p += 4) PackedChunk<P, 4>(w + p * W, count, stride, x, z + p * W);
   switch (packets - p) {
     case 3:
       PackedChunk<P, 3>(w + p * W, count, stride, x, z + p * W);
@@ -440,8 +417,7 @@ void ActivateVector(const Layer& l, T* zp, int padded) {
         if constexpr (std::is_same_v<T, float>) {
           z = (z * s).cwiseMax(-m).cwiseMin(m).tanh();
         } else {
-          z = T(2) / (T(1) + ((z * s).cwiseMax(-m).cwiseMin(m) * T(-2)).exp()) -
-              T(1);
+          z = T(2) / (T(1) + ((z * s).cwiseMax(-m).cwiseMin(m) * T(-2)).exp()) - T(1);
         }
         return;
       case Activation::kSigmoid:
@@ -458,8 +434,7 @@ void ActivateVector(const Layer& l, T* zp, int padded) {
         return;
       }
       default:
-        for (int i = 0; i < n; ++i)
-          zp[i] = ActivationValue(a, std::clamp(zp[i] * s, -m, m));
+        for (int i = 0; i < n; ++i) zp[i] = ActivationValue(a, std::clamp(zp[i] * s, -m, m));
         return;
     }
   }
@@ -488,8 +463,7 @@ void BasicNetwork<T>::Pack() {
     // The widest packet whose padding wastes at most a quarter over the
     // tightest fit (floats, AVX-512: 30 neurons 16-wide, stride 32; 3
     // neurons 4-wide).
-    const int widths[3] = {kWidth<typename P::P1>, kWidth<typename P::P2>,
-                           kWidth<typename P::P3>};
+    const int widths[3] = {kWidth<typename P::P1>, kWidth<typename P::P2>, kWidth<typename P::P3>};
     const int tight = RoundUp(l.size, widths[2]);
     const int limit = std::max(tight, (5 * l.size + 3) / 4);
     p.width = widths[2];
@@ -510,9 +484,8 @@ void BasicNetwork<T>::Pack() {
   }
   // Layered: two ping-pong vectors; shortcut: all values plus one layer.
   max_stride = RoundUp(max_stride, kAlign<T>);
-  run_scratch_ = topology_ == Topology::kLayered
-                     ? 2 * max_stride
-                     : RoundUp(total_values_, kAlign<T>) + max_stride;
+  run_scratch_ = topology_ == Topology::kLayered ? 2 * max_stride
+                                                 : RoundUp(total_values_, kAlign<T>) + max_stride;
   packed_current_ = true;
 }
 
@@ -580,8 +553,7 @@ void BasicNetwork<T>::RunScaled(std::span<const T> in, std::span<T> out) const {
 }
 
 template <typename T>
-void BasicNetwork<T>::RunBatch(std::span<const T> in, size_t rows,
-                               std::span<T> out) const {
+void BasicNetwork<T>::RunBatch(std::span<const T> in, size_t rows, std::span<T> out) const {
   if (!packed_current_) {  // after mutable_weights(): a packed copy
     BasicNetwork(*this).RunBatch(in, rows, out);
     return;
@@ -607,12 +579,10 @@ void BasicNetwork<T>::RunBatch(std::span<const T> in, size_t rows,
       const Layer& l = layers_[li];
       const Packed& p = packed_[li];
       const int nr =
-          kernels::LayerRuns(layers_, li, num_inputs_, x, ptrs.data(),
-                             strides.data(), runs.data());
-      kernels::PackedForward(runs.data(), nr, p.w.data(), p.width, p.stride,
-                             l.src_count, n, values[li].data(), p.stride);
-      kernels::ActivateRows(l, values[li].data(), p.stride, n,
-                            static_cast<T*>(nullptr));
+          kernels::LayerRuns(layers_, li, num_inputs_, x, ptrs.data(), strides.data(), runs.data());
+      kernels::PackedForward(runs.data(), nr, p.w.data(), p.width, p.stride, l.src_count, n,
+                             values[li].data(), p.stride);
+      kernels::ActivateRows(l, values[li].data(), p.stride, n, static_cast<T*>(nullptr));
     }
     const T* y = values[nl - 1].data();
     for (int r = 0; r < n; ++r) {
@@ -627,12 +597,11 @@ void BasicNetwork<T>::RunBatch(std::span<const T> in, size_t rows,
 // FANN flat layout <-> layers.
 
 template <typename T>
-BasicNetwork<T> BasicNetwork<T>::FromFannLayout(const FannLayout& f,
-                                                const std::string& origin) {
+BasicNetwork<T> BasicNetwork<T>::FromFannLayout(const FannLayout& f, const std::string& origin) {
   const std::string ls = At(origin, 0);
-  Require(f.network_type == 0 || f.network_type == 1,
-          ls + "network_type must be 0 (layer) or 1 (shortcut), got " +
-              std::to_string(f.network_type));
+  Require(
+      f.network_type == 0 || f.network_type == 1,
+      ls + "network_type must be 0 (layer) or 1 (shortcut), got " + std::to_string(f.network_type));
   Require(f.connection_rate > 0 && f.connection_rate <= 1,
           ls + "connection_rate must be in (0, 1]");
   const bool shortcut = f.network_type == 1;
@@ -643,27 +612,26 @@ BasicNetwork<T> BasicNetwork<T>::FromFannLayout(const FannLayout& f,
   int total = 0;
   for (size_t i = 0; i < nl; ++i) {
     const bool has_bias = !shortcut || i == 0;
-    Require(
-        f.layer_sizes[i] >= (has_bias ? 2 : 1) && f.layer_sizes[i] <= 1000001,
-        ls + "layer " + std::to_string(i) + " has invalid size " +
-            std::to_string(f.layer_sizes[i]));
+    Require(f.layer_sizes[i] >= (has_bias ? 2 : 1) && f.layer_sizes[i] <= 1000001,
+            ls + "layer " + std::to_string(i) + " has invalid size " +
+                std::to_string(f.layer_sizes[i]));
     n[i] = f.layer_sizes[i] - (has_bias ? 1 : 0);
     start[i] = total;
     total += f.layer_sizes[i];
   }
   const std::string nline = At(origin, f.neurons_line);
   const std::string cline = At(origin, f.connections_line);
-  Require(static_cast<int>(f.neurons.size()) == total,
-          nline + "expected " + std::to_string(total) + " neurons, got " +
-              std::to_string(f.neurons.size()));
+  Require(static_cast<int>(f.neurons.size()) == total, nline + "expected " + std::to_string(total) +
+                                                           " neurons, got " +
+                                                           std::to_string(f.neurons.size()));
   size_t want_conn = 0;
   for (const auto& nr : f.neurons) {
     Require(nr.num_inputs >= 0, nline + "negative number of inputs");
     want_conn += nr.num_inputs;
   }
-  Require(f.connections.size() == want_conn,
-          cline + "expected " + std::to_string(want_conn) +
-              " connections, got " + std::to_string(f.connections.size()));
+  Require(f.connections.size() == want_conn, cline + "expected " + std::to_string(want_conn) +
+                                                 " connections, got " +
+                                                 std::to_string(f.connections.size()));
 
   BasicNetwork net;
   net.params_ = f.params;
@@ -674,8 +642,7 @@ BasicNetwork<T> BasicNetwork<T>::FromFannLayout(const FannLayout& f,
   net.input_activation_ = in0.activation;
   net.input_steepness_ = static_cast<T>(in0.steepness);
   net.input_bias_activation_ = f.neurons[start[0] + n[0]].activation;
-  net.input_bias_steepness_ =
-      static_cast<T>(f.neurons[start[0] + n[0]].steepness);
+  net.input_bias_steepness_ = static_cast<T>(f.neurons[start[0] + n[0]].steepness);
   for (int g = 0; g < f.layer_sizes[0]; ++g) {
     Require(f.neurons[g].num_inputs == 0,
             nline + "input neuron " + std::to_string(g) + " has inputs");
@@ -697,8 +664,7 @@ BasicNetwork<T> BasicNetwork<T>::FromFannLayout(const FannLayout& f,
       const std::string who = "neuron " + std::to_string(g);
       Require(IsValidActivation(nr.activation) &&
                   nr.activation != static_cast<int>(Activation::kSoftmax),
-              nline + who + " has unknown activation function " +
-                  std::to_string(nr.activation));
+              nline + who + " has unknown activation function " + std::to_string(nr.activation));
       Require(std::isfinite(static_cast<T>(nr.steepness)) && nr.steepness > 0,
               nline + who + " has invalid steepness");
       Require(nr.num_inputs >= 1, nline + who + " has no inputs");
@@ -708,12 +674,11 @@ BasicNetwork<T> BasicNetwork<T>::FromFannLayout(const FannLayout& f,
       for (int c = 0; c < nr.num_inputs; ++c, ++conn) {
         const FannConnection& fc = f.connections[conn];
         Require(fc.from != g, cline + who + " is connected to itself");
-        Require(fc.from >= 0 && fc.from < total,
-                cline + "connection " + std::to_string(conn) + " from neuron " +
-                    std::to_string(fc.from) + " out of range");
+        Require(fc.from >= 0 && fc.from < total, cline + "connection " + std::to_string(conn) +
+                                                     " from neuron " + std::to_string(fc.from) +
+                                                     " out of range");
         Require(std::isfinite(static_cast<T>(fc.weight)),
-                cline + "connection " + std::to_string(conn) +
-                    " has a non-finite weight");
+                cline + "connection " + std::to_string(conn) + " has a non-finite weight");
         int col = -1;
         if (shortcut) {
           if (fc.from < n[0])
@@ -724,15 +689,12 @@ BasicNetwork<T> BasicNetwork<T>::FromFannLayout(const FannLayout& f,
             col = fc.from - 1;
         } else {
           const int p = static_cast<int>(li) - 1;
-          if (fc.from >= start[p] && fc.from <= start[p] + n[p])
-            col = fc.from - start[p];
+          if (fc.from >= start[p] && fc.from <= start[p] + n[p]) col = fc.from - start[p];
         }
-        Require(col >= 0, cline + who + " is connected to neuron " +
-                              std::to_string(fc.from) +
+        Require(col >= 0, cline + who + " is connected to neuron " + std::to_string(fc.from) +
                               ", which is not in an earlier layer it may use");
-        Require(present(j, col) == 0, cline + who +
-                                          " has two connections from neuron " +
-                                          std::to_string(fc.from));
+        Require(present(j, col) == 0,
+                cline + who + " has two connections from neuron " + std::to_string(fc.from));
         present(j, col) = 1;
         l.weights(j, col) = static_cast<T>(fc.weight);
         l.file_cols.push_back(col);
@@ -742,8 +704,7 @@ BasicNetwork<T> BasicNetwork<T>::FromFannLayout(const FannLayout& f,
     if (!shortcut) {
       const int bias_g = start[li] + n[li];
       const FannNeuron& b = f.neurons[bias_g];
-      Require(b.num_inputs == 0,
-              nline + "bias neuron " + std::to_string(bias_g) + " has inputs");
+      Require(b.num_inputs == 0, nline + "bias neuron " + std::to_string(bias_g) + " has inputs");
       l.bias_activation = b.activation;
       l.bias_steepness = static_cast<T>(b.steepness);
     }
@@ -757,15 +718,13 @@ BasicNetwork<T> BasicNetwork<T>::FromFannLayout(const FannLayout& f,
   if (f.softmax_output) {
     Layer& last = net.layers_.back();
     for (int j = 0; j < last.size; ++j) {
-      Require(last.activation[j] == Activation::kLinear &&
-                  last.steepness[j] == last.steepness[0],
+      Require(last.activation[j] == Activation::kLinear && last.steepness[j] == last.steepness[0],
               nline +
                   "annloc_output_activation=SOFTMAX needs every output neuron "
                   "LINEAR "
                   "(0) with one steepness");
     }
-    std::fill(last.activation.begin(), last.activation.end(),
-              Activation::kSoftmax);
+    std::fill(last.activation.begin(), last.activation.end(), Activation::kSoftmax);
     net.RefreshUniform(last);
   }
   if (f.scale_included) {
@@ -774,12 +733,11 @@ BasicNetwork<T> BasicNetwork<T>::FromFannLayout(const FannLayout& f,
                   static_cast<int>(s.deviation.size()) == want &&
                   static_cast<int>(s.new_min.size()) == want &&
                   static_cast<int>(s.factor.size()) == want,
-              ls + std::string(what) + " scaling must have " +
-                  std::to_string(want) + " values per line");
+              ls + std::string(what) + " scaling must have " + std::to_string(want) +
+                  " values per line");
       for (int i = 0; i < want; ++i) {
         Require(std::isfinite(s.mean[i]) && std::isfinite(s.deviation[i]) &&
-                    std::isfinite(s.new_min[i]) && std::isfinite(s.factor[i]) &&
-                    s.factor[i] != 0,
+                    std::isfinite(s.new_min[i]) && std::isfinite(s.factor[i]) && s.factor[i] != 0,
                 ls + std::string(what) + " scaling value " + std::to_string(i) +
                     " is not finite or has factor 0");
       }
@@ -818,24 +776,22 @@ FannLayout BasicNetwork<T>::ToFannLayout() const {
       // SOFTMAX (output layer only) is stored as LINEAR plus the extension.
       const bool soft = l.activation[j] == Activation::kSoftmax;
       if (soft) f.softmax_output = true;
-      f.neurons.push_back({l.file_count[j],
-                           soft ? static_cast<int>(Activation::kLinear)
-                                : static_cast<int>(l.activation[j]),
-                           l.steepness[j]});
+      f.neurons.push_back(
+          {l.file_count[j],
+           soft ? static_cast<int>(Activation::kLinear) : static_cast<int>(l.activation[j]),
+           l.steepness[j]});
       for (int c = 0; c < l.file_count[j]; ++c, ++k) {
         const int col = l.file_cols[k];
         int g;
         if (shortcut) {
-          g = col == l.src_count ? num_inputs_
-                                 : (col < num_inputs_ ? col : col + 1);
+          g = col == l.src_count ? num_inputs_ : (col < num_inputs_ ? col : col + 1);
         } else {
           g = start[li - 1] + col;
         }
         f.connections.push_back({g, l.weights(j, col)});
       }
     }
-    if (!shortcut)
-      f.neurons.push_back({0, l.bias_activation, l.bias_steepness});
+    if (!shortcut) f.neurons.push_back({0, l.bias_activation, l.bias_steepness});
   }
   f.scale_included = !scaling_.empty();
   f.scaling = scaling_;
@@ -858,13 +814,10 @@ template <typename T>
 std::string BasicNetwork<T>::Describe() const {
   std::ostringstream os;
   os << "type: " << (topology_ == Topology::kShortcut ? "shortcut" : "layered")
-     << (sparse() ? " (sparse, connection rate " +
-                        std::to_string(connection_rate_) + ")"
-                  : "")
+     << (sparse() ? " (sparse, connection rate " + std::to_string(connection_rate_) + ")" : "")
      << "\nlayers:";
   for (int s : layer_sizes()) os << ' ' << s;
-  os << "\nconnections: " << num_connections() << " (" << ByteSize()
-     << " bytes of weights)\n";
+  os << "\nconnections: " << num_connections() << " (" << ByteSize() << " bytes of weights)\n";
   for (size_t li = 0; li < layers_.size(); ++li) {
     const Layer& l = layers_[li];
     os << "layer " << li + 1 << ": " << l.size << " neurons, ";
@@ -873,8 +826,7 @@ std::string BasicNetwork<T>::Describe() const {
     } else {
       os << "mixed activations/steepness";
     }
-    os << ", weights in [" << l.weights.minCoeff() << ", "
-       << l.weights.maxCoeff() << "]\n";
+    os << ", weights in [" << l.weights.minCoeff() << ", " << l.weights.maxCoeff() << "]\n";
   }
   os << "scaling: " << (scaling_.empty() ? "none" : "stored") << "\n";
   if constexpr (std::is_same_v<T, double>) os << "precision: double\n";

@@ -19,8 +19,7 @@ class BasicTrainer;
 
 // Row-major matrices; a layer's weights are rows = neurons (FANN order).
 template <typename T>
-using MatrixRMT =
-    Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+using MatrixRMT = Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 using MatrixRM = MatrixRMT<float>;
 using MatrixRMd = MatrixRMT<double>;
 
@@ -90,8 +89,7 @@ struct FannParams {
   double bit_fail_limit = 0.35f;  // float build's value; double nets use 0.35
   double cascade_candidate_limit = 1000.0;
   double cascade_weight_multiplier = 0.4f;  // double nets: 0.4
-  std::vector<int> cascade_activation_functions = {3,  5,  7,  8,  10,
-                                                   11, 14, 15, 16, 17};
+  std::vector<int> cascade_activation_functions = {3, 5, 7, 8, 10, 11, 14, 15, 16, 17};
   std::vector<double> cascade_activation_steepnesses = {0.25, 0.5, 0.75, 1.0};
 };
 
@@ -144,11 +142,11 @@ class BasicNetwork {
     int offset = 0;  // index of this layer's first neuron in the values
     int src_offset = 0;
     int src_count = 0;
-    Matrix weights;  // size x (src_count + 1)
-    Matrix mask;     // same shape, 1 = connection exists; empty if dense
+    Matrix weights;                      // size x (src_count + 1)
+    Matrix mask;                         // same shape, 1 = connection exists; empty if dense
     std::vector<Activation> activation;  // per neuron
     std::vector<T> steepness;            // per neuron
-    bool uniform = true;  // one activation and one steepness for the layer
+    bool uniform = true;                 // one activation and one steepness for the layer
     // File fidelity: the bias neuron's (activation, steepness) triple and,
     // per neuron, its connections' internal columns in file order.
     int bias_activation = 0;
@@ -210,8 +208,8 @@ class BasicNetwork {
   FannParams& mutable_fann_params() { return params_; }
   const Scaling& scaling() const { return scaling_; }
   // Stores FANN-style per-column scaling fitted on 'data' (both directions).
-  void SetScaling(const Data& data, float new_input_min, float new_input_max,
-                  float new_output_min, float new_output_max);
+  void SetScaling(const Data& data, float new_input_min, float new_input_max, float new_output_min,
+                  float new_output_max);
   void SetScaling(Scaling s) { scaling_ = std::move(s); }
   void ClearScaling() { scaling_ = {}; }
 

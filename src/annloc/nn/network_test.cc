@@ -12,8 +12,7 @@
 namespace annloc::nn {
 namespace {
 
-NetworkOptions Opts(std::vector<int> layers, Topology t = Topology::kLayered,
-                    float rate = 1.0f) {
+NetworkOptions Opts(std::vector<int> layers, Topology t = Topology::kLayered, float rate = 1.0f) {
   NetworkOptions o;
   o.layers = std::move(layers);
   o.topology = t;
@@ -51,8 +50,7 @@ TEST(NetworkTest, ShapesAndConnectionCounts) {
 
 TEST(NetworkTest, SparseRespectsRateAndMask) {
   Rng rng(2);
-  const Network n =
-      Network::Create(Opts({20, 10, 4}, Topology::kLayered, 0.3f), rng);
+  const Network n = Network::Create(Opts({20, 10, 4}, Topology::kLayered, 0.3f), rng);
   EXPECT_TRUE(n.sparse());
   // Layer 1: max(max(20, 10), round(0.3 * 200)) = 60 links + 10 biases.
   EXPECT_EQ(n.layers()[0].file_cols.size(), 70u);
@@ -109,8 +107,7 @@ TEST(NetworkTest, BatchEqualsSingleAndThreadsAgree) {
     for (size_t i = 0; i < rows; ++i) {
       n.Run({in.data() + 7 * i, 7}, {single.data() + 3 * i, 3});
     }
-    for (size_t i = 0; i < batch.size(); ++i)
-      EXPECT_NEAR(batch[i], single[i], 1e-6);
+    for (size_t i = 0; i < batch.size(); ++i) EXPECT_NEAR(batch[i], single[i], 1e-6);
     // Concurrent Run() on one shared network gives the same answers.
     std::vector<std::vector<float>> res(4, std::vector<float>(rows * 3));
     std::vector<std::thread> th;
@@ -127,8 +124,7 @@ TEST(NetworkTest, BatchEqualsSingleAndThreadsAgree) {
 }
 
 TEST(NetworkTest, LayoutRoundTripIsExact) {
-  for (auto [t, rate] : {std::pair{Topology::kLayered, 1.0f},
-                         std::pair{Topology::kShortcut, 1.0f},
+  for (auto [t, rate] : {std::pair{Topology::kLayered, 1.0f}, std::pair{Topology::kShortcut, 1.0f},
                          std::pair{Topology::kLayered, 0.5f}}) {
     Rng rng(5);
     const Network n = Network::Create(Opts({4, 6, 3, 2}, t, rate), rng);
@@ -153,8 +149,7 @@ TEST(NetworkTest, FromFannLayoutRejectsBrokenWiring) {
       Network::FromFannLayout(f, "x.net");
       ADD_FAILURE() << "accepted: " << what;
     } catch (const InputError& e) {
-      EXPECT_NE(std::string(e.what()).find("x.net:"), std::string::npos)
-          << e.what();
+      EXPECT_NE(std::string(e.what()).find("x.net:"), std::string::npos) << e.what();
     }
   };
   FannLayout f = good;
@@ -235,8 +230,7 @@ std::vector<double> NaiveRun(const BasicNetwork<T>& n, std::span<const T> in) {
     v.resize(l.offset + l.size);
     for (int j = 0; j < l.size; ++j) {
       double z = l.weights(j, l.src_count);
-      for (int c = 0; c < l.src_count; ++c)
-        z += l.weights(j, c) * v[l.src_offset + c];
+      for (int c = 0; c < l.src_count; ++c) z += l.weights(j, c) * v[l.src_offset + c];
       const double st = l.steepness[j];
       const double u = std::clamp(st * z, -150.0 / st, 150.0 / st);
       v[l.offset + j] = ActivationValue(l.activation[j], u);
@@ -264,19 +258,15 @@ TEST(NetworkTest, PackedRunMatchesReferenceForManyLayerSizes) {
       std::vector<float> in(13), out(o), batch(o);
       std::vector<double> in_d(13), out_d(o);
       for (int rep = 0; rep < 5; ++rep) {
-        for (int i = 0; i < 13; ++i)
-          in_d[i] = in[i] = static_cast<float>(Uniform(rng, -1, 1));
+        for (int i = 0; i < 13; ++i) in_d[i] = in[i] = static_cast<float>(Uniform(rng, -1, 1));
         n.Run(in, out);
         n.RunBatch(in, 1, batch);
         nd.Run(in_d, out_d);
         const std::vector<double> ref = NaiveRun<float>(n, in);
         for (int j = 0; j < o; ++j) {
-          EXPECT_NEAR(out[j], ref[j], 1e-5 * (1 + std::fabs(ref[j])))
-              << h << "-" << o;
-          EXPECT_NEAR(batch[j], ref[j], 1e-5 * (1 + std::fabs(ref[j])))
-              << h << "-" << o;
-          EXPECT_NEAR(out_d[j], ref[j], 1e-12 * (1 + std::fabs(ref[j])))
-              << h << "-" << o;
+          EXPECT_NEAR(out[j], ref[j], 1e-5 * (1 + std::fabs(ref[j]))) << h << "-" << o;
+          EXPECT_NEAR(batch[j], ref[j], 1e-5 * (1 + std::fabs(ref[j]))) << h << "-" << o;
+          EXPECT_NEAR(out_d[j], ref[j], 1e-12 * (1 + std::fabs(ref[j]))) << h << "-" << o;
         }
       }
     }
@@ -345,8 +335,7 @@ TEST(NetworkTest, DoubleNetworksMirrorFloatOnes) {
   Rng r1(1), r2(1);
   EXPECT_EQ(Network::Create(Opts({2, 2, 1}), r1).fann_params().bit_fail_limit,
             static_cast<double>(0.35f));
-  EXPECT_EQ(NetworkD::Create(Opts({2, 2, 1}), r2).fann_params().bit_fail_limit,
-            0.35);
+  EXPECT_EQ(NetworkD::Create(Opts({2, 2, 1}), r2).fann_params().bit_fail_limit, 0.35);
 }
 
 }  // namespace

@@ -20,8 +20,7 @@ namespace annloc::nn {
 class ThreadPool {
  public:
   explicit ThreadPool(int threads) {
-    for (int t = 1; t < threads; ++t)
-      workers_.emplace_back([this, t] { Loop(t); });
+    for (int t = 1; t < threads; ++t) workers_.emplace_back([this, t] { Loop(t); });
   }
   ~ThreadPool() {
     {

@@ -58,10 +58,8 @@ struct ColumnScaling {
   bool empty() const { return mean.empty(); }
   // Computes the parameters of every column of the row-major 'values'
   // (rows x cols) to map onto [new_min, new_max].
-  static ColumnScaling Fit(std::span<const float> values, int cols,
-                           float new_min, float new_max);
-  static ColumnScaling Fit(std::span<const double> values, int cols,
-                           float new_min, float new_max);
+  static ColumnScaling Fit(std::span<const float> values, int cols, float new_min, float new_max);
+  static ColumnScaling Fit(std::span<const double> values, int cols, float new_min, float new_max);
   void Scale(std::span<float> row) const;
   void Scale(std::span<double> row) const;
   void Descale(std::span<float> row) const;

@@ -21,8 +21,7 @@ namespace {
 constexpr int kBlockRows = 256;
 
 constexpr std::array<std::string_view, kNumAlgorithms> kAlgoNames = {
-    "incremental", "batch",   "rprop",   "quickprop",
-    "sarprop",     "irprop-", "irprop+", "adam"};
+    "incremental", "batch", "rprop", "quickprop", "sarprop", "irprop-", "irprop+", "adam"};
 
 constexpr std::array<Algorithm, kNumAlgorithms> kAllAlgos = [] {
   std::array<Algorithm, kNumAlgorithms> a{};
@@ -85,9 +84,7 @@ void MultiplyDerivative(const Layer& l, const Y& y, const U& u, E e) {
   if (l.uniform && e.outerStride() == n && y.outerStride() == n) {
     Eigen::Map<Array> ef(e.data(), n * l.size);
     const Eigen::Map<const Array> yf(y.data(), n * l.size);
-    if (MultiplyDerivativeVectorised<T>(l.activation[0], l.steepness[0], ef,
-                                        yf))
-      return;
+    if (MultiplyDerivativeVectorised<T>(l.activation[0], l.steepness[0], ef, yf)) return;
   }
   for (int j = 0; j < l.size; ++j) {
     const T s = l.steepness[j];
@@ -95,8 +92,7 @@ void MultiplyDerivative(const Layer& l, const Y& y, const U& u, E e) {
     auto ec = e.col(j).array();
     const auto yc = y.col(j).array();
     if (MultiplyDerivativeVectorised<T>(a, s, ec, yc)) continue;
-    for (Eigen::Index r = 0; r < n; ++r)
-      ec(r) *= ActivationDerivative(a, s, yc(r), u(r, j));
+    for (Eigen::Index r = 0; r < n; ++r) ec(r) *= ActivationDerivative(a, s, yc(r), u(r, j));
   }
 }
 
@@ -104,28 +100,23 @@ void MultiplyDerivative(const Layer& l, const Y& y, const U& u, E e) {
 // first): whole rows for uniform vectorised functions (the padding of e is 0
 // and stays 0), else the layer's columns.
 template <typename T, typename Layer>
-void MultiplyDerivativeRows(const Layer& l, const T* y, const T* u, T* e,
-                            int ld, Eigen::Index n) {
+void MultiplyDerivativeRows(const Layer& l, const T* y, const T* u, T* e, int ld, Eigen::Index n) {
   using Array = Eigen::Array<T, Eigen::Dynamic, 1>;
   if (l.uniform) {
     Eigen::Map<Array> ef(e, n * ld);
     const Eigen::Map<const Array> yf(y, n * ld);
-    if (MultiplyDerivativeVectorised<T>(l.activation[0], l.steepness[0], ef,
-                                        yf))
-      return;
+    if (MultiplyDerivativeVectorised<T>(l.activation[0], l.steepness[0], ef, yf)) return;
   }
   for (Eigen::Index r = 0; r < n; ++r) {
     for (int j = 0; j < l.size; ++j) {
       const size_t i = static_cast<size_t>(r) * ld + j;
-      e[i] *= ActivationDerivative(l.activation[j], l.steepness[j], y[i],
-                                   u ? u[i] : T(0));
+      e[i] *= ActivationDerivative(l.activation[j], l.steepness[j], y[i], u ? u[i] : T(0));
     }
   }
 }
 
 template <typename T>
-void PutArray(std::ostream& os, const char* name,
-              const std::vector<MatrixRMT<T>>& m) {
+void PutArray(std::ostream& os, const char* name, const std::vector<MatrixRMT<T>>& m) {
   os << name;
   for (const auto& x : m) {
     for (Eigen::Index i = 0; i < x.size(); ++i) {
@@ -146,9 +137,7 @@ std::string_view AlgorithmName(Algorithm a) {
 
 std::optional<Algorithm> AlgorithmFromName(std::string_view name) {
   std::string low;
-  for (char c : name)
-    low.push_back(
-        static_cast<char>(std::tolower(static_cast<unsigned char>(c))));
+  for (char c : name) low.push_back(static_cast<char>(std::tolower(static_cast<unsigned char>(c))));
   if (low.rfind("fann_train_", 0) == 0) low = low.substr(11);
   if (low == "irpropm" || low == "irprop_minus") low = "irprop-";
   if (low == "irpropp" || low == "irprop_plus") low = "irprop+";
@@ -161,17 +150,13 @@ std::optional<Algorithm> AlgorithmFromName(std::string_view name) {
 std::span<const Algorithm> AllAlgorithms() { return kAllAlgos; }
 
 void TrainerOptions::Validate() const {
-  Require(static_cast<int>(algorithm) >= 0 &&
-              static_cast<int>(algorithm) < kNumAlgorithms,
+  Require(static_cast<int>(algorithm) >= 0 && static_cast<int>(algorithm) < kNumAlgorithms,
           "algorithm: unknown");
   Require(max_epochs >= 0, "max_epochs: must be >= 0");
-  Require(desired_error >= 0 && std::isfinite(desired_error),
-          "desired_error: must be >= 0");
+  Require(desired_error >= 0 && std::isfinite(desired_error), "desired_error: must be >= 0");
   Require(bit_fail_limit > 0, "bit_fail_limit: must be > 0");
-  Require(learning_rate > 0 && std::isfinite(learning_rate),
-          "learning_rate: must be > 0");
-  Require(learning_momentum >= 0 && learning_momentum < 1,
-          "learning_momentum: must be in [0, 1)");
+  Require(learning_rate > 0 && std::isfinite(learning_rate), "learning_rate: must be > 0");
+  Require(learning_momentum >= 0 && learning_momentum < 1, "learning_momentum: must be in [0, 1)");
   Require(rprop_increase_factor > 1, "rprop_increase_factor: must be > 1");
   Require(rprop_decrease_factor > 0 && rprop_decrease_factor < 1,
           "rprop_decrease_factor: must be in (0, 1)");
@@ -191,10 +176,8 @@ TrainerOptions TrainerOptions::FromFannParams(const FannParams& p) {
   if (p.training_algorithm >= 0 && p.training_algorithm <= 4) {
     o.algorithm = static_cast<Algorithm>(p.training_algorithm);
   }
-  o.error_function = p.train_error_function == 0 ? ErrorFunction::kLinear
-                                                 : ErrorFunction::kTanh;
-  o.stop_function =
-      p.train_stop_function == 1 ? StopFunction::kBit : StopFunction::kMse;
+  o.error_function = p.train_error_function == 0 ? ErrorFunction::kLinear : ErrorFunction::kTanh;
+  o.stop_function = p.train_stop_function == 1 ? StopFunction::kBit : StopFunction::kMse;
   o.bit_fail_limit = static_cast<float>(p.bit_fail_limit);
   o.learning_rate = p.learning_rate;
   o.learning_momentum = p.learning_momentum;
@@ -235,9 +218,8 @@ BasicTrainer<T>::BasicTrainer(Net net, TrainerOptions options)
   Require(!net_.layers_.empty(), "trainer: empty network");
   for (const auto& l : net_.layers_) {
     for (Activation a : l.activation) {
-      Require(IsTrainable(a), "trainer: activation " +
-                                  std::string(ActivationName(a)) +
-                                  " cannot be trained");
+      Require(IsTrainable(a),
+              "trainer: activation " + std::string(ActivationName(a)) + " cannot be trained");
     }
   }
   for (size_t li = 0; li < net_.layers_.size(); ++li) {
@@ -256,15 +238,13 @@ BasicTrainer<T>::BasicTrainer(Net net, TrainerOptions options)
     slopes_.push_back(Matrix::Zero(r, c));
     prev_slopes_.push_back(Matrix::Zero(r, c));
     // fann_clear_train_arrays: delta_zero for RPROP, 0 otherwise.
-    prev_steps_.push_back(
-        rprop_like ? Matrix::Constant(r, c, T(options_.rprop_delta_zero))
-                   : Matrix::Zero(r, c));
+    prev_steps_.push_back(rprop_like ? Matrix::Constant(r, c, T(options_.rprop_delta_zero))
+                                     : Matrix::Zero(r, c));
     moment2_.push_back(Matrix::Zero(r, c));
     if (options_.algorithm == Algorithm::kSarprop)
       sarprop_kind_.resize(std::max<size_t>(sarprop_kind_.size(), static_cast<size_t>(r * c)));
   }
-  for (Activation a : out_activations())
-    halve_.push_back(IsFannSymmetric(a) ? T(0.5) : T(1));
+  for (Activation a : out_activations()) halve_.push_back(IsFannSymmetric(a) ? T(0.5) : T(1));
   workspaces_.resize(options_.threads);
   const bool incremental = options_.algorithm == Algorithm::kIncremental;
   const int rows = incremental ? 1 : kBlockRows;
@@ -273,8 +253,7 @@ BasicTrainer<T>::BasicTrainer(Net net, TrainerOptions options)
   const size_t nl = net_.layers_.size();
   for (int t = 0; t < options_.threads; ++t) {
     Workspace& w = workspaces_[t];
-    w.err_scratch = Eigen::ArrayXd::Zero(static_cast<Eigen::Index>(rows) *
-                                         net_.num_outputs());
+    w.err_scratch = Eigen::ArrayXd::Zero(static_cast<Eigen::Index>(rows) * net_.num_outputs());
     if (incremental) {
       w.values = MatrixCM<T>::Zero(rows, values);
       w.sums = MatrixCM<T>::Zero(rows, values);
@@ -289,8 +268,7 @@ BasicTrainer<T>::BasicTrainer(Net net, TrainerOptions options)
       const auto& l = net_.layers_[li];
       const int stride = net_.packed_[li].stride;
       w.vals[li].assign(static_cast<size_t>(rows) * stride, T(0));
-      if (kernels::LayerNeedsSum(l))
-        w.sums_p[li].assign(static_cast<size_t>(rows) * stride, T(0));
+      if (kernels::LayerNeedsSum(l)) w.sums_p[li].assign(static_cast<size_t>(rows) * stride, T(0));
       w.dels[li].assign(static_cast<size_t>(rows) * stride, T(0));
       w.pslopes[li].assign(static_cast<size_t>(l.src_count + 1) * stride, T(0));
       w.val_ptrs.push_back(w.vals[li].data());
@@ -313,12 +291,10 @@ BasicTrainer<T>& BasicTrainer<T>::operator=(BasicTrainer&&) noexcept = default;
 
 template <typename T>
 void BasicTrainer<T>::CheckData(const Data& data) const {
-  Require(data.num_inputs == net_.num_inputs() &&
-              data.num_outputs == net_.num_outputs(),
-          "training data has " + std::to_string(data.num_inputs) +
-              " inputs and " + std::to_string(data.num_outputs) +
-              " outputs, the network " + std::to_string(net_.num_inputs()) +
-              " and " + std::to_string(net_.num_outputs()));
+  Require(data.num_inputs == net_.num_inputs() && data.num_outputs == net_.num_outputs(),
+          "training data has " + std::to_string(data.num_inputs) + " inputs and " +
+              std::to_string(data.num_outputs) + " outputs, the network " +
+              std::to_string(net_.num_inputs()) + " and " + std::to_string(net_.num_outputs()));
   Require(data.size() > 0, "training data is empty");
 }
 
@@ -328,26 +304,22 @@ void BasicTrainer<T>::CheckData(const Data& data) const {
 // to the weights (kApply: incremental training without momentum), and adds
 // the errors to the workspace.
 template <typename T>
-void BasicTrainer<T>::BlockPass(const Data& data, size_t r0, size_t r1,
-                                Workspace& w, std::vector<Matrix>& slopes,
-                                SlopeUse use, T apply_rate) {
+void BasicTrainer<T>::BlockPass(const Data& data, size_t r0, size_t r1, Workspace& w,
+                                std::vector<Matrix>& slopes, SlopeUse use, T apply_rate) {
   const int nin = net_.num_inputs_;
   const auto& layers = net_.layers_;
   const auto& out = layers.back();
   const int nout = out.size;
   const int out_col = out.offset - nin;
   const bool softmax = out.activation[0] == Activation::kSoftmax;
-  const bool tanh_error =
-      !softmax && options_.error_function == ErrorFunction::kTanh;
+  const bool tanh_error = !softmax && options_.error_function == ErrorFunction::kTanh;
   const bool shortcut = net_.topology_ == Topology::kShortcut;
   const T bit_fail_limit = static_cast<T>(options_.bit_fail_limit);
   for (size_t b0 = r0; b0 < r1; b0 += w.values.rows()) {
-    const Eigen::Index n =
-        static_cast<Eigen::Index>(std::min<size_t>(w.values.rows(), r1 - b0));
+    const Eigen::Index n = static_cast<Eigen::Index>(std::min<size_t>(w.values.rows(), r1 - b0));
     const kernels::ConstRowMap<T> x(data.inputs.data() + b0 * nin, n, nin);
     const kernels::ConstRowMap<T> t(data.outputs.data() + b0 * nout, n, nout);
-    BlockRef<T> v(w.values.topRows(n)), u(w.sums.topRows(n)),
-        d(w.deltas.topRows(n));
+    BlockRef<T> v(w.values.topRows(n)), u(w.sums.topRows(n)), d(w.deltas.topRows(n));
     for (const auto& l : layers) kernels::ForwardLayer<T>(l, nin, x, v, &u);
     // Output error (fann_compute_MSE).
     const auto y = v.middleCols(out_col, nout);
@@ -367,8 +339,7 @@ void BasicTrainer<T>::BlockPass(const Data& data, size_t r0, size_t r1,
       dd = ea.template cast<double>();
       dd = ((1.0 + dd) / (1.0 - dd)).log();
       ea = (ea < T(-.9999999))
-               .select(T(-17),
-                       (ea > T(.9999999)).select(T(17), dd.template cast<T>()));
+               .select(T(-17), (ea > T(.9999999)).select(T(17), dd.template cast<T>()));
     }
     MultiplyDerivative<T>(out, y, u.middleCols(out_col, nout), e);
     // Backward, last layer first: a layer's deltas are complete (and get its
@@ -380,8 +351,7 @@ void BasicTrainer<T>::BlockPass(const Data& data, size_t r0, size_t r1,
       const int col = l.offset - nin;
       auto dl = d.middleCols(col, l.size);
       if (li + 1 < layers.size()) {
-        MultiplyDerivative<T>(l, v.middleCols(col, l.size),
-                              u.middleCols(col, l.size), dl);
+        MultiplyDerivative<T>(l, v.middleCols(col, l.size), u.middleCols(col, l.size), dl);
       }
       const kernels::Sources src = kernels::SourcesOf(l, nin);
       // Deltas of the earlier layers (inputs need none), with this layer's
@@ -416,11 +386,9 @@ void BasicTrainer<T>::BlockPass(const Data& data, size_t r0, size_t r1,
           dst.noalias() = dl.transpose() * from;
         }
       };
-      if (src.inputs > 0)
-        product(s.leftCols(src.inputs), x.middleCols(l.src_offset, src.inputs));
+      if (src.inputs > 0) product(s.leftCols(src.inputs), x.middleCols(l.src_offset, src.inputs));
       if (src.hidden > 0) {
-        product(s.middleCols(src.inputs, src.hidden),
-                v.middleCols(src.hidden_offset, src.hidden));
+        product(s.middleCols(src.inputs, src.hidden), v.middleCols(src.hidden_offset, src.hidden));
       }
       if (n == 1) {
         if (add) {
@@ -433,8 +401,7 @@ void BasicTrainer<T>::BlockPass(const Data& data, size_t r0, size_t r1,
       } else {
         s.col(l.src_count) = dl.colwise().sum().transpose();
       }
-      if (use == SlopeUse::kApply && l.mask.size() > 0)
-        l.weights.array() *= l.mask.array();
+      if (use == SlopeUse::kApply && l.mask.size() > 0) l.weights.array() *= l.mask.array();
     }
   }
 }
@@ -445,8 +412,7 @@ void BasicTrainer<T>::BlockPass(const Data& data, size_t r0, size_t r1,
 // into the workspace's packed slopes), the activation and derivative passes
 // over whole rows, and a small product for the deltas of earlier layers.
 template <typename T>
-void BasicTrainer<T>::PackedBlockPass(const Data& data, size_t r0, size_t r1,
-                                      Workspace& w) {
+void BasicTrainer<T>::PackedBlockPass(const Data& data, size_t r0, size_t r1, Workspace& w) {
   using MapRM = Eigen::Map<Matrix, 0, Eigen::OuterStride<>>;
   using ConstMapRM = Eigen::Map<const Matrix, 0, Eigen::OuterStride<>>;
   const int nin = net_.num_inputs_;
@@ -456,8 +422,7 @@ void BasicTrainer<T>::PackedBlockPass(const Data& data, size_t r0, size_t r1,
   const int nout = out.size;
   const int ldo = w.strides[nl - 1];
   const bool softmax = out.activation[0] == Activation::kSoftmax;
-  const bool tanh_error =
-      !softmax && options_.error_function == ErrorFunction::kTanh;
+  const bool tanh_error = !softmax && options_.error_function == ErrorFunction::kTanh;
   const bool shortcut = net_.topology_ == Topology::kShortcut;
   const double bit_fail_limit = options_.bit_fail_limit;
   for (size_t b0 = r0; b0 < r1; b0 += kBlockRows) {
@@ -467,13 +432,12 @@ void BasicTrainer<T>::PackedBlockPass(const Data& data, size_t r0, size_t r1,
     for (size_t li = 0; li < nl; ++li) {
       const auto& l = layers[li];
       const auto& p = net_.packed_[li];
-      const int nr = kernels::LayerRuns(layers, li, nin, x, w.val_ptrs.data(),
-                                        w.strides.data(), w.runs.data());
-      kernels::PackedForward(w.runs.data(), nr, p.w.data(), p.width, p.stride,
-                             l.src_count, n, w.vals[li].data(), p.stride);
-      kernels::ActivateRows(
-          l, w.vals[li].data(), p.stride, n,
-          w.sums_p[li].empty() ? nullptr : w.sums_p[li].data());
+      const int nr = kernels::LayerRuns(layers, li, nin, x, w.val_ptrs.data(), w.strides.data(),
+                                        w.runs.data());
+      kernels::PackedForward(w.runs.data(), nr, p.w.data(), p.width, p.stride, l.src_count, n,
+                             w.vals[li].data(), p.stride);
+      kernels::ActivateRows(l, w.vals[li].data(), p.stride, n,
+                            w.sums_p[li].empty() ? nullptr : w.sums_p[li].data());
     }
     // Output error (fann_compute_MSE); the padding of e stays 0.
     const T* y = w.vals[nl - 1].data();
@@ -492,40 +456,33 @@ void BasicTrainer<T>::PackedBlockPass(const Data& data, size_t r0, size_t r1,
     if (tanh_error) {
       // FANN's TANH error function, vectorised; in double like FANN (a float
       // log changes RPROP's sign decisions enough to drift from libfann).
-      Eigen::Map<Eigen::ArrayXd> dd(w.err_scratch.data(),
-                                    static_cast<Eigen::Index>(n) * nout);
+      Eigen::Map<Eigen::ArrayXd> dd(w.err_scratch.data(), static_cast<Eigen::Index>(n) * nout);
       for (int r = 0; r < n; ++r) {
-        for (int c = 0; c < nout; ++c)
-          dd[r * nout + c] = e[static_cast<size_t>(r) * ldo + c];
+        for (int c = 0; c < nout; ++c) dd[r * nout + c] = e[static_cast<size_t>(r) * ldo + c];
       }
       dd = ((1.0 + dd) / (1.0 - dd)).log();  // vectorised; |d| ~ 1 fixed below
       for (int r = 0; r < n; ++r) {
         for (int c = 0; c < nout; ++c) {
           T& ei = e[static_cast<size_t>(r) * ldo + c];
-          ei = ei < -.9999999
-                   ? T(-17)
-                   : (ei > .9999999 ? T(17) : static_cast<T>(dd[r * nout + c]));
+          ei = ei < -.9999999 ? T(-17) : (ei > .9999999 ? T(17) : static_cast<T>(dd[r * nout + c]));
         }
       }
     }
-    MultiplyDerivativeRows(
-        out, y, w.sums_p[nl - 1].empty() ? nullptr : w.sums_p[nl - 1].data(), e,
-        ldo, n);
+    MultiplyDerivativeRows(out, y, w.sums_p[nl - 1].empty() ? nullptr : w.sums_p[nl - 1].data(), e,
+                           ldo, n);
     // Backward, last layer first: a layer's deltas are complete (and get its
     // derivative) once every later layer has added its share.
     if (shortcut) {
-      for (size_t li = 0; li + 1 < nl; ++li)
-        std::fill(w.dels[li].begin(), w.dels[li].end(), T(0));
+      for (size_t li = 0; li + 1 < nl; ++li) std::fill(w.dels[li].begin(), w.dels[li].end(), T(0));
     }
     for (size_t li = nl; li-- > 0;) {
       const auto& l = layers[li];
       const auto& p = net_.packed_[li];
       T* dl = w.dels[li].data();
       if (li + 1 < nl) {
-        MultiplyDerivativeRows(
-            l, w.vals[li].data(),
-            w.sums_p[li].empty() ? nullptr : w.sums_p[li].data(), dl, p.stride,
-            n);
+        MultiplyDerivativeRows(l, w.vals[li].data(),
+                               w.sums_p[li].empty() ? nullptr : w.sums_p[li].data(), dl, p.stride,
+                               n);
       }
       // Deltas of the earlier (non-input) layers this one reads.
       const ConstMapRM dmat(dl, n, l.size, Eigen::OuterStride<>(p.stride));
@@ -533,15 +490,13 @@ void BasicTrainer<T>::PackedBlockPass(const Data& data, size_t r0, size_t r1,
         const auto& lm = layers[m];
         const int col = lm.offset - l.src_offset;
         if (col < 0 || col + lm.size > l.src_count) continue;
-        MapRM dm(w.dels[m].data(), n, lm.size,
-                 Eigen::OuterStride<>(w.strides[m]));
+        MapRM dm(w.dels[m].data(), n, lm.size, Eigen::OuterStride<>(w.strides[m]));
         const auto wm = l.weights.middleCols(col, lm.size);
         if (l.size <= 16) {  // few neurons: row updates beat GEMM's packing
           for (int r = 0; r < n; ++r) {
             auto dr = dm.row(r);
             if (!shortcut) dr.setZero();
-            for (int k = 0; k < l.size; ++k)
-              dr.noalias() += dmat(r, k) * wm.row(k);
+            for (int k = 0; k < l.size; ++k) dr.noalias() += dmat(r, k) * wm.row(k);
           }
         } else if (shortcut) {
           dm.noalias() += dmat * wm;
@@ -549,10 +504,10 @@ void BasicTrainer<T>::PackedBlockPass(const Data& data, size_t r0, size_t r1,
           dm.noalias() = dmat * wm;
         }
       }
-      const int nr = kernels::LayerRuns(layers, li, nin, x, w.val_ptrs.data(),
-                                        w.strides.data(), w.runs.data());
-      kernels::PackedSlopes(w.runs.data(), nr, dl, p.stride, p.width, p.stride,
-                            l.src_count, n, w.pslopes[li].data());
+      const int nr = kernels::LayerRuns(layers, li, nin, x, w.val_ptrs.data(), w.strides.data(),
+                                        w.runs.data());
+      kernels::PackedSlopes(w.runs.data(), nr, dl, p.stride, p.width, p.stride, l.src_count, n,
+                            w.pslopes[li].data());
     }
   }
 }
@@ -560,8 +515,8 @@ void BasicTrainer<T>::PackedBlockPass(const Data& data, size_t r0, size_t r1,
 template <typename T>
 void BasicTrainer<T>::BatchGradient(const Data& data, EpochStats& stats) {
   const size_t rows = data.size();
-  const int threads = std::min<int>(
-      options_.threads, static_cast<int>((rows + kBlockRows - 1) / kBlockRows));
+  const int threads =
+      std::min<int>(options_.threads, static_cast<int>((rows + kBlockRows - 1) / kBlockRows));
   if (!net_.packed_current_) net_.Pack();
   for (auto& w : workspaces_) {
     w.mse_fann = w.mse = 0;
@@ -653,14 +608,12 @@ void BasicTrainer<T>::SampleGradient(const Data& data, EpochStats& stats) {
 // connection order, the MSE accumulated in a float. Used when
 // options.fann_order is set; bit-identical to libfann on an FMA-free build.
 template <typename T>
-void BasicTrainer<T>::FannExactEpoch(const Data& data, EpochStats& stats,
-                                     bool update) {
+void BasicTrainer<T>::FannExactEpoch(const Data& data, EpochStats& stats, bool update) {
   const size_t rows = data.size();
   order_.resize(rows);
   for (size_t i = 0; i < rows; ++i) order_[i] = static_cast<uint32_t>(i);
   if (options_.shuffle) {
-    for (size_t i = rows; i > 1; --i)
-      std::swap(order_[i - 1], order_[UniformIndex(rng_, i)]);
+    for (size_t i = rows; i > 1; --i) std::swap(order_[i - 1], order_[UniformIndex(rng_, i)]);
   }
   const int nin = net_.num_inputs_;
   std::vector<T>& val = exact_values_;
@@ -689,9 +642,7 @@ void BasicTrainer<T>::FannExactEpoch(const Data& data, EpochStats& stats,
         const int n = l.file_count[j];
         const int* cols = l.file_cols.data() + c0;
         const T* wrow = &l.weights(j, 0);
-        auto term = [&](int i) {
-          return wrow[cols[i]] * val[src_index(l, cols[i], kBias)];
-        };
+        auto term = [&](int i) { return wrow[cols[i]] * val[src_index(l, cols[i], kBias)]; };
         T acc = 0;
         int i = n & 3;
         switch (i) {
@@ -707,8 +658,7 @@ void BasicTrainer<T>::FannExactEpoch(const Data& data, EpochStats& stats,
           default:
             break;
         }
-        for (; i != n; i += 4)
-          acc += term(i) + term(i + 1) + term(i + 2) + term(i + 3);
+        for (; i != n; i += 4) acc += term(i) + term(i + 1) + term(i + 2) + term(i + 3);
         const T s = l.steepness[j];
         acc = s * acc;
         const T max_sum = 150 / s;
@@ -734,9 +684,7 @@ void BasicTrainer<T>::FannExactEpoch(const Data& data, EpochStats& stats,
           out.activation[j] != Activation::kSoftmax) {
         diff = TanhError(diff);
       }
-      err[g] = ActivationDerivative(out.activation[j], out.steepness[j], val[g],
-                                    sum[g]) *
-               diff;
+      err[g] = ActivationDerivative(out.activation[j], out.steepness[j], val[g], sum[g]) * diff;
     }
     for (size_t li = net_.layers_.size(); li-- > 1;) {
       const auto& l = net_.layers_[li];
@@ -753,8 +701,7 @@ void BasicTrainer<T>::FannExactEpoch(const Data& data, EpochStats& stats,
       const auto& p = net_.layers_[li - 1];
       for (int j = 0; j < p.size; ++j) {
         const int g = p.offset + j;
-        err[g] *= ActivationDerivative(p.activation[j], p.steepness[j], val[g],
-                                       sum[g]);
+        err[g] *= ActivationDerivative(p.activation[j], p.steepness[j], val[g], sum[g]);
       }
     }
     for (size_t li = 0; li < net_.layers_.size(); ++li) {
@@ -816,12 +763,11 @@ void BasicTrainer<T>::UpdateWeights(size_t num_data, double mse_fann) {
         for (Eigen::Index i = 0; i < n; ++i) {
           const T prev_step = std::max(ps[i], static_cast<T>(0.0001));
           const bool same = pg[i] * g[i] >= T(0);
-          const T next_step = same ? std::min(prev_step * inc, dmax)
-                                   : std::max(prev_step * dec, dmin);
+          const T next_step =
+              same ? std::min(prev_step * inc, dmax) : std::max(prev_step * dec, dmin);
           const T slope = same ? g[i] : T(0);
           const T wi = w[i];
-          w[i] = slope < 0 ? std::max(wi - next_step, T(-1500))
-                           : std::min(wi + next_step, T(1500));
+          w[i] = slope < 0 ? std::max(wi - next_step, T(-1500)) : std::min(wi + next_step, T(1500));
           ps[i] = next_step;
           pg[i] = slope;
         }
@@ -836,13 +782,11 @@ void BasicTrainer<T>::UpdateWeights(size_t num_data, double mse_fann) {
           const T prod = pg[i] * slope;
           T step = ps[i];
           if (prod > 0) {
-            step =
-                std::min(step * o.rprop_increase_factor, T(o.rprop_delta_max));
+            step = std::min(step * o.rprop_increase_factor, T(o.rprop_delta_max));
             m2[i] = slope > 0 ? step : -step;
             w[i] += m2[i];
           } else if (prod < 0) {
-            step =
-                std::max(step * o.rprop_decrease_factor, T(o.rprop_delta_min));
+            step = std::max(step * o.rprop_decrease_factor, T(o.rprop_delta_min));
             if (plus && worse) w[i] -= m2[i];
             m2[i] = 0;
             slope = 0;
@@ -894,9 +838,7 @@ void BasicTrainer<T>::UpdateWeights(size_t num_data, double mse_fann) {
         const float t = o.sarprop_temperature;
         const float ep = static_cast<float>(sarprop_epoch_);
         // (fann_type) fann_exp2(x) = exp(ln 2 * x) in double, rounded to T.
-        auto exp2t = [](float x) {
-          return static_cast<T>(std::exp(0.69314718055994530942 * x));
-        };
+        auto exp2t = [](float x) { return static_cast<T>(std::exp(0.69314718055994530942 * x)); };
         const T decay = exp2t(-t * ep + o.sarprop_weight_decay_shift);
         const T step_err = exp2t(-t * ep + o.sarprop_step_error_shift);
         const T threshold = o.sarprop_step_error_threshold_factor * mse;
@@ -926,8 +868,8 @@ void BasicTrainer<T>::UpdateWeights(size_t num_data, double mse_fann) {
         }
         for (Eigen::Index i = 0; i < n; ++i) {
           if (kind[i] == T(2)) {
-            const float u = o.sarprop_uniform ? o.sarprop_uniform()
-                                              : static_cast<float>(UniformUnit(rng_));
+            const float u =
+                o.sarprop_uniform ? o.sarprop_uniform() : static_cast<float>(UniformUnit(rng_));
             ps[i] += u * rmse * step_err;
           }
           sarprop_next_step = kind[i] != T(0) ? ps[i] : sarprop_next_step;
@@ -937,16 +879,14 @@ void BasicTrainer<T>::UpdateWeights(size_t num_data, double mse_fann) {
       }
       case Algorithm::kAdam: {
         const double b1 = o.adam_beta1, b2 = o.adam_beta2;
-        const double c1 = 1 - std::pow(b1, epoch_),
-                     c2 = 1 - std::pow(b2, epoch_);
+        const double c1 = 1 - std::pow(b1, epoch_), c2 = 1 - std::pow(b2, epoch_);
         const float inv_n = 1.0f / static_cast<float>(num_data);
         for (Eigen::Index i = 0; i < n; ++i) {
           const T grad = -g[i] * inv_n;  // dE/dw (slopes are -dE/dw)
           pg[i] = static_cast<T>(b1 * pg[i] + (1 - b1) * grad);
           m2[i] = static_cast<T>(b2 * m2[i] + (1 - b2) * grad * grad);
           const double mhat = pg[i] / c1, vhat = m2[i] / c2;
-          w[i] -= static_cast<T>(o.adam_learning_rate * mhat /
-                                 (std::sqrt(vhat) + o.adam_epsilon));
+          w[i] -= static_cast<T>(o.adam_learning_rate * mhat / (std::sqrt(vhat) + o.adam_epsilon));
         }
         break;
       }
@@ -997,14 +937,12 @@ EpochStats BasicTrainer<T>::TrainEpoch(const Data& data) {
 }
 
 template <typename T>
-BasicTrainResult<T> BasicTrainer<T>::Train(const Data& data,
-                                           const Data* validation,
+BasicTrainResult<T> BasicTrainer<T>::Train(const Data& data, const Data* validation,
                                            const Callback& callback) {
   Result result;
   if (validation) {
     Require(validation->num_inputs == net_.num_inputs() &&
-                validation->num_outputs == net_.num_outputs() &&
-                validation->size() > 0,
+                validation->num_outputs == net_.num_outputs() && validation->size() > 0,
             "validation data does not match the network or is empty");
   }
   for (int e = 0; e < options_.max_epochs; ++e) {
@@ -1022,10 +960,9 @@ BasicTrainResult<T> BasicTrainer<T>::Train(const Data& data,
       result.best_epoch = s.epoch;
       if (validation) result.best_network = net_;
     }
-    const bool reached =
-        options_.stop_function == StopFunction::kMse
-            ? s.mse_fann <= options_.desired_error
-            : s.bit_fail <= static_cast<long>(options_.desired_error);
+    const bool reached = options_.stop_function == StopFunction::kMse
+                             ? s.mse_fann <= options_.desired_error
+                             : s.bit_fail <= static_cast<long>(options_.desired_error);
     if (callback && !callback(s)) {
       result.stopped_by_callback = true;
       break;
@@ -1065,21 +1002,18 @@ void BasicTrainer<T>::LoadState(const std::string& state) {
   is.imbue(std::locale::classic());
   std::string line;
   auto next = [&](const std::string& key) -> std::istringstream {
-    Require(static_cast<bool>(std::getline(is, line)),
-            "trainer state: missing '" + key + "'");
+    Require(static_cast<bool>(std::getline(is, line)), "trainer state: missing '" + key + "'");
     if (!line.empty() && line.back() == '\r') line.pop_back();
-    Require(line.rfind(key, 0) == 0 &&
-                (line.size() == key.size() || line[key.size()] == ' '),
-            "trainer state: expected '" + key + "', got '" +
-                line.substr(0, 40) + "'");
+    Require(line.rfind(key, 0) == 0 && (line.size() == key.size() || line[key.size()] == ' '),
+            "trainer state: expected '" + key + "', got '" + line.substr(0, 40) + "'");
     std::istringstream ls(line.substr(key.size()));
     ls.imbue(std::locale::classic());
     return ls;
   };
   {
-    Require(static_cast<bool>(std::getline(is, line)) &&
-                line.rfind("annloc-trainer-state 1", 0) == 0,
-            "trainer state: bad header");
+    Require(
+        static_cast<bool>(std::getline(is, line)) && line.rfind("annloc-trainer-state 1", 0) == 0,
+        "trainer state: bad header");
   }
   std::string algo;
   next("algorithm") >> algo;
@@ -1087,8 +1021,7 @@ void BasicTrainer<T>::LoadState(const std::string& state) {
           "trainer state: saved for algorithm '" + algo + "', trainer uses '" +
               std::string(AlgorithmName(options_.algorithm)) + "'");
   int epoch = 0, sep = 0;
-  Require(static_cast<bool>(next("epoch") >> epoch) && epoch >= 0,
-          "trainer state: bad epoch");
+  Require(static_cast<bool>(next("epoch") >> epoch) && epoch >= 0, "trainer state: bad epoch");
   Require(static_cast<bool>(next("sarprop_epoch") >> sep) && sep >= 0,
           "trainer state: bad sarprop_epoch");
   std::string pm;
@@ -1102,8 +1035,7 @@ void BasicTrainer<T>::LoadState(const std::string& state) {
     }
     std::string tok;
     while (ls >> tok) got += tok + " ";
-    Require(expect == got,
-            "trainer state: network shape " + got + "does not match " + expect);
+    Require(expect == got, "trainer state: network shape " + got + "does not match " + expect);
   }
   auto read = [&](const char* key, std::vector<Matrix>& dst) {
     auto ls = next(key);
@@ -1111,8 +1043,7 @@ void BasicTrainer<T>::LoadState(const std::string& state) {
     std::string tok;
     for (auto& m : tmp) {
       for (Eigen::Index i = 0; i < m.size(); ++i) {
-        Require(static_cast<bool>(ls >> tok),
-                std::string("trainer state: short ") + key);
+        Require(static_cast<bool>(ls >> tok), std::string("trainer state: short ") + key);
         char* end = nullptr;
         const double v = std::strtod(tok.c_str(), &end);
         Require(end && *end == 0 && std::isfinite(v),
@@ -1120,8 +1051,7 @@ void BasicTrainer<T>::LoadState(const std::string& state) {
         m.data()[i] = static_cast<T>(v);
       }
     }
-    Require(!(ls >> tok),
-            std::string("trainer state: too many values in ") + key);
+    Require(!(ls >> tok), std::string("trainer state: too many values in ") + key);
     return tmp;
   };
   auto ps = read("prev_slopes", prev_slopes_);
@@ -1141,12 +1071,10 @@ void BasicTrainer<T>::LoadState(const std::string& state) {
 template <typename T>
 TestResult Evaluate(const BasicNetwork<T>& net, const BasicTrainData<T>& data,
                     float bit_fail_limit) {
-  Require(data.num_inputs == net.num_inputs() &&
-              data.num_outputs == net.num_outputs(),
+  Require(data.num_inputs == net.num_inputs() && data.num_outputs == net.num_outputs(),
           "test data has " + std::to_string(data.num_inputs) + " inputs and " +
               std::to_string(data.num_outputs) + " outputs, the network " +
-              std::to_string(net.num_inputs()) + " and " +
-              std::to_string(net.num_outputs()));
+              std::to_string(net.num_inputs()) + " and " + std::to_string(net.num_outputs()));
   TestResult r;
   const size_t rows = data.size();
   if (rows == 0) return r;

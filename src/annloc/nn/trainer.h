@@ -22,9 +22,9 @@ namespace annloc::nn {
 enum class Algorithm : int {
   kIncremental = 0,  // per-sample back-propagation with momentum
   kBatch = 1,        // full-batch gradient step, lr / num_data
-  kRprop = 2,      // FANN's iRPROP- (moves +step on a zeroed slope; issue #85)
-  kQuickprop = 3,  // Fahlman (1988), as fann_update_weights_quickprop
-  kSarprop = 4,    // Treadgold & Gedeon (1998), as fann_update_weights_sarprop
+  kRprop = 2,        // FANN's iRPROP- (moves +step on a zeroed slope; issue #85)
+  kQuickprop = 3,    // Fahlman (1988), as fann_update_weights_quickprop
+  kSarprop = 4,      // Treadgold & Gedeon (1998), as fann_update_weights_sarprop
   kIrpropMinus = 5,  // iRPROP- (Igel & Huesken 2000): no step on a sign change
   kIrpropPlus = 6,   // iRPROP+ (Igel & Huesken 2000): weight backtracking
   kAdam = 7,         // Kingma & Ba (2015) on the mean gradient
@@ -50,11 +50,11 @@ struct TrainerOptions {
   // always use cross-entropy.
   ErrorFunction error_function = ErrorFunction::kTanh;
   StopFunction stop_function = StopFunction::kMse;
-  int max_epochs = 1000;       // epochs per Train() call, >= 0
-  float desired_error = 0.0f;  // FANN MSE (or bit-fail count) to stop at, >= 0
-  float bit_fail_limit = 0.35f;    // |d| at or above this is a failed bit, > 0
-  float learning_rate = 0.7f;      // incremental, batch, quickprop; > 0
-  float learning_momentum = 0.0f;  // incremental only; [0, 1)
+  int max_epochs = 1000;               // epochs per Train() call, >= 0
+  float desired_error = 0.0f;          // FANN MSE (or bit-fail count) to stop at, >= 0
+  float bit_fail_limit = 0.35f;        // |d| at or above this is a failed bit, > 0
+  float learning_rate = 0.7f;          // incremental, batch, quickprop; > 0
+  float learning_momentum = 0.0f;      // incremental only; [0, 1)
   float rprop_increase_factor = 1.2f;  // > 1
   float rprop_decrease_factor = 0.5f;  // (0, 1)
   float rprop_delta_min = 0.0f;        // >= 0
@@ -158,8 +158,7 @@ class BasicTrainer {
   EpochStats TrainEpoch(const Data& data);
   // Up to options.max_epochs epochs; stops at the desired error, or when the
   // callback returns false. 'validation' may be null.
-  Result Train(const Data& data, const Data* validation = nullptr,
-               const Callback& callback = {});
+  Result Train(const Data& data, const Data* validation = nullptr, const Callback& callback = {});
 
   // FANN's slopes (-dE/dw summed over the data, E the training error
   // function) at the current weights, without training; for gradient checks.
@@ -182,17 +181,14 @@ class BasicTrainer {
   struct Workspace;
   enum class SlopeUse { kAssign, kApply };
   void CheckData(const Data& data) const;
-  void BlockPass(const Data& data, size_t r0, size_t r1, Workspace& w,
-                 std::vector<Matrix>& slopes, SlopeUse use,
-                 T apply_rate = T(0));
+  void BlockPass(const Data& data, size_t r0, size_t r1, Workspace& w, std::vector<Matrix>& slopes,
+                 SlopeUse use, T apply_rate = T(0));
   void PackedBlockPass(const Data& data, size_t r0, size_t r1, Workspace& w);
   void BatchGradient(const Data& data, EpochStats& stats);
   void SampleGradient(const Data& data, EpochStats& stats);
   void FannExactEpoch(const Data& data, EpochStats& stats, bool update);
   void UpdateWeights(size_t num_data, double mse_fann);
-  const std::vector<Activation>& out_activations() const {
-    return net_.layers_.back().activation;
-  }
+  const std::vector<Activation>& out_activations() const { return net_.layers_.back().activation; }
 
   Net net_;
   TrainerOptions options_;

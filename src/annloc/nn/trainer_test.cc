@@ -22,8 +22,7 @@ TrainData Xor(bool symmetric) {
   return d;
 }
 
-TrainData Random(uint64_t seed, size_t rows, int nin, int nout, float lo,
-                 float hi) {
+TrainData Random(uint64_t seed, size_t rows, int nin, int nout, float lo, float hi) {
   Rng rng(seed);
   TrainData d;
   d.num_inputs = nin;
@@ -35,9 +34,9 @@ TrainData Random(uint64_t seed, size_t rows, int nin, int nout, float lo,
   return d;
 }
 
-Network Make(std::vector<int> layers, Activation hidden, Activation out,
-             uint64_t seed, Topology t = Topology::kLayered, float rate = 1.0f,
-             float hs = 0.5f, float os = 0.5f, float w = 0.5f) {
+Network Make(std::vector<int> layers, Activation hidden, Activation out, uint64_t seed,
+             Topology t = Topology::kLayered, float rate = 1.0f, float hs = 0.5f, float os = 0.5f,
+             float w = 0.5f) {
   NetworkOptions o;
   o.layers = std::move(layers);
   o.hidden_activation = hidden;
@@ -64,8 +63,7 @@ double Loss(const BasicNetwork<T>& n, const BasicTrainData<T>& d) {
     n.Run(d.input(i), y);
     for (int k = 0; k < n.num_outputs(); ++k) {
       const double t = d.output(i)[k];
-      e += softmax ? -t * std::log(static_cast<double>(y[k]))
-                   : 0.5 * (t - y[k]) * (t - y[k]);
+      e += softmax ? -t * std::log(static_cast<double>(y[k])) : 0.5 * (t - y[k]) * (t - y[k]);
     }
   }
   return e;
@@ -74,8 +72,8 @@ double Loss(const BasicNetwork<T>& n, const BasicTrainData<T>& d) {
 // Central differences with step h; returns the largest error relative to
 // 1 + |numeric|.
 template <typename T>
-double GradientCheck(BasicNetwork<T> net, const BasicTrainData<T>& d,
-                     double tol, const std::string& what, T h = T(1e-2)) {
+double GradientCheck(BasicNetwork<T> net, const BasicTrainData<T>& d, double tol,
+                     const std::string& what, T h = T(1e-2)) {
   TrainerOptions o;
   o.error_function = ErrorFunction::kLinear;
   BasicTrainer<T> tr(net, o);
@@ -95,8 +93,7 @@ double GradientCheck(BasicNetwork<T> net, const BasicTrainData<T>& d,
         const double numeric = -(ep - em) / (2.0 * h);
         EXPECT_NEAR(slopes[li](j, c), numeric, tol * (1 + std::fabs(numeric)))
             << what << " layer " << li << " (" << j << "," << c << ")";
-        worst = std::max(worst, std::fabs(slopes[li](j, c) - numeric) /
-                                    (1 + std::fabs(numeric)));
+        worst = std::max(worst, std::fabs(slopes[li](j, c) - numeric) / (1 + std::fabs(numeric)));
       }
     }
   }
@@ -104,8 +101,7 @@ double GradientCheck(BasicNetwork<T> net, const BasicTrainData<T>& d,
 }
 
 TEST(TrainerTest, NamesRoundTrip) {
-  for (Algorithm a : AllAlgorithms())
-    EXPECT_EQ(AlgorithmFromName(AlgorithmName(a)), a);
+  for (Algorithm a : AllAlgorithms()) EXPECT_EQ(AlgorithmFromName(AlgorithmName(a)), a);
   EXPECT_EQ(AllAlgorithms().size(), 8u);
   EXPECT_EQ(AlgorithmFromName("FANN_TRAIN_RPROP"), Algorithm::kRprop);
   EXPECT_FALSE(AlgorithmFromName("sgd").has_value());
@@ -124,38 +120,32 @@ TEST(TrainerTest, NamesRoundTrip) {
 TEST(TrainerTest, GradientCheckEveryActivationAndTopology) {
   const TrainData d = Random(11, 6, 3, 2, -0.8f, 0.8f);
   for (Activation a : AllActivations()) {
-    if (!IsTrainable(a) || a == Activation::kSoftmax ||
-        a == Activation::kSigmoidStepwise ||
-        a == Activation::kSigmoidSymmetricStepwise ||
-        a == Activation::kLinearPiece ||
+    if (!IsTrainable(a) || a == Activation::kSoftmax || a == Activation::kSigmoidStepwise ||
+        a == Activation::kSigmoidSymmetricStepwise || a == Activation::kLinearPiece ||
         a == Activation::kLinearPieceSymmetric || a == Activation::kRelu ||
         a == Activation::kLeakyRelu) {
       continue;  // piecewise: kinks make central differences unreliable
     }
-    for (auto [t, rate] : {std::pair{Topology::kLayered, 1.0f},
-                           std::pair{Topology::kShortcut, 1.0f},
-                           std::pair{Topology::kLayered, 0.6f}}) {
-      Network n = Make({3, 4, 3, 2}, a, Activation::kLinear, 5, t, rate, 1.0f,
-                       1.0f, 0.3f);
+    for (auto [t, rate] :
+         {std::pair{Topology::kLayered, 1.0f}, std::pair{Topology::kShortcut, 1.0f},
+          std::pair{Topology::kLayered, 0.6f}}) {
+      Network n = Make({3, 4, 3, 2}, a, Activation::kLinear, 5, t, rate, 1.0f, 1.0f, 0.3f);
       GradientCheck(n, d, 3e-3, std::string(ActivationName(a)));
     }
   }
   // Sigmoid outputs with FANN's default steepness 0.5.
   const TrainData d01 = Random(12, 6, 3, 2, 0.2f, 0.8f);
-  GradientCheck(
-      Make({3, 4, 2}, Activation::kSigmoidSymmetric, Activation::kSigmoid, 6),
-      d01, 3e-3, "sigmoid out");
+  GradientCheck(Make({3, 4, 2}, Activation::kSigmoidSymmetric, Activation::kSigmoid, 6), d01, 3e-3,
+                "sigmoid out");
 }
 
 TEST(TrainerTest, GradientCheckSoftmaxCrossEntropy) {
   TrainData d = Random(13, 8, 4, 3, 0, 1);
   for (size_t i = 0; i < d.size(); ++i) {  // one-hot targets
-    for (int k = 0; k < 3; ++k)
-      d.outputs[i * 3 + k] = (static_cast<int>(i) % 3 == k) ? 1.0f : 0.0f;
+    for (int k = 0; k < 3; ++k) d.outputs[i * 3 + k] = (static_cast<int>(i) % 3 == k) ? 1.0f : 0.0f;
   }
-  Network n =
-      Make({4, 5, 3}, Activation::kSigmoidSymmetric, Activation::kSoftmax, 7,
-           Topology::kLayered, 1.0f, 0.5f, 1.0f);
+  Network n = Make({4, 5, 3}, Activation::kSigmoidSymmetric, Activation::kSoftmax, 7,
+                   Topology::kLayered, 1.0f, 0.5f, 1.0f);
   GradientCheck(n, d, 3e-3, "softmax");
 }
 
@@ -172,9 +162,8 @@ TEST(TrainerTest, EveryAlgorithmLearnsXor) {
     double best = 1;
     for (uint64_t seed = 1; seed <= 5 && best > 0.01; ++seed) {
       o.seed = seed;
-      Trainer tr(Make({2, 4, 1}, Activation::kSigmoidSymmetric,
-                      Activation::kSigmoidSymmetric, seed, Topology::kLayered,
-                      1, 0.5f, 0.5f, 0.5f),
+      Trainer tr(Make({2, 4, 1}, Activation::kSigmoidSymmetric, Activation::kSigmoidSymmetric, seed,
+                      Topology::kLayered, 1, 0.5f, 0.5f, 0.5f),
                  o);
       const TrainResult r = tr.Train(Xor(true));
       best = std::min(best, Evaluate(tr.network(), Xor(true)).mse_fann);
@@ -188,28 +177,26 @@ TEST(TrainerTest, EveryAlgorithmLearnsXor) {
 
 TEST(TrainerTest, RpropFirstStepIsFannsAndTextbookDiffers) {
   const TrainData d = Xor(true);
-  const Network n = Make({2, 3, 1}, Activation::kSigmoidSymmetric,
-                         Activation::kSigmoidSymmetric, 3);
+  const Network n =
+      Make({2, 3, 1}, Activation::kSigmoidSymmetric, Activation::kSigmoidSymmetric, 3);
   for (Algorithm a : {Algorithm::kRprop, Algorithm::kIrpropMinus}) {
     TrainerOptions o;
     o.algorithm = a;
     Trainer tr(n, o);
     tr.TrainEpoch(d);
-    const float expected =
-        a == Algorithm::kRprop ? 0.12f : 0.1f;  // FANN: max(0.1)*1.2
+    const float expected = a == Algorithm::kRprop ? 0.12f : 0.1f;  // FANN: max(0.1)*1.2
     const auto& w0 = n.layers()[0].weights;
     const auto& w1 = tr.network().layers()[0].weights;
     for (Eigen::Index i = 0; i < w0.size(); ++i) {
-      EXPECT_NEAR(std::fabs(w1.data()[i] - w0.data()[i]), expected, 1e-6)
-          << AlgorithmName(a);
+      EXPECT_NEAR(std::fabs(w1.data()[i] - w0.data()[i]), expected, 1e-6) << AlgorithmName(a);
     }
   }
 }
 
 TEST(TrainerTest, DeterministicAndThreadsAgree) {
   const TrainData d = Random(21, 1000, 12, 3, -0.9f, 0.9f);
-  const Network n = Make({12, 10, 3}, Activation::kSigmoidSymmetric,
-                         Activation::kSigmoidSymmetric, 4);
+  const Network n =
+      Make({12, 10, 3}, Activation::kSigmoidSymmetric, Activation::kSigmoidSymmetric, 4);
   TrainerOptions o;
   o.max_epochs = 20;
   Trainer a(n, o), b(n, o);
@@ -218,15 +205,14 @@ TEST(TrainerTest, DeterministicAndThreadsAgree) {
   const auto ra = a.Train(d), rb = b.Train(d), rc = c.Train(d);
   for (int e = 0; e < 20; ++e) {
     EXPECT_EQ(ra.curve[e].mse_fann, rb.curve[e].mse_fann);
-    EXPECT_NEAR(ra.curve[e].mse_fann, rc.curve[e].mse_fann,
-                1e-4 * ra.curve[e].mse_fann);
+    EXPECT_NEAR(ra.curve[e].mse_fann, rc.curve[e].mse_fann, 1e-4 * ra.curve[e].mse_fann);
   }
 }
 
 TEST(TrainerTest, ResumeEqualsContinuing) {
   const TrainData d = Random(22, 64, 5, 2, -0.9f, 0.9f);
-  const Network n = Make({5, 6, 2}, Activation::kSigmoidSymmetric,
-                         Activation::kSigmoidSymmetric, 8);
+  const Network n =
+      Make({5, 6, 2}, Activation::kSigmoidSymmetric, Activation::kSigmoidSymmetric, 8);
   for (Algorithm a : AllAlgorithms()) {
     TrainerOptions o;
     o.algorithm = a;
@@ -244,15 +230,13 @@ TEST(TrainerTest, ResumeEqualsContinuing) {
     const auto r_res = resumed.Train(d);
     ASSERT_EQ(r_full.curve.size(), r_res.curve.size());
     for (size_t e = 0; e < r_full.curve.size(); ++e) {
-      EXPECT_EQ(r_full.curve[e].mse_fann, r_res.curve[e].mse_fann)
-          << AlgorithmName(a);
+      EXPECT_EQ(r_full.curve[e].mse_fann, r_res.curve[e].mse_fann) << AlgorithmName(a);
       EXPECT_EQ(r_full.curve[e].epoch, r_res.curve[e].epoch);
     }
     // Without the state, RPROP restarts from delta_zero (FANN issue #102).
     if (a == Algorithm::kRprop) {
       Trainer fresh(first.network(), o);
-      EXPECT_NE(fresh.Train(d).curve.back().mse_fann,
-                r_full.curve.back().mse_fann);
+      EXPECT_NE(fresh.Train(d).curve.back().mse_fann, r_full.curve.back().mse_fann);
     }
   }
   Trainer t(n, TrainerOptions{});
@@ -268,9 +252,7 @@ TEST(TrainerTest, ValidationTracksBestEpochAndStops) {
   const TrainData v = Random(24, 40, 4, 1, -0.9f, 0.9f);
   TrainerOptions o;
   o.max_epochs = 200;
-  Trainer tr(Make({4, 12, 1}, Activation::kSigmoidSymmetric,
-                  Activation::kSigmoidSymmetric, 9),
-             o);
+  Trainer tr(Make({4, 12, 1}, Activation::kSigmoidSymmetric, Activation::kSigmoidSymmetric, 9), o);
   const TrainResult r = tr.Train(d, &v);
   ASSERT_EQ(r.curve.size(), 200u);
   double best = 1e9;
@@ -291,47 +273,36 @@ TEST(TrainerTest, ValidationTracksBestEpochAndStops) {
   TrainerOptions s;
   s.max_epochs = 2000;
   s.desired_error = 0.01f;
-  Trainer t2(Make({2, 4, 1}, Activation::kSigmoidSymmetric,
-                  Activation::kSigmoidSymmetric, 2),
-             s);
+  Trainer t2(Make({2, 4, 1}, Activation::kSigmoidSymmetric, Activation::kSigmoidSymmetric, 2), s);
   const TrainResult r2 = t2.Train(Xor(true));
   EXPECT_TRUE(r2.reached_desired_error);
   EXPECT_LE(r2.curve.back().mse_fann, 0.01);
   EXPECT_LT(r2.curve.size(), 2000u);
   s.stop_function = StopFunction::kBit;
   s.desired_error = 0;
-  Trainer t3(Make({2, 4, 1}, Activation::kSigmoidSymmetric,
-                  Activation::kSigmoidSymmetric, 2),
-             s);
+  Trainer t3(Make({2, 4, 1}, Activation::kSigmoidSymmetric, Activation::kSigmoidSymmetric, 2), s);
   const TrainResult r3 = t3.Train(Xor(true));
   EXPECT_TRUE(r3.reached_desired_error);
   EXPECT_EQ(r3.curve.back().bit_fail, 0);
-  Trainer t4(Make({2, 4, 1}, Activation::kSigmoidSymmetric,
-                  Activation::kSigmoidSymmetric, 2),
-             s);
+  Trainer t4(Make({2, 4, 1}, Activation::kSigmoidSymmetric, Activation::kSigmoidSymmetric, 2), s);
   int calls = 0;
-  const TrainResult r4 = t4.Train(
-      Xor(true), nullptr, [&](const EpochStats&) { return ++calls < 5; });
+  const TrainResult r4 =
+      t4.Train(Xor(true), nullptr, [&](const EpochStats&) { return ++calls < 5; });
   EXPECT_TRUE(r4.stopped_by_callback);
   EXPECT_EQ(r4.curve.size(), 5u);
 }
 
 TEST(TrainerTest, RejectsMismatchedDataAndUntrainableNets) {
-  Trainer tr(Make({2, 3, 1}, Activation::kSigmoidSymmetric,
-                  Activation::kSigmoidSymmetric, 1),
-             {});
+  Trainer tr(Make({2, 3, 1}, Activation::kSigmoidSymmetric, Activation::kSigmoidSymmetric, 1), {});
   TrainData bad = Random(1, 4, 3, 1, 0, 1);
   EXPECT_THROW(tr.TrainEpoch(bad), InputError);
   EXPECT_THROW(tr.TrainEpoch(TrainData{}), InputError);
-  EXPECT_THROW(
-      Trainer(Make({2, 3, 1}, Activation::kThreshold, Activation::kLinear, 1),
-              {}),
-      InputError);
+  EXPECT_THROW(Trainer(Make({2, 3, 1}, Activation::kThreshold, Activation::kLinear, 1), {}),
+               InputError);
   TrainerOptions o;
   o.threads = 0;
-  EXPECT_THROW(
-      Trainer(Make({2, 3, 1}, Activation::kLinear, Activation::kLinear, 1), o),
-      InputError);
+  EXPECT_THROW(Trainer(Make({2, 3, 1}, Activation::kLinear, Activation::kLinear, 1), o),
+               InputError);
 }
 
 // The same gradient checks in double precision hold to 1e-7 (float: 3e-3),
@@ -340,17 +311,15 @@ TEST(TrainerTest, DoubleGradientCheckIsTighter) {
   const TrainDataD d = Random(11, 6, 3, 2, -0.8f, 0.8f).Cast<double>();
   const TrainData df = Random(11, 6, 3, 2, -0.8f, 0.8f);
   double worst_double = 0, worst_float = 0;
-  for (Activation a : {Activation::kSigmoidSymmetric, Activation::kSigmoid,
-                       Activation::kGaussian, Activation::kElliotSymmetric,
-                       Activation::kSinSymmetric, Activation::kLinear}) {
-    for (auto [t, rate] : {std::pair{Topology::kLayered, 1.0f},
-                           std::pair{Topology::kShortcut, 1.0f},
-                           std::pair{Topology::kLayered, 0.6f}}) {
-      const Network n = Make({3, 4, 3, 2}, a, Activation::kLinear, 5, t, rate,
-                             1.0f, 1.0f, 0.3f);
+  for (Activation a :
+       {Activation::kSigmoidSymmetric, Activation::kSigmoid, Activation::kGaussian,
+        Activation::kElliotSymmetric, Activation::kSinSymmetric, Activation::kLinear}) {
+    for (auto [t, rate] :
+         {std::pair{Topology::kLayered, 1.0f}, std::pair{Topology::kShortcut, 1.0f},
+          std::pair{Topology::kLayered, 0.6f}}) {
+      const Network n = Make({3, 4, 3, 2}, a, Activation::kLinear, 5, t, rate, 1.0f, 1.0f, 0.3f);
       const std::string what(ActivationName(a));
-      worst_double = std::max(
-          worst_double, GradientCheck(n.Cast<double>(), d, 1e-7, what, 1e-5));
+      worst_double = std::max(worst_double, GradientCheck(n.Cast<double>(), d, 1e-7, what, 1e-5));
       worst_float = std::max(worst_float, GradientCheck(n, df, 3e-3, what));
     }
   }
@@ -365,11 +334,10 @@ TEST(TrainerTest, DoubleGradientCheckIsTighter) {
 TEST(TrainerTest, DoubleTrainingMatchesFloat) {
   const TrainData d = Random(31, 80, 6, 2, -0.8f, 0.8f);
   const TrainDataD dd = d.Cast<double>();
-  const Network n = Make({6, 8, 2}, Activation::kSigmoidSymmetric,
-                         Activation::kSigmoidSymmetric, 14);
-  for (Algorithm a :
-       {Algorithm::kRprop, Algorithm::kBatch, Algorithm::kIncremental,
-        Algorithm::kQuickprop, Algorithm::kAdam}) {
+  const Network n =
+      Make({6, 8, 2}, Activation::kSigmoidSymmetric, Activation::kSigmoidSymmetric, 14);
+  for (Algorithm a : {Algorithm::kRprop, Algorithm::kBatch, Algorithm::kIncremental,
+                      Algorithm::kQuickprop, Algorithm::kAdam}) {
     TrainerOptions o;
     o.algorithm = a;
     o.max_epochs = 30;
@@ -379,12 +347,10 @@ TEST(TrainerTest, DoubleTrainingMatchesFloat) {
     const TrainResultD rg = g.Train(dd);
     ASSERT_EQ(rf.curve.size(), rg.curve.size());
     for (size_t e = 0; e < rf.curve.size(); ++e) {
-      EXPECT_NEAR(rg.curve[e].mse_fann, rf.curve[e].mse_fann,
-                  1e-3 * rf.curve[e].mse_fann)
+      EXPECT_NEAR(rg.curve[e].mse_fann, rf.curve[e].mse_fann, 1e-3 * rf.curve[e].mse_fann)
           << AlgorithmName(a) << " epoch " << e + 1;
     }
-    EXPECT_LT(rg.curve.back().mse_fann, rg.curve.front().mse_fann)
-        << AlgorithmName(a);
+    EXPECT_LT(rg.curve.back().mse_fann, rg.curve.front().mse_fann) << AlgorithmName(a);
     o.fann_order = true;
     TrainerD exact(n.Cast<double>(), o);
     const TrainResultD re = exact.Train(dd);
@@ -398,9 +364,9 @@ TEST(TrainerTest, DoubleTrainingMatchesFloat) {
 // Resuming a double trainer from its saved state continues exactly.
 TEST(TrainerTest, DoubleResumeEqualsContinuing) {
   const TrainDataD d = Random(22, 64, 5, 2, -0.9f, 0.9f).Cast<double>();
-  const NetworkD n = Make({5, 6, 2}, Activation::kSigmoidSymmetric,
-                          Activation::kSigmoidSymmetric, 8)
-                         .Cast<double>();
+  const NetworkD n =
+      Make({5, 6, 2}, Activation::kSigmoidSymmetric, Activation::kSigmoidSymmetric, 8)
+          .Cast<double>();
   TrainerOptions o;
   o.max_epochs = 10;
   TrainerD full(n, o);
@@ -414,8 +380,7 @@ TEST(TrainerTest, DoubleResumeEqualsContinuing) {
   for (size_t e = 0; e < r_full.curve.size(); ++e) {
     EXPECT_EQ(r_full.curve[e].mse_fann, r_res.curve[e].mse_fann);
   }
-  EXPECT_EQ(full.network().layers()[0].weights,
-            resumed.network().layers()[0].weights);
+  EXPECT_EQ(full.network().layers()[0].weights, resumed.network().layers()[0].weights);
 }
 
 }  // namespace

@@ -21,16 +21,15 @@ void LaserOptions::Validate() const {
   Require(std::isfinite(fov) && fov > 0 && fov <= 2 * kPi + 1e-9,
           "laser: 'fov' must be in (0, 360] degrees");
   Require(beams >= 1 && beams <= 100000, "laser: 'beams' must be in [1, 100000]");
-  Require(std::isfinite(min_range) && min_range >= 0,
-          "laser: 'min_range' must be >= 0");
+  Require(std::isfinite(min_range) && min_range >= 0, "laser: 'min_range' must be >= 0");
   Require(std::isfinite(max_range) && max_range > min_range,
           "laser: 'max_range' must be > min_range");
   Require(mount.IsFinite(), "laser: 'mount' must be finite");
   Require(std::isfinite(range_noise_stddev) && range_noise_stddev >= 0,
           "laser: 'noise' must be >= 0");
-  Require(std::isfinite(dropout_probability) && dropout_probability >= 0 &&
-              dropout_probability <= 1,
-          "laser: 'dropout' must be in [0, 1]");
+  Require(
+      std::isfinite(dropout_probability) && dropout_probability >= 0 && dropout_probability <= 1,
+      "laser: 'dropout' must be in [0, 1]");
 }
 
 LaserOptions LaserPreset(const std::string& name) {
@@ -76,15 +75,14 @@ LaserScan Laser::MakeScan() const {
   return scan;
 }
 
-LaserScan Laser::Scan(const RayCaster& caster, const Pose2D& robot_pose,
-                      Rng* rng) const {
+LaserScan Laser::Scan(const RayCaster& caster, const Pose2D& robot_pose, Rng* rng) const {
   LaserScan scan = MakeScan();
   ScanInto(caster, robot_pose, rng, scan.ranges.data());
   return scan;
 }
 
-void Laser::ScanInto(const RayCaster& caster, const Pose2D& robot_pose,
-                     Rng* rng, float* ranges) const {
+void Laser::ScanInto(const RayCaster& caster, const Pose2D& robot_pose, Rng* rng,
+                     float* ranges) const {
   const Pose2D sensor = robot_pose * options_.mount;
   const Eigen::Vector2d origin = sensor.translation();
   const double max_range = options_.max_range;
@@ -94,17 +92,15 @@ void Laser::ScanInto(const RayCaster& caster, const Pose2D& robot_pose,
   double exact[kChunk];
   for (int first = 0; first < options_.beams; first += kChunk) {
     const int n = std::min(kChunk, options_.beams - first);
-    caster.CastFan(origin, sensor.theta, cos_.data() + first, sin_.data() + first, n,
-                   max_range, exact);
+    caster.CastFan(origin, sensor.theta, cos_.data() + first, sin_.data() + first, n, max_range,
+                   exact);
     for (int k = 0; k < n; ++k) {
       double r = exact[k];
       if (rng != nullptr && r < max_range) {
-        if (options_.dropout_probability > 0 &&
-            UniformUnit(*rng) < options_.dropout_probability) {
+        if (options_.dropout_probability > 0 && UniformUnit(*rng) < options_.dropout_probability) {
           r = max_range;
         } else if (options_.range_noise_stddev > 0) {
-          r = std::clamp(r + Gaussian(*rng, 0.0, options_.range_noise_stddev), 0.0,
-                         max_range);
+          r = std::clamp(r + Gaussian(*rng, 0.0, options_.range_noise_stddev), 0.0, max_range);
         }
       }
       if (r < options_.min_range) r = max_range;

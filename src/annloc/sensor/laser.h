@@ -67,11 +67,9 @@ class Laser {
 
   // Scan from the robot at 'robot_pose' (map frame). With rng == nullptr the
   // scan is noise-free.
-  LaserScan Scan(const RayCaster& caster, const Pose2D& robot_pose,
-                 Rng* rng) const;
+  LaserScan Scan(const RayCaster& caster, const Pose2D& robot_pose, Rng* rng) const;
   // Same, into a preallocated buffer of options().beams floats.
-  void ScanInto(const RayCaster& caster, const Pose2D& robot_pose, Rng* rng,
-                float* ranges) const;
+  void ScanInto(const RayCaster& caster, const Pose2D& robot_pose, Rng* rng, float* ranges) const;
   // An empty scan with this laser's geometry.
   LaserScan MakeScan() const;
 

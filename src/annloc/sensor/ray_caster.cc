@@ -47,10 +47,9 @@ constexpr double kFixedOne = static_cast<double>(int64_t{1} << kFixedBits);
 // the blocking cell through. With kSkip, a cell whose clearance code is at
 // least 'jump_code' is left by a jump along the ray (see the class comment).
 template <bool kSkip>
-double WalkColumns(const uint16_t* cells, ptrdiff_t pitch, int w, int h, double px,
-                   double py, double ux, double uy, double t_max, double max_range,
-                   double resolution, uint16_t outside, uint16_t jump_code,
-                   double clearance_scale, double margin) {
+double WalkColumns(const uint16_t* cells, ptrdiff_t pitch, int w, int h, double px, double py,
+                   double ux, double uy, double t_max, double max_range, double resolution,
+                   uint16_t outside, uint16_t jump_code, double clearance_scale, double margin) {
   if (!(px >= 0 && py >= 0 && px < w && py < h)) return max_range;
   const bool x_major = std::abs(ux) >= std::abs(uy);
   const double pa = x_major ? px : py, pb = x_major ? py : px;
@@ -72,8 +71,7 @@ double WalkColumns(const uint16_t* cells, ptrdiff_t pitch, int w, int h, double 
   const double slope = ub * inv_ua;  // |slope| <= 1
   // Change of the minor coordinate per column stepped (columns go along sa).
   const int64_t step_fixed = std::clamp(static_cast<int64_t>(sa * slope * kFixedOne),
-                                        -(int64_t{1} << kFixedBits),
-                                        int64_t{1} << kFixedBits);
+                                        -(int64_t{1} << kFixedBits), int64_t{1} << kFixedBits);
   // The last column reached within t_max, at most the border column.
   const double a_lim = sa > 0 ? (x_major ? w : h) : -1.0;
   double a_end = pa + t_max * ua;
@@ -84,8 +82,7 @@ double WalkColumns(const uint16_t* cells, ptrdiff_t pitch, int w, int h, double 
   // Minor coordinate (fixed point) where the ray leaves column 'col',
   // clamped so that its cell is within one of 'b_cell'.
   auto exit_b = [&](int col, int64_t b_cell) {
-    const int64_t v =
-        static_cast<int64_t>((pb + (col + exit_offset - pa) * slope) * kFixedOne);
+    const int64_t v = static_cast<int64_t>((pb + (col + exit_offset - pa) * slope) * kFixedOne);
     constexpr int64_t kOne = int64_t{1} << kFixedBits;
     return std::clamp(v, (b_cell - 1) * kOne, (b_cell + 2) * kOne - 1);
   };
@@ -185,16 +182,15 @@ RayCaster::RayCaster(const OccupancyGrid& grid, RayCasterOptions options)
     for (int x = 0; x < w; ++x) {
       const size_t i = static_cast<size_t>(y) * w + x;
       const double r = std::sqrt(static_cast<double>(sq[i]));  // cells, maybe inf
-      const double code = std::floor(std::min(r * kClearanceScale,
-                                              static_cast<double>(kMaxClearanceCode)));
-      cells_[Padded(x, y)] = static_cast<uint16_t>((static_cast<unsigned>(code) << 1) |
-                                                   (blocking[i] ? 1u : 0u));
+      const double code =
+          std::floor(std::min(r * kClearanceScale, static_cast<double>(kMaxClearanceCode)));
+      cells_[Padded(x, y)] =
+          static_cast<uint16_t>((static_cast<unsigned>(code) << 1) | (blocking[i] ? 1u : 0u));
     }
   }
 }
 
-double RayCaster::Cast(const Eigen::Vector2d& origin, double angle,
-                       double max_range) const {
+double RayCaster::Cast(const Eigen::Vector2d& origin, double angle, double max_range) const {
   return CastDir(origin, std::cos(angle), std::sin(angle), max_range);
 }
 
@@ -223,9 +219,8 @@ double RayCaster::CastDir(const Eigen::Vector2d& origin, double dx, double dy,
   return walk(px, py, ux, uy, t_max, max_range);
 }
 
-void RayCaster::CastFan(const Eigen::Vector2d& origin, double heading,
-                        const double* cos_beam, const double* sin_beam, int n,
-                        double max_range, double* out) const {
+void RayCaster::CastFan(const Eigen::Vector2d& origin, double heading, const double* cos_beam,
+                        const double* sin_beam, int n, double max_range, double* out) const {
   const Pose2D& o = grid_.origin();
   const double c = cos_origin_, s = sin_origin_;
   const double px = (c * (origin.x() - o.x) + s * (origin.y() - o.y)) * inv_resolution_;
@@ -252,19 +247,19 @@ void RayCaster::CastFan(const Eigen::Vector2d& origin, double heading,
   }
 }
 
-double RayCaster::CastDirTraversal(const Eigen::Vector2d& origin, double dx,
-                                   double dy, double max_range) const {
+double RayCaster::CastDirTraversal(const Eigen::Vector2d& origin, double dx, double dy,
+                                   double max_range) const {
   const Pose2D& o = grid_.origin();
   const double c = cos_origin_, s = sin_origin_;
   const double px = (c * (origin.x() - o.x) + s * (origin.y() - o.y)) * inv_resolution_;
   const double py = (-s * (origin.x() - o.x) + c * (origin.y() - o.y)) * inv_resolution_;
-  return Traverse<false>(px, py, c * dx + s * dy, -s * dx + c * dy,
-                         max_range * inv_resolution_, max_range);
+  return Traverse<false>(px, py, c * dx + s * dy, -s * dx + c * dy, max_range * inv_resolution_,
+                         max_range);
 }
 
 template <bool kSkip>
-double RayCaster::Traverse(double px, double py, double ux, double uy,
-                           double t_max, double max_range) const {
+double RayCaster::Traverse(double px, double py, double ux, double uy, double t_max,
+                           double max_range) const {
   const int w = grid_.width(), h = grid_.height();
   // Also rejects NaN coordinates before any conversion to int.
   if (!(px >= 0 && py >= 0 && px < w && py < h)) return max_range;

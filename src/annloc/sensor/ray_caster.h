@@ -60,8 +60,7 @@ class RayCaster {
   // frame) to the first blocking cell, or max_range if none is within it.
   double Cast(const Eigen::Vector2d& origin, double angle, double max_range) const;
   // Same with the direction given as a unit vector (cos, sin).
-  double CastDir(const Eigen::Vector2d& origin, double dx, double dy,
-                 double max_range) const;
+  double CastDir(const Eigen::Vector2d& origin, double dx, double dy, double max_range) const;
   // Casts 'n' rays from one origin (a laser scan): ray i points along
   // 'heading' + beam_i (map frame, rad), where cos_beam[i], sin_beam[i] are
   // the cosine and sine of beam_i. out[i] = CastDir(origin, ...) for each,
@@ -92,15 +91,12 @@ class RayCaster {
   // traversal needs no bounds checks.
   static constexpr uint16_t kOutside = 0xffff;
 
-  size_t Padded(int x, int y) const {
-    return static_cast<size_t>(y + 1) * padded_width_ + (x + 1);
-  }
+  size_t Padded(int x, int y) const { return static_cast<size_t>(y + 1) * padded_width_ + (x + 1); }
 
   // Traversal from grid-frame cell coordinates (px, py) along (ux, uy),
   // both in cell units, up to t_max cells.
   template <bool kSkip>
-  double Traverse(double px, double py, double ux, double uy, double t_max,
-                  double max_range) const;
+  double Traverse(double px, double py, double ux, double uy, double t_max, double max_range) const;
 
   const OccupancyGrid& grid_;
   RayCasterOptions options_;

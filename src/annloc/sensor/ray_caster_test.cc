@@ -2,9 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 #include <utility>
 #include <vector>
-#include <string>
 
 #include "annloc/common/random.h"
 #include "gtest/gtest.h"
@@ -66,8 +66,7 @@ TEST_P(RayCasterModeTest, RotatedGridOriginIsExactToo) {
   for (int i = 0; i < 1000; ++i) {
     const Eigen::Vector2d local(Uniform(rng, 0.1, 3.9), Uniform(rng, 0.1, 3.9));
     const double a = Uniform(rng, -kPi, kPi);
-    ASSERT_NEAR(caster.Cast(origin * local, a + origin.theta, 10.0),
-                BoxDistance(local, a), 1e-9);
+    ASSERT_NEAR(caster.Cast(origin * local, a + origin.theta, 10.0), BoxDistance(local, a), 1e-9);
   }
 }
 
@@ -126,10 +125,8 @@ TEST_P(RayCasterModeTest, RotatedRectangleRoomWithinOneCellDiagonal) {
     const double a_local = Uniform(rng, -kPi, kPi);
     const double ux = std::cos(a_local), uy = std::sin(a_local);
     // Exit distance through the box walls in the room frame, and the wall.
-    const double tx = ux > 0 ? (half.x() - l.x()) / ux
-                             : ux < 0 ? (-half.x() - l.x()) / ux : 1e9;
-    const double ty = uy > 0 ? (half.y() - l.y()) / uy
-                             : uy < 0 ? (-half.y() - l.y()) / uy : 1e9;
+    const double tx = ux > 0 ? (half.x() - l.x()) / ux : ux < 0 ? (-half.x() - l.x()) / ux : 1e9;
+    const double ty = uy > 0 ? (half.y() - l.y()) / uy : uy < 0 ? (-half.y() - l.y()) / uy : 1e9;
     const double t = std::min(tx, ty);
     const double cos_incidence = tx < ty ? std::abs(ux) : std::abs(uy);
     if (cos_incidence < 0.5) continue;
@@ -140,8 +137,7 @@ TEST_P(RayCasterModeTest, RotatedRectangleRoomWithinOneCellDiagonal) {
       continue;
     }
     ++compared;
-    ASSERT_NEAR(caster.Cast(room * l, a_local + room.theta, 10.0), t,
-                std::sqrt(2.0) * res)
+    ASSERT_NEAR(caster.Cast(room * l, a_local + room.theta, 10.0), t, std::sqrt(2.0) * res)
         << "local=" << l.transpose() << " a=" << a_local;
   }
   EXPECT_GT(compared, 1500);
@@ -208,8 +204,7 @@ TEST_P(RayCasterModeTest, UnknownCellsFollowTheOption) {
 std::string ModeName(const ::testing::TestParamInfo<bool>& param_info) {
   return param_info.param ? "Accelerated" : "Pure";
 }
-INSTANTIATE_TEST_SUITE_P(PureAndAccelerated, RayCasterModeTest, ::testing::Bool(),
-                         ModeName);
+INSTANTIATE_TEST_SUITE_P(PureAndAccelerated, RayCasterModeTest, ::testing::Bool(), ModeName);
 
 // Willow-like clutter: long walls, rooms with door gaps, random boxes,
 // diagonal walls, isolated cells and unknown patches.
@@ -271,8 +266,8 @@ TEST(RayCasterTest, AcceleratedEqualsPureTraversalInClutter) {
         const double max_range = Uniform(rng, 0.5, 30.0);
         const double fast = caster.CastDir(p, std::cos(a), std::sin(a), max_range);
         const double pure = caster.CastDirTraversal(p, std::cos(a), std::sin(a), max_range);
-        ASSERT_NEAR(fast, pure, 1e-9) << "map " << map << " p=" << p.transpose()
-                                      << " a=" << a << " max=" << max_range;
+        ASSERT_NEAR(fast, pure, 1e-9)
+            << "map " << map << " p=" << p.transpose() << " a=" << a << " max=" << max_range;
         hits += pure < max_range;
       }
       EXPECT_GT(hits, 5000);
@@ -316,8 +311,7 @@ TEST(RayCasterTest, AcceleratedEqualsPureTraversalInALargeOpenHall) {
     const double max_range = Uniform(rng, 1.0, 40.0);
     const double fast = caster.CastDir(p, std::cos(a), std::sin(a), max_range);
     const double pure = caster.CastDirTraversal(p, std::cos(a), std::sin(a), max_range);
-    ASSERT_NEAR(fast, pure, 1e-9) << "p=" << p.transpose() << " a=" << a
-                                  << " max=" << max_range;
+    ASSERT_NEAR(fast, pure, 1e-9) << "p=" << p.transpose() << " a=" << a << " max=" << max_range;
     hits += pure < max_range;
   }
   EXPECT_GT(hits, 5000);

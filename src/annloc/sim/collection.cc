@@ -10,16 +10,15 @@
 namespace annloc {
 namespace {
 
-void AddHeadings(const Eigen::Vector2d& p, int n, double offset,
-                 std::vector<Pose2D>* out) {
+void AddHeadings(const Eigen::Vector2d& p, int n, double offset, std::vector<Pose2D>* out) {
   for (int k = 0; k < n; ++k) {
     out->push_back({p.x(), p.y(), NormalizeAngle(offset + 2 * kPi * k / n)});
   }
 }
 
 // The free run of the row through 'p' (cells whose disc of 'clearance' is free).
-void RowRun(const FreeSpace& fs, const Eigen::Vector2d& p, double clearance,
-            Eigen::Vector2d* a, Eigen::Vector2d* b) {
+void RowRun(const FreeSpace& fs, const Eigen::Vector2d& p, double clearance, Eigen::Vector2d* a,
+            Eigen::Vector2d* b) {
   const OccupancyGrid& g = fs.grid();
   const CellIndex c = g.WorldToCell(p);
   auto ok = [&](int x) {
@@ -36,9 +35,9 @@ void RowRun(const FreeSpace& fs, const Eigen::Vector2d& p, double clearance,
 
 void CollectionSpec::Validate() const {
   const auto names = CollectionPatternNames();
-  Require(std::find(names.begin(), names.end(), pattern) != names.end(),
-          "collection: unknown pattern '" + pattern +
-              "' (valid: rotation, line, grid, rooms, random)");
+  Require(
+      std::find(names.begin(), names.end(), pattern) != names.end(),
+      "collection: unknown pattern '" + pattern + "' (valid: rotation, line, grid, rooms, random)");
   Require(std::isfinite(margin) && margin >= 0, "collection: 'margin' must be >= 0");
   Require(rotation.headings >= 1, "collection: rotation 'headings' must be >= 1");
   Require(rotation.repeats >= 1, "collection: rotation 'repeats' must be >= 1");
@@ -54,8 +53,7 @@ void CollectionSpec::Validate() const {
   Require(std::isfinite(grid.spacing) && grid.spacing > 0,
           "collection: grid 'spacing' must be > 0");
   Require(grid.headings >= 1, "collection: grid 'headings' must be >= 1");
-  Require(std::isfinite(grid.jitter) && grid.jitter >= 0,
-          "collection: grid 'jitter' must be >= 0");
+  Require(std::isfinite(grid.jitter) && grid.jitter >= 0, "collection: grid 'jitter' must be >= 0");
   Require(rooms.per_room >= 1, "collection: rooms 'per_room' must be >= 1");
   Require(rooms.headings >= 1, "collection: rooms 'headings' must be >= 1");
   Require(random.count >= 1, "collection: random 'count' must be >= 1");
@@ -65,12 +63,10 @@ std::vector<std::string> CollectionPatternNames() {
   return {"rotation", "line", "grid", "rooms", "random"};
 }
 
-std::vector<Pose2D> CollectionPoses(const World& world, const FreeSpace& fs,
-                                    double robot_radius, const CollectionSpec& spec,
-                                    Rng& rng) {
+std::vector<Pose2D> CollectionPoses(const World& world, const FreeSpace& fs, double robot_radius,
+                                    const CollectionSpec& spec, Rng& rng) {
   spec.Validate();
-  Require(std::isfinite(robot_radius) && robot_radius > 0,
-          "collection: robot radius must be > 0");
+  Require(std::isfinite(robot_radius) && robot_radius > 0, "collection: robot radius must be > 0");
   const double clear = robot_radius + spec.margin;
   const OccupancyGrid& g = fs.grid();
   std::vector<Pose2D> poses;
@@ -80,9 +76,8 @@ std::vector<Pose2D> CollectionPoses(const World& world, const FreeSpace& fs,
     std::vector<Eigen::Vector2d> points = o.points;
     if (points.empty()) points.push_back(OpenStartPose(fs, clear).translation());
     for (const auto& p : points) {
-      Require(fs.DiscIsFree(p, clear), "collection: rotation point (" +
-                                           std::to_string(p.x()) + ", " +
-                                           std::to_string(p.y()) +
+      Require(fs.DiscIsFree(p, clear), "collection: rotation point (" + std::to_string(p.x()) +
+                                           ", " + std::to_string(p.y()) +
                                            ") is not clear of obstacles");
     }
     for (int r = 0; r < o.repeats; ++r) {
@@ -110,8 +105,7 @@ std::vector<Pose2D> CollectionPoses(const World& world, const FreeSpace& fs,
             start = -1;
           }
         }
-        Require(best1 >= best0, "collection: no clear run on the line y = " +
-                                    std::to_string(y));
+        Require(best1 >= best0, "collection: no clear run on the line y = " + std::to_string(y));
         a = g.CellCenter({best0, c.y});
         b = g.CellCenter({best1, c.y});
       }
@@ -138,8 +132,7 @@ std::vector<Pose2D> CollectionPoses(const World& world, const FreeSpace& fs,
     const double oy = 0.5 * (size.y() - (ny - 1) * o.spacing);
     for (int j = 0; j < ny; ++j) {
       for (int i = 0; i < nx; ++i) {
-        const Eigen::Vector2d q =
-            g.GridToMap({ox + i * o.spacing, oy + j * o.spacing});
+        const Eigen::Vector2d q = g.GridToMap({ox + i * o.spacing, oy + j * o.spacing});
         Eigen::Vector2d p = q;
         if (o.jitter > 0) {
           bool found = false;
@@ -153,8 +146,7 @@ std::vector<Pose2D> CollectionPoses(const World& world, const FreeSpace& fs,
           }
         }
         if (!fs.DiscIsFree(p, clear)) continue;
-        const double offset =
-            o.random_heading_offset ? Uniform(rng, -kPi, kPi) : o.heading_offset;
+        const double offset = o.random_heading_offset ? Uniform(rng, -kPi, kPi) : o.heading_offset;
         AddHeadings(p, o.headings, offset, &poses);
       }
     }
@@ -241,8 +233,7 @@ Dataset Collect(const WorldSpec& world, const CollectionSpec& spec, uint64_t see
     Sample& s = data.samples[i];
     s.pose = poses[i];
     s.ranges.resize(laser.options().beams);
-    laser.ScanInto(caster, s.pose, spec.laser_noise ? &laser_rng : nullptr,
-                   s.ranges.data());
+    laser.ScanInto(caster, s.pose, spec.laser_noise ? &laser_rng : nullptr, s.ranges.data());
     const auto room = world.world.RoomAt(s.pose.translation());
     s.room = room ? label[*room] : -1;
     s.door = world.world.DoorAt(s.pose.translation()).has_value();

@@ -26,8 +26,7 @@ std::vector<std::string> CollectionPatternNames();
 // clear cell, then a uniform point in it; the heading uniform in [-pi, pi)).
 // Throws InputError when a pattern finds no room for the robot.
 std::vector<Pose2D> CollectionPoses(const World& world, const FreeSpace& free_space,
-                                    double robot_radius, const CollectionSpec& spec,
-                                    Rng& rng);
+                                    double robot_radius, const CollectionSpec& spec, Rng& rng);
 
 // Collects a dataset: the poses of the pattern, each scanned by the world's
 // laser from the true pose, labelled with its room. Poses are drawn from

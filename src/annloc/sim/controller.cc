@@ -25,8 +25,7 @@ void WaypointFollowerOptions::Validate() const {
           "waypoint follower: 'min_speed' must be in [0, linear_speed]");
 }
 
-WaypointFollower::WaypointFollower(std::vector<Waypoint> waypoints,
-                                   WaypointFollowerOptions options)
+WaypointFollower::WaypointFollower(std::vector<Waypoint> waypoints, WaypointFollowerOptions options)
     : waypoints_(std::move(waypoints)), options_(options) {
   options_.Validate();
   for (const Waypoint& w : waypoints_) {
@@ -66,10 +65,9 @@ VelocityCommand WaypointFollower::Update(const ControllerInput& in) {
       ++next_;
       continue;
     }
-    const double error =
-        AngleDiff(std::atan2(to_goal.y(), to_goal.x()), in.pose.theta);
-    const double omega = std::clamp(options_.heading_gain * error,
-                                    -options_.angular_speed, options_.angular_speed);
+    const double error = AngleDiff(std::atan2(to_goal.y(), to_goal.x()), in.pose.theta);
+    const double omega =
+        std::clamp(options_.heading_gain * error, -options_.angular_speed, options_.angular_speed);
     if (std::abs(error) > options_.turn_in_place_threshold) return {0.0, omega};
     double v = options_.linear_speed;
     if (options_.slowdown_distance > 0 && dist < options_.slowdown_distance) {
@@ -81,18 +79,14 @@ VelocityCommand WaypointFollower::Update(const ControllerInput& in) {
 }
 
 void SpiralOptions::Validate() const {
-  Require(std::isfinite(linear_speed) && linear_speed > 0,
-          "spiral: 'linear_speed' must be > 0");
-  Require(std::isfinite(start_radius) && start_radius > 0,
-          "spiral: 'start_radius' must be > 0");
+  Require(std::isfinite(linear_speed) && linear_speed > 0, "spiral: 'linear_speed' must be > 0");
+  Require(std::isfinite(start_radius) && start_radius > 0, "spiral: 'start_radius' must be > 0");
   Require(std::isfinite(spacing) && spacing > 0, "spiral: 'spacing' must be > 0");
   Require(std::isfinite(max_radius) && max_radius > start_radius,
           "spiral: 'max_radius' must be > start_radius");
   Require(std::isfinite(lookahead) && lookahead > 0, "spiral: 'lookahead' must be > 0");
-  Require(std::isfinite(robot_radius) && robot_radius > 0,
-          "spiral: 'robot_radius' must be > 0");
-  Require(std::isfinite(side_margin) && side_margin >= 0,
-          "spiral: 'side_margin' must be >= 0");
+  Require(std::isfinite(robot_radius) && robot_radius > 0, "spiral: 'robot_radius' must be > 0");
+  Require(std::isfinite(side_margin) && side_margin >= 0, "spiral: 'side_margin' must be >= 0");
   Require(std::isfinite(avoid_angular_speed) && avoid_angular_speed > 0,
           "spiral: 'avoid_angular_speed' must be > 0");
   Require(duration > 0, "spiral: 'duration' must be > 0");
@@ -103,8 +97,7 @@ SpiralController::SpiralController(SpiralOptions options)
   options_.Validate();
 }
 
-bool SpiralController::ArcBlocked(const ControllerInput& in, double radius,
-                                  double length) const {
+bool SpiralController::ArcBlocked(const ControllerInput& in, double radius, double length) const {
   if (in.scan == nullptr) return false;
   const LaserScan& scan = *in.scan;
   const double keep = options_.robot_radius + options_.side_margin;

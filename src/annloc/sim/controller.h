@@ -72,8 +72,7 @@ struct WaypointFollowerOptions {
 // heading, so a wrapped angle is counted correctly) and moves on.
 class WaypointFollower : public Controller {
  public:
-  WaypointFollower(std::vector<Waypoint> waypoints,
-                   WaypointFollowerOptions options = {});
+  WaypointFollower(std::vector<Waypoint> waypoints, WaypointFollowerOptions options = {});
 
   VelocityCommand Update(const ControllerInput& input) override;
   bool done() const override { return next_ >= waypoints_.size(); }

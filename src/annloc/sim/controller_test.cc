@@ -147,14 +147,14 @@ TEST_P(NamedPathTest, IsLaidOutClearAndDrivenWithoutCollision) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    AllPaths, NamedPathTest,
-    ::testing::Combine(::testing::Values("rotate", "line", "loop", "lawnmower", "spiral"),
-                       ::testing::Bool()),
-    [](const auto& param_info) {
-      return std::get<0>(param_info.param) +
-             (std::get<1>(param_info.param) ? "_rooms" : "_items");
-    });
+INSTANTIATE_TEST_SUITE_P(AllPaths, NamedPathTest,
+                         ::testing::Combine(::testing::Values("rotate", "line", "loop", "lawnmower",
+                                                              "spiral"),
+                                            ::testing::Bool()),
+                         [](const auto& param_info) {
+                           return std::get<0>(param_info.param) +
+                                  (std::get<1>(param_info.param) ? "_rooms" : "_items");
+                         });
 
 TEST(PathsTest, LoopInTwoRoomsGoesThroughTheDoor) {
   const WorldSpec spec = NoiseFreeArena(false, true);

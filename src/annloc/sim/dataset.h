@@ -132,8 +132,8 @@ enum class ScanScale {
 // readings count as max_range), divided by max_range and, for kSymmetric
 // (the default, matching FANN's symmetric activations), mapped to [-1, 1].
 // 'out' must have ranges.size() elements. max_range > 0.
-void NormalizeScan(std::span<const float> ranges, double max_range,
-                   std::span<float> out, ScanScale scale = ScanScale::kSymmetric);
+void NormalizeScan(std::span<const float> ranges, double max_range, std::span<float> out,
+                   ScanScale scale = ScanScale::kSymmetric);
 
 }  // namespace annloc
 

@@ -41,28 +41,23 @@ Pose2D OdometryDelta::ApplyTo(const Pose2D& pose) const {
           NormalizeAngle(heading + rot2)};
 }
 
-OdometryDelta SampleOdometryDelta(const OdometryDelta& d,
-                                  const OdometryNoise& n, Rng& rng) {
+OdometryDelta SampleOdometryDelta(const OdometryDelta& d, const OdometryNoise& n, Rng& rng) {
   const double r1 = d.rot1 * d.rot1, t = d.trans * d.trans, r2 = d.rot2 * d.rot2;
   OdometryDelta out;
   out.rot1 = d.rot1 - Gaussian(rng, 0, std::sqrt(n.alpha1 * r1 + n.alpha2 * t));
-  out.trans =
-      d.trans - Gaussian(rng, 0, std::sqrt(n.alpha3 * t + n.alpha4 * (r1 + r2)));
+  out.trans = d.trans - Gaussian(rng, 0, std::sqrt(n.alpha3 * t + n.alpha4 * (r1 + r2)));
   out.rot2 = d.rot2 - Gaussian(rng, 0, std::sqrt(n.alpha1 * r2 + n.alpha2 * t));
   return out;
 }
 
 Pose2D SampleMotionModelOdometry(const Pose2D& odom_prev, const Pose2D& odom_now,
-                                 const Pose2D& pose_prev,
-                                 const OdometryNoise& noise, Rng& rng) {
+                                 const Pose2D& pose_prev, const OdometryNoise& noise, Rng& rng) {
   const OdometryDelta d = OdometryDelta::Between(odom_prev, odom_now);
   return SampleOdometryDelta(d, noise, rng).ApplyTo(pose_prev);
 }
 
-double MotionModelOdometryProbability(const Pose2D& odom_prev,
-                                      const Pose2D& odom_now,
-                                      const Pose2D& pose_prev,
-                                      const Pose2D& pose_now,
+double MotionModelOdometryProbability(const Pose2D& odom_prev, const Pose2D& odom_now,
+                                      const Pose2D& pose_prev, const Pose2D& pose_now,
                                       const OdometryNoise& n) {
   const OdometryDelta u = OdometryDelta::Between(odom_prev, odom_now);
   const OdometryDelta h = OdometryDelta::Between(pose_prev, pose_now);

@@ -46,20 +46,16 @@ struct OdometryDelta {
 };
 
 // Draws a noisy version of 'delta' (Table 5.6, sample_motion_model_odometry).
-OdometryDelta SampleOdometryDelta(const OdometryDelta& delta,
-                                  const OdometryNoise& noise, Rng& rng);
+OdometryDelta SampleOdometryDelta(const OdometryDelta& delta, const OdometryNoise& noise, Rng& rng);
 
 // Samples x_t ~ p(x_t | u_t, x_{t-1}) with u_t the odometry motion from
 // 'odom_prev' to 'odom_now' (Table 5.6).
 Pose2D SampleMotionModelOdometry(const Pose2D& odom_prev, const Pose2D& odom_now,
-                                 const Pose2D& pose_prev,
-                                 const OdometryNoise& noise, Rng& rng);
+                                 const Pose2D& pose_prev, const OdometryNoise& noise, Rng& rng);
 
 // The density p(x_t | u_t, x_{t-1}) (Table 5.5, motion_model_odometry).
-double MotionModelOdometryProbability(const Pose2D& odom_prev,
-                                      const Pose2D& odom_now,
-                                      const Pose2D& pose_prev,
-                                      const Pose2D& pose_now,
+double MotionModelOdometryProbability(const Pose2D& odom_prev, const Pose2D& odom_now,
+                                      const Pose2D& pose_prev, const Pose2D& pose_now,
                                       const OdometryNoise& noise);
 
 }  // namespace annloc

@@ -103,8 +103,7 @@ TEST(OdometryNoiseTest, ErrorMeanAndVarianceMatchAlphaModel) {
     const double mean = sum[k] / kN;
     const double sample_var = (sum2[k] - kN * mean * mean) / (kN - 1);
     EXPECT_NEAR(mean, 0.0, 4.5 * std::sqrt(var[k] / kN)) << "component " << k;
-    EXPECT_NEAR(sample_var, var[k], 4.5 * var[k] * std::sqrt(2.0 / kN))
-        << "component " << k;
+    EXPECT_NEAR(sample_var, var[k], 4.5 * var[k] * std::sqrt(2.0 / kN)) << "component " << k;
   }
 }
 
@@ -129,8 +128,8 @@ TEST(MotionModelTest, DensityPeaksAtTheOdometryMotion) {
   const Pose2D best = x0 * Between(o0, o1);
   const double peak = MotionModelOdometryProbability(o0, o1, x0, best, n);
   EXPECT_GT(peak, 0.0);
-  for (const Pose2D& dp : {Pose2D{0.05, 0, 0}, Pose2D{0, 0.05, 0}, Pose2D{0, 0, 0.05},
-                           Pose2D{-0.05, 0.05, -0.05}}) {
+  for (const Pose2D& dp :
+       {Pose2D{0.05, 0, 0}, Pose2D{0, 0.05, 0}, Pose2D{0, 0, 0.05}, Pose2D{-0.05, 0.05, -0.05}}) {
     const Pose2D off{best.x + dp.x, best.y + dp.y, best.theta + dp.theta};
     EXPECT_LT(MotionModelOdometryProbability(o0, o1, x0, off, n), peak);
   }
@@ -147,8 +146,7 @@ TEST(MotionModelTest, DensityIntegratesToOneInDeltaCoordinates) {
   const Pose2D o0{0, 0, 0}, x0{0, 0, 0};
   const OdometryDelta u{0.3, 1.0, -0.2};
   const Pose2D o1 = u.ApplyTo(o0);
-  const double sd[3] = {std::sqrt(0.005 * 0.09 + 0.001),
-                        std::sqrt(0.005 + 0.001 * 0.13),
+  const double sd[3] = {std::sqrt(0.005 * 0.09 + 0.001), std::sqrt(0.005 + 0.001 * 0.13),
                         std::sqrt(0.005 * 0.04 + 0.001)};
   constexpr int kCells = 40;
   double h[3];

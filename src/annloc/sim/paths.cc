@@ -12,8 +12,7 @@ namespace {
 // Joins 'points' (each with its spin) into a waypoint list whose consecutive
 // positions are linked by clear straight segments.
 std::vector<Waypoint> Connect(const FreeSpace& fs, const Eigen::Vector2d& from,
-                              const std::vector<Waypoint>& points,
-                              double clearance) {
+                              const std::vector<Waypoint>& points, double clearance) {
   std::vector<Waypoint> out;
   Eigen::Vector2d cur = from;
   for (const Waypoint& w : points) {
@@ -66,9 +65,7 @@ void PathOptions::Validate() const {
   spiral.Validate();
 }
 
-std::vector<std::string> PathNames() {
-  return {"rotate", "line", "loop", "lawnmower", "spiral"};
-}
+std::vector<std::string> PathNames() { return {"rotate", "line", "loop", "lawnmower", "spiral"}; }
 
 Pose2D OpenStartPose(const FreeSpace& fs, double clearance) {
   const std::vector<CellIndex> cells = fs.LargestComponent(clearance);
@@ -87,8 +84,7 @@ Pose2D OpenStartPose(const FreeSpace& fs, double clearance) {
 PathPlan PlanPath(const std::string& name, const FreeSpace& fs, double robot_radius,
                   const PathOptions& options) {
   options.Validate();
-  Require(std::isfinite(robot_radius) && robot_radius > 0,
-          "path: robot radius must be > 0");
+  Require(std::isfinite(robot_radius) && robot_radius > 0, "path: robot radius must be > 0");
   const double clearance = robot_radius + options.margin;
   const OccupancyGrid& grid = fs.grid();
   PathPlan plan;
@@ -176,8 +172,8 @@ PathPlan PlanPath(const std::string& name, const FreeSpace& fs, double robot_rad
   }
 
   if (name == "lawnmower") {
-    const int lane = std::max(1, static_cast<int>(std::lround(
-                                     options.lawnmower_spacing / grid.resolution())));
+    const int lane =
+        std::max(1, static_cast<int>(std::lround(options.lawnmower_spacing / grid.resolution())));
     int y_lo = grid.height(), y_hi = -1;
     for (const CellIndex& c : cells) {
       y_lo = std::min(y_lo, c.y);
@@ -207,12 +203,10 @@ PathPlan PlanPath(const std::string& name, const FreeSpace& fs, double robot_rad
     return plan;
   }
 
-  throw InputError("unknown path '" + name +
-                   "' (valid: rotate, line, loop, lawnmower, spiral)");
+  throw InputError("unknown path '" + name + "' (valid: rotate, line, loop, lawnmower, spiral)");
 }
 
-std::unique_ptr<Controller> MakePathController(const PathPlan& plan,
-                                               const PathOptions& options) {
+std::unique_ptr<Controller> MakePathController(const PathPlan& plan, const PathOptions& options) {
   if (plan.spiral) {
     SpiralOptions spiral = options.spiral;
     spiral.robot_radius = plan.robot_radius;

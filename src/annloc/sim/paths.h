@@ -71,8 +71,8 @@ Pose2D OpenStartPose(const FreeSpace& free_space, double clearance);
 // (FreeSpace::SegmentIsClear); where the direct segment is blocked a
 // breadth-first grid path, shortcut by line of sight, is inserted.
 // Throws InputError for an unknown name or a map without room for the robot.
-PathPlan PlanPath(const std::string& name, const FreeSpace& free_space,
-                  double robot_radius, const PathOptions& options = {});
+PathPlan PlanPath(const std::string& name, const FreeSpace& free_space, double robot_radius,
+                  const PathOptions& options = {});
 
 // The controller that drives 'plan'.
 std::unique_ptr<Controller> MakePathController(const PathPlan& plan,

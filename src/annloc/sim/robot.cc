@@ -23,8 +23,7 @@ Pose2D IntegrateUnicycle(const Pose2D& pose, const VelocityCommand& cmd, double 
 
 OdometryDelta DecomposeMotion(const Pose2D& a, const Pose2D& b, bool reverse) {
   if (!reverse) return OdometryDelta::Between(a, b);
-  OdometryDelta d = OdometryDelta::Between({a.x, a.y, a.theta + kPi},
-                                           {b.x, b.y, b.theta + kPi});
+  OdometryDelta d = OdometryDelta::Between({a.x, a.y, a.theta + kPi}, {b.x, b.y, b.theta + kPi});
   d.trans = -d.trans;
   return d;
 }
@@ -72,8 +71,7 @@ bool Robot::Step(const VelocityCommand& cmd, Rng& rng) {
     return true;
   }
   const OdometryDelta truth = DecomposeMotion(true_pose_, target, command_.v < 0);
-  const OdometryDelta measured =
-      SampleOdometryDelta(truth, options_.odometry_noise, rng);
+  const OdometryDelta measured = SampleOdometryDelta(truth, options_.odometry_noise, rng);
   odom_pose_ = measured.ApplyTo(odom_pose_);
   distance_ += arc;
   turned_ += std::abs(command_.omega * dt);

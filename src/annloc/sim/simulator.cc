@@ -8,8 +8,7 @@ namespace annloc {
 
 void SimulatorOptions::Validate() const {
   Require(scan_every >= 1, "simulator: 'scan_every' must be >= 1");
-  Require(max_consecutive_stalls >= 1,
-          "simulator: 'max_consecutive_stalls' must be >= 1");
+  Require(max_consecutive_stalls >= 1, "simulator: 'max_consecutive_stalls' must be >= 1");
 }
 
 Simulator::Simulator(const WorldSpec& spec, SimulatorOptions options)
@@ -24,9 +23,8 @@ Simulator::Simulator(const WorldSpec& spec, SimulatorOptions options)
 }
 
 SimRun Simulator::Drive(Controller& controller, const Pose2D& start, double duration,
-                     uint64_t seed) const {
-  Require(std::isfinite(duration) && duration > 0,
-          "simulator: duration must be > 0 s");
+                        uint64_t seed) const {
+  Require(std::isfinite(duration) && duration > 0, "simulator: duration must be > 0 s");
   Rng motion_rng(DeriveSeed(seed, 0));
   Rng laser_rng(DeriveSeed(seed, 1));
   Robot robot(free_space_, spec_.robot, start);
@@ -47,8 +45,8 @@ SimRun Simulator::Drive(Controller& controller, const Pose2D& start, double dura
     step.true_pose = robot.true_pose();
     step.odom_pose = robot.odom_pose();
     if (k % options_.scan_every == 0) {
-      laser_.ScanInto(caster_, robot.true_pose(),
-                      options_.laser_noise ? &laser_rng : nullptr, scan.ranges.data());
+      laser_.ScanInto(caster_, robot.true_pose(), options_.laser_noise ? &laser_rng : nullptr,
+                      scan.ranges.data());
       step.ranges = scan.ranges;
     }
     if (controller.done() || k == steps) {
@@ -75,12 +73,10 @@ SimRun Simulator::Drive(Controller& controller, const Pose2D& start, double dura
   return run;
 }
 
-SimRun Drive(const WorldSpec& spec, const std::string& path_name, double duration,
-          uint64_t seed, const PathOptions& path_options,
-          const SimulatorOptions& options) {
+SimRun Drive(const WorldSpec& spec, const std::string& path_name, double duration, uint64_t seed,
+             const PathOptions& path_options, const SimulatorOptions& options) {
   const Simulator sim(spec, options);
-  const PathPlan plan =
-      PlanPath(path_name, sim.free_space(), spec.robot.radius, path_options);
+  const PathPlan plan = PlanPath(path_name, sim.free_space(), spec.robot.radius, path_options);
   std::unique_ptr<Controller> controller = MakePathController(plan, path_options);
   SimRun run = sim.Drive(*controller, plan.start, duration, seed);
   run.path = path_name;

@@ -72,8 +72,7 @@ class Simulator {
 
   // Drives 'controller' from 'start' for 'duration' seconds (> 0) or until
   // it is done, whichever comes first.
-  SimRun Drive(Controller& controller, const Pose2D& start, double duration,
-            uint64_t seed) const;
+  SimRun Drive(Controller& controller, const Pose2D& start, double duration, uint64_t seed) const;
 
   const FreeSpace& free_space() const { return free_space_; }
   const RayCaster& caster() const { return caster_; }
@@ -90,9 +89,8 @@ class Simulator {
 
 // Lays out the named path on the world (PlanPath) and drives it for
 // 'duration' seconds with the world's robot and laser.
-SimRun Drive(const WorldSpec& spec, const std::string& path_name, double duration,
-          uint64_t seed, const PathOptions& path_options = {},
-          const SimulatorOptions& options = {});
+SimRun Drive(const WorldSpec& spec, const std::string& path_name, double duration, uint64_t seed,
+             const PathOptions& path_options = {}, const SimulatorOptions& options = {});
 
 }  // namespace annloc
 

@@ -16,9 +16,8 @@ namespace annloc::sim_testing {
 // arena is large enough). With 'rooms', a wall at x = width / 2 with a 1 m
 // door gap centred at y = height / 2, rooms "west" and "east" and a door zone
 // "door" over the gap.
-inline WorldSpec MakeArena(double width = 10.0, double height = 8.0,
-                           bool items = false, bool rooms = false,
-                           double res = 0.05) {
+inline WorldSpec MakeArena(double width = 10.0, double height = 8.0, bool items = false,
+                           bool rooms = false, double res = 0.05) {
   WorldSpec spec;
   spec.source = "test-arena";
   World& w = spec.world;
@@ -50,10 +49,10 @@ inline WorldSpec MakeArena(double width = 10.0, double height = 8.0,
     const double mid = (wx + 1) * res;
     Room west{"west", {{{0, 0}, {mid, 0}, {mid, height}, {0, height}}}, false};
     Room east{"east", {{{mid, 0}, {width, 0}, {width, height}, {mid, height}}}, false};
-    Room door{"door",
-              {{{mid - 0.5, gap_lo}, {mid + 0.5, gap_lo}, {mid + 0.5, gap_hi},
-                {mid - 0.5, gap_hi}}},
-              true};
+    Room door{
+        "door",
+        {{{mid - 0.5, gap_lo}, {mid + 0.5, gap_lo}, {mid + 0.5, gap_hi}, {mid - 0.5, gap_hi}}},
+        true};
     w.rooms = {west, east, door};
   }
   if (items) {

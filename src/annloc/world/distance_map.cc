@@ -49,8 +49,8 @@ void Transform1D(const float* f, int n, float* d, int* v, double* z) {
 
 }  // namespace
 
-std::vector<float> SquaredDistanceTransform(const std::vector<uint8_t>& is_source,
-                                            int width, int height) {
+std::vector<float> SquaredDistanceTransform(const std::vector<uint8_t>& is_source, int width,
+                                            int height) {
   const size_t n = static_cast<size_t>(width) * height;
   Require(width > 0 && height > 0 && is_source.size() == n,
           "distance transform: image size mismatch");
@@ -76,8 +76,7 @@ std::vector<float> SquaredDistanceTransform(const std::vector<uint8_t>& is_sourc
   return out;
 }
 
-DistanceMap::DistanceMap(const OccupancyGrid& grid, double max_distance_m,
-                         bool unknown_is_occupied)
+DistanceMap::DistanceMap(const OccupancyGrid& grid, double max_distance_m, bool unknown_is_occupied)
     : width_(grid.width()),
       height_(grid.height()),
       resolution_(grid.resolution()),
@@ -90,8 +89,7 @@ DistanceMap::DistanceMap(const OccupancyGrid& grid, double max_distance_m,
   const auto& st = grid.states();
   std::vector<uint8_t> src(st.size());
   for (size_t i = 0; i < st.size(); ++i) {
-    src[i] = st[i] == CellState::kOccupied ||
-             (unknown_is_occupied && st[i] == CellState::kUnknown);
+    src[i] = st[i] == CellState::kOccupied || (unknown_is_occupied && st[i] == CellState::kUnknown);
   }
   data_ = SquaredDistanceTransform(src, width_, height_);
   const float cap = static_cast<float>(max_distance_m);

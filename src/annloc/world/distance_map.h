@@ -16,8 +16,8 @@ namespace annloc {
 // the 1-D lower-envelope-of-parabolas algorithm of Felzenszwalb & Huttenlocher,
 // "Distance Transforms of Sampled Functions", Theory of Computing 8 (2012).
 // 'is_source' has width * height entries, row-major (index y * width + x).
-std::vector<float> SquaredDistanceTransform(const std::vector<uint8_t>& is_source,
-                                            int width, int height);
+std::vector<float> SquaredDistanceTransform(const std::vector<uint8_t>& is_source, int width,
+                                            int height);
 
 // The distance from every cell centre of a grid to the nearest occupied cell
 // centre (metres), capped at 'max_distance_m'. This is the "likelihood
@@ -31,8 +31,7 @@ class DistanceMap {
   DistanceMap() = default;
   // max_distance_m: the cap (m, > 0, finite). unknown_is_occupied: unknown
   // cells count as obstacles (sources of distance 0) too.
-  DistanceMap(const OccupancyGrid& grid, double max_distance_m,
-              bool unknown_is_occupied = false);
+  DistanceMap(const OccupancyGrid& grid, double max_distance_m, bool unknown_is_occupied = false);
 
   // Distance (m) from the centre of 'c' to the nearest occupied cell centre,
   // capped at max_distance(); cells outside the grid read max_distance().

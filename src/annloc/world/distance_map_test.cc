@@ -11,14 +11,12 @@ namespace {
 
 // Brute force: distance from the centre of (x, y) to the nearest occupied
 // cell centre, in metres, capped.
-double BruteForce(const OccupancyGrid& g, int x, int y, double cap,
-                  bool unknown_is_occupied) {
+double BruteForce(const OccupancyGrid& g, int x, int y, double cap, bool unknown_is_occupied) {
   double best = cap;
   for (int j = 0; j < g.height(); ++j) {
     for (int i = 0; i < g.width(); ++i) {
       const CellState s = g.state(i, j);
-      if (s == CellState::kOccupied ||
-          (unknown_is_occupied && s == CellState::kUnknown)) {
+      if (s == CellState::kOccupied || (unknown_is_occupied && s == CellState::kUnknown)) {
         best = std::min(best, std::hypot(i - x, j - y) * g.resolution());
       }
     }
@@ -36,8 +34,10 @@ TEST(DistanceMapTest, MatchesBruteForceOnRandomGrids) {
     for (int y = 0; y < h; ++y) {
       for (int x = 0; x < w; ++x) {
         const double u = UniformUnit(rng);
-        if (u < density) g.Set({x, y}, CellState::kOccupied);
-        else if (u < 2 * density) g.Set({x, y}, CellState::kUnknown);
+        if (u < density)
+          g.Set({x, y}, CellState::kOccupied);
+        else if (u < 2 * density)
+          g.Set({x, y}, CellState::kUnknown);
       }
     }
     for (bool unknown : {false, true}) {

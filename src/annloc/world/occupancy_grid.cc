@@ -23,8 +23,8 @@ int8_t DefaultValue(CellState s) {
 
 }  // namespace
 
-OccupancyGrid::OccupancyGrid(int width, int height, double resolution,
-                             const Pose2D& origin, CellState fill)
+OccupancyGrid::OccupancyGrid(int width, int height, double resolution, const Pose2D& origin,
+                             CellState fill)
     : width_(width), height_(height), resolution_(resolution), origin_(origin) {
   Require(width > 0 && height > 0, "occupancy grid: width and height must be > 0");
   Require(resolution > 0 && std::isfinite(resolution),
@@ -35,9 +35,7 @@ OccupancyGrid::OccupancyGrid(int width, int height, double resolution,
   value_.assign(n, DefaultValue(fill));
 }
 
-void OccupancyGrid::Set(const CellIndex& c, CellState s) {
-  Set(c, s, DefaultValue(s));
-}
+void OccupancyGrid::Set(const CellIndex& c, CellState s) { Set(c, s, DefaultValue(s)); }
 
 void OccupancyGrid::Set(const CellIndex& c, CellState s, int8_t value) {
   const size_t i = Linear(c);
@@ -51,9 +49,7 @@ Eigen::Vector2d OccupancyGrid::MapToGrid(const Eigen::Vector2d& p) const {
   return {c * dx + s * dy, -s * dx + c * dy};
 }
 
-Eigen::Vector2d OccupancyGrid::GridToMap(const Eigen::Vector2d& g) const {
-  return origin_ * g;
-}
+Eigen::Vector2d OccupancyGrid::GridToMap(const Eigen::Vector2d& g) const { return origin_ * g; }
 
 CellIndex OccupancyGrid::WorldToCell(const Eigen::Vector2d& p) const {
   const Eigen::Vector2d g = MapToGrid(p) / resolution_;

@@ -31,8 +31,8 @@ class OccupancyGrid {
  public:
   OccupancyGrid() = default;
   // All cells start in 'fill'. Requires width, height > 0 and resolution > 0.
-  OccupancyGrid(int width, int height, double resolution,
-                const Pose2D& origin = {}, CellState fill = CellState::kFree);
+  OccupancyGrid(int width, int height, double resolution, const Pose2D& origin = {},
+                CellState fill = CellState::kFree);
 
   int width() const { return width_; }
   int height() const { return height_; }
@@ -40,9 +40,7 @@ class OccupancyGrid {
   const Pose2D& origin() const { return origin_; }
   bool empty() const { return width_ == 0 || height_ == 0; }
   // Size of the grid in metres (width, height).
-  Eigen::Vector2d size_m() const {
-    return {width_ * resolution_, height_ * resolution_};
-  }
+  Eigen::Vector2d size_m() const { return {width_ * resolution_, height_ * resolution_}; }
 
   bool Contains(const CellIndex& c) const {
     return c.x >= 0 && c.y >= 0 && c.x < width_ && c.y < height_;
@@ -60,9 +58,7 @@ class OccupancyGrid {
   bool IsOccupied(const CellIndex& c) const {
     return Contains(c) && state(c) == CellState::kOccupied;
   }
-  bool IsFree(const CellIndex& c) const {
-    return Contains(c) && state(c) == CellState::kFree;
-  }
+  bool IsFree(const CellIndex& c) const { return Contains(c) && state(c) == CellState::kFree; }
 
   // Map frame (m) <-> grid frame (m, origin at the corner of cell (0,0), axes
   // along the cells).
@@ -73,9 +69,7 @@ class OccupancyGrid {
   // The centre of cell 'c' in the map frame.
   Eigen::Vector2d CellCenter(const CellIndex& c) const;
   // True when 'p' lies in a free cell.
-  bool IsFreeAt(const Eigen::Vector2d& p) const {
-    return IsFree(WorldToCell(p));
-  }
+  bool IsFreeAt(const Eigen::Vector2d& p) const { return IsFree(WorldToCell(p)); }
 
   // Bounding box of the grid in the map frame.
   Eigen::Vector2d MinCorner() const;
@@ -88,9 +82,7 @@ class OccupancyGrid {
   // Bytes the grid occupies at run time (state + value arrays).
   size_t ByteSize() const { return state_.size() + value_.size(); }
 
-  size_t Linear(const CellIndex& c) const {
-    return static_cast<size_t>(c.y) * width_ + c.x;
-  }
+  size_t Linear(const CellIndex& c) const { return static_cast<size_t>(c.y) * width_ + c.x; }
 
  private:
   int width_ = 0;

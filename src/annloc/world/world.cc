@@ -8,8 +8,7 @@ namespace annloc {
 bool Item::Contains(const Eigen::Vector2d& p) const {
   const Eigen::Vector2d local = pose.inverse() * p;
   if (shape == Shape::kCircle) return local.norm() <= radius;
-  return std::abs(local.x()) <= 0.5 * size.x() &&
-         std::abs(local.y()) <= 0.5 * size.y();
+  return std::abs(local.x()) <= 0.5 * size.x() && std::abs(local.y()) <= 0.5 * size.y();
 }
 
 std::optional<int> World::RoomAt(const Eigen::Vector2d& p) const {
@@ -36,9 +35,7 @@ std::vector<std::string> World::RoomNames() const {
 
 void DrawItem(const Item& item, OccupancyGrid* grid) {
   // Visit only the cells under the item's bounding circle.
-  const double reach = item.shape == Item::Shape::kCircle
-                           ? item.radius
-                           : 0.5 * item.size.norm();
+  const double reach = item.shape == Item::Shape::kCircle ? item.radius : 0.5 * item.size.norm();
   const Eigen::Vector2d c = item.pose.translation();
   const double res = grid->resolution();
   const CellIndex lo = grid->WorldToCell(c - Eigen::Vector2d(reach, reach));
