@@ -441,7 +441,12 @@ ResponsibleEstimate ResponsibleNets::Estimate(std::span<const float> ranges,
   Require(static_cast<int>(ranges.size()) == beams(),
           "responsible nets: scan has " + std::to_string(ranges.size()) + " beams, expected " +
               std::to_string(beams()));
-  const std::vector<double> p = RegionProbabilities(ranges);
+  return EstimateWith(ranges, RegionProbabilities(ranges), predicted);
+}
+
+ResponsibleEstimate ResponsibleNets::EstimateWith(std::span<const float> ranges,
+                                                  const std::vector<double>& p,
+                                                  const std::optional<Pose2D>& predicted) const {
   std::vector<int> order(p.size());
   std::iota(order.begin(), order.end(), 0);
   std::sort(order.begin(), order.end(),
@@ -511,10 +516,15 @@ std::vector<ResponsibleEstimate> ResponsibleNets::Hypotheses(std::span<const flo
                                                              int max_count,
                                                              double min_probability) const {
   Require(max_count >= 1, "responsible nets: max_count must be >= 1");
-  std::vector<ResponsibleEstimate> out;
-  out.push_back(Estimate(ranges));
-  if (max_count == 1 || regions() == 1) return out;
+  Require(regions() > 0, "responsible nets: not trained");
+  Require(static_cast<int>(ranges.size()) == beams(),
+          "responsible nets: scan has " + std::to_string(ranges.size()) + " beams, expected " +
+              std::to_string(beams()));
+  // One classifier run for the estimate and the alternatives.
   const std::vector<double> p = RegionProbabilities(ranges);
+  std::vector<ResponsibleEstimate> out;
+  out.push_back(EstimateWith(ranges, p, std::nullopt));
+  if (max_count == 1 || regions() == 1) return out;
   std::vector<int> order(p.size());
   std::iota(order.begin(), order.end(), 0);
   std::sort(order.begin(), order.end(),

@@ -232,6 +232,10 @@ class ResponsibleNets {
   static ResponsibleNets Load(const std::filesystem::path& dir);
 
  private:
+  // Estimate() with the classifier's probabilities 'p' already computed.
+  ResponsibleEstimate EstimateWith(std::span<const float> ranges, const std::vector<double>& p,
+                                   const std::optional<Pose2D>& predicted) const;
+
   ResponsibleNetsOptions options_;
   RegionSplit split_;
   nn::Network classifier_;  // empty for K = 1
