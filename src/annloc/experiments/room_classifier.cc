@@ -11,23 +11,6 @@
 
 namespace annloc {
 
-namespace {
-
-// nn::Network::Run's last bits depend on where its output buffer lies (the
-// vectorised activations peel a different head for a different alignment),
-// so closed-loop runs would not repeat bit for bit with buffers from the
-// heap. Running through buffers with Eigen's alignment makes them repeat.
-void RunAligned(const nn::Network& net, std::span<const float> in, std::span<float> out) {
-  thread_local Eigen::VectorXf a, b;
-  a.resize(static_cast<Eigen::Index>(in.size()));
-  b.resize(static_cast<Eigen::Index>(out.size()));
-  std::copy(in.begin(), in.end(), a.data());
-  net.Run(std::span<const float>(a.data(), in.size()), std::span<float>(b.data(), out.size()));
-  std::copy(b.data(), b.data() + out.size(), out.begin());
-}
-
-}  // namespace
-
 std::string RoomOutputName(RoomOutput o) {
   return o == RoomOutput::kSoftmax ? "softmax" : "sigmoid";
 }
@@ -337,7 +320,7 @@ RoomClassification RoomClassifier::Classify(std::span<const float> ranges) const
   r.probabilities.assign(num_rooms(), 0.0f);
   if (static_cast<int>(ranges.size()) != encoder_.beams || num_rooms() == 0) return r;
   encoder_.Encode(ranges, in);
-  RunAligned(network_, in, r.probabilities);
+  network_.Run(in, r.probabilities);
   const auto best = std::max_element(r.probabilities.begin(), r.probabilities.end());
   r.room = static_cast<int>(best - r.probabilities.begin());
   if (options_.output == RoomOutput::kSoftmax) {

@@ -11,23 +11,6 @@
 
 namespace annloc {
 
-namespace {
-
-// nn::Network::Run's last bits depend on where its output buffer lies (the
-// vectorised activations peel a different head for a different alignment),
-// so closed-loop runs would not repeat bit for bit with buffers from the
-// heap. Running through buffers with Eigen's alignment makes them repeat.
-void RunAligned(const nn::Network& net, std::span<const float> in, std::span<float> out) {
-  thread_local Eigen::VectorXf a, b;
-  a.resize(static_cast<Eigen::Index>(in.size()));
-  b.resize(static_cast<Eigen::Index>(out.size()));
-  std::copy(in.begin(), in.end(), a.data());
-  net.Run(std::span<const float>(a.data(), in.size()), std::span<float>(b.data(), out.size()));
-  std::copy(b.data(), b.data() + out.size(), out.begin());
-}
-
-}  // namespace
-
 std::string SteeringFrameName(SteeringFrame f) {
   switch (f) {
     case SteeringFrame::kRobot:
@@ -451,7 +434,7 @@ double BearingAccuracy(const nn::Network& net, const nn::TrainData& data) {
   std::vector<float> out(bins);
   size_t right = 0;
   for (size_t i = 0; i < data.size(); ++i) {
-    RunAligned(net, data.input(i), out);
+    net.Run(data.input(i), out);
     const auto t = data.output(i);
     const int a = static_cast<int>(std::max_element(out.begin(), out.end()) - out.begin());
     const int b = static_cast<int>(std::max_element(t.begin(), t.end()) - t.begin());
@@ -535,7 +518,7 @@ VelocityCommand SteeringController::Update(const ControllerInput& in) {
   ++steps_;
   const int shift = CanonicalShift(scan.ranges, max_range_, options_);
   EncodeSteeringInput(scan.ranges, max_range_, goal_, num_rooms_, options_, in_, shift);
-  RunAligned(net_, in_, out_);
+  net_.Run(in_, out_);
   // The bins are in the network's frame; turn them into the robot frame
   // (bin k at 2 pi k / bins), by linear interpolation.
   const double frame = CanonicalAngle(shift, static_cast<int>(scan.ranges.size()));

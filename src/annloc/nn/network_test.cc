@@ -93,6 +93,36 @@ TEST(NetworkTest, RunMatchesHandComputation) {
                   0.5f * (0.5f * 2 - 3 + 0.25f));  // LINEAR outputs s * net
 }
 
+// Same inputs, same outputs bit for bit, wherever the caller's buffers lie
+// (closed-loop experiments rely on it), on the packed path and on the
+// matrix path after mutable_weights().
+TEST(NetworkTest, RunIsBitIdenticalForAnyBufferAlignment) {
+  for (Topology t : {Topology::kLayered, Topology::kShortcut}) {
+    Rng rng(9);
+    NetworkOptions o = Opts({37, 19, 5}, t);
+    o.init_min = -1;
+    o.init_max = 1;
+    Network n = Network::Create(o, rng);
+    for (int pass = 0; pass < 2; ++pass) {
+      if (pass == 1) n.mutable_weights(1)(0, 0) += 0.125f;  // switches to the matrix path
+      std::vector<float> in_store(37 + 16), out_store(5 + 16);
+      for (size_t i = 0; i < in_store.size(); ++i) in_store[i] = std::sin(0.7f * i);
+      std::vector<float> first;
+      for (int off = 0; off < 16; ++off) {
+        for (size_t i = 0; i < 37; ++i) in_store[off + i] = std::sin(0.7f * i);
+        std::span<const float> in(in_store.data() + off, 37);
+        std::span<float> out(out_store.data() + (15 - off), 5);
+        n.Run(in, out);
+        if (off == 0) {
+          first.assign(out.begin(), out.end());
+        } else {
+          for (int j = 0; j < 5; ++j) ASSERT_EQ(out[j], first[j]) << off << " " << j << " " << pass;
+        }
+      }
+    }
+  }
+}
+
 TEST(NetworkTest, BatchEqualsSingleAndThreadsAgree) {
   for (Topology t : {Topology::kLayered, Topology::kShortcut}) {
     Rng rng(4);
