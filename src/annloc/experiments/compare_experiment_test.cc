@@ -7,6 +7,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "annloc/common/error.h"
 #include "annloc/io/report.h"
@@ -132,6 +134,19 @@ TEST_F(CompareExperimentTest, BadMethodAndUnknownKeyAreInputErrors) {
     EXPECT_NE(msg.find("dr, markov, mcl, ekf, ann, hybrid"), std::string::npos) << msg;
   }
   EXPECT_THROW(RunExperiment("compare", Context("particle: 10\n")), InputError);
+  // The hybrid section: unknown keys and out-of-range values name the key.
+  for (const auto& [config, key] : std::vector<std::pair<std::string, std::string>>{
+           {"hybrid: {max_hypothesis: 4}\n", "max_hypothesis"},
+           {"hybrid: {max_hypotheses: 0}\n", "hybrid.max_hypotheses"},
+           {"hybrid: {disagree_mass: 2}\n", "hybrid.disagree_mass"},
+           {"hybrid: {proposal_fraction: 0}\n", "hybrid.proposal_fraction"}}) {
+    try {
+      RunExperiment("compare", Context(config));
+      FAIL() << config << ": no error";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+    }
+  }
 }
 
 }  // namespace
