@@ -19,6 +19,11 @@ class InputError : public std::runtime_error {
 inline void Require(bool condition, const std::string& message) {
   if (!condition) throw InputError(message);
 }
+// The same for a literal, which becomes a std::string only on failure (a
+// check in a per-scan path then costs no allocation).
+inline void Require(bool condition, const char* message) {
+  if (!condition) throw InputError(message);
+}
 
 }  // namespace annloc
 

@@ -111,6 +111,7 @@ nlohmann::json NetKey(const Settings& s, const std::string& world, uint64_t seed
                   s.lattice.jitter_m,  s.lattice.random_heading_offset,
                   s.lattice.margin_m,  s.lattice.max_points};
   j["regions"] = s.nets.split.regions;
+  j["region_area_m2"] = s.nets.split.region_area_m2;
   j["method"] = s.nets.split.method;
   j["overlap_m"] = s.nets.split.overlap_m;
   j["hidden"] = s.nets.region_net.hidden;
@@ -123,6 +124,9 @@ nlohmann::json NetKey(const Settings& s, const std::string& world, uint64_t seed
   j["fourier_terms"] = s.nets.fourier_terms;
   j["standardize"] = s.nets.standardize;
   j["heading_augment"] = s.nets.heading_augment;
+  j["classifier_features"] =
+      s.nets.classifier_features ? std::string(ScanFeaturesName(*s.nets.classifier_features)) : "";
+  j["classifier_fourier_terms"] = s.nets.classifier_fourier_terms;
   j["test_poses"] = s.test_poses;
   return j;
 }
@@ -177,6 +181,8 @@ void PrepareNetwork(const ExperimentContext& ctx, const Settings& s, size_t wi, 
   nj["position_error_m"] = ToJson(pe);
   nj["heading_error_deg"] = ToJson(he);
   nj["region_accuracy"] = e.region_accuracy;
+  nj["region_top4_recall"] = e.region_top4_recall;
+  nj["best_of_4_position_error_m"] = ToJson(Summarize(e.best_of4_position_m));
   nj["train_samples"] = train.size();
   nj["lattice_spacing_m"] = spacing;
   nj["regions"] = w->nets.regions();
@@ -328,6 +334,9 @@ nlohmann::json Aggregate(const Settings& s, const std::vector<const ItemResult*>
       {"median", ps.median}, {"p95", ps.p95}, {"count", ps.count}, {"no_estimate", ps.non_finite}};
   j["heading_error_deg"] = {{"median", hs.median}, {"p95", hs.p95}};
   j["time_to_localize_scans"] = {{"median", ts.median}, {"p95", ts.p95}, {"never", ts.non_finite}};
+  nlohmann::json per_seed = nlohmann::json::array();  // null: never localized
+  for (double t : ttl) per_seed.push_back(std::isfinite(t) ? nlohmann::json(t) : nlohmann::json());
+  j["time_to_localize_scans"]["per_seed"] = per_seed;
   j["success_rate"] = success / n;
   j["localized_within_" + std::to_string(s.within_scans) + "_rate"] = within / n;
   j["update_us"] = {{"median", Summarize(us).median}};
@@ -364,7 +373,7 @@ nlohmann::json Aggregate(const Settings& s, const std::vector<const ItemResult*>
 //     uncertain_confidence: 0.3}: HybridOptions (their ranges); the network
 //     source offers that many candidates (its next regions).
 //   lattice: see ReadLatticeOptions; networks: see ReadNetsOptions
-//     (defaults: DefaultGridNets with 9 regions, as in grid).
+//     (defaults: DefaultGridNets with regions from the area, as in grid).
 ExperimentResult RunCompare(const ExperimentContext& ctx) {
   ConfigReader cfg = ctx.Config();
   Settings s;
@@ -417,7 +426,7 @@ ExperimentResult RunCompare(const ExperimentContext& ctx) {
   s.lattice = ReadLatticeOptions(cfg.Section("lattice"), ctx.quick);
   // The grid experiment's networks (aligned features for the built-in
   // worlds' 360-degree lasers; set networks.features=ranges for others).
-  const ResponsibleNetsOptions nd = DefaultGridNets(LaserOptions{}, ctx.quick, 9);
+  const ResponsibleNetsOptions nd = DefaultGridNets(LaserOptions{}, ctx.quick, 0);
   s.nets = ReadNetsOptions(cfg.Section("networks"), nd);
   cfg.Finish();
   Require(s.scans / 2 >= s.scoring.hold_scans,

@@ -23,6 +23,10 @@
 namespace annloc {
 namespace {
 
+// Region networks drawn in the training curves and listed in the
+// configuration table (all of them are in the regions table).
+constexpr size_t kShownRegions = 4;
+
 std::string Fmt(double v) {
   char b[64];
   std::snprintf(b, sizeof b, "%.3g", v);
@@ -42,21 +46,26 @@ nlohmann::json Stats3(const std::vector<double>& v) {
 
 LatticeOptions ReadLatticeOptions(ConfigReader& s, bool quick) {
   LatticeOptions o;
-  o.spacing_m = s.Get("spacing_m", quick ? 0.3 : 0.15, 1e-3, 100.0);
+  o.spacing_m = s.Get("spacing_m", quick ? 0.3 : 0.1, 1e-3, 100.0);
   o.headings = s.Get("headings", 2, 1, 360);
   o.jitter_m = s.Get("jitter_m", quick ? 0.1 : 0.05, 0.0, 10.0);
   o.random_heading_offset = s.Get("random_heading_offset", true);
   o.margin_m = s.Get("margin_m", 0.1, 0.0, 10.0);
-  o.max_points = s.Get("max_points", quick ? 1000 : 4000, 1, 100000);
+  o.max_points = s.Get("max_points", quick ? 1000 : 40000, 1, 1000000);
   return o;
 }
 
 ResponsibleNetsOptions DefaultGridNets(const LaserOptions& laser, bool quick, int regions) {
   ResponsibleNetsOptions o;
   o.split.regions = regions;
+  // Measured with 'regions' 0 (grid, full, seed 1): 2.5 m^2 per region gave
+  // willow (256 regions, 30611 lattice points) region accuracy 0.85 and a
+  // median of 7 cm; 48 regions 0.53 / 1.0 m, 96 regions 0.76 / 18 cm. Rooms
+  // 64 regions: 2.8 cm / p95 24 cm (9 regions: 14 cm / 1.9 m).
+  o.split.region_area_m2 = quick ? 8.0 : 2.5;
   o.region_net.hidden = {quick ? 32 : 64};
   o.region_net.trainer.max_epochs = quick ? 300 : 800;
-  o.classifier.hidden = {quick ? 32 : 64};
+  o.classifier.hidden = regions == 0 ? std::vector<int>{} : std::vector<int>{quick ? 32 : 64};
   o.classifier.trainer.max_epochs = quick ? 200 : 400;
   const bool full_circle = std::abs(laser.fov - 2 * kPi) < 1e-9;
   // Measured on arena-items (0.15 m lattice, 9 regions): 8 aligned terms
@@ -110,14 +119,30 @@ ResponsibleNetsOptions ReadNetsOptions(ConfigReader& s, const ResponsibleNetsOpt
   if (fixed_regions > 0) {
     o.split.regions = fixed_regions;
   } else {
-    o.split.regions = s.Get("regions", d.split.regions, 1, 64);
+    o.split.regions = s.Get("regions", d.split.regions, 0, kMaxRegions);
+    o.split.region_area_m2 = s.Get("region_area_m2", d.split.region_area_m2, 1e-3, 1e6);
     o.split.method = s.GetChoice("method", d.split.method, {"kmeans", "regular"});
     o.split.overlap_m = s.Get("overlap_m", d.split.overlap_m, 0.0, 100.0);
     o.classifier.hidden = s.Get("classifier_hidden", d.classifier.hidden);
     o.classifier.trainer.max_epochs =
         s.Get("classifier_epochs", d.classifier.trainer.max_epochs, 1, 1000000);
     o.tie_margin = s.Get("tie_margin", d.tie_margin, 0.0, 1.0);
-    o.max_alternatives = s.Get("max_alternatives", d.max_alternatives, 0, 63);
+    o.max_alternatives = s.Get("max_alternatives", d.max_alternatives, 0, 255);
+    const std::string cf = s.GetChoice(
+        "classifier_features",
+        std::string(d.classifier_features ? ScanFeaturesName(*d.classifier_features) : "same"),
+        {"same", "ranges", "fourier", "aligned"});
+    o.classifier_features = d.classifier_features;
+    if (cf == "same") {
+      o.classifier_features.reset();
+    } else {
+      o.classifier_features = ScanFeaturesFromName(cf, s.Where("classifier_features"));
+    }
+    o.classifier_fourier_terms =
+        s.Get("classifier_fourier_terms", d.classifier_fourier_terms, 0, 181);
+    Require(o.classifier_fourier_terms != 1, s.Where("classifier_fourier_terms") + "key '" +
+                                                 s.KeyName("classifier_fourier_terms") +
+                                                 "' must be 0 (as fourier_terms) or in [2, 181]");
     o.min_alternative_probability =
         s.Get("min_alternative_probability", d.min_alternative_probability, 0.0, 1.0);
   }
@@ -145,14 +170,29 @@ ResponsibleNetsOptions ReadNetsOptions(ConfigReader& s, const ResponsibleNetsOpt
 
 PoseErrors EvaluateNets(const ResponsibleNets& nets, const Dataset& test) {
   PoseErrors e;
-  size_t right = 0;
+  size_t right = 0, top4 = 0;
   for (const Sample& s : test.samples) {
     const ResponsibleEstimate r = nets.Estimate(s.ranges);
     e.position_m.push_back(Distance(r.pose, s.pose));
     e.heading_deg.push_back(HeadingErrorDeg(r.pose.theta, s.pose.theta));
-    if (r.classified_region == nets.split().Nearest(s.pose.translation())) ++right;
+    const int truth_region = nets.split().Nearest(s.pose.translation());
+    if (r.classified_region == truth_region) ++right;
+    if (nets.regions() > 1) {
+      const std::vector<double> p = nets.RegionProbabilities(s.ranges);
+      int above = 0;  // regions more probable than the truth's
+      for (double q : p) above += q > p[truth_region] ? 1 : 0;
+      if (above < 4) ++top4;
+    } else {
+      ++top4;
+    }
+    double best = std::numeric_limits<double>::infinity();
+    for (const ResponsibleEstimate& h : nets.Hypotheses(s.ranges, 4, 0.0)) {
+      best = std::min(best, Distance(h.pose, s.pose));
+    }
+    e.best_of4_position_m.push_back(best);
   }
   e.region_accuracy = test.size() ? static_cast<double>(right) / test.size() : 1.0;
+  e.region_top4_recall = test.size() ? static_cast<double>(top4) / test.size() : 1.0;
   return e;
 }
 
@@ -267,7 +307,7 @@ ExperimentResult RunGrid(const ExperimentContext& ctx) {
   const ResponsibleNetsOptions global_def = DefaultGridNets(spec.laser, ctx.quick, 1);
   const ResponsibleNetsOptions global_opt =
       ReadNetsOptions(cfg.Section("global"), global_def, /*fixed_regions=*/1);
-  const ResponsibleNetsOptions resp_def = DefaultGridNets(spec.laser, ctx.quick, 9);
+  const ResponsibleNetsOptions resp_def = DefaultGridNets(spec.laser, ctx.quick, 0);
   ResponsibleNetsOptions resp_opt = ReadNetsOptions(cfg.Section("responsible"), resp_def);
 
   ConfigReader& live_cfg = cfg.Section("live");
@@ -320,7 +360,11 @@ ExperimentResult RunGrid(const ExperimentContext& ctx) {
     j["inference_us_per_scan"] = us;
     j["network_bytes"] = n.ByteSize();
     j["networks"] = n.regions() + (n.regions() > 1 ? 1 : 0);
-    if (n.regions() > 1) j["region_accuracy"] = e.region_accuracy;
+    if (n.regions() > 1) {
+      j["region_accuracy"] = e.region_accuracy;
+      j["region_top4_recall"] = e.region_top4_recall;
+      j["best_of_4_position_error_m"] = Stats3(e.best_of4_position_m);
+    }
     return j;
   };
   r.metrics["global"] = design_json(ge, g_info, global, g_us);
@@ -368,15 +412,19 @@ ExperimentResult RunGrid(const ExperimentContext& ctx) {
   {
     std::vector<NamedCurve> curves;
     curves.push_back({"global", &g_info.regions[0].curve});
-    for (size_t k = 0; k < r_info.regions.size(); ++k) {
+    const size_t shown = std::min<size_t>(r_info.regions.size(), kShownRegions);
+    for (size_t k = 0; k < shown; ++k) {
       curves.push_back({"region" + std::to_string(k), &r_info.regions[k].curve});
     }
     if (r_info.classifier) curves.push_back({"classifier", &r_info.classifier->curve});
     r.figures.push_back(FigureRef::From(
         WriteTrainingCurves(curves, "2-D networks: MSE during training", ctx.Path("mse.png")),
-        "FANN MSE over RPROP epochs of the global network, each region network "
-        "and the region "
-        "classifier (train, and test on the random poses)."));
+        "FANN MSE over RPROP epochs of the global network, " +
+            (shown < r_info.regions.size()
+                 ? "the first " + std::to_string(shown) + " of the " +
+                       std::to_string(r_info.regions.size()) + " region networks"
+                 : std::string("each region network")) +
+            " and the region classifier (train, and test on the random poses)."));
   }
   {
     std::vector<double> gs = ge.position_m, rs = re.position_m, q;
@@ -419,9 +467,12 @@ ExperimentResult RunGrid(const ExperimentContext& ctx) {
                    global.region_codec(0).targets.Describe(), input});
   if (r_info.classifier) {
     infos.push_back({"classifier", &r_info.classifier->network, &*r_info.classifier,
-                     "region (softmax over " + std::to_string(resp.regions()) + ")", input});
+                     "region (softmax over " + std::to_string(resp.regions()) + ")",
+                     DescribeInput(resp.classifier_codec())});
   }
-  for (int k = 0; k < resp.regions(); ++k) {
+  // The first regions only: the others have the same layout and training
+  // (their sizes and errors are in the regions table).
+  for (int k = 0; k < std::min(resp.regions(), static_cast<int>(kShownRegions)); ++k) {
     infos.push_back({"region " + std::to_string(k), &resp.region_network(k), &r_info.regions[k],
                      resp.region_codec(k).targets.Describe(), input});
   }

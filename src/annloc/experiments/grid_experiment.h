@@ -45,7 +45,7 @@ struct LatticeOptions {
   double jitter_m = 0.1;              // uniform jitter per axis (m, >= 0)
   bool random_heading_offset = true;  // a random heading offset per point
   double margin_m = 0.1;              // wall clearance beyond the robot radius (m, >= 0)
-  int max_points = 600;               // [1, 100000]
+  int max_points = 600;               // [1, 1000000]
 };
 
 // Reads the 'lattice' section (quick halves the density).
@@ -61,9 +61,11 @@ Dataset CollectLattice(const WorldSpec& spec, const LatticeOptions& options, uin
 // poses that are not in the training set.
 Dataset CollectTestPoses(const WorldSpec& spec, int count, double margin_m, uint64_t seed);
 
-// The networks' defaults of grid, adapt and kidnap: 'regions' regions,
-// aligned Fourier features (8 terms, standardised) for a 360-degree laser,
-// raw ranges otherwise; smaller and shorter with 'quick'.
+// The networks' defaults of grid, compare, adapt and kidnap: 'regions'
+// regions (0: one per split.region_area_m2 of lattice area, 2.5 m^2, 8
+// with 'quick'; the classifier's hidden width then follows K), aligned
+// Fourier features (8 terms, standardised) for a 360-degree laser, raw
+// ranges otherwise; smaller and shorter with 'quick'.
 ResponsibleNetsOptions DefaultGridNets(const LaserOptions& laser, bool quick, int regions);
 
 // Reads a networks section: regions, method, overlap_m, classifier_hidden,
@@ -81,6 +83,11 @@ ResponsibleNetsOptions ReadNetsOptions(ConfigReader& section,
 struct PoseErrors {
   std::vector<double> position_m, heading_deg;
   double region_accuracy = 1.0;  // classifier argmax == nearest region of the truth
+  // The truth's region is among the classifier's 4 most probable.
+  double region_top4_recall = 1.0;
+  // Per scan, the least position error among Hypotheses(scan, 4, 0): what
+  // a filter that weighs 4 candidates (the hybrid) can find.
+  std::vector<double> best_of4_position_m;
 };
 PoseErrors EvaluateNets(const ResponsibleNets& nets, const Dataset& test);
 

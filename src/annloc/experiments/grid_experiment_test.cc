@@ -111,9 +111,13 @@ TEST_F(GridExperimentTest, BadKeyNamesTheKey) {
   }
   // Out-of-range values name their section and key.
   for (const auto& [config, key] : std::vector<std::pair<std::string, std::string>>{
-           {"responsible: {regions: 0}", "responsible.regions"},
+           {"responsible: {regions: -1}", "responsible.regions"},
+           {"responsible: {regions: 257}", "responsible.regions"},
+           {"responsible: {region_area_m2: 0}", "responsible.region_area_m2"},
+           {"responsible: {classifier_features: dft}", "responsible.classifier_features"},
+           {"responsible: {classifier_fourier_terms: 1}", "responsible.classifier_fourier_terms"},
            {"responsible: {max_alternatives: -1}", "responsible.max_alternatives"},
-           {"responsible: {max_alternatives: 64}", "responsible.max_alternatives"},
+           {"responsible: {max_alternatives: 256}", "responsible.max_alternatives"},
            {"responsible: {min_alternative_probability: 1.5}",
             "responsible.min_alternative_probability"},
            {"responsible: {min_alternative_probability: -0.1}",

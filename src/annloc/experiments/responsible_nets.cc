@@ -1,6 +1,7 @@
 #include "annloc/experiments/responsible_nets.h"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -119,7 +120,8 @@ void SoftmaxInPlace(std::vector<double>& v) {
   const double mx = *std::max_element(v.begin(), v.end());
   double sum = 0;
   for (double& x : v) {
-    x = std::exp(x - mx);
+    // e^-50 is 2e-22: below anything a caller thresholds on.
+    x = x - mx > -50.0 ? std::exp(x - mx) : 0.0;
     sum += x;
   }
   for (double& x : v) x /= sum;
@@ -140,6 +142,35 @@ nlohmann::json CodecJson(const ScanNetCodec& c) {
   return j;
 }
 
+// The input part of a codec from CodecJson's object (the box is read, and
+// checked, only with 'with_box').
+ScanNetCodec CodecFromJson(const nlohmann::json& r, const TargetSpec& spec,
+                           const std::string& where, bool with_box) {
+  ScanNetCodec c;
+  c.targets = spec;
+  if (with_box) {
+    c.positions.min = {r.at("min").at(0).get<double>(), r.at("min").at(1).get<double>()};
+    c.positions.max = {r.at("max").at(0).get<double>(), r.at("max").at(1).get<double>()};
+    Require((c.positions.max - c.positions.min).minCoeff() > 0, where + "bad box");
+  }
+  c.max_range = r.at("max_range").get<double>();
+  c.beams = r.at("beams").get<int>();
+  const std::string scale = r.at("scan_scale").get<std::string>();
+  Require(scale == "symmetric" || scale == "unit", where + "bad scan_scale '" + scale + "'");
+  c.scan_scale = scale == "symmetric" ? ScanScale::kSymmetric : ScanScale::kUnit;
+  Require(c.max_range > 0 && c.beams >= 1, where + "bad range or beams");
+  c.SetFeatures(ScanFeaturesFromName(r.value("features", std::string("ranges")), where),
+                r.value("fourier_terms", 32));
+  if (r.contains("input_mean")) {
+    c.input_mean = r.at("input_mean").get<std::vector<float>>();
+    c.input_inv_std = r.at("input_inv_std").get<std::vector<float>>();
+    Require(static_cast<int>(c.input_mean.size()) == c.num_inputs() &&
+                c.input_inv_std.size() == c.input_mean.size(),
+            where + "standardisation has the wrong size");
+  }
+  return c;
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------------------
@@ -148,7 +179,8 @@ nlohmann::json CodecJson(const ScanNetCodec& c) {
 void RegionSplitOptions::Validate() const {
   Require(method == "kmeans" || method == "regular",
           "split.method: must be 'kmeans' or 'regular', got '" + method + "'");
-  Require(regions >= 1 && regions <= 64, "split.regions: must be in [1, 64]");
+  Require(regions >= 0 && regions <= kMaxRegions, "split.regions: must be in [0, 256]");
+  Require(std::isfinite(region_area_m2) && region_area_m2 > 0, "split.region_area_m2: must be > 0");
   Require(std::isfinite(overlap_m) && overlap_m >= 0, "split.overlap_m: must be >= 0");
   Require(kmeans_iterations >= 1 && kmeans_iterations <= 1000,
           "split.kmeans_iterations: must be in [1, 1000]");
@@ -184,10 +216,29 @@ std::vector<int> RegionSplit::Members(const Eigen::Vector2d& p, double overlap_m
   return out;
 }
 
+double CoveredArea(const std::vector<Eigen::Vector2d>& points, double cell_m) {
+  std::vector<std::pair<int64_t, int64_t>> cells;
+  cells.reserve(points.size());
+  for (const Eigen::Vector2d& p : points) {
+    cells.emplace_back(static_cast<int64_t>(std::floor(p.x() / cell_m)),
+                       static_cast<int64_t>(std::floor(p.y() / cell_m)));
+  }
+  std::sort(cells.begin(), cells.end());
+  const auto distinct = std::unique(cells.begin(), cells.end()) - cells.begin();
+  return static_cast<double>(distinct) * cell_m * cell_m;
+}
+
+int RegionsForArea(const std::vector<Eigen::Vector2d>& points, double region_area_m2) {
+  const double k = std::round(CoveredArea(points) / region_area_m2);
+  return static_cast<int>(std::clamp(k, 1.0, static_cast<double>(kMaxRegions)));
+}
+
 RegionSplit SplitRegions(const std::vector<Eigen::Vector2d>& points,
                          const RegionSplitOptions& options, Rng& rng) {
   options.Validate();
   Require(!points.empty(), "region split: no points");
+  const int k_regions = options.regions > 0 ? options.regions
+                                            : RegionsForArea(points, options.region_area_m2);
   RegionSplit split;
   if (options.method == "regular") {
     Eigen::Vector2d lo = points[0], hi = points[0];
@@ -195,8 +246,8 @@ RegionSplit SplitRegions(const std::vector<Eigen::Vector2d>& points,
       lo = lo.cwiseMin(p);
       hi = hi.cwiseMax(p);
     }
-    const int a = GridRows(options.regions);
-    const int b = options.regions / a;
+    const int a = GridRows(k_regions);
+    const int b = k_regions / a;
     // The longer side of the box gets the larger count.
     const bool wide = (hi.x() - lo.x()) >= (hi.y() - lo.y());
     const int nx = wide ? b : a, ny = wide ? a : b;
@@ -207,7 +258,7 @@ RegionSplit SplitRegions(const std::vector<Eigen::Vector2d>& points,
       }
     }
   } else {
-    split.centers = KMeans(points, options.regions, options.kmeans_iterations, rng);
+    split.centers = KMeans(points, k_regions, options.kmeans_iterations, rng);
   }
   // Drop regions that no point is nearest to (degenerate boxes, duplicates).
   std::vector<int> count(split.centers.size(), 0);
@@ -230,7 +281,10 @@ void ResponsibleNetsOptions::Validate() const {
           "classifier.output_activation: must be SOFTMAX");
   Require(std::isfinite(tie_margin) && tie_margin >= 0 && tie_margin <= 1,
           "tie_margin: must be in [0, 1]");
-  Require(max_alternatives >= 0 && max_alternatives <= 63, "max_alternatives: must be in [0, 63]");
+  Require(max_alternatives >= 0 && max_alternatives <= 255,
+          "max_alternatives: must be in [0, 255]");
+  Require(classifier_fourier_terms == 0 || classifier_fourier_terms >= 2,
+          "classifier_fourier_terms: must be 0 (as fourier_terms) or >= 2");
   Require(std::isfinite(min_alternative_probability) && min_alternative_probability >= 0 &&
               min_alternative_probability <= 1,
           "min_alternative_probability: must be in [0, 1]");
@@ -306,6 +360,10 @@ ResponsibleNets ResponsibleNets::Train(const Dataset& train_in,
   Rng split_rng(DeriveSeed(options.seed, 1000));
   nets.split_ = SplitRegions(pts, options.split, split_rng);
   const int k_regions = nets.split_.size();
+  nets.options_.split.regions = k_regions;
+  if (nets.options_.classifier.hidden.empty()) {
+    nets.options_.classifier.hidden = {AutoClassifierHidden(k_regions)};
+  }
 
   // Region membership of every training sample (overlap included) and the
   // nearest region of every validation sample.
@@ -331,6 +389,22 @@ ResponsibleNets ResponsibleNets::Train(const Dataset& train_in,
                                                options.features, options.fourier_terms);
   if (options.standardize) base.FitStandardization(train);
   nets.region_codecs_.assign(k_regions, base);
+  const ScanFeatures cf = options.classifier_features.value_or(options.features);
+  const int ct =
+      options.classifier_fourier_terms > 0 ? options.classifier_fourier_terms : options.fourier_terms;
+  nets.classifier_shares_input_ = cf == options.features && ct == options.fourier_terms;
+  if (nets.classifier_shares_input_) {
+    nets.classifier_codec_ = base;
+  } else {
+    if (cf == ScanFeatures::kAlignedFourier) {
+      Require(std::abs(train.meta.laser.fov - 2 * kPi) < 1e-9,
+              "responsible nets: aligned classifier features need a 360-degree laser");
+    }
+    nets.classifier_codec_ =
+        ScanNetCodec::ForDataset(train.meta, spec, ScanScale::kSymmetric, cf, ct);
+    if (options.standardize) nets.classifier_codec_.FitStandardization(train);
+  }
+  const ScanNetCodec& ccodec = nets.classifier_codec_;
   for (int k = 0; k < k_regions; ++k) {
     Require(!members[k].empty(),
             "responsible nets: region " + std::to_string(k) + " has no training samples");
@@ -363,9 +437,9 @@ ResponsibleNets ResponsibleNets::Train(const Dataset& train_in,
     if (job == 0) {
       if (!classify) return;
       nn::TrainData data, vdata;
-      std::vector<float> in(base.num_inputs()), target(k_regions);
+      std::vector<float> in(ccodec.num_inputs()), target(k_regions);
       auto add = [&](const Dataset& d, size_t i, nn::TrainData& td) {
-        base.EncodeInput(d.samples[i].ranges, in);
+        ccodec.EncodeInput(d.samples[i].ranges, in);
         nets.EncodeRegionTarget(nets.split_.Nearest(d.samples[i].pose.translation()), target);
         td.Add(in, target);
       };
@@ -374,6 +448,7 @@ ResponsibleNets ResponsibleNets::Train(const Dataset& train_in,
         for (size_t i = 0; i < validation->size(); ++i) add(*validation, i, vdata);
       }
       ScanNetOptions o = options.classifier;
+      if (o.hidden.empty()) o.hidden = {AutoClassifierHidden(k_regions)};
       o.seed = DeriveSeed(options.seed, 0);
       o.trainer.threads = 1;
       classifier = TrainScanNetwork(o, data, vdata.size() ? &vdata : nullptr, "classifier");
@@ -415,45 +490,110 @@ void ResponsibleNets::EncodeRegionTarget(int region, std::span<float> out) const
 // ---------------------------------------------------------------------------
 // Inference
 
-std::vector<double> ResponsibleNets::RegionProbabilities(std::span<const float> ranges) const {
+void ResponsibleNets::Encode(std::span<const float> ranges, EncodedScan* e) const {
+  e->region_in.resize(region_codecs_[0].num_inputs());
+  e->reference = region_codecs_[0].EncodeInput(ranges, e->region_in);
+  if (regions() > 1 && !classifier_shares_input_) {
+    e->classifier_in.resize(classifier_codec_.num_inputs());
+    classifier_codec_.EncodeInput(ranges, e->classifier_in);
+  }
+}
+
+std::vector<double> ResponsibleNets::Probabilities(const EncodedScan& e) const {
   const int k_regions = regions();
   if (k_regions <= 1) return {1.0};
-  std::vector<float> in(region_codecs_[0].num_inputs()), logits(k_regions);
-  region_codecs_[0].EncodeInput(ranges, in);
-  classifier_.Run(in, logits);
+  thread_local std::vector<float> logits;
+  logits.resize(k_regions);
+  classifier_.Run(classifier_shares_input_ ? e.region_in : e.classifier_in, logits);
   std::vector<double> p(logits.begin(), logits.end());
   SoftmaxInPlace(p);
   return p;
 }
 
+std::vector<double> ResponsibleNets::RegionProbabilities(std::span<const float> ranges) const {
+  if (regions() <= 1) return {1.0};
+  CheckBeams(ranges.size());
+  thread_local EncodedScan e;
+  Encode(ranges, &e);
+  return Probabilities(e);
+}
+
 Pose2D ResponsibleNets::RegionEstimate(int k, std::span<const float> ranges,
                                        double* heading_norm) const {
   const ScanNetCodec& codec = region_codecs_.at(k);
-  std::vector<float> in(codec.num_inputs()), out(codec.num_outputs());
+  std::vector<float> in(codec.num_inputs());
   const double reference = codec.EncodeInput(ranges, in);
-  region_nets_[k].Run(in, out);
-  return DecodePose(codec, out, heading_norm, reference);
+  return RegionEstimateEncoded(k, in, reference, heading_norm);
+}
+
+Pose2D ResponsibleNets::RegionEstimateEncoded(int k, std::span<const float> in, double reference,
+                                              double* heading_norm) const {
+  const ScanNetCodec& codec = region_codecs_[k];
+  std::array<float, 8> out{};  // x, y and at most two heading outputs
+  const std::span<float> o(out.data(), static_cast<size_t>(codec.num_outputs()));
+  region_nets_[k].Run(in, o);
+  return DecodePose(codec, o, heading_norm, reference);
+}
+
+void ResponsibleNets::CheckBeams(size_t n) const {
+  if (regions() == 0) throw InputError("responsible nets: not trained");
+  if (static_cast<int>(n) != beams()) {
+    throw InputError("responsible nets: scan has " + std::to_string(n) + " beams, expected " +
+                     std::to_string(beams()));
+  }
 }
 
 ResponsibleEstimate ResponsibleNets::Estimate(std::span<const float> ranges,
                                               const std::optional<Pose2D>& predicted) const {
-  Require(regions() > 0, "responsible nets: not trained");
-  Require(static_cast<int>(ranges.size()) == beams(),
-          "responsible nets: scan has " + std::to_string(ranges.size()) + " beams, expected " +
-              std::to_string(beams()));
-  return EstimateWith(ranges, RegionProbabilities(ranges), predicted);
+  CheckBeams(ranges.size());
+  thread_local EncodedScan e;
+  Encode(ranges, &e);
+  return EstimateWith(e, Probabilities(e), predicted);
 }
 
-ResponsibleEstimate ResponsibleNets::EstimateWith(std::span<const float> ranges,
+namespace {
+
+// The regions with p >= threshold, by decreasing probability (ties: the
+// lower index first); the most probable region is always first.
+std::vector<int> RegionsByProbability(const std::vector<double>& p, double threshold) {
+  std::vector<int> order;
+  int best = 0;
+  for (int k = 0; k < static_cast<int>(p.size()); ++k) {
+    if (p[k] > p[best]) best = k;
+  }
+  order.push_back(best);
+  for (int k = 0; k < static_cast<int>(p.size()); ++k) {
+    if (k != best && p[k] >= threshold) order.push_back(k);
+  }
+  std::sort(order.begin() + 1, order.end(),
+            [&](int a, int b) { return p[a] > p[b] || (p[a] == p[b] && a < b); });
+  return order;
+}
+
+}  // namespace
+
+ResponsibleEstimate ResponsibleNets::EstimateWith(const EncodedScan& scan,
                                                   const std::vector<double>& p,
                                                   const std::optional<Pose2D>& predicted) const {
-  std::vector<int> order(p.size());
-  std::iota(order.begin(), order.end(), 0);
-  std::sort(order.begin(), order.end(),
-            [&](int a, int b) { return p[a] > p[b] || (p[a] == p[b] && a < b); });
+  // Only regions that can answer are ranked: an alternative needs
+  // min_alternative_probability, a tie p_best - tie_margin (or less).
+  double p_best = 0.0;
+  for (double q : p) p_best = std::max(p_best, q);
+  const std::vector<int> order = RegionsByProbability(
+      p, std::min(options_.min_alternative_probability, p_best - options_.tie_margin));
   ResponsibleEstimate e;
   e.classified_region = order[0];
-  e.margin = p.size() > 1 ? p[order[0]] - p[order[1]] : 1.0;
+  if (p.size() > 1) {
+    double second = 0.0;  // the runner-up, ranked or not
+    for (int k = 0; k < static_cast<int>(p.size()); ++k) {
+      if (k != order[0]) second = std::max(second, p[k]);
+    }
+    e.margin = p[order[0]] - second;
+  } else {
+    e.margin = 1.0;
+  }
+  const std::vector<float>& in = scan.region_in;
+  const double reference = scan.reference;
 
   const double s = options_.consistency_stddev_m;
   auto consistency = [&](const Pose2D& pose) {
@@ -463,23 +603,19 @@ ResponsibleEstimate ResponsibleNets::EstimateWith(std::span<const float> ranges,
   };
   double hn = 1.0;
   e.region = order[0];
-  e.pose = RegionEstimate(e.region, ranges, &hn);
+  e.pose = RegionEstimateEncoded(e.region, in, reference, &hn);
   // Self-consistency: a region network that places the robot outside its
   // own region (overlap included) was probably asked the wrong question.
   // The next regions by probability (at most max_alternatives of them,
   // each with probability >= min_alternative_probability) answer in turn;
   // the first whose estimate lies in its region wins.
-  auto inside = [&](int k, const Pose2D& pose) {
-    const std::vector<int> m = split_.Members(pose.translation(), options_.split.overlap_m);
-    return std::find(m.begin(), m.end(), k) != m.end();
-  };
-  if (!inside(e.region, e.pose)) {
+  if (!InRegion(e.region, e.pose)) {
     for (size_t r = 1; r < order.size() && static_cast<int>(r) <= options_.max_alternatives &&
                        p[order[r]] >= options_.min_alternative_probability;
          ++r) {
       double hn_r = 1.0;
-      const Pose2D cand = RegionEstimate(order[r], ranges, &hn_r);
-      if (inside(order[r], cand)) {
+      const Pose2D cand = RegionEstimateEncoded(order[r], in, reference, &hn_r);
+      if (InRegion(order[r], cand)) {
         e.pose = cand;
         e.region = order[r];
         hn = hn_r;
@@ -494,7 +630,7 @@ ResponsibleEstimate ResponsibleNets::EstimateWith(std::span<const float> ranges,
     double best_d = Distance(e.pose, *predicted);
     for (size_t r = 1; r < order.size() && p[order[0]] - p[order[r]] < options_.tie_margin; ++r) {
       double hn_r = 1.0;
-      const Pose2D cand = RegionEstimate(order[r], ranges, &hn_r);
+      const Pose2D cand = RegionEstimateEncoded(order[r], in, reference, &hn_r);
       const double d = Distance(cand, *predicted);
       if (d < best_d) {
         best_d = d;
@@ -512,30 +648,42 @@ ResponsibleEstimate ResponsibleNets::EstimateWith(std::span<const float> ranges,
   return e;
 }
 
+bool ResponsibleNets::InRegion(int k, const Pose2D& pose) const {
+  // Members(p, overlap) contains k iff k is the nearest region or p lies
+  // within overlap_m of the bisector between k and the nearest one.
+  const Eigen::Vector2d q = pose.translation();
+  const int n = split_.Nearest(q);
+  if (n == k) return true;
+  const Eigen::Vector2d& ck = split_.centers[k];
+  const Eigen::Vector2d& cn = split_.centers[n];
+  const double gap = (ck - cn).norm();
+  if (gap <= 0) return false;  // a duplicate centre never wins (as Members)
+  return ((q - ck).squaredNorm() - (q - cn).squaredNorm()) / (2 * gap) <=
+         options_.split.overlap_m;
+}
+
 std::vector<ResponsibleEstimate> ResponsibleNets::Hypotheses(std::span<const float> ranges,
                                                              int max_count,
                                                              double min_probability) const {
-  Require(max_count >= 1, "responsible nets: max_count must be >= 1");
-  Require(regions() > 0, "responsible nets: not trained");
-  Require(static_cast<int>(ranges.size()) == beams(),
-          "responsible nets: scan has " + std::to_string(ranges.size()) + " beams, expected " +
-              std::to_string(beams()));
-  // One classifier run for the estimate and the alternatives.
-  const std::vector<double> p = RegionProbabilities(ranges);
+  if (max_count < 1) throw InputError("responsible nets: max_count must be >= 1");
+  CheckBeams(ranges.size());
+  // One encoding and one classifier run for the estimate and the
+  // alternatives.
+  thread_local EncodedScan scan;
+  Encode(ranges, &scan);
+  const std::vector<double> p = Probabilities(scan);
   std::vector<ResponsibleEstimate> out;
-  out.push_back(EstimateWith(ranges, p, std::nullopt));
+  out.push_back(EstimateWith(scan, p, std::nullopt));
   if (max_count == 1 || regions() == 1) return out;
-  std::vector<int> order(p.size());
-  std::iota(order.begin(), order.end(), 0);
-  std::sort(order.begin(), order.end(),
-            [&](int a, int b) { return p[a] > p[b] || (p[a] == p[b] && a < b); });
+  const std::vector<int> order = RegionsByProbability(p, min_probability);
+  const std::vector<float>& in = scan.region_in;
+  const double reference = scan.reference;
   for (int k : order) {
     if (static_cast<int>(out.size()) >= max_count || p[k] < min_probability) break;
     if (k == out.front().region) continue;
     ResponsibleEstimate e;
-    e.pose = RegionEstimate(k, ranges, &e.heading_norm);
-    const std::vector<int> m = split_.Members(e.pose.translation(), options_.split.overlap_m);
-    if (std::find(m.begin(), m.end(), k) == m.end()) continue;
+    e.pose = RegionEstimateEncoded(k, in, reference, &e.heading_norm);
+    if (!InRegion(k, e.pose)) continue;
     e.region = k;
     e.classified_region = order[0];
     e.probability = p[k];
@@ -581,6 +729,7 @@ void ResponsibleNets::Save(const std::filesystem::path& dir) const {
   j["regions"] = regions_json;
   if (regions() > 1) {
     j["classifier"] = "classifier.net";
+    j["classifier_codec"] = CodecJson(classifier_codec_);
     io::WriteFannNet(dir / "classifier.net", classifier_);
   }
   io::WriteJsonFile(dir / "responsible.json", j);
@@ -604,38 +753,25 @@ ResponsibleNets ResponsibleNets::Load(const std::filesystem::path& dir) {
     nets.options_.split.overlap_m = j.at("overlap_m").get<double>();
     nets.options_.split.method = j.at("method").get<std::string>();
     const nlohmann::json& rs = j.at("regions");
-    Require(rs.is_array() && !rs.empty() && rs.size() <= 64,
-            where + "'regions' must be a list of 1..64 regions");
+    Require(rs.is_array() && !rs.empty() && rs.size() <= static_cast<size_t>(kMaxRegions),
+            where + "'regions' must be a list of 1..256 regions");
     nets.options_.split.regions = static_cast<int>(rs.size());
     TargetSpec spec;
     spec.x = spec.y = true;
     spec.heading = nets.options_.heading;
     for (size_t k = 0; k < rs.size(); ++k) {
       const nlohmann::json& r = rs[k];
-      ScanNetCodec c;
-      c.targets = spec;
-      c.positions.min = {r.at("min").at(0).get<double>(), r.at("min").at(1).get<double>()};
-      c.positions.max = {r.at("max").at(0).get<double>(), r.at("max").at(1).get<double>()};
-      c.max_range = r.at("max_range").get<double>();
-      c.beams = r.at("beams").get<int>();
-      const std::string scale = r.at("scan_scale").get<std::string>();
-      Require(scale == "symmetric" || scale == "unit",
-              where + "region " + std::to_string(k) + ": bad scan_scale '" + scale + "'");
-      c.scan_scale = scale == "symmetric" ? ScanScale::kSymmetric : ScanScale::kUnit;
-      Require(c.max_range > 0 && c.beams >= 1 && (c.positions.max - c.positions.min).minCoeff() > 0,
-              where + "region " + std::to_string(k) + ": bad box, range or beams");
-      c.SetFeatures(ScanFeaturesFromName(r.value("features", std::string("ranges")),
-                                         where + "region " + std::to_string(k) + ": "),
-                    r.value("fourier_terms", 32));
-      if (r.contains("input_mean")) {
-        c.input_mean = r.at("input_mean").get<std::vector<float>>();
-        c.input_inv_std = r.at("input_inv_std").get<std::vector<float>>();
-        Require(static_cast<int>(c.input_mean.size()) == c.num_inputs() &&
-                    c.input_inv_std.size() == c.input_mean.size(),
-                where + "region " + std::to_string(k) + ": standardisation has the wrong size");
+      ScanNetCodec c =
+          CodecFromJson(r, spec, where + "region " + std::to_string(k) + ": ", /*with_box=*/true);
+      if (k > 0) {
+        const ScanNetCodec& c0 = nets.region_codecs_[0];
+        Require(c.beams == c0.beams, where + "regions disagree on the number of beams");
+        Require(c.features == c0.features && c.fourier_terms == c0.fourier_terms &&
+                    c.max_range == c0.max_range && c.scan_scale == c0.scan_scale &&
+                    c.input_mean == c0.input_mean && c.input_inv_std == c0.input_inv_std,
+                where + "region " + std::to_string(k) +
+                    ": its input encoding differs from region 0's (all regions read the same)");
       }
-      Require(k == 0 || c.beams == nets.region_codecs_[0].beams,
-              where + "regions disagree on the number of beams");
       nets.split_.centers.emplace_back(r.at("center").at(0).get<double>(),
                                        r.at("center").at(1).get<double>());
       nn::Network net = io::ReadFannNet(dir / r.at("network").get<std::string>());
@@ -646,15 +782,33 @@ ResponsibleNets ResponsibleNets::Load(const std::filesystem::path& dir) {
       nets.options_.standardize = !c.input_mean.empty();
       nets.region_codecs_.push_back(c);
     }
+    nets.classifier_codec_ = nets.region_codecs_[0];
+    nets.classifier_shares_input_ = true;
     if (rs.size() > 1) {
+      if (j.contains("classifier_codec")) {
+        nets.classifier_codec_ =
+            CodecFromJson(j.at("classifier_codec"), spec, where + "classifier_codec: ",
+                          /*with_box=*/false);
+        Require(nets.classifier_codec_.beams == nets.region_codecs_[0].beams,
+                where + "classifier_codec: beams disagree with the regions'");
+        nets.options_.classifier_features = nets.classifier_codec_.features;
+        nets.options_.classifier_fourier_terms = nets.classifier_codec_.fourier_terms;
+        const ScanNetCodec& a = nets.classifier_codec_;
+        const ScanNetCodec& b = nets.region_codecs_[0];
+        nets.classifier_shares_input_ =
+            a.features == b.features && a.fourier_terms == b.fourier_terms &&
+            a.max_range == b.max_range && a.scan_scale == b.scan_scale &&
+            a.input_mean == b.input_mean && a.input_inv_std == b.input_inv_std;
+      }
       const std::filesystem::path cp = dir / j.at("classifier").get<std::string>();
       nets.classifier_ = io::ReadFannNet(cp);
-      Require(nets.classifier_.num_inputs() == nets.region_codecs_[0].num_inputs() &&
+      const int want_in = nets.classifier_codec_.num_inputs();
+      Require(nets.classifier_.num_inputs() == want_in &&
                   nets.classifier_.num_outputs() == static_cast<int>(rs.size()),
               cp.string() + ": classifier has " + std::to_string(nets.classifier_.num_inputs()) +
                   " inputs and " + std::to_string(nets.classifier_.num_outputs()) +
-                  " outputs, expected " + std::to_string(nets.region_codecs_[0].num_inputs()) +
-                  " and " + std::to_string(rs.size()));
+                  " outputs, expected " + std::to_string(want_in) + " and " +
+                  std::to_string(rs.size()));
     }
   } catch (const nlohmann::json::exception& e) {
     throw InputError(where + e.what());
@@ -750,9 +904,10 @@ void OnlineLearner::Learn(std::span<const float> ranges, const Pose2D& truth) {
     Add(buffers_[k], in, out);
   }
   if (trainers_[k_regions]) {
-    std::vector<float> out(k_regions);
+    std::vector<float> cin(nets_.classifier_codec().num_inputs()), out(k_regions);
+    nets_.classifier_codec().EncodeInput(ranges, cin);
     nets_.EncodeRegionTarget(nets_.split().Nearest(truth.translation()), out);
-    Add(buffers_[k_regions], in, out);
+    Add(buffers_[k_regions], cin, out);
   }
   for (int i = 0; i <= k_regions; ++i) {
     if (buffers_[i].dirty && trainers_[i]) Step(i);

@@ -63,8 +63,13 @@ struct RegionSplitOptions {
   // centres. Either way a point belongs to the region of its nearest centre
   // (a Voronoi partition).
   std::string method = "kmeans";
-  // Number of regions K, [1, 64].
+  // Number of regions K, [0, kMaxRegions]; 0: from the area the training
+  // positions cover (CoveredArea), K = clamp(round(A / region_area_m2), 1,
+  // kMaxRegions). Measured on the built-in worlds (0.15 m lattice, aligned
+  // features): 2.5 m^2 per region gave arena-items 31 regions, rooms 54 and
+  // willow 256 (capped), each with a median error under 10 cm.
   int regions = 4;
+  double region_area_m2 = 2.5;  // m^2 per region when regions == 0, > 0
   // A training sample also trains region k when it lies within this distance
   // (m, >= 0) of the bisector between its own region and k, so region
   // networks stay accurate near their borders.
@@ -74,6 +79,21 @@ struct RegionSplitOptions {
 
   void Validate() const;  // InputError naming the field ("split.regions", ...)
 };
+
+inline constexpr int kMaxRegions = 256;
+
+// The area (m^2) of the cell_m x cell_m cells (an axis-aligned grid through
+// the origin) that hold at least one of 'points': the free area a training
+// lattice covers, for a lattice spacing below cell_m.
+double CoveredArea(const std::vector<Eigen::Vector2d>& points, double cell_m = 0.5);
+// RegionSplitOptions' automatic K for these points.
+int RegionsForArea(const std::vector<Eigen::Vector2d>& points, double region_area_m2);
+// The classifier's hidden width when ResponsibleNetsOptions::classifier has
+// no hidden layers: K rounded up to a multiple of 32, within [64, 256].
+inline int AutoClassifierHidden(int regions) {
+  const int w = (regions + 31) / 32 * 32;
+  return w < 64 ? 64 : (w > 256 ? 256 : w);
+}
 
 // A Voronoi partition of the plane by its centres (map frame, m).
 struct RegionSplit {
@@ -110,6 +130,7 @@ struct ResponsibleNetsOptions {
   }();
   // The region classifier: output SOFTMAX (cross-entropy) over the K
   // regions, one-hot targets; seed DeriveSeed(seed, 0). Unused for K = 1.
+  // No hidden layers given: one of AutoClassifierHidden(K) neurons.
   ScanNetOptions classifier = [] {
     ScanNetOptions o;
     o.hidden = {16};
@@ -125,8 +146,16 @@ struct ResponsibleNetsOptions {
   // what lets small networks reach centimetres on a 2-D lattice.
   ScanFeatures features = ScanFeatures::kRanges;
   int fourier_terms = 32;  // Fourier features, [2, beams / 2 + 1]
+  // What the region classifier reads, if not the same as the region
+  // networks: telling one office of a large building from the next needs
+  // more of the scan's detail (higher harmonics) than placing the robot
+  // inside a region that is already known. Unset: 'features'.
+  std::optional<ScanFeatures> classifier_features;
+  // Fourier terms of the classifier's features, [2, beams / 2 + 1]; 0:
+  // 'fourier_terms'.
+  int classifier_fourier_terms = 0;
   // Standardise every input column on the training set (ScanNetCodec::
-  // FitStandardization; stored with the networks).
+  // FitStandardization; stored with the networks; classifier included).
   bool standardize = false;
   // Extra copies of every training scan at other headings (>= 0, <= 359):
   // for a 360-degree laser at the robot centre a turn of the robot by s beam
@@ -141,7 +170,7 @@ struct ResponsibleNetsOptions {
   double tie_margin = 0.3;
   // Self-consistency check of an answer (see Estimate): how many other
   // regions may answer when the chosen network places the robot outside
-  // its own region ([0, 63]; 0 = off), and the least classifier probability
+  // its own region ([0, 255]; 0 = off), and the least classifier probability
   // ([0, 1]) such a region needs.
   int max_alternatives = 2;
   double min_alternative_probability = 0.02;
@@ -220,7 +249,10 @@ class ResponsibleNets {
   nn::Network& mutable_region_network(int k) { return region_nets_[k]; }
   nn::Network& mutable_classifier() { return classifier_; }
   const ScanNetCodec& region_codec(int k) const { return region_codecs_[k]; }
-  // The classifier's input/target encoding: one output per region.
+  // The classifier's input encoding (K > 1; region_codec(0)'s input part
+  // unless classifier_features was set).
+  const ScanNetCodec& classifier_codec() const { return classifier_codec_; }
+  // The classifier's target encoding: one output per region.
   void EncodeRegionTarget(int region, std::span<float> out) const;
   // Weight bytes of all networks (nn::Network::ByteSize).
   size_t ByteSize() const;
@@ -232,13 +264,33 @@ class ResponsibleNets {
   static ResponsibleNets Load(const std::filesystem::path& dir);
 
  private:
+  // A scan encoded once for every network that reads it.
+  struct EncodedScan {
+    std::vector<float> region_in;  // region_codec(k).EncodeInput, any k
+    double reference = 0.0;        // its reference angle
+    std::vector<float> classifier_in;  // unless classifier_shares_input_
+  };
+  void Encode(std::span<const float> ranges, EncodedScan* e) const;
+  // The classifier's probabilities over the regions ({1} for K = 1).
+  std::vector<double> Probabilities(const EncodedScan& e) const;
   // Estimate() with the classifier's probabilities 'p' already computed.
-  ResponsibleEstimate EstimateWith(std::span<const float> ranges, const std::vector<double>& p,
+  ResponsibleEstimate EstimateWith(const EncodedScan& scan, const std::vector<double>& p,
                                    const std::optional<Pose2D>& predicted) const;
+  // Region k's network on an already encoded scan (region_codec(k)'s
+  // EncodeInput output and its reference angle).
+  Pose2D RegionEstimateEncoded(int k, std::span<const float> in, double reference,
+                               double* heading_norm) const;
+  // Whether 'pose' lies in region k, overlap included (Members contains k).
+  bool InRegion(int k, const Pose2D& pose) const;
+  // InputError unless trained and n == beams().
+  void CheckBeams(size_t n) const;
 
   ResponsibleNetsOptions options_;
   RegionSplit split_;
   nn::Network classifier_;  // empty for K = 1
+  ScanNetCodec classifier_codec_;
+  // The classifier reads exactly the region networks' input.
+  bool classifier_shares_input_ = true;
   std::vector<nn::Network> region_nets_;
   std::vector<ScanNetCodec> region_codecs_;
 };

@@ -13,6 +13,7 @@
 
 #include "annloc/common/error.h"
 #include "annloc/experiments/metrics.h"
+#include "annloc/io/report.h"
 #include "annloc/sim/collection.h"
 #include "annloc/sim/test_worlds.h"
 
@@ -132,9 +133,46 @@ TEST(RegionSplitTest, RegularSplitsTheBoxIntoCells) {
   EXPECT_EQ(SplitRegions(grid, o, rng).size(), 6);
 }
 
-TEST(RegionSplitTest, BadOptionsNameTheKey) {
+TEST(RegionSplitTest, CoveredAreaCountsHalfMetreCells) {
+  // A 4 m x 2 m lattice at 0.1 m: 8 x 4 cells of 0.5 m.
+  std::vector<Eigen::Vector2d> pts;
+  for (int i = 0; i < 40; ++i) {
+    for (int j = 0; j < 20; ++j) pts.emplace_back(0.05 + 0.1 * i, 0.05 + 0.1 * j);
+  }
+  EXPECT_DOUBLE_EQ(CoveredArea(pts), 8.0);
+  EXPECT_DOUBLE_EQ(CoveredArea(pts, 1.0), 8.0);
+  // Negative coordinates floor into their own cells.
+  EXPECT_DOUBLE_EQ(CoveredArea({{-0.1, -0.1}, {0.1, 0.1}}), 0.5);
+  EXPECT_EQ(RegionsForArea(pts, 2.0), 4);
+  EXPECT_EQ(RegionsForArea(pts, 100.0), 1);   // at least one
+  EXPECT_EQ(RegionsForArea(pts, 1e-3), kMaxRegions);  // at most kMaxRegions
+}
+
+TEST(RegionSplitTest, ZeroRegionsMeansOnePerRegionArea) {
+  std::vector<Eigen::Vector2d> pts;
+  for (int i = 0; i < 40; ++i) {
+    for (int j = 0; j < 20; ++j) pts.emplace_back(0.05 + 0.1 * i, 0.05 + 0.1 * j);
+  }
   RegionSplitOptions o;
   o.regions = 0;
+  o.region_area_m2 = 2.0;  // 8 m^2 -> 4 regions
+  Rng rng(3);
+  EXPECT_EQ(SplitRegions(pts, o, rng).size(), 4);
+  o.method = "regular";
+  EXPECT_EQ(SplitRegions(pts, o, rng).size(), 4);
+}
+
+TEST(ResponsibleNetsTest, AutoClassifierHiddenFollowsTheRegions) {
+  EXPECT_EQ(AutoClassifierHidden(1), 64);
+  EXPECT_EQ(AutoClassifierHidden(64), 64);
+  EXPECT_EQ(AutoClassifierHidden(65), 96);
+  EXPECT_EQ(AutoClassifierHidden(200), 224);
+  EXPECT_EQ(AutoClassifierHidden(256), 256);
+}
+
+TEST(RegionSplitTest, BadOptionsNameTheKey) {
+  RegionSplitOptions o;
+  o.regions = -1;
   std::vector<Eigen::Vector2d> pts = {{0, 0}};
   Rng rng(1);
   try {
@@ -142,6 +180,18 @@ TEST(RegionSplitTest, BadOptionsNameTheKey) {
     FAIL() << "no InputError";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("split.regions"), std::string::npos) << e.what();
+  }
+  o = {};
+  o.regions = kMaxRegions + 1;
+  EXPECT_THROW(SplitRegions(pts, o, rng), InputError);
+  o = {};
+  o.regions = 0;
+  o.region_area_m2 = 0.0;
+  try {
+    SplitRegions(pts, o, rng);
+    FAIL() << "no InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("split.region_area_m2"), std::string::npos) << e.what();
   }
   o = {};
   o.method = "voronoi";
@@ -388,6 +438,62 @@ TEST(ResponsibleNetsTest, AlignedNetworksSaveAndLoadWithTheirStandardization) {
     EXPECT_EQ(a.region, b.region);
     EXPECT_NEAR(a.pose.x, b.pose.x, 1e-5);
     EXPECT_NEAR(a.pose.theta, b.pose.theta, 1e-5);
+  }
+  fs::remove_all(dir);
+}
+
+TEST(ResponsibleNetsTest, ClassifierWithItsOwnFeaturesSavesAndLoads) {
+  const WorldSpec spec = TinyWorld();
+  const Dataset train = Lattice(spec, 0.5, 2, 5);
+  ResponsibleNetsOptions o = AlignedOptions(3, 30);
+  o.classifier_features = ScanFeatures::kFourierMagnitude;
+  o.classifier_fourier_terms = 12;
+  const ResponsibleNets nets = ResponsibleNets::Train(train, o);
+  // The classifier reads 12 magnitudes; the regions 2 * terms - 2 aligned
+  // values.
+  EXPECT_EQ(nets.classifier_codec().features, ScanFeatures::kFourierMagnitude);
+  EXPECT_EQ(nets.classifier().num_inputs(), 12);
+  EXPECT_EQ(nets.region_network(0).num_inputs(), nets.region_codec(0).num_inputs());
+  EXPECT_NE(nets.classifier().num_inputs(), nets.region_codec(0).num_inputs());
+  EXPECT_FALSE(nets.classifier_codec().input_mean.empty());  // standardised too
+  const fs::path dir =
+      fs::temp_directory_path() / ("annloc_responsible_cls_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  nets.Save(dir);
+  const ResponsibleNets back = ResponsibleNets::Load(dir);
+  EXPECT_EQ(back.classifier_codec().features, ScanFeatures::kFourierMagnitude);
+  EXPECT_EQ(back.classifier_codec().fourier_terms, 12);
+  ASSERT_TRUE(back.options().classifier_features.has_value());
+  for (size_t i = 0; i < train.size(); i += 5) {
+    const std::vector<double> pa = nets.RegionProbabilities(train.samples[i].ranges);
+    const std::vector<double> pb = back.RegionProbabilities(train.samples[i].ranges);
+    ASSERT_EQ(pa.size(), pb.size());
+    for (size_t k = 0; k < pa.size(); ++k) EXPECT_NEAR(pa[k], pb[k], 1e-6);
+    const ResponsibleEstimate a = nets.Estimate(train.samples[i].ranges);
+    const ResponsibleEstimate b = back.Estimate(train.samples[i].ranges);
+    EXPECT_EQ(a.region, b.region);
+    EXPECT_NEAR(a.pose.x, b.pose.x, 1e-5);
+  }
+  fs::remove_all(dir);
+}
+
+TEST(ResponsibleNetsTest, LoadRejectsRegionsThatReadTheScanDifferently) {
+  const WorldSpec spec = TinyWorld();
+  const Dataset train = Lattice(spec, 0.5, 2, 5);
+  const ResponsibleNets nets = ResponsibleNets::Train(train, AlignedOptions(3, 10));
+  const fs::path dir =
+      fs::temp_directory_path() / ("annloc_responsible_enc_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  nets.Save(dir);
+  nlohmann::json j = io::ReadJsonFile(dir / "responsible.json");
+  j["regions"][1]["input_mean"][0] = 42.0;
+  io::WriteJsonFile(dir / "responsible.json", j);
+  try {
+    ResponsibleNets::Load(dir);
+    FAIL() << "no InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("region 1"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("input encoding"), std::string::npos) << e.what();
   }
   fs::remove_all(dir);
 }

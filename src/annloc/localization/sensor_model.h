@@ -47,10 +47,12 @@ struct SensorModelOptions {
   // Likelihood field: distances to obstacles are capped here (m, > 0;
   // AMCL laser_likelihood_max_dist 2.0).
   double max_distance = 2.0;
-  // Likelihood field: unknown cells count as obstacles, as they stop the
-  // simulator's rays (RayCasterOptions::unknown_is_occupied, true): the
-  // model then sees the walls the simulated laser sees, e.g. the unknown
-  // outside of a ROS map whose outline is not drawn as walls. false is
+  // Likelihood field: the unknown region is a solid obstacle, as it stops
+  // the simulator's rays (RayCasterOptions::unknown_is_occupied, true): its
+  // surface scores as a wall and a point inside it by its depth (see
+  // DistanceMap). The model then sees the walls the simulated laser sees,
+  // e.g. the unknown outside of a ROS map whose outline is not drawn as
+  // walls. false is
   // AMCL's field (occupied cells only), right for maps whose unknown cells
   // were merely never observed.
   bool unknown_is_occupied = true;

@@ -88,8 +88,25 @@ DistanceMap::DistanceMap(const OccupancyGrid& grid, double max_distance_m, bool 
   if (grid.empty()) return;
   const auto& st = grid.states();
   std::vector<uint8_t> src(st.size());
-  for (size_t i = 0; i < st.size(); ++i) {
-    src[i] = st[i] == CellState::kOccupied || (unknown_is_occupied && st[i] == CellState::kUnknown);
+  for (size_t i = 0; i < st.size(); ++i) src[i] = st[i] == CellState::kOccupied;
+  if (unknown_is_occupied) {
+    // The unknown region's surface: unknown cells with a known 8-neighbour
+    // (cells outside the grid count as unknown).
+    auto known = [&](int x, int y) {
+      return x >= 0 && y >= 0 && x < width_ && y < height_ &&
+             st[static_cast<size_t>(y) * width_ + x] != CellState::kUnknown;
+    };
+    for (int y = 0; y < height_; ++y) {
+      for (int x = 0; x < width_; ++x) {
+        const size_t i = static_cast<size_t>(y) * width_ + x;
+        if (st[i] != CellState::kUnknown) continue;
+        bool surface = false;
+        for (int dy = -1; dy <= 1 && !surface; ++dy) {
+          for (int dx = -1; dx <= 1 && !surface; ++dx) surface = known(x + dx, y + dy);
+        }
+        src[i] = surface ? 1 : 0;
+      }
+    }
   }
   data_ = SquaredDistanceTransform(src, width_, height_);
   const float cap = static_cast<float>(max_distance_m);

@@ -29,8 +29,16 @@ std::vector<float> SquaredDistanceTransform(const std::vector<uint8_t>& is_sourc
 class DistanceMap {
  public:
   DistanceMap() = default;
-  // max_distance_m: the cap (m, > 0, finite). unknown_is_occupied: unknown
-  // cells count as obstacles (sources of distance 0) too.
+  // max_distance_m: the cap (m, > 0, finite). unknown_is_occupied: the
+  // unknown region is a solid obstacle whose surface - the unknown cells
+  // with a known (free or occupied) 8-neighbour - reads 0. Every known
+  // cell then reads the same as if every unknown cell were an obstacle (its
+  // nearest unknown cell is always a surface cell: a step from an interior
+  // cell towards it would be closer), but a point deep inside the unknown
+  // region reads its depth: a laser endpoint there passed through what the
+  // simulator's rays cannot, and a likelihood field must not score it as
+  // a hit (it did, on the willow map's outside, and a global filter settled
+  // on a pose near the map's edge whose beams ended out there).
   DistanceMap(const OccupancyGrid& grid, double max_distance_m, bool unknown_is_occupied = false);
 
   // Distance (m) from the centre of 'c' to the nearest occupied cell centre,
