@@ -237,8 +237,8 @@ RegionSplit SplitRegions(const std::vector<Eigen::Vector2d>& points,
                          const RegionSplitOptions& options, Rng& rng) {
   options.Validate();
   Require(!points.empty(), "region split: no points");
-  const int k_regions = options.regions > 0 ? options.regions
-                                            : RegionsForArea(points, options.region_area_m2);
+  const int k_regions =
+      options.regions > 0 ? options.regions : RegionsForArea(points, options.region_area_m2);
   RegionSplit split;
   if (options.method == "regular") {
     Eigen::Vector2d lo = points[0], hi = points[0];
@@ -390,8 +390,8 @@ ResponsibleNets ResponsibleNets::Train(const Dataset& train_in,
   if (options.standardize) base.FitStandardization(train);
   nets.region_codecs_.assign(k_regions, base);
   const ScanFeatures cf = options.classifier_features.value_or(options.features);
-  const int ct =
-      options.classifier_fourier_terms > 0 ? options.classifier_fourier_terms : options.fourier_terms;
+  const int ct = options.classifier_fourier_terms > 0 ? options.classifier_fourier_terms
+                                                      : options.fourier_terms;
   nets.classifier_shares_input_ = cf == options.features && ct == options.fourier_terms;
   if (nets.classifier_shares_input_) {
     nets.classifier_codec_ = base;
@@ -658,8 +658,7 @@ bool ResponsibleNets::InRegion(int k, const Pose2D& pose) const {
   const Eigen::Vector2d& cn = split_.centers[n];
   const double gap = (ck - cn).norm();
   if (gap <= 0) return false;  // a duplicate centre never wins (as Members)
-  return ((q - ck).squaredNorm() - (q - cn).squaredNorm()) / (2 * gap) <=
-         options_.split.overlap_m;
+  return ((q - ck).squaredNorm() - (q - cn).squaredNorm()) / (2 * gap) <= options_.split.overlap_m;
 }
 
 std::vector<ResponsibleEstimate> ResponsibleNets::Hypotheses(std::span<const float> ranges,

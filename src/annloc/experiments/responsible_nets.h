@@ -266,8 +266,8 @@ class ResponsibleNets {
  private:
   // A scan encoded once for every network that reads it.
   struct EncodedScan {
-    std::vector<float> region_in;  // region_codec(k).EncodeInput, any k
-    double reference = 0.0;        // its reference angle
+    std::vector<float> region_in;      // region_codec(k).EncodeInput, any k
+    double reference = 0.0;            // its reference angle
     std::vector<float> classifier_in;  // unless classifier_shares_input_
   };
   void Encode(std::span<const float> ranges, EncodedScan* e) const;

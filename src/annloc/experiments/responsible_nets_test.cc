@@ -144,7 +144,7 @@ TEST(RegionSplitTest, CoveredAreaCountsHalfMetreCells) {
   // Negative coordinates floor into their own cells.
   EXPECT_DOUBLE_EQ(CoveredArea({{-0.1, -0.1}, {0.1, 0.1}}), 0.5);
   EXPECT_EQ(RegionsForArea(pts, 2.0), 4);
-  EXPECT_EQ(RegionsForArea(pts, 100.0), 1);   // at least one
+  EXPECT_EQ(RegionsForArea(pts, 100.0), 1);           // at least one
   EXPECT_EQ(RegionsForArea(pts, 1e-3), kMaxRegions);  // at most kMaxRegions
 }
 
