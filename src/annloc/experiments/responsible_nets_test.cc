@@ -64,6 +64,15 @@ ResponsibleNetsOptions SmallOptions(int regions, int epochs) {
   return o;
 }
 
+// Saves 'nets' into a fresh per-process temporary directory named by 'tag'.
+fs::path SavedTo(const ResponsibleNets& nets, const std::string& tag) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("annloc_responsible_" + tag + "_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  nets.Save(dir);
+  return dir;
+}
+
 double MedianPositionError(const ResponsibleNets& nets, const Dataset& test) {
   std::vector<double> e;
   for (const Sample& s : test.samples) e.push_back(Distance(nets.Estimate(s.ranges).pose, s.pose));
@@ -424,10 +433,7 @@ TEST(ResponsibleNetsTest, AlignedNetworksSaveAndLoadWithTheirStandardization) {
   const WorldSpec spec = TinyWorld();
   const Dataset train = Lattice(spec, 0.5, 2, 5);
   const ResponsibleNets nets = ResponsibleNets::Train(train, AlignedOptions(3, 30));
-  const fs::path dir =
-      fs::temp_directory_path() / ("annloc_responsible_aligned_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  nets.Save(dir);
+  const fs::path dir = SavedTo(nets, "aligned");
   const ResponsibleNets back = ResponsibleNets::Load(dir);
   EXPECT_EQ(back.options().features, ScanFeatures::kAlignedFourier);
   EXPECT_TRUE(back.options().standardize);
@@ -456,10 +462,7 @@ TEST(ResponsibleNetsTest, ClassifierWithItsOwnFeaturesSavesAndLoads) {
   EXPECT_EQ(nets.region_network(0).num_inputs(), nets.region_codec(0).num_inputs());
   EXPECT_NE(nets.classifier().num_inputs(), nets.region_codec(0).num_inputs());
   EXPECT_FALSE(nets.classifier_codec().input_mean.empty());  // standardised too
-  const fs::path dir =
-      fs::temp_directory_path() / ("annloc_responsible_cls_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  nets.Save(dir);
+  const fs::path dir = SavedTo(nets, "cls");
   const ResponsibleNets back = ResponsibleNets::Load(dir);
   EXPECT_EQ(back.classifier_codec().features, ScanFeatures::kFourierMagnitude);
   EXPECT_EQ(back.classifier_codec().fourier_terms, 12);
@@ -481,10 +484,7 @@ TEST(ResponsibleNetsTest, LoadRejectsRegionsThatReadTheScanDifferently) {
   const WorldSpec spec = TinyWorld();
   const Dataset train = Lattice(spec, 0.5, 2, 5);
   const ResponsibleNets nets = ResponsibleNets::Train(train, AlignedOptions(3, 10));
-  const fs::path dir =
-      fs::temp_directory_path() / ("annloc_responsible_enc_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  nets.Save(dir);
+  const fs::path dir = SavedTo(nets, "enc");
   nlohmann::json j = io::ReadJsonFile(dir / "responsible.json");
   j["regions"][1]["input_mean"][0] = 42.0;
   io::WriteJsonFile(dir / "responsible.json", j);
@@ -530,10 +530,7 @@ TEST(ResponsibleNetsTest, SaveLoadRoundTripsAsFannFiles) {
   const WorldSpec spec = TinyWorld();
   const Dataset train = Lattice(spec, 0.5, 2, 5);
   const ResponsibleNets nets = ResponsibleNets::Train(train, SmallOptions(3, 20));
-  const fs::path dir =
-      fs::temp_directory_path() / ("annloc_responsible_test_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  nets.Save(dir);
+  const fs::path dir = SavedTo(nets, "test");
   EXPECT_TRUE(fs::exists(dir / "classifier.net"));
   EXPECT_TRUE(fs::exists(dir / "region_2.net"));
   const ResponsibleNets back = ResponsibleNets::Load(dir);

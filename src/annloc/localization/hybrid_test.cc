@@ -183,6 +183,94 @@ TEST(HybridTest, TheSensorUpdateChoosesBetweenTheNetworksCandidates) {
   EXPECT_TRUE(r1 < 0 || r1 > r + 5) << r1;
 }
 
+// Counts of a global run on the asymmetric world with an exact-ish oracle,
+// the filter updated at every scan.
+HybridStats GlobalRunStats(int lost_hold, bool full_budget, int disagree_hold = 0) {
+  const OccupancyGrid grid = AsymmetricWorld();
+  const LaserOptions lo = TestLaser();
+  const auto run = SimulateRun(grid, lo, {1.0, 1.0, kPi / 2}, 30, 60);
+  NoisyOracle oracle(grid, 0.05, DegToRad(2), 0.0, 61);
+  HybridOptions ho;
+  ho.mcl.max_particles = 500;
+  ho.mcl.min_particles = 50;
+  ho.mcl.update_min_d = 0.0;
+  ho.mcl.update_min_a = 0.0;
+  ho.mcl.seed = 62;
+  ho.lost_hold_updates = lost_hold;
+  ho.lost_full_budget = full_budget;
+  ho.disagree_hold_updates = disagree_hold;
+  HybridLocalizer hybrid(grid, lo, ho, &oracle);
+  hybrid.ResetGlobal();
+  for (const auto& s : run) {
+    oracle.set_truth(s.truth);
+    hybrid.Update(s.odom, s.scan);
+  }
+  return hybrid.hybrid_stats();
+}
+
+TEST(HybridTest, LostHoldKeepsProposingAndRefillsTheParticleBudget) {
+  const HybridStats none = GlobalRunStats(0, true);
+  const HybridStats hold = GlobalRunStats(5, true);
+  const HybridStats shrunk = GlobalRunStats(5, false);
+  // Lost at the first update, the filter stays lost for 5 more: at least 6
+  // injections, more than without the hold.
+  EXPECT_GE(hold.injections, 6);
+  EXPECT_GT(hold.injections, none.injections);
+  // With the full budget every lost injection replaces proposal_fraction
+  // (0.3) of max_particles (500); without it, of the set KLD-sampling left.
+  EXPECT_GE(hold.injected_particles, 150 * 6);
+  EXPECT_LT(static_cast<double>(shrunk.injected_particles) / shrunk.injections,
+            static_cast<double>(hold.injected_particles) / hold.injections);
+}
+
+// A confident network that keeps placing the robot at one consistent place
+// (the truth shifted by 'offset'), away from a correct track.
+class ShiftedSource : public PoseMeasurementSource {
+ public:
+  void set_truth(const Pose2D& p) { truth_ = p; }
+  std::optional<PoseEstimate> Measure(const LaserScan&) override {
+    PoseEstimate e;
+    e.valid = true;
+    e.confidence = 0.9;
+    e.covariance = Eigen::Vector3d(0.01, 0.01, 0.003).asDiagonal();
+    e.pose = {truth_.x + 2.0, truth_.y, truth_.theta};
+    return e;
+  }
+
+ private:
+  Pose2D truth_;
+};
+
+TEST(HybridTest, PersistentDisagreementCountsAsLostOnlyWhenAskedTo) {
+  const OccupancyGrid grid = AsymmetricWorld();
+  const LaserOptions lo = TestLaser();
+  const Pose2D start{1.0, 1.0, kPi / 2};
+  const auto run = SimulateRun(grid, lo, start, 40, 63);
+  auto injected = [&](int disagree_hold) {
+    ShiftedSource source;
+    HybridOptions ho;
+    ho.mcl.max_particles = 500;
+    ho.mcl.update_min_d = 0.0;
+    ho.mcl.update_min_a = 0.0;
+    ho.mcl.seed = 64;
+    ho.lost_hold_updates = 0;
+    ho.disagree_hold_updates = disagree_hold;
+    HybridLocalizer hybrid(grid, lo, ho, &source);
+    hybrid.Reset(start, Eigen::Vector3d(0.01, 0.01, 0.005).asDiagonal());
+    for (const auto& s : run) {
+      source.set_truth(s.truth);
+      hybrid.Update(s.odom, s.scan);
+    }
+    return hybrid.hybrid_stats().injected_particles;
+  };
+  // Off (the default): a disagreement alone injects with disagree_mass,
+  // proposal_fraction of the (KLD-shrunk) set. On: after 3 consistent
+  // disagreements the filter counts as lost and is refilled first.
+  const long off = injected(0), on = injected(3);
+  EXPECT_GT(off, 0);
+  EXPECT_GT(on, off);
+}
+
 TEST(HybridTest, NeedsASourceAndValidOptions) {
   const OccupancyGrid grid = AsymmetricWorld();
   try {
