@@ -29,6 +29,8 @@ struct TrainArgs {
   float steepness = 0.5f;
   std::string algorithm = "rprop";
   int epochs = 1000;
+  int batch_size = 0;          // Adam's samples per update (0: full batch)
+  float learning_rate = 0.0f;  // 0: the algorithm's default
   float desired_error = 0.0f;
   std::string test_data, init, resume;
   uint64_t seed = 1;
@@ -147,6 +149,16 @@ void RunTrain(const TrainArgs& a) {
   t.desired_error = a.desired_error;
   t.seed = a.seed;
   t.threads = a.threads;
+  t.batch_size = a.batch_size;
+  if (a.learning_rate > 0) {
+    t.learning_rate = a.learning_rate;
+    t.adam_learning_rate = a.learning_rate;
+  }
+  try {
+    t.Validate();
+  } catch (const InputError& e) {
+    throw InputError(std::string("--algorithm/--batch-size/--learning-rate: ") + e.what());
+  }
   std::fprintf(stderr, "annloc nn train: seed %llu, %s, %d epochs, %s precision\n",
                static_cast<unsigned long long>(a.seed), a.algorithm.c_str(), a.epochs,
                a.precision.c_str());
@@ -241,6 +253,11 @@ void RegisterNnCommands(CLI::App& app) {
   train->add_option("--algorithm", args->algorithm,
                     "rprop|irprop-|irprop+|quickprop|sarprop|batch|incremental|adam");
   train->add_option("--epochs", args->epochs, "maximum epochs (0: just save)");
+  train->add_option("--batch-size", args->batch_size,
+                    "adam only: samples per update (mini-batch Adam; 0: one update per epoch)");
+  train->add_option("--learning-rate", args->learning_rate,
+                    "learning rate of incremental, batch, quickprop and adam (default: FANN's "
+                    "0.7, adam 0.001)");
   train->add_option("--desired-error", args->desired_error, "stop at this FANN MSE");
   train->add_option("--test-data", args->test_data, "validation data (FANN .data)");
   train->add_option("--seed", args->seed, "random seed");

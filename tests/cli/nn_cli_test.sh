@@ -62,6 +62,30 @@ run 0 "$ANNLOC" nn train xor.data -o xor2.net --layers 2,4,1 \
 cmp -s xor.net xor2.net || fail "same seed gave a different network"
 pass "deterministic"
 
+# Mini-batch Adam: batches of 10 of 200 samples of a smooth function
+# (20 updates an epoch) fit it; a batch size with another algorithm is a
+# one-line error.
+python3 - <<'PY' > smooth.data
+import math, random
+random.seed(1)
+print(200, 2, 1)
+for _ in range(200):
+    a, b = random.uniform(-1, 1), random.uniform(-1, 1)
+    print("%.6f %.6f" % (a, b))
+    print("%.6f" % (0.5 * math.sin(2 * a) * b))
+PY
+run 0 "$ANNLOC" nn train smooth.data -o smooth.net --layers 2,8,1 \
+  --hidden-activation SIGMOID_SYMMETRIC --output-activation LINEAR \
+  --algorithm adam --batch-size 10 --learning-rate 0.01 --epochs 300 --seed 3
+run 0 "$ANNLOC" nn test smooth.net smooth.data --json
+python3 -c 'import json,sys; r=json.load(open(sys.argv[1])); assert r["mse"] < 0.002, r' out \
+  || fail "mini-batch adam did not fit the function: $(cat out)"
+run 2 "$ANNLOC" nn train xor.data -o bad.net --algorithm rprop --batch-size 4
+grep -q 'batch_size' err || fail "batch size with rprop: $(cat err)"
+[ "$(wc -l < err)" -eq 1 ] || fail "batch size error is not one line: $(cat err)"
+[ ! -e bad.net ] || fail "bad options wrote a network"
+pass "mini-batch adam"
+
 # --- test --json -----------------------------------------------------------
 run 0 "$ANNLOC" nn test xor.net xor.data --json
 python3 - out <<'PY' || fail "test --json output is not the expected JSON: $(cat out)"

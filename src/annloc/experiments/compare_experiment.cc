@@ -423,9 +423,10 @@ ExperimentResult RunCompare(const ExperimentContext& ctx) {
         hc.Get("uncertain_confidence", hd.uncertain_confidence, 0.0, 1.0);
   }
   s.test_poses = cfg.Get("test_poses", ctx.quick ? 100 : 200, 1, 1000000);
-  s.lattice = ReadLatticeOptions(cfg.Section("lattice"), ctx.quick);
-  // The grid experiment's networks (aligned features for the built-in
-  // worlds' 360-degree lasers; set networks.features=ranges for others).
+  // The grid experiment's lattice and networks (aligned features for the
+  // built-in worlds' 360-degree lasers; set networks.features=ranges and
+  // lattice.headings for others).
+  s.lattice = ReadLatticeOptions(cfg.Section("lattice"), ctx.quick, /*aligned=*/true);
   const ResponsibleNetsOptions nd = DefaultGridNets(LaserOptions{}, ctx.quick, 0);
   s.nets = ReadNetsOptions(cfg.Section("networks"), nd);
   cfg.Finish();

@@ -44,14 +44,21 @@ nlohmann::json Stats3(const std::vector<double>& v) {
 // ---------------------------------------------------------------------------
 // Shared pieces
 
-LatticeOptions ReadLatticeOptions(ConfigReader& s, bool quick) {
+LatticeOptions ReadLatticeOptions(ConfigReader& s, bool quick, bool aligned) {
   LatticeOptions o;
-  o.spacing_m = s.Get("spacing_m", quick ? 0.3 : 0.1, 1e-3, 100.0);
-  o.headings = s.Get("headings", 2, 1, 360);
+  // With aligned features a second heading at the same point is nearly the
+  // same sample (the inputs do not depend on the heading), so the full
+  // lattice spends its samples on positions instead. Willow, 256 regions,
+  // Adam classifier (seed 1): 141k points at 0.07 m and one heading gave
+  // region accuracy 0.952 and a p95 of 29 cm; 28k points at 0.16 m and two
+  // headings (the earlier default) 0.85 and 23 m.
+  const bool dense = aligned && !quick;
+  o.spacing_m = s.Get("spacing_m", quick ? 0.3 : (dense ? 0.07 : 0.1), 1e-3, 100.0);
+  o.headings = s.Get("headings", dense ? 1 : 2, 1, 360);
   o.jitter_m = s.Get("jitter_m", quick ? 0.1 : 0.05, 0.0, 10.0);
   o.random_heading_offset = s.Get("random_heading_offset", true);
   o.margin_m = s.Get("margin_m", 0.1, 0.0, 10.0);
-  o.max_points = s.Get("max_points", quick ? 1000 : 40000, 1, 1000000);
+  o.max_points = s.Get("max_points", quick ? 1000 : (dense ? 200000 : 40000), 1, 1000000);
   return o;
 }
 
@@ -67,6 +74,17 @@ ResponsibleNetsOptions DefaultGridNets(const LaserOptions& laser, bool quick, in
   o.region_net.trainer.max_epochs = quick ? 300 : 800;
   o.classifier.hidden = regions == 0 ? std::vector<int>{} : std::vector<int>{quick ? 32 : 64};
   o.classifier.trainer.max_epochs = quick ? 200 : 400;
+  if (!quick) {
+    // Mini-batch Adam: a few hundred updates per epoch instead of one.
+    // Willow, 256 regions, 141k lattice points (seed 1): RPROP, 400
+    // epochs, 240 s: region accuracy 0.916, p95 4.1 m; Adam, batches of
+    // 256, 150 epochs at 0.003: 0.944 / 36 cm (181 s); 200 epochs at
+    // 0.005: 0.952 / 29 cm (193 s).
+    o.classifier.trainer.algorithm = nn::Algorithm::kAdam;
+    o.classifier.trainer.batch_size = 256;
+    o.classifier.trainer.adam_learning_rate = 0.005f;
+    o.classifier.trainer.max_epochs = 200;
+  }
   const bool full_circle = std::abs(laser.fov - 2 * kPi) < 1e-9;
   // Measured on arena-items (0.15 m lattice, 9 regions): 8 aligned terms
   // gave a median of 4.4 cm, 16 terms 8 cm and 32 terms 42 cm - the high
@@ -113,6 +131,26 @@ Dataset CollectTestPoses(const WorldSpec& spec, int count, double margin_m, uint
   return Collect(spec, c, seed);
 }
 
+namespace {
+
+// '<prefix>algorithm', '<prefix>batch_size' and '<prefix>adam_learning_rate'
+// of one network's trainer.
+void ReadTrainerKeys(ConfigReader& s, const std::string& prefix, const nn::TrainerOptions& d,
+                     nn::TrainerOptions* o) {
+  const std::string alg =
+      s.GetChoice(prefix + "algorithm", std::string(nn::AlgorithmName(d.algorithm)),
+                  {"rprop", "irprop-", "irprop+", "adam"});
+  o->algorithm = *nn::AlgorithmFromName(alg);
+  o->batch_size = s.Get(prefix + "batch_size", d.batch_size, 0, 1 << 30);
+  o->adam_learning_rate = static_cast<float>(
+      s.Get(prefix + "adam_learning_rate", static_cast<double>(d.adam_learning_rate), 1e-9, 10.0));
+  Require(o->batch_size == 0 || o->algorithm == nn::Algorithm::kAdam,
+          s.Where(prefix + "batch_size") + "key '" + s.KeyName(prefix + "batch_size") +
+              "': mini-batches need " + prefix + "algorithm adam");
+}
+
+}  // namespace
+
 ResponsibleNetsOptions ReadNetsOptions(ConfigReader& s, const ResponsibleNetsOptions& d,
                                        int fixed_regions) {
   ResponsibleNetsOptions o = d;
@@ -126,6 +164,7 @@ ResponsibleNetsOptions ReadNetsOptions(ConfigReader& s, const ResponsibleNetsOpt
     o.classifier.hidden = s.Get("classifier_hidden", d.classifier.hidden);
     o.classifier.trainer.max_epochs =
         s.Get("classifier_epochs", d.classifier.trainer.max_epochs, 1, 1000000);
+    ReadTrainerKeys(s, "classifier_", d.classifier.trainer, &o.classifier.trainer);
     o.tie_margin = s.Get("tie_margin", d.tie_margin, 0.0, 1.0);
     o.max_alternatives = s.Get("max_alternatives", d.max_alternatives, 0, 255);
     const std::string cf = s.GetChoice(
@@ -148,6 +187,7 @@ ResponsibleNetsOptions ReadNetsOptions(ConfigReader& s, const ResponsibleNetsOpt
   }
   o.region_net.hidden = s.Get("hidden", d.region_net.hidden);
   o.region_net.trainer.max_epochs = s.Get("epochs", d.region_net.trainer.max_epochs, 1, 1000000);
+  ReadTrainerKeys(s, "", d.region_net.trainer, &o.region_net.trainer);
   o.consistency_stddev_m = s.Get("consistency_stddev_m", d.consistency_stddev_m, 1e-6, 1e6);
   o.heading_augment = s.Get("heading_augment", d.heading_augment, 0, 359);
   o.features =
@@ -299,11 +339,12 @@ LiveTrace MakeTrace(
 ExperimentResult RunGrid(const ExperimentContext& ctx) {
   ConfigReader cfg = ctx.Config();
   const std::string world_name = ctx.world.empty() ? "arena-items" : ctx.world;
-  LatticeOptions lattice = ReadLatticeOptions(cfg.Section("lattice"), ctx.quick);
+  const WorldSpec spec = io::LoadWorld(world_name);
+  LatticeOptions lattice = ReadLatticeOptions(cfg.Section("lattice"), ctx.quick,
+                                              std::abs(spec.laser.fov - 2 * kPi) < 1e-9);
   ConfigReader& test_cfg = cfg.Section("test");
   const int test_count = test_cfg.Get("samples", ctx.quick ? 150 : 500, 1, 1000000);
 
-  const WorldSpec spec = io::LoadWorld(world_name);
   const ResponsibleNetsOptions global_def = DefaultGridNets(spec.laser, ctx.quick, 1);
   const ResponsibleNetsOptions global_opt =
       ReadNetsOptions(cfg.Section("global"), global_def, /*fixed_regions=*/1);

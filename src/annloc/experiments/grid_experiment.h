@@ -48,8 +48,11 @@ struct LatticeOptions {
   int max_points = 600;               // [1, 1000000]
 };
 
-// Reads the 'lattice' section (quick halves the density).
-LatticeOptions ReadLatticeOptions(ConfigReader& section, bool quick);
+// Reads the 'lattice' section (quick: a coarse lattice). 'aligned': the
+// networks read aligned features (a 360-degree laser), so the full lattice
+// is one heading per point at 0.07 m, at most 200 000 points; otherwise two
+// headings at 0.1 m, at most 40 000 points.
+LatticeOptions ReadLatticeOptions(ConfigReader& section, bool quick, bool aligned = false);
 
 // Collects the training lattice of 'spec' (laser noise on). The spacing is
 // grown (x1.25 per try) until at most max_points lattice points fit; the

@@ -284,13 +284,28 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
   // Extra simulated training poses drawn uniformly over the built map's free
   // cells with uniform headings (0: none, only the jittered training poses).
   const int sim_free_poses = cfg.Get("sim_free_poses", 0, 0, 10000000);
+  // Least distance (m) from a free pose to an occupied or unknown cell of
+  // the built map: keeps the poses where a robot can stand, not in the
+  // specks of free space seen through doors and windows.
+  const double sim_clearance = cfg.Get("sim_clearance_m", 0.3, 0.0, 5.0);
   // Responsible-region networks (grid_experiment.h DefaultGridNets, raw
-  // ranges for a partial-FOV laser, inputs standardised) with this many
-  // k-means regions, trained on the real training scans (0: not run).
-  const int responsible_regions = cfg.Get("responsible_regions", 0, 0, 1000);
-  // What they are trained on: "real" (the real training scans) or "sim"
-  // (the simulated scans of the sim-to-real step, sim_free_poses included).
-  const std::string responsible_train = cfg.GetChoice("responsible_train", "real", {"real", "sim"});
+  // ranges for a partial-FOV laser, inputs standardised), trained on "real"
+  // (the real training scans) or "sim" (the simulated scans of the
+  // sim-to-real step, sim_free_poses included); "off": not run.
+  const std::string responsible_train =
+      cfg.GetChoice("responsible_train", "off", {"off", "real", "sim"});
+  // Their options: the 'responsible' section takes grid's keys (regions,
+  // hidden, epochs, classifier_hidden, classifier_algorithm, ...; see
+  // ReadNetsOptions), 16 regions by default. Every log here is a 180-degree
+  // laser: raw ranges.
+  ResponsibleNetsOptions resp_opt;
+  {
+    LaserOptions partial;
+    partial.fov = kPi;
+    ResponsibleNetsOptions d = DefaultGridNets(partial, ctx.quick, 16);
+    d.standardize = true;
+    resp_opt = ReadNetsOptions(cfg.Section("responsible"), d);
+  }
   ScanNetOptions net_defaults;
   net_defaults.hidden = {40};
   net_defaults.trainer.max_epochs = ctx.quick ? 40 : 250;
@@ -469,13 +484,19 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
       }
     }
     if (sim_free_poses > 0) {
+      const DistanceMap clearance(map.grid, sim_clearance + map.grid.resolution(), true);
       std::vector<CellIndex> free;
       for (int y = 0; y < map.grid.height(); ++y) {
         for (int x = 0; x < map.grid.width(); ++x) {
-          if (map.grid.state(x, y) == CellState::kFree) free.push_back({x, y});
+          if (map.grid.state(x, y) == CellState::kFree && clearance.At({x, y}) >= sim_clearance) {
+            free.push_back({x, y});
+          }
         }
       }
-      Require(!free.empty(), "real: " + name + ": the built map has no free cell");
+      Require(!free.empty(), "real: " + name + ": the built map has no free cell with " +
+                                 std::to_string(sim_clearance) + " m clearance");
+      bm["sim_free_area_m2"] =
+          static_cast<double>(free.size()) * map.grid.resolution() * map.grid.resolution();
       const double half = 0.5 * map.grid.resolution();
       for (int k = 0; k < sim_free_poses; ++k) {
         const Eigen::Vector2d c = map.grid.CellCenter(free[UniformIndex(jitter_rng, free.size())]);
@@ -485,24 +506,39 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
       }
     }
     const Dataset sim_data = ScanPoses(sim_world, sim_poses, true, DeriveSeed(ctx.seed, 200 + bi));
-    if (responsible_regions > 0) {
+    if (responsible_train != "off") {
       Dataset rtrain = real, rtest = real;
       rtrain.samples.clear();
       rtest.samples.clear();
       for (size_t i : split.train) rtrain.samples.push_back(real.samples[i]);
       for (size_t i : split.test) rtest.samples.push_back(real.samples[i]);
-      ResponsibleNetsOptions ro = DefaultGridNets(net_laser, ctx.quick, responsible_regions);
-      ro.standardize = true;
+      ResponsibleNetsOptions ro = resp_opt;
       ro.seed = DeriveSeed(ctx.seed, 400 + bi);
+      ro.threads = ctx.threads;
       const ResponsibleNets nets =
           ResponsibleNets::Train(responsible_train == "sim" ? sim_data : rtrain, ro);
       const PoseErrors te = EvaluateNets(nets, rtest), tr = EvaluateNets(nets, rtrain);
-      bm["ann_responsible"] = {{"regions", responsible_regions},
+      bm["ann_responsible"] = {{"regions", nets.regions()},
                                {"trained_on", responsible_train},
                                {"position_error_m", ToJson(Summarize(te.position_m))},
                                {"heading_error_deg", ToJson(Summarize(te.heading_deg))},
                                {"region_accuracy", te.region_accuracy},
                                {"train_position_error_m", ToJson(Summarize(tr.position_m))}};
+      if (responsible_train == "sim") {
+        // Fresh simulated scans at the real test poses: what the networks
+        // would reach if the real scans looked like the simulated ones.
+        std::vector<Pose2D> test_poses;
+        for (const Sample& s : rtest.samples) test_poses.push_back(s.pose);
+        const PoseErrors se =
+            EvaluateNets(nets, ScanPoses(sim_world, test_poses, true, DeriveSeed(ctx.seed, 450)));
+        bm["ann_responsible"]["sim_test_position_error_m"] = ToJson(Summarize(se.position_m));
+        bm["ann_responsible"]["sim_test_region_accuracy"] = se.region_accuracy;
+      }
+      std::fprintf(stderr,
+                   "real: %s: responsible nets (%d regions, %s-trained): median %.2f m, "
+                   "region accuracy %.3f on the real test scans\n",
+                   name.c_str(), nets.regions(), responsible_train.c_str(),
+                   Summarize(te.position_m).median, te.region_accuracy);
     }
 
     const nn::TrainData sim_train = BuildTrainData(sim_data, codec);

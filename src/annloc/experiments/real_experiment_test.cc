@@ -124,7 +124,7 @@ TEST(RealExperimentTest, ResponsibleNetsOnSimulatedFreeSpace) {
   ctx.seed = 3;
   ctx.config = YAML::Load("{datasets_dir: '" + kTestData +
                           "', dataset: mit-csail, segments: 5, network: {epochs: 5}, "
-                          "global_particles: 2000, sim_free_poses: 200, responsible_regions: 2, "
+                          "global_particles: 2000, sim_free_poses: 200, responsible: {regions: 2}, "
                           "responsible_train: sim}");
   const ExperimentRun run = RunExperiment("real", ctx);
   const nlohmann::json& b = run.result.metrics["buildings"]["mit-csail"];
@@ -136,6 +136,11 @@ TEST(RealExperimentTest, ResponsibleNetsOnSimulatedFreeSpace) {
   EXPECT_EQ(r["position_error_m"]["count"].get<int>(), 12);
   EXPECT_EQ(r["train_position_error_m"]["count"].get<int>(), 48);
   EXPECT_TRUE(std::isfinite(r["position_error_m"]["median"].get<double>()));
+  // Simulated scans at the real test poses: the same count, an accuracy.
+  EXPECT_EQ(r["sim_test_position_error_m"]["count"].get<int>(), 12);
+  EXPECT_GE(r["sim_test_region_accuracy"].get<double>(), 0.0);
+  EXPECT_LE(r["sim_test_region_accuracy"].get<double>(), 1.0);
+  EXPECT_GT(b["sim_free_area_m2"].get<double>(), 1.0);
   EXPECT_TRUE(std::isfinite(b["ann_real"]["train_position_error_m"]["median"].get<double>()));
   // Fewer global particles than the filter's floor: a config error.
   ctx.config["global_particles"] = 500;

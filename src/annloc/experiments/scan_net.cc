@@ -557,6 +557,13 @@ ScanNetOptions ReadScanNetOptions(ConfigReader& c, const ScanNetOptions& default
   }
   o.trainer.algorithm = *a;
   o.trainer.max_epochs = c.Get("epochs", defaults.trainer.max_epochs, 0, 10000000);
+  o.trainer.batch_size = c.Get("batch_size", defaults.trainer.batch_size, 0, 1 << 30);
+  o.trainer.adam_learning_rate = static_cast<float>(c.Get(
+      "adam_learning_rate", static_cast<double>(defaults.trainer.adam_learning_rate), 1e-9, 10.0));
+  if (o.trainer.batch_size > 0 && o.trainer.algorithm != nn::Algorithm::kAdam) {
+    throw InputError(c.Where("batch_size") + "key '" + c.KeyName("batch_size") +
+                     "': mini-batches need algorithm adam");
+  }
   o.keep_best = c.Get("keep_best", defaults.keep_best);
   o.seed = DeriveSeed(seed, c.Get("seed_offset", uint64_t{0}));
   o.trainer.seed = o.seed;

@@ -168,6 +168,10 @@ void TrainerOptions::Validate() const {
   Require(adam_beta1 >= 0 && adam_beta1 < 1, "adam_beta1: must be in [0, 1)");
   Require(adam_beta2 >= 0 && adam_beta2 < 1, "adam_beta2: must be in [0, 1)");
   Require(adam_epsilon > 0, "adam_epsilon: must be > 0");
+  Require(batch_size >= 0, "batch_size: must be >= 0");
+  Require(batch_size == 0 || algorithm == Algorithm::kAdam,
+          "batch_size: mini-batches need algorithm adam");
+  Require(batch_size == 0 || !fann_order, "batch_size: not available in FANN-exact mode");
   Require(threads >= 1 && threads <= 256, "threads: must be in [1, 256]");
 }
 
@@ -563,6 +567,39 @@ void BasicTrainer<T>::BatchGradient(const Data& data, EpochStats& stats) {
   stats.bit_fail = bf;
 }
 
+template <typename T>
+void BasicTrainer<T>::MiniBatchEpoch(const Data& data, EpochStats& stats) {
+  const size_t rows = data.size(), bs = static_cast<size_t>(options_.batch_size);
+  const int nin = data.num_inputs, nout = data.num_outputs;
+  order_.resize(rows);
+  for (size_t i = 0; i < rows; ++i) order_[i] = static_cast<uint32_t>(i);
+  for (size_t i = rows; i > 1; --i) std::swap(order_[i - 1], order_[UniformIndex(rng_, i)]);
+  batch_.num_inputs = nin;
+  batch_.num_outputs = nout;
+  double mse_fann = 0, mse = 0;
+  long bit_fail = 0;
+  for (size_t b0 = 0; b0 < rows; b0 += bs) {
+    const size_t n = std::min(bs, rows - b0);
+    batch_.inputs.resize(n * nin);
+    batch_.outputs.resize(n * nout);
+    for (size_t k = 0; k < n; ++k) {
+      const size_t i = order_[b0 + k];
+      std::copy_n(data.inputs.data() + i * nin, nin, batch_.inputs.data() + k * nin);
+      std::copy_n(data.outputs.data() + i * nout, nout, batch_.outputs.data() + k * nout);
+    }
+    EpochStats b;
+    BatchGradient(batch_, b);
+    mse_fann += b.mse_fann * static_cast<double>(n);
+    mse += b.mse * static_cast<double>(n);
+    bit_fail += b.bit_fail;
+    UpdateWeights(n, b.mse_fann);
+    net_.Pack();  // the next batch's forward pass reads the packed weights
+  }
+  stats.mse_fann = mse_fann / static_cast<double>(rows);
+  stats.mse = mse / static_cast<double>(rows);
+  stats.bit_fail = bit_fail;
+}
+
 // Incremental training (fann_train per sample): forward, backward, and a
 // weight update after every sample, with Eigen kernels.
 template <typename T>
@@ -879,7 +916,8 @@ void BasicTrainer<T>::UpdateWeights(size_t num_data, double mse_fann) {
       }
       case Algorithm::kAdam: {
         const double b1 = o.adam_beta1, b2 = o.adam_beta2;
-        const double c1 = 1 - std::pow(b1, epoch_), c2 = 1 - std::pow(b2, epoch_);
+        const double t = static_cast<double>(adam_step_ + 1);
+        const double c1 = 1 - std::pow(b1, t), c2 = 1 - std::pow(b2, t);
         const float inv_n = 1.0f / static_cast<float>(num_data);
         for (Eigen::Index i = 0; i < n; ++i) {
           const T grad = -g[i] * inv_n;  // dE/dw (slopes are -dE/dw)
@@ -895,6 +933,7 @@ void BasicTrainer<T>::UpdateWeights(size_t num_data, double mse_fann) {
     if (l.mask.size() > 0) l.weights.array() *= l.mask.array();
   }
   if (o.algorithm == Algorithm::kSarprop) ++sarprop_epoch_;
+  if (o.algorithm == Algorithm::kAdam) ++adam_step_;
   prev_mse_ = mse_fann;
 }
 
@@ -924,6 +963,8 @@ EpochStats BasicTrainer<T>::TrainEpoch(const Data& data) {
     } else {
       SampleGradient(data, stats);
     }
+  } else if (options_.batch_size > 0 && static_cast<size_t>(options_.batch_size) < data.size()) {
+    MiniBatchEpoch(data, stats);
   } else {
     if (options_.fann_order) {
       FannExactEpoch(data, stats, /*update=*/false);
@@ -979,10 +1020,11 @@ template <typename T>
 std::string BasicTrainer<T>::SaveState() const {
   std::ostringstream os;
   os.imbue(std::locale::classic());
-  os << "annloc-trainer-state 1\n";
+  os << "annloc-trainer-state 2\n";
   os << "algorithm " << AlgorithmName(options_.algorithm) << '\n';
   os << "epoch " << epoch_ << '\n';
   os << "sarprop_epoch " << sarprop_epoch_ << '\n';
+  os << "adam_step " << adam_step_ << '\n';
   char buf[40];
   std::snprintf(buf, sizeof buf, "%a", prev_mse_);
   os << "prev_mse " << buf << '\n';
@@ -1010,10 +1052,14 @@ void BasicTrainer<T>::LoadState(const std::string& state) {
     ls.imbue(std::locale::classic());
     return ls;
   };
+  // Version 1 (no adam_step line) came before mini-batches: one Adam
+  // update per epoch.
+  int version = 0;
   {
-    Require(
-        static_cast<bool>(std::getline(is, line)) && line.rfind("annloc-trainer-state 1", 0) == 0,
-        "trainer state: bad header");
+    Require(static_cast<bool>(std::getline(is, line)), "trainer state: bad header");
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    version = line == "annloc-trainer-state 1" ? 1 : (line == "annloc-trainer-state 2" ? 2 : 0);
+    Require(version != 0, "trainer state: bad header");
   }
   std::string algo;
   next("algorithm") >> algo;
@@ -1024,6 +1070,11 @@ void BasicTrainer<T>::LoadState(const std::string& state) {
   Require(static_cast<bool>(next("epoch") >> epoch) && epoch >= 0, "trainer state: bad epoch");
   Require(static_cast<bool>(next("sarprop_epoch") >> sep) && sep >= 0,
           "trainer state: bad sarprop_epoch");
+  int64_t adam_step = epoch;
+  if (version >= 2) {
+    Require(static_cast<bool>(next("adam_step") >> adam_step) && adam_step >= 0,
+            "trainer state: bad adam_step");
+  }
   std::string pm;
   next("prev_mse") >> pm;
   const double prev_mse = std::strtod(pm.c_str(), nullptr);
@@ -1064,6 +1115,7 @@ void BasicTrainer<T>::LoadState(const std::string& state) {
   moment2_ = std::move(m2);
   epoch_ = epoch;
   sarprop_epoch_ = sep;
+  adam_step_ = adam_step;
   prev_mse_ = prev_mse;
   rng_ = rng;
 }

@@ -70,6 +70,14 @@ struct TrainerOptions {
   float adam_beta1 = 0.9f;            // [0, 1)
   float adam_beta2 = 0.999f;          // [0, 1)
   float adam_epsilon = 1e-8f;         // > 0
+  // Samples per Adam update, [0, 2^31). 0 (default): one update per epoch on
+  // the mean gradient of all samples. B > 0: mini-batch Adam (Kingma & Ba
+  // 2015, Algorithm 1): each epoch visits the samples in a fresh order drawn
+  // from 'seed' and updates after every B of them (the last batch may be
+  // smaller), so an epoch of N samples makes ceil(N / B) updates. Far fewer
+  // epochs then reach a given error on large sets (a 256-region classifier
+  // on 140k scans). Adam only.
+  int batch_size = 0;
   // Shuffle the sample order each epoch (incremental training and FANN-order
   // mode; the batch gradient does not depend on the order).
   bool shuffle = false;
@@ -185,6 +193,10 @@ class BasicTrainer {
                  SlopeUse use, T apply_rate = T(0));
   void PackedBlockPass(const Data& data, size_t r0, size_t r1, Workspace& w);
   void BatchGradient(const Data& data, EpochStats& stats);
+  // One epoch of mini-batch Adam (batch_size > 0): gradient and update per
+  // batch of shuffled rows, the epoch's statistics summed over the batches
+  // (each taken before its update).
+  void MiniBatchEpoch(const Data& data, EpochStats& stats);
   void SampleGradient(const Data& data, EpochStats& stats);
   void FannExactEpoch(const Data& data, EpochStats& stats, bool update);
   void UpdateWeights(size_t num_data, double mse_fann);
@@ -194,6 +206,7 @@ class BasicTrainer {
   TrainerOptions options_;
   int epoch_ = 0;
   int sarprop_epoch_ = 0;
+  int64_t adam_step_ = 0;  // Adam updates made (the t of its bias correction)
   double prev_mse_ = std::numeric_limits<double>::infinity();  // iRPROP+
   Rng rng_;
   // Per layer, shaped like the weights.
@@ -204,6 +217,7 @@ class BasicTrainer {
   // Workers for BatchGradient (threads > 1), created once per Trainer.
   std::unique_ptr<ThreadPool> pool_;
   std::vector<uint32_t> order_;
+  Data batch_;  // MiniBatchEpoch's gathered rows
   std::vector<T> exact_values_, exact_sums_, exact_errors_;
   // SARPROP's per-weight step kind of the current layer (see UpdateWeights).
   std::vector<T> sarprop_kind_;

@@ -247,6 +247,128 @@ TEST(TrainerTest, ResumeEqualsContinuing) {
   EXPECT_THROW(tq.LoadState(t.SaveState()), InputError);
 }
 
+// Mini-batch Adam against a reference built from the gradient primitive
+// (Slopes on the gathered rows) and the textbook update (Kingma & Ba 2015,
+// Algorithm 1), visiting the rows in the order a Fisher-Yates shuffle with
+// the trainer's seed gives.
+TEST(TrainerTest, MiniBatchAdamIsAlgorithmOneOnShuffledBatches) {
+  const TrainData d = Random(31, 50, 4, 2, -0.9f, 0.9f);
+  const Network n =
+      Make({4, 5, 2}, Activation::kSigmoidSymmetric, Activation::kSigmoidSymmetric, 3);
+  TrainerOptions o;
+  o.algorithm = Algorithm::kAdam;
+  o.adam_learning_rate = 0.01f;
+  o.batch_size = 16;  // batches of 16, 16, 16, 2
+  o.seed = 77;
+  o.max_epochs = 2;
+  Trainer trainer(n, o);
+  const TrainResult res = trainer.Train(d);
+  ASSERT_EQ(res.curve.size(), 2u);
+
+  Network ref = n;
+  std::vector<Eigen::MatrixXd> m(ref.layers().size()), v(ref.layers().size());
+  for (size_t li = 0; li < m.size(); ++li) {
+    m[li] = v[li] =
+        Eigen::MatrixXd::Zero(ref.layers()[li].weights.rows(), ref.layers()[li].weights.cols());
+  }
+  Rng rng(o.seed);
+  int t = 0;
+  for (int epoch = 0; epoch < 2; ++epoch) {
+    std::vector<size_t> order(d.size());
+    for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+    for (size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[UniformIndex(rng, i)]);
+    for (size_t b0 = 0; b0 < order.size(); b0 += 16) {
+      TrainData batch;
+      for (size_t k = b0; k < std::min(order.size(), b0 + 16); ++k) {
+        batch.Add(d.input(order[k]), d.output(order[k]));
+      }
+      TrainerOptions plain;
+      plain.algorithm = Algorithm::kAdam;
+      Trainer probe(ref, plain);
+      const auto slopes = probe.Slopes(batch);  // -dE/dw summed over the batch
+      ++t;
+      for (size_t li = 0; li < m.size(); ++li) {
+        Network::Matrix w = ref.layers()[li].weights;  // the slopes' layout
+        for (Eigen::Index i = 0; i < w.size(); ++i) {
+          const double g = -slopes[li].data()[i] / static_cast<double>(batch.size());
+          m[li].data()[i] = 0.9 * m[li].data()[i] + 0.1 * g;
+          v[li].data()[i] = 0.999 * v[li].data()[i] + 0.001 * g * g;
+          const double mhat = m[li].data()[i] / (1 - std::pow(0.9, t));
+          const double vhat = v[li].data()[i] / (1 - std::pow(0.999, t));
+          w.data()[i] -= static_cast<float>(0.01 * mhat / (std::sqrt(vhat) + 1e-8));
+        }
+        ref.SetWeights(static_cast<int>(li) + 1, w);
+      }
+    }
+  }
+  EXPECT_EQ(t, 8);
+  for (size_t li = 0; li < m.size(); ++li) {
+    const Network::Matrix& a = trainer.network().layers()[li].weights;
+    const Network::Matrix& b = ref.layers()[li].weights;
+    ASSERT_EQ(a.size(), b.size());
+    for (Eigen::Index i = 0; i < a.size(); ++i) {
+      EXPECT_NEAR(a.data()[i], b.data()[i], 2e-5) << "layer " << li << " weight " << i;
+    }
+  }
+  // The weights moved: eight steps of up to 0.01 each.
+  EXPECT_GT((trainer.network().layers()[0].weights - n.layers()[0].weights).cwiseAbs().maxCoeff(),
+            0.02f);
+}
+
+TEST(TrainerTest, MiniBatchAdamCoversFullBatchAndLearnsFasterPerEpoch) {
+  // A learnable target: two smooth functions of the inputs.
+  TrainData d = Random(32, 400, 6, 2, -0.8f, 0.8f);
+  for (size_t i = 0; i < d.size(); ++i) {
+    const float* x = d.inputs.data() + i * 6;
+    d.outputs[2 * i] = 0.5f * std::sin(x[0] + x[1]);
+    d.outputs[2 * i + 1] = 0.5f * x[2] * x[3];
+  }
+  const Network n = Make({6, 12, 2}, Activation::kSigmoidSymmetric, Activation::kLinear, 5);
+  TrainerOptions o;
+  o.algorithm = Algorithm::kAdam;
+  o.adam_learning_rate = 0.01f;
+  o.max_epochs = 5;
+  Trainer full(n, o);
+  const auto r_full = full.Train(d);
+  // A batch at least as large as the data is the full-batch update.
+  o.batch_size = 400;
+  Trainer whole(n, o);
+  const auto r_whole = whole.Train(d);
+  for (size_t e = 0; e < r_full.curve.size(); ++e) {
+    EXPECT_EQ(r_full.curve[e].mse_fann, r_whole.curve[e].mse_fann);
+  }
+  // Batches of 20 make 20 updates an epoch: far lower error after 5 epochs.
+  o.batch_size = 20;
+  Trainer mini(n, o), again(n, o);
+  const auto r_mini = mini.Train(d), r_again = again.Train(d);
+  const double e_full = Evaluate(full.network(), d).mse, e_mini = Evaluate(mini.network(), d).mse;
+  EXPECT_LT(e_mini, 0.5 * e_full) << "full " << e_full << " mini " << e_mini;
+  EXPECT_EQ(r_mini.curve.back().mse_fann, r_again.curve.back().mse_fann);  // same seed
+  o.seed = 2;
+  Trainer other(n, o);
+  EXPECT_NE(other.Train(d).curve.back().mse_fann, r_mini.curve.back().mse_fann);
+  // Resuming from a saved state continues the same batches and step count.
+  o.seed = 1;
+  o.max_epochs = 3;
+  Trainer first(n, o);
+  first.Train(d);
+  Trainer resumed(first.network(), o);
+  resumed.LoadState(first.SaveState());
+  Trainer straight(n, o);
+  straight.Train(d);
+  const auto r_straight = straight.Train(d), r_resumed = resumed.Train(d);
+  for (size_t e = 0; e < r_straight.curve.size(); ++e) {
+    EXPECT_EQ(r_straight.curve[e].mse_fann, r_resumed.curve[e].mse_fann);
+  }
+  // Mini-batches are Adam's only.
+  TrainerOptions bad;
+  bad.batch_size = 10;
+  EXPECT_THROW(bad.Validate(), InputError);
+  bad.algorithm = Algorithm::kAdam;
+  bad.batch_size = -1;
+  EXPECT_THROW(bad.Validate(), InputError);
+}
+
 TEST(TrainerTest, ValidationTracksBestEpochAndStops) {
   const TrainData d = Random(23, 40, 4, 1, -0.9f, 0.9f);
   const TrainData v = Random(24, 40, 4, 1, -0.9f, 0.9f);
