@@ -1,5 +1,6 @@
 // Localization and planning speed: MCL update time against particle count
-// and beam count, Markov grid update time against world size, A* and the
+// and beam count, Markov grid update time against world size, the
+// responsible networks' answer against their region count, A* and the
 // cost-to-go field on a 20 m x 12 m map.
 //
 // The MCL target (issue 6): <= 2 ms per update at 5000 particles and 60
@@ -9,10 +10,13 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <map>
 #include <memory>
 #include <vector>
 
 #include "annloc/common/random.h"
+#include "annloc/experiments/responsible_nets.h"
+#include "annloc/experiments/scan_net.h"
 #include "annloc/localization/markov.h"
 #include "annloc/localization/mcl.h"
 #include "annloc/planning/astar.h"
@@ -203,6 +207,70 @@ BENCHMARK(BM_MarkovUpdate)
     ->Arg(20)  // 20 m x 12 m
     ->Complexity(benchmark::oN)
     ->Unit(benchmark::kMillisecond);
+
+// The responsible networks' answer per scan (issue 6: the network's cost
+// against an MCL update): K regions on the same 20 m x 12 m world, aligned
+// features of a 360-beam laser (8 terms), region networks 64 hidden, the
+// classifier AutoClassifierHidden(K) wide, as grid's defaults. Trained for
+// one epoch: the cost depends on the networks' shapes, not on their weights.
+struct NetsFixture {
+  ResponsibleNets nets;
+  std::vector<std::vector<float>> scans;
+};
+
+const NetsFixture& Nets(int regions) {
+  static std::map<int, std::unique_ptr<NetsFixture>> cache;
+  std::unique_ptr<NetsFixture>& f = cache[regions];
+  if (f) return *f;
+  f = std::make_unique<NetsFixture>();
+  WorldSpec spec;
+  spec.world.grid = BenchWorld(20.0, 12.0, 0.05);
+  spec.laser = LaserPreset("360");
+  Rng rng(11);
+  std::vector<Pose2D> poses;
+  for (double y = 0.3; y < 11.7; y += 0.2) {
+    for (double x = 0.3; x < 19.7; x += 0.2) {
+      if (spec.world.grid.IsFreeAt({x, y})) poses.push_back({x, y, Uniform(rng, -kPi, kPi)});
+    }
+  }
+  const Dataset data = ScanPoses(spec, poses, true, 12);
+  ResponsibleNetsOptions o;
+  o.split.regions = regions;
+  o.features = ScanFeatures::kAlignedFourier;
+  o.fourier_terms = 8;
+  o.standardize = true;
+  o.region_net.hidden = {64};
+  o.region_net.trainer.max_epochs = 1;
+  o.classifier.hidden = {AutoClassifierHidden(regions)};
+  o.classifier.trainer.max_epochs = 1;
+  f->nets = ResponsibleNets::Train(data, o);
+  for (size_t i = 0; i < data.size(); i += data.size() / 64) {
+    f->scans.push_back(data.samples[i].ranges);
+  }
+  return *f;
+}
+
+// ResponsibleNets::Estimate (classifier, then the chosen region's network)
+// vs regions; compare with BM_MclUpdateParticles/5000 (the hybrid runs both).
+void BM_ResponsibleEstimate(benchmark::State& state) {
+  const NetsFixture& f = Nets(static_cast<int>(state.range(0)));
+  size_t i = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(f.nets.Estimate(f.scans[i++ % f.scans.size()]).pose.x);
+  }
+  state.counters["network_bytes"] = static_cast<double>(f.nets.ByteSize());
+}
+BENCHMARK(BM_ResponsibleEstimate)->Arg(9)->Arg(39)->Arg(256)->Unit(benchmark::kMicrosecond);
+
+// The hybrid's proposal: up to 4 candidate poses per scan.
+void BM_ResponsibleHypotheses4(benchmark::State& state) {
+  const NetsFixture& f = Nets(static_cast<int>(state.range(0)));
+  size_t i = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(f.nets.Hypotheses(f.scans[i++ % f.scans.size()], 4, 0.0).size());
+  }
+}
+BENCHMARK(BM_ResponsibleHypotheses4)->Arg(9)->Arg(39)->Arg(256)->Unit(benchmark::kMicrosecond);
 
 // A* corner to corner on 20 m x 12 m at 0.05 m (400 x 240 cells).
 void BM_AStar(benchmark::State& state) {
