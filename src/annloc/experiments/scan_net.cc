@@ -712,8 +712,17 @@ io::ReportTable NetworkInfoTable(const std::string& caption,
   row("input", [](const NetworkInfo& n) { return n.input.empty() ? "-" : n.input; });
   row("outputs", [](const NetworkInfo& n) { return n.outputs.empty() ? "-" : n.outputs; });
   row("training algorithm", [](const NetworkInfo& n) {
-    return n.trained ? std::string(nn::AlgorithmName(n.trained->options.trainer.algorithm))
-                     : std::string("-");
+    if (!n.trained) return std::string("-");
+    const nn::TrainerOptions& tr = n.trained->options.trainer;
+    std::string a(nn::AlgorithmName(tr.algorithm));
+    if (tr.algorithm == nn::Algorithm::kAdam) {
+      char b[80];
+      std::snprintf(b, sizeof b, " (rate %g, %s)", static_cast<double>(tr.adam_learning_rate),
+                    tr.batch_size > 0 ? ("batches of " + std::to_string(tr.batch_size)).c_str()
+                                      : "full batch");
+      a += b;
+    }
+    return a;
   });
   row("error function", [](const NetworkInfo& n) {
     if (!n.trained) return std::string("-");

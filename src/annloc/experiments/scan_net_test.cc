@@ -295,6 +295,19 @@ TEST(TrainScanNetwork, LearnsAndRecordsTheCurve) {
   const io::ReportTable table = NetworkInfoTable("t", {{"net", &t.network, &t, "y", "x"}}, false);
   EXPECT_EQ(table.header.size(), 2u);
   EXPECT_EQ(table.rows[1][1], "2-4-1");
+  // Mini-batch Adam through the scan-net trainer: it learns, and the table
+  // names the batches.
+  o.trainer.algorithm = nn::Algorithm::kAdam;
+  o.trainer.adam_learning_rate = 0.01f;
+  o.trainer.batch_size = 8;
+  const TrainedScanNet a = TrainScanNetwork(o, train, &train, "adam");
+  EXPECT_LT(a.curve.back().mse_fann, 0.05 * a.curve.front().mse_fann);
+  const io::ReportTable at = NetworkInfoTable("t", {{"net", &a.network, &a, "y", "x"}}, false);
+  bool named = false;
+  for (const auto& row : at.rows) {
+    if (row[0] == "training algorithm") named = row[1] == "adam (rate 0.01, batches of 8)";
+  }
+  EXPECT_TRUE(named);
 }
 
 TEST(ReadScanNetOptions, BadKeysAndValuesNameTheKey) {
@@ -315,6 +328,22 @@ TEST(ReadScanNetOptions, BadKeysAndValuesNameTheKey) {
     } catch (const InputError& e) {
       EXPECT_NE(std::string(e.what()).find("network.hidden_activation"), std::string::npos)
           << e.what();
+    }
+  }
+  {
+    ConfigReader r(
+        YAML::Load("network: {algorithm: adam, batch_size: 32, adam_learning_rate: 0.01}"),
+        "c.yaml");
+    const ScanNetOptions o = ReadScanNetOptions(r.Section("network"), {}, 1, 1);
+    r.Finish();
+    EXPECT_EQ(o.trainer.batch_size, 32);
+    EXPECT_FLOAT_EQ(o.trainer.adam_learning_rate, 0.01f);
+    ConfigReader bad(YAML::Load("network: {algorithm: rprop, batch_size: 32}"), "c.yaml");
+    try {
+      ReadScanNetOptions(bad.Section("network"), {}, 1, 1);
+      FAIL();
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("network.batch_size"), std::string::npos) << e.what();
     }
   }
   {
