@@ -211,11 +211,15 @@ BENCHMARK(BM_MarkovUpdate)
 // The responsible networks' answer per scan (issue 6: the network's cost
 // against an MCL update): K regions on the same 20 m x 12 m world, aligned
 // features of a 360-beam laser (8 terms), region networks 64 hidden, the
-// classifier AutoClassifierHidden(K) wide, as grid's defaults. Trained for
-// one epoch: the cost depends on the networks' shapes, not on their weights.
+// classifier AutoClassifierHidden(K) wide, as grid's defaults, trained
+// briefly (region networks 200 RPROP epochs, the classifier 30 epochs of
+// mini-batch Adam). The cost depends on the networks' shapes and on how
+// often the answering network places the robot outside its region (the
+// self-check then asks up to 2 more), so the networks must be trained.
 struct NetsFixture {
   ResponsibleNets nets;
   std::vector<std::vector<float>> scans;
+  double self_checked = 0.0;  // share of the scans whose answer was self-checked
 };
 
 const NetsFixture& Nets(int regions) {
@@ -240,13 +244,20 @@ const NetsFixture& Nets(int regions) {
   o.fourier_terms = 8;
   o.standardize = true;
   o.region_net.hidden = {64};
-  o.region_net.trainer.max_epochs = 1;
+  o.region_net.trainer.max_epochs = 200;
   o.classifier.hidden = {AutoClassifierHidden(regions)};
-  o.classifier.trainer.max_epochs = 1;
+  o.classifier.trainer.algorithm = nn::Algorithm::kAdam;
+  o.classifier.trainer.batch_size = 256;
+  o.classifier.trainer.adam_learning_rate = 0.005f;
+  o.classifier.trainer.max_epochs = 30;
+  o.threads = 2;
   f->nets = ResponsibleNets::Train(data, o);
+  int checked = 0;
   for (size_t i = 0; i < data.size(); i += data.size() / 64) {
     f->scans.push_back(data.samples[i].ranges);
+    checked += f->nets.Estimate(f->scans.back()).self_checked ? 1 : 0;
   }
+  f->self_checked = static_cast<double>(checked) / static_cast<double>(f->scans.size());
   return *f;
 }
 
@@ -259,6 +270,7 @@ void BM_ResponsibleEstimate(benchmark::State& state) {
     benchmark::DoNotOptimize(f.nets.Estimate(f.scans[i++ % f.scans.size()]).pose.x);
   }
   state.counters["network_bytes"] = static_cast<double>(f.nets.ByteSize());
+  state.counters["self_checked"] = f.self_checked;
 }
 BENCHMARK(BM_ResponsibleEstimate)->Arg(9)->Arg(39)->Arg(256)->Unit(benchmark::kMicrosecond);
 
