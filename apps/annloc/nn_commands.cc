@@ -150,6 +150,8 @@ void RunTrain(const TrainArgs& a) {
   t.seed = a.seed;
   t.threads = a.threads;
   t.batch_size = a.batch_size;
+  Require(a.learning_rate >= 0 && std::isfinite(a.learning_rate),
+          "--learning-rate: must be > 0 (or 0 for the algorithm's default)");
   if (a.learning_rate > 0) {
     t.learning_rate = a.learning_rate;
     t.adam_learning_rate = a.learning_rate;

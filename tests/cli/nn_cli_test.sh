@@ -84,6 +84,9 @@ run 2 "$ANNLOC" nn train xor.data -o bad.net --algorithm rprop --batch-size 4
 grep -q 'batch_size' err || fail "batch size with rprop: $(cat err)"
 [ "$(wc -l < err)" -eq 1 ] || fail "batch size error is not one line: $(cat err)"
 [ ! -e bad.net ] || fail "bad options wrote a network"
+run 2 "$ANNLOC" nn train xor.data -o bad.net --algorithm adam --learning-rate -0.1
+grep -q -- '--learning-rate' err || fail "negative learning rate: $(cat err)"
+[ ! -e bad.net ] || fail "a negative learning rate wrote a network"
 pass "mini-batch adam"
 
 # --- test --json -----------------------------------------------------------
