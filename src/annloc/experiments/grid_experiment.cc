@@ -171,7 +171,7 @@ ResponsibleNetsOptions ReadNetsOptions(ConfigReader& s, const ResponsibleNetsOpt
     const std::string cf = s.GetChoice(
         "classifier_features",
         std::string(d.classifier_features ? ScanFeaturesName(*d.classifier_features) : "same"),
-        {"same", "ranges", "fourier", "aligned"});
+        {"same", "ranges", "fourier", "aligned", "wall"});
     o.classifier_features = d.classifier_features;
     if (cf == "same") {
       o.classifier_features.reset();
@@ -193,7 +193,7 @@ ResponsibleNetsOptions ReadNetsOptions(ConfigReader& s, const ResponsibleNetsOpt
   o.heading_augment = s.Get("heading_augment", d.heading_augment, 0, 359);
   o.features =
       ScanFeaturesFromName(s.GetChoice("features", std::string(ScanFeaturesName(d.features)),
-                                       {"ranges", "fourier", "aligned"}),
+                                       {"ranges", "fourier", "aligned", "wall"}),
                            s.Where("features"));
   o.fourier_terms = s.Get("fourier_terms", d.fourier_terms, 2, 181);
   o.standardize = s.Get("standardize", d.standardize);

@@ -288,22 +288,40 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
   // the built map: keeps the poses where a robot can stand, not in the
   // specks of free space seen through doors and windows.
   const double sim_clearance = cfg.Get("sim_clearance_m", 0.3, 0.0, 5.0);
-  // Responsible-region networks (grid_experiment.h DefaultGridNets, raw
-  // ranges for a partial-FOV laser, inputs standardised), trained on "real"
-  // (the real training scans) or "sim" (the simulated scans of the
-  // sim-to-real step, sim_free_poses included); "off": not run.
+  // Responsible-region networks, the ANN that is scored against dead
+  // reckoning: trained on "sim" (default: the simulated scans of the
+  // sim-to-real step plus 'responsible_poses' more), or "real" (the real
+  // training scans); "off": not run.
   const std::string responsible_train =
-      cfg.GetChoice("responsible_train", "off", {"off", "real", "sim"});
+      cfg.GetChoice("responsible_train", "sim", {"off", "real", "sim"});
+  // Simulated poses drawn uniformly over the built map's free cells (with
+  // sim_clearance_m) with uniform headings, for the sim-trained responsible
+  // networks only.
+  const int responsible_poses = cfg.Get("responsible_poses", ctx.quick ? 1500 : 30000, 0, 10000000);
+  // The buildings they run on ("all" or comma-separated names). Default:
+  // mit-csail, the one log with raw odometry to compare against; each
+  // building costs about 35 s (2 cores) at the default sizes.
+  const std::string responsible_buildings = cfg.Get("responsible_buildings", "mit-csail");
   // Their options: the 'responsible' section takes grid's keys (regions,
-  // hidden, epochs, classifier_hidden, classifier_algorithm, ...; see
-  // ReadNetsOptions), 16 regions by default. Every log here is a 180-degree
-  // laser: raw ranges.
+  // hidden, epochs, features, classifier_hidden, classifier_algorithm, ...;
+  // see ReadNetsOptions). Defaults: 16 regions; wall-aligned features
+  // (scan_net.h kWallAligned), standardised; mini-batch Adam for the
+  // classifier and the region networks.
   ResponsibleNetsOptions resp_opt;
   {
     LaserOptions partial;
     partial.fov = kPi;
-    ResponsibleNetsOptions d = DefaultGridNets(partial, ctx.quick, 16);
+    ResponsibleNetsOptions d = DefaultGridNets(partial, ctx.quick, ctx.quick ? 4 : 16);
+    d.features = ScanFeatures::kWallAligned;
     d.standardize = true;
+    d.classifier.hidden = {ctx.quick ? 32 : 256};
+    d.region_net.hidden = {ctx.quick ? 16 : 64};
+    for (nn::TrainerOptions* t : {&d.classifier.trainer, &d.region_net.trainer}) {
+      t->algorithm = nn::Algorithm::kAdam;
+      t->batch_size = 256;
+      t->adam_learning_rate = 0.003f;
+      t->max_epochs = ctx.quick ? 20 : 100;
+    }
     resp_opt = ReadNetsOptions(cfg.Section("responsible"), d);
   }
   ScanNetOptions net_defaults;
@@ -385,6 +403,23 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
                          "' (valid: all, intel-lab, aces, mit-csail, comma-separated)");
       }
       names.push_back(n);
+    }
+  }
+  std::vector<bool> responsible_here(names.size(), responsible_buildings == "all");
+  if (responsible_buildings != "all") {
+    std::stringstream ss(responsible_buildings);
+    for (std::string n; std::getline(ss, n, ',');) {
+      if (std::find(all.begin(), all.end(), n) == all.end()) {
+        throw InputError(cfg.Where("responsible_buildings") +
+                         "'responsible_buildings': unknown "
+                         "building '" +
+                         n +
+                         "' (valid: all, intel-lab, aces, mit-csail, "
+                         "comma-separated)");
+      }
+      for (size_t i = 0; i < names.size(); ++i) {
+        if (names[i] == n) responsible_here[i] = true;
+      }
     }
   }
   r.metrics["datasets_dir"] = root.string();
@@ -483,9 +518,10 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
         sim_poses.push_back(p);
       }
     }
-    if (sim_free_poses > 0) {
+    std::vector<CellIndex> free;
+    if (sim_free_poses > 0 ||
+        (responsible_train == "sim" && responsible_here[bi] && responsible_poses > 0)) {
       const DistanceMap clearance(map.grid, sim_clearance + map.grid.resolution(), true);
-      std::vector<CellIndex> free;
       for (int y = 0; y < map.grid.height(); ++y) {
         for (int x = 0; x < map.grid.width(); ++x) {
           if (map.grid.state(x, y) == CellState::kFree && clearance.At({x, y}) >= sim_clearance) {
@@ -497,16 +533,20 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
                                  std::to_string(sim_clearance) + " m clearance");
       bm["sim_free_area_m2"] =
           static_cast<double>(free.size()) * map.grid.resolution() * map.grid.resolution();
-      const double half = 0.5 * map.grid.resolution();
-      for (int k = 0; k < sim_free_poses; ++k) {
-        const Eigen::Vector2d c = map.grid.CellCenter(free[UniformIndex(jitter_rng, free.size())]);
-        sim_poses.push_back({c.x() + Uniform(jitter_rng, -half, half),
-                             c.y() + Uniform(jitter_rng, -half, half),
-                             Uniform(jitter_rng, -kPi, kPi)});
-      }
     }
+    // 'count' poses uniformly over the free cells, uniform headings.
+    const auto free_poses = [&](int count, Rng& rng, std::vector<Pose2D>& poses) {
+      const double half = 0.5 * map.grid.resolution();
+      for (int k = 0; k < count; ++k) {
+        const Eigen::Vector2d c = map.grid.CellCenter(free[UniformIndex(rng, free.size())]);
+        poses.push_back({c.x() + Uniform(rng, -half, half), c.y() + Uniform(rng, -half, half),
+                         Uniform(rng, -kPi, kPi)});
+      }
+    };
+    free_poses(sim_free_poses, jitter_rng, sim_poses);
     const Dataset sim_data = ScanPoses(sim_world, sim_poses, true, DeriveSeed(ctx.seed, 200 + bi));
-    if (responsible_train != "off") {
+    std::optional<PoseErrors> resp_eval;
+    if (responsible_train != "off" && responsible_here[bi]) {
       Dataset rtrain = real, rtest = real;
       rtrain.samples.clear();
       rtest.samples.clear();
@@ -515,15 +555,34 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
       ResponsibleNetsOptions ro = resp_opt;
       ro.seed = DeriveSeed(ctx.seed, 400 + bi);
       ro.threads = ctx.threads;
+      Dataset resp_sim;
+      if (responsible_train == "sim") {
+        std::vector<Pose2D> poses = sim_poses;
+        Rng pose_rng(DeriveSeed(ctx.seed, 500 + bi));
+        free_poses(responsible_poses, pose_rng, poses);
+        resp_sim = ScanPoses(sim_world, poses, true, DeriveSeed(ctx.seed, 600 + bi));
+        // The networks read ranges up to net_max_range, as the real-trained
+        // ones: farther readings count as no returns (the wall direction
+        // and the ring ignore them).
+        resp_sim.meta.laser.max_range = net_max_range;
+      }
+      const auto t_resp = std::chrono::steady_clock::now();
       const ResponsibleNets nets =
-          ResponsibleNets::Train(responsible_train == "sim" ? sim_data : rtrain, ro);
+          ResponsibleNets::Train(responsible_train == "sim" ? resp_sim : rtrain, ro);
+      const double resp_train_s =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t_resp).count();
       const PoseErrors te = EvaluateNets(nets, rtest), tr = EvaluateNets(nets, rtrain);
-      bm["ann_responsible"] = {{"regions", nets.regions()},
-                               {"trained_on", responsible_train},
-                               {"position_error_m", ToJson(Summarize(te.position_m))},
-                               {"heading_error_deg", ToJson(Summarize(te.heading_deg))},
-                               {"region_accuracy", te.region_accuracy},
-                               {"train_position_error_m", ToJson(Summarize(tr.position_m))}};
+      resp_eval = te;
+      bm["ann_responsible"] = {
+          {"regions", nets.regions()},
+          {"trained_on", responsible_train},
+          {"features", std::string(ScanFeaturesName(resp_opt.features))},
+          {"train_scans", responsible_train == "sim" ? resp_sim.size() : rtrain.size()},
+          {"training_time_s", resp_train_s},
+          {"position_error_m", ToJson(Summarize(te.position_m))},
+          {"heading_error_deg", ToJson(Summarize(te.heading_deg))},
+          {"region_accuracy", te.region_accuracy},
+          {"train_position_error_m", ToJson(Summarize(tr.position_m))}};
       if (responsible_train == "sim") {
         // Fresh simulated scans at the real test poses: what the networks
         // would reach if the real scans looked like the simulated ones.
@@ -563,6 +622,15 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
         series.style = io::SeriesStyle::kSteps;
         cdf_fig.series.push_back(series);
       }
+      if (resp_eval) {
+        auto [x, f] = Cdf(resp_eval->position_m);
+        io::Series series;
+        series.x = cdf_fig.AddColumn(name + "_responsible_err", x);
+        series.y = cdf_fig.AddColumn(name + "_responsible_cdf", f);
+        series.title = name + " responsible (" + responsible_train + "-trained)";
+        series.style = io::SeriesStyle::kSteps;
+        cdf_fig.series.push_back(series);
+      }
     }
 
     if (b.raw_odometry.empty()) {
@@ -583,6 +651,9 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
     for (size_t i : split.test) dr_err.push_back(Distance(dr_pose[i], b.scans[i].robot_pose));
     bm["dead_reckoning"] = {{"position_error_m", ToJson(Summarize(dr_err))}};
     bm["ann_real_minus_dr_median_m"] = Median(real_eval.position_m) - Median(dr_err);
+    if (resp_eval) {
+      bm["ann_responsible_minus_dr_median_m"] = Median(resp_eval->position_m) - Median(dr_err);
+    }
 
     // 5. Baselines on the raw odometry at the reference scans.
     const std::vector<LaserScan>& rec_scans = all_scans ? b.all_raw_scans : b.raw_scans;
@@ -662,8 +733,8 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
     r.figures.push_back(FigureRef::From(
         io::WriteFigure(cdf_fig, ctx.Path("ann_error_cdf.png")),
         "Empirical CDF of the scan -> pose network's position error (m, log scale) on the "
-        "held-out trajectory segments, trained on real scans vs only on scans simulated in "
-        "the built map"));
+        "held-out trajectory segments: the global network trained on real scans, and on "
+        "scans simulated in the built map; the responsible networks"));
   }
   r.targets.push_back({"/csail/mcl_tracking/position_error_m/median", Comparison::kLessEqual, 0.05,
                        "task: annloc MCL tracking on CSAIL (MRPT anchor 0.037 m)"});
@@ -672,8 +743,10 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
   r.targets.push_back({"/csail/hybrid_global/time_to_localize_scans", Comparison::kLessEqual, 20.0,
                        "task: hybrid localizes globally (10 consecutive reference scans within "
                        "0.5 m) within the first 30 scans"});
-  r.targets.push_back({"/buildings/mit-csail/ann_real_minus_dr_median_m", Comparison::kLess, 0.0,
-                       "task: ANN alone beats dead reckoning on held-out segments"});
+  r.targets.push_back({"/buildings/mit-csail/ann_responsible_minus_dr_median_m", Comparison::kLess,
+                       0.0,
+                       "task: ANN alone (responsible networks, wall-aligned, trained in "
+                       "simulation) beats dead reckoning on held-out segments"});
   r.notes.push_back(
       "Split: each log's reference scans are cut into " + std::to_string(segments) +
       " contiguous trajectory segments; segments with index % " + std::to_string(holdout_every) +
@@ -686,8 +759,7 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
                             : "CSAIL localizers run on the paired scans only (about 1 s apart),") +
       " on the raw odometry of mit-csail.clf.gz, and are scored at the paired scans (truth = "
       "corrected pose); time_to_localize counts raw scans. The EKF and hybrid use the "
-      "sim-trained network (no real scan in its training). Responsible-region networks are "
-      "not run here.");
+      "sim-trained network (no real scan in its training).");
   r.metrics["wall_time_s"] =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   return r;

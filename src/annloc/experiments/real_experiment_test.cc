@@ -125,14 +125,18 @@ TEST(RealExperimentTest, ResponsibleNetsOnSimulatedFreeSpace) {
   ctx.config = YAML::Load("{datasets_dir: '" + kTestData +
                           "', dataset: mit-csail, segments: 5, network: {epochs: 5}, "
                           "global_particles: 2000, sim_free_poses: 200, responsible: {regions: 2}, "
-                          "responsible_train: sim}");
+                          "responsible_poses: 100}");
   const ExperimentRun run = RunExperiment("real", ctx);
   const nlohmann::json& b = run.result.metrics["buildings"]["mit-csail"];
   // 3 repeats of the 48 training poses plus the 200 free-space poses.
   EXPECT_EQ(b["ann_sim"]["train_scans"].get<int>(), 3 * 48 + 200);
   const nlohmann::json& r = b["ann_responsible"];
   EXPECT_EQ(r["regions"].get<int>(), 2);
-  EXPECT_EQ(r["trained_on"].get<std::string>(), "sim");
+  EXPECT_EQ(r["trained_on"].get<std::string>(), "sim");  // the default
+  EXPECT_EQ(r["features"].get<std::string>(), "wall");
+  // The sim-to-real scans plus 100 more free-space poses.
+  EXPECT_EQ(r["train_scans"].get<int>(), 3 * 48 + 200 + 100);
+  EXPECT_TRUE(std::isfinite(b["ann_responsible_minus_dr_median_m"].get<double>()));
   EXPECT_EQ(r["position_error_m"]["count"].get<int>(), 12);
   EXPECT_EQ(r["train_position_error_m"]["count"].get<int>(), 48);
   EXPECT_TRUE(std::isfinite(r["position_error_m"]["median"].get<double>()));
@@ -159,6 +163,14 @@ TEST(RealExperimentTest, UnknownBuildingIsAnError) {
     FAIL();
   } catch (const InputError& e) {
     EXPECT_THAT(e.what(), HasSubstr("unknown building 'freiburg'"));
+  }
+  ctx.config = YAML::Load("{datasets_dir: '" + kTestData +
+                          "', dataset: mit-csail, responsible_buildings: 'mit-csail,stata'}");
+  try {
+    RunExperiment("real", ctx);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("'responsible_buildings': unknown building 'stata'"));
   }
   std::filesystem::remove_all(ctx.out_dir);
 }

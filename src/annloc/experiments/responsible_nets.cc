@@ -134,7 +134,9 @@ nlohmann::json CodecJson(const ScanNetCodec& c) {
                       {"beams", c.beams},
                       {"scan_scale", c.scan_scale == ScanScale::kSymmetric ? "symmetric" : "unit"},
                       {"features", std::string(ScanFeaturesName(c.features))},
-                      {"fourier_terms", c.fourier_terms}};
+                      {"fourier_terms", c.fourier_terms},
+                      {"angle_min", c.angle_min},
+                      {"angle_increment", c.angle_increment}};
   if (!c.input_mean.empty()) {
     j["input_mean"] = c.input_mean;
     j["input_inv_std"] = c.input_inv_std;
@@ -159,6 +161,11 @@ ScanNetCodec CodecFromJson(const nlohmann::json& r, const TargetSpec& spec,
   Require(scale == "symmetric" || scale == "unit", where + "bad scan_scale '" + scale + "'");
   c.scan_scale = scale == "symmetric" ? ScanScale::kSymmetric : ScanScale::kUnit;
   Require(c.max_range > 0 && c.beams >= 1, where + "bad range or beams");
+  // Files written before the beam geometry was stored: a 360-degree laser.
+  c.angle_min = r.value("angle_min", -kPi);
+  c.angle_increment = r.value("angle_increment", 2 * kPi / c.beams);
+  Require(std::isfinite(c.angle_min) && std::isfinite(c.angle_increment) && c.angle_increment > 0,
+          where + "bad angle_min or angle_increment");
   c.SetFeatures(ScanFeaturesFromName(r.value("features", std::string("ranges")), where),
                 r.value("fourier_terms", 32));
   if (r.contains("input_mean")) {

@@ -429,6 +429,18 @@ TEST(ResponsibleNetsTest, AlignedFeaturesGeneraliseToUnseenPosesAndHeadings) {
   EXPECT_GT(raw_median, 2 * p.median);
 }
 
+// Every stride-th sample of 'data' gets the same answer from both.
+void ExpectSameEstimates(const ResponsibleNets& nets, const ResponsibleNets& back,
+                         const Dataset& data, size_t stride) {
+  for (size_t i = 0; i < data.size(); i += stride) {
+    const ResponsibleEstimate a = nets.Estimate(data.samples[i].ranges);
+    const ResponsibleEstimate b = back.Estimate(data.samples[i].ranges);
+    EXPECT_EQ(a.region, b.region) << i;
+    EXPECT_NEAR(a.pose.x, b.pose.x, 1e-5) << i;
+    EXPECT_NEAR(a.pose.theta, b.pose.theta, 1e-5) << i;
+  }
+}
+
 TEST(ResponsibleNetsTest, AlignedNetworksSaveAndLoadWithTheirStandardization) {
   const WorldSpec spec = TinyWorld();
   const Dataset train = Lattice(spec, 0.5, 2, 5);
@@ -438,13 +450,30 @@ TEST(ResponsibleNetsTest, AlignedNetworksSaveAndLoadWithTheirStandardization) {
   EXPECT_EQ(back.options().features, ScanFeatures::kAlignedFourier);
   EXPECT_TRUE(back.options().standardize);
   EXPECT_EQ(back.region_codec(0).input_mean, nets.region_codec(0).input_mean);
-  for (size_t i = 0; i < train.size(); i += 5) {
-    const ResponsibleEstimate a = nets.Estimate(train.samples[i].ranges);
-    const ResponsibleEstimate b = back.Estimate(train.samples[i].ranges);
-    EXPECT_EQ(a.region, b.region);
-    EXPECT_NEAR(a.pose.x, b.pose.x, 1e-5);
-    EXPECT_NEAR(a.pose.theta, b.pose.theta, 1e-5);
-  }
+  ExpectSameEstimates(nets, back, train, 5);
+  fs::remove_all(dir);
+}
+
+// Wall-aligned features on a 180-degree laser: the saved codec keeps the
+// beam geometry (a codec that assumed a full circle would put every beam in
+// another bin and answer differently).
+TEST(ResponsibleNetsTest, WallAlignedNetworksOnAPartialLaserSaveAndLoad) {
+  WorldSpec spec = TinyWorld();
+  spec.laser.fov = kPi;
+  spec.laser.beams = 91;
+  const Dataset train = Lattice(spec, 0.5, 4, 5);
+  ResponsibleNetsOptions o = AlignedOptions(3, 30);
+  o.features = ScanFeatures::kWallAligned;
+  const ResponsibleNets nets = ResponsibleNets::Train(train, o);
+  EXPECT_EQ(nets.region_network(0).num_inputs(), 2 * kWallBins);
+  EXPECT_NEAR(nets.region_codec(0).angle_min, -kPi / 2, 1e-12);
+  EXPECT_NEAR(nets.region_codec(0).angle_increment, kPi / 90, 1e-12);
+  const fs::path dir = SavedTo(nets, "wall");
+  const ResponsibleNets back = ResponsibleNets::Load(dir);
+  EXPECT_EQ(back.options().features, ScanFeatures::kWallAligned);
+  EXPECT_NEAR(back.region_codec(0).angle_min, -kPi / 2, 1e-12);
+  EXPECT_NEAR(back.classifier_codec().angle_increment, kPi / 90, 1e-12);
+  ExpectSameEstimates(nets, back, train, 7);
   fs::remove_all(dir);
 }
 

@@ -121,6 +121,8 @@ std::string_view ScanFeaturesName(ScanFeatures f) {
       return "fourier";
     case ScanFeatures::kAlignedFourier:
       return "aligned";
+    case ScanFeatures::kWallAligned:
+      return "wall";
   }
   return "ranges";
 }
@@ -129,8 +131,9 @@ ScanFeatures ScanFeaturesFromName(const std::string& name, const std::string& wh
   if (name == "ranges") return ScanFeatures::kRanges;
   if (name == "fourier") return ScanFeatures::kFourierMagnitude;
   if (name == "aligned") return ScanFeatures::kAlignedFourier;
+  if (name == "wall") return ScanFeatures::kWallAligned;
   throw InputError(where + "'" + name +
-                   "' is not a scan feature set (valid: ranges, fourier, aligned)");
+                   "' is not a scan feature set (valid: ranges, fourier, aligned, wall)");
 }
 
 namespace {
@@ -174,6 +177,8 @@ int ScanNetCodec::num_inputs() const {
       return fourier_terms;
     case ScanFeatures::kAlignedFourier:
       return 2 * fourier_terms - 2;
+    case ScanFeatures::kWallAligned:
+      return 2 * kWallBins;
   }
   return beams;
 }
@@ -188,6 +193,8 @@ ScanNetCodec ScanNetCodec::ForDataset(const DatasetMeta& meta, const TargetSpec&
   Require(!targets.room || c.num_rooms > 0, "scan net: room targets but the world has no rooms");
   c.max_range = meta.laser.max_range;
   c.beams = meta.laser.beams;
+  c.angle_min = meta.laser.angle_min();
+  c.angle_increment = meta.laser.angle_increment();
   c.scan_scale = scale;
   c.SetFeatures(features, fourier_terms);
   return c;
@@ -226,6 +233,29 @@ double ScanNetCodec::EncodeInput(std::span<const float> ranges, std::span<float>
   double reference = 0.0;
   if (features == ScanFeatures::kRanges) {
     NormalizeScan(ranges, max_range, out, scan_scale);
+  } else if (features == ScanFeatures::kWallAligned) {
+    Require(
+        static_cast<int>(ranges.size()) == beams && static_cast<int>(out.size()) == num_inputs(),
+        "scan net: EncodeInput sizes do not match the codec");
+    thread_local std::vector<float> norm;
+    thread_local std::vector<int> count;
+    norm.resize(ranges.size());
+    NormalizeScan(ranges, max_range, norm, scan_scale);
+    reference = DominantWallDirection(ranges, angle_min, angle_increment, max_range);
+    count.assign(kWallBins, 0);
+    std::fill(out.begin(), out.end(), 0.0f);
+    for (int i = 0; i < beams; ++i) {
+      const double a = angle_min + i * angle_increment - reference;
+      int bin = static_cast<int>(std::floor((a + kPi) / (2 * kPi) * kWallBins + 0.5)) % kWallBins;
+      if (bin < 0) bin += kWallBins;
+      out[bin] += norm[i];
+      ++count[bin];
+    }
+    for (int bin = 0; bin < kWallBins; ++bin) {
+      if (count[bin] == 0) continue;
+      out[bin] /= static_cast<float>(count[bin]);
+      out[kWallBins + bin] = 1.0f;
+    }
   } else {
     Require(
         static_cast<int>(ranges.size()) == beams && static_cast<int>(out.size()) == num_inputs(),
@@ -266,6 +296,28 @@ double ScanNetCodec::EncodeInput(std::span<const float> ranges, std::span<float>
   return reference;
 }
 
+double DominantWallDirection(std::span<const float> ranges, double angle_min,
+                             double angle_increment, double max_range) {
+  const auto returns = [&](float r) { return std::isfinite(r) && r > 0.0f && r < max_range; };
+  double re = 0.0, im = 0.0;
+  for (size_t i = 0; i + 1 < ranges.size(); ++i) {
+    if (!returns(ranges[i]) || !returns(ranges[i + 1])) continue;
+    const double a0 = angle_min + static_cast<double>(i) * angle_increment;
+    const double a1 = a0 + angle_increment;
+    const double dx = ranges[i + 1] * std::cos(a1) - ranges[i] * std::cos(a0);
+    const double dy = ranges[i + 1] * std::sin(a1) - ranges[i] * std::sin(a0);
+    const double len = std::hypot(dx, dy);
+    if (len < 1e-6 || len > std::max(0.3, 15.0 * ranges[i] * std::abs(angle_increment))) continue;
+    const double phi4 = 4.0 * std::atan2(dy, dx);
+    re += len * std::cos(phi4);
+    im += len * std::sin(phi4);
+  }
+  if (re == 0.0 && im == 0.0) return 0.0;
+  double psi = std::atan2(im, re) / 4.0;  // (-pi/4, pi/4]
+  if (psi >= kPi / 4) psi -= kPi / 2;
+  return psi;
+}
+
 std::string DescribeInput(const ScanNetCodec& c) {
   std::string input = std::to_string(c.beams) + " ranges / " + io::FormatNumber(c.max_range) +
                       " m -> " + (c.scan_scale == ScanScale::kUnit ? "[0, 1]" : "[-1, 1]");
@@ -274,6 +326,9 @@ std::string DescribeInput(const ScanNetCodec& c) {
     input += ", |DFT| " + terms + " (rotation-invariant)";
   } else if (c.features == ScanFeatures::kAlignedFourier) {
     input += ", DFT " + terms + " aligned to the first harmonic (rotation-invariant)";
+  } else if (c.features == ScanFeatures::kWallAligned) {
+    input += ", " + std::to_string(kWallBins) +
+             "-bin ring aligned to the walls (mod 90 deg) + seen flags";
   }
   if (!c.input_mean.empty()) input += ", standardised";
   return input;

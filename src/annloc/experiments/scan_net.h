@@ -143,8 +143,39 @@ enum class ScanFeatures {
   // EncodeInput returns; it is ill-defined only where |F_1| is ~0 (a scan
   // with no first harmonic, e.g. the centre of a vacant symmetric room).
   kAlignedFourier,
+  // Heading-equivariant up to quarter turns, for a laser of any field of
+  // view in a mostly rectilinear building (annloc's wall-aligned encoding,
+  // the partial-scan analogue of kAlignedFourier). psi =
+  // DominantWallDirection(scan) is the direction of the scan's walls modulo
+  // 90 degrees in the sensor frame; every beam goes into bin round((a_i -
+  // psi + pi) / (2 pi) kWallBins) of a ring of kWallBins bins (a_i its
+  // angle; the bin holds the mean normalised range of its beams). Inputs:
+  // the ring (bins no beam reached hold 0), then kWallBins flags, 1 where a
+  // beam reached the bin and 0 elsewhere. If the building's walls run along
+  // w and w + 90 degrees, theta + psi is w plus a multiple of 90 degrees, so
+  // the ring is the map-frame range function around the position, turned by
+  // one of four angles and seen through the laser's window: the inputs no
+  // longer move with small turns of the robot, and the network learns the
+  // position and which of the four quarter turns it is. The heading outputs
+  // encode theta + psi, decoded as gamma - psi (as for kAlignedFourier).
+  kWallAligned,
 };
-// "ranges" | "fourier" | "aligned"; throws InputError naming 'where'
+
+// Bins of the kWallAligned ring (1 degree each).
+inline constexpr int kWallBins = 360;
+
+// The dominant wall direction of a scan modulo 90 degrees (rad, in [-pi/4,
+// pi/4), sensor frame): psi = arg(sum_j |d_j| exp(4 i phi_j)) / 4 over the
+// segments d_j (direction phi_j) between the end points of consecutive
+// returns, the 4-fold circular mean of the wall directions weighted by
+// length. A segment counts when both beams return (finite, in (0,
+// max_range)) and |d_j| <= max(0.3 m, 15 r_j angle_increment), r_j the
+// first beam's range: on one surface the gap grows with the range and the
+// incidence, while a jump between two surfaces is usually longer. 0 when no
+// segment counts.
+double DominantWallDirection(std::span<const float> ranges, double angle_min,
+                             double angle_increment, double max_range);
+// "ranges" | "fourier" | "aligned" | "wall"; throws InputError naming 'where'
 // otherwise.
 std::string_view ScanFeaturesName(ScanFeatures f);
 ScanFeatures ScanFeaturesFromName(const std::string& name, const std::string& where = "");
@@ -160,6 +191,10 @@ struct ScanNetCodec {
   int beams = 360;
   ScanFeatures features = ScanFeatures::kRanges;
   int fourier_terms = 32;  // Fourier features: [2, beams / 2 + 1] ([1, ..] for magnitudes)
+  // Beam geometry of the laser (sensor frame, rad; ForDataset copies the
+  // dataset's), used by kWallAligned.
+  double angle_min = -kPi;
+  double angle_increment = 2 * kPi / 360;
   // Per-input standardisation applied after the features: in = (f - mean) *
   // inv_std. Empty: none. Fitted by FitStandardization.
   std::vector<float> input_mean, input_inv_std;

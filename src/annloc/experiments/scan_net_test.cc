@@ -182,6 +182,126 @@ TEST(ScanNetCodec, AlignedHeadingTargetsRoundTripAcrossTheWrap) {
   }
 }
 
+// Exact ranges of a laser at 'pose' (sensor at the robot centre) inside a
+// 6 m x 4 m rectangle centred at the origin whose walls run along
+// 'wall_deg' and wall_deg + 90 degrees.
+std::vector<float> RectangleScan(const Pose2D& pose, double wall_deg, const LaserOptions& l) {
+  const double w = DegToRad(wall_deg);
+  const double half[2] = {3.0, 2.0};
+  // The pose in the rectangle's frame.
+  const double px = std::cos(w) * pose.x + std::sin(w) * pose.y;
+  const double py = -std::sin(w) * pose.x + std::cos(w) * pose.y;
+  std::vector<float> r(l.beams);
+  for (int i = 0; i < l.beams; ++i) {
+    const double a = pose.theta + l.BeamAngle(i) - w;
+    const double u[2] = {std::cos(a), std::sin(a)}, p[2] = {px, py};
+    double t = 1e9;
+    for (int axis = 0; axis < 2; ++axis) {
+      if (std::abs(u[axis]) < 1e-12) continue;
+      const double wall = u[axis] > 0 ? half[axis] : -half[axis];
+      t = std::min(t, (wall - p[axis]) / u[axis]);
+    }
+    r[i] = static_cast<float>(t);
+  }
+  return r;
+}
+
+TEST(DominantWallDirection, IsTheWallDirectionInTheSensorFrameModuloNinetyDegrees) {
+  LaserOptions l = LaserPreset("sick");  // 180 deg, 181 beams 1 deg apart, 8 m
+  for (double wall_deg : {0.0, 20.0, -33.0}) {
+    for (double theta_deg : {0.0, 17.0, 44.0, 46.0, 100.0, -170.0}) {
+      const Pose2D pose{0.7, -0.4, DegToRad(theta_deg)};
+      const std::vector<float> scan = RectangleScan(pose, wall_deg, l);
+      const double psi = DominantWallDirection(scan, l.angle_min(), l.angle_increment(), 8.0);
+      EXPECT_GE(psi, -kPi / 4);
+      EXPECT_LT(psi, kPi / 4);
+      // theta + psi is a wall direction: wall_deg + k 90 degrees.
+      const double off = RadToDeg(pose.theta + psi) - wall_deg;
+      EXPECT_NEAR(std::remainder(off, 90.0), 0.0, 0.3) << wall_deg << " " << theta_deg;
+    }
+  }
+  // No two neighbouring returns: no wall, 0.
+  const std::vector<float> empty(l.beams, 8.0f);
+  EXPECT_EQ(DominantWallDirection(empty, l.angle_min(), l.angle_increment(), 8.0), 0.0);
+  // A jump between two surfaces does not count: two beams on far-apart
+  // surfaces (a 3 m gap, only two returns) give no segment.
+  std::vector<float> jump(l.beams, 8.0f);
+  jump[90] = 1.0f;
+  jump[91] = 4.0f;
+  EXPECT_EQ(DominantWallDirection(jump, l.angle_min(), l.angle_increment(), 8.0), 0.0);
+}
+
+TEST(ScanNetCodec, WallAlignedRingTurnsWithTheRobotOnlyByQuarterTurns) {
+  DatasetMeta m = Meta();
+  m.laser = LaserPreset("sick");
+  TargetSpec t;
+  t.x = t.y = true;
+  t.heading = HeadingEncoding::kSinCos;
+  const ScanNetCodec c =
+      ScanNetCodec::ForDataset(m, t, ScanScale::kSymmetric, ScanFeatures::kWallAligned);
+  ASSERT_EQ(c.num_inputs(), 2 * kWallBins);
+  EXPECT_EQ(ScanFeaturesFromName("wall"), ScanFeatures::kWallAligned);
+  EXPECT_EQ(ScanFeaturesName(ScanFeatures::kWallAligned), "wall");
+  const double wall_deg = 20.0;
+  const Eigen::Vector2d at(0.7, -0.4);
+  auto encode = [&](double theta_deg, std::vector<float>& in) {
+    const Pose2D pose{at.x(), at.y(), DegToRad(theta_deg)};
+    return c.EncodeInput(RectangleScan(pose, wall_deg, m.laser), in);
+  };
+  std::vector<float> a(c.num_inputs()), b(c.num_inputs());
+  // Heading 25 deg: psi = -5 deg, gamma = theta + psi = 20 deg.
+  const double psi_a = encode(25.0, a);
+  EXPECT_NEAR(RadToDeg(psi_a), -5.0, 0.3);
+  int seen = 0;
+  for (int bin = 0; bin < kWallBins; ++bin) {
+    EXPECT_TRUE(a[kWallBins + bin] == 0.0f || a[kWallBins + bin] == 1.0f);
+    if (a[kWallBins + bin] == 0.0f) {
+      EXPECT_EQ(a[bin], 0.0f) << bin;
+    }
+    seen += a[kWallBins + bin] == 1.0f ? 1 : 0;
+  }
+  EXPECT_EQ(seen, 181);  // one beam per 1-degree bin
+  // Bin 180 is straight ahead in the wall frame, 185 is 5 deg to the left:
+  // the beam at +0 deg (robot frame, bin 180 + 5) reads the range at the
+  // heading, normalised 2 r / 8 - 1.
+  const std::vector<float> scan =
+      RectangleScan({at.x(), at.y(), DegToRad(25.0)}, wall_deg, m.laser);
+  EXPECT_NEAR(a[185], 2.0f * scan[90] / 8.0f - 1.0f, 1e-5);
+  // A turn within the same quarter (25 -> 55 deg, psi -35 deg): the bins
+  // both windows see hold the same ranges.
+  const double psi_b = encode(55.0, b);
+  EXPECT_NEAR(RadToDeg(psi_b), -35.0, 0.3);
+  int common = 0;
+  for (int bin = 0; bin < kWallBins; ++bin) {
+    if (a[kWallBins + bin] == 1.0f && b[kWallBins + bin] == 1.0f) {
+      EXPECT_NEAR(a[bin], b[bin], 1e-4) << bin;
+      ++common;
+    }
+  }
+  EXPECT_EQ(common, 151);
+  // A turn into the next quarter (25 -> 70 deg, psi +40 deg, gamma 110 deg):
+  // the ring turns by 90 bins.
+  const double psi_q = encode(70.0, b);
+  EXPECT_NEAR(RadToDeg(psi_q), 40.0, 0.3);
+  common = 0;
+  for (int bin = 0; bin < kWallBins; ++bin) {
+    const int from = (bin + 90) % kWallBins;
+    if (b[kWallBins + bin] == 1.0f && a[kWallBins + from] == 1.0f) {
+      EXPECT_NEAR(b[bin], a[from], 1e-4) << bin;
+      ++common;
+    }
+  }
+  EXPECT_EQ(common, 136);
+  // Heading targets encode gamma and decode back to the heading.
+  std::vector<float> out(c.num_outputs()), out2(c.num_outputs());
+  c.EncodeTarget({at.x(), at.y(), DegToRad(25.0)}, -1, out, psi_a);
+  c.EncodeTarget({at.x(), at.y(), DegToRad(55.0)}, -1, out2, psi_b);
+  for (size_t k = 0; k < out.size(); ++k) EXPECT_NEAR(out[k], out2[k], 1e-2) << k;
+  EXPECT_NEAR(RadToDeg(*c.Decode(out, psi_a).theta), 25.0, 1e-3);
+  EXPECT_NEAR(RadToDeg(*c.Decode(out2, psi_b).theta), 55.0, 1e-3);
+  EXPECT_NE(DescribeInput(c).find("aligned to the walls"), std::string::npos);
+}
+
 TEST(ScanNetCodec, StandardizationCentresAndScalesEveryInput) {
   DatasetMeta m = Meta();
   m.laser.beams = 36;
