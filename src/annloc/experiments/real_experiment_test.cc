@@ -134,8 +134,8 @@ TEST(RealExperimentTest, ResponsibleNetsOnSimulatedFreeSpace) {
   EXPECT_EQ(r["regions"].get<int>(), 2);
   EXPECT_EQ(r["trained_on"].get<std::string>(), "sim");  // the default
   EXPECT_EQ(r["features"].get<std::string>(), "wall");
-  // The sim-to-real scans plus 100 more free-space poses.
-  EXPECT_EQ(r["train_scans"].get<int>(), 3 * 48 + 200 + 100);
+  // Only the 100 free-space poses of its own.
+  EXPECT_EQ(r["train_scans"].get<int>(), 100);
   EXPECT_TRUE(std::isfinite(b["ann_responsible_minus_dr_median_m"].get<double>()));
   EXPECT_EQ(r["position_error_m"]["count"].get<int>(), 12);
   EXPECT_EQ(r["train_position_error_m"]["count"].get<int>(), 48);
