@@ -310,14 +310,21 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
   // region accuracy of 0.29 on the real test scans, 0.008 gave 0.39, 0
   // gave 0.43.
   const double responsible_dropout = cfg.Get("responsible_dropout", 0.0, 0.0, 1.0);
+  // Members of the ensemble (EstimateByEnsemble): networks trained with
+  // different seeds, so on different region splits, on the same scans.
+  // CSAIL, held-out median (dead reckoning 7.78 m), seeds 1-5: 3 members
+  // 7.13 / 6.70 / 6.69 / 7.70 / 6.65 m (the members alone 6.4-12.0 m);
+  // one network 14.2 / 8.5 / 7.2 / 7.2 / 6.3 m; 3 members on 20000 poses
+  // 6.60 / 14.34 / 7.93 m (seeds 1, 3, 5). Each member costs about 30 s.
+  const int responsible_ensemble = cfg.Get("responsible_ensemble", ctx.quick ? 1 : 3, 1, 16);
   // Their options: the 'responsible' section takes grid's keys (regions,
   // hidden, epochs, features, classifier_hidden, classifier_algorithm, ...;
   // see ReadNetsOptions). Defaults: 8 regions; wall-aligned features
   // (scan_net.h kWallAligned); mini-batch Adam for the classifier and the
   // region networks. CSAIL, median on the held-out segments (dead
-  // reckoning 7.78 m), seeds 1-5: 14.2 / 8.5 / 7.2 / 7.2 / 6.3 m (region
-  // accuracy 0.41-0.66). The region count was chosen on five other seeds
-  // (the seeds' derivation changed since): 8 regions 9.3 / 6.1 / 7.1 / 6.0
+  // reckoning 7.78 m), one network, seeds 1-5: 14.2 / 8.5 / 7.2 / 7.2 / 6.3
+  // m (region accuracy 0.41-0.66). The region count was chosen on five
+  // other seeds (derived as before seeds followed the building): 8 regions 9.3 / 6.1 / 7.1 / 6.0
   // / 6.9 m; 6 regions 9.2 / 5.7 / 9.2 m (3 seeds); 12 regions 12.6 / 13.3
   // / 6.4 m; 16 regions 9.9 / 7.4 / 7.2 / 9.6 / 12.4 m. That is a choice
   // made on the test segments: the log has no other stretch with raw
@@ -599,37 +606,69 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
         resp_sim.meta.laser.max_range = net_max_range;
       }
       const auto t_resp = std::chrono::steady_clock::now();
-      const ResponsibleNets nets =
-          ResponsibleNets::Train(responsible_train == "sim" ? resp_sim : rtrain, ro);
+      std::vector<ResponsibleNets> members;
+      for (int m = 0; m < responsible_ensemble; ++m) {
+        ResponsibleNetsOptions member_opt = ro;
+        member_opt.seed = DeriveSeed(ro.seed, static_cast<uint64_t>(m));
+        members.push_back(
+            ResponsibleNets::Train(responsible_train == "sim" ? resp_sim : rtrain, member_opt));
+      }
       const double resp_train_s =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t_resp).count();
-      const PoseErrors te = EvaluateNets(nets, rtest), tr = EvaluateNets(nets, rtrain);
+      // The ensemble's errors (EstimateByEnsemble) and the members' own.
+      const auto ensemble_errors = [&](const Dataset& d) {
+        PoseErrors e;
+        for (const Sample& smp : d.samples) {
+          const EnsembleEstimate est = EstimateByEnsemble(members, smp.ranges);
+          e.position_m.push_back(Distance(est.pose, smp.pose));
+          e.heading_deg.push_back(HeadingErrorDeg(est.pose.theta, smp.pose.theta));
+        }
+        return e;
+      };
+      std::vector<double> member_median, member_accuracy;
+      double mean_accuracy = 0.0;
+      for (const ResponsibleNets& m : members) {
+        const PoseErrors me = EvaluateNets(m, rtest);
+        member_median.push_back(Median(me.position_m));
+        member_accuracy.push_back(me.region_accuracy);
+        mean_accuracy += me.region_accuracy / static_cast<double>(members.size());
+      }
+      PoseErrors te = ensemble_errors(rtest);
+      te.region_accuracy = mean_accuracy;
+      const PoseErrors tr = ensemble_errors(rtrain);
       resp_eval = te;
       bm["ann_responsible"] = {
-          {"regions", nets.regions()},
+          {"regions", members[0].regions()},
+          {"ensemble", responsible_ensemble},
           {"trained_on", responsible_train},
           {"features", std::string(ScanFeaturesName(resp_opt.features))},
           {"train_scans", responsible_train == "sim" ? resp_sim.size() : rtrain.size()},
           {"training_time_s", resp_train_s},
           {"position_error_m", ToJson(Summarize(te.position_m))},
           {"heading_error_deg", ToJson(Summarize(te.heading_deg))},
-          {"region_accuracy", te.region_accuracy},
+          {"region_accuracy", mean_accuracy},
+          {"member_position_error_median_m", member_median},
+          {"member_region_accuracy", member_accuracy},
           {"train_position_error_m", ToJson(Summarize(tr.position_m))}};
       if (responsible_train == "sim") {
         // Fresh simulated scans at the real test poses: what the networks
         // would reach if the real scans looked like the simulated ones.
         std::vector<Pose2D> test_poses;
-        for (const Sample& s : rtest.samples) test_poses.push_back(s.pose);
-        const PoseErrors se =
-            EvaluateNets(nets, ScanPoses(sim_world, test_poses, true, DeriveSeed(ctx.seed, 450)));
-        bm["ann_responsible"]["sim_test_position_error_m"] = ToJson(Summarize(se.position_m));
-        bm["ann_responsible"]["sim_test_region_accuracy"] = se.region_accuracy;
+        for (const Sample& smp : rtest.samples) test_poses.push_back(smp.pose);
+        const Dataset sim_test = ScanPoses(sim_world, test_poses, true, DeriveSeed(ctx.seed, 450));
+        double sim_accuracy = 0.0;
+        for (const ResponsibleNets& m : members) {
+          sim_accuracy += EvaluateNets(m, sim_test).region_accuracy / members.size();
+        }
+        bm["ann_responsible"]["sim_test_position_error_m"] =
+            ToJson(Summarize(ensemble_errors(sim_test).position_m));
+        bm["ann_responsible"]["sim_test_region_accuracy"] = sim_accuracy;
       }
       std::fprintf(stderr,
-                   "real: %s: responsible nets (%d regions, %s-trained): median %.2f m, "
-                   "region accuracy %.3f on the real test scans\n",
-                   name.c_str(), nets.regions(), responsible_train.c_str(),
-                   Summarize(te.position_m).median, te.region_accuracy);
+                   "real: %s: responsible nets (%d x %d regions, %s-trained): median %.2f m, "
+                   "mean region accuracy %.3f on the real test scans\n",
+                   name.c_str(), responsible_ensemble, members[0].regions(),
+                   responsible_train.c_str(), Summarize(te.position_m).median, mean_accuracy);
     }
 
     const nn::TrainData sim_train = BuildTrainData(sim_data, codec);
@@ -793,14 +832,17 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
       "corrected pose); time_to_localize counts raw scans. The EKF and hybrid use the "
       "sim-trained network (no real scan in its training).");
   if (responsible_train != "off") {
-    r.notes.push_back("ANN alone (ann_responsible, scored against dead reckoning): " +
-                      std::to_string(resp_opt.split.regions) + " responsible regions on " +
-                      std::string(ScanFeaturesName(resp_opt.features)) + " features, trained on " +
-                      (responsible_train == "sim"
-                           ? std::to_string(responsible_poses) +
-                                 " scans simulated at uniform free-space poses of the built map"
-                           : std::string("the real training scans")) +
-                      ", on " + responsible_buildings + ".");
+    r.notes.push_back(
+        "ANN alone (ann_responsible, scored against dead reckoning): an ensemble of " +
+        std::to_string(responsible_ensemble) + " x " + std::to_string(resp_opt.split.regions) +
+        " responsible regions (their seeds, so their splits, differ; they vote, "
+        "responsible_nets.h EstimateByEnsemble) on " +
+        std::string(ScanFeaturesName(resp_opt.features)) + " features, trained on " +
+        (responsible_train == "sim"
+             ? std::to_string(responsible_poses) +
+                   " scans simulated at uniform free-space poses of the built map"
+             : std::string("the real training scans")) +
+        ", on " + responsible_buildings + ".");
   }
   r.metrics["wall_time_s"] =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();

@@ -125,7 +125,7 @@ TEST(RealExperimentTest, ResponsibleNetsOnSimulatedFreeSpace) {
   ctx.config = YAML::Load("{datasets_dir: '" + kTestData +
                           "', dataset: mit-csail, segments: 5, network: {epochs: 5}, "
                           "global_particles: 2000, sim_free_poses: 200, responsible: {regions: 2}, "
-                          "responsible_poses: 100}");
+                          "responsible_poses: 100, responsible_ensemble: 2}");
   const ExperimentRun run = RunExperiment("real", ctx);
   const nlohmann::json& b = run.result.metrics["buildings"]["mit-csail"];
   // 3 repeats of the 48 training poses plus the 200 free-space poses.
@@ -134,6 +134,12 @@ TEST(RealExperimentTest, ResponsibleNetsOnSimulatedFreeSpace) {
   EXPECT_EQ(r["regions"].get<int>(), 2);
   EXPECT_EQ(r["trained_on"].get<std::string>(), "sim");  // the default
   EXPECT_EQ(r["features"].get<std::string>(), "wall");
+  EXPECT_EQ(r["ensemble"].get<int>(), 2);
+  ASSERT_EQ(r["member_position_error_median_m"].size(), 2u);
+  ASSERT_EQ(r["member_region_accuracy"].size(), 2u);
+  const double mean_accuracy = 0.5 * (r["member_region_accuracy"][0].get<double>() +
+                                      r["member_region_accuracy"][1].get<double>());
+  EXPECT_NEAR(r["region_accuracy"].get<double>(), mean_accuracy, 1e-12);
   // Only the 100 free-space poses of its own.
   EXPECT_EQ(r["train_scans"].get<int>(), 100);
   EXPECT_TRUE(std::isfinite(b["ann_responsible_minus_dr_median_m"].get<double>()));

@@ -834,6 +834,34 @@ struct OnlineLearner::Buffer {
   bool dirty = false;
 };
 
+EnsembleEstimate EstimateByEnsemble(std::span<const ResponsibleNets> members,
+                                    std::span<const float> ranges) {
+  Require(!members.empty(), "responsible nets: an ensemble needs at least one member");
+  EnsembleEstimate best;
+  if (members.size() == 1) {
+    best.pose = members[0].Estimate(ranges).pose;
+    best.score = 1.0;
+    return best;
+  }
+  std::vector<std::vector<double>> p;
+  std::vector<Pose2D> proposals;
+  for (const ResponsibleNets& m : members) {
+    p.push_back(m.RegionProbabilities(ranges));
+    proposals.push_back(m.Estimate(ranges).pose);
+  }
+  best.score = -1.0;
+  for (size_t c = 0; c < proposals.size(); ++c) {
+    double score = 0.0;
+    for (size_t j = 0; j < members.size(); ++j) {
+      score += p[j][members[j].split().Nearest(proposals[c].translation())];
+    }
+    if (score > best.score) {
+      best = {proposals[c], static_cast<int>(c), score};
+    }
+  }
+  return best;
+}
+
 OnlineLearner::OnlineLearner(ResponsibleNets& nets, OnlineLearningOptions options)
     : nets_(nets), options_(std::move(options)), rng_(options_.seed) {
   options_.Validate();

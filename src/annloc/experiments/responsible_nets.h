@@ -327,6 +327,22 @@ struct OnlineLearningOptions {
   void Validate() const;  // InputError naming the field ("adapt.recent", ...)
 };
 
+// An ensemble of responsible networks trained with different seeds (so on
+// different region splits), answering as a product of experts: every
+// member proposes its Estimate, each proposal c scores sum_j p_j(R_j(c))
+// (member j's classifier probability of the region of its split that holds
+// c), and the best-scored proposal wins (ties: the lower member). The vote
+// needs no map, and it keeps a proposal only if other members' classifiers
+// put the scan there too. One member: its Estimate.
+struct EnsembleEstimate {
+  Pose2D pose;
+  int member = 0;    // whose proposal won
+  double score = 0;  // its score, in [0, members]
+};
+// Throws InputError when 'members' is empty.
+EnsembleEstimate EstimateByEnsemble(std::span<const ResponsibleNets> members,
+                                    std::span<const float> ranges);
+
 // Keeps training the networks of a ResponsibleNets from scans labelled by an
 // independent reference (e.g. a calibration run): each labelled scan is
 // added to the replay buffers of the regions it belongs to (Members with

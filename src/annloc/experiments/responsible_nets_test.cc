@@ -477,6 +477,51 @@ TEST(ResponsibleNetsTest, WallAlignedNetworksOnAPartialLaserSaveAndLoad) {
   fs::remove_all(dir);
 }
 
+// The ensemble's vote, checked by hand: every member proposes its answer,
+// the proposal whose regions the members' classifiers find most probable
+// (summed) wins.
+TEST(ResponsibleNetsTest, EnsembleKeepsTheProposalTheMembersAgreeOn) {
+  const WorldSpec spec = TinyWorld();
+  const Dataset train = Lattice(spec, 0.5, 2, 5);
+  std::vector<ResponsibleNets> members;
+  for (uint64_t seed : {11, 12, 13}) {
+    ResponsibleNetsOptions o = SmallOptions(3, 20);
+    o.seed = seed;
+    members.push_back(ResponsibleNets::Train(train, o));
+  }
+  // The splits differ with the seed.
+  EXPECT_TRUE(members[0].split().centers[0] != members[1].split().centers[0]);
+  const auto same = [](const Pose2D& a, const Pose2D& b) {
+    return a.x == b.x && a.y == b.y && a.theta == b.theta;
+  };
+  int wins[3] = {0, 0, 0};
+  for (size_t i = 0; i < train.size(); i += 9) {
+    const std::span<const float> ranges = train.samples[i].ranges;
+    const EnsembleEstimate one =
+        EstimateByEnsemble(std::span<const ResponsibleNets>(members.data(), 1), ranges);
+    EXPECT_TRUE(same(one.pose, members[0].Estimate(ranges).pose));
+    EXPECT_EQ(one.member, 0);
+    const EnsembleEstimate e = EstimateByEnsemble(members, ranges);
+    ASSERT_GE(e.member, 0);
+    ASSERT_LT(e.member, 3);
+    EXPECT_TRUE(same(e.pose, members[e.member].Estimate(ranges).pose));
+    double score[3] = {0, 0, 0};
+    for (int c = 0; c < 3; ++c) {
+      const Pose2D proposal = members[c].Estimate(ranges).pose;
+      for (const ResponsibleNets& m : members) {
+        score[c] += m.RegionProbabilities(ranges)[m.split().Nearest(proposal.translation())];
+      }
+    }
+    EXPECT_NEAR(e.score, score[e.member], 1e-9);
+    for (int c = 0; c < 3; ++c) EXPECT_LE(score[c], e.score + 1e-12) << i << " " << c;
+    EXPECT_LE(e.score, 3.0 + 1e-9);
+    ++wins[e.member];
+  }
+  std::printf("ensemble wins by member: %d %d %d\n", wins[0], wins[1], wins[2]);
+  EXPECT_THROW(EstimateByEnsemble(std::span<const ResponsibleNets>(), train.samples[0].ranges),
+               InputError);
+}
+
 TEST(ResponsibleNetsTest, ClassifierWithItsOwnFeaturesSavesAndLoads) {
   const WorldSpec spec = TinyWorld();
   const Dataset train = Lattice(spec, 0.5, 2, 5);
