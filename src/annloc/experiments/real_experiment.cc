@@ -1,16 +1,20 @@
 #include "annloc/experiments/real_experiment.h"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <exception>
 #include <fstream>
 #include <limits>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -606,13 +610,37 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
         resp_sim.meta.laser.max_range = net_max_range;
       }
       const auto t_resp = std::chrono::steady_clock::now();
-      std::vector<ResponsibleNets> members;
-      for (int m = 0; m < responsible_ensemble; ++m) {
-        ResponsibleNetsOptions member_opt = ro;
-        member_opt.seed = DeriveSeed(ro.seed, static_cast<uint64_t>(m));
-        members.push_back(
-            ResponsibleNets::Train(responsible_train == "sim" ? resp_sim : rtrain, member_opt));
+      // Members train side by side, one thread each (a member's networks
+      // do not depend on its thread count), so the cores stay busy; with
+      // one member it uses them all.
+      std::vector<std::optional<ResponsibleNets>> trained(responsible_ensemble);
+      {
+        std::atomic<int> next{0};
+        std::exception_ptr error;
+        std::mutex mu;
+        const int workers = std::max(1, std::min(ctx.threads, responsible_ensemble));
+        const auto worker = [&] {
+          for (int m = next++; m < responsible_ensemble; m = next++) {
+            try {
+              ResponsibleNetsOptions member_opt = ro;
+              member_opt.seed = DeriveSeed(ro.seed, static_cast<uint64_t>(m));
+              member_opt.threads = responsible_ensemble == 1 ? ro.threads : 1;
+              trained[m] = ResponsibleNets::Train(responsible_train == "sim" ? resp_sim : rtrain,
+                                                  member_opt);
+            } catch (...) {
+              std::lock_guard<std::mutex> lock(mu);
+              if (!error) error = std::current_exception();
+            }
+          }
+        };
+        std::vector<std::thread> pool;
+        for (int t = 1; t < workers; ++t) pool.emplace_back(worker);
+        worker();
+        for (std::thread& th : pool) th.join();
+        if (error) std::rethrow_exception(error);
       }
+      std::vector<ResponsibleNets> members;
+      for (std::optional<ResponsibleNets>& t : trained) members.push_back(std::move(*t));
       const double resp_train_s =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t_resp).count();
       // The ensemble's errors (EstimateByEnsemble) and the members' own.
