@@ -1,24 +1,21 @@
 #include "annloc/experiments/real_experiment.h"
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <exception>
 #include <fstream>
 #include <limits>
 #include <memory>
-#include <mutex>
 #include <optional>
 #include <sstream>
 #include <string>
-#include <thread>
 #include <utility>
 #include <vector>
 
 #include "annloc/common/error.h"
+#include "annloc/common/parallel.h"
 #include "annloc/common/progress.h"
 #include "annloc/common/random.h"
 #include "annloc/experiments/experiment.h"
@@ -293,8 +290,8 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
   // specks of free space seen through doors and windows.
   const double sim_clearance = cfg.Get("sim_clearance_m", 0.3, 0.0, 5.0);
   // Responsible-region networks, the ANN that is scored against dead
-  // reckoning: trained on "sim" (default: the simulated scans of the
-  // sim-to-real step plus 'responsible_poses' more), or "real" (the real
+  // reckoning: trained on "sim" (default: 'responsible_poses' scans
+  // simulated at free-space poses of the built map), or "real" (the real
   // training scans); "off": not run.
   const std::string responsible_train =
       cfg.GetChoice("responsible_train", "sim", {"off", "real", "sim"});
@@ -304,7 +301,7 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
   const int responsible_poses = cfg.Get("responsible_poses", ctx.quick ? 1500 : 30000, 1, 10000000);
   // The buildings they run on ("all" or comma-separated names). Default:
   // mit-csail, the one log with raw odometry to compare against; each
-  // building costs about 35 s (2 cores) at the default sizes.
+  // building costs about 75 s (2 cores) at the default sizes.
   const std::string responsible_buildings = cfg.Get("responsible_buildings", "mit-csail");
   // Probability of a random no-return per beam in their simulated scans.
   // Default 0, not the log's no-return fraction (as the sim-to-real step
@@ -319,7 +316,8 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
   // CSAIL, held-out median (dead reckoning 7.78 m), seeds 1-5: 3 members
   // 7.13 / 6.70 / 6.69 / 7.70 / 6.65 m (the members alone 6.4-12.0 m);
   // one network 14.2 / 8.5 / 7.2 / 7.2 / 6.3 m; 3 members on 20000 poses
-  // 6.60 / 14.34 / 7.93 m (seeds 1, 3, 5). Each member costs about 30 s.
+  // 6.60 / 14.34 / 7.93 m (seeds 1, 3, 5). Each member costs about 30 s
+  // of one core.
   const int responsible_ensemble = cfg.Get("responsible_ensemble", ctx.quick ? 1 : 3, 1, 16);
   // Their options: the 'responsible' section takes grid's keys (regions,
   // hidden, epochs, features, classifier_hidden, classifier_algorithm, ...;
@@ -426,36 +424,28 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
   ExperimentResult r;
   r.config_used = cfg.Effective();
   const std::filesystem::path root = FindDatasetsDirectory(datasets_dir);
-  std::vector<std::string> names;
   const std::vector<std::string> all = {"intel-lab", "aces", "mit-csail"};
-  if (dataset == "all") {
-    names = all;
-  } else {
-    std::stringstream ss(dataset);
+  // "all" or comma-separated building names, from config key 'key'.
+  const auto parse_buildings = [&](const std::string& key, const std::string& value) {
+    if (value == "all") return all;
+    std::vector<std::string> out;
+    std::stringstream ss(value);
     for (std::string n; std::getline(ss, n, ',');) {
       if (std::find(all.begin(), all.end(), n) == all.end()) {
-        throw InputError(cfg.Where("dataset") + "'dataset': unknown building '" + n +
+        throw InputError(cfg.Where(key) + "'" + key + "': unknown building '" + n +
                          "' (valid: all, intel-lab, aces, mit-csail, comma-separated)");
       }
-      names.push_back(n);
+      out.push_back(n);
     }
-  }
-  std::vector<bool> responsible_here(names.size(), responsible_buildings == "all");
-  if (responsible_buildings != "all") {
-    std::stringstream ss(responsible_buildings);
-    for (std::string n; std::getline(ss, n, ',');) {
-      if (std::find(all.begin(), all.end(), n) == all.end()) {
-        throw InputError(cfg.Where("responsible_buildings") +
-                         "'responsible_buildings': unknown "
-                         "building '" +
-                         n +
-                         "' (valid: all, intel-lab, aces, mit-csail, "
-                         "comma-separated)");
-      }
-      for (size_t i = 0; i < names.size(); ++i) {
-        if (names[i] == n) responsible_here[i] = true;
-      }
-    }
+    return out;
+  };
+  const std::vector<std::string> names = parse_buildings("dataset", dataset);
+  const std::vector<std::string> resp_names =
+      parse_buildings("responsible_buildings", responsible_buildings);
+  std::vector<bool> responsible_here(names.size());
+  for (size_t i = 0; i < names.size(); ++i) {
+    responsible_here[i] =
+        std::find(resp_names.begin(), resp_names.end(), names[i]) != resp_names.end();
   }
   r.metrics["datasets_dir"] = root.string();
   std::vector<std::pair<std::string, std::vector<double>>> cdf_x, cdf_f;
@@ -614,31 +604,13 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
       // do not depend on its thread count), so the cores stay busy; with
       // one member it uses them all.
       std::vector<std::optional<ResponsibleNets>> trained(responsible_ensemble);
-      {
-        std::atomic<int> next{0};
-        std::exception_ptr error;
-        std::mutex mu;
-        const int workers = std::max(1, std::min(ctx.threads, responsible_ensemble));
-        const auto worker = [&] {
-          for (int m = next++; m < responsible_ensemble; m = next++) {
-            try {
-              ResponsibleNetsOptions member_opt = ro;
-              member_opt.seed = DeriveSeed(ro.seed, static_cast<uint64_t>(m));
-              member_opt.threads = responsible_ensemble == 1 ? ro.threads : 1;
-              trained[m] = ResponsibleNets::Train(responsible_train == "sim" ? resp_sim : rtrain,
-                                                  member_opt);
-            } catch (...) {
-              std::lock_guard<std::mutex> lock(mu);
-              if (!error) error = std::current_exception();
-            }
-          }
-        };
-        std::vector<std::thread> pool;
-        for (int t = 1; t < workers; ++t) pool.emplace_back(worker);
-        worker();
-        for (std::thread& th : pool) th.join();
-        if (error) std::rethrow_exception(error);
-      }
+      ParallelFor(responsible_ensemble, ctx.threads, [&](int m) {
+        ResponsibleNetsOptions member_opt = ro;
+        member_opt.seed = DeriveSeed(ro.seed, static_cast<uint64_t>(m));
+        member_opt.threads = responsible_ensemble == 1 ? ro.threads : 1;
+        trained[m] =
+            ResponsibleNets::Train(responsible_train == "sim" ? resp_sim : rtrain, member_opt);
+      });
       std::vector<ResponsibleNets> members;
       for (std::optional<ResponsibleNets>& t : trained) members.push_back(std::move(*t));
       const double resp_train_s =

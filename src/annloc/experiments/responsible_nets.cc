@@ -13,6 +13,7 @@
 #include <utility>
 
 #include "annloc/common/error.h"
+#include "annloc/common/parallel.h"
 #include "annloc/io/fann_net_io.h"
 #include "annloc/io/report.h"
 
@@ -91,29 +92,6 @@ std::vector<Eigen::Vector2d> KMeans(const std::vector<Eigen::Vector2d>& pts, int
     if (!changed && it > 0) break;
   }
   return c;
-}
-
-// Runs jobs 0..n-1 on up to 'threads' threads; rethrows the first exception.
-void ParallelFor(int n, int threads, const std::function<void(int)>& job) {
-  std::atomic<int> next{0};
-  std::exception_ptr error;
-  std::mutex mu;
-  auto worker = [&] {
-    for (int i = next++; i < n; i = next++) {
-      try {
-        job(i);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(mu);
-        if (!error) error = std::current_exception();
-      }
-    }
-  };
-  const int t = std::max(1, std::min(threads, n));
-  std::vector<std::thread> pool;
-  for (int i = 1; i < t; ++i) pool.emplace_back(worker);
-  worker();
-  for (std::thread& th : pool) th.join();
-  if (error) std::rethrow_exception(error);
 }
 
 void SoftmaxInPlace(std::vector<double>& v) {
