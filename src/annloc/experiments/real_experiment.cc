@@ -11,6 +11,7 @@
 #include <optional>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -24,6 +25,7 @@
 #include "annloc/experiments/localize_run.h"
 #include "annloc/experiments/metrics.h"
 #include "annloc/experiments/scan_net.h"
+#include "annloc/io/atomic_file.h"
 #include "annloc/io/carmen.h"
 #include "annloc/io/image.h"
 #include "annloc/io/map_server.h"
@@ -232,6 +234,143 @@ Dataset RealDataset(const Building& b, const LaserOptions& net_laser, const Occu
   return d;
 }
 
+double Median(std::vector<double> v) { return v.empty() ? kNaN : Summarize(std::move(v)).median; }
+
+// Dead reckoning against the responsible networks segment by segment (the
+// segments of SegmentSplit), at every scan the networks never trained on:
+// the whole log when they are sim-trained. 'ann_err' and 'best_err' are per
+// scan of 'b', NaN where not evaluated (see resp_all_err). Writes
+// bm["segments"], the counts, a table (csail_segments.csv) and the figure
+// csail_ann_vs_dr.png.
+void SegmentComparison(const Building& b, const std::vector<Pose2D>& dr_pose,
+                       const std::vector<double>& ann_err, const std::vector<double>& best_err,
+                       int segments, int holdout_every, int holdout_offset,
+                       const ExperimentContext& ctx, nlohmann::json& bm, ExperimentResult& r) {
+  const size_t n = b.scans.size();
+  std::vector<double> dr_err(n), time(n);
+  for (size_t i = 0; i < n; ++i) {
+    dr_err[i] = Distance(dr_pose[i], b.scans[i].robot_pose);
+    time[i] = b.times[i] - b.times.front();
+  }
+  io::ReportTable table;
+  table.caption = b.name +
+                  ": dead reckoning against the ANN (ann_responsible) segment by segment, median "
+                  "position error (m) at the scans the networks never trained on; 'best answer' "
+                  "is the least error of any of its networks' answers at each scan (a bound on "
+                  "any choice among them)";
+  table.header = {"segment",        "time (s)", "held out",    "scans",
+                  "dead reckoning", "ANN",      "best answer", "ANN beats DR"};
+  nlohmann::json rows = nlohmann::json::array();
+  int compared = 0, won = 0, held_compared = 0, held_won = 0;
+  for (int seg = 0; seg < segments; ++seg) {
+    std::vector<double> d, a, best;
+    double t0 = kNaN, t1 = kNaN;
+    for (size_t i = 0; i < n; ++i) {
+      if (static_cast<int>(i * static_cast<size_t>(segments) / n) != seg) continue;
+      if (std::isnan(t0)) t0 = time[i];
+      t1 = time[i];
+      if (std::isnan(ann_err[i])) continue;
+      d.push_back(dr_err[i]);
+      a.push_back(ann_err[i]);
+      best.push_back(best_err[i]);
+    }
+    if (a.empty()) continue;
+    const bool held_out = seg % holdout_every == holdout_offset;
+    const bool wins = Median(a) < Median(d);
+    ++compared;
+    won += wins;
+    held_compared += held_out;
+    held_won += held_out && wins;
+    rows.push_back({{"segment", seg},
+                    {"time_s", {t0, t1}},
+                    {"held_out", held_out},
+                    {"scans", a.size()},
+                    {"dead_reckoning_median_m", Median(d)},
+                    {"ann_responsible_median_m", Median(a)},
+                    {"best_answer_median_m", Median(best)}});
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.0f-%.0f", t0, t1);
+    const auto m = [](double v) {
+      char out[32];
+      std::snprintf(out, sizeof out, "%.2f", v);
+      return std::string(out);
+    };
+    table.rows.push_back({std::to_string(seg), buf, held_out ? "yes" : "no",
+                          std::to_string(a.size()), m(Median(d)), m(Median(a)), m(Median(best)),
+                          wins ? "yes" : "no"});
+  }
+  // Segments lost even by the best answer: no choice among the networks'
+  // answers could beat dead reckoning there.
+  std::string out_of_reach;
+  for (const nlohmann::json& row : rows) {
+    if (row["best_answer_median_m"].get<double>() >= row["dead_reckoning_median_m"].get<double>()) {
+      out_of_reach +=
+          (out_of_reach.empty() ? "" : ", ") + std::to_string(row["segment"].get<int>());
+    }
+  }
+  r.notes.push_back(
+      b.name + ", segment by segment (csail_segments.csv): the ANN beats dead reckoning in " +
+      std::to_string(won) + " of " + std::to_string(compared) + " segments" +
+      (out_of_reach.empty()
+           ? "."
+           : "; in segment(s) " + out_of_reach +
+                 " dead reckoning's median is below even the best answer of the networks (the "
+                 "least error of any of them at each scan), so no choice among their answers "
+                 "could win there."));
+  bm["segments"] = rows;
+  bm["ann_responsible_segments_beating_dr"] = won;
+  bm["ann_responsible_segments_losing_to_dr"] = compared - won;
+  bm["segments_compared"] = compared;
+  bm["held_out_segments_beating_dr"] = held_won;
+  bm["held_out_segments_compared"] = held_compared;
+  const std::filesystem::path csv = ctx.Path("csail_segments.csv");
+  {
+    io::AtomicFile f(csv);
+    for (size_t c = 0; c < table.header.size(); ++c) {
+      f.stream() << (c ? "," : "") << io::CsvField(table.header[c]);
+    }
+    f.stream() << "\n";
+    for (const auto& row : table.rows) {
+      for (size_t c = 0; c < row.size(); ++c) f.stream() << (c ? "," : "") << io::CsvField(row[c]);
+      f.stream() << "\n";
+    }
+    f.Commit();
+  }
+  r.tables.push_back({table, csv.filename()});
+  // Error along the log: dead reckoning grows, the networks' error does not.
+  io::Figure fig;
+  fig.title = b.name + ": dead reckoning and the ANN along the log";
+  fig.x_label = "time since the first scan (s)";
+  fig.y_label = "position error (m)";
+  fig.log_y = true;
+  fig.key = "bottom right";
+  fig.width = 1000;
+  const std::string tcol = fig.AddColumn("time_s", time);
+  const auto floor_err = [](std::vector<double> e) {
+    for (double& v : e) v = std::isnan(v) ? kNaN : std::max(v, 1e-3);
+    return e;
+  };
+  for (const auto& [key, title, values] :
+       {std::tuple<std::string, std::string, const std::vector<double>*>{"dead_reckoning",
+                                                                         "dead reckoning", &dr_err},
+        {"ann_responsible", "ANN (ensemble of responsible networks)", &ann_err},
+        {"best_answer", "best answer of its networks", &best_err}}) {
+    io::Series series;
+    series.x = tcol;
+    series.y = fig.AddColumn(key, floor_err(*values));
+    series.title = title;
+    if (key == "best_answer") series.style = io::SeriesStyle::kPoints;
+    fig.series.push_back(series);
+  }
+  r.figures.push_back(FigureRef::From(
+      io::WriteFigure(fig, ctx.Path("csail_ann_vs_dr.png")),
+      b.name +
+          ": position error (m, log scale) along the log of dead reckoning and of the ANN "
+          "at every scan its networks never trained on, with the best of its networks' "
+          "answers (points); ANN beats DR in " +
+          std::to_string(won) + " of " + std::to_string(compared) + " segments"));
+}
+
 struct AnnEval {
   std::vector<double> position_m, heading_deg;
   std::vector<Pose2D> estimates;  // per test sample
@@ -263,8 +402,6 @@ std::pair<std::vector<double>, std::vector<double>> Cdf(std::vector<double> v) {
   for (size_t i = 0; i < v.size(); ++i) f[i] = static_cast<double>(i + 1) / v.size();
   return {v, f};
 }
-
-double Median(std::vector<double> v) { return v.empty() ? kNaN : Summarize(std::move(v)).median; }
 
 ExperimentResult RunReal(const ExperimentContext& ctx) {
   const auto t_start = std::chrono::steady_clock::now();
@@ -574,6 +711,11 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
     free_poses(sim_free_poses, jitter_rng, sim_poses);
     const Dataset sim_data = ScanPoses(sim_world, sim_poses, true, DeriveSeed(ctx.seed, 200 + bs));
     std::optional<PoseErrors> resp_eval;
+    // At every real scan of the log (NaN where the networks trained on it):
+    // the ensemble's position error, and the least error of any answer its
+    // networks give (every member's every region network), which bounds
+    // what any choice among their answers could reach.
+    std::vector<double> resp_all_err, resp_best_err;
     if (responsible_train != "off" && responsible_here[bi]) {
       Dataset rtrain = real, rtest = real;
       rtrain.samples.clear();
@@ -633,6 +775,22 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
         member_accuracy.push_back(me.region_accuracy);
         mean_accuracy += me.region_accuracy / static_cast<double>(members.size());
       }
+      resp_all_err.assign(real.samples.size(), kNaN);
+      resp_best_err.assign(real.samples.size(), kNaN);
+      std::vector<bool> unseen(real.samples.size(), responsible_train == "sim");
+      for (size_t i : split.test) unseen[i] = true;
+      for (size_t i = 0; i < real.samples.size(); ++i) {
+        if (!unseen[i]) continue;
+        const Sample& smp = real.samples[i];
+        resp_all_err[i] = Distance(EstimateByEnsemble(members, smp.ranges).pose, smp.pose);
+        double best = std::numeric_limits<double>::infinity();
+        for (const ResponsibleNets& m : members) {
+          for (int k = 0; k < m.regions(); ++k) {
+            best = std::min(best, Distance(m.RegionEstimate(k, smp.ranges), smp.pose));
+          }
+        }
+        resp_best_err[i] = best;
+      }
       PoseErrors te = ensemble_errors(rtest);
       te.region_accuracy = mean_accuracy;
       const PoseErrors tr = ensemble_errors(rtrain);
@@ -650,6 +808,11 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
           {"member_position_error_median_m", member_median},
           {"member_region_accuracy", member_accuracy},
           {"train_position_error_m", ToJson(Summarize(tr.position_m))}};
+      {
+        std::vector<double> best;
+        for (size_t i : split.test) best.push_back(resp_best_err[i]);
+        bm["ann_responsible"]["best_answer_position_error_m"] = ToJson(Summarize(best));
+      }
       if (responsible_train == "sim") {
         // Fresh simulated scans at the real test poses: what the networks
         // would reach if the real scans looked like the simulated ones.
@@ -724,6 +887,8 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
     bm["ann_real_minus_dr_median_m"] = Median(real_eval.position_m) - Median(dr_err);
     if (resp_eval) {
       bm["ann_responsible_minus_dr_median_m"] = Median(resp_eval->position_m) - Median(dr_err);
+      SegmentComparison(b, dr_pose, resp_all_err, resp_best_err, segments, holdout_every,
+                        holdout_offset, ctx, bm, r);
     }
 
     // 5. Baselines on the raw odometry at the reference scans.
@@ -818,6 +983,10 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
                        0.0,
                        "task: ANN alone (responsible networks, wall-aligned, trained in "
                        "simulation) beats dead reckoning on held-out segments"});
+  r.targets.push_back({"/buildings/mit-csail/ann_responsible_segments_losing_to_dr",
+                       Comparison::kLessEqual, 0.0,
+                       "task: ANN alone beats dead reckoning everywhere (every segment of the "
+                       "log whose scans its networks never trained on)"});
   r.notes.push_back(
       "Split: each log's reference scans are cut into " + std::to_string(segments) +
       " contiguous trajectory segments; segments with index % " + std::to_string(holdout_every) +

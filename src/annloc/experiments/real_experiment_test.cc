@@ -112,7 +112,7 @@ TEST(RealExperimentTest, QuickRunOnRealExcerpt) {
   EXPECT_TRUE(std::filesystem::exists(ctx.out_dir / "mit-csail_map.yaml"));
   EXPECT_TRUE(std::filesystem::exists(ctx.out_dir / "mit-csail_map.png"));
   EXPECT_TRUE(std::filesystem::exists(ctx.out_dir / "metrics.json"));
-  EXPECT_EQ(run.outcomes.size(), 4u);
+  EXPECT_EQ(run.outcomes.size(), 5u);
   std::filesystem::remove_all(ctx.out_dir);
 }
 
@@ -150,6 +150,29 @@ TEST(RealExperimentTest, ResponsibleNetsOnSimulatedFreeSpace) {
   EXPECT_EQ(r["sim_test_position_error_m"]["count"].get<int>(), 12);
   EXPECT_GE(r["sim_test_region_accuracy"].get<double>(), 0.0);
   EXPECT_LE(r["sim_test_region_accuracy"].get<double>(), 1.0);
+  // Segment by segment over the whole log (sim-trained: every scan unseen).
+  const nlohmann::json& segs = b["segments"];
+  ASSERT_EQ(segs.size(), 5u);
+  int scans = 0, beating = 0;
+  for (const nlohmann::json& s : segs) {
+    scans += s["scans"].get<int>();
+    const double ann = s["ann_responsible_median_m"].get<double>();
+    beating += ann < s["dead_reckoning_median_m"].get<double>();
+    // The ensemble's answer is one of its networks' answers.
+    EXPECT_LE(s["best_answer_median_m"].get<double>(), ann);
+    EXPECT_EQ(s["held_out"].get<bool>(), s["segment"].get<int>() == 2);
+  }
+  EXPECT_EQ(scans, 60);
+  EXPECT_EQ(b["ann_responsible_segments_beating_dr"].get<int>(), beating);
+  EXPECT_EQ(b["ann_responsible_segments_losing_to_dr"].get<int>(), 5 - beating);
+  EXPECT_EQ(b["held_out_segments_compared"].get<int>(), 1);
+  // The held-out segment is the test set.
+  EXPECT_DOUBLE_EQ(segs[2]["ann_responsible_median_m"].get<double>(),
+                   r["position_error_m"]["median"].get<double>());
+  EXPECT_LE(r["best_answer_position_error_m"]["median"].get<double>(),
+            r["position_error_m"]["median"].get<double>());
+  EXPECT_TRUE(std::filesystem::exists(ctx.out_dir / "csail_segments.csv"));
+  EXPECT_TRUE(std::filesystem::exists(ctx.out_dir / "csail_ann_vs_dr.gp"));
   EXPECT_GT(b["sim_free_area_m2"].get<double>(), 1.0);
   EXPECT_TRUE(std::isfinite(b["ann_real"]["train_position_error_m"]["median"].get<double>()));
   // Fewer global particles than the filter's floor: a config error.

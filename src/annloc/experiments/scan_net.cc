@@ -1,6 +1,7 @@
 #include "annloc/experiments/scan_net.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -298,19 +299,92 @@ double ScanNetCodec::EncodeInput(std::span<const float> ranges, std::span<float>
 
 double DominantWallDirection(std::span<const float> ranges, double angle_min,
                              double angle_increment, double max_range) {
+  const size_t n = ranges.size();
+  const double step = std::abs(angle_increment);
   const auto returns = [&](float r) { return std::isfinite(r) && r > 0.0f && r < max_range; };
-  double re = 0.0, im = 0.0;
-  for (size_t i = 0; i + 1 < ranges.size(); ++i) {
+  // Beam end points, and whether beam i and i + 1 lie on one surface.
+  std::vector<double> px(n), py(n);
+  std::vector<char> linked(n, 0);
+  for (size_t i = 0; i < n; ++i) {
+    const double a = angle_min + static_cast<double>(i) * angle_increment;
+    px[i] = returns(ranges[i]) ? ranges[i] * std::cos(a) : 0.0;
+    py[i] = returns(ranges[i]) ? ranges[i] * std::sin(a) : 0.0;
+  }
+  for (size_t i = 0; i + 1 < n; ++i) {
     if (!returns(ranges[i]) || !returns(ranges[i + 1])) continue;
-    const double a0 = angle_min + static_cast<double>(i) * angle_increment;
-    const double a1 = a0 + angle_increment;
-    const double dx = ranges[i + 1] * std::cos(a1) - ranges[i] * std::cos(a0);
-    const double dy = ranges[i + 1] * std::sin(a1) - ranges[i] * std::sin(a0);
-    const double len = std::hypot(dx, dy);
-    if (len < 1e-6 || len > std::max(0.3, 15.0 * ranges[i] * std::abs(angle_increment))) continue;
-    const double phi4 = 4.0 * std::atan2(dy, dx);
-    re += len * std::cos(phi4);
-    im += len * std::sin(phi4);
+    const double gap = std::hypot(px[i + 1] - px[i], py[i + 1] - py[i]);
+    linked[i] = gap <= std::max(kWallMaxGapM, kWallGapBeams * ranges[i] * step);
+  }
+  // Prefix sums over the end points (moments) and the links, so that every
+  // window's line fit is O(1).
+  std::vector<double> sx(n + 1, 0.0), sy(n + 1, 0.0), sxx(n + 1, 0.0), syy(n + 1, 0.0),
+      sxy(n + 1, 0.0);
+  std::vector<int> links(n + 1, 0);
+  for (size_t i = 0; i < n; ++i) {
+    sx[i + 1] = sx[i] + px[i];
+    sy[i + 1] = sy[i] + py[i];
+    sxx[i + 1] = sxx[i] + px[i] * px[i];
+    syy[i + 1] = syy[i] + py[i] * py[i];
+    sxy[i + 1] = sxy[i] + px[i] * py[i];
+    links[i + 1] = links[i] + linked[i];
+  }
+  const int half =
+      std::max(2, static_cast<int>(std::lround(kWallWindowHalfAngle / std::max(step, 1e-9))));
+  const int width = 2 * half + 1;
+  // (4 phi, weight) of every straight window, and their histogram.
+  std::vector<std::pair<double, double>> lines;
+  std::array<double, kWallHistogramBins> hist{};
+  for (size_t lo = 0; lo + static_cast<size_t>(width) <= n; ++lo) {
+    const size_t hi = lo + static_cast<size_t>(width);     // window [lo, hi)
+    if (links[hi - 1] - links[lo] != width - 1) continue;  // a gap or a jump inside
+    const double k = width;
+    const double mx = (sx[hi] - sx[lo]) / k, my = (sy[hi] - sy[lo]) / k;
+    const double cxx = (sxx[hi] - sxx[lo]) / k - mx * mx;
+    const double cyy = (syy[hi] - syy[lo]) / k - my * my;
+    const double cxy = (sxy[hi] - sxy[lo]) / k - mx * my;
+    // Smallest eigenvalue of the 2x2 covariance: the squared RMS distance
+    // of the points from their best line.
+    const double mean = 0.5 * (cxx + cyy);
+    const double disc = std::hypot(0.5 * (cxx - cyy), cxy);
+    if (mean - disc > kWallMaxResidualM * kWallMaxResidualM) continue;
+    const double phi4 = std::remainder(2.0 * std::atan2(2.0 * cxy, cxx - cyy), 2 * kPi);
+    const double weight = std::hypot(px[hi - 1] - px[lo], py[hi - 1] - py[lo]);
+    lines.push_back({phi4, weight});
+    const int bin = static_cast<int>((phi4 + kPi) / (2 * kPi) * kWallHistogramBins);
+    hist[std::clamp(bin, 0, kWallHistogramBins - 1)] += weight;
+  }
+  double re = 0.0, im = 0.0;
+  if (!lines.empty()) {
+    // The mode of the smoothed histogram, refined by the weighted circular
+    // mean of the windows near it: clutter at other angles does not pull it.
+    int best = 0;
+    double best_value = -1.0;
+    for (int b = 0; b < kWallHistogramBins; ++b) {
+      double v = 0.0;
+      for (int d = -2; d <= 2; ++d) {
+        v += hist[(b + d + kWallHistogramBins) % kWallHistogramBins] * std::exp(-0.5 * d * d);
+      }
+      if (v > best_value) {
+        best_value = v;
+        best = b;
+      }
+    }
+    const double peak = (best + 0.5) / kWallHistogramBins * 2 * kPi - kPi;
+    for (const auto& [phi4, weight] : lines) {
+      if (std::abs(std::remainder(phi4 - peak, 2 * kPi)) > 4.0 * kWallModeHalfWidth) continue;
+      re += weight * std::cos(phi4);
+      im += weight * std::sin(phi4);
+    }
+  } else {
+    // No straight run: the length-weighted 4-fold mean of the segments
+    // between linked neighbours.
+    for (size_t i = 0; i + 1 < n; ++i) {
+      if (!linked[i]) continue;
+      const double dx = px[i + 1] - px[i], dy = py[i + 1] - py[i];
+      const double len = std::hypot(dx, dy);
+      re += len * std::cos(4.0 * std::atan2(dy, dx));
+      im += len * std::sin(4.0 * std::atan2(dy, dx));
+    }
   }
   if (re == 0.0 && im == 0.0) return 0.0;
   double psi = std::atan2(im, re) / 4.0;  // (-pi/4, pi/4]

@@ -163,16 +163,38 @@ enum class ScanFeatures {
 
 // Bins of the kWallAligned ring (1 degree each).
 inline constexpr int kWallBins = 360;
+// DominantWallDirection's constants (see there).
+inline constexpr double kWallWindowHalfAngle = 12.0 * kPi / 180.0;  // rad
+inline constexpr double kWallMaxResidualM = 0.05;                   // m, RMS
+inline constexpr double kWallMaxGapM = 0.3;                         // m
+inline constexpr double kWallGapBeams = 5.0;                        // beam spacings
+inline constexpr int kWallHistogramBins = 90;                       // over 4 phi
+inline constexpr double kWallModeHalfWidth = 8.0 * kPi / 180.0;     // rad, of phi
 
 // The dominant wall direction of a scan modulo 90 degrees (rad, in [-pi/4,
-// pi/4), sensor frame): psi = arg(sum_j |d_j| exp(4 i phi_j)) / 4 over the
-// segments d_j (direction phi_j) between the end points of consecutive
-// returns, the 4-fold circular mean of the wall directions weighted by
-// length. A segment counts when both beams return (finite, in (0,
-// max_range)) and |d_j| <= max(0.3 m, 15 r_j angle_increment), r_j the
-// first beam's range: on one surface the gap grows with the range and the
-// incidence, while a jump between two surfaces is usually longer. 0 when no
-// segment counts.
+// pi/4), sensor frame), from the straight runs of its end points:
+//  - beams i and i + 1 are linked when both return (finite, in (0,
+//    max_range)) and their end points are at most max(kWallMaxGapM,
+//    kWallGapBeams r_i angle_increment) apart (on one surface the gap grows
+//    with the range and the incidence; a jump between surfaces is longer);
+//  - every window of 2h + 1 linked beams, h = round(kWallWindowHalfAngle /
+//    angle_increment) (at least 2), whose end points lie within
+//    kWallMaxResidualM (RMS) of their least-squares line is a straight run,
+//    with direction phi (principal axis) and weight its chord length;
+//  - psi is the mode of the runs' 4 phi (a kWallHistogramBins-bin weighted
+//    histogram, Gaussian-smoothed over 2 bins either side), refined by the
+//    weighted circular mean of the runs within kWallModeHalfWidth of it,
+//    divided by 4.
+// Fitting lines over a 25-degree window and taking the mode keep psi to
+// under a degree on most real scans: on MIT CSAIL, the median difference
+// between psi of a real scan and of a scan simulated (3 cm noise) at the same
+// pose is 0.3-0.8 degrees on 8 of its 10 trajectory segments and 2.1 and
+// 11.7 on the two in the cluttered rooms at the west end, against 2.1-19
+// degrees for the earlier 4-fold mean over the segments between
+// neighbouring beams (3 cm noise on 9 cm segments swamps each direction, and
+// clutter pulls a mean).
+// Without a straight run it falls back to the length-weighted 4-fold
+// circular mean of the linked segments; 0 when there is none.
 double DominantWallDirection(std::span<const float> ranges, double angle_min,
                              double angle_increment, double max_range);
 // "ranges" | "fourier" | "aligned" | "wall"; throws InputError naming 'where'

@@ -1,8 +1,12 @@
 #include "annloc/experiments/scan_net.h"
 
+#include <algorithm>
 #include <cmath>
+#include <functional>
+#include <vector>
 
 #include "annloc/common/error.h"
+#include "annloc/common/random.h"
 #include "gtest/gtest.h"
 #include "yaml-cpp/yaml.h"
 
@@ -229,6 +233,62 @@ TEST(DominantWallDirection, IsTheWallDirectionInTheSensorFrameModuloNinetyDegree
   jump[90] = 1.0f;
   jump[91] = 4.0f;
   EXPECT_EQ(DominantWallDirection(jump, l.angle_min(), l.angle_increment(), 8.0), 0.0);
+}
+
+// Range noise and clutter, as in a real building: 3 cm noise on every beam,
+// and three objects that are not walls in front of them (a corner whose faces
+// recede 3 cm per beam, a round column, a board receding 4 cm per beam), at
+// random places, wall directions and poses.
+// A mean over the segments between neighbouring beams (9 cm apart at 5 m)
+// is pulled off by both; the mode of the 25-degree line fits is not.
+TEST(DominantWallDirection, StaysWithinADegreeUnderNoiseAndClutter) {
+  const LaserOptions l = LaserPreset("sick");
+  Rng rng(11);
+  std::vector<double> errors;
+  for (int trial = 0; trial < 60; ++trial) {
+    const double wall_deg = Uniform(rng, -45.0, 45.0);
+    const Pose2D pose{Uniform(rng, -1.0, 1.0), Uniform(rng, -0.8, 0.8), Uniform(rng, -kPi, kPi)};
+    std::vector<float> scan = RectangleScan(pose, wall_deg, l);
+    // Clutter: beam windows replaced by nearer, non-wall surfaces.
+    const auto window = [&](int first, int count, const std::function<float(int)>& range) {
+      for (int i = first; i < std::min(first + count, l.beams); ++i) {
+        scan[i] = std::min(scan[i], range(i - first));
+      }
+    };
+    const int a = static_cast<int>(UniformIndex(rng, l.beams - 40));
+    // Corner: its tip 1.2 m away.
+    window(a, 17, [](int k) { return 1.2f + 0.03f * static_cast<float>(std::abs(k - 8)); });
+    // Column: a 0.3 m circle 1.5 m away.
+    window(a + 20, 12,
+           [](int k) { return static_cast<float>(1.8 - 0.3 * std::cos(DegToRad((k - 6) * 8.0))); });
+    const int c = static_cast<int>(UniformIndex(rng, l.beams - 15));
+    // Board: 2 m away at its near end.
+    window(c, 14, [](int k) { return 2.0f + 0.04f * static_cast<float>(k); });
+    for (float& r : scan) r += static_cast<float>(Gaussian(rng, 0.0, 0.03));
+    const double psi = DominantWallDirection(scan, l.angle_min(), l.angle_increment(), 8.0);
+    errors.push_back(std::abs(std::remainder(RadToDeg(pose.theta + psi) - wall_deg, 90.0)));
+  }
+  std::sort(errors.begin(), errors.end());
+  EXPECT_LT(errors[errors.size() / 2], 0.5);
+  EXPECT_LT(errors[errors.size() * 9 / 10], 1.0);
+  EXPECT_LT(errors.back(), 2.0);
+}
+
+// One wall seen over 40 beams of an otherwise empty scan gives its
+// direction; a circle around the sensor (every direction alike) gives some
+// angle in range.
+TEST(DominantWallDirection, OneWallIsEnoughAndCurvesStayInRange) {
+  const LaserOptions l = LaserPreset("sick");
+  std::vector<float> scan(l.beams, 8.0f);
+  // A wall 2 m ahead along y (perpendicular to beam 90, the forward beam):
+  // r_i = 2 / cos(a_i).
+  for (int i = 70; i < 110; ++i) scan[i] = static_cast<float>(2.0 / std::cos(l.BeamAngle(i)));
+  EXPECT_NEAR(RadToDeg(DominantWallDirection(scan, l.angle_min(), l.angle_increment(), 8.0)), 0.0,
+              1e-3);
+  std::vector<float> circle(l.beams, 3.0f);
+  const double psi = DominantWallDirection(circle, l.angle_min(), l.angle_increment(), 8.0);
+  EXPECT_GE(psi, -kPi / 4);
+  EXPECT_LT(psi, kPi / 4);
 }
 
 TEST(ScanNetCodec, WallAlignedRingTurnsWithTheRobotOnlyByQuarterTurns) {
