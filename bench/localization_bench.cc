@@ -1,6 +1,7 @@
 // Localization and planning speed: MCL update time against particle count
 // and beam count, Markov grid update time against world size, the
-// responsible networks' answer against their region count, A* and the
+// responsible networks' answer against their region count, the ensemble
+// that `real` scores and its wall direction, A* and the
 // cost-to-go field on a 20 m x 12 m map.
 //
 // The MCL target (issue 6): <= 2 ms per update at 5000 particles and 60
@@ -12,6 +13,7 @@
 #include <cmath>
 #include <map>
 #include <memory>
+#include <span>
 #include <vector>
 
 #include "annloc/common/random.h"
@@ -283,6 +285,80 @@ void BM_ResponsibleHypotheses4(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_ResponsibleHypotheses4)->Arg(9)->Arg(39)->Arg(256)->Unit(benchmark::kMicrosecond);
+
+// The ANN that `real` scores against dead reckoning, per scan: an ensemble
+// of M members of 8 responsible networks each on wall-aligned features of a
+// 181-beam, 180-degree laser (720 inputs), classifier 256 hidden, region
+// networks 64, as real's defaults, trained briefly (10 epochs of mini-batch
+// Adam) on the 20 m x 12 m world. M = 1 is one member's Estimate; the
+// ensemble adds every member's classifier for the vote. Compare with
+// BM_MclUpdateParticles/5000.
+struct EnsembleFixture {
+  std::vector<ResponsibleNets> members;
+  std::vector<std::vector<float>> scans;
+  LaserOptions laser;
+};
+
+const EnsembleFixture& Ensemble() {
+  static std::unique_ptr<EnsembleFixture> f;
+  if (f) return *f;
+  f = std::make_unique<EnsembleFixture>();
+  WorldSpec spec;
+  spec.world.grid = BenchWorld(20.0, 12.0, 0.05);
+  spec.laser = LaserPreset("sick");
+  spec.laser.max_range = 20.0;
+  f->laser = spec.laser;
+  Rng rng(13);
+  std::vector<Pose2D> poses;
+  while (poses.size() < 3000) {
+    const Pose2D p{Uniform(rng, 0.3, 19.7), Uniform(rng, 0.3, 11.7), Uniform(rng, -kPi, kPi)};
+    if (spec.world.grid.IsFreeAt(p.translation())) poses.push_back(p);
+  }
+  const Dataset data = ScanPoses(spec, poses, true, 14);
+  for (int m = 0; m < 3; ++m) {
+    ResponsibleNetsOptions o;
+    o.split.regions = 8;
+    o.features = ScanFeatures::kWallAligned;
+    o.classifier.hidden = {256};
+    o.region_net.hidden = {64};
+    for (nn::TrainerOptions* t : {&o.classifier.trainer, &o.region_net.trainer}) {
+      t->algorithm = nn::Algorithm::kAdam;
+      t->batch_size = 256;
+      t->adam_learning_rate = 0.003f;
+      t->max_epochs = 10;
+    }
+    o.seed = static_cast<uint64_t>(m + 1);
+    o.threads = 2;
+    f->members.push_back(ResponsibleNets::Train(data, o));
+  }
+  for (size_t i = 0; i < data.size(); i += data.size() / 64)
+    f->scans.push_back(data.samples[i].ranges);
+  return *f;
+}
+
+void BM_EnsembleEstimate(benchmark::State& state) {
+  const EnsembleFixture& f = Ensemble();
+  const std::span<const ResponsibleNets> members(f.members.data(),
+                                                 static_cast<size_t>(state.range(0)));
+  size_t i = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(EstimateByEnsemble(members, f.scans[i++ % f.scans.size()]).pose.x);
+  }
+}
+BENCHMARK(BM_EnsembleEstimate)->Arg(1)->Arg(3)->Unit(benchmark::kMicrosecond);
+
+// DominantWallDirection alone on the same 181-beam scans (line fits over
+// 25-beam windows by prefix sums, a 90-bin histogram).
+void BM_DominantWallDirection(benchmark::State& state) {
+  const EnsembleFixture& f = Ensemble();
+  size_t i = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(DominantWallDirection(f.scans[i++ % f.scans.size()],
+                                                   f.laser.angle_min(), f.laser.angle_increment(),
+                                                   f.laser.max_range));
+  }
+}
+BENCHMARK(BM_DominantWallDirection)->Unit(benchmark::kMicrosecond);
 
 // A* corner to corner on 20 m x 12 m at 0.05 m (400 x 240 cells).
 void BM_AStar(benchmark::State& state) {

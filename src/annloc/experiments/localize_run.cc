@@ -207,18 +207,32 @@ PoseEstimate NetworkLocalizer::Update(const OdometryPair& /*odom*/, const LaserS
   return *m;
 }
 
+namespace {
+
+// diag(stddev_xy^2, stddev_xy^2, stddev_theta^2) of a network source, after
+// checking its options (InputError).
+Eigen::Matrix3d SourceCovariance(double stddev_xy_m, double stddev_theta_rad,
+                                 double min_probability) {
+  Require(stddev_xy_m > 0 && stddev_theta_rad > 0,
+          "network source: standard deviations must be > 0");
+  Require(min_probability >= 0 && min_probability <= 1,
+          "network source: min_probability must be in [0, 1]");
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  cov(0, 0) = cov(1, 1) = stddev_xy_m * stddev_xy_m;
+  cov(2, 2) = stddev_theta_rad * stddev_theta_rad;
+  return cov;
+}
+
+}  // namespace
+
 ResponsibleNetsSource::ResponsibleNetsSource(const ResponsibleNets& nets, double stddev_xy_m,
                                              double stddev_theta_rad, int max_hypotheses,
                                              double min_probability)
-    : nets_(nets), max_hypotheses_(max_hypotheses), min_probability_(min_probability) {
-  Require(stddev_xy_m > 0 && stddev_theta_rad > 0,
-          "network source: standard deviations must be > 0");
+    : nets_(nets),
+      cov_(SourceCovariance(stddev_xy_m, stddev_theta_rad, min_probability)),
+      max_hypotheses_(max_hypotheses),
+      min_probability_(min_probability) {
   Require(max_hypotheses >= 1, "network source: max_hypotheses must be >= 1");
-  Require(min_probability >= 0 && min_probability <= 1,
-          "network source: min_probability must be in [0, 1]");
-  cov_ = Eigen::Matrix3d::Zero();
-  cov_(0, 0) = cov_(1, 1) = stddev_xy_m * stddev_xy_m;
-  cov_(2, 2) = stddev_theta_rad * stddev_theta_rad;
 }
 
 PoseEstimate ResponsibleNetsSource::ToMeasurement(const ResponsibleEstimate& e) const {
@@ -240,6 +254,41 @@ std::vector<PoseEstimate> ResponsibleNetsSource::Hypotheses(const LaserScan& sca
   if (static_cast<int>(scan.ranges.size()) != nets_.beams()) return out;
   for (const ResponsibleEstimate& e :
        nets_.Hypotheses(scan.ranges, max_hypotheses_, min_probability_)) {
+    out.push_back(ToMeasurement(e));
+  }
+  return out;
+}
+
+ResponsibleEnsembleSource::ResponsibleEnsembleSource(std::span<const ResponsibleNets> members,
+                                                     double stddev_xy_m, double stddev_theta_rad,
+                                                     int per_member, double min_probability)
+    : members_(members),
+      cov_(SourceCovariance(stddev_xy_m, stddev_theta_rad, min_probability)),
+      per_member_(per_member),
+      min_probability_(min_probability) {
+  Require(!members.empty(), "network source: the ensemble has no members");
+  Require(per_member >= 1, "network source: per_member must be >= 1");
+}
+
+PoseEstimate ResponsibleEnsembleSource::ToMeasurement(const EnsembleEstimate& e) const {
+  PoseEstimate p;
+  p.pose = e.pose;
+  p.covariance = cov_;
+  p.confidence = std::clamp(e.score / static_cast<double>(members_.size()), 0.0, 1.0);
+  p.valid = true;
+  return p;
+}
+
+std::optional<PoseEstimate> ResponsibleEnsembleSource::Measure(const LaserScan& scan) {
+  if (static_cast<int>(scan.ranges.size()) != members_[0].beams()) return std::nullopt;
+  return ToMeasurement(EstimateByEnsemble(members_, scan.ranges));
+}
+
+std::vector<PoseEstimate> ResponsibleEnsembleSource::Hypotheses(const LaserScan& scan) {
+  std::vector<PoseEstimate> out;
+  if (static_cast<int>(scan.ranges.size()) != members_[0].beams()) return out;
+  for (const EnsembleEstimate& e :
+       EnsembleHypotheses(members_, scan.ranges, per_member_, min_probability_)) {
     out.push_back(ToMeasurement(e));
   }
   return out;

@@ -29,6 +29,7 @@
 #include <filesystem>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -150,6 +151,29 @@ class ResponsibleNetsSource : public PoseMeasurementSource {
   const ResponsibleNets& nets_;
   Eigen::Matrix3d cov_;
   int max_hypotheses_;
+  double min_probability_;
+};
+
+// An ensemble of responsible networks (EstimateByEnsemble) as a pose
+// measurement: Measure() is the ensemble's answer, Hypotheses() its
+// EnsembleHypotheses (at most per_member >= 1 per member, region
+// probability >= min_probability); covariance = diag(stddev_xy^2,
+// stddev_xy^2, stddev_theta^2), confidence = score / members. Thread-
+// compatible; 'members' must outlive it and not be empty.
+class ResponsibleEnsembleSource : public PoseMeasurementSource {
+ public:
+  ResponsibleEnsembleSource(std::span<const ResponsibleNets> members, double stddev_xy_m,
+                            double stddev_theta_rad, int per_member = 2,
+                            double min_probability = 0.02);
+  std::optional<PoseEstimate> Measure(const LaserScan& scan) override;
+  std::vector<PoseEstimate> Hypotheses(const LaserScan& scan) override;
+
+ private:
+  PoseEstimate ToMeasurement(const EnsembleEstimate& e) const;
+
+  std::span<const ResponsibleNets> members_;
+  Eigen::Matrix3d cov_;
+  int per_member_;
   double min_probability_;
 };
 

@@ -9,6 +9,7 @@
 #include "annloc/common/error.h"
 #include "annloc/experiments/grid_experiment.h"
 #include "annloc/io/carmen.h"
+#include "annloc/sim/collection.h"
 #include "annloc/sim/simulator.h"
 #include "annloc/sim/test_worlds.h"
 
@@ -262,6 +263,57 @@ TEST(LocalizeRunTest, LaserFromCarmenReproducesASimulatedLaser) {
     EXPECT_NEAR(laser.angle_increment(), spec.laser.angle_increment(), 1e-8) << turned;
     EXPECT_FALSE(RecordsFromCarmen(log, laser, "run.log").empty());
   }
+}
+
+// The ensemble as the EKF's / hybrid's measurement: the vote's pose with
+// the given covariance and confidence score / members; its candidates are
+// EnsembleHypotheses; a scan of another laser gives nothing.
+TEST(LocalizeRunTest, EnsembleSourceMeasuresTheVoteAndProposesTheCandidates) {
+  WorldSpec spec = MakeArena(6.0, 4.0, /*items=*/true, /*rooms=*/false, 0.05);
+  spec.laser.beams = 72;
+  spec.laser.max_range = 8.0;
+  CollectionSpec c;
+  c.pattern = "grid";
+  c.grid.spacing = 0.5;
+  c.grid.headings = 2;
+  c.margin = 0.1;
+  const Dataset train = Collect(spec, c, 5);
+  std::vector<ResponsibleNets> members;
+  for (uint64_t seed : {21, 22}) {
+    ResponsibleNetsOptions o;
+    o.split.regions = 3;
+    o.region_net.hidden = {10};
+    o.region_net.trainer.max_epochs = 20;
+    o.classifier.hidden = {8};
+    o.classifier.trainer.max_epochs = 20;
+    o.seed = seed;
+    members.push_back(ResponsibleNets::Train(train, o));
+  }
+  ResponsibleEnsembleSource source(members, 0.4, 0.1, 2, 0.0);
+  LaserScan scan;
+  scan.ranges = train.samples[7].ranges;
+  const std::optional<PoseEstimate> z = source.Measure(scan);
+  ASSERT_TRUE(z.has_value());
+  const EnsembleEstimate vote = EstimateByEnsemble(members, scan.ranges);
+  EXPECT_EQ(z->pose.x, vote.pose.x);
+  EXPECT_EQ(z->pose.y, vote.pose.y);
+  EXPECT_NEAR(z->confidence, vote.score / 2.0, 1e-12);
+  EXPECT_NEAR(z->covariance(0, 0), 0.16, 1e-12);
+  EXPECT_NEAR(z->covariance(2, 2), 0.01, 1e-12);
+  EXPECT_EQ(z->covariance(0, 1), 0.0);
+  const std::vector<PoseEstimate> h = source.Hypotheses(scan);
+  const std::vector<EnsembleEstimate> expected = EnsembleHypotheses(members, scan.ranges, 2, 0.0);
+  ASSERT_EQ(h.size(), expected.size());
+  for (size_t k = 0; k < h.size(); ++k) {
+    EXPECT_EQ(h[k].pose.y, expected[k].pose.y);
+    EXPECT_NEAR(h[k].confidence, std::min(1.0, expected[k].score / 2.0), 1e-12);
+  }
+  scan.ranges.pop_back();
+  EXPECT_FALSE(source.Measure(scan).has_value());
+  EXPECT_TRUE(source.Hypotheses(scan).empty());
+  EXPECT_THROW(ResponsibleEnsembleSource(members, 0.0, 0.1), InputError);
+  EXPECT_THROW(ResponsibleEnsembleSource(members, 0.4, 0.1, 0), InputError);
+  EXPECT_THROW(ResponsibleEnsembleSource(std::span<const ResponsibleNets>(), 0.4, 0.1), InputError);
 }
 
 TEST(LocalizeRunTest, NetworkLocalizerReportsTheSource) {

@@ -550,6 +550,17 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
   const bool all_scans = cfg.Get("all_scans", true);
   const int global_particles = cfg.Get("global_particles", ctx.quick ? 5000 : 20000, 10, 10000000);
   const int hybrid_particles = cfg.Get("hybrid_particles", 2000, 10, 1000000);
+  // The network the CSAIL EKF and hybrid read: "global" (the sim-trained
+  // global network) or "ensemble" (the responsible networks' ensemble, its
+  // EnsembleHypotheses as the hybrid's candidates; needs them trained on
+  // CSAIL). Measured on seeds 4 and 5, where the hybrid with the global
+  // network never localizes (its candidates are 15-18 m off): the ensemble
+  // localizes it after 15 and 22 raw scans, but its confident wrong
+  // candidates also pull a sure filter away in two stretches of the log
+  // (hybrid tracking p95 28 m and 6 m, against 0.12 m with the global
+  // network), so it is not the default.
+  const std::string localizer_network =
+      cfg.GetChoice("localizer_network", "global", {"global", "ensemble"});
   cfg.Finish();
   Require(global_particles >= mcl_opt.min_particles && mcl_particles >= mcl_opt.min_particles,
           cfg.Where("global_particles") +
@@ -584,6 +595,12 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
     responsible_here[i] =
         std::find(resp_names.begin(), resp_names.end(), names[i]) != resp_names.end();
   }
+  Require(localizer_network != "ensemble" ||
+              (responsible_train != "off" &&
+               std::find(resp_names.begin(), resp_names.end(), "mit-csail") != resp_names.end()),
+          cfg.Where("localizer_network") +
+              "'localizer_network': ensemble needs the responsible networks trained on "
+              "mit-csail ('responsible_train' not off, mit-csail in 'responsible_buildings')");
   r.metrics["datasets_dir"] = root.string();
   std::vector<std::pair<std::string, std::vector<double>>> cdf_x, cdf_f;
   io::Figure cdf_fig;
@@ -711,6 +728,10 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
     free_poses(sim_free_poses, jitter_rng, sim_poses);
     const Dataset sim_data = ScanPoses(sim_world, sim_poses, true, DeriveSeed(ctx.seed, 200 + bs));
     std::optional<PoseErrors> resp_eval;
+    // The trained ensemble (empty when not run here) and its measurement
+    // noise for the localizers (median errors on the real training scans).
+    std::vector<ResponsibleNets> members;
+    double resp_stddev_xy = 0.0, resp_stddev_theta = 0.0;
     // At every real scan of the log (NaN where the networks trained on it):
     // the ensemble's position error, and the least error of any answer its
     // networks give (every member's every region network), which bounds
@@ -753,7 +774,6 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
         trained[m] =
             ResponsibleNets::Train(responsible_train == "sim" ? resp_sim : rtrain, member_opt);
       });
-      std::vector<ResponsibleNets> members;
       for (std::optional<ResponsibleNets>& t : trained) members.push_back(std::move(*t));
       const double resp_train_s =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t_resp).count();
@@ -794,6 +814,8 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
       PoseErrors te = ensemble_errors(rtest);
       te.region_accuracy = mean_accuracy;
       const PoseErrors tr = ensemble_errors(rtrain);
+      resp_stddev_xy = std::max(0.3, Median(tr.position_m));
+      resp_stddev_theta = DegToRad(std::max(5.0, Median(tr.heading_deg)));
       resp_eval = te;
       bm["ann_responsible"] = {
           {"regions", members[0].regions()},
@@ -906,7 +928,13 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
     NetworkPoseSourceOptions so;
     so.stddev_x = so.stddev_y = std::max(0.3, Median(sim_eval.position_m));
     so.stddev_theta = DegToRad(std::max(5.0, Median(sim_eval.heading_deg)));
-    NetworkPoseSource source({NetworkPart{&sim_net.network, codec}}, so);
+    NetworkPoseSource global_source({NetworkPart{&sim_net.network, codec}}, so);
+    std::optional<ResponsibleEnsembleSource> ensemble_source;
+    if (localizer_network == "ensemble") {
+      ensemble_source.emplace(members, resp_stddev_xy, resp_stddev_theta);
+    }
+    PoseMeasurementSource& source =
+        ensemble_source ? static_cast<PoseMeasurementSource&>(*ensemble_source) : global_source;
     LocalizerOptions lo;
     lo.mcl = mcl_opt;
     // The hybrid's filter keeps its own resampling interval and seed.
@@ -922,6 +950,7 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
     lo.hybrid.mcl.global_particles = global_particles;
     auto dmap = std::make_shared<const DistanceMap>(map.grid, lo.mcl.sensor.max_distance);
     nlohmann::json& cm = r.metrics["csail"];
+    cm["localizer_network"] = ensemble_source ? "ensemble" : "global";
     io::Figure err_fig;
     err_fig.title = "MIT CSAIL: position error at the reference scans";
     err_fig.x_label = "time (s)";
@@ -998,8 +1027,10 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
                               "paired one (about 0.2 s apart, as MRPT's anchor),"
                             : "CSAIL localizers run on the paired scans only (about 1 s apart),") +
       " on the raw odometry of mit-csail.clf.gz, and are scored at the paired scans (truth = "
-      "corrected pose); time_to_localize counts raw scans. The EKF and hybrid use the "
-      "sim-trained network (no real scan in its training).");
+      "corrected pose); time_to_localize counts raw scans. The EKF and hybrid read the network "
+      "named by csail/localizer_network ('localizer_network': the sim-trained global network "
+      "by default, or the ensemble of responsible networks, whose candidates are then the "
+      "hybrid's proposals).");
   if (responsible_train != "off") {
     r.notes.push_back(
         "ANN alone (ann_responsible, scored against dead reckoning): an ensemble of " +

@@ -175,6 +175,16 @@ TEST(RealExperimentTest, ResponsibleNetsOnSimulatedFreeSpace) {
   EXPECT_TRUE(std::filesystem::exists(ctx.out_dir / "csail_ann_vs_dr.gp"));
   EXPECT_GT(b["sim_free_area_m2"].get<double>(), 1.0);
   EXPECT_TRUE(std::isfinite(b["ann_real"]["train_position_error_m"]["median"].get<double>()));
+  // The EKF and hybrid read the global network unless told otherwise; with
+  // the ensemble they run on its candidates.
+  EXPECT_EQ(run.result.metrics["csail"]["localizer_network"].get<std::string>(), "global");
+  ctx.config["localizer_network"] = "ensemble";
+  const ExperimentRun with_ensemble = RunExperiment("real", ctx);
+  const nlohmann::json& ce = with_ensemble.result.metrics["csail"];
+  EXPECT_EQ(ce["localizer_network"].get<std::string>(), "ensemble");
+  EXPECT_EQ(ce["hybrid_global"]["position_error_m"]["count"].get<int>(),
+            run.result.metrics["csail"]["hybrid_global"]["position_error_m"]["count"].get<int>());
+  ctx.config.remove("localizer_network");
   // Fewer global particles than the filter's floor: a config error.
   ctx.config["global_particles"] = 500;
   EXPECT_THROW(RunExperiment("real", ctx), InputError);
@@ -201,6 +211,17 @@ TEST(RealExperimentTest, UnknownBuildingIsAnError) {
   } catch (const InputError& e) {
     EXPECT_THAT(e.what(), HasSubstr("'responsible_buildings': unknown building 'stata'"));
   }
+  // The ensemble as the localizers' network, but none trained.
+  ctx.config = YAML::Load("{datasets_dir: '" + kTestData +
+                          "', dataset: mit-csail, responsible_train: 'off', "
+                          "localizer_network: ensemble}");
+  try {
+    RunExperiment("real", ctx);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("'localizer_network': ensemble needs"));
+  }
+  EXPECT_FALSE(std::filesystem::exists(ctx.out_dir / "metrics.json"));
   std::filesystem::remove_all(ctx.out_dir);
 }
 

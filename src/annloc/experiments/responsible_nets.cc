@@ -536,6 +536,15 @@ ResponsibleEstimate ResponsibleNets::Estimate(std::span<const float> ranges,
   return EstimateWith(e, Probabilities(e), predicted);
 }
 
+ResponsibleEstimate ResponsibleNets::EstimateWithProbabilities(
+    std::span<const float> ranges, std::vector<double>* probabilities) const {
+  CheckBeams(ranges.size());
+  thread_local EncodedScan e;
+  Encode(ranges, &e);
+  *probabilities = Probabilities(e);
+  return EstimateWith(e, *probabilities, std::nullopt);
+}
+
 namespace {
 
 // The regions with p >= threshold, by decreasing probability (ties: the
@@ -646,9 +655,9 @@ bool ResponsibleNets::InRegion(int k, const Pose2D& pose) const {
   return ((q - ck).squaredNorm() - (q - cn).squaredNorm()) / (2 * gap) <= options_.split.overlap_m;
 }
 
-std::vector<ResponsibleEstimate> ResponsibleNets::Hypotheses(std::span<const float> ranges,
-                                                             int max_count,
-                                                             double min_probability) const {
+std::vector<ResponsibleEstimate> ResponsibleNets::Hypotheses(
+    std::span<const float> ranges, int max_count, double min_probability,
+    std::vector<double>* probabilities) const {
   if (max_count < 1) throw InputError("responsible nets: max_count must be >= 1");
   CheckBeams(ranges.size());
   // One encoding and one classifier run for the estimate and the
@@ -656,6 +665,7 @@ std::vector<ResponsibleEstimate> ResponsibleNets::Hypotheses(std::span<const flo
   thread_local EncodedScan scan;
   Encode(ranges, &scan);
   const std::vector<double> p = Probabilities(scan);
+  if (probabilities != nullptr) *probabilities = p;
   std::vector<ResponsibleEstimate> out;
   out.push_back(EstimateWith(scan, p, std::nullopt));
   if (max_count == 1 || regions() == 1) return out;
@@ -824,8 +834,8 @@ EnsembleEstimate EstimateByEnsemble(std::span<const ResponsibleNets> members,
   std::vector<std::vector<double>> p;
   std::vector<Pose2D> proposals;
   for (const ResponsibleNets& m : members) {
-    p.push_back(m.RegionProbabilities(ranges));
-    proposals.push_back(m.Estimate(ranges).pose);
+    p.emplace_back();
+    proposals.push_back(m.EstimateWithProbabilities(ranges, &p.back()).pose);
   }
   best.score = -1.0;
   for (size_t c = 0; c < proposals.size(); ++c) {
@@ -838,6 +848,46 @@ EnsembleEstimate EstimateByEnsemble(std::span<const ResponsibleNets> members,
     }
   }
   return best;
+}
+
+std::vector<EnsembleEstimate> EnsembleHypotheses(std::span<const ResponsibleNets> members,
+                                                 std::span<const float> ranges, int per_member,
+                                                 double min_probability) {
+  Require(!members.empty(), "responsible nets: an ensemble needs at least one member");
+  Require(per_member >= 1, "responsible nets: per_member must be >= 1");
+  std::vector<std::vector<double>> p(members.size());
+  std::vector<std::vector<ResponsibleEstimate>> h(members.size());
+  for (size_t m = 0; m < members.size(); ++m) {
+    h[m] = members[m].Hypotheses(ranges, per_member, min_probability, &p[m]);
+  }
+  const auto score = [&](const Pose2D& c) {
+    double s = 0.0;
+    for (size_t j = 0; j < members.size(); ++j)
+      s += p[j][members[j].split().Nearest(c.translation())];
+    return s;
+  };
+  // Each member's Hypotheses start with its Estimate.
+  std::vector<EnsembleEstimate> firsts, others;
+  for (size_t m = 0; m < members.size(); ++m) {
+    for (size_t k = 0; k < h[m].size(); ++k) {
+      EnsembleEstimate e{h[m][k].pose, static_cast<int>(m), score(h[m][k].pose)};
+      (k == 0 ? firsts : others).push_back(e);
+    }
+  }
+  // EstimateByEnsemble's choice: the best-scored Estimate, ties to the
+  // lower member; then the rest by score.
+  size_t best = 0;
+  for (size_t c = 1; c < firsts.size(); ++c) {
+    if (firsts[c].score > firsts[best].score) best = c;
+  }
+  std::vector<EnsembleEstimate> out = {firsts[best]};
+  firsts.erase(firsts.begin() + static_cast<std::ptrdiff_t>(best));
+  others.insert(others.begin(), firsts.begin(), firsts.end());
+  std::stable_sort(
+      others.begin(), others.end(),
+      [](const EnsembleEstimate& a, const EnsembleEstimate& b) { return a.score > b.score; });
+  out.insert(out.end(), others.begin(), others.end());
+  return out;
 }
 
 OnlineLearner::OnlineLearner(ResponsibleNets& nets, OnlineLearningOptions options)

@@ -233,8 +233,15 @@ class ResponsibleNets {
   // its own region (overlap included; a network that answers outside its
   // region was asked the wrong question). A candidate's confidence is its
   // region's probability times min(1, heading_norm). REQUIRES max_count >= 1.
+  // 'probabilities' (may be null) receives RegionProbabilities(ranges) of
+  // the same classifier pass.
   std::vector<ResponsibleEstimate> Hypotheses(std::span<const float> ranges, int max_count,
-                                              double min_probability) const;
+                                              double min_probability,
+                                              std::vector<double>* probabilities = nullptr) const;
+  // Estimate(ranges) and RegionProbabilities(ranges) from one encoding and
+  // one classifier pass ('probabilities' must not be null).
+  ResponsibleEstimate EstimateWithProbabilities(std::span<const float> ranges,
+                                                std::vector<double>* probabilities) const;
   // The classifier's probabilities over the regions (size K; {1} for K = 1).
   std::vector<double> RegionProbabilities(std::span<const float> ranges) const;
   // The answer of region k's network alone.
@@ -342,6 +349,15 @@ struct EnsembleEstimate {
 // Throws InputError when 'members' is empty.
 EnsembleEstimate EstimateByEnsemble(std::span<const ResponsibleNets> members,
                                     std::span<const float> ranges);
+// Candidate poses of the ensemble, for a localizer that checks them against
+// its map (the hybrid's proposals): EstimateByEnsemble's answer first, then
+// every member's other Hypotheses (at most per_member >= 1 per member, each
+// region probability >= min_probability), scored alike (sum_j p_j(R_j(c)),
+// also for one member), by decreasing score (ties: member order). Throws
+// InputError when 'members' is empty or per_member < 1.
+std::vector<EnsembleEstimate> EnsembleHypotheses(std::span<const ResponsibleNets> members,
+                                                 std::span<const float> ranges, int per_member,
+                                                 double min_probability);
 
 // Keeps training the networks of a ResponsibleNets from scans labelled by an
 // independent reference (e.g. a calibration run): each labelled scan is

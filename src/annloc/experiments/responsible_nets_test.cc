@@ -480,15 +480,20 @@ TEST(ResponsibleNetsTest, WallAlignedNetworksOnAPartialLaserSaveAndLoad) {
 // The ensemble's vote, checked by hand: every member proposes its answer,
 // the proposal whose regions the members' classifiers find most probable
 // (summed) wins.
-TEST(ResponsibleNetsTest, EnsembleKeepsTheProposalTheMembersAgreeOn) {
-  const WorldSpec spec = TinyWorld();
-  const Dataset train = Lattice(spec, 0.5, 2, 5);
+// Three members of 3 regions on 'train', seeds 11, 12, 13.
+std::vector<ResponsibleNets> ThreeMembers(const Dataset& train) {
   std::vector<ResponsibleNets> members;
   for (uint64_t seed : {11, 12, 13}) {
     ResponsibleNetsOptions o = SmallOptions(3, 20);
     o.seed = seed;
     members.push_back(ResponsibleNets::Train(train, o));
   }
+  return members;
+}
+
+TEST(ResponsibleNetsTest, EnsembleKeepsTheProposalTheMembersAgreeOn) {
+  const Dataset train = Lattice(TinyWorld(), 0.5, 2, 5);
+  const std::vector<ResponsibleNets> members = ThreeMembers(train);
   // The splits differ with the seed.
   EXPECT_TRUE(members[0].split().centers[0] != members[1].split().centers[0]);
   const auto same = [](const Pose2D& a, const Pose2D& b) {
@@ -520,6 +525,60 @@ TEST(ResponsibleNetsTest, EnsembleKeepsTheProposalTheMembersAgreeOn) {
   std::printf("ensemble wins by member: %d %d %d\n", wins[0], wins[1], wins[2]);
   EXPECT_THROW(EstimateByEnsemble(std::span<const ResponsibleNets>(), train.samples[0].ranges),
                InputError);
+}
+
+// The hybrid's candidates from an ensemble: the vote's answer first, then
+// every member's other hypotheses, each scored by all classifiers. Also the
+// one-pass EstimateWithProbabilities / Hypotheses' probabilities they use.
+TEST(ResponsibleNetsTest, EnsembleHypothesesStartWithTheVoteAndScoreEveryCandidate) {
+  const Dataset train = Lattice(TinyWorld(), 0.5, 2, 5);
+  const std::vector<ResponsibleNets> members = ThreeMembers(train);
+  const auto same = [](const Pose2D& a, const Pose2D& b) {
+    return a.x == b.x && a.y == b.y && a.theta == b.theta;
+  };
+  size_t most = 0;
+  for (size_t i = 0; i < train.size(); i += 9) {
+    const std::span<const float> ranges = train.samples[i].ranges;
+    // One classifier pass for the estimate (or the hypotheses) and the
+    // probabilities: the same answers as the separate calls.
+    std::vector<double> p, q;
+    const ResponsibleEstimate est = members[1].EstimateWithProbabilities(ranges, &p);
+    EXPECT_TRUE(same(est.pose, members[1].Estimate(ranges).pose));
+    EXPECT_EQ(p, members[1].RegionProbabilities(ranges));
+    members[2].Hypotheses(ranges, 2, 0.0, &q);
+    EXPECT_EQ(q, members[2].RegionProbabilities(ranges));
+    const std::vector<EnsembleEstimate> h = EnsembleHypotheses(members, ranges, 2, 0.0);
+    const EnsembleEstimate vote = EstimateByEnsemble(members, ranges);
+    ASSERT_FALSE(h.empty());
+    EXPECT_TRUE(same(h[0].pose, vote.pose));
+    EXPECT_EQ(h[0].member, vote.member);
+    EXPECT_NEAR(h[0].score, vote.score, 1e-12);
+    // As many as the members' own hypotheses, each one of them.
+    size_t expected = 0;
+    for (const ResponsibleNets& m : members) expected += m.Hypotheses(ranges, 2, 0.0).size();
+    ASSERT_EQ(h.size(), expected);
+    most = std::max(most, h.size());
+    for (size_t c = 0; c < h.size(); ++c) {
+      bool found = false;
+      for (const ResponsibleEstimate& e : members[h[c].member].Hypotheses(ranges, 2, 0.0)) {
+        found = found || same(e.pose, h[c].pose);
+      }
+      EXPECT_TRUE(found) << i << " " << c;
+      double score = 0.0;
+      for (const ResponsibleNets& m : members) {
+        score += m.RegionProbabilities(ranges)[m.split().Nearest(h[c].pose.translation())];
+      }
+      EXPECT_NEAR(h[c].score, score, 1e-9);
+      if (c >= 2) {
+        EXPECT_GE(h[c - 1].score, h[c].score);
+      }
+    }
+  }
+  EXPECT_GT(most, 3u);  // some member had a second hypothesis
+  EXPECT_THROW(EnsembleHypotheses(members, train.samples[0].ranges, 0, 0.0), InputError);
+  EXPECT_THROW(
+      EnsembleHypotheses(std::span<const ResponsibleNets>(), train.samples[0].ranges, 2, 0.0),
+      InputError);
 }
 
 TEST(ResponsibleNetsTest, ClassifierWithItsOwnFeaturesSavesAndLoads) {

@@ -305,10 +305,16 @@ double DominantWallDirection(std::span<const float> ranges, double angle_min,
   // Beam end points, and whether beam i and i + 1 lie on one surface.
   std::vector<double> px(n), py(n);
   std::vector<char> linked(n, 0);
+  // Beam directions by rotation (one cos/sin pair per scan; the recurrence's
+  // error stays near 1e-14 over a few thousand beams).
+  const double ci = std::cos(angle_increment), si = std::sin(angle_increment);
+  double c = std::cos(angle_min), sn = std::sin(angle_min);
   for (size_t i = 0; i < n; ++i) {
-    const double a = angle_min + static_cast<double>(i) * angle_increment;
-    px[i] = returns(ranges[i]) ? ranges[i] * std::cos(a) : 0.0;
-    py[i] = returns(ranges[i]) ? ranges[i] * std::sin(a) : 0.0;
+    px[i] = returns(ranges[i]) ? ranges[i] * c : 0.0;
+    py[i] = returns(ranges[i]) ? ranges[i] * sn : 0.0;
+    const double next_c = c * ci - sn * si;
+    sn = sn * ci + c * si;
+    c = next_c;
   }
   for (size_t i = 0; i + 1 < n; ++i) {
     if (!returns(ranges[i]) || !returns(ranges[i + 1])) continue;
@@ -332,7 +338,12 @@ double DominantWallDirection(std::span<const float> ranges, double angle_min,
       std::max(2, static_cast<int>(std::lround(kWallWindowHalfAngle / std::max(step, 1e-9))));
   const int width = 2 * half + 1;
   // (4 phi, weight) of every straight window, and their histogram.
-  std::vector<std::pair<double, double>> lines;
+  // Every straight window: (cos 4 phi, sin 4 phi) times its weight, 4 phi,
+  // and the histogram of 4 phi.
+  struct Run {
+    double c4, s4, phi4;
+  };
+  std::vector<Run> lines;
   std::array<double, kWallHistogramBins> hist{};
   for (size_t lo = 0; lo + static_cast<size_t>(width) <= n; ++lo) {
     const size_t hi = lo + static_cast<size_t>(width);     // window [lo, hi)
@@ -346,10 +357,13 @@ double DominantWallDirection(std::span<const float> ranges, double angle_min,
     // of the points from their best line.
     const double mean = 0.5 * (cxx + cyy);
     const double disc = std::hypot(0.5 * (cxx - cyy), cxy);
-    if (mean - disc > kWallMaxResidualM * kWallMaxResidualM) continue;
-    const double phi4 = std::remainder(2.0 * std::atan2(2.0 * cxy, cxx - cyy), 2 * kPi);
+    if (mean - disc > kWallMaxResidualM * kWallMaxResidualM || disc <= 0.0) continue;
+    // (cos 2 phi, sin 2 phi) of the principal axis, then the double angle.
+    const double c2 = 0.5 * (cxx - cyy) / disc, s2 = cxy / disc;
     const double weight = std::hypot(px[hi - 1] - px[lo], py[hi - 1] - py[lo]);
-    lines.push_back({phi4, weight});
+    const double c4 = c2 * c2 - s2 * s2, s4 = 2.0 * s2 * c2;
+    const double phi4 = std::atan2(s4, c4);  // [-pi, pi]
+    lines.push_back({weight * c4, weight * s4, phi4});
     const int bin = static_cast<int>((phi4 + kPi) / (2 * kPi) * kWallHistogramBins);
     hist[std::clamp(bin, 0, kWallHistogramBins - 1)] += weight;
   }
@@ -357,12 +371,15 @@ double DominantWallDirection(std::span<const float> ranges, double angle_min,
   if (!lines.empty()) {
     // The mode of the smoothed histogram, refined by the weighted circular
     // mean of the windows near it: clutter at other angles does not pull it.
+    // exp(-d^2 / 2) for d = -2..2.
+    constexpr double kKernel[5] = {0.1353352832366127, 0.6065306597126334, 1.0, 0.6065306597126334,
+                                   0.1353352832366127};
     int best = 0;
     double best_value = -1.0;
     for (int b = 0; b < kWallHistogramBins; ++b) {
       double v = 0.0;
       for (int d = -2; d <= 2; ++d) {
-        v += hist[(b + d + kWallHistogramBins) % kWallHistogramBins] * std::exp(-0.5 * d * d);
+        v += hist[(b + d + kWallHistogramBins) % kWallHistogramBins] * kKernel[d + 2];
       }
       if (v > best_value) {
         best_value = v;
@@ -370,10 +387,10 @@ double DominantWallDirection(std::span<const float> ranges, double angle_min,
       }
     }
     const double peak = (best + 0.5) / kWallHistogramBins * 2 * kPi - kPi;
-    for (const auto& [phi4, weight] : lines) {
-      if (std::abs(std::remainder(phi4 - peak, 2 * kPi)) > 4.0 * kWallModeHalfWidth) continue;
-      re += weight * std::cos(phi4);
-      im += weight * std::sin(phi4);
+    for (const Run& run : lines) {
+      if (std::abs(std::remainder(run.phi4 - peak, 2 * kPi)) > 4.0 * kWallModeHalfWidth) continue;
+      re += run.c4;
+      im += run.s4;
     }
   } else {
     // No straight run: the length-weighted 4-fold mean of the segments
