@@ -451,18 +451,23 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
   // Members of the ensemble (EstimateByEnsemble): networks trained with
   // different seeds, so on different region splits, on the same scans.
   // CSAIL, held-out median (dead reckoning 7.78 m), seeds 1-5: 3 members
-  // 7.13 / 6.70 / 6.69 / 7.70 / 6.65 m (the members alone 6.4-12.0 m);
-  // one network 14.2 / 8.5 / 7.2 / 7.2 / 6.3 m; 3 members on 20000 poses
-  // 6.60 / 14.34 / 7.93 m (seeds 1, 3, 5). Each member costs about 30 s
-  // of one core.
+  // 6.25 / 5.97 / 5.77 / 5.92 / 5.80 m; with the earlier wall direction
+  // (a mean over neighbouring beams' segments) 7.13 / 6.70 / 6.69 / 7.70 /
+  // 6.65 m, its single networks 14.2 / 8.5 / 7.2 / 7.2 / 6.3 m, and 3
+  // members on 20000 poses 6.60 / 14.34 / 7.93 m (seeds 1, 3, 5). Each
+  // member costs about 30 s of one core.
   const int responsible_ensemble = cfg.Get("responsible_ensemble", ctx.quick ? 1 : 3, 1, 16);
   // Their options: the 'responsible' section takes grid's keys (regions,
   // hidden, epochs, features, classifier_hidden, classifier_algorithm, ...;
   // see ReadNetsOptions). Defaults: 8 regions; wall-aligned features
   // (scan_net.h kWallAligned); mini-batch Adam for the classifier and the
   // region networks. CSAIL, median on the held-out segments (dead
-  // reckoning 7.78 m), one network, seeds 1-5: 14.2 / 8.5 / 7.2 / 7.2 / 6.3
-  // m (region accuracy 0.41-0.66). The region count was chosen on five
+  // reckoning 7.78 m), one network, seeds 1-5, earlier wall direction:
+  // 14.2 / 8.5 / 7.2 / 7.2 / 6.3 m (region accuracy 0.41-0.66). With the
+  // line-fit wall direction (seed 1, harness, whole log): 12 regions gave
+  // a mean segment median of 14.5 m against 11.1 m for 8, a 512-wide
+  // classifier 11.3 m, 100k poses at 30 epochs 13.2 m, headings drawn
+  // towards open space 12.3-14.6 m. The region count was chosen on five
   // other seeds (derived as before seeds followed the building): 8 regions 9.3 / 6.1 / 7.1 / 6.0
   // / 6.9 m; 6 regions 9.2 / 5.7 / 9.2 m (3 seeds); 12 regions 12.6 / 13.3
   // / 6.4 m; 16 regions 9.9 / 7.4 / 7.2 / 9.6 / 12.4 m. That is a choice
