@@ -842,10 +842,15 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
       }
       if (responsible_train == "sim") {
         // Fresh simulated scans at the real test poses: what the networks
-        // would reach if the real scans looked like the simulated ones.
+        // would reach if the real scans looked like the simulated ones. The
+        // laser of their training (no random dropouts unless
+        // responsible_dropout): the sim-to-real step's laser drops the log's
+        // no-return fraction at random, which these networks never saw.
         std::vector<Pose2D> test_poses;
         for (const Sample& smp : rtest.samples) test_poses.push_back(smp.pose);
-        const Dataset sim_test = ScanPoses(sim_world, test_poses, true, DeriveSeed(ctx.seed, 450));
+        WorldSpec test_world = sim_world;
+        test_world.laser.dropout_probability = responsible_dropout;
+        const Dataset sim_test = ScanPoses(test_world, test_poses, true, DeriveSeed(ctx.seed, 450));
         double sim_accuracy = 0.0;
         for (const ResponsibleNets& m : members) {
           sim_accuracy += EvaluateNets(m, sim_test).region_accuracy / members.size();
