@@ -8,6 +8,7 @@
 #include <mutex>
 #include <sstream>
 #include <stdexcept>
+#include <system_error>
 
 #include "annloc/common/error.h"
 #include "annloc/io/atomic_file.h"
@@ -267,10 +268,21 @@ ExperimentRun RunExperiment(const std::string& name, const ExperimentContext& ct
   run.description = info->description;
   run.context = ctx;
   run.context.out_dir = fs::absolute(ctx.out_dir).lexically_normal();
+  const bool out_existed = fs::exists(run.context.out_dir);
   io::EnsureDirectory(run.context.out_dir);
 
   const auto start = std::chrono::steady_clock::now();
-  run.result = info->fn(run.context);
+  try {
+    run.result = info->fn(run.context);
+  } catch (...) {
+    // No partial output: a directory made here that the experiment left
+    // empty (e.g. a config error) goes again.
+    std::error_code ec;
+    if (!out_existed && fs::is_empty(run.context.out_dir, ec) && !ec) {
+      fs::remove(run.context.out_dir, ec);
+    }
+    throw;
+  }
   run.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
   const fs::path& out = run.context.out_dir;

@@ -225,6 +225,12 @@ TEST_F(ExperimentTest, UnknownConfigKeyFailsBeforeWritingAnything) {
   }
   EXPECT_FALSE(fs::exists(ctx.out_dir / "metrics.json"));
   EXPECT_FALSE(fs::exists(ctx.out_dir / "config_used.yaml"));
+  // Not even the (empty) output directory stays; one that existed before
+  // does, with what it held.
+  EXPECT_FALSE(fs::exists(ctx.out_dir));
+  fs::create_directories(ctx.out_dir);
+  EXPECT_THROW(RunExperiment("test_line_fit", ctx), InputError);
+  EXPECT_TRUE(fs::is_directory(ctx.out_dir));
 }
 
 TEST_F(ExperimentTest, ReproduceRunsAllAndWritesTheReport) {

@@ -561,9 +561,10 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
   // CSAIL). Measured on seeds 4 and 5, where the hybrid with the global
   // network never localizes (its candidates are 15-18 m off): the ensemble
   // localizes it after 15 and 22 raw scans, but its confident wrong
-  // candidates also pull a sure filter away in two stretches of the log
-  // (hybrid tracking p95 28 m and 6 m, against 0.12 m with the global
-  // network), so it is not the default.
+  // candidates later pull the filter away in stretches of the log (hybrid
+  // global p95 16 m and 37 m, tracking p95 0.19 m and 24 m, against
+  // 0.12-0.13 m with the global network on seeds 1-3), so it is not the
+  // default.
   const std::string localizer_network =
       cfg.GetChoice("localizer_network", "global", {"global", "ensemble"});
   cfg.Finish();
