@@ -290,9 +290,9 @@ BENCHMARK(BM_ResponsibleHypotheses4)->Arg(9)->Arg(39)->Arg(256)->Unit(benchmark:
 // of M members of 8 responsible networks each on wall-aligned features of a
 // 181-beam, 180-degree laser (720 inputs), classifier 256 hidden, region
 // networks 64, as real's defaults, trained briefly (10 epochs of mini-batch
-// Adam) on the 20 m x 12 m world. M = 1 is one member's Estimate; the
-// ensemble adds every member's classifier for the vote. Compare with
-// BM_MclUpdateParticles/5000.
+// Adam) on the 20 m x 12 m world. M = 1 is one member's Estimate; M = 3
+// runs every member's Estimate, whose classifier pass also gives the
+// vote's probabilities. Compare with BM_MclUpdateParticles/5000.
 struct EnsembleFixture {
   std::vector<ResponsibleNets> members;
   std::vector<std::vector<float>> scans;

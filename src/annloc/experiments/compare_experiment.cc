@@ -21,7 +21,6 @@
 #include "annloc/experiments/localize_run.h"
 #include "annloc/experiments/metrics.h"
 #include "annloc/experiments/responsible_nets.h"
-#include "annloc/io/atomic_file.h"
 #include "annloc/io/plot.h"
 #include "annloc/io/report.h"
 #include "annloc/io/world_file.h"
@@ -581,18 +580,9 @@ ExperimentResult RunCompare(const ExperimentContext& ctx) {
   }
   for (const WorldData& w : worlds) r.metrics["worlds"][w.name]["network"] = w.network_json;
   {
-    std::vector<std::vector<std::string>> rows = table.rows;
-    const std::filesystem::path csv = ctx.Path("compare_table.csv");
-    io::AtomicFile f(csv);
-    for (size_t c = 0; c < table.header.size(); ++c) {
-      f.stream() << (c ? "," : "") << io::CsvField(table.header[c]);
-    }
-    f.stream() << "\n";
-    for (const auto& row : rows) {
-      for (size_t c = 0; c < row.size(); ++c) f.stream() << (c ? "," : "") << io::CsvField(row[c]);
-      f.stream() << "\n";
-    }
-    f.Commit();
+    io::CsvWriter csv(ctx.Path("compare_table.csv"), table.header);
+    for (const auto& row : table.rows) csv.AddRow(std::vector<io::CsvCell>(row.begin(), row.end()));
+    csv.Commit();
     r.tables.push_back({table, "compare_table.csv"});
   }
 

@@ -25,7 +25,6 @@
 #include "annloc/experiments/localize_run.h"
 #include "annloc/experiments/metrics.h"
 #include "annloc/experiments/scan_net.h"
-#include "annloc/io/atomic_file.h"
 #include "annloc/io/carmen.h"
 #include "annloc/io/image.h"
 #include "annloc/io/map_server.h"
@@ -323,20 +322,10 @@ void SegmentComparison(const Building& b, const std::vector<Pose2D>& dr_pose,
   bm["segments_compared"] = compared;
   bm["held_out_segments_beating_dr"] = held_won;
   bm["held_out_segments_compared"] = held_compared;
-  const std::filesystem::path csv = ctx.Path("csail_segments.csv");
-  {
-    io::AtomicFile f(csv);
-    for (size_t c = 0; c < table.header.size(); ++c) {
-      f.stream() << (c ? "," : "") << io::CsvField(table.header[c]);
-    }
-    f.stream() << "\n";
-    for (const auto& row : table.rows) {
-      for (size_t c = 0; c < row.size(); ++c) f.stream() << (c ? "," : "") << io::CsvField(row[c]);
-      f.stream() << "\n";
-    }
-    f.Commit();
-  }
-  r.tables.push_back({table, csv.filename()});
+  io::CsvWriter csv(ctx.Path("csail_segments.csv"), table.header);
+  for (const auto& row : table.rows) csv.AddRow(std::vector<io::CsvCell>(row.begin(), row.end()));
+  csv.Commit();
+  r.tables.push_back({table, csv.path().filename()});
   // Error along the log: dead reckoning grows, the networks' error does not.
   io::Figure fig;
   fig.title = b.name + ": dead reckoning and the ANN along the log";

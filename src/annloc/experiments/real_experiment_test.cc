@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -10,6 +11,7 @@
 
 #include "annloc/common/error.h"
 #include "annloc/experiments/experiment.h"
+#include "annloc/io/atomic_file.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 
@@ -171,7 +173,26 @@ TEST(RealExperimentTest, ResponsibleNetsOnSimulatedFreeSpace) {
                    r["position_error_m"]["median"].get<double>());
   EXPECT_LE(r["best_answer_position_error_m"]["median"].get<double>(),
             r["position_error_m"]["median"].get<double>());
-  EXPECT_TRUE(std::filesystem::exists(ctx.out_dir / "csail_segments.csv"));
+  // The note names the segments that even the best answer loses.
+  std::string out_of_reach;
+  for (const nlohmann::json& s : segs) {
+    if (s["best_answer_median_m"].get<double>() >= s["dead_reckoning_median_m"].get<double>()) {
+      out_of_reach += (out_of_reach.empty() ? "" : ", ") + std::to_string(s["segment"].get<int>());
+    }
+  }
+  bool noted = false;
+  for (const std::string& note : run.result.notes) {
+    if (note.find("segment by segment") == std::string::npos) continue;
+    noted = true;
+    EXPECT_THAT(note, HasSubstr("beats dead reckoning in " + std::to_string(beating) + " of 5"));
+    if (!out_of_reach.empty()) {
+      EXPECT_THAT(note, HasSubstr("segment(s) " + out_of_reach + " "));
+    }
+  }
+  EXPECT_TRUE(noted);
+  // The table's CSV: a header and one row per segment.
+  const std::string csv = io::ReadFile(ctx.out_dir / "csail_segments.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 6);
   EXPECT_TRUE(std::filesystem::exists(ctx.out_dir / "csail_ann_vs_dr.gp"));
   EXPECT_GT(b["sim_free_area_m2"].get<double>(), 1.0);
   EXPECT_TRUE(std::isfinite(b["ann_real"]["train_position_error_m"]["median"].get<double>()));

@@ -337,7 +337,6 @@ double DominantWallDirection(std::span<const float> ranges, double angle_min,
   const int half =
       std::max(2, static_cast<int>(std::lround(kWallWindowHalfAngle / std::max(step, 1e-9))));
   const int width = 2 * half + 1;
-  // (4 phi, weight) of every straight window, and their histogram.
   // Every straight window: (cos 4 phi, sin 4 phi) times its weight, 4 phi,
   // and the histogram of 4 phi.
   struct Run {
@@ -398,9 +397,9 @@ double DominantWallDirection(std::span<const float> ranges, double angle_min,
     for (size_t i = 0; i + 1 < n; ++i) {
       if (!linked[i]) continue;
       const double dx = px[i + 1] - px[i], dy = py[i + 1] - py[i];
-      const double len = std::hypot(dx, dy);
-      re += len * std::cos(4.0 * std::atan2(dy, dx));
-      im += len * std::sin(4.0 * std::atan2(dy, dx));
+      const double len = std::hypot(dx, dy), phi4 = 4.0 * std::atan2(dy, dx);
+      re += len * std::cos(phi4);
+      im += len * std::sin(phi4);
     }
   }
   if (re == 0.0 && im == 0.0) return 0.0;

@@ -275,8 +275,9 @@ TEST(DominantWallDirection, StaysWithinADegreeUnderNoiseAndClutter) {
 }
 
 // One wall seen over 40 beams of an otherwise empty scan gives its
-// direction; a circle around the sensor (every direction alike) gives some
-// angle in range.
+// direction, and so does a piece too short for a line fit (the fallback); a
+// circle around the sensor (every direction alike) gives some angle in
+// range.
 TEST(DominantWallDirection, OneWallIsEnoughAndCurvesStayInRange) {
   const LaserOptions l = LaserPreset("sick");
   std::vector<float> scan(l.beams, 8.0f);
@@ -284,6 +285,15 @@ TEST(DominantWallDirection, OneWallIsEnoughAndCurvesStayInRange) {
   // r_i = 2 / cos(a_i).
   for (int i = 70; i < 110; ++i) scan[i] = static_cast<float>(2.0 / std::cos(l.BeamAngle(i)));
   EXPECT_NEAR(RadToDeg(DominantWallDirection(scan, l.angle_min(), l.angle_increment(), 8.0)), 0.0,
+              1e-3);
+  // A wall piece of 12 beams, shorter than a 25-beam window: no straight
+  // run, so the segments' mean gives it. The wall's normal points along 20
+  // degrees, r_i = 2 / cos(a_i - 20 deg); its direction is 110 = 20 mod 90.
+  std::vector<float> piece(l.beams, 8.0f);
+  for (int i = 100; i < 112; ++i) {
+    piece[i] = static_cast<float>(2.0 / std::cos(l.BeamAngle(i) - DegToRad(20.0)));
+  }
+  EXPECT_NEAR(RadToDeg(DominantWallDirection(piece, l.angle_min(), l.angle_increment(), 8.0)), 20.0,
               1e-3);
   std::vector<float> circle(l.beams, 3.0f);
   const double psi = DominantWallDirection(circle, l.angle_min(), l.angle_increment(), 8.0);
