@@ -21,6 +21,7 @@
 #include "annloc/experiments/scan_net.h"
 #include "annloc/localization/markov.h"
 #include "annloc/localization/mcl.h"
+#include "annloc/nn/trainer.h"
 #include "annloc/planning/astar.h"
 #include "annloc/sensor/laser.h"
 #include "annloc/sensor/ray_caster.h"
@@ -385,6 +386,41 @@ void BM_CostToGo(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(planner.CostToGoal(goals).cost.data());
 }
 BENCHMARK(BM_CostToGo)->Unit(benchmark::kMillisecond);
+
+// One epoch of the responsible networks' classifier as compare trains it on
+// willow (DefaultGridNets, full): 16 standardised aligned-Fourier inputs, 64
+// SIGMOID_SYMMETRIC hidden, a softmax over K = range(0) regions, mini-batch
+// Adam (batches of 256), one thread, on 16384 random samples. Willow's
+// 141k samples x 200 epochs at K = 256 are the longest single training in
+// `annloc reproduce` (compare's critical path); the per-sample time here
+// times 2.8e7 gives it.
+void BM_ClassifierAdamEpoch(benchmark::State& state) {
+  const int k = static_cast<int>(state.range(0));
+  constexpr int kInputs = 16, kSamples = 16384;
+  Rng rng(5);
+  nn::TrainData data;
+  std::vector<float> in(kInputs), out(k);
+  for (int i = 0; i < kSamples; ++i) {
+    for (float& v : in) v = static_cast<float>(Gaussian(rng, 0.0, 1.0));
+    std::fill(out.begin(), out.end(), 0.0f);
+    out[UniformIndex(rng, static_cast<size_t>(k))] = 1.0f;
+    data.Add(in, out);
+  }
+  nn::NetworkOptions no;
+  no.layers = {kInputs, 64, k};
+  no.hidden_activation = nn::Activation::kSigmoidSymmetric;
+  no.output_activation = nn::Activation::kSoftmax;
+  no.output_steepness = 1.0f;
+  no.init = nn::WeightInit::kNguyenWidrow;
+  nn::TrainerOptions to;
+  to.algorithm = nn::Algorithm::kAdam;
+  to.batch_size = 256;
+  to.adam_learning_rate = 0.005f;
+  nn::Trainer trainer(nn::Network::Create(no, rng), to);
+  for (auto _ : state) benchmark::DoNotOptimize(trainer.TrainEpoch(data).mse);
+  state.SetItemsProcessed(state.iterations() * kSamples);
+}
+BENCHMARK(BM_ClassifierAdamEpoch)->Arg(39)->Arg(256)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace annloc

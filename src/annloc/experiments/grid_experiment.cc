@@ -80,7 +80,8 @@ ResponsibleNetsOptions DefaultGridNets(const LaserOptions& laser, bool quick, in
     // epochs, 240 s: region accuracy 0.916, p95 4.1 m; Adam, batches of
     // 256, 150 epochs at 0.003: 0.944 / 36 cm (181 s); 200 epochs at
     // 0.005: 0.952 / 29 cm (193 s); seeds 2 and 3: 0.962 / 23 cm and
-    // 0.960 / 27 cm.
+    // 0.960 / 27 cm. (Those times predate the vectorised softmax and Adam
+    // update: compare's willow networks now train in 94 s, seed 1.)
     o.classifier.trainer.algorithm = nn::Algorithm::kAdam;
     o.classifier.trainer.batch_size = 256;
     o.classifier.trainer.adam_learning_rate = 0.005f;

@@ -7,6 +7,9 @@ endif()
 # no contraction of a*b+c into fused multiply-adds in the scalar code.
 # Eigen's kernels use explicit FMA intrinsics and are unaffected.
 set_source_files_properties(activation.cc trainer.cc PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+# sqrt without errno (the trainers never take the root of a negative): lets
+# GCC vectorise Adam's per-weight update, bit for bit the same values.
+set_property(SOURCE trainer.cc APPEND PROPERTY COMPILE_OPTIONS -fno-math-errno)
 # GCC 12 also reports the GCC bug 105593 false positive as a definite
 # -Wuninitialized inside avx512fintrin.h for Eigen's double-precision AVX-512
 # kernels; only in the files that instantiate them.

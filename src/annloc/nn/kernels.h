@@ -315,6 +315,20 @@ void ActivateRows(const Layer& l, T* z, int ld, Eigen::Index n, T* u) {
     ActivateFlat(l.activation[0], z, n * ld);
     return;
   }
+  if (l.uniform && l.activation[0] == Activation::kSoftmax) {
+    // Vectorised per row (Eigen's exp, as the sigmoids): a classifier's
+    // output layer is most of its training time (willow's 256 regions).
+    const T s = l.steepness[0];
+    const T m = T(150) / s;
+    for (Eigen::Index r = 0; r < n; ++r) {
+      Eigen::Map<Eigen::Array<T, Eigen::Dynamic, 1>> v(z + r * ld, l.size);
+      v = (v * s).cwiseMax(-m).cwiseMin(m);
+      if (u) std::copy_n(v.data(), l.size, u + r * ld);
+      v = (v - v.maxCoeff()).exp();
+      v /= v.sum();
+    }
+    return;
+  }
   for (Eigen::Index r = 0; r < n; ++r) {
     T* zr = z + r * ld;
     for (int j = 0; j < l.size; ++j) {

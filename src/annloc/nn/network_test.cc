@@ -303,6 +303,65 @@ TEST(NetworkTest, PackedRunMatchesReferenceForManyLayerSizes) {
   }
 }
 
+// A softmax output layer, per sample and in batches (the vectorised row
+// kernel the trainers share), against softmax(clamp(s z)) in double: for
+// layer sizes around the SIMD widths, a steepness that puts some logits on
+// the clamp, every output in (0, 1] and each row summing to 1.
+TEST(NetworkTest, SoftmaxMatchesReferenceInBatchesAndAtTheClamp) {
+  Rng rng(12);
+  for (int o : {2, 3, 15, 16, 17, 64, 256}) {
+    NetworkOptions opt = Opts({9, 20, o});
+    opt.output_activation = Activation::kSoftmax;
+    opt.output_steepness = 40.0f;  // |s z| reaches 150 / s ... 150
+    opt.init_min = -1.5f;
+    opt.init_max = 1.5f;
+    const Network n = Network::Create(opt, rng);
+    const auto& out_layer = n.layers().back();
+    const size_t rows = 37;
+    std::vector<float> in(rows * 9), batch(rows * o), single(o);
+    for (auto& v : in) v = static_cast<float>(Uniform(rng, -1, 1));
+    n.RunBatch(in, rows, batch);
+    int clamped = 0;
+    for (size_t r = 0; r < rows; ++r) {
+      const std::span<const float> x(in.data() + 9 * r, 9);
+      n.Run(x, single);
+      // The reference: the hidden layer from NaiveRun's recurrence, then the
+      // softmax in double.
+      std::vector<double> v(x.begin(), x.end());
+      for (const auto& l : n.layers()) {
+        v.resize(l.offset + l.size);
+        std::vector<double> u(l.size);
+        for (int j = 0; j < l.size; ++j) {
+          double z = l.weights(j, l.src_count);
+          for (int c = 0; c < l.src_count; ++c) z += l.weights(j, c) * v[l.src_offset + c];
+          const double st = l.steepness[j];
+          u[j] = std::clamp(st * z, -150.0 / st, 150.0 / st);
+          if (&l == &out_layer && std::fabs(u[j]) >= 150.0 / st) ++clamped;
+          v[l.offset + j] = ActivationValue(l.activation[j], u[j]);
+        }
+        if (&l == &out_layer) {
+          const double mx = *std::max_element(u.begin(), u.end());
+          double sum = 0;
+          for (int j = 0; j < l.size; ++j) sum += std::exp(u[j] - mx);
+          for (int j = 0; j < l.size; ++j) v[l.offset + j] = std::exp(u[j] - mx) / sum;
+        }
+      }
+      double row_sum = 0;
+      for (int j = 0; j < o; ++j) {
+        const double ref = v[out_layer.offset + j];
+        const float b = batch[r * o + j];
+        EXPECT_NEAR(b, ref, 2e-6 + 1e-5 * ref) << o << " row " << r << " out " << j;
+        EXPECT_NEAR(single[j], ref, 2e-6 + 1e-5 * ref) << o << " row " << r << " out " << j;
+        EXPECT_GE(b, 0.0f);
+        EXPECT_LE(b, 1.0f);
+        row_sum += b;
+      }
+      EXPECT_NEAR(row_sum, 1.0, 1e-5) << o << " row " << r;
+    }
+    EXPECT_GT(clamped, 0) << o;  // the clamp was exercised
+  }
+}
+
 // Writes through mutable_weights() are seen by Run() (on its slower path);
 // a copy, or SetWeight, packs again.
 TEST(NetworkTest, MutableWeightsAreSeenByRunAndCopies) {
