@@ -30,6 +30,7 @@
 #include "annloc/io/map_server.h"
 #include "annloc/io/plot.h"
 #include "annloc/localization/factory.h"
+#include "annloc/localization/hybrid.h"
 #include "annloc/sim/dataset.h"
 #include "annloc/sim/world_spec.h"
 #include "annloc/world/distance_map.h"
@@ -553,7 +554,16 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
   // candidates later pull the filter away in stretches of the log (hybrid
   // global p95 16 m and 37 m, tracking p95 0.19 m and 24 m, against
   // 0.12-0.13 m with the global network on seeds 1-3), so it is not the
-  // default.
+  // default. But with the global network the hybrid never uses it on CSAIL:
+  // csail/hybrid_*/network_use counts 0 injections of 1856 measurements on
+  // seeds 1-5 (one candidate per scan, never above min_source_confidence),
+  // so hybrid_global localizes (seeds 1-3) or not (4, 5) as MCL does, from
+  // its own global_particles start. The ensemble's injections that pull
+  // the track off are mostly augmented MCL's likelihood-drop trigger (seed
+  // 4 tracking: 105 of 991 injections took 0.25-0.26 of the belief, with
+  // w_fast / w_slow 0.55-0.69 in stretches where the real scans fit the
+  // built map less well); likelihood_ratio 0.5 instead of 0.7 did not
+  // help (tracking p95 29 / 32 m on seeds 4 / 5).
   const std::string localizer_network =
       cfg.GetChoice("localizer_network", "global", {"global", "ensemble"});
   cfg.Finish();
@@ -978,6 +988,16 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
       const LocalizeTrace trace = RunLocalizer(*loc, recs);
       const LocalizeScore score = ScoreTrace(trace, recs, scoring);
       cm[key] = ScoreJson(score, trace);
+      // How much the hybrid used its network: measurements read (valid
+      // candidates), updates that injected proposals, candidates proposed.
+      // With no injection at all it ran as plain MCL at its particle budget.
+      if (const auto* h = dynamic_cast<const HybridLocalizer*>(loc.get())) {
+        const HybridStats& hs = h->hybrid_stats();
+        cm[key]["network_use"] = {{"measurements", hs.measurements},
+                                  {"injections", hs.injections},
+                                  {"injected_particles", hs.injected_particles},
+                                  {"candidates_proposed", hs.hypotheses}};
+      }
       std::fprintf(stderr, "real: csail %s: median %.3f m, p95 %.3f m, %.0f us/scan\n", key.c_str(),
                    score.position.median, score.position.p95, score.update_us_median);
       std::vector<double> e = score.position_error_m;
@@ -1030,7 +1050,8 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
       "corrected pose); time_to_localize counts raw scans. The EKF and hybrid read the network "
       "named by csail/localizer_network ('localizer_network': the sim-trained global network "
       "by default, or the ensemble of responsible networks, whose candidates are then the "
-      "hybrid's proposals).");
+      "hybrid's proposals). csail/hybrid_*/network_use counts the hybrid's injections of "
+      "the network's candidates: with none, it ran as MCL at its particle budget.");
   if (responsible_train != "off") {
     r.notes.push_back(
         "ANN alone (ann_responsible, scored against dead reckoning): an ensemble of " +

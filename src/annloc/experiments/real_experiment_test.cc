@@ -205,6 +205,16 @@ TEST(RealExperimentTest, ResponsibleNetsOnSimulatedFreeSpace) {
   EXPECT_EQ(ce["localizer_network"].get<std::string>(), "ensemble");
   EXPECT_EQ(ce["hybrid_global"]["position_error_m"]["count"].get<int>(),
             run.result.metrics["csail"]["hybrid_global"]["position_error_m"]["count"].get<int>());
+  // How much each hybrid used its network, for the hybrids only.
+  for (const nlohmann::json* c : {&run.result.metrics.at("csail"), &ce}) {
+    for (const char* k : {"hybrid_global", "hybrid_tracking"}) {
+      const nlohmann::json& u = c->at(k).at("network_use");
+      EXPECT_GT(u.at("measurements").get<long>(), 0) << k;
+      EXPECT_LE(u.at("injections").get<long>(), u.at("measurements").get<long>()) << k;
+      EXPECT_GE(u.at("candidates_proposed").get<long>(), u.at("injections").get<long>()) << k;
+    }
+    EXPECT_FALSE(c->at("mcl_global").contains("network_use"));
+  }
   ctx.config.remove("localizer_network");
   // Fewer global particles than the filter's floor: a config error.
   ctx.config["global_particles"] = 500;
