@@ -546,26 +546,32 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
   const int global_particles = cfg.Get("global_particles", ctx.quick ? 5000 : 20000, 10, 10000000);
   const int hybrid_particles = cfg.Get("hybrid_particles", 2000, 10, 1000000);
   // The network the CSAIL EKF and hybrid read: "global" (the sim-trained
-  // global network) or "ensemble" (the responsible networks' ensemble, its
+  // global network), "ensemble" (the responsible networks' ensemble, its
   // EnsembleHypotheses as the hybrid's candidates; needs them trained on
-  // CSAIL). Measured on seeds 4 and 5, where the hybrid with the global
-  // network never localizes (its candidates are 15-18 m off): the ensemble
-  // localizes it after 15 and 22 raw scans, but its confident wrong
-  // candidates later pull the filter away in stretches of the log (hybrid
-  // global p95 16 m and 37 m, tracking p95 0.19 m and 24 m, against
-  // 0.12-0.13 m with the global network on seeds 1-3), so it is not the
-  // default. But with the global network the hybrid never uses it on CSAIL:
-  // csail/hybrid_*/network_use counts 0 injections of 1856 measurements on
+  // CSAIL) or "auto" (the ensemble when it is trained on CSAIL, else the
+  // global network). With the global network the hybrid never uses it on
+  // CSAIL: csail/hybrid_*/network_use counts 0 injections in 1856 scans on
   // seeds 1-5 (one candidate per scan, never above min_source_confidence),
-  // so hybrid_global localizes (seeds 1-3) or not (4, 5) as MCL does, from
-  // its own global_particles start. The ensemble's injections that pull
-  // the track off are mostly augmented MCL's likelihood-drop trigger (seed
+  // so hybrid_global localizes (seeds 1-3) or not (4, 5: 1492 and 1711
+  // raw scans) as plain MCL does from its global_particles start. The
+  // ensemble localizes it on all five (below), but while the filter tracks,
+  // its confident wrong candidates pull it off (tracking p95 24-28 m on
+  // seeds 4 and 5) unless the hybrid settles (hybrid_settle_updates). What
+  // pulled it off was mostly augmented MCL's likelihood-drop trigger (seed
   // 4 tracking: 105 of 991 injections took 0.25-0.26 of the belief, with
-  // w_fast / w_slow 0.55-0.69 in stretches where the real scans fit the
-  // built map less well); likelihood_ratio 0.5 instead of 0.7 did not
-  // help (tracking p95 29 / 32 m on seeds 4 / 5).
-  const std::string localizer_network =
-      cfg.GetChoice("localizer_network", "global", {"global", "ensemble"});
+  // w_fast / w_slow 0.55-0.69 where the real scans fit the built map less
+  // well); likelihood_ratio 0.3 or 0.5 instead of 0.7, a scan-likelihood
+  // check of the candidates or only temporally consistent candidates did
+  // not stop it (tracking p95 22-35 m).
+  const std::string localizer_network_key =
+      cfg.GetChoice("localizer_network", "auto", {"auto", "global", "ensemble"});
+  // The hybrid stops asking its network once its filter has been sure of
+  // itself (confidence >= 0.9) for this many updates in a row (0: never;
+  // HybridOptions::settle_updates): the network finds the robot, the map
+  // keeps it. Measured with the ensemble (seeds 1-5): localized after 0, 0,
+  // 0, 15 and 22 raw scans, then hybrid global p95 0.12-0.14 m and
+  // tracking p95 0.11-0.12 m; without settling, tracking p95 24-28 m.
+  const int hybrid_settle_updates = cfg.Get("hybrid_settle_updates", 20, 0, 100000);
   cfg.Finish();
   Require(global_particles >= mcl_opt.min_particles && mcl_particles >= mcl_opt.min_particles,
           cfg.Where("global_particles") +
@@ -600,9 +606,13 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
     responsible_here[i] =
         std::find(resp_names.begin(), resp_names.end(), names[i]) != resp_names.end();
   }
-  Require(localizer_network != "ensemble" ||
-              (responsible_train != "off" &&
-               std::find(resp_names.begin(), resp_names.end(), "mit-csail") != resp_names.end()),
+  const bool ensemble_on_csail =
+      responsible_train != "off" &&
+      std::find(resp_names.begin(), resp_names.end(), "mit-csail") != resp_names.end();
+  const std::string localizer_network = localizer_network_key == "auto"
+                                            ? (ensemble_on_csail ? "ensemble" : "global")
+                                            : localizer_network_key;
+  Require(localizer_network != "ensemble" || ensemble_on_csail,
           cfg.Where("localizer_network") +
               "'localizer_network': ensemble needs the responsible networks trained on "
               "mit-csail ('responsible_train' not off, mit-csail in 'responsible_buildings')");
@@ -958,6 +968,7 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
     lo.mcl.global_particles = global_particles;
     lo.hybrid.mcl.max_particles = hybrid_particles;
     lo.hybrid.mcl.global_particles = global_particles;
+    lo.hybrid.settle_updates = hybrid_settle_updates;
     auto dmap = std::make_shared<const DistanceMap>(map.grid, lo.mcl.sensor.max_distance);
     nlohmann::json& cm = r.metrics["csail"];
     cm["localizer_network"] = ensemble_source ? "ensemble" : "global";
@@ -996,7 +1007,8 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
         cm[key]["network_use"] = {{"measurements", hs.measurements},
                                   {"injections", hs.injections},
                                   {"injected_particles", hs.injected_particles},
-                                  {"candidates_proposed", hs.hypotheses}};
+                                  {"candidates_proposed", hs.hypotheses},
+                                  {"settled_after_updates", hs.settled_after_updates}};
       }
       std::fprintf(stderr, "real: csail %s: median %.3f m, p95 %.3f m, %.0f us/scan\n", key.c_str(),
                    score.position.median, score.position.p95, score.update_us_median);
@@ -1048,10 +1060,13 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
                             : "CSAIL localizers run on the paired scans only (about 1 s apart),") +
       " on the raw odometry of mit-csail.clf.gz, and are scored at the paired scans (truth = "
       "corrected pose); time_to_localize counts raw scans. The EKF and hybrid read the network "
-      "named by csail/localizer_network ('localizer_network': the sim-trained global network "
-      "by default, or the ensemble of responsible networks, whose candidates are then the "
-      "hybrid's proposals). csail/hybrid_*/network_use counts the hybrid's injections of "
-      "the network's candidates: with none, it ran as MCL at its particle budget.");
+      "named by csail/localizer_network ('localizer_network': by default the ensemble of "
+      "responsible networks, whose candidates are then the hybrid's proposals, when it is "
+      "trained on CSAIL, else the sim-trained global network). csail/hybrid_*/network_use "
+      "counts the hybrid's injections of the network's candidates (with none, it ran as MCL "
+      "at its particle budget) and the update after which it settled and stopped asking "
+      "(hybrid_settle_updates " +
+      std::to_string(hybrid_settle_updates) + "; -1: never).");
   if (responsible_train != "off") {
     r.notes.push_back(
         "ANN alone (ann_responsible, scored against dead reckoning): an ensemble of " +

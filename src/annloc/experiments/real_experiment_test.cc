@@ -196,13 +196,13 @@ TEST(RealExperimentTest, ResponsibleNetsOnSimulatedFreeSpace) {
   EXPECT_TRUE(std::filesystem::exists(ctx.out_dir / "csail_ann_vs_dr.gp"));
   EXPECT_GT(b["sim_free_area_m2"].get<double>(), 1.0);
   EXPECT_TRUE(std::isfinite(b["ann_real"]["train_position_error_m"]["median"].get<double>()));
-  // The EKF and hybrid read the global network unless told otherwise; with
-  // the ensemble they run on its candidates.
-  EXPECT_EQ(run.result.metrics["csail"]["localizer_network"].get<std::string>(), "global");
-  ctx.config["localizer_network"] = "ensemble";
-  const ExperimentRun with_ensemble = RunExperiment("real", ctx);
-  const nlohmann::json& ce = with_ensemble.result.metrics["csail"];
-  EXPECT_EQ(ce["localizer_network"].get<std::string>(), "ensemble");
+  // The EKF and hybrid read the ensemble when it is trained on CSAIL
+  // ('auto'), the global network when told to.
+  EXPECT_EQ(run.result.metrics["csail"]["localizer_network"].get<std::string>(), "ensemble");
+  ctx.config["localizer_network"] = "global";
+  const ExperimentRun with_global = RunExperiment("real", ctx);
+  const nlohmann::json& ce = with_global.result.metrics["csail"];
+  EXPECT_EQ(ce["localizer_network"].get<std::string>(), "global");
   EXPECT_EQ(ce["hybrid_global"]["position_error_m"]["count"].get<int>(),
             run.result.metrics["csail"]["hybrid_global"]["position_error_m"]["count"].get<int>());
   // How much each hybrid used its network, for the hybrids only.
@@ -212,6 +212,13 @@ TEST(RealExperimentTest, ResponsibleNetsOnSimulatedFreeSpace) {
       EXPECT_GT(u.at("measurements").get<long>(), 0) << k;
       EXPECT_LE(u.at("injections").get<long>(), u.at("measurements").get<long>()) << k;
       EXPECT_GE(u.at("candidates_proposed").get<long>(), u.at("injections").get<long>()) << k;
+      // Settled (hybrid_settle_updates 20) or not (-1), never before 21
+      // updates; the network is not asked after.
+      const long settled = u.at("settled_after_updates").get<long>();
+      EXPECT_TRUE(settled == -1 || settled >= 21) << k << " " << settled;
+      if (settled > 0) {
+        EXPECT_LT(u.at("measurements").get<long>(), settled) << k;
+      }
     }
     EXPECT_FALSE(c->at("mcl_global").contains("network_use"));
   }

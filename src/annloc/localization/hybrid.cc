@@ -54,6 +54,9 @@ void HybridOptions::Validate() const {
           "hybrid: 'lost_hold_updates' must be in [0, 1000]");
   Require(disagree_hold_updates >= 0 && disagree_hold_updates <= 1000,
           "hybrid: 'disagree_hold_updates' must be in [0, 1000]");
+  Require(settle_updates >= 0 && settle_updates <= 100000,
+          "hybrid: 'settle_updates' must be in [0, 100000]");
+  unit(settle_confidence, "settle_confidence");
 }
 
 HybridLocalizer::HybridLocalizer(const OccupancyGrid& grid, const LaserOptions& laser,
@@ -68,6 +71,10 @@ HybridLocalizer::HybridLocalizer(const OccupancyGrid& grid, const LaserOptions& 
 
 void HybridLocalizer::Reset(const Pose2D& initial, const Eigen::Matrix3d& cov) {
   MclLocalizer::Reset(initial, cov);
+  settle_run_ = 0;
+  updates_since_reset_ = 0;
+  settled_ = false;
+  hstats_.settled_after_updates = -1;
   w_slow_ = w_fast_ = 0.0;
   have_previous_ = false;
   lost_hold_ = 0;
@@ -77,6 +84,10 @@ void HybridLocalizer::Reset(const Pose2D& initial, const Eigen::Matrix3d& cov) {
 
 void HybridLocalizer::ResetGlobal() {
   MclLocalizer::ResetGlobal();
+  settle_run_ = 0;
+  updates_since_reset_ = 0;
+  settled_ = false;
+  hstats_.settled_after_updates = -1;
   w_slow_ = w_fast_ = 0.0;
   have_previous_ = false;
   lost_hold_ = 0;
@@ -95,6 +106,19 @@ void HybridLocalizer::BeforeMeasurement(const LaserScan& scan) {
     }
   }
   have_previous_ = true;
+  // Settling (settle_updates): the last update's confidence, and whether
+  // it was held lost.
+  ++updates_since_reset_;
+  if (hybrid_.settle_updates > 0 && !settled_) {
+    const bool sure = estimate_.confidence >= hybrid_.settle_confidence && lost_hold_ == 0 &&
+                      updates_since_reset_ > 1;
+    settle_run_ = sure ? settle_run_ + 1 : 0;
+    if (settle_run_ >= hybrid_.settle_updates) {
+      settled_ = true;
+      hstats_.settled_after_updates = updates_since_reset_;
+    }
+  }
+  if (settled_) return;
   // The usable candidates: finite, the first always, the others above the
   // confidence floor, at most max_hypotheses.
   std::vector<PoseEstimate> hyps;

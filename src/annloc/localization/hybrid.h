@@ -117,6 +117,21 @@ struct HybridOptions {
   // 18/20, but 6, 7 and 8 gave 10, 8 and 6 of 20, and with the default 9
   // regions (accuracy 0.435) 5 moved hybrid tracking's p95 from 5 cm to 31 m.
   int disagree_hold_updates = 0;
+  // The network as a starter only: once the filter has been sure of itself
+  // (confidence >= settle_confidence, in [0, 1], and not held lost) for
+  // settle_updates filter updates in a row (an integer in [0, 100000]; 0 =
+  // never), the hybrid neither asks the source nor proposes until the next
+  // Reset / ResetGlobal: it runs as plain MCL (whose own recovery, if
+  // configured, is then the only one; a kidnapping after settling is not
+  // recovered by the network). For a network that is good enough to find
+  // the robot but too often confidently wrong to be trusted while the
+  // filter tracks: the sim-trained ensemble on MIT CSAIL's real scans
+  // (6 m median) localizes the hybrid after 15 and 22 raw scans on seeds 4
+  // and 5, where MCL alone needs 0 / 208 and the global network none at
+  // all, but then pulls a settled track off for tens of metres (tracking
+  // p95 24-28 m); settled after 20 updates, p95 0.12-0.14 m.
+  int settle_updates = 0;
+  double settle_confidence = 0.9;
 
   // Throws InputError naming the bad key ("hybrid: ...").
   void Validate() const;
@@ -127,6 +142,9 @@ struct HybridStats {
   long injections = 0;
   long injected_particles = 0;
   long hypotheses = 0;  // candidates proposed, summed over injections
+  // Filter updates before the hybrid settled (settle_updates), -1: not
+  // settled since the last reset.
+  long settled_after_updates = -1;
   // Why the last injection happened.
   bool last_uncertain = false;
   bool last_disagreed = false;
@@ -164,6 +182,11 @@ class HybridLocalizer : public MclLocalizer {
   bool have_network_ = false;
   Pose2D network_pose_;
   std::vector<uint8_t> injected_;  // per particle, this update (scratch)
+  // settle_updates: confident updates in a row, updates since the reset,
+  // and whether the hybrid has settled.
+  int settle_run_ = 0;
+  long updates_since_reset_ = 0;
+  bool settled_ = false;
 };
 
 }  // namespace annloc

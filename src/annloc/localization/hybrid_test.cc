@@ -1,5 +1,6 @@
 #include "annloc/localization/hybrid.h"
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -271,6 +272,71 @@ TEST(HybridTest, PersistentDisagreementCountsAsLostOnlyWhenAskedTo) {
   EXPECT_GT(on, off);
 }
 
+// A source that counts how often it is asked.
+class CountingOracle : public NoisyOracle {
+ public:
+  using NoisyOracle::NoisyOracle;
+  std::vector<PoseEstimate> Hypotheses(const LaserScan& scan) override {
+    ++asked_;
+    return NoisyOracle::Hypotheses(scan);
+  }
+  int asked() const { return asked_; }
+
+ private:
+  int asked_ = 0;
+};
+
+// settle_updates: from a global start the network localizes the filter,
+// which after settle_updates sure updates in a row stops asking it and
+// tracks on as plain MCL; a reset starts over. Off (0), it is asked at
+// every update.
+TEST(HybridTest, SettlesAfterLocalizingAndStopsAskingTheNetwork) {
+  const OccupancyGrid grid = AsymmetricWorld();
+  const LaserOptions lo = TestLaser();
+  const auto run = SimulateRun(grid, lo, {1.0, 1.0, kPi / 2}, 150, 70);
+  for (int settle : {0, 10}) {
+    CountingOracle oracle(grid, 0.1, DegToRad(3), 0.0, 71);
+    HybridOptions ho;
+    ho.mcl.max_particles = 500;
+    ho.mcl.update_min_d = 0.0;
+    ho.mcl.update_min_a = 0.0;
+    ho.mcl.seed = 72;
+    ho.settle_updates = settle;
+    HybridLocalizer hybrid(grid, lo, ho, &oracle);
+    hybrid.ResetGlobal();
+    std::vector<double> err;
+    for (const auto& s : run) {
+      oracle.set_truth(s.truth);
+      err.push_back(PositionError(hybrid.Update(s.odom, s.scan), s.truth));
+    }
+    const int r = RecoveredAt(err, 0, 0.25);
+    ASSERT_GE(r, 0) << settle;
+    EXPECT_LE(r, 10) << settle;
+    // Still on track at the end.
+    EXPECT_LT(*std::max_element(err.end() - 20, err.end()), 0.25) << settle;
+    const long settled = hybrid.hybrid_stats().settled_after_updates;
+    if (settle == 0) {
+      EXPECT_EQ(settled, -1);
+      EXPECT_EQ(oracle.asked(), static_cast<int>(run.size()));
+    } else {
+      // Settled a few updates after localizing, and asked no more since.
+      ASSERT_GE(settled, settle + 1);
+      EXPECT_LE(settled, r + settle + 10);
+      EXPECT_EQ(oracle.asked(), settled - 1);
+      // A reset starts over: asked again, settled again.
+      hybrid.Reset(run.back().truth, Eigen::Vector3d(0.01, 0.01, 0.005).asDiagonal());
+      EXPECT_EQ(hybrid.hybrid_stats().settled_after_updates, -1);
+      const int before = oracle.asked();
+      for (const auto& s : run) {
+        oracle.set_truth(s.truth);
+        hybrid.Update(s.odom, s.scan);
+      }
+      EXPECT_GT(oracle.asked(), before);
+      EXPECT_GE(hybrid.hybrid_stats().settled_after_updates, settle + 1);
+    }
+  }
+}
+
 TEST(HybridTest, NeedsASourceAndValidOptions) {
   const OccupancyGrid grid = AsymmetricWorld();
   try {
@@ -294,6 +360,12 @@ TEST(HybridTest, NeedsASourceAndValidOptions) {
   EXPECT_THROW(HybridLocalizer(grid, TestLaser(), ho, &oracle), InputError);
   ho = {};
   ho.disagree_hold_updates = 1001;
+  EXPECT_THROW(HybridLocalizer(grid, TestLaser(), ho, &oracle), InputError);
+  ho = {};
+  ho.settle_updates = -1;
+  EXPECT_THROW(HybridLocalizer(grid, TestLaser(), ho, &oracle), InputError);
+  ho = {};
+  ho.settle_confidence = 1.5;
   EXPECT_THROW(HybridLocalizer(grid, TestLaser(), ho, &oracle), InputError);
 }
 
