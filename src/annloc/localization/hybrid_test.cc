@@ -119,6 +119,19 @@ TEST(HybridTest, GarbageMeasurementsDoNotDisturbTracking) {
   EXPECT_GT(hybrid.hybrid_stats().injections, 0);  // garbage disagrees
 }
 
+// Runs 'hybrid' over 'run', telling 'source' the truth before each scan;
+// the position error after each update.
+template <typename Source>
+std::vector<double> RunErrors(HybridLocalizer& hybrid, Source& source,
+                              const std::vector<testing_util::Step>& run) {
+  std::vector<double> err;
+  for (const auto& s : run) {
+    source.set_truth(s.truth);
+    err.push_back(PositionError(hybrid.Update(s.odom, s.scan), s.truth));
+  }
+  return err;
+}
+
 // A network that is sure of the wrong place: its answer is a decoy (the
 // truth rotated half a turn about the world's centre, confidence 0.9), and
 // only its second candidate is the truth (confidence 0.1, 10 cm / 3 deg).
@@ -160,11 +173,7 @@ TEST(HybridTest, TheSensorUpdateChoosesBetweenTheNetworksCandidates) {
     ho.max_hypotheses = max_hypotheses;
     HybridLocalizer hybrid(grid, lo, ho, &source);
     hybrid.ResetGlobal();
-    std::vector<double> err;
-    for (const auto& s : run) {
-      source.set_truth(s.truth);
-      err.push_back(PositionError(hybrid.Update(s.odom, s.scan), s.truth));
-    }
+    const std::vector<double> err = RunErrors(hybrid, source, run);
     *stats = hybrid.hybrid_stats();
     return err;
   };
@@ -304,11 +313,7 @@ TEST(HybridTest, SettlesAfterLocalizingAndStopsAskingTheNetwork) {
     ho.settle_updates = settle;
     HybridLocalizer hybrid(grid, lo, ho, &oracle);
     hybrid.ResetGlobal();
-    std::vector<double> err;
-    for (const auto& s : run) {
-      oracle.set_truth(s.truth);
-      err.push_back(PositionError(hybrid.Update(s.odom, s.scan), s.truth));
-    }
+    const std::vector<double> err = RunErrors(hybrid, oracle, run);
     const int r = RecoveredAt(err, 0, 0.25);
     ASSERT_GE(r, 0) << settle;
     EXPECT_LE(r, 10) << settle;
