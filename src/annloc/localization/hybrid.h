@@ -127,9 +127,10 @@ struct HybridOptions {
   // the robot but too often confidently wrong to be trusted while the
   // filter tracks: the sim-trained ensemble on MIT CSAIL's real scans
   // (6 m median) localizes the hybrid after 15 and 22 raw scans on seeds 4
-  // and 5, where MCL alone needs 0 / 208 and the global network none at
-  // all, but then pulls a settled track off for tens of metres (tracking
-  // p95 24-28 m); settled after 20 updates, p95 0.12-0.14 m.
+  // and 5 (the hybrid on the sim-trained global network, which it never
+  // injects: 1492 and 1711), but then pulls the track off for tens of
+  // metres (tracking p95 24-28 m); settled after 20 updates, global p95
+  // 0.13 / 0.14 m and tracking p95 0.12 m.
   int settle_updates = 0;
   double settle_confidence = 0.9;
 
