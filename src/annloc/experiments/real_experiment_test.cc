@@ -19,6 +19,7 @@ namespace annloc {
 namespace {
 
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 const std::string kTestData = std::string(ANNLOC_SOURCE_DIR) + "/src/annloc/experiments/testdata";
 
@@ -163,6 +164,8 @@ TEST(RealExperimentTest, ResponsibleNetsOnSimulatedFreeSpace) {
     // The ensemble's answer is one of its networks' answers.
     EXPECT_LE(s["best_answer_median_m"].get<double>(), ann);
     EXPECT_EQ(s["held_out"].get<bool>(), s["segment"].get<int>() == 2);
+    // Sim-trained: the ensemble also ran on a simulated scan at every pose.
+    EXPECT_TRUE(std::isfinite(s["ann_responsible_sim_scans_median_m"].get<double>()));
   }
   EXPECT_EQ(scans, 60);
   EXPECT_EQ(b["ann_responsible_segments_beating_dr"].get<int>(), beating);
@@ -174,10 +177,16 @@ TEST(RealExperimentTest, ResponsibleNetsOnSimulatedFreeSpace) {
   EXPECT_LE(r["best_answer_position_error_m"]["median"].get<double>(),
             r["position_error_m"]["median"].get<double>());
   // The note names the segments that even the best answer loses.
-  std::string out_of_reach;
+  // And those lost on the real scans but won on the simulated ones.
+  std::string out_of_reach, real_gap;
   for (const nlohmann::json& s : segs) {
-    if (s["best_answer_median_m"].get<double>() >= s["dead_reckoning_median_m"].get<double>()) {
+    const double dr = s["dead_reckoning_median_m"].get<double>();
+    if (s["best_answer_median_m"].get<double>() >= dr) {
       out_of_reach += (out_of_reach.empty() ? "" : ", ") + std::to_string(s["segment"].get<int>());
+    }
+    if (s["ann_responsible_sim_scans_median_m"].get<double>() < dr &&
+        s["ann_responsible_median_m"].get<double>() >= dr) {
+      real_gap += (real_gap.empty() ? "" : ", ") + std::to_string(s["segment"].get<int>());
     }
   }
   bool noted = false;
@@ -187,6 +196,11 @@ TEST(RealExperimentTest, ResponsibleNetsOnSimulatedFreeSpace) {
     EXPECT_THAT(note, HasSubstr("beats dead reckoning in " + std::to_string(beating) + " of 5"));
     if (!out_of_reach.empty()) {
       EXPECT_THAT(note, HasSubstr("segment(s) " + out_of_reach + " "));
+    }
+    if (real_gap.empty()) {
+      EXPECT_THAT(note, Not(HasSubstr("on scans simulated")));
+    } else {
+      EXPECT_THAT(note, HasSubstr("segment(s) " + real_gap + " the ANN beats"));
     }
   }
   EXPECT_TRUE(noted);
