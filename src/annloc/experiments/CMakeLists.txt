@@ -4,7 +4,7 @@ annloc_layer(NAME experiments
   SRCS experiment.cc config.cc metrics.cc reproduce.cc all_experiments.cc
        scan_net.cc live_run.cc rotation_experiment.cc line_experiment.cc
        selection.cc selection_experiment.cc
-       responsible_nets.cc grid_experiment.cc adapt_experiment.cc kidnap_experiment.cc
+       responsible_nets.cc sequence_vote.cc grid_experiment.cc adapt_experiment.cc kidnap_experiment.cc
        known_pose_mapper.cc real_experiment.cc
        room_classifier.cc steering_net.cc landmarks_experiment.cc spiral_experiment.cc
        pathfinding_experiment.cc
@@ -13,7 +13,7 @@ annloc_layer(NAME experiments
   TESTS config_test.cc metrics_test.cc experiment_test.cc
         scan_net_test.cc live_run_test.cc rotation_experiment_test.cc line_experiment_test.cc
         selection_test.cc selection_experiment_test.cc
-        responsible_nets_test.cc grid_experiment_test.cc
+        responsible_nets_test.cc sequence_vote_test.cc grid_experiment_test.cc
         known_pose_mapper_test.cc real_experiment_test.cc
         room_classifier_test.cc steering_net_test.cc landmarks_experiment_test.cc
         localize_run_test.cc compare_experiment_test.cc)

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "annloc/common/error.h"
+#include "annloc/experiments/experiment_test_helpers.h"
 #include "annloc/experiments/grid_experiment.h"
 #include "annloc/io/carmen.h"
 #include "annloc/sim/collection.h"
@@ -269,26 +270,9 @@ TEST(LocalizeRunTest, LaserFromCarmenReproducesASimulatedLaser) {
 // the given covariance and confidence score / members; its candidates are
 // EnsembleHypotheses; a scan of another laser gives nothing.
 TEST(LocalizeRunTest, EnsembleSourceMeasuresTheVoteAndProposesTheCandidates) {
-  WorldSpec spec = MakeArena(6.0, 4.0, /*items=*/true, /*rooms=*/false, 0.05);
-  spec.laser.beams = 72;
-  spec.laser.max_range = 8.0;
-  CollectionSpec c;
-  c.pattern = "grid";
-  c.grid.spacing = 0.5;
-  c.grid.headings = 2;
-  c.margin = 0.1;
-  const Dataset train = Collect(spec, c, 5);
-  std::vector<ResponsibleNets> members;
-  for (uint64_t seed : {21, 22}) {
-    ResponsibleNetsOptions o;
-    o.split.regions = 3;
-    o.region_net.hidden = {10};
-    o.region_net.trainer.max_epochs = 20;
-    o.classifier.hidden = {8};
-    o.classifier.trainer.max_epochs = 20;
-    o.seed = seed;
-    members.push_back(ResponsibleNets::Train(train, o));
-  }
+  const TinyEnsemble tiny = MakeTinyEnsemble(20);
+  const Dataset& train = tiny.train;
+  const std::vector<ResponsibleNets>& members = tiny.members;
   ResponsibleEnsembleSource source(members, 0.4, 0.1, 2, 0.0);
   LaserScan scan;
   scan.ranges = train.samples[7].ranges;

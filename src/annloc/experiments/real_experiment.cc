@@ -25,6 +25,7 @@
 #include "annloc/experiments/localize_run.h"
 #include "annloc/experiments/metrics.h"
 #include "annloc/experiments/scan_net.h"
+#include "annloc/experiments/sequence_vote.h"
 #include "annloc/io/carmen.h"
 #include "annloc/io/image.h"
 #include "annloc/io/map_server.h"
@@ -243,14 +244,16 @@ double Median(std::vector<double> v) { return v.empty() ? kNaN : Summarize(std::
 // ensemble's error on a scan simulated in the built map at the same pose
 // (NaN where not evaluated): where it beats dead reckoning and the real
 // scan does not, the loss is the real scans' (clutter, people, glass), not
-// the place's. Writes
+// the place's. 'seq_err': the SequenceVote's error (NaN where not
+// evaluated), the ensemble with a speed bound over the scan sequence.
+// Writes
 // bm["segments"], the counts, a table (csail_segments.csv) and the figure
 // csail_ann_vs_dr.png.
 void SegmentComparison(const Building& b, const std::vector<Pose2D>& dr_pose,
                        const std::vector<double>& ann_err, const std::vector<double>& best_err,
-                       const std::vector<double>& sim_err, int segments, int holdout_every,
-                       int holdout_offset, const ExperimentContext& ctx, nlohmann::json& bm,
-                       ExperimentResult& r) {
+                       const std::vector<double>& sim_err, const std::vector<double>& seq_err,
+                       int segments, int holdout_every, int holdout_offset,
+                       const ExperimentContext& ctx, nlohmann::json& bm, ExperimentResult& r) {
   const size_t n = b.scans.size();
   std::vector<double> dr_err(n), time(n);
   for (size_t i = 0; i < n; ++i) {
@@ -263,14 +266,16 @@ void SegmentComparison(const Building& b, const std::vector<Pose2D>& dr_pose,
                   "position error (m) at the scans the networks never trained on; 'best answer' "
                   "is the least error of any of its networks' answers at each scan (a bound on "
                   "any choice among them); 'ANN, simulated scans' is the ANN on scans simulated "
-                  "in the built map at the same poses";
-  table.header = {"segment",        "time (s)", "held out",    "scans",
-                  "dead reckoning", "ANN",      "best answer", "ANN, simulated scans",
-                  "ANN beats DR"};
+                  "in the built map at the same poses; 'ANN, sequence' chooses among the same "
+                  "networks' answers along the scan sequence (SequenceVote: a speed bound, no "
+                  "odometry, no map)";
+  table.header = {"segment",        "time (s)",     "held out",         "scans",
+                  "dead reckoning", "ANN",          "best answer",      "ANN, simulated scans",
+                  "ANN, sequence",  "ANN beats DR", "sequence beats DR"};
   nlohmann::json rows = nlohmann::json::array();
-  int compared = 0, won = 0, held_compared = 0, held_won = 0;
+  int compared = 0, won = 0, held_compared = 0, held_won = 0, seq_won = 0;
   for (int seg = 0; seg < segments; ++seg) {
-    std::vector<double> d, a, best, sim;
+    std::vector<double> d, a, best, sim, seq;
     double t0 = kNaN, t1 = kNaN;
     for (size_t i = 0; i < n; ++i) {
       if (static_cast<int>(i * static_cast<size_t>(segments) / n) != seg) continue;
@@ -281,12 +286,15 @@ void SegmentComparison(const Building& b, const std::vector<Pose2D>& dr_pose,
       a.push_back(ann_err[i]);
       best.push_back(best_err[i]);
       if (!std::isnan(sim_err[i])) sim.push_back(sim_err[i]);
+      if (!std::isnan(seq_err[i])) seq.push_back(seq_err[i]);
     }
     if (a.empty()) continue;
     const bool held_out = seg % holdout_every == holdout_offset;
     const bool wins = Median(a) < Median(d);
+    const bool seq_wins = !seq.empty() && Median(seq) < Median(d);
     ++compared;
     won += wins;
+    seq_won += seq_wins;
     held_compared += held_out;
     held_won += held_out && wins;
     rows.push_back({{"segment", seg},
@@ -297,7 +305,9 @@ void SegmentComparison(const Building& b, const std::vector<Pose2D>& dr_pose,
                     {"ann_responsible_median_m", Median(a)},
                     {"best_answer_median_m", Median(best)},
                     {"ann_responsible_sim_scans_median_m",
-                     sim.empty() ? nlohmann::json(nullptr) : nlohmann::json(Median(sim))}});
+                     sim.empty() ? nlohmann::json(nullptr) : nlohmann::json(Median(sim))},
+                    {"ann_sequence_median_m",
+                     seq.empty() ? nlohmann::json(nullptr) : nlohmann::json(Median(seq))}});
     char buf[64];
     std::snprintf(buf, sizeof buf, "%.0f-%.0f", t0, t1);
     const auto m = [](double v) {
@@ -307,7 +317,9 @@ void SegmentComparison(const Building& b, const std::vector<Pose2D>& dr_pose,
     };
     table.rows.push_back({std::to_string(seg), buf, held_out ? "yes" : "no",
                           std::to_string(a.size()), m(Median(d)), m(Median(a)), m(Median(best)),
-                          sim.empty() ? std::string("n/a") : m(Median(sim)), wins ? "yes" : "no"});
+                          sim.empty() ? std::string("n/a") : m(Median(sim)),
+                          seq.empty() ? std::string("n/a") : m(Median(seq)), wins ? "yes" : "no",
+                          seq.empty() ? std::string("n/a") : (seq_wins ? "yes" : "no")});
   }
   // Segments lost even by the best answer: no choice among the networks'
   // answers could beat dead reckoning there.
@@ -344,6 +356,7 @@ void SegmentComparison(const Building& b, const std::vector<Pose2D>& dr_pose,
   bm["segments"] = rows;
   bm["ann_responsible_segments_beating_dr"] = won;
   bm["ann_responsible_segments_losing_to_dr"] = compared - won;
+  bm["ann_sequence_segments_beating_dr"] = seq_won;
   bm["segments_compared"] = compared;
   bm["held_out_segments_beating_dr"] = held_won;
   bm["held_out_segments_compared"] = held_compared;
@@ -369,13 +382,14 @@ void SegmentComparison(const Building& b, const std::vector<Pose2D>& dr_pose,
                                                                          "dead reckoning", &dr_err},
         {"ann_responsible", "ANN (ensemble of responsible networks)", &ann_err},
         {"best_answer", "best answer of its networks", &best_err},
-        {"ann_sim_scans", "ANN on scans simulated at the same poses", &sim_err}}) {
+        {"ann_sim_scans", "ANN on scans simulated at the same poses", &sim_err},
+        {"ann_sequence", "ANN, sequence vote (speed bound, no odometry)", &seq_err}}) {
     io::Series series;
     series.x = tcol;
     series.y = fig.AddColumn(key, floor_err(*values));
     series.title = title;
     if (key == "best_answer" || key == "ann_sim_scans") series.style = io::SeriesStyle::kPoints;
-    if (key == "ann_sim_scans" &&
+    if ((key == "ann_sim_scans" || key == "ann_sequence") &&
         std::all_of(values->begin(), values->end(), [](double v) { return std::isnan(v); })) {
       continue;
     }
@@ -476,6 +490,14 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
   // members on 20000 poses 6.60 / 14.34 / 7.93 m (seeds 1, 3, 5). Each
   // member costs about 30 s of one core.
   const int responsible_ensemble = cfg.Get("responsible_ensemble", ctx.quick ? 1 : 3, 1, 16);
+  // The ensemble over the scan sequence (sequence_vote.h), scored beside it.
+  SequenceVoteOptions seq_opt;
+  seq_opt.max_speed_mps = cfg.Get("sequence_max_speed_mps", seq_opt.max_speed_mps, 1e-3, 100.0);
+  seq_opt.slack_m = cfg.Get("sequence_slack_m", seq_opt.slack_m, 0.0, 100.0);
+  seq_opt.jump_cost_per_m =
+      cfg.Get("sequence_jump_cost_per_m", seq_opt.jump_cost_per_m, 0.0, 100.0);
+  seq_opt.memory = cfg.Get("sequence_memory", seq_opt.memory, 0.0, 1.0);
+  seq_opt.per_member = cfg.Get("sequence_per_member", seq_opt.per_member, 1, 256);
   // Their options: the 'responsible' section takes grid's keys (regions,
   // hidden, epochs, features, classifier_hidden, classifier_algorithm, ...;
   // see ReadNetsOptions). Defaults: 8 regions; wall-aligned features
@@ -780,7 +802,7 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
     // the ensemble's position error, and the least error of any answer its
     // networks give (every member's every region network), which bounds
     // what any choice among their answers could reach.
-    std::vector<double> resp_all_err, resp_best_err, resp_sim_err;
+    std::vector<double> resp_all_err, resp_best_err, resp_sim_err, resp_seq_err;
     if (responsible_train != "off" && responsible_here[bi]) {
       Dataset rtrain = real, rtest = real;
       rtrain.samples.clear();
@@ -856,6 +878,20 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
         }
         resp_best_err[i] = best;
       }
+      // The sequence vote along every run of consecutive unseen scans.
+      resp_seq_err.assign(real.samples.size(), kNaN);
+      {
+        SequenceVote vote(members, seq_opt);
+        for (size_t i = 0; i < real.samples.size(); ++i) {
+          if (!unseen[i]) {
+            vote.Reset();
+            continue;
+          }
+          const double dt = i > 0 && unseen[i - 1] ? b.times[i] - b.times[i - 1] : 0.0;
+          resp_seq_err[i] =
+              Distance(vote.Update(real.samples[i].ranges, dt).pose, real.samples[i].pose);
+        }
+      }
       PoseErrors te = ensemble_errors(rtest);
       te.region_accuracy = mean_accuracy;
       const PoseErrors tr = ensemble_errors(rtrain);
@@ -879,6 +915,9 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
         std::vector<double> best;
         for (size_t i : split.test) best.push_back(resp_best_err[i]);
         bm["ann_responsible"]["best_answer_position_error_m"] = ToJson(Summarize(best));
+        std::vector<double> seq;
+        for (size_t i : split.test) seq.push_back(resp_seq_err[i]);
+        bm["ann_responsible"]["sequence_position_error_m"] = ToJson(Summarize(seq));
       }
       if (responsible_train == "sim") {
         // Fresh simulated scans at the real test poses: what the networks
@@ -968,8 +1007,8 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
     bm["ann_real_minus_dr_median_m"] = Median(real_eval.position_m) - Median(dr_err);
     if (resp_eval) {
       bm["ann_responsible_minus_dr_median_m"] = Median(resp_eval->position_m) - Median(dr_err);
-      SegmentComparison(b, dr_pose, resp_all_err, resp_best_err, resp_sim_err, segments,
-                        holdout_every, holdout_offset, ctx, bm, r);
+      SegmentComparison(b, dr_pose, resp_all_err, resp_best_err, resp_sim_err, resp_seq_err,
+                        segments, holdout_every, holdout_offset, ctx, bm, r);
     }
 
     // 5. Baselines on the raw odometry at the reference scans.

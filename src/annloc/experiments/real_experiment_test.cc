@@ -156,7 +156,7 @@ TEST(RealExperimentTest, ResponsibleNetsOnSimulatedFreeSpace) {
   // Segment by segment over the whole log (sim-trained: every scan unseen).
   const nlohmann::json& segs = b["segments"];
   ASSERT_EQ(segs.size(), 5u);
-  int scans = 0, beating = 0;
+  int scans = 0, beating = 0, seq_beating = 0;
   for (const nlohmann::json& s : segs) {
     scans += s["scans"].get<int>();
     const double ann = s["ann_responsible_median_m"].get<double>();
@@ -166,7 +166,15 @@ TEST(RealExperimentTest, ResponsibleNetsOnSimulatedFreeSpace) {
     EXPECT_EQ(s["held_out"].get<bool>(), s["segment"].get<int>() == 2);
     // Sim-trained: the ensemble also ran on a simulated scan at every pose.
     EXPECT_TRUE(std::isfinite(s["ann_responsible_sim_scans_median_m"].get<double>()));
+    // And the sequence vote over the same scans (its answers are the
+    // networks' too).
+    const double seq = s["ann_sequence_median_m"].get<double>();
+    EXPECT_TRUE(std::isfinite(seq));
+    EXPECT_LE(s["best_answer_median_m"].get<double>(), seq);
+    seq_beating += seq < s["dead_reckoning_median_m"].get<double>();
   }
+  EXPECT_EQ(b["ann_sequence_segments_beating_dr"].get<int>(), seq_beating);
+  EXPECT_EQ(r["sequence_position_error_m"]["count"].get<int>(), 12);
   EXPECT_EQ(scans, 60);
   EXPECT_EQ(b["ann_responsible_segments_beating_dr"].get<int>(), beating);
   EXPECT_EQ(b["ann_responsible_segments_losing_to_dr"].get<int>(), 5 - beating);

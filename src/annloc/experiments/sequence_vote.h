@@ -1,0 +1,82 @@
+#ifndef ANNLOC_EXPERIMENTS_SEQUENCE_VOTE_H_
+#define ANNLOC_EXPERIMENTS_SEQUENCE_VOTE_H_
+
+// The ensemble of responsible networks over a scan sequence, still with no
+// odometry and no map: an online Viterbi choice among each scan's candidate
+// poses (EnsembleHypotheses) that a robot of bounded speed could have
+// followed. A single scan is often ambiguous (a corridor looks like
+// another); a run of scans is less so, in the spirit of sequence-based
+// place recognition (Milford & Wyeth, SeqSLAM, ICRA 2012).
+//
+// Each candidate c of scan t carries a path score
+//   S_t(c) = s_t(c) + memory * max_c' [ S_{t-1}(c') - jump_cost * excess(c', c) ]
+//   excess(c', c) = max(0, |c - c'| - (max_speed * dt + slack))
+// where s_t(c) is its ensemble score (sum of the members' region
+// probabilities, in [0, members]) and dt the time since the previous scan.
+// Update() answers the candidate of best S_t: causal (it never looks
+// ahead), so it runs online as a localizer would. memory = 0 is the
+// scan's best-scored candidate (with per_member = 1 EstimateByEnsemble's
+// answer). Scores are shifted so the best is 0 after every scan; the
+// choice does not depend on the shift.
+
+#include <span>
+#include <vector>
+
+#include "annloc/experiments/responsible_nets.h"
+
+namespace annloc {
+
+struct SequenceVoteOptions {
+  // Top speed of the robot (m/s, > 0): a path may move max_speed * dt
+  // between scans without cost.
+  double max_speed_mps = 1.0;
+  // Movement allowed on top of that for the networks' own error (m, >= 0).
+  double slack_m = 2.0;
+  // Score lost per metre a step goes beyond reach (1/m, >= 0). One unit is
+  // one member's full probability, so 0.5 makes a 2 m jump beyond reach
+  // cost as much as one member's certainty.
+  double jump_cost_per_m = 0.5;
+  // Weight of the past path score at each scan (in [0, 1]): 0 is the
+  // per-scan choice; below 1 old evidence fades, so the choice can leave a
+  // wrong path (after about 1 / (1 - memory) scans).
+  double memory = 0.8;
+  // Candidates per member and scan (EnsembleHypotheses' per_member, >= 1)
+  // and their least region probability (in [0, 1]).
+  int per_member = 8;
+  double min_probability = 0.0;
+
+  void Validate() const;  // InputError naming the field ("sequence.memory", ...)
+};
+
+// One step of the recursion above on given candidates: the path scores of
+// 'now' (same order), from the previous scan's candidates and path scores
+// ('prev' and 'prev_score' of equal size; both empty at the start: then the
+// path score is the candidate's own score). Not shifted. 'dt_s' >= 0.
+std::vector<double> SequenceVoteStep(std::span<const EnsembleEstimate> prev,
+                                     std::span<const double> prev_score,
+                                     std::span<const EnsembleEstimate> now, double dt_s,
+                                     const SequenceVoteOptions& options);
+
+class SequenceVote {
+ public:
+  // 'members' must outlive the vote; throws InputError when it is empty or
+  // the options are out of range.
+  SequenceVote(std::span<const ResponsibleNets> members, SequenceVoteOptions options);
+
+  // The scan's answer: the candidate of best path score (its ensemble
+  // score in .score). 'dt_s': seconds since the previous Update (>= 0;
+  // ignored on the first one after construction or Reset).
+  EnsembleEstimate Update(std::span<const float> ranges, double dt_s);
+  // Forgets the path (the next Update starts afresh).
+  void Reset();
+
+ private:
+  std::span<const ResponsibleNets> members_;
+  SequenceVoteOptions options_;
+  std::vector<EnsembleEstimate> prev_;
+  std::vector<double> prev_score_;
+};
+
+}  // namespace annloc
+
+#endif  // ANNLOC_EXPERIMENTS_SEQUENCE_VOTE_H_
