@@ -19,6 +19,7 @@
 #include "annloc/common/random.h"
 #include "annloc/experiments/responsible_nets.h"
 #include "annloc/experiments/scan_net.h"
+#include "annloc/experiments/sequence_vote.h"
 #include "annloc/localization/markov.h"
 #include "annloc/localization/mcl.h"
 #include "annloc/nn/trainer.h"
@@ -347,6 +348,21 @@ void BM_EnsembleEstimate(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_EnsembleEstimate)->Arg(1)->Arg(3)->Unit(benchmark::kMicrosecond);
+
+// The sequence vote on the same scans (default options: up to 8 candidates
+// per member, the Viterbi step over the previous scan's candidates), to
+// set beside BM_EnsembleEstimate.
+void BM_SequenceVoteUpdate(benchmark::State& state) {
+  const EnsembleFixture& f = Ensemble();
+  const std::span<const ResponsibleNets> members(f.members.data(),
+                                                 static_cast<size_t>(state.range(0)));
+  SequenceVote vote(members, SequenceVoteOptions{});
+  size_t i = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(vote.Update(f.scans[i++ % f.scans.size()], 1.0).pose.x);
+  }
+}
+BENCHMARK(BM_SequenceVoteUpdate)->Arg(1)->Arg(3)->Unit(benchmark::kMicrosecond);
 
 // DominantWallDirection alone on the same 181-beam scans (line fits over
 // 25-beam windows by prefix sums, a 90-bin histogram).

@@ -246,9 +246,8 @@ double Median(std::vector<double> v) { return v.empty() ? kNaN : Summarize(std::
 // scan does not, the loss is the real scans' (clutter, people, glass), not
 // the place's. 'seq_err': the SequenceVote's error (NaN where not
 // evaluated), the ensemble with a speed bound over the scan sequence.
-// Writes
-// bm["segments"], the counts, a table (csail_segments.csv) and the figure
-// csail_ann_vs_dr.png.
+// Writes bm["segments"], the counts, a table (csail_segments.csv) and the
+// figure csail_ann_vs_dr.png.
 void SegmentComparison(const Building& b, const std::vector<Pose2D>& dr_pose,
                        const std::vector<double>& ann_err, const std::vector<double>& best_err,
                        const std::vector<double>& sim_err, const std::vector<double>& seq_err,
@@ -321,22 +320,22 @@ void SegmentComparison(const Building& b, const std::vector<Pose2D>& dr_pose,
                           seq.empty() ? std::string("n/a") : m(Median(seq)), wins ? "yes" : "no",
                           seq.empty() ? std::string("n/a") : (seq_wins ? "yes" : "no")});
   }
-  // Segments lost even by the best answer: no choice among the networks'
-  // answers could beat dead reckoning there.
-  // Segments lost on the real scans but won on simulated ones at the same
-  // poses: there the sim-to-real gap, not the place, loses.
+  // out_of_reach: segments lost even by the best answer (no choice among
+  // the networks' answers could beat dead reckoning there). real_gap:
+  // segments lost on the real scans but won on simulated ones at the same
+  // poses (there the sim-to-real gap loses, not the place).
   std::string out_of_reach, real_gap;
+  const auto append = [](std::string& list, const nlohmann::json& row) {
+    list += (list.empty() ? "" : ", ") + std::to_string(row["segment"].get<int>());
+  };
   for (const nlohmann::json& row : rows) {
     const nlohmann::json& sim_med = row["ann_responsible_sim_scans_median_m"];
     const double dr_med = row["dead_reckoning_median_m"].get<double>();
     if (!sim_med.is_null() && sim_med.get<double>() < dr_med &&
         row["ann_responsible_median_m"].get<double>() >= dr_med) {
-      real_gap += (real_gap.empty() ? "" : ", ") + std::to_string(row["segment"].get<int>());
+      append(real_gap, row);
     }
-    if (row["best_answer_median_m"].get<double>() >= row["dead_reckoning_median_m"].get<double>()) {
-      out_of_reach +=
-          (out_of_reach.empty() ? "" : ", ") + std::to_string(row["segment"].get<int>());
-    }
+    if (row["best_answer_median_m"].get<double>() >= dr_med) append(out_of_reach, row);
   }
   r.notes.push_back(
       b.name + ", segment by segment (csail_segments.csv): the ANN beats dead reckoning in " +

@@ -221,8 +221,20 @@ TEST(RealExperimentTest, ResponsibleNetsOnSimulatedFreeSpace) {
   // The EKF and hybrid read the ensemble when it is trained on CSAIL
   // ('auto'), the global network when told to.
   EXPECT_EQ(run.result.metrics["csail"]["localizer_network"].get<std::string>(), "ensemble");
+  // The hybrid's target: the task's "within the first 30 scans" on every
+  // raw scan, a run that starts by scan 20 on the paired scans (the second
+  // run below).
+  const auto hybrid_threshold = [](const ExperimentRun& er) {
+    for (const Target& t : er.result.targets) {
+      if (t.metric == "/csail/hybrid_global/time_to_localize_scans") return t.threshold;
+    }
+    return -1.0;
+  };
+  EXPECT_EQ(hybrid_threshold(run), 30.0);
   ctx.config["localizer_network"] = "global";
+  ctx.config["all_scans"] = false;
   const ExperimentRun with_global = RunExperiment("real", ctx);
+  EXPECT_EQ(hybrid_threshold(with_global), 20.0);
   const nlohmann::json& ce = with_global.result.metrics["csail"];
   EXPECT_EQ(ce["localizer_network"].get<std::string>(), "global");
   EXPECT_EQ(ce["hybrid_global"]["position_error_m"]["count"].get<int>(),
@@ -245,6 +257,7 @@ TEST(RealExperimentTest, ResponsibleNetsOnSimulatedFreeSpace) {
     EXPECT_FALSE(c->at("mcl_global").contains("network_use"));
   }
   ctx.config.remove("localizer_network");
+  ctx.config.remove("all_scans");
   // Fewer global particles than the filter's floor: a config error.
   ctx.config["global_particles"] = 500;
   EXPECT_THROW(RunExperiment("real", ctx), InputError);
