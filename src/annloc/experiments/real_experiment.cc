@@ -245,14 +245,17 @@ double Median(std::vector<double> v) { return v.empty() ? kNaN : Summarize(std::
 // (NaN where not evaluated): where it beats dead reckoning and the real
 // scan does not, the loss is the real scans' (clutter, people, glass), not
 // the place's. 'seq_err': the SequenceVote's error (NaN where not
-// evaluated), the ensemble with a speed bound over the scan sequence.
+// evaluated), the ensemble with a speed bound over the scan sequence;
+// 'seq_best_err' the best answer of the networks it chose among (its own
+// ensemble's, sequence_regions).
 // Writes bm["segments"], the counts, a table (csail_segments.csv) and the
 // figure csail_ann_vs_dr.png.
 void SegmentComparison(const Building& b, const std::vector<Pose2D>& dr_pose,
                        const std::vector<double>& ann_err, const std::vector<double>& best_err,
                        const std::vector<double>& sim_err, const std::vector<double>& seq_err,
-                       int segments, int holdout_every, int holdout_offset,
-                       const ExperimentContext& ctx, nlohmann::json& bm, ExperimentResult& r) {
+                       const std::vector<double>& seq_best_err, int segments, int holdout_every,
+                       int holdout_offset, const ExperimentContext& ctx, nlohmann::json& bm,
+                       ExperimentResult& r) {
   const size_t n = b.scans.size();
   std::vector<double> dr_err(n), time(n);
   for (size_t i = 0; i < n; ++i) {
@@ -265,16 +268,20 @@ void SegmentComparison(const Building& b, const std::vector<Pose2D>& dr_pose,
                   "position error (m) at the scans the networks never trained on; 'best answer' "
                   "is the least error of any of its networks' answers at each scan (a bound on "
                   "any choice among them); 'ANN, simulated scans' is the ANN on scans simulated "
-                  "in the built map at the same poses; 'ANN, sequence' chooses among the same "
-                  "networks' answers along the scan sequence (SequenceVote: a speed bound, no "
-                  "odometry, no map)";
-  table.header = {"segment",        "time (s)",     "held out",         "scans",
-                  "dead reckoning", "ANN",          "best answer",      "ANN, simulated scans",
-                  "ANN, sequence",  "ANN beats DR", "sequence beats DR"};
+                  "in the built map at the same poses; 'ANN, sequence' chooses along the scan "
+                  "sequence (SequenceVote: a speed bound, no odometry, no map) among the answers "
+                  "of its ensemble (sequence_regions regions; 'sequence nets' best' is their "
+                  "best answer)";
+  table.header = {"segment",        "time (s)",
+                  "held out",       "scans",
+                  "dead reckoning", "ANN",
+                  "best answer",    "ANN, simulated scans",
+                  "ANN, sequence",  "sequence nets' best",
+                  "ANN beats DR",   "sequence beats DR"};
   nlohmann::json rows = nlohmann::json::array();
   int compared = 0, won = 0, held_compared = 0, held_won = 0, seq_won = 0;
   for (int seg = 0; seg < segments; ++seg) {
-    std::vector<double> d, a, best, sim, seq;
+    std::vector<double> d, a, best, sim, seq, seq_best;
     double t0 = kNaN, t1 = kNaN;
     for (size_t i = 0; i < n; ++i) {
       if (static_cast<int>(i * static_cast<size_t>(segments) / n) != seg) continue;
@@ -286,6 +293,7 @@ void SegmentComparison(const Building& b, const std::vector<Pose2D>& dr_pose,
       best.push_back(best_err[i]);
       if (!std::isnan(sim_err[i])) sim.push_back(sim_err[i]);
       if (!std::isnan(seq_err[i])) seq.push_back(seq_err[i]);
+      if (!std::isnan(seq_best_err[i])) seq_best.push_back(seq_best_err[i]);
     }
     if (a.empty()) continue;
     const bool held_out = seg % holdout_every == holdout_offset;
@@ -296,17 +304,20 @@ void SegmentComparison(const Building& b, const std::vector<Pose2D>& dr_pose,
     seq_won += seq_wins;
     held_compared += held_out;
     held_won += held_out && wins;
-    rows.push_back({{"segment", seg},
-                    {"time_s", {t0, t1}},
-                    {"held_out", held_out},
-                    {"scans", a.size()},
-                    {"dead_reckoning_median_m", Median(d)},
-                    {"ann_responsible_median_m", Median(a)},
-                    {"best_answer_median_m", Median(best)},
-                    {"ann_responsible_sim_scans_median_m",
-                     sim.empty() ? nlohmann::json(nullptr) : nlohmann::json(Median(sim))},
-                    {"ann_sequence_median_m",
-                     seq.empty() ? nlohmann::json(nullptr) : nlohmann::json(Median(seq))}});
+    rows.push_back(
+        {{"segment", seg},
+         {"time_s", {t0, t1}},
+         {"held_out", held_out},
+         {"scans", a.size()},
+         {"dead_reckoning_median_m", Median(d)},
+         {"ann_responsible_median_m", Median(a)},
+         {"best_answer_median_m", Median(best)},
+         {"ann_responsible_sim_scans_median_m",
+          sim.empty() ? nlohmann::json(nullptr) : nlohmann::json(Median(sim))},
+         {"ann_sequence_median_m",
+          seq.empty() ? nlohmann::json(nullptr) : nlohmann::json(Median(seq))},
+         {"sequence_best_answer_median_m",
+          seq_best.empty() ? nlohmann::json(nullptr) : nlohmann::json(Median(seq_best))}});
     char buf[64];
     std::snprintf(buf, sizeof buf, "%.0f-%.0f", t0, t1);
     const auto m = [](double v) {
@@ -314,11 +325,12 @@ void SegmentComparison(const Building& b, const std::vector<Pose2D>& dr_pose,
       std::snprintf(out, sizeof out, "%.2f", v);
       return std::string(out);
     };
-    table.rows.push_back({std::to_string(seg), buf, held_out ? "yes" : "no",
-                          std::to_string(a.size()), m(Median(d)), m(Median(a)), m(Median(best)),
-                          sim.empty() ? std::string("n/a") : m(Median(sim)),
-                          seq.empty() ? std::string("n/a") : m(Median(seq)), wins ? "yes" : "no",
-                          seq.empty() ? std::string("n/a") : (seq_wins ? "yes" : "no")});
+    table.rows.push_back(
+        {std::to_string(seg), buf, held_out ? "yes" : "no", std::to_string(a.size()), m(Median(d)),
+         m(Median(a)), m(Median(best)), sim.empty() ? std::string("n/a") : m(Median(sim)),
+         seq.empty() ? std::string("n/a") : m(Median(seq)),
+         seq_best.empty() ? std::string("n/a") : m(Median(seq_best)), wins ? "yes" : "no",
+         seq.empty() ? std::string("n/a") : (seq_wins ? "yes" : "no")});
   }
   // out_of_reach: segments lost even by the best answer (no choice among
   // the networks' answers could beat dead reckoning there). real_gap:
@@ -497,6 +509,22 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
       cfg.Get("sequence_jump_cost_per_m", seq_opt.jump_cost_per_m, 0.0, 100.0);
   seq_opt.memory = cfg.Get("sequence_memory", seq_opt.memory, 0.0, 1.0);
   seq_opt.per_member = cfg.Get("sequence_per_member", seq_opt.per_member, 1, 256);
+  // Regions of the sequence vote's own ensemble (as many members, same
+  // scans and options otherwise; 0: it votes among the responsible
+  // networks above). Finer regions give finer answers to choose from, which
+  // a choice along the sequence can use and a per-scan choice cannot. CSAIL,
+  // seeds 1-5, a single ensemble of 64 regions against 8: the best answer
+  // of its networks 0.42-0.85 m per segment against 1.2-8.0 m; the
+  // sequence vote 1.58 / 1.31 / 1.67 / 0.96 / 1.33 m held-out median
+  // against 4.18 / 4.75 / 3.97 / 4.09 / 4.61 m, beating dead reckoning in
+  // 7 / 7 / 6 / 6 / 7 segments against 4 / 5 / 5 / 6 / 5; but the per-scan
+  // vote lost 7 / 5 / 6 / 6 / 7 segments against 4 / 6 / 6 / 5 / 6, and the
+  // hybrid failed to localize globally on seeds 4 and 5 (390 scans, never):
+  // hence a second ensemble, which costs one more training of the members
+  // (55-62 s on 2 cores). With it (seeds 1-5) the sequence vote gets 1.16 /
+  // 1.99 / 1.84 / 1.43 / 1.37 m and beats dead reckoning in 6 / 7 / 5 / 6 /
+  // 6 segments; the per-scan vote and the hybrid are unchanged.
+  const int sequence_regions = cfg.Get("sequence_regions", ctx.quick ? 8 : 64, 0, 1024);
   // Their options: the 'responsible' section takes grid's keys (regions,
   // hidden, epochs, features, classifier_hidden, classifier_algorithm, ...;
   // see ReadNetsOptions). Defaults: 8 regions; wall-aligned features
@@ -801,7 +829,7 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
     // the ensemble's position error, and the least error of any answer its
     // networks give (every member's every region network), which bounds
     // what any choice among their answers could reach.
-    std::vector<double> resp_all_err, resp_best_err, resp_sim_err, resp_seq_err;
+    std::vector<double> resp_all_err, resp_best_err, resp_sim_err, resp_seq_err, resp_seq_best_err;
     if (responsible_train != "off" && responsible_here[bi]) {
       Dataset rtrain = real, rtest = real;
       rtrain.samples.clear();
@@ -827,21 +855,42 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
         // and the ring ignore them).
         resp_sim.meta.laser.max_range = net_max_range;
       }
-      const auto t_resp = std::chrono::steady_clock::now();
       // Members train side by side, one thread each (a member's networks
       // do not depend on its thread count), so the cores stay busy; with
-      // one member it uses them all.
-      std::vector<std::optional<ResponsibleNets>> trained(responsible_ensemble);
-      ParallelFor(responsible_ensemble, ctx.threads, [&](int m) {
-        ResponsibleNetsOptions member_opt = ro;
-        member_opt.seed = DeriveSeed(ro.seed, static_cast<uint64_t>(m));
-        member_opt.threads = responsible_ensemble == 1 ? ro.threads : 1;
-        trained[m] =
-            ResponsibleNets::Train(responsible_train == "sim" ? resp_sim : rtrain, member_opt);
-      });
-      for (std::optional<ResponsibleNets>& t : trained) members.push_back(std::move(*t));
-      const double resp_train_s =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - t_resp).count();
+      // one member it uses them all. Member m's seed: DeriveSeed(ro.seed,
+      // seed_base + m); 'regions' > 0 overrides the split's.
+      const auto train_members = [&](int regions, uint64_t seed_base) {
+        std::vector<std::optional<ResponsibleNets>> trained(responsible_ensemble);
+        ParallelFor(responsible_ensemble, ctx.threads, [&](int m) {
+          ResponsibleNetsOptions member_opt = ro;
+          if (regions > 0) member_opt.split.regions = regions;
+          member_opt.seed = DeriveSeed(ro.seed, seed_base + static_cast<uint64_t>(m));
+          member_opt.threads = responsible_ensemble == 1 ? ro.threads : 1;
+          trained[m] =
+              ResponsibleNets::Train(responsible_train == "sim" ? resp_sim : rtrain, member_opt);
+        });
+        std::vector<ResponsibleNets> out;
+        for (std::optional<ResponsibleNets>& t : trained) out.push_back(std::move(*t));
+        return out;
+      };
+      const auto seconds_since = [](std::chrono::steady_clock::time_point t0) {
+        return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      };
+      const auto t_resp = std::chrono::steady_clock::now();
+      members = train_members(0, 0);
+      const double resp_train_s = seconds_since(t_resp);
+      // The sequence vote's ensemble: the members above, or as many trained
+      // on the same scans with sequence_regions regions (seeds derived
+      // apart from theirs).
+      std::vector<ResponsibleNets> seq_trained;
+      double seq_train_s = 0.0;
+      if (sequence_regions > 0 && sequence_regions != members[0].regions()) {
+        const auto t_seq = std::chrono::steady_clock::now();
+        seq_trained = train_members(sequence_regions, 1000);
+        seq_train_s = seconds_since(t_seq);
+      }
+      const std::span<const ResponsibleNets> seq_members =
+          seq_trained.empty() ? std::span<const ResponsibleNets>(members) : seq_trained;
       // The ensemble's errors (EstimateByEnsemble) and the members' own.
       const auto ensemble_errors = [&](const Dataset& d) {
         PoseErrors e;
@@ -862,6 +911,7 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
       }
       resp_all_err.assign(real.samples.size(), kNaN);
       resp_best_err.assign(real.samples.size(), kNaN);
+      resp_seq_best_err.assign(real.samples.size(), kNaN);
       resp_sim_err.assign(real.samples.size(), kNaN);
       std::vector<bool> unseen(real.samples.size(), responsible_train == "sim");
       for (size_t i : split.test) unseen[i] = true;
@@ -876,11 +926,20 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
           }
         }
         resp_best_err[i] = best;
+        if (!seq_trained.empty()) {
+          best = std::numeric_limits<double>::infinity();
+          for (const ResponsibleNets& m : seq_trained) {
+            for (int k = 0; k < m.regions(); ++k) {
+              best = std::min(best, Distance(m.RegionEstimate(k, smp.ranges), smp.pose));
+            }
+          }
+        }
+        resp_seq_best_err[i] = best;
       }
       // The sequence vote along every run of consecutive unseen scans.
       resp_seq_err.assign(real.samples.size(), kNaN);
       {
-        SequenceVote vote(members, seq_opt);
+        SequenceVote vote(seq_members, seq_opt);
         for (size_t i = 0; i < real.samples.size(); ++i) {
           if (!unseen[i]) {
             vote.Reset();
@@ -910,6 +969,7 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
           {"member_position_error_median_m", member_median},
           {"member_region_accuracy", member_accuracy},
           {"train_position_error_m", ToJson(Summarize(tr.position_m))}};
+      double seq_median = kNaN;
       {
         std::vector<double> best;
         for (size_t i : split.test) best.push_back(resp_best_err[i]);
@@ -917,6 +977,13 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
         std::vector<double> seq;
         for (size_t i : split.test) seq.push_back(resp_seq_err[i]);
         bm["ann_responsible"]["sequence_position_error_m"] = ToJson(Summarize(seq));
+        if (!seq.empty()) seq_median = Median(seq);
+        std::vector<double> seq_best;
+        for (size_t i : split.test) seq_best.push_back(resp_seq_best_err[i]);
+        bm["ann_responsible"]["sequence_best_answer_position_error_m"] =
+            ToJson(Summarize(seq_best));
+        bm["ann_responsible"]["sequence_regions"] = seq_members[0].regions();
+        bm["ann_responsible"]["sequence_training_time_s"] = seq_train_s;
       }
       if (responsible_train == "sim") {
         // Fresh simulated scans at the real test poses: what the networks
@@ -948,9 +1015,11 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
       }
       std::fprintf(stderr,
                    "real: %s: responsible nets (%d x %d regions, %s-trained): median %.2f m, "
-                   "mean region accuracy %.3f on the real test scans\n",
+                   "mean region accuracy %.3f on the real test scans; sequence vote (%d x %d "
+                   "regions): median %.2f m\n",
                    name.c_str(), responsible_ensemble, members[0].regions(),
-                   responsible_train.c_str(), Summarize(te.position_m).median, mean_accuracy);
+                   responsible_train.c_str(), Summarize(te.position_m).median, mean_accuracy,
+                   responsible_ensemble, seq_members[0].regions(), seq_median);
     }
 
     const nn::TrainData sim_train = BuildTrainData(sim_data, codec);
@@ -1007,7 +1076,7 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
     if (resp_eval) {
       bm["ann_responsible_minus_dr_median_m"] = Median(resp_eval->position_m) - Median(dr_err);
       SegmentComparison(b, dr_pose, resp_all_err, resp_best_err, resp_sim_err, resp_seq_err,
-                        segments, holdout_every, holdout_offset, ctx, bm, r);
+                        resp_seq_best_err, segments, holdout_every, holdout_offset, ctx, bm, r);
     }
 
     // 5. Baselines on the raw odometry at the reference scans.

@@ -166,15 +166,18 @@ TEST(RealExperimentTest, ResponsibleNetsOnSimulatedFreeSpace) {
     EXPECT_EQ(s["held_out"].get<bool>(), s["segment"].get<int>() == 2);
     // Sim-trained: the ensemble also ran on a simulated scan at every pose.
     EXPECT_TRUE(std::isfinite(s["ann_responsible_sim_scans_median_m"].get<double>()));
-    // And the sequence vote over the same scans (its answers are the
-    // networks' too).
+    // And the sequence vote over the same scans, among the answers of its
+    // own ensemble (quick default: 8 regions), so no better than their best.
     const double seq = s["ann_sequence_median_m"].get<double>();
     EXPECT_TRUE(std::isfinite(seq));
-    EXPECT_LE(s["best_answer_median_m"].get<double>(), seq);
+    EXPECT_LE(s["sequence_best_answer_median_m"].get<double>(), seq);
     seq_beating += seq < s["dead_reckoning_median_m"].get<double>();
   }
   EXPECT_EQ(b["ann_sequence_segments_beating_dr"].get<int>(), seq_beating);
   EXPECT_EQ(r["sequence_position_error_m"]["count"].get<int>(), 12);
+  EXPECT_EQ(r["sequence_regions"].get<int>(), 8);
+  EXPECT_GT(r["sequence_training_time_s"].get<double>(), 0.0);
+  EXPECT_EQ(r["sequence_best_answer_position_error_m"]["count"].get<int>(), 12);
   EXPECT_EQ(scans, 60);
   EXPECT_EQ(b["ann_responsible_segments_beating_dr"].get<int>(), beating);
   EXPECT_EQ(b["ann_responsible_segments_losing_to_dr"].get<int>(), 5 - beating);
@@ -233,8 +236,23 @@ TEST(RealExperimentTest, ResponsibleNetsOnSimulatedFreeSpace) {
   EXPECT_EQ(hybrid_threshold(run), 30.0);
   ctx.config["localizer_network"] = "global";
   ctx.config["all_scans"] = false;
+  ctx.config["sequence_regions"] = 0;
   const ExperimentRun with_global = RunExperiment("real", ctx);
   EXPECT_EQ(hybrid_threshold(with_global), 20.0);
+  // sequence_regions 0: the vote chooses among the responsible networks
+  // themselves (the same ones: same seed), trains none of its own.
+  const nlohmann::json& b2 = with_global.result.metrics["buildings"]["mit-csail"];
+  EXPECT_EQ(b2["ann_responsible"]["sequence_regions"].get<int>(), 2);
+  EXPECT_EQ(b2["ann_responsible"]["sequence_training_time_s"].get<double>(), 0.0);
+  ASSERT_EQ(b2["segments"].size(), 5u);
+  for (size_t k = 0; k < 5; ++k) {
+    const nlohmann::json& s2 = b2["segments"][k];
+    EXPECT_DOUBLE_EQ(s2["sequence_best_answer_median_m"].get<double>(),
+                     s2["best_answer_median_m"].get<double>());
+    EXPECT_DOUBLE_EQ(s2["best_answer_median_m"].get<double>(),
+                     segs[k]["best_answer_median_m"].get<double>());
+    EXPECT_LE(s2["best_answer_median_m"].get<double>(), s2["ann_sequence_median_m"].get<double>());
+  }
   const nlohmann::json& ce = with_global.result.metrics["csail"];
   EXPECT_EQ(ce["localizer_network"].get<std::string>(), "global");
   EXPECT_EQ(ce["hybrid_global"]["position_error_m"]["count"].get<int>(),
@@ -258,6 +276,7 @@ TEST(RealExperimentTest, ResponsibleNetsOnSimulatedFreeSpace) {
   }
   ctx.config.remove("localizer_network");
   ctx.config.remove("all_scans");
+  ctx.config.remove("sequence_regions");
   // Fewer global particles than the filter's floor: a config error.
   ctx.config["global_particles"] = 500;
   EXPECT_THROW(RunExperiment("real", ctx), InputError);
