@@ -938,6 +938,7 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
       }
       // The sequence vote along every run of consecutive unseen scans.
       resp_seq_err.assign(real.samples.size(), kNaN);
+      std::vector<double> seq_update_us;  // wall time of each Update
       {
         SequenceVote vote(seq_members, seq_opt);
         for (size_t i = 0; i < real.samples.size(); ++i) {
@@ -946,8 +947,10 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
             continue;
           }
           const double dt = i > 0 && unseen[i - 1] ? b.times[i] - b.times[i - 1] : 0.0;
-          resp_seq_err[i] =
-              Distance(vote.Update(real.samples[i].ranges, dt).pose, real.samples[i].pose);
+          const auto t_update = std::chrono::steady_clock::now();
+          const Pose2D answer = vote.Update(real.samples[i].ranges, dt).pose;
+          seq_update_us.push_back(1e6 * seconds_since(t_update));
+          resp_seq_err[i] = Distance(answer, real.samples[i].pose);
         }
       }
       PoseErrors te = ensemble_errors(rtest);
@@ -984,6 +987,7 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
             ToJson(Summarize(seq_best));
         bm["ann_responsible"]["sequence_regions"] = seq_members[0].regions();
         bm["ann_responsible"]["sequence_training_time_s"] = seq_train_s;
+        bm["ann_responsible"]["sequence_update_us_median"] = Median(seq_update_us);
       }
       if (responsible_train == "sim") {
         // Fresh simulated scans at the real test poses: what the networks
@@ -1016,10 +1020,11 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
       std::fprintf(stderr,
                    "real: %s: responsible nets (%d x %d regions, %s-trained): median %.2f m, "
                    "mean region accuracy %.3f on the real test scans; sequence vote (%d x %d "
-                   "regions): median %.2f m\n",
+                   "regions): median %.2f m, %.0f us/scan\n",
                    name.c_str(), responsible_ensemble, members[0].regions(),
                    responsible_train.c_str(), Summarize(te.position_m).median, mean_accuracy,
-                   responsible_ensemble, seq_members[0].regions(), seq_median);
+                   responsible_ensemble, seq_members[0].regions(), seq_median,
+                   Median(seq_update_us));
     }
 
     const nn::TrainData sim_train = BuildTrainData(sim_data, codec);

@@ -177,6 +177,7 @@ TEST(RealExperimentTest, ResponsibleNetsOnSimulatedFreeSpace) {
   EXPECT_EQ(r["sequence_position_error_m"]["count"].get<int>(), 12);
   EXPECT_EQ(r["sequence_regions"].get<int>(), 8);
   EXPECT_GT(r["sequence_training_time_s"].get<double>(), 0.0);
+  EXPECT_GT(r["sequence_update_us_median"].get<double>(), 0.0);
   EXPECT_EQ(r["sequence_best_answer_position_error_m"]["count"].get<int>(), 12);
   EXPECT_EQ(scans, 60);
   EXPECT_EQ(b["ann_responsible_segments_beating_dr"].get<int>(), beating);
