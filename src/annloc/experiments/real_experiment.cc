@@ -919,22 +919,18 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
         if (!unseen[i]) continue;
         const Sample& smp = real.samples[i];
         resp_all_err[i] = Distance(EstimateByEnsemble(members, smp.ranges).pose, smp.pose);
-        double best = std::numeric_limits<double>::infinity();
-        for (const ResponsibleNets& m : members) {
-          for (int k = 0; k < m.regions(); ++k) {
-            best = std::min(best, Distance(m.RegionEstimate(k, smp.ranges), smp.pose));
-          }
-        }
-        resp_best_err[i] = best;
-        if (!seq_trained.empty()) {
-          best = std::numeric_limits<double>::infinity();
-          for (const ResponsibleNets& m : seq_trained) {
+        // The least error of any answer of an ensemble's region networks.
+        const auto best_answer = [&](std::span<const ResponsibleNets> ensemble) {
+          double best = std::numeric_limits<double>::infinity();
+          for (const ResponsibleNets& m : ensemble) {
             for (int k = 0; k < m.regions(); ++k) {
               best = std::min(best, Distance(m.RegionEstimate(k, smp.ranges), smp.pose));
             }
           }
-        }
-        resp_seq_best_err[i] = best;
+          return best;
+        };
+        resp_best_err[i] = best_answer(members);
+        resp_seq_best_err[i] = seq_trained.empty() ? resp_best_err[i] : best_answer(seq_trained);
       }
       // The sequence vote along every run of consecutive unseen scans.
       resp_seq_err.assign(real.samples.size(), kNaN);
