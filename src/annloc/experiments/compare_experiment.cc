@@ -369,7 +369,9 @@ nlohmann::json Aggregate(const Settings& s, const std::vector<const ItemResult*>
 //     max_hypotheses: 4, min_hypothesis_confidence: 0.02,
 //     min_hypothesis_share: 0.1, disagree_mass: 1e-9, lost_hold_updates: 5,
 //     lost_full_budget: true, disagree_hold_updates: 0,
-//     uncertain_confidence: 0.3}: HybridOptions (their ranges); the network
+//     uncertain_confidence: 0.3, settle_updates: 0, settle_confidence: 0.9,
+//     wake_likelihood_ratio: 0.25, wake_updates: 2}: HybridOptions (their
+//     ranges); the network
 //     source offers that many candidates (its next regions).
 //   lattice: see ReadLatticeOptions; networks: see ReadNetsOptions
 //     (defaults: DefaultGridNets with regions from the area, as in grid).
@@ -420,6 +422,11 @@ ExperimentResult RunCompare(const ExperimentContext& ctx) {
         hc.Get("disagree_hold_updates", hd.disagree_hold_updates, 0, 1000);
     s.hybrid.uncertain_confidence =
         hc.Get("uncertain_confidence", hd.uncertain_confidence, 0.0, 1.0);
+    s.hybrid.settle_updates = hc.Get("settle_updates", hd.settle_updates, 0, 100000);
+    s.hybrid.settle_confidence = hc.Get("settle_confidence", hd.settle_confidence, 0.0, 1.0);
+    s.hybrid.wake_likelihood_ratio =
+        hc.Get("wake_likelihood_ratio", hd.wake_likelihood_ratio, 0.0, 1.0);
+    s.hybrid.wake_updates = hc.Get("wake_updates", hd.wake_updates, 1, 1000);
   }
   s.test_poses = cfg.Get("test_poses", ctx.quick ? 100 : 200, 1, 1000000);
   // The grid experiment's lattice and networks (aligned features for the

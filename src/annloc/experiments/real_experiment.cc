@@ -394,16 +394,26 @@ void SegmentComparison(const Building& b, const std::vector<Pose2D>& dr_pose,
         {"ann_responsible", "ANN (ensemble of responsible networks)", &ann_err},
         {"best_answer", "best answer of its networks", &best_err},
         {"ann_sim_scans", "ANN on scans simulated at the same poses", &sim_err},
-        {"ann_sequence", "ANN, sequence vote (speed bound, no odometry)", &seq_err}}) {
+        {"ann_sequence", "ANN, sequence vote (speed bound, no odometry)", &seq_err},
+        {"sequence_best_answer", "best answer of the sequence vote's networks", &seq_best_err}}) {
+    const bool points =
+        key == "best_answer" || key == "ann_sim_scans" || key == "sequence_best_answer";
+    if ((key == "ann_sim_scans" || key == "ann_sequence" || key == "sequence_best_answer") &&
+        std::all_of(values->begin(), values->end(), [](double v) { return std::isnan(v); })) {
+      continue;
+    }
+    // sequence_regions 0: the vote chose among the responsible networks,
+    // whose best answer is already plotted.
+    if (key == "sequence_best_answer" &&
+        std::equal(values->begin(), values->end(), best_err.begin(), best_err.end(),
+                   [](double u, double v) { return u == v || (std::isnan(u) && std::isnan(v)); })) {
+      continue;
+    }
     io::Series series;
     series.x = tcol;
     series.y = fig.AddColumn(key, floor_err(*values));
     series.title = title;
-    if (key == "best_answer" || key == "ann_sim_scans") series.style = io::SeriesStyle::kPoints;
-    if ((key == "ann_sim_scans" || key == "ann_sequence") &&
-        std::all_of(values->begin(), values->end(), [](double v) { return std::isnan(v); })) {
-      continue;
-    }
+    if (points) series.style = io::SeriesStyle::kPoints;
     fig.series.push_back(series);
   }
   r.figures.push_back(FigureRef::From(
@@ -411,7 +421,7 @@ void SegmentComparison(const Building& b, const std::vector<Pose2D>& dr_pose,
       b.name +
           ": position error (m, log scale) along the log of dead reckoning and of the ANN "
           "at every scan its networks never trained on, with the best of its networks' "
-          "answers (points); ANN beats DR in " +
+          "answers and of the sequence vote's (points); ANN beats DR in " +
           std::to_string(won) + " of " + std::to_string(compared) + " segments"));
 }
 
@@ -650,6 +660,11 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
   // 0, 15 and 22 raw scans, then hybrid global p95 0.12-0.14 m and
   // tracking p95 0.11-0.12 m; without settling, tracking p95 24-28 m.
   const int hybrid_settle_updates = cfg.Get("hybrid_settle_updates", 20, 0, 100000);
+  // A settled hybrid wakes and asks its network again when the per-beam
+  // likelihood's fast average stays below this fraction of the slow one
+  // (HybridOptions::wake_likelihood_ratio; 0: never), for kidnap recovery.
+  const double hybrid_wake_ratio =
+      cfg.Get("hybrid_wake_likelihood_ratio", HybridOptions().wake_likelihood_ratio, 0.0, 1.0);
   cfg.Finish();
   Require(global_particles >= mcl_opt.min_particles && mcl_particles >= mcl_opt.min_particles,
           cfg.Where("global_particles") +
@@ -891,7 +906,8 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
       }
       const std::span<const ResponsibleNets> seq_members =
           seq_trained.empty() ? std::span<const ResponsibleNets>(members) : seq_trained;
-      // The ensemble's errors (EstimateByEnsemble) and the members' own.
+      // The ensemble's errors (EstimateByEnsemble) on a dataset, and the
+      // members' own.
       const auto ensemble_errors = [&](const Dataset& d) {
         PoseErrors e;
         for (const Sample& smp : d.samples) {
@@ -915,10 +931,14 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
       resp_sim_err.assign(real.samples.size(), kNaN);
       std::vector<bool> unseen(real.samples.size(), responsible_train == "sim");
       for (size_t i : split.test) unseen[i] = true;
+      // The ensemble's answer at every real scan, once: the unseen ones give
+      // the segment table, the test and training scans its errors below.
+      std::vector<Pose2D> ensemble_pose(real.samples.size());
       for (size_t i = 0; i < real.samples.size(); ++i) {
-        if (!unseen[i]) continue;
         const Sample& smp = real.samples[i];
-        resp_all_err[i] = Distance(EstimateByEnsemble(members, smp.ranges).pose, smp.pose);
+        ensemble_pose[i] = EstimateByEnsemble(members, smp.ranges).pose;
+        if (!unseen[i]) continue;
+        resp_all_err[i] = Distance(ensemble_pose[i], smp.pose);
         // The least error of any answer of an ensemble's region networks.
         const auto best_answer = [&](std::span<const ResponsibleNets> ensemble) {
           double best = std::numeric_limits<double>::infinity();
@@ -949,9 +969,18 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
           resp_seq_err[i] = Distance(answer, real.samples[i].pose);
         }
       }
-      PoseErrors te = ensemble_errors(rtest);
+      const auto errors_at = [&](const std::vector<size_t>& indices) {
+        PoseErrors e;
+        for (size_t i : indices) {
+          const Pose2D& truth = real.samples[i].pose;
+          e.position_m.push_back(Distance(ensemble_pose[i], truth));
+          e.heading_deg.push_back(HeadingErrorDeg(ensemble_pose[i].theta, truth.theta));
+        }
+        return e;
+      };
+      PoseErrors te = errors_at(split.test);
       te.region_accuracy = mean_accuracy;
-      const PoseErrors tr = ensemble_errors(rtrain);
+      const PoseErrors tr = errors_at(split.train);
       resp_stddev_xy = std::max(0.3, Median(tr.position_m));
       resp_stddev_theta = DegToRad(std::max(5.0, Median(tr.heading_deg)));
       resp_eval = te;
@@ -1116,6 +1145,7 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
     lo.hybrid.mcl.max_particles = hybrid_particles;
     lo.hybrid.mcl.global_particles = global_particles;
     lo.hybrid.settle_updates = hybrid_settle_updates;
+    lo.hybrid.wake_likelihood_ratio = hybrid_wake_ratio;
     auto dmap = std::make_shared<const DistanceMap>(map.grid, lo.mcl.sensor.max_distance);
     nlohmann::json& cm = r.metrics["csail"];
     cm["localizer_network"] = ensemble_source ? "ensemble" : "global";
@@ -1151,11 +1181,14 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
       // With no injection at all it ran as plain MCL at its particle budget.
       if (const auto* h = dynamic_cast<const HybridLocalizer*>(loc.get())) {
         const HybridStats& hs = h->hybrid_stats();
-        cm[key]["network_use"] = {{"measurements", hs.measurements},
-                                  {"injections", hs.injections},
-                                  {"injected_particles", hs.injected_particles},
-                                  {"candidates_proposed", hs.hypotheses},
-                                  {"settled_after_updates", hs.settled_after_updates}};
+        cm[key]["network_use"] = {
+            {"measurements", hs.measurements},
+            {"injections", hs.injections},
+            {"injected_particles", hs.injected_particles},
+            {"candidates_proposed", hs.hypotheses},
+            {"settled_after_updates", hs.settled_after_updates},
+            {"wakes", hs.wakes},
+            {"min_settled_likelihood_ratio", hs.min_settled_likelihood_ratio}};
       }
       std::fprintf(stderr, "real: csail %s: median %.3f m, p95 %.3f m, %.0f us/scan\n", key.c_str(),
                    score.position.median, score.position.p95, score.update_us_median);
@@ -1167,6 +1200,66 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
       series.title = key;
       err_fig.series.push_back(series);
       WriteTrajectoryCsv(ctx.Path("csail_" + key + ".csv"), recs, trace);
+    }
+    // A kidnapping on the real log: the hybrid tracks from the first
+    // reference pose up to record k = n / 3, then reads the records from
+    // m = 2n / 3 on with no odometry across the gap, so it believes itself
+    // where it was while the scans come from elsewhere. It has settled by
+    // then (hybrid_settle_updates), so only waking
+    // (hybrid_wake_likelihood_ratio) brings its network back; "asleep"
+    // (wake ratio 0) shows what settling alone would leave. Scored from
+    // record k on; time_to_localize counts records from k.
+    {
+      const size_t k = recs.size() / 3, m = 2 * recs.size() / 3;
+      std::vector<LocalizeRecord> kid(recs.begin(), recs.begin() + static_cast<std::ptrdiff_t>(k));
+      kid.insert(kid.end(), recs.begin() + static_cast<std::ptrdiff_t>(m), recs.end());
+      kid[k].odometry.previous = kid[k].odometry.current;
+      std::optional<Pose2D> before, after;
+      for (size_t i = k; i-- > 0 && !before;) before = recs[i].truth;
+      for (size_t i = m; i < recs.size() && !after; ++i) after = recs[i].truth;
+      const double jump = before && after ? Distance(*before, *after) : kNaN;
+      std::string kidnap_note;
+      for (const bool awake : {true, false}) {
+        const std::string key = awake ? "hybrid_kidnapped" : "hybrid_kidnapped_asleep";
+        LocalizerOptions klo = lo;
+        if (!awake) klo.hybrid.wake_likelihood_ratio = 0.0;
+        std::unique_ptr<Localizer> loc = MakeMethod("hybrid", map.grid, loc_laser, klo,
+                                                    DeriveSeed(ctx.seed, 520), &source, dmap);
+        loc->Reset(start, cov);
+        const LocalizeTrace trace = RunLocalizer(*loc, kid);
+        const LocalizeScore score = ScoreTrace(trace, kid, scoring, k);
+        cm[key] = ScoreJson(score, trace);
+        const HybridStats& hs = dynamic_cast<const HybridLocalizer&>(*loc).hybrid_stats();
+        cm[key]["network_use"] = {
+            {"measurements", hs.measurements},
+            {"injections", hs.injections},
+            {"settled_after_updates", hs.settled_after_updates},
+            {"wakes", hs.wakes},
+            {"min_settled_likelihood_ratio", hs.min_settled_likelihood_ratio}};
+        cm[key]["kidnap_record"] = k;
+        cm[key]["kidnap_distance_m"] = jump;
+        std::fprintf(
+            stderr,
+            "real: csail %s (at record %zu, %.1f m away): relocalized after %s records, "
+            "woke %ld times\n",
+            key.c_str(), k, jump,
+            score.time_to_localize ? std::to_string(*score.time_to_localize).c_str() : "never",
+            hs.wakes);
+        WriteTrajectoryCsv(ctx.Path("csail_" + key + ".csv"), kid, trace);
+        kidnap_note += std::string(awake ? "" : "; asleep (hybrid_wake_likelihood_ratio 0) ") +
+                       (score.time_to_localize
+                            ? "after " + std::to_string(*score.time_to_localize) + " records"
+                            : std::string("never")) +
+                       (awake ? " (woke " + std::to_string(hs.wakes) + " times)" : "");
+      }
+      char away[32];
+      std::snprintf(away, sizeof away, "%.1f", jump);
+      r.notes.push_back("CSAIL kidnapping (csail/hybrid_kidnapped): after record " +
+                        std::to_string(k) + " the hybrid is fed the log from record " +
+                        std::to_string(m) + " on (" + away +
+                        " m away) with no odometry across the gap; it relocalizes (10 reference "
+                        "scans within 0.5 m) " +
+                        kidnap_note + ".");
     }
     r.figures.push_back(FigureRef::From(io::WriteFigure(err_fig, ctx.Path("csail_error.png")),
                                         "MIT CSAIL: position error (m, log scale) at the " +
@@ -1190,6 +1283,15 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
   // first 30 scans" is a run that starts by scan 20; on every raw scan
   // (about 5 per reference pose) 30 scans hold only about 6 reference
   // poses, so there it is a run that starts within the first 30 scans.
+  // Beyond the task: back on track within a minute of the log (at about 5
+  // raw scans per second; 12 paired scans a minute) after the kidnapping.
+  // Measured on every raw scan, seeds 1-5: 50 / 47 / 20 / 115 / 233; asleep
+  // never.
+  r.targets.push_back(
+      {"/csail/hybrid_kidnapped/time_to_localize_scans", Comparison::kLessEqual,
+       all_scans ? 300.0 : 60.0,
+       "beyond the task: the settled hybrid wakes and relocalizes after a kidnapping on the real "
+       "log within a minute of it"});
   r.targets.push_back(
       {"/csail/hybrid_global/time_to_localize_scans", Comparison::kLessEqual,
        all_scans ? 30.0 : 20.0,

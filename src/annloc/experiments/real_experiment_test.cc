@@ -115,7 +115,7 @@ TEST(RealExperimentTest, QuickRunOnRealExcerpt) {
   EXPECT_TRUE(std::filesystem::exists(ctx.out_dir / "mit-csail_map.yaml"));
   EXPECT_TRUE(std::filesystem::exists(ctx.out_dir / "mit-csail_map.png"));
   EXPECT_TRUE(std::filesystem::exists(ctx.out_dir / "metrics.json"));
-  EXPECT_EQ(run.outcomes.size(), 5u);
+  EXPECT_EQ(run.outcomes.size(), 6u);  // the targets of real on one building
   std::filesystem::remove_all(ctx.out_dir);
 }
 
@@ -220,6 +220,14 @@ TEST(RealExperimentTest, ResponsibleNetsOnSimulatedFreeSpace) {
   const std::string csv = io::ReadFile(ctx.out_dir / "csail_segments.csv");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 6);
   EXPECT_TRUE(std::filesystem::exists(ctx.out_dir / "csail_ann_vs_dr.gp"));
+  // The figure plots the sequence vote's networks' best answer when they
+  // are its own (below: not when it reuses the responsible networks).
+  const auto figure_header = [&] {
+    const std::string fig_csv = io::ReadFile(ctx.out_dir / "csail_ann_vs_dr.csv");
+    return fig_csv.substr(0, fig_csv.find('\n'));
+  };
+  EXPECT_THAT(figure_header(), HasSubstr("sequence_best_answer"));
+  EXPECT_THAT(figure_header(), HasSubstr("best_answer"));
   EXPECT_GT(b["sim_free_area_m2"].get<double>(), 1.0);
   EXPECT_TRUE(std::isfinite(b["ann_real"]["train_position_error_m"]["median"].get<double>()));
   // The EKF and hybrid read the ensemble when it is trained on CSAIL
@@ -242,6 +250,7 @@ TEST(RealExperimentTest, ResponsibleNetsOnSimulatedFreeSpace) {
   EXPECT_EQ(hybrid_threshold(with_global), 20.0);
   // sequence_regions 0: the vote chooses among the responsible networks
   // themselves (the same ones: same seed), trains none of its own.
+  EXPECT_THAT(figure_header(), Not(HasSubstr("sequence_best_answer")));
   const nlohmann::json& b2 = with_global.result.metrics["buildings"]["mit-csail"];
   EXPECT_EQ(b2["ann_responsible"]["sequence_regions"].get<int>(), 2);
   EXPECT_EQ(b2["ann_responsible"]["sequence_training_time_s"].get<double>(), 0.0);
@@ -272,9 +281,26 @@ TEST(RealExperimentTest, ResponsibleNetsOnSimulatedFreeSpace) {
       if (settled > 0) {
         EXPECT_LT(u.at("measurements").get<long>(), settled) << k;
       }
+      EXPECT_GE(u.at("wakes").get<long>(), 0) << k;
     }
     EXPECT_FALSE(c->at("mcl_global").contains("network_use"));
+    // The kidnapping on the real log (records 0 .. k - 1, then from 2n / 3
+    // on with no odometry across the gap), scored from record k on; the
+    // asleep hybrid (wake ratio 0) never wakes.
+    const nlohmann::json& kid = c->at("hybrid_kidnapped");
+    const nlohmann::json& asleep = c->at("hybrid_kidnapped_asleep");
+    const long k = kid.at("kidnap_record").get<long>();
+    EXPECT_GT(k, 0);
+    EXPECT_EQ(asleep.at("kidnap_record").get<long>(), k);
+    EXPECT_GT(kid.at("kidnap_distance_m").get<double>(), 0.5);
+    EXPECT_GT(kid.at("position_error_m").at("count").get<long>(), 0);
+    EXPECT_EQ(asleep.at("network_use").at("wakes").get<long>(), 0);
+    EXPECT_GE(kid.at("network_use").at("wakes").get<long>(), 0);
+    const double low = kid.at("network_use").at("min_settled_likelihood_ratio").get<double>();
+    EXPECT_GT(low, 0.0);
+    EXPECT_LE(low, 1.0);
   }
+  EXPECT_TRUE(std::filesystem::exists(ctx.out_dir / "csail_hybrid_kidnapped.csv"));
   ctx.config.remove("localizer_network");
   ctx.config.remove("all_scans");
   ctx.config.remove("sequence_regions");

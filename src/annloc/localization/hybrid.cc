@@ -57,6 +57,8 @@ void HybridOptions::Validate() const {
   Require(settle_updates >= 0 && settle_updates <= 100000,
           "hybrid: 'settle_updates' must be in [0, 100000]");
   unit(settle_confidence, "settle_confidence");
+  unit(wake_likelihood_ratio, "wake_likelihood_ratio");
+  Require(wake_updates >= 1 && wake_updates <= 1000, "hybrid: 'wake_updates' must be in [1, 1000]");
 }
 
 HybridLocalizer::HybridLocalizer(const OccupancyGrid& grid, const LaserOptions& laser,
@@ -75,6 +77,9 @@ void HybridLocalizer::Reset(const Pose2D& initial, const Eigen::Matrix3d& cov) {
   updates_since_reset_ = 0;
   settled_ = false;
   hstats_.settled_after_updates = -1;
+  hstats_.wakes = 0;
+  hstats_.min_settled_likelihood_ratio = 1.0;
+  wake_run_ = 0;
   w_slow_ = w_fast_ = 0.0;
   have_previous_ = false;
   lost_hold_ = 0;
@@ -88,6 +93,9 @@ void HybridLocalizer::ResetGlobal() {
   updates_since_reset_ = 0;
   settled_ = false;
   hstats_.settled_after_updates = -1;
+  hstats_.wakes = 0;
+  hstats_.min_settled_likelihood_ratio = 1.0;
+  wake_run_ = 0;
   w_slow_ = w_fast_ = 0.0;
   have_previous_ = false;
   lost_hold_ = 0;
@@ -109,6 +117,25 @@ void HybridLocalizer::BeforeMeasurement(const LaserScan& scan) {
   // Settling (settle_updates): the last update's confidence, and whether
   // it was held lost.
   ++updates_since_reset_;
+  // A settled hybrid wakes when the map stops explaining the scans (a
+  // kidnapping): from then on it counts as lost, so the network's
+  // candidates get proposal_fraction of the belief, and it settles again
+  // once the filter has been sure of itself for settle_updates updates.
+  if (settled_) {
+    if (w_slow_ > 0) {
+      hstats_.min_settled_likelihood_ratio =
+          std::min(hstats_.min_settled_likelihood_ratio, w_fast_ / w_slow_);
+    }
+    const bool low = w_slow_ > 0 && w_fast_ / w_slow_ < hybrid_.wake_likelihood_ratio;
+    wake_run_ = low ? wake_run_ + 1 : 0;
+    if (wake_run_ < hybrid_.wake_updates) return;
+    settled_ = false;
+    settle_run_ = 0;
+    wake_run_ = 0;
+    ++hstats_.wakes;
+    hstats_.settled_after_updates = -1;
+    lost_hold_ = hybrid_.lost_hold_updates + 1;
+  }
   if (hybrid_.settle_updates > 0 && !settled_) {
     const bool sure = estimate_.confidence >= hybrid_.settle_confidence && lost_hold_ == 0 &&
                       updates_since_reset_ > 1;

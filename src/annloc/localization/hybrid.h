@@ -133,6 +133,21 @@ struct HybridOptions {
   // 0.13 / 0.14 m and tracking p95 0.12 m.
   int settle_updates = 0;
   double settle_confidence = 0.9;
+  // Waking up after settling, for kidnap recovery: a settled hybrid whose
+  // per-beam likelihood's fast average stays below wake_likelihood_ratio
+  // ([0, 1]; 0 = never) times the slow one for wake_updates filter updates
+  // in a row (an integer in [1, 1000]) counts as lost and asks the network
+  // again (sensor resetting, as after a global start) until it settles
+  // anew. The threshold sits well below augmented MCL's likelihood_ratio:
+  // on MIT CSAIL's real scans, where they fit the built map less well, the
+  // settled ratio of a correct track dips to 0.37 (seeds 1-5; the unsettled
+  // one to 0.55, the likelihood-drop trigger that pulled it off, see
+  // settle_updates), and 0.4 woke it while it tracked; a kidnapping drives
+  // it towards the likelihood of a wrong place. CSAIL, kidnapped 27 m after
+  // settling (experiment real): relocalized after 20-233 raw scans (seeds
+  // 1-5), never at 0.
+  double wake_likelihood_ratio = 0.25;
+  int wake_updates = 2;
 
   // Throws InputError naming the bad key ("hybrid: ...").
   void Validate() const;
@@ -143,9 +158,15 @@ struct HybridStats {
   long injections = 0;
   long injected_particles = 0;
   long hypotheses = 0;  // candidates proposed, summed over injections
-  // Filter updates before the hybrid settled (settle_updates), -1: not
-  // settled since the last reset.
+  // Filter updates (since the last reset) before the hybrid last settled
+  // (settle_updates); -1: not settled now (not yet, or woken since).
   long settled_after_updates = -1;
+  // Times a settled hybrid woke up (wake_likelihood_ratio) since the last
+  // reset.
+  long wakes = 0;
+  // The least w_fast / w_slow seen while settled (1 when never settled):
+  // how close a track came to waking.
+  double min_settled_likelihood_ratio = 1.0;
   // Why the last injection happened.
   bool last_uncertain = false;
   bool last_disagreed = false;
@@ -188,6 +209,7 @@ class HybridLocalizer : public MclLocalizer {
   int settle_run_ = 0;
   long updates_since_reset_ = 0;
   bool settled_ = false;
+  int wake_run_ = 0;  // settled updates in a row with a low likelihood ratio
 };
 
 }  // namespace annloc

@@ -328,6 +328,8 @@ TEST(HybridTest, SettlesAfterLocalizingAndStopsAskingTheNetwork) {
       ASSERT_GE(settled, settle + 1);
       EXPECT_LE(settled, r + settle + 10);
       EXPECT_EQ(oracle.asked(), settled - 1);
+      // Tracking, it never woke up.
+      EXPECT_EQ(hybrid.hybrid_stats().wakes, 0);
       // A reset starts over: asked again, settled again.
       hybrid.Reset(run.back().truth, Eigen::Vector3d(0.01, 0.01, 0.005).asDiagonal());
       EXPECT_EQ(hybrid.hybrid_stats().settled_after_updates, -1);
@@ -338,6 +340,53 @@ TEST(HybridTest, SettlesAfterLocalizingAndStopsAskingTheNetwork) {
       }
       EXPECT_GT(oracle.asked(), before);
       EXPECT_GE(hybrid.hybrid_stats().settled_after_updates, settle + 1);
+    }
+  }
+}
+
+// wake_likelihood_ratio: a settled hybrid no longer asks the network, so
+// a kidnapping leaves it on as plain MCL, lost; waking on the likelihood
+// drop, it asks again and recovers, then settles anew. It does not wake
+// while it tracks.
+TEST(HybridTest, WakesAfterSettlingWhenKidnapped) {
+  const OccupancyGrid grid = AsymmetricWorld();
+  const LaserOptions lo = TestLaser();
+  const Pose2D start{1.0, 1.0, kPi / 2};
+  const auto run = SimulateRun(grid, lo, start, 220, 41, {}, kKidnapAt, kKidnapTo);
+  for (const double wake : {0.0, HybridOptions().wake_likelihood_ratio}) {
+    NoisyOracle oracle(grid, 0.15, DegToRad(5), 0.1, 42);
+    HybridOptions ho;
+    ho.mcl.max_particles = 1000;
+    ho.mcl.seed = 43;
+    ho.settle_updates = 10;
+    ho.wake_likelihood_ratio = wake;
+    HybridLocalizer hybrid(grid, lo, ho, &oracle);
+    hybrid.Reset(start, Eigen::Vector3d(0.01, 0.01, 0.005).asDiagonal());
+    std::vector<double> err;
+    long settled_before = -1, wakes_before = -1;
+    for (size_t i = 0; i < run.size(); ++i) {
+      if (static_cast<int>(i) == kKidnapAt) {
+        settled_before = hybrid.hybrid_stats().settled_after_updates;
+        wakes_before = hybrid.hybrid_stats().wakes;
+      }
+      oracle.set_truth(run[i].truth);
+      err.push_back(PositionError(hybrid.Update(run[i].odom, run[i].scan), run[i].truth));
+    }
+    // Settled while tracking, and never woke before the kidnapping.
+    ASSERT_GT(settled_before, 0) << wake;
+    EXPECT_EQ(wakes_before, 0) << wake;
+    for (int i = 5; i < kKidnapAt; ++i) ASSERT_LT(err[i], 0.3) << wake << " " << i;
+    EXPECT_GT(err[kKidnapAt], 1.0) << wake;
+    const int r = RecoveredAt(err, kKidnapAt, 0.3);
+    if (wake == 0.0) {
+      EXPECT_EQ(hybrid.hybrid_stats().wakes, 0);
+      EXPECT_TRUE(r < 0 || r - kKidnapAt > 40) << r;
+    } else {
+      EXPECT_GE(hybrid.hybrid_stats().wakes, 1);
+      ASSERT_GE(r, 0);
+      EXPECT_LE(r - kKidnapAt, 30);
+      // Settled again after recovering.
+      EXPECT_GT(hybrid.hybrid_stats().settled_after_updates, settled_before);
     }
   }
 }
@@ -372,6 +421,17 @@ TEST(HybridTest, NeedsASourceAndValidOptions) {
   ho = {};
   ho.settle_confidence = 1.5;
   EXPECT_THROW(HybridLocalizer(grid, TestLaser(), ho, &oracle), InputError);
+  ho = {};
+  ho.wake_likelihood_ratio = -0.1;
+  EXPECT_THROW(HybridLocalizer(grid, TestLaser(), ho, &oracle), InputError);
+  ho = {};
+  ho.wake_updates = 0;
+  try {
+    HybridLocalizer h(grid, TestLaser(), ho, &oracle);
+    ADD_FAILURE() << "wake_updates 0 was accepted";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("wake_updates"));
+  }
 }
 
 }  // namespace
