@@ -279,7 +279,7 @@ void SegmentComparison(const Building& b, const std::vector<Pose2D>& dr_pose,
                   "ANN, sequence",  "sequence nets' best",
                   "ANN beats DR",   "sequence beats DR"};
   nlohmann::json rows = nlohmann::json::array();
-  int compared = 0, won = 0, held_compared = 0, held_won = 0, seq_won = 0;
+  int compared = 0, won = 0, held_compared = 0, held_won = 0, seq_won = 0, seq_compared = 0;
   for (int seg = 0; seg < segments; ++seg) {
     std::vector<double> d, a, best, sim, seq, seq_best;
     double t0 = kNaN, t1 = kNaN;
@@ -302,6 +302,7 @@ void SegmentComparison(const Building& b, const std::vector<Pose2D>& dr_pose,
     ++compared;
     won += wins;
     seq_won += seq_wins;
+    seq_compared += !seq.empty();
     held_compared += held_out;
     held_won += held_out && wins;
     rows.push_back(
@@ -368,6 +369,7 @@ void SegmentComparison(const Building& b, const std::vector<Pose2D>& dr_pose,
   bm["ann_responsible_segments_beating_dr"] = won;
   bm["ann_responsible_segments_losing_to_dr"] = compared - won;
   bm["ann_sequence_segments_beating_dr"] = seq_won;
+  bm["ann_sequence_segments_losing_to_dr"] = seq_compared - seq_won;
   bm["segments_compared"] = compared;
   bm["held_out_segments_beating_dr"] = held_won;
   bm["held_out_segments_compared"] = held_compared;
@@ -533,7 +535,9 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
   // hence a second ensemble, which costs one more training of the members
   // (55-62 s on 2 cores). With it (seeds 1-5) the sequence vote gets 1.16 /
   // 1.99 / 1.84 / 1.43 / 1.37 m and beats dead reckoning in 6 / 7 / 5 / 6 /
-  // 6 segments; the per-scan vote and the hybrid are unchanged.
+  // 6 segments; the per-scan vote and the hybrid are unchanged. At memory 1
+  // with 24 candidates per member (the SequenceVoteOptions defaults since):
+  // 1.13 / 1.17 / 1.52 / 1.50 / 1.20 m, 8 / 8 / 8 / 8 / 8 segments.
   const int sequence_regions = cfg.Get("sequence_regions", ctx.quick ? 8 : 64, 0, 1024);
   // Their options: the 'responsible' section takes grid's keys (regions,
   // hidden, epochs, features, classifier_hidden, classifier_algorithm, ...;
@@ -1307,6 +1311,10 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
                        Comparison::kLessEqual, 0.0,
                        "task: ANN alone beats dead reckoning everywhere (every segment of the "
                        "log whose scans its networks never trained on)"});
+  r.targets.push_back({"/buildings/mit-csail/ann_sequence_segments_losing_to_dr",
+                       Comparison::kLessEqual, 0.0,
+                       "task: the same for the ANN alone over the scan sequence (the sequence "
+                       "vote: a speed bound, no odometry, no map)"});
   r.notes.push_back(
       "Split: each log's reference scans are cut into " + std::to_string(segments) +
       " contiguous trajectory segments; segments with index % " + std::to_string(holdout_every) +

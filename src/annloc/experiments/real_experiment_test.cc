@@ -115,7 +115,7 @@ TEST(RealExperimentTest, QuickRunOnRealExcerpt) {
   EXPECT_TRUE(std::filesystem::exists(ctx.out_dir / "mit-csail_map.yaml"));
   EXPECT_TRUE(std::filesystem::exists(ctx.out_dir / "mit-csail_map.png"));
   EXPECT_TRUE(std::filesystem::exists(ctx.out_dir / "metrics.json"));
-  EXPECT_EQ(run.outcomes.size(), 6u);  // the targets of real on one building
+  EXPECT_EQ(run.outcomes.size(), 7u);  // the targets of real on one building
   std::filesystem::remove_all(ctx.out_dir);
 }
 
@@ -174,6 +174,7 @@ TEST(RealExperimentTest, ResponsibleNetsOnSimulatedFreeSpace) {
     seq_beating += seq < s["dead_reckoning_median_m"].get<double>();
   }
   EXPECT_EQ(b["ann_sequence_segments_beating_dr"].get<int>(), seq_beating);
+  EXPECT_EQ(b["ann_sequence_segments_losing_to_dr"].get<int>(), 5 - seq_beating);
   EXPECT_EQ(r["sequence_position_error_m"]["count"].get<int>(), 12);
   EXPECT_EQ(r["sequence_regions"].get<int>(), 8);
   EXPECT_GT(r["sequence_training_time_s"].get<double>(), 0.0);

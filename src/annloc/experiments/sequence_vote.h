@@ -36,13 +36,20 @@ struct SequenceVoteOptions {
   // one member's full probability, so 0.5 makes a 2 m jump beyond reach
   // cost as much as one member's certainty.
   double jump_cost_per_m = 0.5;
-  // Weight of the past path score at each scan (in [0, 1]): 0 is the
-  // per-scan choice; below 1 old evidence fades, so the choice can leave a
-  // wrong path (after about 1 / (1 - memory) scans).
-  double memory = 0.8;
+  // Weight of the past path score at each scan (in [0, 1]): 1 is Viterbi's
+  // own recursion (the whole past counts, a wrong path is left once its
+  // deficit exceeds a jump's cost); 0 is the per-scan choice; in between
+  // old evidence fades (over about 1 / (1 - memory) scans). MIT CSAIL
+  // (experiment real, 3 x 64 regions, 24 candidates per member, seeds
+  // 1-5): 1 beat dead reckoning in 8 / 8 / 8 / 8 / 8 of the 10 segments
+  // against 6 / 7 / 5 / 6 / 6 at 0.8 with 8 candidates; the wrong corridor
+  // of segment 6 no longer wins a fading comparison.
+  double memory = 1.0;
   // Candidates per member and scan (EnsembleHypotheses' per_member, >= 1)
-  // and their least region probability (in [0, 1]).
-  int per_member = 8;
+  // and their least region probability (in [0, 1]). On CSAIL at memory 1,
+  // 64 (every answer inside its region) beat dead reckoning in 8 / 8 / 7 /
+  // 8 / 7 segments at 1.8 ms per scan, 24 in 8 / 8 / 8 / 8 / 8.
+  int per_member = 24;
   double min_probability = 0.0;
 
   void Validate() const;  // InputError naming the field ("sequence.memory", ...)
