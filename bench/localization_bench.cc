@@ -349,7 +349,7 @@ void BM_EnsembleEstimate(benchmark::State& state) {
 }
 BENCHMARK(BM_EnsembleEstimate)->Arg(1)->Arg(3)->Unit(benchmark::kMicrosecond);
 
-// The sequence vote on the same scans (default options: up to 8 candidates
+// The sequence vote on the same scans (default options: up to 24 candidates
 // per member, the Viterbi step over the previous scan's candidates), to
 // set beside BM_EnsembleEstimate.
 void BM_SequenceVoteUpdate(benchmark::State& state) {
