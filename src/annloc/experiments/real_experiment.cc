@@ -427,6 +427,19 @@ void SegmentComparison(const Building& b, const std::vector<Pose2D>& dr_pose,
           std::to_string(won) + " of " + std::to_string(compared) + " segments"));
 }
 
+// How much a hybrid used its network: measurements read (valid
+// candidates), updates that injected proposals, particles injected,
+// candidates proposed, settling and waking.
+nlohmann::json NetworkUseJson(const HybridStats& hs) {
+  return {{"measurements", hs.measurements},
+          {"injections", hs.injections},
+          {"injected_particles", hs.injected_particles},
+          {"candidates_proposed", hs.hypotheses},
+          {"settled_after_updates", hs.settled_after_updates},
+          {"wakes", hs.wakes},
+          {"min_settled_likelihood_ratio", hs.min_settled_likelihood_ratio}};
+}
+
 struct AnnEval {
   std::vector<double> position_m, heading_deg;
   std::vector<Pose2D> estimates;  // per test sample
@@ -1184,15 +1197,7 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
       // candidates), updates that injected proposals, candidates proposed.
       // With no injection at all it ran as plain MCL at its particle budget.
       if (const auto* h = dynamic_cast<const HybridLocalizer*>(loc.get())) {
-        const HybridStats& hs = h->hybrid_stats();
-        cm[key]["network_use"] = {
-            {"measurements", hs.measurements},
-            {"injections", hs.injections},
-            {"injected_particles", hs.injected_particles},
-            {"candidates_proposed", hs.hypotheses},
-            {"settled_after_updates", hs.settled_after_updates},
-            {"wakes", hs.wakes},
-            {"min_settled_likelihood_ratio", hs.min_settled_likelihood_ratio}};
+        cm[key]["network_use"] = NetworkUseJson(h->hybrid_stats());
       }
       std::fprintf(stderr, "real: csail %s: median %.3f m, p95 %.3f m, %.0f us/scan\n", key.c_str(),
                    score.position.median, score.position.p95, score.update_us_median);
@@ -1234,12 +1239,7 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
         const LocalizeScore score = ScoreTrace(trace, kid, scoring, k);
         cm[key] = ScoreJson(score, trace);
         const HybridStats& hs = dynamic_cast<const HybridLocalizer&>(*loc).hybrid_stats();
-        cm[key]["network_use"] = {
-            {"measurements", hs.measurements},
-            {"injections", hs.injections},
-            {"settled_after_updates", hs.settled_after_updates},
-            {"wakes", hs.wakes},
-            {"min_settled_likelihood_ratio", hs.min_settled_likelihood_ratio}};
+        cm[key]["network_use"] = NetworkUseJson(hs);
         cm[key]["kidnap_record"] = k;
         cm[key]["kidnap_distance_m"] = jump;
         std::fprintf(

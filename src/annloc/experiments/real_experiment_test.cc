@@ -305,15 +305,19 @@ TEST(RealExperimentTest, ResponsibleNetsOnSimulatedFreeSpace) {
   ctx.config.remove("localizer_network");
   ctx.config.remove("all_scans");
   ctx.config.remove("sequence_regions");
-  // A negative region count for the sequence vote: an error naming the key.
-  ctx.config["sequence_regions"] = -1;
-  try {
-    RunExperiment("real", ctx);
-    ADD_FAILURE() << "sequence_regions -1 was accepted";
-  } catch (const InputError& e) {
-    EXPECT_THAT(e.what(), HasSubstr("sequence_regions"));
+  // Out-of-range keys (a negative region count for the sequence vote, a
+  // wake ratio above 1): an error naming the key.
+  for (const auto& [key, bad] : {std::pair<std::string, double>{"sequence_regions", -1.0},
+                                 {"hybrid_wake_likelihood_ratio", 1.5}}) {
+    ctx.config[key] = bad;
+    try {
+      RunExperiment("real", ctx);
+      ADD_FAILURE() << key << " " << bad << " was accepted";
+    } catch (const InputError& e) {
+      EXPECT_THAT(e.what(), HasSubstr(key));
+    }
+    ctx.config.remove(key);
   }
-  ctx.config.remove("sequence_regions");
   // Fewer global particles than the filter's floor: a config error.
   ctx.config["global_particles"] = 500;
   EXPECT_THROW(RunExperiment("real", ctx), InputError);
