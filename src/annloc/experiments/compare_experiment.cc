@@ -9,6 +9,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <utility>
@@ -25,6 +26,7 @@
 #include "annloc/io/report.h"
 #include "annloc/io/world_file.h"
 #include "annloc/localization/factory.h"
+#include "annloc/localization/hybrid.h"
 #include "annloc/world/distance_map.h"
 
 namespace annloc {
@@ -99,6 +101,9 @@ struct ItemResult {
   size_t localizer_bytes = 0;
   size_t network_bytes = 0;
   std::vector<double> error_over_time;  // per scan from score_from (+inf: none)
+  // The hybrid's own account of the run (settling, waking); unset for the
+  // other methods.
+  std::optional<HybridStats> hybrid;
 };
 
 // The network's settings that decide its weights: the cache key.
@@ -308,6 +313,7 @@ ItemResult RunItem(const Settings& s, const ExperimentContext& ctx, const WorldD
   r.network_bytes = uses_net ? w.nets.ByteSize() : 0;
   r.localizer_bytes = it.method == "ann" ? 0 : trace.runtime_bytes;
   r.error_over_time = r.score.position_error_m;
+  if (const auto* h = dynamic_cast<const HybridLocalizer*>(loc.get())) r.hybrid = h->hybrid_stats();
   return r;
 }
 
@@ -341,6 +347,16 @@ nlohmann::json Aggregate(const Settings& s, const std::vector<const ItemResult*>
   j["update_us"] = {{"median", Summarize(us).median}};
   j["runtime_bytes"] = {{"map", lb}, {"network", nb}, {"total", lb + nb}};
   j["seeds"] = runs.size();
+  // The hybrid: the share of runs that ended settled (the network no longer
+  // asked, HybridOptions::settle_updates) and the wakes per run.
+  if (!runs.empty() && runs.front()->hybrid) {
+    double settled = 0.0, wakes = 0.0;
+    for (const ItemResult* r : runs) {
+      settled += r->hybrid->settled_after_updates >= 0 ? 1.0 : 0.0;
+      wakes += static_cast<double>(r->hybrid->wakes);
+    }
+    j["hybrid"] = {{"settled_rate", settled / n}, {"wakes_per_run", wakes / n}};
+  }
   return j;
 }
 

@@ -124,6 +124,33 @@ TEST_F(CompareExperimentTest, QuickRunGoldenAndDeterministic) {
   }
 }
 
+// The hybrid section's settling and waking keys reach the hybrid: it never
+// settles by default (settle_updates 0), settles once asked to, and a
+// settled hybrid wakes after the kidnapping only while
+// wake_likelihood_ratio > 0.
+TEST_F(CompareExperimentTest, HybridSettlingAndWakingKeysReachTheHybrid) {
+  const std::string base = std::string(kTiny) + "methods: [mcl, hybrid]\n";
+  const auto rate = [](const json& m, const std::string& sc, const std::string& what) {
+    return Num(m, "/hybrid/" + sc + "/hybrid/" + what);
+  };
+  const json plain = RunExperiment("compare", Context(base)).result.metrics;
+  for (const std::string sc : {"tracking", "global", "kidnapped"}) {
+    EXPECT_EQ(rate(plain, sc, "settled_rate"), 0.0) << sc;
+    EXPECT_EQ(rate(plain, sc, "wakes_per_run"), 0.0) << sc;
+  }
+  EXPECT_FALSE(plain.at("mcl").at("tracking").contains("hybrid"));
+
+  const std::string settle = base + "hybrid: {settle_updates: 3, settle_confidence: 0.5";
+  const json awake = RunExperiment("compare", Context(settle + "}\n")).result.metrics;
+  EXPECT_EQ(rate(awake, "tracking", "settled_rate"), 1.0);
+  EXPECT_GT(rate(awake, "kidnapped", "wakes_per_run"), 0.0);
+  const json asleep =
+      RunExperiment("compare", Context(settle + ", wake_likelihood_ratio: 0}\n")).result.metrics;
+  EXPECT_EQ(rate(asleep, "tracking", "settled_rate"), 1.0);
+  EXPECT_EQ(rate(asleep, "kidnapped", "wakes_per_run"), 0.0);
+  EXPECT_EQ(rate(asleep, "kidnapped", "settled_rate"), 1.0);
+}
+
 TEST_F(CompareExperimentTest, BadMethodAndUnknownKeyAreInputErrors) {
   try {
     RunExperiment("compare", Context("methods: [mcl, amcl]\n"));
