@@ -105,22 +105,9 @@ int CanonicalShift(std::span<const float> ranges, double max_range, const Steeri
   }
   double a = (x == 0.0 && y == 0.0) ? 0.0 : std::atan2(y, x);
   if (o.frame == SteeringFrame::kWalls) {
-    // Wall orientation: 4th harmonic of the directions of short chords
-    // between end points two beams apart on one surface, weighted by length.
-    double wx = 0.0, wy = 0.0;
-    for (int i = 0; i < n; ++i) {
-      const int j = (i + 2) % n;
-      const double ri = range(i), rj = range(j);
-      if (!(ri < max_range && rj < max_range) || ri <= 0 || rj <= 0) continue;
-      const double dx = rj * cs[2 * j] - ri * cs[2 * i];
-      const double dy = rj * cs[2 * j + 1] - ri * cs[2 * i + 1];
-      const double len = std::hypot(dx, dy);
-      if (len < 1e-6 || len > 0.05 + 0.06 * std::max(ri, rj)) continue;  // a depth jump
-      const double al = std::atan2(dy, dx);
-      wx += len * std::cos(4 * al);
-      wy += len * std::sin(4 * al);
-    }
-    const double psi = (wx == 0.0 && wy == 0.0) ? 0.0 : std::atan2(wy, wx) / 4;
+    // Wall orientation modulo 90 degrees in the beam-index frame (beam i at
+    // 2 pi i / n), from the straight runs of the scan's end points.
+    const double psi = DominantWallDirection(ranges, 0.0, 2 * kPi / n, max_range);
     // Of the four wall axes, the one nearest the first harmonic.
     double best = -2.0, pick = psi;
     for (int q = 0; q < 4; ++q) {

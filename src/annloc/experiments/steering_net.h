@@ -68,9 +68,9 @@ enum class SteeringFrame {
   // Turned to the direction of the first harmonic of the ranges (the side
   // with more open space). Unique, but unstable where that harmonic is weak.
   kHarmonic,
-  // Turned to the walls (default): the dominant wall direction from the 4th
-  // harmonic of the directions of short chords between neighbouring end
-  // points (stable wherever straight walls are in view), and of its four
+  // Turned to the walls (default): the dominant wall direction
+  // (DominantWallDirection, from the straight runs of the scan's end
+  // points; stable wherever straight walls are in view), and of its four
   // axes the one nearest the first harmonic.
   kWalls,
 };

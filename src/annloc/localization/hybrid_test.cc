@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "annloc/common/error.h"
@@ -34,6 +37,33 @@ int RecoveredAt(const std::vector<double>& err, int from, double tol) {
   return -1;
 }
 
+// The hybrid's options in these tests: 'particles' at most, MCL seeded with
+// 'seed'; 'every_scan': a filter update at every scan (update_min_d and
+// update_min_a 0) instead of every 0.2 m / 0.5 rad.
+HybridOptions TestOptions(int particles, uint64_t seed, bool every_scan) {
+  HybridOptions ho;
+  ho.mcl.max_particles = particles;
+  ho.mcl.seed = seed;
+  if (every_scan) {
+    ho.mcl.update_min_d = 0.0;
+    ho.mcl.update_min_a = 0.0;
+  }
+  return ho;
+}
+
+// Runs 'hybrid' over 'run', telling 'source' the truth before each scan;
+// the position error after each update.
+template <typename Source>
+std::vector<double> RunErrors(HybridLocalizer& hybrid, Source& source,
+                              const std::vector<testing_util::Step>& run) {
+  std::vector<double> err;
+  for (const auto& s : run) {
+    source.set_truth(s.truth);
+    err.push_back(PositionError(hybrid.Update(s.odom, s.scan), s.truth));
+  }
+  return err;
+}
+
 TEST(HybridTest, RecoversFromAKidnappingWithinAFewScans) {
   const OccupancyGrid grid = AsymmetricWorld();
   const LaserOptions lo = TestLaser();
@@ -41,9 +71,7 @@ TEST(HybridTest, RecoversFromAKidnappingWithinAFewScans) {
   const auto run = SimulateRun(grid, lo, start, 220, 41, {}, kKidnapAt, kKidnapTo);
   // The network stand-in: 15 cm / 5 degrees, and 10 % garbage.
   NoisyOracle oracle(grid, 0.15, DegToRad(5), 0.1, 42);
-  HybridOptions ho;
-  ho.mcl.max_particles = 1000;
-  ho.mcl.seed = 43;
+  const HybridOptions ho = TestOptions(1000, 43, false);
   HybridLocalizer hybrid(grid, lo, ho, &oracle);
   // Plain MCL with the same budget and AMCL's suggested recovery alphas.
   MclOptions mo = ho.mcl;
@@ -84,16 +112,9 @@ TEST(HybridTest, LocalizesGloballyInAFewUpdatesWithFewParticles) {
   const LaserOptions lo = TestLaser();
   const auto run = SimulateRun(grid, lo, {1.0, 1.0, kPi / 2}, 60, 44);
   NoisyOracle oracle(grid, 0.15, DegToRad(5), 0.0, 45);
-  HybridOptions ho;
-  ho.mcl.max_particles = 500;
-  ho.mcl.seed = 46;
-  HybridLocalizer hybrid(grid, lo, ho, &oracle);
+  HybridLocalizer hybrid(grid, lo, TestOptions(500, 46, false), &oracle);
   hybrid.ResetGlobal();
-  std::vector<double> err;
-  for (const auto& s : run) {
-    oracle.set_truth(s.truth);
-    err.push_back(PositionError(hybrid.Update(s.odom, s.scan), s.truth));
-  }
+  const std::vector<double> err = RunErrors(hybrid, oracle, run);
   const int r = RecoveredAt(err, 0, 0.25);
   ASSERT_GE(r, 0);
   EXPECT_LE(r, 6);
@@ -105,9 +126,8 @@ TEST(HybridTest, GarbageMeasurementsDoNotDisturbTracking) {
   const Pose2D start{1.0, 1.0, kPi / 2};
   const auto run = SimulateRun(grid, lo, start, 200, 47);
   NoisyOracle oracle(grid, 0.15, DegToRad(5), 0.3, 48);  // 30 % garbage
-  HybridOptions ho;
-  ho.mcl.seed = 49;
-  HybridLocalizer hybrid(grid, lo, ho, &oracle);
+  HybridLocalizer hybrid(grid, lo, TestOptions(HybridOptions().mcl.max_particles, 49, false),
+                         &oracle);
   hybrid.Reset(start, Eigen::Vector3d(0.01, 0.01, 0.005).asDiagonal());
   double worst = 0.0;
   for (const auto& s : run) {
@@ -117,19 +137,6 @@ TEST(HybridTest, GarbageMeasurementsDoNotDisturbTracking) {
   EXPECT_LT(worst, 0.25);
   EXPECT_GT(oracle.garbage_count(), 10);
   EXPECT_GT(hybrid.hybrid_stats().injections, 0);  // garbage disagrees
-}
-
-// Runs 'hybrid' over 'run', telling 'source' the truth before each scan;
-// the position error after each update.
-template <typename Source>
-std::vector<double> RunErrors(HybridLocalizer& hybrid, Source& source,
-                              const std::vector<testing_util::Step>& run) {
-  std::vector<double> err;
-  for (const auto& s : run) {
-    source.set_truth(s.truth);
-    err.push_back(PositionError(hybrid.Update(s.odom, s.scan), s.truth));
-  }
-  return err;
 }
 
 // A network that is sure of the wrong place: its answer is a decoy (the
@@ -167,9 +174,7 @@ TEST(HybridTest, TheSensorUpdateChoosesBetweenTheNetworksCandidates) {
   const auto run = SimulateRun(grid, lo, {1.0, 1.0, kPi / 2}, 60, 50);
   auto errors = [&](int max_hypotheses, HybridStats* stats) {
     DecoyFirstSource source(51);
-    HybridOptions ho;
-    ho.mcl.max_particles = 300;
-    ho.mcl.seed = 52;
+    HybridOptions ho = TestOptions(300, 52, false);
     ho.max_hypotheses = max_hypotheses;
     HybridLocalizer hybrid(grid, lo, ho, &source);
     hybrid.ResetGlobal();
@@ -200,12 +205,8 @@ HybridStats GlobalRunStats(int lost_hold, bool full_budget, int disagree_hold = 
   const LaserOptions lo = TestLaser();
   const auto run = SimulateRun(grid, lo, {1.0, 1.0, kPi / 2}, 30, 60);
   NoisyOracle oracle(grid, 0.05, DegToRad(2), 0.0, 61);
-  HybridOptions ho;
-  ho.mcl.max_particles = 500;
+  HybridOptions ho = TestOptions(500, 62, true);
   ho.mcl.min_particles = 50;
-  ho.mcl.update_min_d = 0.0;
-  ho.mcl.update_min_a = 0.0;
-  ho.mcl.seed = 62;
   ho.lost_hold_updates = lost_hold;
   ho.lost_full_budget = full_budget;
   ho.disagree_hold_updates = disagree_hold;
@@ -258,11 +259,7 @@ TEST(HybridTest, PersistentDisagreementCountsAsLostOnlyWhenAskedTo) {
   const auto run = SimulateRun(grid, lo, start, 40, 63);
   auto injected = [&](int disagree_hold) {
     ShiftedSource source;
-    HybridOptions ho;
-    ho.mcl.max_particles = 500;
-    ho.mcl.update_min_d = 0.0;
-    ho.mcl.update_min_a = 0.0;
-    ho.mcl.seed = 64;
+    HybridOptions ho = TestOptions(500, 64, true);
     ho.lost_hold_updates = 0;
     ho.disagree_hold_updates = disagree_hold;
     HybridLocalizer hybrid(grid, lo, ho, &source);
@@ -305,11 +302,7 @@ TEST(HybridTest, SettlesAfterLocalizingAndStopsAskingTheNetwork) {
   const auto run = SimulateRun(grid, lo, {1.0, 1.0, kPi / 2}, 150, 70);
   for (int settle : {0, 10}) {
     CountingOracle oracle(grid, 0.1, DegToRad(3), 0.0, 71);
-    HybridOptions ho;
-    ho.mcl.max_particles = 500;
-    ho.mcl.update_min_d = 0.0;
-    ho.mcl.update_min_a = 0.0;
-    ho.mcl.seed = 72;
+    HybridOptions ho = TestOptions(500, 72, true);
     ho.settle_updates = settle;
     HybridLocalizer hybrid(grid, lo, ho, &oracle);
     hybrid.ResetGlobal();
@@ -355,9 +348,7 @@ TEST(HybridTest, WakesAfterSettlingWhenKidnapped) {
   const auto run = SimulateRun(grid, lo, start, 220, 41, {}, kKidnapAt, kKidnapTo);
   for (const double wake : {0.0, HybridOptions().wake_likelihood_ratio}) {
     NoisyOracle oracle(grid, 0.15, DegToRad(5), 0.1, 42);
-    HybridOptions ho;
-    ho.mcl.max_particles = 1000;
-    ho.mcl.seed = 43;
+    HybridOptions ho = TestOptions(1000, 43, false);
     ho.settle_updates = 10;
     ho.wake_likelihood_ratio = wake;
     HybridLocalizer hybrid(grid, lo, ho, &oracle);
@@ -400,37 +391,27 @@ TEST(HybridTest, NeedsASourceAndValidOptions) {
     EXPECT_THAT(e.what(), HasSubstr("source"));
   }
   NoisyOracle oracle(grid, 0.1, 0.1, 0.0, 1);
-  HybridOptions ho;
-  ho.proposal_fraction = 0.0;
-  EXPECT_THROW(HybridLocalizer(grid, TestLaser(), ho, &oracle), InputError);
-  ho = {};
-  ho.max_hypotheses = 0;
-  EXPECT_THROW(HybridLocalizer(grid, TestLaser(), ho, &oracle), InputError);
-  ho = {};
-  ho.min_hypothesis_share = 1.5;
-  EXPECT_THROW(HybridLocalizer(grid, TestLaser(), ho, &oracle), InputError);
-  ho = {};
-  ho.lost_hold_updates = -1;
-  EXPECT_THROW(HybridLocalizer(grid, TestLaser(), ho, &oracle), InputError);
-  ho = {};
-  ho.disagree_hold_updates = 1001;
-  EXPECT_THROW(HybridLocalizer(grid, TestLaser(), ho, &oracle), InputError);
-  ho = {};
-  ho.settle_updates = -1;
-  EXPECT_THROW(HybridLocalizer(grid, TestLaser(), ho, &oracle), InputError);
-  ho = {};
-  ho.settle_confidence = 1.5;
-  EXPECT_THROW(HybridLocalizer(grid, TestLaser(), ho, &oracle), InputError);
-  ho = {};
-  ho.wake_likelihood_ratio = -0.1;
-  EXPECT_THROW(HybridLocalizer(grid, TestLaser(), ho, &oracle), InputError);
-  ho = {};
-  ho.wake_updates = 0;
-  try {
-    HybridLocalizer h(grid, TestLaser(), ho, &oracle);
-    ADD_FAILURE() << "wake_updates 0 was accepted";
-  } catch (const InputError& e) {
-    EXPECT_THAT(e.what(), HasSubstr("wake_updates"));
+  // Each out-of-range field is an InputError naming it.
+  const std::vector<std::pair<std::string, std::function<void(HybridOptions&)>>> bad = {
+      {"proposal_fraction", [](HybridOptions& o) { o.proposal_fraction = 0.0; }},
+      {"max_hypotheses", [](HybridOptions& o) { o.max_hypotheses = 0; }},
+      {"min_hypothesis_share", [](HybridOptions& o) { o.min_hypothesis_share = 1.5; }},
+      {"lost_hold_updates", [](HybridOptions& o) { o.lost_hold_updates = -1; }},
+      {"disagree_hold_updates", [](HybridOptions& o) { o.disagree_hold_updates = 1001; }},
+      {"settle_updates", [](HybridOptions& o) { o.settle_updates = -1; }},
+      {"settle_confidence", [](HybridOptions& o) { o.settle_confidence = 1.5; }},
+      {"wake_likelihood_ratio", [](HybridOptions& o) { o.wake_likelihood_ratio = -0.1; }},
+      {"wake_updates", [](HybridOptions& o) { o.wake_updates = 0; }},
+  };
+  for (const auto& [field, spoil] : bad) {
+    HybridOptions ho;
+    spoil(ho);
+    try {
+      HybridLocalizer h(grid, TestLaser(), ho, &oracle);
+      ADD_FAILURE() << field << " out of range was accepted";
+    } catch (const InputError& e) {
+      EXPECT_THAT(e.what(), HasSubstr(field));
+    }
   }
 }
 
