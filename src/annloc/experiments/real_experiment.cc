@@ -337,7 +337,9 @@ void SegmentComparison(const Building& b, const std::vector<Pose2D>& dr_pose,
   // the networks' answers could beat dead reckoning there). real_gap:
   // segments lost on the real scans but won on simulated ones at the same
   // poses (there the sim-to-real gap loses, not the place).
-  std::string out_of_reach, real_gap;
+  // seq_out_of_reach: the same for the sequence vote's own ensemble.
+  std::string out_of_reach, seq_out_of_reach, real_gap;
+  int seq_unreachable = 0;
   const auto append = [](std::string& list, const nlohmann::json& row) {
     list += (list.empty() ? "" : ", ") + std::to_string(row["segment"].get<int>());
   };
@@ -349,6 +351,11 @@ void SegmentComparison(const Building& b, const std::vector<Pose2D>& dr_pose,
       append(real_gap, row);
     }
     if (row["best_answer_median_m"].get<double>() >= dr_med) append(out_of_reach, row);
+    const nlohmann::json& seq_best_med = row["sequence_best_answer_median_m"];
+    if (!seq_best_med.is_null() && seq_best_med.get<double>() >= dr_med) {
+      append(seq_out_of_reach, row);
+      ++seq_unreachable;
+    }
   }
   r.notes.push_back(
       b.name + ", segment by segment (csail_segments.csv): the ANN beats dead reckoning in " +
@@ -364,12 +371,21 @@ void SegmentComparison(const Building& b, const std::vector<Pose2D>& dr_pose,
            : " In segment(s) " + real_gap +
                  " the ANN beats dead reckoning on scans simulated in the built map at the same "
                  "poses but not on the real ones: there the real scans (clutter, people, glass "
-                 "the map does not hold) lose it, not the place."));
+                 "the map does not hold) lose it, not the place.") +
+      (seq_out_of_reach.empty()
+           ? ""
+           : " The sequence vote's networks' best answer loses to dead reckoning in segment(s) " +
+                 seq_out_of_reach +
+                 ": no choice among their answers, per scan or along the sequence, could win "
+                 "there."));
   bm["segments"] = rows;
   bm["ann_responsible_segments_beating_dr"] = won;
   bm["ann_responsible_segments_losing_to_dr"] = compared - won;
   bm["ann_sequence_segments_beating_dr"] = seq_won;
   bm["ann_sequence_segments_losing_to_dr"] = seq_compared - seq_won;
+  // Of those, the ones its networks' best answer loses too (a bound: no
+  // choice among the answers wins them).
+  bm["ann_sequence_segments_out_of_reach"] = seq_unreachable;
   bm["segments_compared"] = compared;
   bm["held_out_segments_beating_dr"] = held_won;
   bm["held_out_segments_compared"] = held_compared;

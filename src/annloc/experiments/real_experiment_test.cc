@@ -191,11 +191,18 @@ TEST(RealExperimentTest, ResponsibleNetsOnSimulatedFreeSpace) {
             r["position_error_m"]["median"].get<double>());
   // The note names the segments that even the best answer loses.
   // And those lost on the real scans but won on the simulated ones.
-  std::string out_of_reach, real_gap;
+  // And those that even the sequence vote's networks' best answer loses.
+  std::string out_of_reach, seq_out_of_reach, real_gap;
+  int seq_unreachable = 0;
   for (const nlohmann::json& s : segs) {
     const double dr = s["dead_reckoning_median_m"].get<double>();
     if (s["best_answer_median_m"].get<double>() >= dr) {
       out_of_reach += (out_of_reach.empty() ? "" : ", ") + std::to_string(s["segment"].get<int>());
+    }
+    if (s["sequence_best_answer_median_m"].get<double>() >= dr) {
+      seq_out_of_reach +=
+          (seq_out_of_reach.empty() ? "" : ", ") + std::to_string(s["segment"].get<int>());
+      ++seq_unreachable;
     }
     if (s["ann_responsible_sim_scans_median_m"].get<double>() < dr &&
         s["ann_responsible_median_m"].get<double>() >= dr) {
@@ -210,6 +217,12 @@ TEST(RealExperimentTest, ResponsibleNetsOnSimulatedFreeSpace) {
     if (!out_of_reach.empty()) {
       EXPECT_THAT(note, HasSubstr("segment(s) " + out_of_reach + " "));
     }
+    if (seq_out_of_reach.empty()) {
+      EXPECT_THAT(note, Not(HasSubstr("sequence vote's networks' best answer loses")));
+    } else {
+      EXPECT_THAT(note, HasSubstr("best answer loses to dead reckoning in segment(s) " +
+                                  seq_out_of_reach + ": "));
+    }
     if (real_gap.empty()) {
       EXPECT_THAT(note, Not(HasSubstr("on scans simulated")));
     } else {
@@ -217,6 +230,8 @@ TEST(RealExperimentTest, ResponsibleNetsOnSimulatedFreeSpace) {
     }
   }
   EXPECT_TRUE(noted);
+  EXPECT_EQ(b["ann_sequence_segments_out_of_reach"].get<int>(), seq_unreachable);
+  EXPECT_LE(seq_unreachable, 5 - seq_beating);  // a segment out of reach is lost
   // The table's CSV: a header and one row per segment.
   const std::string csv = io::ReadFile(ctx.out_dir / "csail_segments.csv");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 6);
