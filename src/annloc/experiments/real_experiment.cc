@@ -566,8 +566,14 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
   // 1.99 / 1.84 / 1.43 / 1.37 m and beats dead reckoning in 6 / 7 / 5 / 6 /
   // 6 segments; the per-scan vote and the hybrid are unchanged. At memory 1
   // with 24 candidates per member (the SequenceVoteOptions defaults since):
-  // 1.13 / 1.17 / 1.52 / 1.50 / 1.20 m, 8 / 8 / 8 / 8 / 8 segments.
-  const int sequence_regions = cfg.Get("sequence_regions", ctx.quick ? 8 : 64, 0, 1024);
+  // 1.13 / 1.17 / 1.52 / 1.50 / 1.20 m, 8 / 8 / 8 / 8 / 8 segments. 128
+  // regions (the default since; the same training time, as each network
+  // learns from fewer scans): 1.05 / 0.97 / 0.89 / 1.15 / 0.94 m, 8 / 8 / 8
+  // / 8 / 8 segments, and the best answer in the west rooms of segments 0
+  // and 1 drops from 0.54-0.83 and 0.55-0.89 m to 0.38-0.49 and 0.46-0.53 m,
+  // below dead reckoning's 1.16 and 0.78 m (the vote still follows a wrong
+  // room there).
+  const int sequence_regions = cfg.Get("sequence_regions", ctx.quick ? 8 : 128, 0, 1024);
   // Their options: the 'responsible' section takes grid's keys (regions,
   // hidden, epochs, features, classifier_hidden, classifier_algorithm, ...;
   // see ReadNetsOptions). Defaults: 8 regions; wall-aligned features
