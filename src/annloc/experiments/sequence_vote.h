@@ -48,7 +48,10 @@ struct SequenceVoteOptions {
   // Candidates per member and scan (EnsembleHypotheses' per_member, >= 1)
   // and their least region probability (in [0, 1]). On CSAIL at memory 1,
   // 64 (every answer inside its region) beat dead reckoning in 8 / 8 / 7 /
-  // 8 / 7 segments at 1.8 ms per scan, 24 in 8 / 8 / 8 / 8 / 8.
+  // 8 / 7 segments at 1.8 ms per scan, 24 in 8 / 8 / 8 / 8 / 8. Over 3 x
+  // 128 regions (seeds 1-2): 48 gave 1.01 / 1.02 m held-out median at
+  // 1.4-1.6 ms per scan, 24 1.05 / 0.97 m at 0.67-0.71 ms, the same 8
+  // segments.
   int per_member = 24;
   double min_probability = 0.0;
 
