@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <functional>
 #include <string>
 #include <utility>
@@ -39,7 +40,7 @@ int RecoveredAt(const std::vector<double>& err, int from, double tol) {
 
 // The hybrid's options in these tests: 'particles' at most, MCL seeded with
 // 'seed'; 'every_scan': a filter update at every scan (update_min_d and
-// update_min_a 0) instead of every 0.2 m / 0.5 rad.
+// update_min_a 0) instead of every 0.2 m / pi / 6 rad (MclOptions).
 HybridOptions TestOptions(int particles, uint64_t seed, bool every_scan) {
   HybridOptions ho;
   ho.mcl.max_particles = particles;
