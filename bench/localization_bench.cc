@@ -13,10 +13,12 @@
 #include <cmath>
 #include <map>
 #include <memory>
+#include <optional>
 #include <span>
 #include <vector>
 
 #include "annloc/common/random.h"
+#include "annloc/experiments/range_profile_nets.h"
 #include "annloc/experiments/responsible_nets.h"
 #include "annloc/experiments/scan_net.h"
 #include "annloc/experiments/sequence_vote.h"
@@ -298,7 +300,12 @@ BENCHMARK(BM_ResponsibleHypotheses4)->Arg(9)->Arg(39)->Arg(256)->Unit(benchmark:
 struct EnsembleFixture {
   std::vector<ResponsibleNets> members;
   std::vector<std::vector<float>> scans;
+  std::vector<Pose2D> scan_poses;
   LaserOptions laser;
+  // Range-profile networks of the same world at the sizes experiment real
+  // uses (128 regions, 72 bearings, 2 x 64 hidden), briefly trained: the
+  // cost of a check does not depend on how well they learned.
+  std::optional<RangeProfileNets> profile;
 };
 
 const EnsembleFixture& Ensemble() {
@@ -333,8 +340,25 @@ const EnsembleFixture& Ensemble() {
     o.threads = 2;
     f->members.push_back(ResponsibleNets::Train(data, o));
   }
-  for (size_t i = 0; i < data.size(); i += data.size() / 64)
+  for (size_t i = 0; i < data.size(); i += data.size() / 64) {
     f->scans.push_back(data.samples[i].ranges);
+    f->scan_poses.push_back(data.samples[i].pose);
+  }
+  const RayCaster caster(spec.world.grid);
+  std::vector<Eigen::Vector2d> positions;
+  std::vector<std::vector<float>> profiles;
+  for (const Pose2D& p : poses) {
+    positions.push_back(p.translation());
+    std::vector<float> pr(72);
+    for (int j = 0; j < 72; ++j)
+      pr[j] = static_cast<float>(caster.Cast(p.translation(), 2 * kPi * j / 72, 20.0));
+    profiles.push_back(std::move(pr));
+  }
+  RangeProfileNetsOptions po;
+  po.max_range = 20.0;
+  po.net.trainer.max_epochs = 2;
+  po.threads = 2;
+  f->profile = RangeProfileNets::Train(positions, profiles, po);
   return *f;
 }
 
@@ -363,6 +387,40 @@ void BM_SequenceVoteUpdate(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_SequenceVoteUpdate)->Arg(1)->Arg(3)->Unit(benchmark::kMicrosecond);
+
+// One range-profile check of a 181-beam scan at its own pose, every 4th
+// beam (experiment real's stride): a forward pass of the pose's region
+// network and 46 interpolated comparisons.
+void BM_RangeProfileCheck(benchmark::State& state) {
+  const EnsembleFixture& f = Ensemble();
+  size_t i = 0;
+  for (auto _ : state) {
+    const size_t k = i++ % f.scans.size();
+    benchmark::DoNotOptimize(f.profile->Check(f.scan_poses[k], f.scans[k], f.laser, 0.3, 4));
+  }
+}
+BENCHMARK(BM_RangeProfileCheck)->Unit(benchmark::kMicrosecond);
+
+// The sequence vote with experiment real's check: every candidate refined
+// on the range-profile networks (up to 48 checks), 8 carried, weight 20;
+// to set beside BM_SequenceVoteUpdate.
+void BM_SequenceVoteUpdateChecked(benchmark::State& state) {
+  const EnsembleFixture& f = Ensemble();
+  const std::span<const ResponsibleNets> members(f.members.data(),
+                                                 static_cast<size_t>(state.range(0)));
+  SequenceVoteOptions o;
+  o.check_weight = 20.0;
+  o.refine_evaluations = 48;
+  o.carry = 8;
+  SequenceVote vote(members, o, [&](const Pose2D& pose, std::span<const float> ranges) {
+    return f.profile->Check(pose, ranges, f.laser, 0.3, 4);
+  });
+  size_t i = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(vote.Update(f.scans[i++ % f.scans.size()], 1.0).pose.x);
+  }
+}
+BENCHMARK(BM_SequenceVoteUpdateChecked)->Arg(3)->Unit(benchmark::kMicrosecond);
 
 // DominantWallDirection alone on the same 181-beam scans (line fits over
 // 25-beam windows by prefix sums, a 90-bin histogram).

@@ -24,6 +24,7 @@
 #include "annloc/experiments/known_pose_mapper.h"
 #include "annloc/experiments/localize_run.h"
 #include "annloc/experiments/metrics.h"
+#include "annloc/experiments/range_profile_nets.h"
 #include "annloc/experiments/scan_net.h"
 #include "annloc/experiments/sequence_vote.h"
 #include "annloc/io/carmen.h"
@@ -32,6 +33,7 @@
 #include "annloc/io/plot.h"
 #include "annloc/localization/factory.h"
 #include "annloc/localization/hybrid.h"
+#include "annloc/sensor/ray_caster.h"
 #include "annloc/sim/dataset.h"
 #include "annloc/sim/world_spec.h"
 #include "annloc/world/distance_map.h"
@@ -270,8 +272,9 @@ void SegmentComparison(const Building& b, const std::vector<Pose2D>& dr_pose,
                   "any choice among them); 'ANN, simulated scans' is the ANN on scans simulated "
                   "in the built map at the same poses; 'ANN, sequence' chooses along the scan "
                   "sequence (SequenceVote: a speed bound, no odometry, no map) among the answers "
-                  "of its ensemble (sequence_regions regions; 'sequence nets' best' is their "
-                  "best answer)";
+                  "of its ensemble (sequence_regions regions), refined on and scored by the "
+                  "range-profile networks' check of the scan (sequence_check); 'sequence nets' "
+                  "best' is the ensemble's best raw answer";
   table.header = {"segment",        "time (s)",
                   "held out",       "scans",
                   "dead reckoning", "ANN",
@@ -376,15 +379,16 @@ void SegmentComparison(const Building& b, const std::vector<Pose2D>& dr_pose,
            ? ""
            : " The sequence vote's networks' best answer loses to dead reckoning in segment(s) " +
                  seq_out_of_reach +
-                 ": no choice among their answers, per scan or along the sequence, could win "
-                 "there."));
+                 ": no choice among their raw answers, per scan or along the sequence, could win "
+                 "there; only the refinement on the check (sequence_check) moves answers beyond "
+                 "them."));
   bm["segments"] = rows;
   bm["ann_responsible_segments_beating_dr"] = won;
   bm["ann_responsible_segments_losing_to_dr"] = compared - won;
   bm["ann_sequence_segments_beating_dr"] = seq_won;
   bm["ann_sequence_segments_losing_to_dr"] = seq_compared - seq_won;
-  // Of those, the ones its networks' best answer loses too (a bound: no
-  // choice among the answers wins them).
+  // Of those, the ones its networks' best raw answer loses too (a bound on
+  // any choice among the raw answers; the check's refinement can beat it).
   bm["ann_sequence_segments_out_of_reach"] = seq_unreachable;
   bm["segments_compared"] = compared;
   bm["held_out_segments_beating_dr"] = held_won;
@@ -574,6 +578,47 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
   // below dead reckoning's 1.16 and 0.78 m (the vote still follows a wrong
   // room there).
   const int sequence_regions = cfg.Get("sequence_regions", ctx.quick ? 8 : 128, 0, 1024);
+  // The sequence vote's check of its candidates (sequence_vote.h
+  // CandidateCheck): "nets", range-profile networks (range_profile_nets.h)
+  // trained on ray casts at sequence_check_positions free-space positions
+  // of the built map; "map", the built map's own ray casts (a map at run
+  // time: the bound of the check, not the ANN alone); "off". Either scores
+  // the fraction of a scan's returns (every sequence_check_stride-th beam)
+  // within sequence_check_tolerance_m of the predicted range; each
+  // candidate is refined on it (sequence_refine_*) and the sequence_carry
+  // best carried to the next scan. CSAIL, seeds 1-5, held-out median of
+  // the sequence vote: "nets" at weight 20 0.37 / 0.68 / 0.63 / 0.59 /
+  // 0.30 m against 1.05 / 0.97 / 0.89 / 1.15 / 0.94 m "off", the same 8
+  // segments won; segments 0 / 1 (dead reckoning 1.16 / 0.78 m) 2.6-12.2
+  // / 1.1-2.8 m against 27.5-32.9 / 21.8-29.3 m. Weight 10 (seeds 1-3):
+  // 0.45 / 0.65 / 0.60 m, but segments 0 / 1 at 2.5 / 2.4, 27.0 / 25.8 and
+  // 33.7 / 34.0 m; 40 (seed 1) 0.65 m, segment 0 at 27.0 m. "map" (seed 1,
+  // weight 10) won segment 1 (0.26 m) and 9 of 10 segments, segment 0 at
+  // 3.3 m: even the map's own ray casts do not win the start of the log.
+  // Seed 1 at weight 20: 96 refinement checks put segments 0 / 1 at 24.7 /
+  // 28.5 m (a wrong place refined far enough fits as well); first steps of
+  // 0.5 m / 0.2 rad 3.0 / 1.3 m, held-out 0.35 m (0.37 m at the defaults).
+  const std::string sequence_check =
+      cfg.GetChoice("sequence_check", "nets", {"off", "nets", "map"});
+  seq_opt.check_weight = cfg.Get("sequence_check_weight", 20.0, 0.0, 1000.0);
+  seq_opt.refine_evaluations = cfg.Get("sequence_refine_evaluations", 48, 0, 100000);
+  seq_opt.refine_step_m = cfg.Get("sequence_refine_step_m", seq_opt.refine_step_m, 1e-3, 10.0);
+  seq_opt.refine_step_rad = cfg.Get("sequence_refine_step_rad", seq_opt.refine_step_rad, 1e-4, kPi);
+  seq_opt.carry = cfg.Get("sequence_carry", sequence_check == "off" ? 0 : 8, 0, 100000);
+  const double check_tolerance = cfg.Get("sequence_check_tolerance_m", 0.3, 0.01, 10.0);
+  const int check_stride = cfg.Get("sequence_check_stride", 4, 1, 1000);
+  const int profile_positions =
+      cfg.Get("sequence_check_positions", ctx.quick ? 3000 : 100000, 1, 10000000);
+  RangeProfileNetsOptions profile_opt;
+  profile_opt.split.regions =
+      cfg.Get("sequence_check_regions", ctx.quick ? 8 : 128, 1, kMaxRegions);
+  profile_opt.bearings = cfg.Get("sequence_check_bearings", 72, 4, 3600);
+  profile_opt.net.trainer.max_epochs =
+      cfg.Get("sequence_check_epochs", ctx.quick ? 20 : 200, 1, 100000);
+  {
+    const int hidden = cfg.Get("sequence_check_hidden", ctx.quick ? 16 : 64, 1, 10000);
+    profile_opt.net.hidden = {hidden, hidden};
+  }
   // Their options: the 'responsible' section takes grid's keys (regions,
   // hidden, epochs, features, classifier_hidden, classifier_algorithm, ...;
   // see ReadNetsOptions). Defaults: 8 regions; wall-aligned features
@@ -849,7 +894,8 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
       }
     }
     std::vector<CellIndex> free;
-    if (sim_free_poses > 0 || (responsible_train == "sim" && responsible_here[bi])) {
+    if (sim_free_poses > 0 ||
+        (responsible_here[bi] && (responsible_train == "sim" || sequence_check == "nets"))) {
       const DistanceMap clearance(map.grid, sim_clearance + map.grid.resolution(), true);
       for (int y = 0; y < map.grid.height(); ++y) {
         for (int x = 0; x < map.grid.width(); ++x) {
@@ -938,6 +984,7 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
       // apart from theirs).
       std::vector<ResponsibleNets> seq_trained;
       double seq_train_s = 0.0;
+      double profile_train_s = 0.0;  // the range-profile networks' (sequence_check nets)
       if (sequence_regions > 0 && sequence_regions != members[0].regions()) {
         const auto t_seq = std::chrono::steady_clock::now();
         seq_trained = train_members(sequence_regions, 1000);
@@ -995,7 +1042,52 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
       resp_seq_err.assign(real.samples.size(), kNaN);
       std::vector<double> seq_update_us;  // wall time of each Update
       {
-        SequenceVote vote(seq_members, seq_opt);
+        // The candidate check: the range-profile networks (trained here on
+        // ray casts in the built map, which they alone carry into the
+        // vote), or the map itself (the diagnostic bound).
+        const RayCaster check_caster(map.grid);
+        CandidateCheck check;
+        std::optional<RangeProfileNets> profile_nets;
+        if (sequence_check == "nets") {
+          const auto t_prof = std::chrono::steady_clock::now();
+          RangeProfileNetsOptions po = profile_opt;
+          po.max_range = net_max_range;
+          po.seed = DeriveSeed(ctx.seed, 2000 + bs);
+          po.threads = ctx.threads;
+          Rng prof_rng(DeriveSeed(ctx.seed, 2100 + bs));
+          std::vector<Pose2D> poses;
+          free_poses(profile_positions, prof_rng, poses);
+          std::vector<Eigen::Vector2d> positions;
+          for (const Pose2D& p : poses) positions.push_back(p.translation());
+          std::vector<std::vector<float>> profiles(positions.size(),
+                                                   std::vector<float>(po.bearings));
+          ParallelFor(static_cast<int>(positions.size()), ctx.threads, [&](int i) {
+            for (int j = 0; j < po.bearings; ++j) {
+              profiles[i][j] = static_cast<float>(
+                  check_caster.Cast(positions[i], 2 * kPi * j / po.bearings, net_max_range));
+            }
+          });
+          profile_nets = RangeProfileNets::Train(positions, profiles, po);
+          profile_train_s = seconds_since(t_prof);
+          check = [&](const Pose2D& pose, std::span<const float> ranges) {
+            return profile_nets->Check(pose, ranges, real.meta.laser, check_tolerance,
+                                       check_stride);
+          };
+        } else if (sequence_check == "map") {
+          check = [&](const Pose2D& pose, std::span<const float> ranges) {
+            int returns = 0, explained = 0;
+            for (size_t k = 0; k < ranges.size(); k += static_cast<size_t>(check_stride)) {
+              if (!(ranges[k] < net_max_range)) continue;
+              ++returns;
+              const double expected = check_caster.Cast(
+                  pose.translation(), pose.theta + real.meta.laser.BeamAngle(static_cast<int>(k)),
+                  net_max_range);
+              explained += std::abs(expected - ranges[k]) <= check_tolerance ? 1 : 0;
+            }
+            return returns ? static_cast<double>(explained) / returns : 0.0;
+          };
+        }
+        SequenceVote vote(seq_members, seq_opt, check);
         for (size_t i = 0; i < real.samples.size(); ++i) {
           if (!unseen[i]) {
             vote.Reset();
@@ -1051,6 +1143,10 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
             ToJson(Summarize(seq_best));
         bm["ann_responsible"]["sequence_regions"] = seq_members[0].regions();
         bm["ann_responsible"]["sequence_training_time_s"] = seq_train_s;
+        bm["ann_responsible"]["sequence_check"] = sequence_check;
+        if (sequence_check == "nets") {
+          bm["ann_responsible"]["sequence_check_training_time_s"] = profile_train_s;
+        }
         bm["ann_responsible"]["sequence_update_us_median"] = Median(seq_update_us);
       }
       if (responsible_train == "sim") {

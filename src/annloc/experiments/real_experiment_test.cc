@@ -119,6 +119,37 @@ TEST(RealExperimentTest, QuickRunOnRealExcerpt) {
   std::filesystem::remove_all(ctx.out_dir);
 }
 
+// The sequence vote without its check chooses among its networks' raw
+// answers, so it is no better than their best in any segment; with the
+// map's own ray casts as the check (the diagnostic bound) it runs as with
+// the networks'.
+TEST(RealExperimentTest, SequenceVoteWithoutAndWithTheMapCheck) {
+  RegisterAllExperiments();
+  for (const std::string check : {"off", "map"}) {
+    ExperimentContext ctx;
+    ctx.out_dir = TempDir("sequence-check-" + check);
+    ctx.quick = true;
+    ctx.seed = 3;
+    ctx.config = YAML::Load("{datasets_dir: '" + kTestData +
+                            "', dataset: mit-csail, segments: 5, network: {epochs: 5}, "
+                            "global_particles: 2000, responsible: {regions: 2}, "
+                            "responsible_poses: 100, responsible_ensemble: 1, sequence_check: " +
+                            check + "}");
+    const ExperimentRun run = RunExperiment("real", ctx);
+    const nlohmann::json& b = run.result.metrics["buildings"]["mit-csail"];
+    const nlohmann::json& r = b["ann_responsible"];
+    EXPECT_EQ(r["sequence_check"].get<std::string>(), check);
+    EXPECT_FALSE(r.contains("sequence_check_training_time_s")) << check;
+    for (const nlohmann::json& s : b["segments"]) {
+      const double seq = s["ann_sequence_median_m"].get<double>();
+      EXPECT_TRUE(std::isfinite(seq)) << check;
+      if (check == "off") {
+        EXPECT_LE(s["sequence_best_answer_median_m"].get<double>(), seq);
+      }
+    }
+  }
+}
+
 TEST(RealExperimentTest, ResponsibleNetsOnSimulatedFreeSpace) {
   RegisterAllExperiments();
   ExperimentContext ctx;
@@ -167,10 +198,11 @@ TEST(RealExperimentTest, ResponsibleNetsOnSimulatedFreeSpace) {
     // Sim-trained: the ensemble also ran on a simulated scan at every pose.
     EXPECT_TRUE(std::isfinite(s["ann_responsible_sim_scans_median_m"].get<double>()));
     // And the sequence vote over the same scans, among the answers of its
-    // own ensemble (quick default: 8 regions), so no better than their best.
+    // own ensemble (quick default: 8 regions), refined on the range-profile
+    // networks' check: it may beat their best raw answer (see below for
+    // the vote without the check).
     const double seq = s["ann_sequence_median_m"].get<double>();
     EXPECT_TRUE(std::isfinite(seq));
-    EXPECT_LE(s["sequence_best_answer_median_m"].get<double>(), seq);
     seq_beating += seq < s["dead_reckoning_median_m"].get<double>();
   }
   EXPECT_EQ(b["ann_sequence_segments_beating_dr"].get<int>(), seq_beating);
@@ -179,6 +211,8 @@ TEST(RealExperimentTest, ResponsibleNetsOnSimulatedFreeSpace) {
   EXPECT_EQ(r["sequence_regions"].get<int>(), 8);
   EXPECT_GT(r["sequence_training_time_s"].get<double>(), 0.0);
   EXPECT_GT(r["sequence_update_us_median"].get<double>(), 0.0);
+  EXPECT_EQ(r["sequence_check"].get<std::string>(), "nets");  // the default
+  EXPECT_GT(r["sequence_check_training_time_s"].get<double>(), 0.0);
   EXPECT_EQ(r["sequence_best_answer_position_error_m"]["count"].get<int>(), 12);
   EXPECT_EQ(scans, 60);
   EXPECT_EQ(b["ann_responsible_segments_beating_dr"].get<int>(), beating);

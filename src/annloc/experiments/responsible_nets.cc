@@ -852,7 +852,8 @@ EnsembleEstimate EstimateByEnsemble(std::span<const ResponsibleNets> members,
 
 std::vector<EnsembleEstimate> EnsembleHypotheses(std::span<const ResponsibleNets> members,
                                                  std::span<const float> ranges, int per_member,
-                                                 double min_probability) {
+                                                 double min_probability,
+                                                 std::span<const Pose2D> extra) {
   Require(!members.empty(), "responsible nets: an ensemble needs at least one member");
   Require(per_member >= 1, "responsible nets: per_member must be >= 1");
   std::vector<std::vector<double>> p(members.size());
@@ -887,6 +888,7 @@ std::vector<EnsembleEstimate> EnsembleHypotheses(std::span<const ResponsibleNets
       others.begin(), others.end(),
       [](const EnsembleEstimate& a, const EnsembleEstimate& b) { return a.score > b.score; });
   out.insert(out.end(), others.begin(), others.end());
+  for (const Pose2D& e : extra) out.push_back({e, -1, score(e)});
   return out;
 }
 

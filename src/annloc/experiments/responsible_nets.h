@@ -355,9 +355,11 @@ EnsembleEstimate EstimateByEnsemble(std::span<const ResponsibleNets> members,
 // region probability >= min_probability), scored alike (sum_j p_j(R_j(c)),
 // also for one member), by decreasing score (ties: member order). Throws
 // InputError when 'members' is empty or per_member < 1.
+// 'extra' poses (e.g. a tracker's own) follow, scored alike, member -1.
 std::vector<EnsembleEstimate> EnsembleHypotheses(std::span<const ResponsibleNets> members,
                                                  std::span<const float> ranges, int per_member,
-                                                 double min_probability);
+                                                 double min_probability,
+                                                 std::span<const Pose2D> extra = {});
 
 // Keeps training the networks of a ResponsibleNets from scans labelled by an
 // independent reference (e.g. a calibration run): each labelled scan is

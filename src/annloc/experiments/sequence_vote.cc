@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "annloc/common/error.h"
 
@@ -18,6 +19,12 @@ void SequenceVoteOptions::Validate() const {
   Require(per_member >= 1, "sequence.per_member: must be >= 1");
   Require(std::isfinite(min_probability) && min_probability >= 0 && min_probability <= 1,
           "sequence.min_probability: must be in [0, 1]");
+  Require(std::isfinite(check_weight) && check_weight >= 0, "sequence.check_weight: must be >= 0");
+  Require(carry >= 0, "sequence.carry: must be >= 0");
+  Require(refine_evaluations >= 0, "sequence.refine_evaluations: must be >= 0");
+  Require(std::isfinite(refine_step_m) && refine_step_m > 0, "sequence.refine_step_m: must be > 0");
+  Require(std::isfinite(refine_step_rad) && refine_step_rad > 0,
+          "sequence.refine_step_rad: must be > 0");
 }
 
 std::vector<double> SequenceVoteStep(std::span<const EnsembleEstimate> prev,
@@ -43,15 +50,57 @@ std::vector<double> SequenceVoteStep(std::span<const EnsembleEstimate> prev,
   return score;
 }
 
-SequenceVote::SequenceVote(std::span<const ResponsibleNets> members, SequenceVoteOptions options)
-    : members_(members), options_(options) {
+double RefineByCheck(const CandidateCheck& check, std::span<const float> ranges,
+                     const SequenceVoteOptions& options, Pose2D& pose) {
+  double fit = check(pose, ranges);
+  double step_m = options.refine_step_m, step_rad = options.refine_step_rad;
+  int halvings = 0;
+  for (int used = 0; used + 6 <= options.refine_evaluations && halvings < 5; used += 6) {
+    Pose2D best = pose;
+    double best_fit = fit;
+    for (int move = 0; move < 6; ++move) {
+      Pose2D p = pose;
+      const double sign = move % 2 ? -1.0 : 1.0;
+      if (move < 2) {
+        p.x += sign * step_m;
+      } else if (move < 4) {
+        p.y += sign * step_m;
+      } else {
+        p.theta = NormalizeAngle(p.theta + sign * step_rad);
+      }
+      const double f = check(p, ranges);
+      if (f > best_fit) {
+        best_fit = f;
+        best = p;
+      }
+    }
+    if (best_fit > fit) {
+      pose = best;
+      fit = best_fit;
+    } else {
+      step_m *= 0.5;
+      step_rad *= 0.5;
+      ++halvings;
+    }
+  }
+  return fit;
+}
+
+SequenceVote::SequenceVote(std::span<const ResponsibleNets> members, SequenceVoteOptions options,
+                           CandidateCheck check)
+    : members_(members), options_(options), check_(std::move(check)) {
   Require(!members_.empty(), "sequence vote: needs at least one responsible network");
   options_.Validate();
 }
 
 EnsembleEstimate SequenceVote::Update(std::span<const float> ranges, double dt_s) {
   std::vector<EnsembleEstimate> now =
-      EnsembleHypotheses(members_, ranges, options_.per_member, options_.min_probability);
+      EnsembleHypotheses(members_, ranges, options_.per_member, options_.min_probability, carried_);
+  if (check_ && options_.check_weight > 0) {
+    for (EnsembleEstimate& c : now) {
+      c.score += options_.check_weight * RefineByCheck(check_, ranges, options_, c.pose);
+    }
+  }
   std::vector<double> score =
       SequenceVoteStep(prev_, prev_score_, now, prev_.empty() ? 0.0 : dt_s, options_);
   // The first best wins ties: EnsembleHypotheses puts the per-scan vote
@@ -61,12 +110,22 @@ EnsembleEstimate SequenceVote::Update(std::span<const float> ranges, double dt_s
   const double shift = score[best];
   for (double& s : score) s -= shift;
   const EnsembleEstimate answer = now[best];
+  carried_.clear();
+  if (options_.carry > 0) {
+    std::vector<size_t> order(now.size());
+    for (size_t c = 0; c < order.size(); ++c) order[c] = c;
+    const size_t keep = std::min(order.size(), static_cast<size_t>(options_.carry));
+    std::partial_sort(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(keep), order.end(),
+                      [&](size_t a, size_t b) { return score[a] > score[b]; });
+    for (size_t k = 0; k < keep; ++k) carried_.push_back(now[order[k]].pose);
+  }
   prev_ = std::move(now);
   prev_score_ = std::move(score);
   return answer;
 }
 
 void SequenceVote::Reset() {
+  carried_.clear();
   prev_.clear();
   prev_score_.clear();
 }

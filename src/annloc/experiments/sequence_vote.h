@@ -18,7 +18,18 @@
 // scan's best-scored candidate (with per_member = 1 EstimateByEnsemble's
 // answer). Scores are shifted so the best is 0 after every scan; the
 // choice does not depend on the shift.
+//
+// With a candidate check (CandidateCheck: how well a pose explains the
+// scan, e.g. RangeProfileNets::Check, networks that predict what a laser
+// sees at a position) every candidate is first moved to a local best of the
+// check (RefineByCheck) and scored s_t(c) + check_weight * check(c); the
+// 'carry' candidates of best path score also stay candidates at the next
+// scan, where the refinement moves them with the robot. The networks then
+// propose places, the check tells the place that explains the scan from
+// one that merely looks alike (which the proposing classifiers cannot), and
+// the carried candidates track it: still no odometry and no map.
 
+#include <functional>
 #include <span>
 #include <vector>
 
@@ -54,6 +65,18 @@ struct SequenceVoteOptions {
   // segments.
   int per_member = 24;
   double min_probability = 0.0;
+  // Weight of the candidate check (SequenceVote's 'check', >= 0): a
+  // candidate's score becomes s_t(c) + check_weight * check(c, scan). 0
+  // (or no check given): the ensemble score alone.
+  double check_weight = 0.0;
+  // Checks per candidate for its refinement (RefineByCheck; >= 0, 0: off)
+  // and the refinement's first steps (m and rad, > 0).
+  int refine_evaluations = 0;
+  double refine_step_m = 0.25;
+  double refine_step_rad = 0.1;
+  // Candidates of best path score carried to the next scan as candidates of
+  // their own, scored there like the networks' (>= 0).
+  int carry = 0;
 
   void Validate() const;  // InputError naming the field ("sequence.memory", ...)
 };
@@ -67,15 +90,33 @@ std::vector<double> SequenceVoteStep(std::span<const EnsembleEstimate> prev,
                                      std::span<const EnsembleEstimate> now, double dt_s,
                                      const SequenceVoteOptions& options);
 
+// A check of a candidate pose (map frame) against the scan it came from, in
+// [0, 1] (1: the scan is what that pose would see). Called from the vote's
+// thread only.
+using CandidateCheck = std::function<double(const Pose2D& pose, std::span<const float> ranges)>;
+
+// Moves 'pose' to a local best of check(pose, ranges) by a compass
+// (pattern) search (Hooke & Jeeves, J. ACM 8(2), 1961; Kolda, Lewis &
+// Torczon, SIAM Review 45(3), 2003): the best of the 6 moves +-step in x,
+// y and heading if it improves the check, else both steps halve, until
+// they have halved 5 times (to 1/32: 8 mm and 0.18 degrees by default) or
+// options.refine_evaluations checks beyond the first are spent (whole
+// rounds of 6); first steps options.refine_step_m / refine_step_rad.
+// Returns the check at the final pose; never lowers it.
+double RefineByCheck(const CandidateCheck& check, std::span<const float> ranges,
+                     const SequenceVoteOptions& options, Pose2D& pose);
+
 class SequenceVote {
  public:
   // 'members' must outlive the vote; throws InputError when it is empty or
-  // the options are out of range.
-  SequenceVote(std::span<const ResponsibleNets> members, SequenceVoteOptions options);
+  // the options are out of range. 'check' (optional) rescores every
+  // candidate with options.check_weight.
+  SequenceVote(std::span<const ResponsibleNets> members, SequenceVoteOptions options,
+               CandidateCheck check = {});
 
-  // The scan's answer: the candidate of best path score (its ensemble
-  // score in .score). 'dt_s': seconds since the previous Update (>= 0;
-  // ignored on the first one after construction or Reset).
+  // The scan's answer: the candidate of best path score (in .score its
+  // ensemble score plus the weighted check; member -1 for a carried one). 'dt_s': seconds since the
+  // previous Update (>= 0; ignored on the first one after construction or Reset).
   EnsembleEstimate Update(std::span<const float> ranges, double dt_s);
   // Forgets the path (the next Update starts afresh).
   void Reset();
@@ -83,8 +124,10 @@ class SequenceVote {
  private:
   std::span<const ResponsibleNets> members_;
   SequenceVoteOptions options_;
+  CandidateCheck check_;
   std::vector<EnsembleEstimate> prev_;
   std::vector<double> prev_score_;
+  std::vector<Pose2D> carried_;
 };
 
 }  // namespace annloc

@@ -121,5 +121,94 @@ TEST(SequenceVoteTest, MemoryZeroIsThePerScanVoteAndResetRestarts) {
   EXPECT_THROW(SequenceVote(members, bad), InputError);
 }
 
+// The compass search climbs a smooth check to its peak, spends no more
+// checks than its budget and never ends below where it started.
+TEST(RefineByCheckTest, ClimbsToThePeakWithinItsBudget) {
+  const Pose2D peak{1.0, -0.5, 0.3};
+  int calls = 0;
+  const CandidateCheck check = [&](const Pose2D& p, std::span<const float>) {
+    ++calls;
+    const double d2 = (p.x - peak.x) * (p.x - peak.x) + (p.y - peak.y) * (p.y - peak.y);
+    const double a = AngleDiff(p.theta, peak.theta);
+    return std::exp(-d2 / 0.5 - a * a);
+  };
+  const std::vector<float> scan;
+  SequenceVoteOptions o;
+  o.refine_evaluations = 600;
+  Pose2D pose{0.6, -0.2, 0.1};
+  const double start = check(pose, scan);
+  const double fit = RefineByCheck(check, scan, o, pose);
+  EXPECT_GT(fit, start);
+  EXPECT_NEAR(pose.x, peak.x, 0.02);
+  EXPECT_NEAR(pose.y, peak.y, 0.02);
+  EXPECT_NEAR(pose.theta, peak.theta, 0.01);
+  EXPECT_DOUBLE_EQ(fit, check(pose, scan));
+  // Budget: the first check and whole rounds of 6.
+  for (int budget : {0, 5, 6, 13}) {
+    o.refine_evaluations = budget;
+    Pose2D p{0.6, -0.2, 0.1};
+    calls = 0;
+    RefineByCheck(check, scan, o, p);
+    EXPECT_EQ(calls, 1 + budget / 6 * 6) << "budget " << budget;
+    if (budget == 0) {
+      EXPECT_EQ(p.x, 0.6);
+    }
+  }
+  // At the peak already: it stays there (every move is worse).
+  o.refine_evaluations = 60;
+  Pose2D at = peak;
+  EXPECT_DOUBLE_EQ(RefineByCheck(check, scan, o, at), 1.0);
+  EXPECT_EQ(at.x, peak.x);
+  EXPECT_EQ(at.theta, peak.theta);
+}
+
+// A check that knows the true pose (a stand-in for range-profile networks
+// that explain the scan) overrides the networks' ranking: with it, and
+// the candidates refined on it and carried on, the vote's answers are
+// within centimetres; carried candidates (member -1) answer where the
+// networks' own do not come near enough.
+TEST(SequenceVoteTest, ACheckWithRefinementAndCarryFindsAndTracksThePose) {
+  const TinyEnsemble tiny = MakeTinyEnsemble(10);
+  const Dataset& train = tiny.train;
+  Pose2D truth;
+  const CandidateCheck check = [&](const Pose2D& p, std::span<const float>) {
+    const double a = AngleDiff(p.theta, truth.theta);
+    return std::exp(-Distance(p, truth) * Distance(p, truth) / (2 * 0.3 * 0.3) - a * a);
+  };
+  SequenceVoteOptions o;
+  o.per_member = 2;
+  SequenceVote plain(tiny.members, o);
+  o.check_weight = 20.0;
+  o.refine_evaluations = 120;
+  o.carry = 4;
+  SequenceVote checked(tiny.members, o, check);
+  std::vector<double> plain_err, checked_err;
+  int carried_answers = 0;
+  for (size_t i = 0; i < train.size(); i += 3) {
+    truth = train.samples[i].pose;
+    plain_err.push_back(Distance(plain.Update(train.samples[i].ranges, 1.0).pose, truth));
+    const EnsembleEstimate e = checked.Update(train.samples[i].ranges, 1.0);
+    checked_err.push_back(Distance(e.pose, truth));
+    carried_answers += e.member == -1 ? 1 : 0;
+  }
+  const auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
+  EXPECT_LT(median(checked_err), 0.05);
+  EXPECT_GT(median(plain_err), 2 * median(checked_err));
+  EXPECT_GT(carried_answers, 0);
+  // The check's options are checked.
+  SequenceVoteOptions bad;
+  bad.check_weight = -1;
+  EXPECT_THROW(SequenceVote(tiny.members, bad, check), InputError);
+  bad = {};
+  bad.refine_step_m = 0;
+  EXPECT_THROW(SequenceVote(tiny.members, bad, check), InputError);
+  bad = {};
+  bad.carry = -1;
+  EXPECT_THROW(SequenceVote(tiny.members, bad, check), InputError);
+}
+
 }  // namespace
 }  // namespace annloc

@@ -1,0 +1,165 @@
+#include "annloc/experiments/range_profile_nets.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "annloc/common/error.h"
+#include "annloc/common/random.h"
+#include "annloc/experiments/experiment_test_helpers.h"
+#include "annloc/sensor/laser.h"
+#include "annloc/sensor/ray_caster.h"
+#include "annloc/sim/test_worlds.h"
+
+namespace annloc {
+namespace {
+
+constexpr int kBearings = 36;
+constexpr double kMaxRange = 12.0;
+
+// Ray-cast profiles at 'count' uniform positions with 0.4 m clearance in
+// the 10 x 8 m arena with its two items.
+struct Samples {
+  std::vector<Eigen::Vector2d> positions;
+  std::vector<std::vector<float>> profiles;
+};
+Samples CastSamples(const RayCaster& caster, int count, uint64_t seed) {
+  Samples s;
+  Rng rng(seed);
+  while (static_cast<int>(s.positions.size()) < count) {
+    const Eigen::Vector2d p(Uniform(rng, 0.4, 9.6), Uniform(rng, 0.4, 7.6));
+    if ((p - Eigen::Vector2d(2.5, 2.5)).cwiseAbs().maxCoeff() < 0.9) continue;  // the box
+    if ((p - Eigen::Vector2d(7.0, 5.5)).norm() < 0.9) continue;                 // the disc
+    std::vector<float> pr(kBearings);
+    for (int j = 0; j < kBearings; ++j) {
+      pr[j] = static_cast<float>(caster.Cast(p, 2 * kPi * j / kBearings, kMaxRange));
+    }
+    s.positions.push_back(p);
+    s.profiles.push_back(std::move(pr));
+  }
+  return s;
+}
+
+RangeProfileNetsOptions SmallOptions() {
+  RangeProfileNetsOptions o;
+  o.split.regions = 6;
+  o.bearings = kBearings;
+  o.max_range = kMaxRange;
+  o.net.hidden = {32, 32};
+  o.net.trainer.max_epochs = 150;
+  o.seed = 3;
+  o.threads = 2;
+  return o;
+}
+
+class RangeProfileNetsTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    spec_ = new WorldSpec(sim_testing::MakeArena(10.0, 8.0, /*items=*/true));
+    caster_ = new RayCaster(spec_->world.grid);
+    const Samples train = CastSamples(*caster_, 3000, 11);
+    nets_ = new RangeProfileNets(
+        RangeProfileNets::Train(train.positions, train.profiles, SmallOptions()));
+  }
+  static void TearDownTestSuite() {
+    delete nets_;
+    delete caster_;
+    delete spec_;
+  }
+  static WorldSpec* spec_;
+  static RayCaster* caster_;
+  static RangeProfileNets* nets_;
+};
+WorldSpec* RangeProfileNetsTest::spec_ = nullptr;
+RayCaster* RangeProfileNetsTest::caster_ = nullptr;
+RangeProfileNets* RangeProfileNetsTest::nets_ = nullptr;
+
+// At positions it never trained on, the networks' profile follows the ray
+// casts: median absolute error a fraction of the arena's 10 m.
+TEST_F(RangeProfileNetsTest, PredictsTheRayCastProfileAtUnseenPositions) {
+  const Samples test = CastSamples(*caster_, 200, 12);
+  std::vector<double> err;
+  std::vector<float> out(kBearings);
+  for (size_t i = 0; i < test.positions.size(); ++i) {
+    nets_->Profile(test.positions[i], out);
+    for (int j = 0; j < kBearings; ++j) err.push_back(std::abs(out[j] - test.profiles[i][j]));
+  }
+  std::sort(err.begin(), err.end());
+  const double median = err[err.size() / 2];
+  // A constant guess (every range 4 m) is off by about 1.5 m here.
+  EXPECT_LT(median, 0.25) << "median |error| " << median << " m";
+  EXPECT_EQ(nets_->bearings(), kBearings);
+  EXPECT_EQ(nets_->split().size(), 6);
+}
+
+// A noisy scan checks high at its own pose and low half a metre or 20
+// degrees away: the check tells the pose that explains the scan.
+TEST_F(RangeProfileNetsTest, CheckIsHighAtTheTruePoseAndLowAway) {
+  LaserOptions lo;
+  lo.fov = kPi;
+  lo.beams = 181;
+  lo.max_range = kMaxRange;
+  lo.range_noise_stddev = 0.02;
+  const Laser laser(lo);
+  Rng rng(5);
+  double at_truth = 0, shifted = 0, turned = 0;
+  const std::vector<Pose2D> poses = {
+      {5.0, 2.0, 0.3}, {4.0, 6.0, -2.0}, {8.5, 2.0, 1.6}, {1.5, 5.0, 3.0}, {6.0, 4.0, -0.7}};
+  for (const Pose2D& p : poses) {
+    const LaserScan scan = laser.Scan(*caster_, p, &rng);
+    at_truth += nets_->Check(p, scan.ranges, lo, 0.3) / poses.size();
+    shifted += nets_->Check({p.x + 0.5, p.y, p.theta}, scan.ranges, lo, 0.3) / poses.size();
+    turned += nets_->Check({p.x, p.y, p.theta + DegToRad(20)}, scan.ranges, lo, 0.3) / poses.size();
+  }
+  EXPECT_GT(at_truth, 0.7);
+  EXPECT_LT(shifted, at_truth - 0.25);
+  EXPECT_LT(turned, at_truth - 0.25);
+  // No returns: 0. A stride reads every stride-th beam only.
+  EXPECT_EQ(nets_->Check(poses[0], std::vector<float>(181, kMaxRange), lo, 0.3), 0.0);
+  const LaserScan scan = laser.Scan(*caster_, poses[0], nullptr);
+  EXPECT_GT(nets_->Check(poses[0], scan.ranges, lo, 0.3, 4), 0.6);
+}
+
+TEST(RangeProfileNetsOptionsTest, BadInputNamesTheField) {
+  for (const auto& [field, mutate] :
+       std::vector<std::pair<std::string, void (*)(RangeProfileNetsOptions&)>>{
+           {"profile.bearings", [](RangeProfileNetsOptions& o) { o.bearings = 3; }},
+           {"profile.max_range", [](RangeProfileNetsOptions& o) { o.max_range = 0; }},
+           {"profile.threads", [](RangeProfileNetsOptions& o) { o.threads = 0; }}}) {
+    RangeProfileNetsOptions o = SmallOptions();
+    mutate(o);
+    try {
+      o.Validate();
+      ADD_FAILURE() << field << ": accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
+  }
+  const std::vector<Eigen::Vector2d> one = {{1.0, 1.0}};
+  EXPECT_THROW(RangeProfileNets::Train(one, {std::vector<float>(5, 1.0f)}, SmallOptions()),
+               InputError);
+  EXPECT_THROW(RangeProfileNets::Train({}, {}, SmallOptions()), InputError);
+}
+
+// Same seed, same networks.
+TEST(RangeProfileNetsDeterminismTest, SameSeedSameProfile) {
+  const WorldSpec spec = sim_testing::MakeArena(10.0, 8.0, true);
+  const RayCaster caster(spec.world.grid);
+  const Samples s = CastSamples(caster, 300, 21);
+  RangeProfileNetsOptions o = SmallOptions();
+  o.split.regions = 2;
+  o.net.trainer.max_epochs = 5;
+  const RangeProfileNets a = RangeProfileNets::Train(s.positions, s.profiles, o);
+  o.threads = 1;
+  const RangeProfileNets b = RangeProfileNets::Train(s.positions, s.profiles, o);
+  std::vector<float> pa(kBearings), pb(kBearings);
+  a.Profile({3.0, 6.0}, pa);
+  b.Profile({3.0, 6.0}, pb);
+  EXPECT_EQ(pa, pb);
+}
+
+}  // namespace
+}  // namespace annloc
