@@ -27,7 +27,8 @@
 // scan, where the refinement moves them with the robot. The networks then
 // propose places, the check tells the place that explains the scan from
 // one that merely looks alike (which the proposing classifiers cannot), and
-// the carried candidates track it: still no odometry and no map.
+// the carried candidates track it. Still no odometry, and no map at run
+// time: the check's networks have learned what a laser sees in the map.
 
 #include <functional>
 #include <span>
@@ -115,8 +116,9 @@ class SequenceVote {
                CandidateCheck check = {});
 
   // The scan's answer: the candidate of best path score (in .score its
-  // ensemble score plus the weighted check; member -1 for a carried one). 'dt_s': seconds since the
-  // previous Update (>= 0; ignored on the first one after construction or Reset).
+  // ensemble score plus the weighted check; member -1 for a carried one).
+  // 'dt_s': seconds since the previous Update (>= 0; ignored on the first
+  // one after construction or Reset).
   EnsembleEstimate Update(std::span<const float> ranges, double dt_s);
   // Forgets the path (the next Update starts afresh).
   void Reset();
