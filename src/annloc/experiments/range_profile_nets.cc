@@ -108,6 +108,9 @@ void RangeProfileNets::Profile(const Eigen::Vector2d& p, std::span<float> out) c
 double RangeProfileNets::Check(const Pose2D& pose, std::span<const float> ranges,
                                const LaserOptions& laser, double tolerance_m, int stride) const {
   Require(stride >= 1, "range profile nets: stride must be >= 1");
+  Require(static_cast<int>(ranges.size()) == laser.beams,
+          "range profile nets: the scan has " + std::to_string(ranges.size()) +
+              " ranges, the laser " + std::to_string(laser.beams) + " beams");
   thread_local std::vector<float> profile;
   profile.resize(bearings_);
   Profile(pose.translation(), profile);

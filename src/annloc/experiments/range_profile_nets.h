@@ -87,7 +87,8 @@ class RangeProfileNets {
   // with a range below max_range()) whose range is within 'tolerance_m' of
   // the profile predicted at 'pose', read at the beam's map-frame bearing
   // (linear between the two nearest bearings). 0 when the scan has no
-  // returns. 'laser' gives the beam angles.
+  // returns. 'laser' gives the beam angles. Throws InputError when the scan
+  // has not laser.beams ranges or stride < 1.
   double Check(const Pose2D& pose, std::span<const float> ranges, const LaserOptions& laser,
                double tolerance_m, int stride = 1) const;
 

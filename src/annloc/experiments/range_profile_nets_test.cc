@@ -121,6 +121,9 @@ TEST_F(RangeProfileNetsTest, CheckIsHighAtTheTruePoseAndLowAway) {
   EXPECT_EQ(nets_->Check(poses[0], std::vector<float>(181, kMaxRange), lo, 0.3), 0.0);
   const LaserScan scan = laser.Scan(*caster_, poses[0], nullptr);
   EXPECT_GT(nets_->Check(poses[0], scan.ranges, lo, 0.3, 4), 0.6);
+  // A scan that does not fit the laser, or no stride, is an error.
+  EXPECT_THROW(nets_->Check(poses[0], std::vector<float>(180, 3.0f), lo, 0.3), InputError);
+  EXPECT_THROW(nets_->Check(poses[0], scan.ranges, lo, 0.3, 0), InputError);
 }
 
 TEST(RangeProfileNetsOptionsTest, BadInputNamesTheField) {

@@ -575,6 +575,26 @@ TEST(ResponsibleNetsTest, EnsembleHypothesesStartWithTheVoteAndScoreEveryCandida
     }
   }
   EXPECT_GT(most, 3u);  // some member had a second hypothesis
+  // Extra poses (the sequence vote's carried candidates) follow the
+  // networks' own, in order, member -1, scored alike.
+  {
+    const std::span<const float> ranges = train.samples[4].ranges;
+    const std::vector<Pose2D> extra = {{0.7, 0.6, 0.2}, {2.1, 1.3, -1.0}};
+    const std::vector<EnsembleEstimate> plain = EnsembleHypotheses(members, ranges, 2, 0.0);
+    const std::vector<EnsembleEstimate> h = EnsembleHypotheses(members, ranges, 2, 0.0, extra);
+    ASSERT_EQ(h.size(), plain.size() + 2);
+    for (size_t c = 0; c < plain.size(); ++c) EXPECT_TRUE(same(h[c].pose, plain[c].pose));
+    for (size_t e = 0; e < extra.size(); ++e) {
+      const EnsembleEstimate& x = h[plain.size() + e];
+      EXPECT_TRUE(same(x.pose, extra[e]));
+      EXPECT_EQ(x.member, -1);
+      double score = 0.0;
+      for (const ResponsibleNets& m : members) {
+        score += m.RegionProbabilities(ranges)[m.split().Nearest(extra[e].translation())];
+      }
+      EXPECT_NEAR(x.score, score, 1e-9);
+    }
+  }
   EXPECT_THROW(EnsembleHypotheses(members, train.samples[0].ranges, 0, 0.0), InputError);
   EXPECT_THROW(
       EnsembleHypotheses(std::span<const ResponsibleNets>(), train.samples[0].ranges, 2, 0.0),
