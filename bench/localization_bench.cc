@@ -22,6 +22,7 @@
 #include "annloc/experiments/responsible_nets.h"
 #include "annloc/experiments/scan_net.h"
 #include "annloc/experiments/sequence_vote.h"
+#include "annloc/experiments/steering_net.h"
 #include "annloc/localization/markov.h"
 #include "annloc/localization/mcl.h"
 #include "annloc/nn/trainer.h"
@@ -495,6 +496,59 @@ void BM_ClassifierAdamEpoch(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * kSamples);
 }
 BENCHMARK(BM_ClassifierAdamEpoch)->Arg(39)->Arg(256)->Unit(benchmark::kMillisecond);
+
+// The steering network's canonical frame (steering_net.h CanonicalShift)
+// on 360-degree, 120-beam scans of the bench world: arg 0 the first
+// harmonic, 1 the walls (the default: DominantWallDirection, then the axis
+// nearest the harmonic). To set beside BM_SteeringEncode, the rest of the
+// controller's input encoding, in the same run.
+struct SteeringFixture {
+  std::vector<std::vector<float>> scans;
+  double max_range = 8.0;
+};
+
+const SteeringFixture& Steering() {
+  static std::unique_ptr<SteeringFixture> f;
+  if (f) return *f;
+  f = std::make_unique<SteeringFixture>();
+  const OccupancyGrid grid = BenchWorld(20.0, 12.0, 0.05);
+  const RayCaster caster(grid);
+  LaserOptions lo;
+  lo.fov = 2 * kPi;
+  lo.beams = 120;
+  lo.max_range = f->max_range;
+  const Laser laser(lo);
+  Rng rng(21);
+  while (f->scans.size() < 256) {
+    const Pose2D p{Uniform(rng, 0.3, 19.7), Uniform(rng, 0.3, 11.7), Uniform(rng, -kPi, kPi)};
+    if (grid.IsFreeAt(p.translation())) f->scans.push_back(laser.Scan(caster, p, &rng).ranges);
+  }
+  return *f;
+}
+
+void BM_CanonicalShift(benchmark::State& state) {
+  const SteeringFixture& f = Steering();
+  SteeringOptions o;
+  o.frame = state.range(0) == 0 ? SteeringFrame::kHarmonic : SteeringFrame::kWalls;
+  size_t i = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(CanonicalShift(f.scans[i++ % f.scans.size()], f.max_range, o));
+  }
+}
+BENCHMARK(BM_CanonicalShift)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+
+void BM_SteeringEncode(benchmark::State& state) {
+  const SteeringFixture& f = Steering();
+  const SteeringOptions o;
+  constexpr int kRooms = 4;
+  std::vector<float> in(static_cast<size_t>(SteeringInputs(o, kRooms)));
+  size_t i = 0;
+  for (auto _ : state) {
+    EncodeSteeringInput(f.scans[i++ % f.scans.size()], f.max_range, 1, kRooms, o, in, 17);
+    benchmark::DoNotOptimize(in.data());
+  }
+}
+BENCHMARK(BM_SteeringEncode)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace annloc

@@ -124,9 +124,9 @@ double RangeProfileNets::Check(const Pose2D& pose, std::span<const float> ranges
     u -= bearings_ * std::floor(u / bearings_);  // [0, bearings)
     const int j0 = std::min(static_cast<int>(u), bearings_ - 1);
     const int j1 = j0 + 1 == bearings_ ? 0 : j0 + 1;
-    const double f = u - j0;
-    const double expected = (1 - f) * profile[j0] + f * profile[j1];
-    explained += std::abs(expected - z) <= tolerance_m ? 1 : 0;
+    const double lo = std::min(profile[j0], profile[j1]) - tolerance_m;
+    const double hi = std::max(profile[j0], profile[j1]) + tolerance_m;
+    explained += z >= lo && z <= hi ? 1 : 0;
   }
   return returns ? static_cast<double>(explained) / returns : 0.0;
 }

@@ -126,6 +126,41 @@ TEST_F(RangeProfileNetsTest, CheckIsHighAtTheTruePoseAndLowAway) {
   EXPECT_THROW(nets_->Check(poses[0], scan.ranges, lo, 0.3, 0), InputError);
 }
 
+// A beam is explained when its range lies within the tolerance of the band
+// between the ranges predicted at the two profile bearings around it, so a
+// beam halfway between two bearings across a depth edge is explained by
+// either side (a linear interpolation would match neither), and one below
+// the band is not.
+TEST_F(RangeProfileNetsTest, CheckReadsTheBandBetweenTheTwoNearestBearings) {
+  // 18 beams at -85, -75, ..., 85 degrees: each halfway between two of the
+  // profile's 36 bearings (10 degrees apart) at heading 0.
+  LaserOptions lo;
+  lo.fov = DegToRad(170);
+  lo.beams = 18;
+  lo.max_range = kMaxRange;
+  const Pose2D pose{4.0, 6.0, 0.0};
+  std::vector<float> profile(kBearings);
+  nets_->Profile(pose.translation(), profile);
+  std::vector<float> far_side(lo.beams), near_side(lo.beams), below(lo.beams);
+  int edges = 0;
+  for (int i = 0; i < lo.beams; ++i) {
+    const double bearing = std::fmod(lo.BeamAngle(i) + 2 * kPi, 2 * kPi);
+    const int j0 = static_cast<int>(std::floor(bearing / (2 * kPi / kBearings)));
+    const float a = profile[j0], b = profile[(j0 + 1) % kBearings];
+    far_side[i] = std::max(a, b);
+    near_side[i] = std::min(a, b);
+    below[i] = std::max(0.0f, std::min(a, b) - 0.35f);
+    // Here the interpolation ((a + b) / 2) is more than 0.3 m from both.
+    edges += std::abs(a - b) > 0.6f ? 1 : 0;
+  }
+  ASSERT_GT(edges, 0) << "no depth edge among the beams: pick another pose";
+  EXPECT_EQ(nets_->Check(pose, far_side, lo, 0.3), 1.0);
+  EXPECT_EQ(nets_->Check(pose, near_side, lo, 0.3), 1.0);
+  EXPECT_EQ(nets_->Check(pose, below, lo, 0.3), 0.0);
+  // Turned by one bearing, the same beams read other bands.
+  EXPECT_LT(nets_->Check({pose.x, pose.y, DegToRad(10)}, far_side, lo, 0.3), 1.0);
+}
+
 TEST(RangeProfileNetsOptionsTest, BadInputNamesTheField) {
   for (const auto& [field, mutate] :
        std::vector<std::pair<std::string, void (*)(RangeProfileNetsOptions&)>>{

@@ -6,12 +6,14 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include "annloc/common/error.h"
 #include "annloc/experiments/experiment.h"
 #include "annloc/io/atomic_file.h"
+#include "annloc/io/carmen.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 
@@ -148,6 +150,67 @@ TEST(RealExperimentTest, SequenceVoteWithoutAndWithTheMapCheck) {
       }
     }
   }
+}
+
+// On CSAIL the vote reads every raw scan between the paired ones
+// (sequence_all_scans, the default) and is scored at the paired ones only.
+// The excerpt's raw log holds the paired scans alone, so here each raw
+// FLASER line is written twice and the second copy is the paired one.
+TEST(RealExperimentTest, SequenceVoteReadsEveryRawScan) {
+  RegisterAllExperiments();
+  const std::filesystem::path data = TempDir("raw-between-data");
+  std::filesystem::create_directories(data / "mit-csail");
+  const std::filesystem::path src = kTestData + "/mit-csail";
+  std::filesystem::copy_file(src / "csail-corrected.log.gz",
+                             data / "mit-csail/csail-corrected.log.gz",
+                             std::filesystem::copy_options::overwrite_existing);
+  {
+    std::istringstream in(io::ReadMaybeGzipped(src / "mit-csail.clf.gz"));
+    std::ofstream out(data / "mit-csail/mit-csail.clf.gz");  // plain text: zlib reads it too
+    for (std::string line; std::getline(in, line);) {
+      out << line << "\n";
+      if (line.rfind("FLASER", 0) == 0) out << line << "\n";
+    }
+  }
+  {
+    std::ifstream in(src / "csail-corrected-to-raw.txt");
+    std::ofstream out(data / "mit-csail/csail-corrected-to-raw.txt");
+    for (std::string line; std::getline(in, line);) {
+      if (line.empty() || line[0] == '#') {
+        out << line << "\n";
+        continue;
+      }
+      std::istringstream fields(line);
+      long corrected = 0, raw = 0;
+      fields >> corrected >> raw;
+      std::string rest;
+      std::getline(fields, rest);
+      out << corrected << ' ' << 2 * raw + 1 << rest << "\n";
+    }
+  }
+  std::vector<int> read;
+  for (const bool all : {true, false}) {
+    ExperimentContext ctx;
+    ctx.out_dir = TempDir(std::string("raw-between-") + (all ? "all" : "paired"));
+    ctx.quick = true;
+    ctx.seed = 3;
+    ctx.config = YAML::Load("{datasets_dir: '" + data.string() +
+                            "', dataset: mit-csail, segments: 5, network: {epochs: 5}, "
+                            "global_particles: 2000, responsible: {regions: 2}, "
+                            "responsible_poses: 100, responsible_ensemble: 1, sequence_check: map, "
+                            "sequence_all_scans: " +
+                            (all ? "true" : "false") + "}");
+    const ExperimentRun run = RunExperiment("real", ctx);
+    const nlohmann::json& r = run.result.metrics["buildings"]["mit-csail"]["ann_responsible"];
+    // Scored at the 12 paired test scans either way.
+    EXPECT_EQ(r["sequence_position_error_m"]["count"].get<int>(), 12) << all;
+    EXPECT_TRUE(std::isfinite(r["sequence_position_error_m"]["median"].get<double>())) << all;
+    read.push_back(r["sequence_scans"].get<int>());
+    std::filesystem::remove_all(ctx.out_dir);
+  }
+  // Raw scans 1 to 119 (the first paired one to the last), or the 60 paired.
+  EXPECT_EQ(read, (std::vector<int>{119, 60}));
+  std::filesystem::remove_all(data);
 }
 
 TEST(RealExperimentTest, ResponsibleNetsOnSimulatedFreeSpace) {
