@@ -601,7 +601,8 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
   // within sequence_check_tolerance_m of the predicted range; each
   // candidate is refined on it (sequence_refine_*) and the sequence_carry
   // best carried to the next scan. CSAIL, seeds 1-5, held-out median of
-  // the sequence vote: "nets" at weight 20 0.37 / 0.68 / 0.63 / 0.59 /
+  // the sequence vote on the paired scans alone (before sequence_all_scans,
+  // below, and the check's band): "nets" at weight 20 0.37 / 0.68 / 0.63 / 0.59 /
   // 0.30 m against 1.05 / 0.97 / 0.89 / 1.15 / 0.94 m "off", the same 8
   // segments won; segments 0 / 1 (dead reckoning 1.16 / 0.78 m) 2.6-12.2
   // / 1.1-2.8 m against 27.5-32.9 / 21.8-29.3 m. Weight 10 (seeds 1-3):
@@ -1108,7 +1109,7 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
         struct VoteScan {
           std::span<const float> ranges;
           double time;
-          long paired;
+          int paired;
           bool unseen;
         };
         std::vector<VoteScan> vote_scans;
@@ -1123,12 +1124,12 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
             }
             const bool is_paired = b.all_raw_truth[ri].has_value();
             vote_scans.push_back({raw.ranges, b.all_raw_times[ri],
-                                  is_paired ? static_cast<long>(next) : -1L, unseen[next]});
+                                  is_paired ? static_cast<int>(next) : -1, unseen[next]});
             next += is_paired;
           }
         } else {
           for (size_t i = 0; i < real.samples.size(); ++i) {
-            vote_scans.push_back({real.samples[i].ranges, b.times[i], static_cast<long>(i),
+            vote_scans.push_back({real.samples[i].ranges, b.times[i], static_cast<int>(i),
                                   static_cast<bool>(unseen[i])});
           }
         }
