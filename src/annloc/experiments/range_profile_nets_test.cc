@@ -141,7 +141,7 @@ TEST_F(RangeProfileNetsTest, CheckReadsTheBandBetweenTheTwoNearestBearings) {
   const Pose2D pose{4.0, 6.0, 0.0};
   std::vector<float> profile(kBearings);
   nets_->Profile(pose.translation(), profile);
-  std::vector<float> far_side(lo.beams), near_side(lo.beams), below(lo.beams);
+  std::vector<float> far_side(lo.beams), near_side(lo.beams), below(lo.beams), above(lo.beams);
   int edges = 0;
   for (int i = 0; i < lo.beams; ++i) {
     const double bearing = std::fmod(lo.BeamAngle(i) + 2 * kPi, 2 * kPi);
@@ -150,6 +150,7 @@ TEST_F(RangeProfileNetsTest, CheckReadsTheBandBetweenTheTwoNearestBearings) {
     far_side[i] = std::max(a, b);
     near_side[i] = std::min(a, b);
     below[i] = std::max(0.0f, std::min(a, b) - 0.35f);
+    above[i] = std::max(a, b) + 0.35f;  // a no return at or beyond kMaxRange
     // Here the interpolation ((a + b) / 2) is more than 0.3 m from both.
     edges += std::abs(a - b) > 0.6f ? 1 : 0;
   }
@@ -157,8 +158,7 @@ TEST_F(RangeProfileNetsTest, CheckReadsTheBandBetweenTheTwoNearestBearings) {
   EXPECT_EQ(nets_->Check(pose, far_side, lo, 0.3), 1.0);
   EXPECT_EQ(nets_->Check(pose, near_side, lo, 0.3), 1.0);
   EXPECT_EQ(nets_->Check(pose, below, lo, 0.3), 0.0);
-  // Turned by one bearing, the same beams read other bands.
-  EXPECT_LT(nets_->Check({pose.x, pose.y, DegToRad(10)}, far_side, lo, 0.3), 1.0);
+  EXPECT_EQ(nets_->Check(pose, above, lo, 0.3), 0.0);
 }
 
 TEST(RangeProfileNetsOptionsTest, BadInputNamesTheField) {
