@@ -147,6 +147,7 @@ struct Building {
   std::vector<Pose2D> all_raw_odometry;
   std::vector<double> all_raw_times;
   std::vector<std::optional<Pose2D>> all_raw_truth;
+  int all_raw_first = 0;  // the raw log's index of all_raw_scans[0]
   // Malformed lines of the corrected log skipped by the reader, and the
   // first error among them.
   int skipped_lines = 0;
@@ -205,6 +206,7 @@ Building LoadBuilding(const std::filesystem::path& root, const std::string& name
   }
   b.scans = std::move(paired);
   size_t next_pair = 0;
+  b.all_raw_first = pairs.front().raw_index;
   for (int ri = pairs.front().raw_index; ri <= pairs.back().raw_index; ++ri) {
     const io::CarmenLaser& l = raw.lasers[static_cast<size_t>(ri)];
     b.all_raw_scans.push_back(l.scan);
@@ -1056,6 +1058,7 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
       // The sequence vote along every run of consecutive unseen scans.
       resp_seq_err.assign(real.samples.size(), kNaN);
       std::vector<double> seq_update_us;  // wall time of each Update
+      int seq_time_reversals = 0;
       {
         // The candidate check: the range-profile networks (trained here on
         // ray casts in the built map, which they alone carry into the
@@ -1118,7 +1121,8 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
           for (size_t ri = 0; ri < b.all_raw_scans.size() && next < real.samples.size(); ++ri) {
             const LaserScan& raw = b.all_raw_scans[ri];
             if (static_cast<int>(raw.ranges.size()) != real.meta.laser.beams) {
-              throw InputError(b.name + ": raw scan " + std::to_string(ri) + " has " +
+              throw InputError(b.name + ": raw scan " + std::to_string(b.all_raw_first + ri) +
+                               " (mit-csail.clf.gz, from 0) has " +
                                std::to_string(raw.ranges.size()) + " ranges, the paired ones " +
                                std::to_string(real.meta.laser.beams));
             }
@@ -1134,6 +1138,7 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
           }
         }
         SequenceVote vote(seq_members, seq_opt, check);
+        int time_reversals = 0;  // stamps earlier than the scan before: dt 0
         for (size_t v = 0; v < vote_scans.size(); ++v) {
           const VoteScan& vs = vote_scans[v];
           if (!vs.unseen) {
@@ -1143,12 +1148,14 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
           const double dt =
               v > 0 && vote_scans[v - 1].unseen ? vs.time - vote_scans[v - 1].time : 0.0;
           const auto t_update = std::chrono::steady_clock::now();
+          time_reversals += dt < 0 ? 1 : 0;
           const Pose2D answer = vote.Update(vs.ranges, std::max(0.0, dt)).pose;
           seq_update_us.push_back(1e6 * seconds_since(t_update));
           if (vs.paired < 0) continue;
           const size_t i = static_cast<size_t>(vs.paired);
           resp_seq_err[i] = Distance(answer, real.samples[i].pose);
         }
+        seq_time_reversals = time_reversals;
       }
       const auto errors_at = [&](const std::vector<size_t>& indices) {
         PoseErrors e;
@@ -1199,6 +1206,8 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
         }
         bm["ann_responsible"]["sequence_update_us_median"] = Median(seq_update_us);
         bm["ann_responsible"]["sequence_scans"] = seq_update_us.size();
+        // Scans stamped before the one the vote read last (read with dt 0).
+        bm["ann_responsible"]["sequence_time_reversals"] = seq_time_reversals;
       }
       if (responsible_train == "sim") {
         // Fresh simulated scans at the real test poses: what the networks

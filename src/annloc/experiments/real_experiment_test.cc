@@ -206,10 +206,48 @@ TEST(RealExperimentTest, SequenceVoteReadsEveryRawScan) {
     EXPECT_EQ(r["sequence_position_error_m"]["count"].get<int>(), 12) << all;
     EXPECT_TRUE(std::isfinite(r["sequence_position_error_m"]["median"].get<double>())) << all;
     read.push_back(r["sequence_scans"].get<int>());
+    // The copies share their stamps: no scan runs back in time.
+    EXPECT_EQ(r["sequence_time_reversals"].get<int>(), 0) << all;
     std::filesystem::remove_all(ctx.out_dir);
   }
   // Raw scans 1 to 119 (the first paired one to the last), or the 60 paired.
   EXPECT_EQ(read, (std::vector<int>{119, 60}));
+  // A raw scan between the paired ones with a reading too few is an error
+  // naming it (raw scan 2: the first unpaired copy after raw scan 1).
+  {
+    std::istringstream in(io::ReadMaybeGzipped(data / "mit-csail/mit-csail.clf.gz"));
+    std::string text;
+    int flaser = 0;
+    for (std::string line; std::getline(in, line);) {
+      if (line.rfind("FLASER", 0) == 0 && flaser++ == 2) {
+        std::istringstream fields(line);
+        std::vector<std::string> tok;
+        for (std::string t; fields >> t;) tok.push_back(t);
+        const int n = std::stoi(tok[1]);
+        tok[1] = std::to_string(n - 1);
+        tok.erase(tok.begin() + 2 + n - 1);
+        line.clear();
+        for (const std::string& t : tok) line += (line.empty() ? "" : " ") + t;
+      }
+      text += line + "\n";
+    }
+    std::ofstream(data / "mit-csail/mit-csail.clf.gz") << text;
+  }
+  ExperimentContext ctx;
+  ctx.out_dir = TempDir("raw-between-short");
+  ctx.quick = true;
+  ctx.config = YAML::Load("{datasets_dir: '" + data.string() +
+                          "', dataset: mit-csail, segments: 5, network: {epochs: 5}, "
+                          "global_particles: 2000, responsible: {regions: 2}, "
+                          "responsible_poses: 100, responsible_ensemble: 1, sequence_check: map}");
+  try {
+    RunExperiment("real", ctx);
+    ADD_FAILURE() << "a raw scan of the wrong length was accepted";
+  } catch (const InputError& e) {
+    EXPECT_THAT(std::string(e.what()),
+                HasSubstr("raw scan 2 (mit-csail.clf.gz, from 0) has 360 ranges"));
+  }
+  std::filesystem::remove_all(ctx.out_dir);
   std::filesystem::remove_all(data);
 }
 
