@@ -48,7 +48,7 @@ std::filesystem::path FindDatasetsDirectory(const std::string& configured) {
     if (const char* env = std::getenv("ANNLOC_DATASETS_DIR"); env != nullptr && *env != '\0') {
       tried.emplace_back(env);
     }
-    tried.emplace_back(std::filesystem::path(ANNLOC_SOURCE_DIR) / ".." / "shared" / "datasets");
+    tried.emplace_back(std::filesystem::path(ANNLOC_SOURCE_DIR) / "data");
   }
   for (const auto& p : tried) {
     std::error_code ec;

@@ -1,7 +1,7 @@
 #ifndef ANNLOC_EXPERIMENTS_REAL_EXPERIMENT_H_
 #define ANNLOC_EXPERIMENTS_REAL_EXPERIMENT_H_
 // The `real` experiment: annloc on the shipped real laser logs (Intel Research
-// Lab, ACES, MIT CSAIL; /work/shared/datasets, see each PROVENANCE.md).
+// Lab, ACES, MIT CSAIL; data/ in the source tree, see each PROVENANCE.md).
 //
 //   annloc experiment real [--quick] -o OUT [--set dataset=mit-csail]
 //
@@ -19,7 +19,7 @@
 // config section 'mcl' (real_experiment.cc documents each default).
 //
 // Dataset lookup (config key 'datasets_dir', default ""): the key if given,
-// else $ANNLOC_DATASETS_DIR, else ANNLOC_SOURCE_DIR "/../shared/datasets";
+// else $ANNLOC_DATASETS_DIR, else ANNLOC_SOURCE_DIR "/data" (the logs shipped with annloc);
 // an absent folder is an InputError naming every place tried.
 #include <filesystem>
 #include <string>

@@ -27,7 +27,7 @@
 // unknown and skipped. Layouts: CARMEN's logger documentation
 // (carmen.sourceforge.net/logger_playback.html), MRPT's
 // libs/obs/src/carmen_log_tools.cpp, and the PROVENANCE notes of the logs in
-// shared/datasets/.
+// data/ in the source tree.
 //
 // Beam geometry of FLASER / RLASER (the lines carry no angles): 180 degrees
 // from -90 degrees (beam 0 to the robot's right) counter-clockwise; n odd

@@ -17,11 +17,10 @@ namespace {
 namespace fs = std::filesystem;
 
 const std::string kTestData = std::string(ANNLOC_SOURCE_DIR) + "/src/annloc/io/testdata/";
-// The shipped logs: $ANNLOC_DATASETS_DIR, else shared/datasets beside the
-// repository (as on the developers' machines and in CI).
+// The shipped logs: $ANNLOC_DATASETS_DIR, else data/ in the source tree.
 const std::string kDatasets = [] {
   const char* env = std::getenv("ANNLOC_DATASETS_DIR");
-  return std::string(env != nullptr ? env : ANNLOC_SOURCE_DIR "/../shared/datasets") + "/";
+  return std::string(env != nullptr ? env : ANNLOC_SOURCE_DIR "/data") + "/";
 }();
 
 fs::path TempPath(const std::string& name) {
