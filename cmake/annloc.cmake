@@ -28,8 +28,11 @@ if(ANNLOC_SANITIZE)
       -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
   target_link_options(annloc_flags INTERFACE -fsanitize=address,undefined)
 endif()
-target_compile_definitions(annloc_flags INTERFACE
-    ANNLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# The source directory reaches only the files that include it (not every
+# compile line), so object files do not depend on where the tree is checked out.
+configure_file(${PROJECT_SOURCE_DIR}/cmake/source_dir.h.in
+               ${PROJECT_BINARY_DIR}/generated/annloc/source_dir.h @ONLY)
+target_include_directories(annloc_flags INTERFACE ${PROJECT_BINARY_DIR}/generated)
 
 # annloc_layer(NAME name SRCS ... DEPS ... [TESTS ...] [TEST_DEPS ...])
 # Declares the static library annloc_<name> (alias annloc::<name>) and, when

@@ -36,6 +36,7 @@
 #include "annloc/sensor/ray_caster.h"
 #include "annloc/sim/dataset.h"
 #include "annloc/sim/world_spec.h"
+#include "annloc/source_dir.h"
 #include "annloc/world/distance_map.h"
 
 namespace annloc {

@@ -14,6 +14,7 @@
 #include "annloc/experiments/experiment.h"
 #include "annloc/io/atomic_file.h"
 #include "annloc/io/carmen.h"
+#include "annloc/source_dir.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 

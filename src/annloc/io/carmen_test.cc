@@ -9,6 +9,7 @@
 #include "annloc/io/atomic_file.h"
 #include "annloc/sim/simulator.h"
 #include "annloc/sim/test_worlds.h"
+#include "annloc/source_dir.h"
 #include "gtest/gtest.h"
 
 namespace annloc::io {

@@ -14,6 +14,7 @@
 #include "annloc/io/atomic_file.h"
 #include "annloc/io/image.h"
 #include "annloc/io/map_server.h"
+#include "annloc/source_dir.h"
 
 namespace annloc::io {
 namespace {
