@@ -105,11 +105,8 @@ TEST(CarmenReadTest, MaxLasersStopsEarly) {
   EXPECT_TRUE(log.neff.empty());
 }
 
-// The full shipped logs, when present: the counts of their PROVENANCE notes.
+// The full shipped logs (data/): the counts of their PROVENANCE notes.
 TEST(CarmenReadTest, FullShippedLogsMatchTheirProvenance) {
-  if (!fs::exists(kDatasets + "intel-lab/intel-corrected.log.gz")) {
-    GTEST_SKIP() << "shared datasets not present";
-  }
   const CarmenLog intel = ReadCarmenLog(kDatasets + "intel-lab/intel-corrected.log.gz");
   EXPECT_EQ(intel.lasers.size(), 910u);
   EXPECT_EQ(intel.odometry.size(), 14541u);
