@@ -62,3 +62,6 @@ endif()
 if(ANNLOC_BUILD_TESTS AND EXISTS ${PROJECT_SOURCE_DIR}/tests/CMakeLists.txt)
   add_subdirectory(tests)
 endif()
+
+# Install rules and the CMake package (find_package(annloc)); see the file.
+include(cmake/annloc_install.cmake)

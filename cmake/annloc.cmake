@@ -1,5 +1,7 @@
 # Shared compile flags and the helpers that declare one library per layer.
 
+include(GNUInstallDirs)
+
 set(ANNLOC_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
     -Wcast-align -Woverloaded-virtual -Wformat=2 -Wimplicit-fallthrough)
 if(ANNLOC_WERROR)
@@ -17,9 +19,17 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND
   endif()
 endif()
 
+# annloc_flags reaches every layer (exported as annloc::flags). The warnings
+# and the source/generated include paths apply to annloc's own build only; an
+# installed package's users get the installed include folder. -march=native
+# is passed on to them: Eigen's alignment depends on the vector ISA, so a
+# user's code must be compiled for the same CPU features as the libraries.
 add_library(annloc_flags INTERFACE)
-target_compile_options(annloc_flags INTERFACE ${ANNLOC_WARNINGS})
-target_include_directories(annloc_flags INTERFACE ${PROJECT_SOURCE_DIR}/src)
+set_target_properties(annloc_flags PROPERTIES EXPORT_NAME flags)
+target_compile_options(annloc_flags INTERFACE $<BUILD_INTERFACE:${ANNLOC_WARNINGS}>)
+target_include_directories(annloc_flags INTERFACE
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 if(ANNLOC_NATIVE)
   target_compile_options(annloc_flags INTERFACE -march=native)
 endif()
@@ -32,18 +42,28 @@ endif()
 # compile line), so object files do not depend on where the tree is checked out.
 configure_file(${PROJECT_SOURCE_DIR}/cmake/source_dir.h.in
                ${PROJECT_BINARY_DIR}/generated/annloc/source_dir.h @ONLY)
-target_include_directories(annloc_flags INTERFACE ${PROJECT_BINARY_DIR}/generated)
+# annloc/version.h (ANNLOC_VERSION), installed with the headers.
+configure_file(${PROJECT_SOURCE_DIR}/cmake/version.h.in
+               ${PROJECT_BINARY_DIR}/generated/annloc/version.h @ONLY)
+target_include_directories(annloc_flags INTERFACE
+    $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>)
 
 # annloc_layer(NAME name SRCS ... DEPS ... [TESTS ...] [TEST_DEPS ...])
-# Declares the static library annloc_<name> (alias annloc::<name>) and, when
-# tests are on, one GoogleTest binary <name>_test built from TESTS.
+# Declares the static library annloc_<name> (alias annloc::<name>, the same
+# name in the installed package) and, when tests are on, one GoogleTest binary
+# <name>_test built from TESTS. The library joins the export set annlocTargets
+# and the global property ANNLOC_LAYERS (cmake/annloc_install.cmake).
 function(annloc_layer)
   cmake_parse_arguments(L "" "NAME" "SRCS;DEPS;TESTS;TEST_DEPS" ${ARGN})
   set(target annloc_${L_NAME})
   add_library(${target} STATIC ${L_SRCS})
   add_library(annloc::${L_NAME} ALIAS ${target})
   target_link_libraries(${target} PUBLIC annloc_flags ${L_DEPS})
-  set_target_properties(${target} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  set_target_properties(${target} PROPERTIES POSITION_INDEPENDENT_CODE ON
+                        EXPORT_NAME ${L_NAME})
+  set_property(GLOBAL APPEND PROPERTY ANNLOC_LAYERS ${L_NAME})
+  install(TARGETS ${target} EXPORT annlocTargets
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
   if(ANNLOC_BUILD_TESTS AND L_TESTS)
     add_executable(${L_NAME}_test ${L_TESTS})
     target_link_libraries(${L_NAME}_test PRIVATE ${target} ${L_TEST_DEPS}

@@ -1,6 +1,9 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages annloc needs to build, test and plot.
 # Idempotent: prints nothing and installs nothing when everything is present.
+#   scripts/install-deps.sh           install what is missing (needs root or sudo)
+#   scripts/install-deps.sh --print   list every package on one line and exit
+#                                     (for an administrator, or `apt-get install $(...)`)
 set -euo pipefail
 
 PACKAGES=(
@@ -10,6 +13,12 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libfann-dev
 )
+
+case "${1:-}" in
+  --print) echo "${PACKAGES[*]}"; exit 0 ;;
+  "") ;;
+  *) echo "install-deps: error: unknown option '$1' (use --print or nothing)" >&2; exit 2 ;;
+esac
 
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -22,3 +22,15 @@ if(TARGET annloc)
                          RUN_SERIAL TRUE)
   endif()
 endif()
+
+# `cmake --install` into a scratch prefix, then an outside project built
+# against the installed package (tests/install/). Release only: it compiles
+# a program of its own.
+if(TARGET annloc AND NOT ANNLOC_SANITIZE)
+  add_test(NAME install.package
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh
+            ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/scratch/install
+            ${PROJECT_VERSION} ${CMAKE_CXX_COMPILER}
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(install.package PROPERTIES LABELS install TIMEOUT 600)
+endif()

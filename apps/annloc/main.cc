@@ -6,12 +6,13 @@
 
 #include "CLI/CLI.hpp"
 #include "annloc/common/error.h"
+#include "annloc/version.h"
 #include "apps/annloc/commands.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"annloc: mobile-robot localization with neural networks"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "annloc 0.1.0");
+  app.set_version_flag("--version", "annloc " ANNLOC_VERSION);
   annloc::cli::RegisterWorldCommands(app);
   annloc::cli::RegisterSimCommands(app);
   annloc::cli::RegisterNnCommands(app);

@@ -49,6 +49,10 @@ std::filesystem::path FindDatasetsDirectory(const std::string& configured) {
     if (const char* env = std::getenv("ANNLOC_DATASETS_DIR"); env != nullptr && *env != '\0') {
       tried.emplace_back(env);
     }
+    // An installed annloc: bin/annloc -> share/annloc/data.
+    std::error_code exe_ec;
+    const auto exe = std::filesystem::read_symlink("/proc/self/exe", exe_ec);
+    if (!exe_ec) tried.push_back(exe.parent_path().parent_path() / "share/annloc/data");
     tried.emplace_back(std::filesystem::path(ANNLOC_SOURCE_DIR) / "data");
   }
   for (const auto& p : tried) {

@@ -19,7 +19,8 @@
 // config section 'mcl' (real_experiment.cc documents each default).
 //
 // Dataset lookup (config key 'datasets_dir', default ""): the key if given,
-// else $ANNLOC_DATASETS_DIR, else ANNLOC_SOURCE_DIR "/data" (the logs shipped with annloc);
+// else $ANNLOC_DATASETS_DIR, else an installed annloc's share/annloc/data
+// (found from the executable), else ANNLOC_SOURCE_DIR "/data" (the logs shipped with annloc);
 // an absent folder is an InputError naming every place tried.
 #include <filesystem>
 #include <string>
