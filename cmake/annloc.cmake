@@ -1,4 +1,4 @@
-# Shared compile flags and the helpers that declare one library per layer.
+# Shared compile flags and annloc_layer(), which declares one library per layer.
 
 include(GNUInstallDirs)
 

@@ -90,8 +90,7 @@ struct HybridOptions {
   // sure of itself then gives way only if the proposals explain the scan
   // 1 / disagree_mass times better than its own particles: e^20.7 at 1e-9,
   // about 0.35 nats per beam at 60 beams. A kidnapping does so within a scan
-  // or two; a confidently wrong network in a look-alike office of the
-  // willow map beat a correct track at 1e-3 (measured), not at 1e-9.
+  // or two; a confidently wrong network at a look-alike place does not.
   double disagree_mass = 1e-9;
   // Hysteresis of "lost": the filter counts as lost for this many further
   // updates (an integer in [0, 1000]; 0 = only while its confidence is low)
@@ -112,25 +111,18 @@ struct HybridOptions {
   // answer moved by the odometry. A network that keeps placing the robot at
   // one consistent place elsewhere is evidence that accumulates, which the
   // single-scan disagree_mass cannot weigh; the scans still decide between
-  // the proposals and the old track. Off by default: on willow with 48
-  // regions (region accuracy 0.625) 5 raised kidnap recovery from 6/20 to
-  // 18/20, but 6, 7 and 8 gave 10, 8 and 6 of 20, and with the default 9
-  // regions (accuracy 0.435) 5 moved hybrid tracking's p95 from 5 cm to 31 m.
+  // the proposals and the old track. Off by default: with a network that is
+  // often wrong it pulls correct tracks away.
   int disagree_hold_updates = 0;
   // The network as a starter only: once the filter has been sure of itself
   // (confidence >= settle_confidence, in [0, 1], and not held lost) for
   // settle_updates filter updates in a row (an integer in [0, 100000]; 0 =
   // never), the hybrid neither asks the source nor proposes until the next
   // Reset / ResetGlobal: it runs as plain MCL (whose own recovery, if
-  // configured, is then the only one; a kidnapping after settling is not
-  // recovered by the network). For a network that is good enough to find
-  // the robot but too often confidently wrong to be trusted while the
-  // filter tracks: the sim-trained ensemble on MIT CSAIL's real scans
-  // (6 m median) localizes the hybrid after 15 and 22 raw scans on seeds 4
-  // and 5 (the hybrid on the sim-trained global network, which it never
-  // injects: 1492 and 1711), but then pulls the track off for tens of
-  // metres (tracking p95 24-28 m); settled after 20 updates, global p95
-  // 0.13 / 0.14 m and tracking p95 0.12 m.
+  // configured, is then the only one, unless wake_likelihood_ratio wakes
+  // the hybrid). For a network that is good enough to find the robot but
+  // too often confidently wrong to be trusted while the filter tracks, such
+  // as one trained on simulated scans and run on a real laser.
   int settle_updates = 0;
   double settle_confidence = 0.9;
   // Waking up after settling, for kidnap recovery: a settled hybrid whose
@@ -139,13 +131,9 @@ struct HybridOptions {
   // in a row (an integer in [1, 1000]) counts as lost and asks the network
   // again (sensor resetting, as after a global start) until it settles
   // anew. The threshold sits well below augmented MCL's likelihood_ratio:
-  // on MIT CSAIL's real scans, where they fit the built map less well, the
-  // settled ratio of a correct track dips to 0.37 (seeds 1-5; the unsettled
-  // one to 0.55, the likelihood-drop trigger that pulled it off, see
-  // settle_updates), and 0.4 woke it while it tracked; a kidnapping drives
-  // it towards the likelihood of a wrong place. CSAIL, kidnapped 27 m after
-  // settling (experiment real): relocalized after 20-233 raw scans (seeds
-  // 1-5), never at 0.
+  // real scans fit a built map less well, so the ratio of a correct track
+  // dips far (HybridStats::min_settled_likelihood_ratio reports how far),
+  // while a kidnapping drives it towards the likelihood of a wrong place.
   double wake_likelihood_ratio = 0.25;
   int wake_updates = 2;
 

@@ -13,12 +13,8 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // Jump only from cells whose clearance is at least this many cells. A jump
 // costs a dependent chain (position, cell, load), a mispredicted branch and a
 // new column set-up, about as much as walking 30 to 40 columns of
-// WalkColumns (~3 cycles each). Measured (bench/raycast_bench.cc and a
-// same-process comparison, 360 beams, CPU time): with a 6-cell threshold the
-// jumps made the walk 30% (arena-items) and 37% (willow) slower than walking
-// every column, at 32 cells still 10% and 5% slower; clearances in the
-// built-in worlds stay below ~35 cells. So jumps are kept for large open maps
-// (clearance >= 64 cells, e.g. a hall at 2 cm) and the built-in worlds walk.
+// WalkColumns, so it pays only in large open spaces (e.g. a hall mapped at
+// 2 cm); office-sized maps walk every column (bench/raycast_bench.cc).
 constexpr double kMinJumpCells = 64.0;
 // Safety margin subtracted from every jump (cells). It dominates the float
 // rounding of the stored clearance (< 1e-4 cells below 4096 cells) and of the

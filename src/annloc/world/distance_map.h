@@ -37,8 +37,8 @@ class DistanceMap {
   // cell towards it would be closer), but a point deep inside the unknown
   // region reads its depth: a laser endpoint there passed through what the
   // simulator's rays cannot, and a likelihood field must not score it as
-  // a hit (it did, on the willow map's outside, and a global filter settled
-  // on a pose near the map's edge whose beams ended out there).
+  // a hit (else a global filter can settle near the map's edge, where beams
+  // end in the unknown outside).
   DistanceMap(const OccupancyGrid& grid, double max_distance_m, bool unknown_is_occupied = false);
 
   // Distance (m) from the centre of 'c' to the nearest occupied cell centre,
