@@ -16,6 +16,7 @@
 #include "annloc/io/fann_data_io.h"
 #include "annloc/io/fann_net_io.h"
 #include "annloc/io/plot.h"
+#include "annloc/nn/fixed_point.h"
 #include "annloc/nn/trainer.h"
 #include "apps/annloc/commands.h"
 
@@ -198,8 +199,40 @@ void RunTrain(const TrainArgs& a) {
   }
 }
 
+// A FANN_FIX_2.0 network file (run with libfixedfann's integer arithmetic).
+bool IsFixedNetFile(const std::string& path) {
+  return io::IsFixedFannNet(io::ReadFile(path).substr(0, 16));
+}
+
+nn::FixedRunner ReadFixedRunner(const std::string& path) {
+  return nn::FixedRunner(io::ParseFixedFannNet(io::ReadFile(path), path), path);
+}
+
+void RunTestFixed(const std::string& net_path, const std::string& data_path, bool json) {
+  const nn::FixedRunner net = ReadFixedRunner(net_path);
+  const nn::FixedData d = io::ParseFixedFannData(io::ReadFile(data_path), data_path);
+  Require(d.num_inputs == net.num_inputs() && d.num_outputs == net.num_outputs(),
+          data_path + ": " + std::to_string(d.num_inputs) + " inputs and " +
+              std::to_string(d.num_outputs) + " outputs, the network has " +
+              std::to_string(net.num_inputs()) + " and " + std::to_string(net.num_outputs()));
+  const nn::FixedTestResult r = net.Test(d);
+  if (json) {
+    std::printf("{\"mse_fann\": %.9g, \"bit_fail\": %ld, \"decimal_point\": %d}\n", r.mse,
+                r.bit_fail, net.decimal_point());
+  } else {
+    std::printf(
+        "fixed point, decimal point %d\nMSE (FANN, symmetric outputs halved): %.9g\n"
+        "bit fails: %ld\n",
+        net.decimal_point(), r.mse, r.bit_fail);
+  }
+}
+
 template <typename T>
 void RunTest(const std::string& net_path, const std::string& data_path, bool json) {
+  if (IsFixedNetFile(net_path)) {
+    RunTestFixed(net_path, data_path, json);
+    return;
+  }
   const nn::BasicNetwork<T> net = io::ReadFannNet<T>(net_path);
   const nn::BasicTrainData<T> d = io::ReadFannData<T>(data_path);
   const nn::TestResult r =
@@ -215,8 +248,48 @@ void RunTest(const std::string& net_path, const std::string& data_path, bool jso
   }
 }
 
+void RunRunFixed(const std::string& net_path, const std::string& data_path,
+                 const std::string& out) {
+  const nn::FixedRunner net = ReadFixedRunner(net_path);
+  const nn::FixedData d = io::ParseFixedFannData(io::ReadFile(data_path), data_path);
+  Require(d.num_inputs == net.num_inputs(), data_path + ": " + std::to_string(d.num_inputs) +
+                                                " inputs, network expects " +
+                                                std::to_string(net.num_inputs()));
+  bool warned = false;
+  io::AtomicFile f(out);
+  std::vector<int32_t> y(net.num_outputs());
+  for (size_t i = 0; i < d.size(); ++i) {
+    for (int32_t v : d.input(i)) {
+      if (!warned && (v > net.multiplier() || v < -net.multiplier())) {
+        std::fprintf(stderr,
+                     "annloc: warning: %s: pair %zu has an input beyond +-%d (1.0 at decimal "
+                     "point %d); integer overflow may occur, as in libfixedfann\n",
+                     data_path.c_str(), i + 1, net.multiplier(), net.decimal_point());
+        warned = true;
+      }
+    }
+    net.Run(d.input(i), y);
+    for (size_t k = 0; k < y.size(); ++k) f.stream() << (k ? " " : "") << y[k];
+    f.stream() << '\n';
+  }
+  f.Commit();
+}
+
+// --scaling: auto applies the net's stored scaling (if any) around the run,
+// off runs the raw network like fann_run.
+bool UseScaling(const std::string& mode) {
+  Require(mode == "auto" || mode == "off",
+          "--scaling: must be 'auto' or 'off', got '" + mode + "'");
+  return mode == "auto";
+}
+
 template <typename T>
-void RunRun(const std::string& net_path, const std::string& data_path, const std::string& out) {
+void RunRun(const std::string& net_path, const std::string& data_path, const std::string& out,
+            bool scaling) {
+  if (IsFixedNetFile(net_path)) {
+    RunRunFixed(net_path, data_path, out);
+    return;
+  }
   const nn::BasicNetwork<T> net = io::ReadFannNet<T>(net_path);
   const nn::BasicTrainData<T> d = io::ReadFannData<T>(data_path);
   Require(d.num_inputs == net.num_inputs(), data_path + ": " + std::to_string(d.num_inputs) +
@@ -228,7 +301,11 @@ void RunRun(const std::string& net_path, const std::string& data_path, const std
   // Enough digits to round-trip the precision (9 for float, 17 for double).
   const int digits = std::numeric_limits<T>::max_digits10;
   for (size_t i = 0; i < d.size(); ++i) {
-    net.RunScaled(d.input(i), y);
+    if (scaling) {
+      net.RunScaled(d.input(i), y);
+    } else {
+      net.Run(d.input(i), y);
+    }
     for (size_t k = 0; k < y.size(); ++k) {
       std::snprintf(buf, sizeof buf, "%s%.*g", k ? " " : "", digits, static_cast<double>(y[k]));
       f.stream() << buf;
@@ -304,12 +381,64 @@ void RegisterNnCommands(CLI::App& app) {
   run->add_option("data", *run_data, "inputs (FANN .data)")->required();
   run->add_option("-o,--output", *run_out, "output file")->required();
   run->add_option("--precision", *run_precision,
-                  "float (default, %.9g outputs) or double (%.17g outputs)");
-  run->callback([run_net, run_data, run_out, run_precision] {
+                  "float (default, %.9g outputs) or double (%.17g outputs); a fixed-point "
+                  "(FANN_FIX) network always runs in libfixedfann's integer arithmetic on "
+                  "fixed-point data and prints integers");
+  auto run_scaling = std::make_shared<std::string>("auto");
+  run->add_option("--scaling", *run_scaling,
+                  "auto (default): if the network stores scaling parameters, scale the inputs "
+                  "and descale the outputs with them (fann_scale_input / fann_descale_output); "
+                  "off: the raw outputs, as fann_run gives them");
+  run->callback([run_net, run_data, run_out, run_precision, run_scaling] {
+    const bool scaling = UseScaling(*run_scaling);
     if (IsDouble(*run_precision)) {
-      RunRun<double>(*run_net, *run_data, *run_out);
+      RunRun<double>(*run_net, *run_data, *run_out, scaling);
     } else {
-      RunRun<float>(*run_net, *run_data, *run_out);
+      RunRun<float>(*run_net, *run_data, *run_out, scaling);
+    }
+  });
+
+  auto ex_in = std::make_shared<std::string>();
+  auto ex_out = std::make_shared<std::string>();
+  auto ex_fixed = std::make_shared<bool>(false);
+  auto ex_dp = std::make_shared<int>(-1);
+  CLI::App* ex = nn->add_subcommand(
+      "export", "convert a network or data set to FANN's fixed-point format (libfixedfann)");
+  ex->add_option("input", *ex_in, "float network (FANN .net) or data (FANN .data)")->required();
+  ex->add_option("-o,--output", *ex_out, "file to write")->required();
+  ex->add_flag("--fixed", *ex_fixed,
+               "write fixed point: a network as fann_save_to_fixed (the decimal point chosen "
+               "as FANN chooses it, printed), data as fann_save_train_to_fixed");
+  ex->add_option("--decimal-point", *ex_dp,
+                 "data only: the decimal point, [0, 30] (use the network's, printed by the "
+                 "network export)");
+  ex->callback([ex_in, ex_out, ex_fixed, ex_dp] {
+    Require(*ex_fixed, "nn export: only --fixed is supported (give --fixed)");
+    const std::string text = io::ReadFile(*ex_in);
+    if (text.rfind("FANN_", 0) == 0) {
+      Require(*ex_dp < 0,
+              "--decimal-point: only for data; fann_save_to_fixed chooses a network's own");
+      Require(!io::IsFixedFannNet(text), *ex_in + ": already a fixed-point network");
+      const nn::Network net = io::ParseFannNet<float>(text, *ex_in);
+      nn::FixedNetwork fixed;
+      try {
+        fixed = nn::ToFixed(net);
+      } catch (const InputError& e) {
+        throw InputError(*ex_in + ": " + e.what());
+      }
+      io::WriteFileAtomic(*ex_out, io::FormatFixedFannNet(fixed));
+      std::printf("decimal point %d\n", nn::FannFixedDecimalPoint(net));
+    } else {
+      Require(*ex_dp >= 0 && *ex_dp <= 30,
+              "--decimal-point: a data file needs one in [0, 30] (the network's)");
+      const nn::TrainData d = io::ParseFannData<float>(text, *ex_in);
+      nn::FixedData fixed;
+      try {
+        fixed = nn::ToFixedData(d, *ex_dp);
+      } catch (const InputError& e) {
+        throw InputError(*ex_in + ": " + e.what());
+      }
+      io::WriteFileAtomic(*ex_out, io::FormatFixedFannData(fixed));
     }
   });
 

@@ -166,6 +166,80 @@ run 0 "$ANNLOC" nn train xor.data --init xor.net --epochs 0 -o saved2.net
 cmp xor.net saved2.net || fail "--init --epochs 0 did not save annloc's net byte-identically"
 pass "init/epochs 0 round trip"
 
+# --- run --scaling auto|off on a net with stored scaling -----------------------
+# The FANN net above with per-column scaling: auto must equal descaling the
+# raw run of the scaled inputs (fann_scale_input, fann_run,
+# fann_descale_output); off must equal the unscaled net's raw outputs.
+python3 - fann_xor.net > scaled.net <<'PY'
+import sys
+t = open(sys.argv[1]).read()
+t = t.replace("scale_included=0\n", "scale_included=1\n"
+  "scale_mean_in=0.500000 -0.250000 \nscale_deviation_in=2.000000 0.500000 \n"
+  "scale_new_min_in=-1.000000 -1.000000 \nscale_factor_in=1.000000 1.000000 \n"
+  "scale_mean_out=3.000000 \nscale_deviation_out=4.000000 \n"
+  "scale_new_min_out=-1.000000 \nscale_factor_out=1.000000 \n")
+sys.stdout.write(t)
+PY
+run 0 "$ANNLOC" nn run fann_xor.net xor4.data -o raw.txt --scaling off
+run 0 "$ANNLOC" nn run scaled.net xor4.data -o off.txt --scaling off
+cmp raw.txt off.txt || fail "--scaling off applied the stored scaling"
+run 0 "$ANNLOC" nn run scaled.net xor4.data -o auto.txt
+run 0 "$ANNLOC" nn run scaled.net xor4.data -o auto2.txt --scaling auto
+cmp auto.txt auto2.txt || fail "--scaling auto is not the default"
+# Scale the inputs by hand, run raw, descale: must be auto's outputs.
+python3 - xor4.data > xor4_scaled.data <<'PY'
+import sys
+v = open(sys.argv[1]).read().split()
+n = int(v[0]); print(v[0], v[1], v[2]); k = 3
+mean, dev = [0.5, -0.25], [2.0, 0.5]
+for _ in range(n):
+    x = [float(v[k]), float(v[k + 1])]; k += 2
+    print(" ".join("%.9g" % (((x[j] - mean[j]) / dev[j] + 1) * 1 - 1) for j in range(2)))
+    print(v[k]); k += 1
+PY
+run 0 "$ANNLOC" nn run fann_xor.net xor4_scaled.data -o manual.txt --scaling off
+python3 - auto.txt manual.txt <<'PY' || fail "--scaling auto is not scale/run/descale"
+import sys
+a = [float(l) for l in open(sys.argv[1])]
+m = [((float(l) + 1) / 1 - 1) * 4 + 3 for l in open(sys.argv[2])]
+assert len(a) == 4 and all(abs(x - y) < 1e-5 for x, y in zip(a, m)), (a, m)
+assert max(abs(x - y) for x, y in zip(a, [float(l) for l in open("off.txt")])) > 0.1
+PY
+run 2 "$ANNLOC" nn run scaled.net xor4.data -o never.txt --scaling maybe
+grep -q -- '--scaling' err || fail "bad --scaling value: $(cat err)"
+[ ! -e never.txt ] || fail "bad --scaling wrote output"
+run 0 "$ANNLOC" nn run --help
+grep -q 'auto (default)' out || fail "--help does not document the --scaling default"
+pass "run --scaling"
+
+# --- fixed point: export, run, test ------------------------------------------
+run 0 "$ANNLOC" nn export fann_xor.net --fixed -o fix.net
+grep -qx 'decimal point 14' out || fail "fixed export: decimal point: $(cat out)"
+head -n2 fix.net | tr '\n' ' ' | grep -q '^FANN_FIX_2.0 decimal_point=14 ' || fail "fixed header"
+# fann_save_to_fixed's weights for this net (FANN 2.2 output, reference file).
+grep -q '(0, -2874) (1, 2510) (2, -3418) (0, 11999)' fix.net || fail "fixed weights differ"
+grep -q '^bit_fail_limit=5734$' fix.net || fail "fixed bit_fail_limit"
+run 0 "$ANNLOC" nn export xor4.data --fixed --decimal-point 14 -o fix.data
+[ "$(sed -n 2p fix.data)" = "-16384 -16384 " ] || fail "fixed data: $(cat fix.data)"
+run 0 "$ANNLOC" nn run fix.net fix.data -o fix.out
+[ "$(wc -l < fix.out)" -eq 4 ] || fail "fixed run: $(cat fix.out)"
+grep -qvE '^-?[0-9]+$' fix.out && fail "fixed run printed non-integers: $(cat fix.out)"
+run 0 "$ANNLOC" nn test fix.net fix.data --json
+python3 -c 'import json,sys; r=json.load(open(sys.argv[1])); assert r["decimal_point"]==14 and r["mse_fann"]>0, r' out \
+  || fail "fixed test: $(cat out)"
+run 2 "$ANNLOC" nn export xor4.data --fixed -o never.data
+grep -q -- '--decimal-point' err || fail "data export without decimal point: $(cat err)"
+[ ! -e never.data ] || fail "failed export wrote a file"
+# A function libfixedfann cannot run is refused by name.
+sed 's/(3, 5, 5.0/(3, 10, 5.0/' fann_xor.net > elliot.net
+run 2 "$ANNLOC" nn export elliot.net --fixed -o never.net
+grep -q 'ELLIOT' err || fail "ELLIOT not named: $(cat err)"
+[ ! -e never.net ] || fail "refused export wrote a file"
+sed 's/(0, -2874)/(0, x)/' fix.net > badfix.net
+run 2 "$ANNLOC" nn run badfix.net fix.data -o never.txt
+grep -q '^annloc: error: badfix.net:' err || fail "malformed fixed net: $(cat err)"
+pass "fixed point"
+
 # --- SOFTMAX classifier saved with the annloc extension line -------------------
 {
   echo "8 2 2"

@@ -1,6 +1,8 @@
 #include "annloc/io/fann_net_io.h"
 
+#include <algorithm>
 #include <charconv>
+#include <climits>
 #include <cmath>
 #include <map>
 #include <string_view>
@@ -8,6 +10,7 @@
 
 #include "annloc/common/error.h"
 #include "annloc/io/atomic_file.h"
+#include "annloc/io/fann_data_io.h"
 
 namespace annloc::io {
 namespace {
@@ -216,15 +219,27 @@ void ListF6(std::string& s, const char* key, const std::vector<float>& v) {
 
 }  // namespace
 
-nn::FannLayout ParseFannLayout(const std::string& text, const std::string& origin) {
+namespace {
+
+// The reader of both formats: FANN_FLO_2.x (fixed = false) and FANN_FIX_2.x
+// (fixed = true: a decimal_point line, integer fann_type values, no scale
+// lines).
+nn::FannLayout ParseLayout(const std::string& text, const std::string& origin, bool fixed,
+                           int* decimal_point) {
   NetFile f(text, origin);
-  if (f.version().rfind("FANN_FIX", 0) == 0) {
-    throw InputError(f.At(1) + "fixed-point FANN networks (" + f.version() +
-                     ") are not supported; save the float network instead");
+  if (fixed) {
+    Require(f.version() == "FANN_FIX_2.0" || f.version() == "FANN_FIX_2.1",
+            f.At(1) + "not a FANN_FIX_2.0 fixed-point network file (first line '" +
+                f.version().substr(0, 40) + "')");
+    *decimal_point = static_cast<int>(f.Int("decimal_point", 0, 30));
+  } else {
+    if (f.version().rfind("FANN_FIX", 0) == 0) {
+      throw InputError(f.At(1) + "fixed-point FANN network (" + f.version() + "), not a float one");
+    }
+    Require(f.version() == "FANN_FLO_2.1" || f.version() == "FANN_FLO_2.0",
+            f.At(1) + "not a FANN_FLO_2.1 network file (first line '" + f.version().substr(0, 40) +
+                "')");
   }
-  Require(
-      f.version() == "FANN_FLO_2.1" || f.version() == "FANN_FLO_2.0",
-      f.At(1) + "not a FANN_FLO_2.1 network file (first line '" + f.version().substr(0, 40) + "')");
   nn::FannLayout l;
   nn::FannParams& p = l.params;
   const long num_layers = f.Int("num_layers", 2, 10000);
@@ -286,7 +301,7 @@ nn::FannLayout ParseFannLayout(const std::string& text, const std::string& origi
                 " sizes (num_layers), got " + std::to_string(v.size()));
     l.layer_sizes.assign(v.begin(), v.end());
   }
-  l.scale_included = f.Has("scale_included") && f.Int("scale_included", 0, 1) == 1;
+  l.scale_included = !fixed && f.Has("scale_included") && f.Int("scale_included", 0, 1) == 1;
   if (l.scale_included) {
     auto get = [&](const char* key, std::vector<float>& dst) {
       auto& e = f.Get(key);
@@ -334,6 +349,20 @@ nn::FannLayout ParseFannLayout(const std::string& text, const std::string& origi
   return l;
 }
 
+}  // namespace
+
+nn::FannLayout ParseFannLayout(const std::string& text, const std::string& origin) {
+  return ParseLayout(text, origin, false, nullptr);
+}
+
+bool IsFixedFannNet(const std::string& text) { return text.rfind("FANN_FIX", 0) == 0; }
+
+nn::FixedNetwork ParseFixedFannNet(const std::string& text, const std::string& origin) {
+  nn::FixedNetwork net;
+  net.layout = ParseLayout(text, origin, true, &net.decimal_point);
+  return net;
+}
+
 template <typename T>
 nn::BasicNetwork<T> ParseFannNet(const std::string& text, const std::string& origin) {
   const nn::FannLayout layout = ParseFannLayout(text, origin);
@@ -350,9 +379,20 @@ nn::BasicNetwork<T> ReadFannNet(const std::filesystem::path& path) {
   return ParseFannNet<T>(ReadFile(path), path.string());
 }
 
-std::string FormatFannLayout(const nn::FannLayout& l) {
+namespace {
+
+// A fixed-point fann_type value as FANN prints it ("%u" of an int).
+std::string FixedU(double v) {
+  return std::to_string(static_cast<uint32_t>(static_cast<int32_t>(static_cast<int64_t>(v))));
+}
+
+// decimal_point < 0: a FANN_FLO_2.1 file; otherwise FANN_FIX_2.0 with the
+// fann_type values as integers (what fann_save_to_fixed writes).
+std::string FormatLayout(const nn::FannLayout& l, int decimal_point) {
+  const bool fixed = decimal_point >= 0;
   const nn::FannParams& p = l.params;
-  std::string s = "FANN_FLO_2.1\n";
+  std::string s = fixed ? "FANN_FIX_2.0\n" : "FANN_FLO_2.1\n";
+  if (fixed) Line(s, "decimal_point", static_cast<long>(decimal_point));
   Line(s, "num_layers", static_cast<long>(l.layer_sizes.size()));
   Line(s, "learning_rate", p.learning_rate);
   Line(s, "connection_rate", l.connection_rate);
@@ -379,9 +419,15 @@ std::string FormatFannLayout(const nn::FannLayout& l) {
   Line(s, "cascade_max_cand_epochs", static_cast<long>(p.cascade_max_cand_epochs));
   Line(s, "cascade_min_cand_epochs", static_cast<long>(p.cascade_min_cand_epochs));
   Line(s, "cascade_num_candidate_groups", static_cast<long>(p.cascade_num_candidate_groups));
-  LineE(s, "bit_fail_limit", p.bit_fail_limit);
-  LineE(s, "cascade_candidate_limit", p.cascade_candidate_limit);
-  LineE(s, "cascade_weight_multiplier", p.cascade_weight_multiplier);
+  if (fixed) {
+    s += "bit_fail_limit=" + FixedU(p.bit_fail_limit) + "\n";
+    s += "cascade_candidate_limit=" + FixedU(p.cascade_candidate_limit) + "\n";
+    s += "cascade_weight_multiplier=" + FixedU(p.cascade_weight_multiplier) + "\n";
+  } else {
+    LineE(s, "bit_fail_limit", p.bit_fail_limit);
+    LineE(s, "cascade_candidate_limit", p.cascade_candidate_limit);
+    LineE(s, "cascade_weight_multiplier", p.cascade_weight_multiplier);
+  }
   Line(s, "cascade_activation_functions_count",
        static_cast<long>(p.cascade_activation_functions.size()));
   s += "cascade_activation_functions=";
@@ -394,7 +440,11 @@ std::string FormatFannLayout(const nn::FannLayout& l) {
        static_cast<long>(p.cascade_activation_steepnesses.size()));
   s += "cascade_activation_steepnesses=";
   for (double v : p.cascade_activation_steepnesses) {
-    E20(s, v);
+    if (fixed) {
+      s += FixedU(v);
+    } else {
+      E20(s, v);
+    }
     s += ' ';
   }
   s += '\n';
@@ -404,8 +454,8 @@ std::string FormatFannLayout(const nn::FannLayout& l) {
     s += ' ';
   }
   s += '\n';
-  Line(s, "scale_included", static_cast<long>(l.scale_included ? 1 : 0));
-  if (l.scale_included) {
+  if (!fixed) Line(s, "scale_included", static_cast<long>(l.scale_included ? 1 : 0));
+  if (!fixed && l.scale_included) {
     ListF6(s, "scale_mean_in", l.scaling.input.mean);
     ListF6(s, "scale_deviation_in", l.scaling.input.deviation);
     ListF6(s, "scale_new_min_in", l.scaling.input.new_min);
@@ -423,7 +473,11 @@ std::string FormatFannLayout(const nn::FannLayout& l) {
     s += ", ";
     s += std::to_string(n.activation);
     s += ", ";
-    E20(s, n.steepness);
+    if (fixed) {
+      s += FixedU(n.steepness);
+    } else {
+      E20(s, n.steepness);
+    }
     s += ") ";
   }
   s += '\n';
@@ -433,15 +487,27 @@ std::string FormatFannLayout(const nn::FannLayout& l) {
     s += '(';
     s += std::to_string(c.from);
     s += ", ";
-    E20(s, c.weight);
+    if (fixed) {
+      s += std::to_string(static_cast<int32_t>(static_cast<int64_t>(c.weight)));
+    } else {
+      E20(s, c.weight);
+    }
     s += ") ";
   }
   s += '\n';
-  if (l.softmax_output) {
+  if (l.softmax_output && !fixed) {
     s += kSoftmaxKey;
     s += "=SOFTMAX\n";
   }
   return s;
+}
+
+}  // namespace
+
+std::string FormatFannLayout(const nn::FannLayout& l) { return FormatLayout(l, -1); }
+
+std::string FormatFixedFannNet(const nn::FixedNetwork& net) {
+  return FormatLayout(net.layout, net.decimal_point);
 }
 
 template <typename T>
@@ -459,6 +525,40 @@ std::string FormatFannNet(const nn::BasicNetwork<T>& net) {
 template <typename T>
 void WriteFannNet(const std::filesystem::path& path, const nn::BasicNetwork<T>& net) {
   WriteFileAtomic(path, FormatFannNet(net));
+}
+
+std::string FormatFixedFannData(const nn::FixedData& d) {
+  std::string s = std::to_string(d.size()) + " " + std::to_string(d.num_inputs) + " " +
+                  std::to_string(d.num_outputs) + "\n";
+  for (size_t i = 0; i < d.size(); ++i) {
+    for (int32_t v : d.input(i)) s += std::to_string(v) + " ";
+    s += '\n';
+    for (int32_t v : d.output(i)) s += std::to_string(v) + " ";
+    s += '\n';
+  }
+  return s;
+}
+
+nn::FixedData ParseFixedFannData(const std::string& text, const std::string& origin) {
+  // Integers up to 2^31 are exact in double; FANN's reader takes "%d".
+  const nn::TrainDataD d = ParseFannData<double>(text, origin);
+  nn::FixedData f;
+  f.num_inputs = d.num_inputs;
+  f.num_outputs = d.num_outputs;
+  auto convert = [&](const std::vector<double>& src, std::vector<int32_t>& dst, const char* what,
+                     int width) {
+    for (size_t i = 0; i < src.size(); ++i) {
+      const double v = src[i];
+      Require(v == std::floor(v) && v >= INT32_MIN && v <= INT32_MAX,
+              origin + ": " + what + " " + std::to_string(i % width) + " of pair " +
+                  std::to_string(i / width + 1) +
+                  " is not a 32-bit integer (fixed-point data holds integers)");
+      dst.push_back(static_cast<int32_t>(v));
+    }
+  };
+  convert(d.inputs, f.inputs, "input", std::max(1, d.num_inputs));
+  convert(d.outputs, f.outputs, "output", std::max(1, d.num_outputs));
+  return f;
 }
 
 template nn::Network ParseFannNet<float>(const std::string&, const std::string&);

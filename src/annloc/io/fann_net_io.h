@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <string>
 
+#include "annloc/nn/fixed_point.h"
 #include "annloc/nn/network.h"
 
 namespace annloc::io {
@@ -14,7 +15,7 @@ namespace annloc::io {
 // locale-independent, and rejects malformed, truncated or inconsistent files
 // (wrong counts, non-numbers, NaN/Inf, a neuron wired to itself or to a
 // later neuron, unknown activation numbers) with InputError "file:line: ...".
-// Fixed-point files (FANN_FIX_2.0) are rejected with a clear message.
+// Fixed-point files (FANN_FIX_2.0) are rejected here; see ParseFixedFannNet.
 // T = float (the default) reads like libfann, T = double like libdoublefann
 // (both builds write the same format): ReadFannNet<double>(path) gives an
 // nn::NetworkD with the file's values unrounded. Weights and steepnesses are
@@ -44,6 +45,24 @@ void WriteFannNet(const std::filesystem::path& path, const nn::BasicNetwork<T>& 
 template <typename T>
 std::string FormatFannNet(const nn::BasicNetwork<T>& net);
 std::string FormatFannLayout(const nn::FannLayout& layout);
+
+// Fixed-point networks (FANN_FIX_2.0, what fann_save_to_fixed writes and
+// libfixedfann reads). IsFixedFannNet: the text starts with "FANN_FIX".
+// ParseFixedFannNet reads the format with the same tolerance and errors as
+// the float reader (keys in any order, CRLF, "file:line: ..."); it checks
+// the syntax, nn::FixedRunner the structure. FormatFixedFannNet writes it
+// byte for byte as FANN does: the float header lines as %f, the fann_type
+// values as integers, no scale lines.
+bool IsFixedFannNet(const std::string& text);
+nn::FixedNetwork ParseFixedFannNet(const std::string& text, const std::string& origin);
+std::string FormatFixedFannNet(const nn::FixedNetwork& net);
+
+// fann_save_train_to_fixed's file: the header line, then per pair one line
+// of "%d " inputs and one of "%d " outputs.
+std::string FormatFixedFannData(const nn::FixedData& data);
+// Reads a fixed-point data file (integers only; InputError "file:line: ..."
+// otherwise).
+nn::FixedData ParseFixedFannData(const std::string& text, const std::string& origin);
 
 extern template nn::Network ParseFannNet<float>(const std::string&, const std::string&);
 extern template nn::NetworkD ParseFannNet<double>(const std::string&, const std::string&);

@@ -265,6 +265,76 @@ TEST_F(FannNetIoTest, LibfannInteropByteIdentical) {
     }
   }
 }
+// fann_save_to_fixed and fann_save_train_to_fixed (libfann's float build)
+// write exactly what annloc's fixed-point export writes for the same net
+// and data, for every activation FANN runs in fixed point, every network
+// type and weight ranges that move the decimal point (0.01 gives the
+// largest, 15; 2000 a small one); fann_save_to_fixed's return value is
+// annloc's decimal point.
+TEST_F(FannNetIoTest, FixedExportByteIdenticalToLibfann) {
+  const fann_activationfunc_enum acts[] = {FANN_LINEAR,
+                                           FANN_THRESHOLD,
+                                           FANN_THRESHOLD_SYMMETRIC,
+                                           FANN_SIGMOID,
+                                           FANN_SIGMOID_STEPWISE,
+                                           FANN_SIGMOID_SYMMETRIC,
+                                           FANN_SIGMOID_SYMMETRIC_STEPWISE,
+                                           FANN_LINEAR_PIECE,
+                                           FANN_LINEAR_PIECE_SYMMETRIC};
+  const float ranges[] = {0.01f, 0.1f, 1.5f, 30.0f, 2000.0f};
+  const unsigned layers[] = {4, 5, 3, 2};
+  std::vector<int> seen_dp;
+  int n = 0;
+  for (fann_activationfunc_enum act : acts) {
+    for (int type = 0; type < 3; ++type) {
+      for (float range : ranges) {
+        srand(50 + n++);
+        struct fann* ann = type == 0   ? fann_create_standard_array(4, layers)
+                           : type == 1 ? fann_create_shortcut_array(4, layers)
+                                       : fann_create_sparse_array(0.6f, 4, layers);
+        fann_set_activation_function_hidden(ann, act);
+        fann_set_activation_function_output(ann, act);
+        fann_set_activation_steepness_hidden(ann, 0.75f);
+        fann_set_activation_steepness(ann, 1.3f, 1, 0);
+        fann_set_bit_fail_limit(ann, 0.2f);
+        srand(7 + n);
+        fann_randomize_weights(ann, -range, range);
+        const fs::path flo = dir_ / "float.net", fix = dir_ / "fixed.net";
+        ASSERT_EQ(fann_save(ann, flo.c_str()), 0);
+        const int dp = fann_save_to_fixed(ann, fix.c_str());
+        const nn::Network net = ReadFannNet(flo);
+        const std::string what = "act " + std::to_string(act) + " type " + std::to_string(type) +
+                                 " range " + std::to_string(range);
+        EXPECT_EQ(nn::FannFixedDecimalPoint(net), dp) << what;
+        EXPECT_EQ(FormatFixedFannNet(nn::ToFixed(net)), ReadFile(fix)) << what;
+        seen_dp.push_back(dp);
+
+        struct fann_train_data* d = fann_create_train(6, 4, 2);
+        for (unsigned i = 0; i < 6; ++i) {
+          for (unsigned j = 0; j < 4; ++j) d->input[i][j] = 2.0f * rand() / RAND_MAX - 1.0f;
+          for (unsigned j = 0; j < 2; ++j) d->output[i][j] = static_cast<float>(rand()) / RAND_MAX;
+        }
+        const int data_dp = dp < 0 ? 0 : dp;
+        const fs::path fd = dir_ / "fixed.data";
+        ASSERT_EQ(fann_save_train_to_fixed(d, fd.c_str(), data_dp), 0);
+        nn::TrainData mine;
+        for (unsigned i = 0; i < 6; ++i) {
+          mine.Add(std::vector<float>(d->input[i], d->input[i] + 4),
+                   std::vector<float>(d->output[i], d->output[i] + 2));
+        }
+        const std::string fixed_text = ReadFile(fd);
+        EXPECT_EQ(FormatFixedFannData(nn::ToFixedData(mine, data_dp)), fixed_text) << what;
+        // The fixed data reads back as the same integers.
+        EXPECT_EQ(FormatFixedFannData(ParseFixedFannData(fixed_text, "fixed.data")), fixed_text);
+        fann_destroy_train(d);
+        fann_destroy(ann);
+      }
+    }
+  }
+  std::sort(seen_dp.begin(), seen_dp.end());
+  EXPECT_EQ(seen_dp.back(), 15);
+  EXPECT_LT(seen_dp.front(), 10);
+}
 #endif
 
 }  // namespace
