@@ -1,4 +1,5 @@
 // annloc nn train|test|run|info: the neural-network engine on FANN files.
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -16,9 +17,11 @@
 #include "annloc/io/fann_data_io.h"
 #include "annloc/io/fann_net_io.h"
 #include "annloc/io/plot.h"
+#include "annloc/nn/cascade.h"
 #include "annloc/nn/fixed_point.h"
 #include "annloc/nn/trainer.h"
 #include "apps/annloc/commands.h"
+#include "nlohmann/json.hpp"
 
 namespace annloc::cli {
 namespace {
@@ -38,6 +41,14 @@ struct TrainArgs {
   int threads = 1;
   bool save_state = false;
   std::string precision = "float";
+  // Cascade2 (--algorithm cascade).
+  int max_neurons = 30;
+  int neurons_between_reports = 1;
+  // FANNTool's workflow.
+  std::string stop_function = "mse";
+  float bit_fail_limit = 0.35f;
+  int save_every = 0;
+  std::string log, plot;
 };
 
 // --precision: float (FANN's floatfann, the default) or double (doublefann).
@@ -69,7 +80,7 @@ std::vector<int> ParseLayers(const std::string& s) {
   return out;
 }
 
-void WriteCurve(const fs::path& net_path, const std::vector<nn::EpochStats>& curve) {
+void WriteCurve(const fs::path& png, const std::vector<nn::EpochStats>& curve) {
   io::Figure f;
   f.title = "training error";
   f.x_label = "epoch";
@@ -100,12 +111,82 @@ void WriteCurve(const fs::path& net_path, const std::vector<nn::EpochStats>& cur
   if (!curve.empty() && !std::isnan(curve.front().test_mse)) {
     f.series.push_back({"epoch", "test_mse", "test MSE", io::SeriesStyle::kLines, "", {}});
   }
-  fs::path png = net_path;
-  png.replace_extension(".png");
   const io::FigureFiles files = io::WriteFigure(f, png);
   if (!files.rendered) {
     std::fprintf(stderr, "annloc: warning: no PNG of the MSE curve: %s\n", files.message.c_str());
   }
+}
+
+// --log: one row per epoch (FANN's MSE, as FANNTool shows it).
+void WriteLog(const std::string& path, const std::vector<nn::EpochStats>& curve,
+              const std::vector<double>& seconds) {
+  io::AtomicFile f(path);
+  f.stream() << "epoch,train_mse,test_mse,bit_fail,seconds\n";
+  char buf[160];
+  for (size_t i = 0; i < curve.size(); ++i) {
+    const auto& s = curve[i];
+    std::snprintf(buf, sizeof buf, "%d,%.9g,%.9g,%ld,%.6f\n", s.epoch, s.mse_fann, s.test_mse_fann,
+                  s.bit_fail, i < seconds.size() ? seconds[i] : 0.0);
+    f.stream() << buf;
+  }
+  f.Commit();
+}
+
+// The stop function and bit-fail limit: used by the trainer and stored in
+// the network's parameters, as FANN stores them in the .net file.
+void ApplyStopOptions(const TrainArgs& a, nn::FannParams& p) {
+  Require(a.stop_function == "mse" || a.stop_function == "bit",
+          "--stop-function: must be 'mse' or 'bit', got '" + a.stop_function + "'");
+  Require(a.bit_fail_limit > 0 && std::isfinite(a.bit_fail_limit), "--bit-fail-limit: must be > 0");
+  p.train_stop_function = a.stop_function == "bit" ? 1 : 0;
+  p.bit_fail_limit = a.bit_fail_limit;
+}
+
+// --algorithm cascade: FANN's Cascade2 from a new shortcut network (or
+// --init's), float only.
+void RunCascade(const TrainArgs& a) {
+  Require(a.precision == "float", "--algorithm cascade: float precision only");
+  Require(a.layers.empty(), "--layers: cascade training grows its own hidden layers");
+  Require(a.max_neurons >= 0, "--max-neurons: must be >= 0");
+  Require(a.neurons_between_reports >= 0, "--neurons-between-reports: must be >= 0");
+  const nn::TrainData data = io::ReadFannData<float>(a.data);
+  Rng rng(a.seed);
+  nn::Network start;
+  if (!a.init.empty()) {
+    start = io::ReadFannNet<float>(a.init);
+  } else {
+    nn::NetworkOptions o;
+    o.layers = {data.num_inputs, data.num_outputs};
+    o.topology = nn::Topology::kShortcut;
+    o.output_activation = ParseActivation(a.out_act, "--output-activation");
+    o.output_steepness = a.steepness;
+    start = nn::Network::Create(o, rng);
+  }
+  Require(start.num_inputs() == data.num_inputs && start.num_outputs() == data.num_outputs,
+          a.data + ": data widths do not match the network");
+  ApplyStopOptions(a, start.mutable_fann_params());
+  nn::CascadeOptions c;
+  c.max_neurons = a.max_neurons;
+  c.desired_error = a.desired_error;
+  c.neurons_between_reports = a.neurons_between_reports;
+  std::fprintf(stderr, "annloc nn train: seed %llu, cascade, max %d neurons\n",
+               static_cast<unsigned long long>(a.seed), a.max_neurons);
+  const nn::CascadeResult r = nn::CascadeTrain(start, data, c, rng, [](const nn::CascadeReport& s) {
+    std::printf("neurons %d  MSE(FANN) %.9g  bit_fail %ld  epochs %d", s.neurons, s.mse_fann,
+                s.bit_fail, s.total_epochs);
+    if (s.neurons > 0) {
+      std::printf("  last %s steepness %g", std::string(nn::ActivationName(s.activation)).c_str(),
+                  static_cast<double>(s.steepness));
+    }
+    std::printf("\n");
+    return true;
+  });
+  io::WriteFannNet(fs::path(a.output), r.network);
+  const nn::TestResult t =
+      nn::Evaluate(r.network, data, static_cast<float>(r.network.fann_params().bit_fail_limit));
+  std::printf("cascade: %d hidden neurons  epochs %d  MSE(FANN) %.9g  bit_fail %ld%s\n",
+              r.network.num_layers() - 2, r.total_epochs, t.mse_fann, t.bit_fail,
+              r.reached_desired_error ? "  (desired error reached)" : "");
 }
 
 // Training in precision T (float or double): data, network and arithmetic.
@@ -146,6 +227,10 @@ void RunTrain(const TrainArgs& a) {
                                "' (rprop, irprop-, irprop+, quickprop, sarprop, batch, "
                                "incremental, adam)");
   t.algorithm = *alg;
+  ApplyStopOptions(a, net.mutable_fann_params());
+  t.stop_function = a.stop_function == "bit" ? nn::StopFunction::kBit : nn::StopFunction::kMse;
+  t.bit_fail_limit = a.bit_fail_limit;
+  Require(a.save_every >= 0, "--save-every: must be >= 0");
   t.max_epochs = a.epochs;
   t.desired_error = a.desired_error;
   t.seed = a.seed;
@@ -170,7 +255,13 @@ void RunTrain(const TrainArgs& a) {
   Progress progress("train", a.epochs);
   const int start_epoch = trainer.epoch();
   char extra[128];
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<double> seconds;
   const nn::BasicTrainResult<T> r = trainer.Train(data, test.get(), [&](const nn::EpochStats& s) {
+    seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    if (a.save_every > 0 && (s.epoch - start_epoch) % a.save_every == 0) {
+      io::WriteFannNet(out, trainer.network());  // atomic: a whole snapshot or none
+    }
     if (progress.enabled()) {
       if (test) {
         std::snprintf(extra, sizeof extra, "MSE %.6g test %.6g", s.mse, s.test_mse);
@@ -188,8 +279,12 @@ void RunTrain(const TrainArgs& a) {
     state.replace_extension(".state");
     io::WriteFileAtomic(state, trainer.SaveState());
   }
+  if (!a.log.empty()) WriteLog(a.log, r.curve, seconds);
   if (!r.curve.empty()) {
-    WriteCurve(out, r.curve);
+    fs::path png = out;
+    png.replace_extension(".png");
+    WriteCurve(png, r.curve);
+    if (!a.plot.empty()) WriteCurve(a.plot, r.curve);
     const auto& last = r.curve.back();
     std::printf("epochs %d  MSE %.9g  MSE(FANN) %.9g  bit_fail %ld%s\n", last.epoch, last.mse,
                 last.mse_fann, last.bit_fail,
@@ -315,6 +410,66 @@ void RunRun(const std::string& net_path, const std::string& data_path, const std
   f.Commit();
 }
 
+// nn info --json.
+nlohmann::json InfoJson(const nn::Network& net) {
+  nlohmann::json j;
+  j["type"] = net.topology() == nn::Topology::kShortcut ? "shortcut" : "layered";
+  j["connection_rate"] = net.connection_rate();
+  j["layers"] = net.layer_sizes();
+  j["connections"] = net.num_connections();
+  j["scaling"] = !net.scaling().empty();
+  nlohmann::json layers = nlohmann::json::array();
+  for (const auto& l : net.layers()) {
+    nlohmann::json layer;
+    layer["size"] = l.size;
+    nlohmann::json acts = nlohmann::json::array(), steep = nlohmann::json::array();
+    for (int k = 0; k < l.size; ++k) {
+      acts.push_back(std::string(nn::ActivationName(l.activation[k])));
+      steep.push_back(l.steepness[k]);
+    }
+    layer["activations"] = acts;
+    layer["steepnesses"] = steep;
+    layers.push_back(layer);
+  }
+  j["neuron_layers"] = layers;
+  const nn::FannParams& p = net.fann_params();
+  nlohmann::json q;
+  q["learning_rate"] = p.learning_rate;
+  q["learning_momentum"] = p.learning_momentum;
+  q["training_algorithm"] = p.training_algorithm;
+  q["train_error_function"] = p.train_error_function;
+  q["train_stop_function"] = p.train_stop_function;
+  q["bit_fail_limit"] = p.bit_fail_limit;
+  q["quickprop_decay"] = p.quickprop_decay;
+  q["quickprop_mu"] = p.quickprop_mu;
+  q["rprop_increase_factor"] = p.rprop_increase_factor;
+  q["rprop_decrease_factor"] = p.rprop_decrease_factor;
+  q["rprop_delta_min"] = p.rprop_delta_min;
+  q["rprop_delta_max"] = p.rprop_delta_max;
+  q["rprop_delta_zero"] = p.rprop_delta_zero;
+  q["cascade_output_change_fraction"] = p.cascade_output_change_fraction;
+  q["cascade_output_stagnation_epochs"] = p.cascade_output_stagnation_epochs;
+  q["cascade_candidate_change_fraction"] = p.cascade_candidate_change_fraction;
+  q["cascade_candidate_stagnation_epochs"] = p.cascade_candidate_stagnation_epochs;
+  q["cascade_max_out_epochs"] = p.cascade_max_out_epochs;
+  q["cascade_min_out_epochs"] = p.cascade_min_out_epochs;
+  q["cascade_max_cand_epochs"] = p.cascade_max_cand_epochs;
+  q["cascade_min_cand_epochs"] = p.cascade_min_cand_epochs;
+  q["cascade_num_candidate_groups"] = p.cascade_num_candidate_groups;
+  q["cascade_candidate_limit"] = p.cascade_candidate_limit;
+  q["cascade_weight_multiplier"] = p.cascade_weight_multiplier;
+  nlohmann::json funcs = nlohmann::json::array();
+  for (int f : p.cascade_activation_functions) {
+    funcs.push_back(nn::IsValidActivation(f)
+                        ? std::string(nn::ActivationName(static_cast<nn::Activation>(f)))
+                        : std::to_string(f));
+  }
+  q["cascade_activation_functions"] = funcs;
+  q["cascade_activation_steepnesses"] = p.cascade_activation_steepnesses;
+  j["parameters"] = q;
+  return j;
+}
+
 }  // namespace
 
 void RegisterNnCommands(CLI::App& app) {
@@ -330,7 +485,8 @@ void RegisterNnCommands(CLI::App& app) {
   train->add_option("--output-activation", args->out_act, "FANN activation name");
   train->add_option("--steepness", args->steepness, "hidden and output steepness");
   train->add_option("--algorithm", args->algorithm,
-                    "rprop|irprop-|irprop+|quickprop|sarprop|batch|incremental|adam");
+                    "rprop|irprop-|irprop+|quickprop|sarprop|batch|incremental|adam|cascade "
+                    "(FANN's Cascade2: grows a shortcut network, see --max-neurons)");
   train->add_option("--epochs", args->epochs, "maximum epochs (0: just save)");
   train->add_option("--batch-size", args->batch_size,
                     "adam only: samples per update (mini-batch Adam; 0: one update per epoch)");
@@ -346,8 +502,27 @@ void RegisterNnCommands(CLI::App& app) {
   train->add_flag("--save-state", args->save_state, "also write NET.state for exact resume");
   train->add_option("--precision", args->precision,
                     "float (default, like libfann) or double (like libdoublefann)");
+  train->add_option("--max-neurons", args->max_neurons,
+                    "cascade: hidden neurons to add at most (default 30)");
+  train->add_option("--neurons-between-reports", args->neurons_between_reports,
+                    "cascade: print a report every K neurons (default 1; 0: none)");
+  train->add_option("--stop-function", args->stop_function,
+                    "mse (default): stop when the FANN MSE reaches --desired-error; bit: when "
+                    "the bit fails are at most --desired-error");
+  train->add_option("--bit-fail-limit", args->bit_fail_limit,
+                    "an output whose (FANN, halved if symmetric) error is at least this fails "
+                    "(default 0.35)");
+  train->add_option("--save-every", args->save_every,
+                    "write the network to -o every N epochs (atomically; 0: only at the end)");
+  train->add_option("--log", args->log,
+                    "CSV per epoch: epoch, train MSE, test MSE (FANN's), bit fail, seconds");
+  train->add_option("--plot", args->plot, "PNG of the train and test MSE curves (gnuplot)");
   train->callback([args] {
     Require(args->epochs >= 0, "--epochs: must be >= 0");
+    if (args->algorithm == "cascade") {
+      RunCascade(*args);
+      return;
+    }
     if (IsDouble(args->precision)) {
       RunTrain<double>(*args);
     } else {
@@ -443,9 +618,19 @@ void RegisterNnCommands(CLI::App& app) {
   });
 
   auto info_net = std::make_shared<std::string>();
+  auto info_json = std::make_shared<bool>(false);
   CLI::App* info = nn->add_subcommand("info", "describe a network");
   info->add_option("net", *info_net, "network (FANN .net)")->required();
-  info->callback([info_net] { std::printf("%s", io::ReadFannNet(*info_net).Describe().c_str()); });
+  info->add_flag("--json", *info_json,
+                 "print JSON: structure, activations and steepnesses per layer, parameters");
+  info->callback([info_net, info_json] {
+    const nn::Network net = io::ReadFannNet(*info_net);
+    if (*info_json) {
+      std::printf("%s\n", InfoJson(net).dump(2).c_str());
+    } else {
+      std::printf("%s", net.Describe().c_str());
+    }
+  });
 }
 
 }  // namespace annloc::cli

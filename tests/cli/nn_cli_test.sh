@@ -240,6 +240,62 @@ run 2 "$ANNLOC" nn run badfix.net fix.data -o never.txt
 grep -q '^annloc: error: badfix.net:' err || fail "malformed fixed net: $(cat err)"
 pass "fixed point"
 
+# --- cascade training ----------------------------------------------------------
+run 0 "$ANNLOC" nn train smooth.data --algorithm cascade --max-neurons 4 --desired-error 0.0001 \
+  --output-activation SIGMOID_SYMMETRIC --neurons-between-reports 2 -o cascade.net --seed 2
+grep -q '^network_type=1$' cascade.net || fail "cascade net is not a shortcut net"
+grep -q '^layer_sizes=3 1 1 1 1 1 $' cascade.net || fail "cascade layers: $(grep layer_sizes cascade.net)"
+# FANN reports before adding neuron i when i % K == 0, i == 1 or i == max:
+# with K = 2 and 4 neurons after 0, 1 and 3 neurons.
+[ "$(grep -oE '^neurons [0-9]+' out | tr '\n' ,)" = "neurons 0,neurons 1,neurons 3," ] \
+  || fail "cascade reports (every 2 neurons): $(cat out)"
+grep -qE '^cascade: 4 hidden neurons ' out || fail "cascade summary: $(cat out)"
+run 0 "$ANNLOC" nn info cascade.net --json
+python3 - out <<'PY' || fail "info --json on the cascade net: $(cat out)"
+import json, sys
+j = json.load(open(sys.argv[1]))
+assert j["type"] == "shortcut" and j["layers"] == [2, 1, 1, 1, 1, 1], j["layers"]
+assert len(j["neuron_layers"]) == 5 and j["neuron_layers"][-1]["activations"] == ["SIGMOID_SYMMETRIC"]
+p = j["parameters"]
+assert p["cascade_max_out_epochs"] == 150 and p["cascade_num_candidate_groups"] == 2, p
+assert p["cascade_activation_functions"][0] == "SIGMOID" and len(p["cascade_activation_steepnesses"]) == 4
+PY
+run 0 "$ANNLOC" nn test cascade.net smooth.data --json
+python3 -c 'import json,sys; r=json.load(open(sys.argv[1])); assert r["mse"] < 0.01, r' out \
+  || fail "cascade did not fit the smooth function: $(cat out)"
+run 2 "$ANNLOC" nn train smooth.data --algorithm cascade --layers 2,3,1 -o never.net
+grep -q -- '--layers' err || fail "cascade with --layers: $(cat err)"
+[ ! -e never.net ] || fail "refused cascade wrote a network"
+pass "cascade"
+
+# --- FANNTool's workflow: test data, stop function, snapshots, log, plot -------
+head -n 41 smooth.data | sed '1s/.*/20 2 1/' > smooth_test.data
+run 0 "$ANNLOC" nn train smooth.data -o wf.net --layers 2,6,1 --hidden-activation SIGMOID_SYMMETRIC \
+  --output-activation LINEAR --epochs 40 --test-data smooth_test.data --save-every 10 \
+  --log wf_log.csv --plot wf_plot.png --seed 4
+[ "$(head -n1 wf_log.csv)" = "epoch,train_mse,test_mse,bit_fail,seconds" ] || fail "log header: $(head -n1 wf_log.csv)"
+[ "$(($(wc -l < wf_log.csv) - 1))" -eq 40 ] || fail "log rows: $(wc -l < wf_log.csv)"
+python3 - wf_log.csv <<'PY' || fail "log values: $(head -3 wf_log.csv)"
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+assert [int(r["epoch"]) for r in rows] == list(range(1, 41))
+assert all(float(r["test_mse"]) >= 0 for r in rows)
+s = [float(r["seconds"]) for r in rows]
+assert s == sorted(s) and s[0] >= 0
+PY
+if command -v gnuplot >/dev/null; then
+  head -c 8 wf_plot.png | od -An -c | grep -q 'P   N   G' || fail "--plot wrote no PNG"
+fi
+# Bit stop: with a bit-fail limit of 10 every output passes at once.
+run 0 "$ANNLOC" nn train xor.data -o bit.net --layers 2,4,1 --epochs 50 --stop-function bit \
+  --bit-fail-limit 10 --desired-error 0
+grep -qE '^epochs 1 .*desired error reached' out || fail "bit stop function: $(cat out)"
+grep -q '^train_stop_function=1$' bit.net || fail "stop function not stored in the net"
+grep -q '^bit_fail_limit=1.00000000000000000000e+01$' bit.net || fail "bit-fail limit not stored"
+run 2 "$ANNLOC" nn train xor.data -o never.net --stop-function often
+grep -q -- '--stop-function' err || fail "bad stop function: $(cat err)"
+pass "training workflow"
+
 # --- SOFTMAX classifier saved with the annloc extension line -------------------
 {
   echo "8 2 2"

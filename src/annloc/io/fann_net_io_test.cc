@@ -12,6 +12,7 @@
 #include "annloc/common/error.h"
 #include "annloc/io/atomic_file.h"
 #include "annloc/io/fann_data_io.h"
+#include "annloc/nn/cascade.h"
 #include "gtest/gtest.h"
 
 #if __has_include(<floatfann.h>)
@@ -334,6 +335,60 @@ TEST_F(FannNetIoTest, FixedExportByteIdenticalToLibfann) {
   std::sort(seen_dp.begin(), seen_dp.end());
   EXPECT_EQ(seen_dp.back(), 15);
   EXPECT_LT(seen_dp.front(), 10);
+}
+// A cascade network annloc trains loads in libfann with the same outputs,
+// and one libfann's fann_cascadetrain_on_data trains loads in annloc with
+// the same outputs and saves back byte-identically.
+TEST_F(FannNetIoTest, CascadeNetsInteroperateWithLibfann) {
+  nn::TrainData data;
+  for (int i = 0; i < 60; ++i) {
+    const float a = -1 + 2 * (i % 10) / 9.0f, b = -1 + 2 * (i / 10) / 5.0f;
+    data.Add(std::vector<float>{a, b}, std::vector<float>{0.7f * std::sin(2 * a * b)});
+  }
+  nn::NetworkOptions o;
+  o.layers = {2, 1};
+  o.topology = nn::Topology::kShortcut;
+  o.output_activation = nn::Activation::kSigmoidSymmetric;
+  Rng rng(4);
+  nn::CascadeOptions c;
+  c.max_neurons = 3;
+  c.neurons_between_reports = 0;
+  const nn::Network mine = nn::CascadeTrain(nn::Network::Create(o, rng), data, c, rng).network;
+  ASSERT_EQ(mine.num_layers(), 5);
+  const fs::path p = dir_ / "cascade_annloc.net";
+  WriteFannNet(p, mine);
+  struct fann* back = fann_create_from_file(p.c_str());
+  ASSERT_NE(back, nullptr);
+  std::vector<float> y(1);
+  for (size_t i = 0; i < data.size(); ++i) {
+    std::vector<float> in(data.input(i).begin(), data.input(i).end());
+    mine.Run(data.input(i), y);
+    EXPECT_NEAR(y[0], fann_run(back, in.data())[0], 1e-6);
+  }
+  fann_destroy(back);
+
+  struct fann* ann = fann_create_shortcut(2, 2, 1);
+  fann_set_activation_function_output(ann, FANN_SIGMOID_SYMMETRIC);
+  struct fann_train_data* d = fann_create_train(static_cast<unsigned>(data.size()), 2, 1);
+  for (size_t i = 0; i < data.size(); ++i) {
+    std::copy(data.input(i).begin(), data.input(i).end(), d->input[i]);
+    d->output[i][0] = data.output(i)[0];
+  }
+  srand(3);
+  fann_randomize_weights(ann, -0.1f, 0.1f);
+  fann_cascadetrain_on_data(ann, d, 3, 0, 0.0f);
+  const fs::path q = dir_ / "cascade_fann.net";
+  ASSERT_EQ(fann_save(ann, q.c_str()), 0);
+  const nn::Network theirs = ReadFannNet(q);
+  EXPECT_EQ(theirs.num_layers(), 5);
+  EXPECT_EQ(FormatFannNet(theirs), ReadFile(q));
+  for (size_t i = 0; i < data.size(); ++i) {
+    std::vector<float> in(data.input(i).begin(), data.input(i).end());
+    theirs.Run(data.input(i), y);
+    EXPECT_NEAR(y[0], fann_run(ann, in.data())[0], 1e-6);
+  }
+  fann_destroy_train(d);
+  fann_destroy(ann);
 }
 #endif
 

@@ -17,9 +17,9 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_L
   set_property(SOURCE network.cc trainer.cc APPEND PROPERTY COMPILE_OPTIONS -Wno-uninitialized)
 endif()
 annloc_layer(NAME nn
-  SRCS activation.cc train_data.cc network.cc trainer.cc fixed_point.cc
+  SRCS activation.cc train_data.cc network.cc trainer.cc fixed_point.cc cascade.cc
   DEPS annloc::common Eigen3::Eigen Threads::Threads
-  TESTS activation_test.cc network_test.cc trainer_test.cc fann_agreement_test.cc
+  TESTS activation_test.cc network_test.cc trainer_test.cc fann_agreement_test.cc cascade_test.cc
   TEST_DEPS ${NN_TEST_DEPS})
 if(TARGET nn_test AND FANN_FOUND)
   target_compile_definitions(nn_test PRIVATE ANNLOC_HAVE_FANN=1)

@@ -1,0 +1,444 @@
+#include "annloc/nn/cascade.h"
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "annloc/common/error.h"
+
+namespace annloc::nn {
+namespace {
+
+using MatrixF = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic>;  // column-major
+using MatrixR = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+// FANN's iRPROP- state for one block of weights (fann_update_weights_irpropm):
+// a weight with a zeroed slope still moves by +step, the previous step is
+// floored at 0.0001, weights are clamped to +-1500.
+struct Rprop {
+  MatrixR prev_step, prev_slope;
+  void Reset(Eigen::Index rows, Eigen::Index cols, float delta_zero) {
+    prev_step = MatrixR::Constant(rows, cols, delta_zero);
+    prev_slope = MatrixR::Zero(rows, cols);
+  }
+  void Update(MatrixR& w, const MatrixR& slope, const FannParams& p) {
+    for (Eigen::Index i = 0; i < w.size(); ++i) {
+      const float step = std::max(prev_step.data()[i], 0.0001f);
+      float s = slope.data()[i];
+      float next;
+      if (prev_slope.data()[i] * s >= 0) {
+        next = std::min(step * p.rprop_increase_factor, p.rprop_delta_max);
+      } else {
+        next = std::max(step * p.rprop_decrease_factor, p.rprop_delta_min);
+        s = 0;
+      }
+      float& wi = w.data()[i];
+      wi = s < 0 ? std::max(wi - next, -1500.0f) : std::min(wi + next, 1500.0f);
+      prev_step.data()[i] = next;
+      prev_slope.data()[i] = s;
+    }
+  }
+};
+
+float ErrorTerm(float d, bool tanh_error) {
+  if (!tanh_error) return d;
+  if (d < -.9999999) return -17.0f;
+  if (d > .9999999) return 17.0f;
+  return static_cast<float>(std::log((1.0 + d) / (1.0 - d)));
+}
+
+// y = g(u), u = s * net clamped to |u| <= 150 / s, as fann_run computes it.
+float Activate(Activation a, float s, float net, float* u_out = nullptr) {
+  const float max_u = 150 / s;
+  const float u = std::clamp(s * net, -max_u, max_u);
+  if (u_out) *u_out = u;
+  return ActivationValue(a, u);
+}
+
+class Cascade {
+ public:
+  Cascade(const Network& start, const TrainData& data, const CascadeOptions& o, Rng& rng)
+      : p_(start.fann_params()), data_(data), o_(o), rng_(rng) {
+    Require(start.topology() == Topology::kShortcut,
+            "cascade training needs a shortcut network (FANN's fann_create_shortcut)");
+    Require(p_.training_algorithm == 2,
+            "cascade training: the network's training_algorithm is " +
+                std::to_string(p_.training_algorithm) +
+                "; only RPROP (2) is supported (FANN also allows QUICKPROP and SARPROP)");
+    Require(data.num_inputs == start.num_inputs() && data.num_outputs == start.num_outputs(),
+            "cascade training: the data's widths do not match the network");
+    Require(data.size() > 0, "cascade training: no training data");
+    Require(!p_.cascade_activation_functions.empty() &&
+                !p_.cascade_activation_steepnesses.empty() && p_.cascade_num_candidate_groups > 0,
+            "cascade training: no candidates (cascade functions, steepnesses or groups empty)");
+    for (int f : p_.cascade_activation_functions) {
+      Require(IsValidActivation(f) && f < kNumFann22Activations &&
+                  IsTrainable(static_cast<Activation>(f)),
+              "cascade training: cascade activation function " + std::to_string(f) +
+                  " cannot be trained");
+    }
+    for (double s : p_.cascade_activation_steepnesses) {
+      Require(s > 0 && std::isfinite(s), "cascade training: cascade steepnesses must be > 0");
+    }
+    nin_ = start.num_inputs();
+    nout_ = start.num_outputs();
+    const FannLayout l = start.ToFannLayout();
+    input_neurons_.assign(l.neurons.begin(), l.neurons.begin() + nin_ + 1);
+    const auto& layers = start.layers();
+    const size_t n = data.size();
+    H_ = MatrixF::Zero(static_cast<Eigen::Index>(n),
+                       nin_ + 1 + o.max_neurons + static_cast<int>(layers.size()) - 1);
+    for (size_t i = 0; i < n; ++i) {
+      for (int j = 0; j < nin_; ++j) H_(i, j) = data.input(i)[j];
+      H_(i, nin_) = 1.0f;
+    }
+    features_ = nin_ + 1;
+    // Existing hidden neurons (one per layer) and their values.
+    size_t conn = 0;
+    for (size_t g = 0; g < static_cast<size_t>(nin_ + 1); ++g) conn += l.neurons[g].num_inputs;
+    for (size_t li = 0; li + 1 < layers.size(); ++li) {
+      Require(layers[li].size == 1, "cascade training: hidden layers must have one neuron each");
+      const FannNeuron& fn = l.neurons[nin_ + 1 + li];
+      Hidden h;
+      h.activation = static_cast<Activation>(fn.activation);
+      h.steepness = static_cast<float>(fn.steepness);
+      h.w = Eigen::VectorXf::Zero(features_);
+      for (int k = 0; k < fn.num_inputs; ++k, ++conn) {
+        h.w(l.connections[conn].from) = static_cast<float>(l.connections[conn].weight);
+      }
+      AddHiddenColumn(h);
+      hidden_.push_back(std::move(h));
+    }
+    const auto& out = layers.back();
+    out_act_ = out.activation;
+    out_steep_.assign(out.steepness.begin(), out.steepness.end());
+    Wout_ = MatrixR::Zero(nout_, features_);
+    for (int k = 0; k < nout_; ++k) {
+      const FannNeuron& fn = l.neurons[l.neurons.size() - nout_ + k];
+      for (int j = 0; j < fn.num_inputs; ++j, ++conn) {
+        Wout_(k, l.connections[conn].from) = static_cast<float>(l.connections[conn].weight);
+      }
+    }
+    T_ = MatrixF(static_cast<Eigen::Index>(n), nout_);
+    for (size_t i = 0; i < n; ++i) {
+      for (int k = 0; k < nout_; ++k) T_(i, k) = data.output(i)[k];
+    }
+    for (int k = 0; k < nout_; ++k) halve_.push_back(IsFannSymmetric(out_act_[k]) ? 0.5f : 1.0f);
+  }
+
+  CascadeResult Run(const CascadeCallback& callback) {
+    CascadeResult r;
+    int total_epochs = 0;
+    for (int i = 1; i <= o_.max_neurons; ++i) {
+      total_epochs += TrainOutputs(o_.desired_error);
+      const bool reached = DesiredErrorReached(o_.desired_error);
+      const int k = o_.neurons_between_reports;
+      if (k > 0 && (i % k == 0 || i == o_.max_neurons || i == 1 || reached)) {
+        const CascadeReport rep = Report(total_epochs);
+        r.reports.push_back(rep);
+        if (callback && !callback(rep)) {
+          r.stopped_by_callback = true;
+          break;
+        }
+      }
+      if (reached) {
+        r.reached_desired_error = true;
+        break;
+      }
+      InitializeCandidates();
+      total_epochs += TrainCandidates();
+      InstallCandidate();
+    }
+    total_epochs += TrainOutputs(0.0f);
+    if (!r.reached_desired_error) r.reached_desired_error = DesiredErrorReached(o_.desired_error);
+    r.total_epochs = total_epochs;
+    if (k_reports()) r.reports.push_back(Report(total_epochs));
+    r.network = BuildNetwork();
+    return r;
+  }
+
+ private:
+  struct Hidden {
+    Activation activation = Activation::kSigmoid;
+    float steepness = 0.5f;
+    Eigen::VectorXf w;  // one weight per earlier neuron (inputs, bias, hidden)
+  };
+
+  bool k_reports() const { return o_.neurons_between_reports > 0; }
+
+  CascadeReport Report(int total_epochs) const {
+    CascadeReport rep;
+    rep.neurons = static_cast<int>(hidden_.size());
+    rep.total_epochs = total_epochs;
+    rep.mse_fann = mse_;
+    rep.bit_fail = bit_fail_;
+    if (!hidden_.empty()) {
+      rep.activation = hidden_.back().activation;
+      rep.steepness = hidden_.back().steepness;
+    }
+    return rep;
+  }
+
+  // fann_desired_error_reached: MSE <= desired, or bit fails <= (unsigned)
+  // desired for the BIT stop function.
+  bool DesiredErrorReached(float desired) const {
+    if (p_.train_stop_function == 1) return bit_fail_ <= static_cast<long>(desired);
+    return static_cast<float>(mse_) <= desired;
+  }
+
+  // Appends the column of hidden neuron h's values for every sample.
+  void AddHiddenColumn(const Hidden& h) {
+    const Eigen::VectorXf net = H_.leftCols(features_) * h.w;
+    for (Eigen::Index i = 0; i < net.size(); ++i) {
+      H_(i, features_) = Activate(h.activation, h.steepness, net(i));
+    }
+    ++features_;
+  }
+
+  // One epoch of output training (fann_train_outputs_epoch): errors and
+  // slopes with the current weights, then one RPROP step.
+  float OutputEpoch() {
+    const auto H = H_.leftCols(features_);
+    const MatrixF Z = H * Wout_.transpose();
+    MatrixF delta(Z.rows(), nout_);
+    float mse_sum = 0;
+    long bits = 0;
+    const bool tanh_error = p_.train_error_function == 1;
+    const float bfl = static_cast<float>(p_.bit_fail_limit);
+    for (Eigen::Index i = 0; i < Z.rows(); ++i) {
+      for (int k = 0; k < nout_; ++k) {
+        float u;
+        const float y = Activate(out_act_[k], out_steep_[k], Z(i, k), &u);
+        const float d = (T_(i, k) - y) * halve_[k];
+        mse_sum += d * d;
+        if (std::fabs(d) >= bfl) ++bits;
+        delta(i, k) =
+            ActivationDerivative(out_act_[k], out_steep_[k], y, u) * ErrorTerm(d, tanh_error);
+      }
+    }
+    const MatrixR slopes = delta.transpose() * H;
+    out_rprop_.Update(Wout_, slopes, p_);
+    mse_value_ = mse_sum;
+    mse_ = mse_sum / static_cast<float>(Z.rows() * nout_);
+    bit_fail_ = bits;
+    return static_cast<float>(mse_);
+  }
+
+  // fann_train_outputs: the stagnation rule on the error improvement.
+  int TrainOutputs(float desired) {
+    out_rprop_.Reset(nout_, features_, p_.rprop_delta_zero);
+    const float initial = OutputEpoch();
+    if (DesiredErrorReached(desired)) return 1;
+    const int max_epochs = p_.cascade_max_out_epochs, min_epochs = p_.cascade_min_out_epochs;
+    float target = 0.0f, backslide = -1.0e20f;
+    int stagnation = max_epochs;
+    for (int i = 1; i < max_epochs; ++i) {
+      const float error = OutputEpoch();
+      if (DesiredErrorReached(desired)) return i + 1;
+      const float improvement = initial - error;
+      if ((target >= 0 && (improvement > target || improvement < backslide)) ||
+          (target < 0 && (improvement < target || improvement > backslide))) {
+        target = improvement * (1.0f + p_.cascade_output_change_fraction);
+        backslide = improvement * (1.0f - p_.cascade_output_change_fraction);
+        stagnation = i + p_.cascade_output_stagnation_epochs;
+      }
+      if (i >= stagnation && i >= min_epochs) return i + 1;
+    }
+    return max_epochs;
+  }
+
+  float Uniform(float lo, float hi) {
+    if (o_.uniform) return o_.uniform(lo, hi);
+    return static_cast<float>(annloc::Uniform(rng_, lo, hi));
+  }
+
+  // fann_initialize_candidates: functions x steepnesses x groups, input
+  // weights U[0, scale] (the bias U[-scale, scale]), output weights
+  // U[0, scale], scale = 2 (0.7 H)^(1/inputs) clamped to [0.5, 8].
+  void InitializeCandidates() {
+    const int nf = static_cast<int>(p_.cascade_activation_functions.size());
+    const int ns = static_cast<int>(p_.cascade_activation_steepnesses.size());
+    const int ng = p_.cascade_num_candidate_groups;
+    const int nc = nf * ns * ng;
+    const float hidden_plus_bias = static_cast<float>(hidden_.size() + 1);
+    float scale = static_cast<float>(
+        2.0 * std::pow(0.7f * hidden_plus_bias, 1.0f / static_cast<float>(nin_)));
+    scale = std::clamp(scale, 0.5f, 8.0f);
+    cand_act_.clear();
+    cand_steep_.clear();
+    Wc_ = MatrixR(nc, features_);
+    Vc_ = MatrixR(nc, nout_);
+    int c = 0;
+    for (int f = 0; f < nf; ++f) {
+      for (int s = 0; s < ns; ++s) {
+        for (int g = 0; g < ng; ++g, ++c) {
+          cand_act_.push_back(static_cast<Activation>(p_.cascade_activation_functions[f]));
+          cand_steep_.push_back(static_cast<float>(p_.cascade_activation_steepnesses[s]));
+          for (int j = 0; j < features_; ++j) {
+            Wc_(c, j) = j == nin_ ? Uniform(-scale, scale) : Uniform(0, scale);
+          }
+          for (int k = 0; k < nout_; ++k) Vc_(c, k) = Uniform(0, scale);
+        }
+      }
+    }
+    const float dz = p_.rprop_delta_zero;
+    w_rprop_.Reset(nc, features_, dz);
+    v_rprop_.Reset(nc, nout_, dz);
+  }
+
+  // One candidate epoch (fann_train_candidates_epoch): scores and slopes of
+  // Cascade2's objective, score = SSE - sum (a v - e)^2, then one RPROP step;
+  // returns the best score (before the step) and sets best_.
+  float CandidateEpoch(const MatrixF& E, float ee) {
+    const auto H = H_.leftCols(features_);
+    const Eigen::Index n = H.rows(), nc = Wc_.rows();
+    MatrixF A = H * Wc_.transpose();  // raw sums, then activations
+    MatrixF D(n, nc);
+    for (Eigen::Index c = 0; c < nc; ++c) {
+      const float s = cand_steep_[c], max_sum = 150 / s;
+      const Activation a = cand_act_[c];
+      for (Eigen::Index i = 0; i < n; ++i) {
+        const float sum = std::clamp(A(i, c), -max_sum, max_sum);
+        const float y = ActivationValue(a, s * sum);
+        A(i, c) = y;
+        // FANN passes the unscaled sum to the derivative here.
+        D(i, c) = ActivationDerivative(a, s, y, sum);
+      }
+    }
+    const MatrixF EV = E * Vc_.transpose();                   // n x nc
+    const Eigen::VectorXf vv = Vc_.rowwise().squaredNorm();   // nc
+    const Eigen::RowVectorXf aa = A.colwise().squaredNorm();  // nc
+    const MatrixR AtE = A.transpose() * E;                    // nc x nout
+    MatrixF err = (A.array().rowwise() * vv.transpose().array() - EV.array()) * D.array();
+    const MatrixR in_slopes = -(err.transpose() * H);
+    MatrixR out_slopes(nc, nout_);
+    best_ = 0;
+    float best_score = 0;
+    for (Eigen::Index c = 0; c < nc; ++c) {
+      float sq = aa(c) * vv(c) + ee;
+      for (int k = 0; k < nout_; ++k) {
+        sq -= 2 * Vc_(c, k) * AtE(c, k);
+        out_slopes(c, k) = -2 * (Vc_(c, k) * aa(c) - AtE(c, k));
+      }
+      const float score = mse_value_ - sq;
+      if (c == 0 || score > best_score) {
+        best_score = score;
+        best_ = static_cast<int>(c);
+      }
+    }
+    w_rprop_.Update(Wc_, in_slopes, p_);
+    v_rprop_.Update(Vc_, out_slopes, p_);
+    return best_score;
+  }
+
+  // fann_train_candidates: stop above the candidate limit, or when the
+  // best score stagnates (bounded by the min/max candidate epochs).
+  int TrainCandidates() {
+    // The output errors the candidates learn (halved for symmetric outputs),
+    // with the current output weights; they stay fixed meanwhile.
+    const auto H = H_.leftCols(features_);
+    const MatrixF Z = H * Wout_.transpose();
+    MatrixF E(Z.rows(), nout_);
+    for (Eigen::Index i = 0; i < Z.rows(); ++i) {
+      for (int k = 0; k < nout_; ++k) {
+        E(i, k) = (T_(i, k) - Activate(out_act_[k], out_steep_[k], Z(i, k))) * halve_[k];
+      }
+    }
+    const float ee = E.squaredNorm();
+    const int max_epochs = p_.cascade_max_cand_epochs, min_epochs = p_.cascade_min_cand_epochs;
+    float target = 0.0f, backslide = -1.0e20f;
+    int stagnation = max_epochs;
+    const float limit = static_cast<float>(p_.cascade_candidate_limit);
+    for (int i = 0; i < max_epochs; ++i) {
+      const float best = CandidateEpoch(E, ee);
+      if (best / mse_value_ > limit) return i + 1;
+      if (best > target || best < backslide) {
+        target = best * (1.0f + p_.cascade_candidate_change_fraction);
+        backslide = best * (1.0f - p_.cascade_candidate_change_fraction);
+        stagnation = i + p_.cascade_candidate_stagnation_epochs;
+      }
+      if (i >= stagnation && i >= min_epochs) return i + 1;
+    }
+    return max_epochs;
+  }
+
+  // fann_install_candidate: the best candidate becomes the last hidden
+  // neuron; its output weights, times cascade_weight_multiplier, become each
+  // output neuron's last connection.
+  void InstallCandidate() {
+    Hidden h;
+    h.activation = cand_act_[best_];
+    h.steepness = cand_steep_[best_];
+    h.w = Wc_.row(best_).transpose();
+    AddHiddenColumn(h);
+    hidden_.push_back(std::move(h));
+    MatrixR w = MatrixR::Zero(nout_, features_);
+    w.leftCols(features_ - 1) = Wout_;
+    const float mult = static_cast<float>(p_.cascade_weight_multiplier);
+    for (int k = 0; k < nout_; ++k) w(k, features_ - 1) = Vc_(best_, k) * mult;
+    Wout_ = std::move(w);
+  }
+
+  Network BuildNetwork() const {
+    FannLayout l;
+    l.params = p_;
+    l.network_type = 1;
+    l.connection_rate = 1.0f;
+    l.layer_sizes.push_back(nin_ + 1);
+    l.neurons = input_neurons_;
+    auto add = [&](int count, Activation a, float s, const float* w) {
+      l.neurons.push_back({count, static_cast<int>(a), s});
+      for (int j = 0; j < count; ++j) l.connections.push_back({j, w[j]});
+    };
+    for (size_t j = 0; j < hidden_.size(); ++j) {
+      l.layer_sizes.push_back(1);
+      add(static_cast<int>(hidden_[j].w.size()), hidden_[j].activation, hidden_[j].steepness,
+          hidden_[j].w.data());
+    }
+    l.layer_sizes.push_back(nout_);
+    for (int k = 0; k < nout_; ++k) {
+      const Eigen::VectorXf row = Wout_.row(k).transpose();
+      add(features_, out_act_[k], out_steep_[k], row.data());
+    }
+    return Network::FromFannLayout(l, "cascade");
+  }
+
+  FannParams p_;
+  const TrainData& data_;
+  const CascadeOptions& o_;
+  Rng& rng_;
+  int nin_ = 0, nout_ = 0, features_ = 0;
+  std::vector<FannNeuron> input_neurons_;
+  MatrixF H_, T_;  // neuron values (inputs, bias, hidden) and targets per sample
+  std::vector<Hidden> hidden_;
+  std::vector<Activation> out_act_;
+  std::vector<float> out_steep_, halve_;
+  MatrixR Wout_;
+  Rprop out_rprop_, w_rprop_, v_rprop_;
+  double mse_ = 0;
+  float mse_value_ = 0;  // FANN's MSE_value: the last output epoch's sum of squared errors
+  long bit_fail_ = 0;
+  std::vector<Activation> cand_act_;
+  std::vector<float> cand_steep_;
+  MatrixR Wc_, Vc_;
+  int best_ = 0;
+};
+
+}  // namespace
+
+void CascadeOptions::Validate() const {
+  Require(max_neurons >= 0 && max_neurons <= 100000, "max_neurons must be in [0, 100000]");
+  Require(desired_error >= 0 && std::isfinite(desired_error), "desired_error must be >= 0");
+  Require(neurons_between_reports >= 0, "neurons_between_reports must be >= 0");
+}
+
+CascadeResult CascadeTrain(const Network& start, const TrainData& data,
+                           const CascadeOptions& options, Rng& rng,
+                           const CascadeCallback& callback) {
+  options.Validate();
+  Cascade c(start, data, options, rng);
+  return c.Run(callback);
+}
+
+}  // namespace annloc::nn

@@ -1,0 +1,135 @@
+// Cascade2 training: structure and error against libfann 2.2's
+// fann_cascadetrain_on_data from the same start (same initial weights and
+// the same candidate draws through rand()), and basic properties.
+#include "annloc/nn/cascade.h"
+
+#include <cmath>
+#include <cstdlib>
+#include <vector>
+
+#include "annloc/common/error.h"
+#include "annloc/nn/trainer.h"
+#include "gtest/gtest.h"
+
+#ifdef ANNLOC_HAVE_FANN
+#include "annloc/nn/fann_test_util.h"
+#endif
+
+namespace annloc::nn {
+namespace {
+
+// A smooth 2-D regression problem in (-1, 1): 80 samples on a grid.
+TrainData SmoothProblem() {
+  TrainData d;
+  for (int i = 0; i < 8; ++i) {
+    for (int j = 0; j < 10; ++j) {
+      const float a = -1 + 2 * (i + 0.5f) / 8, b = -1 + 2 * (j + 0.5f) / 10;
+      const float t = 0.8f * std::tanh(3 * a * b) + 0.1f * std::sin(4 * a);
+      d.Add(std::vector<float>{a, b}, std::vector<float>{t});
+    }
+  }
+  return d;
+}
+
+Network ShortcutStart(uint64_t seed) {
+  NetworkOptions o;
+  o.layers = {2, 1};
+  o.topology = Topology::kShortcut;
+  o.output_activation = Activation::kSigmoidSymmetric;
+  Rng rng(seed);
+  return Network::Create(o, rng);
+}
+
+TEST(CascadeTest, AddsNeuronsAndLowersTheError) {
+  const TrainData d = SmoothProblem();
+  const Network start = ShortcutStart(3);
+  CascadeOptions o;
+  o.max_neurons = 4;
+  Rng rng(7);
+  const CascadeResult r = CascadeTrain(start, d, o, rng);
+  // Inputs + bias, four one-neuron layers, the output.
+  const std::vector<int> want = {2, 1, 1, 1, 1, 1};
+  EXPECT_EQ(r.network.layer_sizes(), want);
+  ASSERT_GE(r.reports.size(), 2u);
+  EXPECT_EQ(r.reports.front().neurons, 0);
+  // Hidden units must help: a linear-in-features output cannot fit
+  // tanh(3ab) (its best FANN MSE is above 0.04).
+  const double first = r.reports.front().mse_fann, last = r.reports.back().mse_fann;
+  EXPECT_GT(first, 0.04);
+  EXPECT_LT(last, 0.5 * first);
+  // The network's own test error is the final report's (same weights, MSE
+  // of the last output epoch measured before its update: close).
+  const TestResult t = Evaluate(r.network, d);
+  EXPECT_NEAR(t.mse_fann, last, 0.1 * last);
+  // Deterministic.
+  Rng rng2(7);
+  const CascadeResult r2 = CascadeTrain(start, d, o, rng2);
+  EXPECT_EQ(r2.network.ToFannLayout().connections.size(),
+            r.network.ToFannLayout().connections.size());
+  EXPECT_EQ(Evaluate(r2.network, d).mse_fann, t.mse_fann);
+}
+
+TEST(CascadeTest, StopsAtTheDesiredErrorAndRefusesOtherTrainers) {
+  const TrainData d = SmoothProblem();
+  CascadeOptions o;
+  o.max_neurons = 20;
+  o.desired_error = 0.02f;
+  Rng rng(1);
+  const CascadeResult r = CascadeTrain(ShortcutStart(3), d, o, rng);
+  EXPECT_TRUE(r.reached_desired_error);
+  EXPECT_LT(r.network.num_layers(), 22);
+  EXPECT_LE(Evaluate(r.network, d).mse_fann, 0.03);
+
+  Network quick = ShortcutStart(3);
+  quick.mutable_fann_params().training_algorithm = 3;
+  EXPECT_THROW(CascadeTrain(quick, d, o, rng), InputError);
+  NetworkOptions layered;
+  layered.layers = {2, 1};
+  Rng r3(1);
+  EXPECT_THROW(CascadeTrain(Network::Create(layered, r3), d, o, rng), InputError);
+}
+
+#ifdef ANNLOC_HAVE_FANN
+using fann_test::FannData;
+using fann_test::NetworkFromFann;
+
+// From the same start and the same candidate draws (rand() after one
+// srand), annloc installs the same neurons as libfann (function and
+// steepness of each) and ends within 1% of libfann's error. The sums are
+// taken in another order, so the weights are close, not equal.
+TEST(CascadeTest, MatchesLibfannCascade) {
+  const TrainData d = SmoothProblem();
+  FannData fd(d);
+  struct fann* ann = fann_create_shortcut(2, 2, 1);
+  fann_set_activation_function_output(ann, FANN_SIGMOID_SYMMETRIC);
+  srand(5);
+  fann_randomize_weights(ann, -0.1f, 0.1f);
+  const Network start = NetworkFromFann(ann);
+  const int neurons = 3;
+  srand(11);
+  fann_cascadetrain_on_data(ann, fd.d, neurons, 0, 0.0f);
+  const Network fann_net = NetworkFromFann(ann);
+
+  CascadeOptions o;
+  o.max_neurons = neurons;
+  o.neurons_between_reports = 0;
+  o.uniform = [](float lo, float hi) {
+    return lo + (hi - lo) * static_cast<float>(rand()) / (RAND_MAX + 1.0f);
+  };
+  srand(11);
+  Rng unused(1);
+  const CascadeResult r = CascadeTrain(start, d, o, unused);
+  ASSERT_EQ(r.network.layer_sizes(), fann_net.layer_sizes());
+  for (int li = 0; li < neurons; ++li) {
+    EXPECT_EQ(r.network.layers()[li].activation[0], fann_net.layers()[li].activation[0]) << li;
+    EXPECT_EQ(r.network.layers()[li].steepness[0], fann_net.layers()[li].steepness[0]) << li;
+  }
+  const double mine = Evaluate(r.network, d).mse_fann;
+  const double ref = fann_test_data(ann, fd.d);
+  EXPECT_NEAR(mine, ref, 0.01 * ref) << "annloc " << mine << " libfann " << ref;
+  fann_destroy(ann);
+}
+#endif
+
+}  // namespace
+}  // namespace annloc::nn
