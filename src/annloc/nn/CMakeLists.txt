@@ -14,7 +14,7 @@ set_property(SOURCE trainer.cc APPEND PROPERTY COMPILE_OPTIONS -fno-math-errno)
 # -Wuninitialized inside avx512fintrin.h for Eigen's double-precision AVX-512
 # kernels; only in the files that instantiate them.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
-  set_property(SOURCE network.cc trainer.cc APPEND PROPERTY COMPILE_OPTIONS -Wno-uninitialized)
+  set_property(SOURCE network.cc trainer.cc cascade.cc APPEND PROPERTY COMPILE_OPTIONS -Wno-uninitialized)
 endif()
 annloc_layer(NAME nn
   SRCS activation.cc train_data.cc network.cc trainer.cc fixed_point.cc cascade.cc

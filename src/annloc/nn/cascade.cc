@@ -56,6 +56,78 @@ float Activate(Activation a, float s, float net, float* u_out = nullptr) {
   return ActivationValue(a, u);
 }
 
+// A candidate's values y = g(s x) and training derivatives over all samples
+// at once: x the raw sums (clamped to +-150/s), which FANN's candidate code
+// also passes as the derivative's sum. Float SIMD (Eigen's exp/sin/cos) for
+// the cascade functions; other functions element by element.
+void CandidateColumn(Activation a, float s, Eigen::Ref<Eigen::ArrayXf> x,
+                     Eigen::Ref<Eigen::ArrayXf> d) {
+  const float max_sum = 150 / s;
+  x = x.max(-max_sum).min(max_sum);
+  const Eigen::ArrayXf u = s * x;
+  switch (a) {
+    case Activation::kSigmoid: {
+      const Eigen::ArrayXf y = 1.0f / (1.0f + (-2.0f * u).exp());
+      const Eigen::ArrayXf v = y.max(0.01f).min(0.99f);
+      d = 2.0f * s * v * (1.0f - v);
+      x = y;
+      return;
+    }
+    case Activation::kSigmoidSymmetric: {
+      const Eigen::ArrayXf y = 2.0f / (1.0f + (-2.0f * u).exp()) - 1.0f;
+      const Eigen::ArrayXf v = y.max(-0.98f).min(0.98f);
+      d = s * (1.0f - v * v);
+      x = y;
+      return;
+    }
+    case Activation::kGaussian: {
+      const Eigen::ArrayXf y = (-u * u).exp();
+      d = -2.0f * x * y * s * s;
+      x = y;
+      return;
+    }
+    case Activation::kGaussianSymmetric: {
+      const Eigen::ArrayXf y = 2.0f * (-u * u).exp() - 1.0f;
+      d = -2.0f * x * (y + 1.0f) * s * s;
+      x = y;
+      return;
+    }
+    case Activation::kElliot:
+    case Activation::kElliotSymmetric: {
+      const Eigen::ArrayXf q = 1.0f + x.abs();
+      const bool sym = a == Activation::kElliotSymmetric;
+      d = sym ? Eigen::ArrayXf(s / (q * q)) : Eigen::ArrayXf(s / (2.0f * q * q));
+      const Eigen::ArrayXf y = u / (1.0f + u.abs());
+      x = sym ? y : Eigen::ArrayXf(0.5f * y + 0.5f);
+      return;
+    }
+    case Activation::kSinSymmetric:
+    case Activation::kSin:
+    case Activation::kCosSymmetric:
+    case Activation::kCos: {
+      const bool is_sin = a == Activation::kSinSymmetric || a == Activation::kSin;
+      const bool half = a == Activation::kSin || a == Activation::kCos;
+      const Eigen::ArrayXf y = is_sin ? Eigen::ArrayXf(u.sin()) : Eigen::ArrayXf(u.cos());
+      const Eigen::ArrayXf su = s * x;  // FANN's derivative: s * cos(s * sum)
+      Eigen::ArrayXf dd = is_sin ? Eigen::ArrayXf(s * su.cos()) : Eigen::ArrayXf(-s * su.sin());
+      if (half) {
+        x = 0.5f * y + 0.5f;
+        d = 0.5f * dd;
+      } else {
+        x = y;
+        d = dd;
+      }
+      return;
+    }
+    default:
+      for (Eigen::Index i = 0; i < x.size(); ++i) {
+        const float y = ActivationValue(a, u(i));
+        d(i) = ActivationDerivative(a, s, y, x(i));
+        x(i) = y;
+      }
+  }
+}
+
 class Cascade {
  public:
   Cascade(const Network& start, const TrainData& data, const CascadeOptions& o, Rng& rng)
@@ -293,26 +365,25 @@ class Cascade {
   float CandidateEpoch(const MatrixF& E, float ee) {
     const auto H = H_.leftCols(features_);
     const Eigen::Index n = H.rows(), nc = Wc_.rows();
-    MatrixF A = H * Wc_.transpose();  // raw sums, then activations
-    MatrixF D(n, nc);
+    // Workspaces kept across epochs (no allocation in the loop).
+    A_.resize(n, nc);
+    D_.resize(n, nc);
+    EV_.resize(n, nc);
+    A_.noalias() = H * Wc_.transpose();  // raw sums, then activations
     for (Eigen::Index c = 0; c < nc; ++c) {
-      const float s = cand_steep_[c], max_sum = 150 / s;
-      const Activation a = cand_act_[c];
-      for (Eigen::Index i = 0; i < n; ++i) {
-        const float sum = std::clamp(A(i, c), -max_sum, max_sum);
-        const float y = ActivationValue(a, s * sum);
-        A(i, c) = y;
-        // FANN passes the unscaled sum to the derivative here.
-        D(i, c) = ActivationDerivative(a, s, y, sum);
-      }
+      CandidateColumn(cand_act_[c], cand_steep_[c], A_.col(c).array(), D_.col(c).array());
     }
-    const MatrixF EV = E * Vc_.transpose();                   // n x nc
-    const Eigen::VectorXf vv = Vc_.rowwise().squaredNorm();   // nc
-    const Eigen::RowVectorXf aa = A.colwise().squaredNorm();  // nc
-    const MatrixR AtE = A.transpose() * E;                    // nc x nout
-    MatrixF err = (A.array().rowwise() * vv.transpose().array() - EV.array()) * D.array();
-    const MatrixR in_slopes = -(err.transpose() * H);
-    MatrixR out_slopes(nc, nout_);
+    EV_.noalias() = E * Vc_.transpose();                       // n x nc
+    const Eigen::VectorXf vv = Vc_.rowwise().squaredNorm();    // nc
+    const Eigen::RowVectorXf aa = A_.colwise().squaredNorm();  // nc
+    AtE_.noalias() = A_.transpose() * E;                       // nc x nout
+    // FANN's error_value per sample and candidate: derived * sum_k diff v_k.
+    EV_.array() = (A_.array().rowwise() * vv.transpose().array() - EV_.array()) * D_.array();
+    in_slopes_.resize(nc, features_);
+    in_slopes_.noalias() = -(EV_.transpose() * H);
+    out_slopes_.resize(nc, nout_);
+    const MatrixR& AtE = AtE_;
+    MatrixR& out_slopes = out_slopes_;
     best_ = 0;
     float best_score = 0;
     for (Eigen::Index c = 0; c < nc; ++c) {
@@ -327,8 +398,8 @@ class Cascade {
         best_ = static_cast<int>(c);
       }
     }
-    w_rprop_.Update(Wc_, in_slopes, p_);
-    v_rprop_.Update(Vc_, out_slopes, p_);
+    w_rprop_.Update(Wc_, in_slopes_, p_);
+    v_rprop_.Update(Vc_, out_slopes_, p_);
     return best_score;
   }
 
@@ -423,6 +494,8 @@ class Cascade {
   std::vector<float> cand_steep_;
   MatrixR Wc_, Vc_;
   int best_ = 0;
+  MatrixF A_, D_, EV_;  // CandidateEpoch's workspaces
+  MatrixR AtE_, in_slopes_, out_slopes_;
 };
 
 }  // namespace
