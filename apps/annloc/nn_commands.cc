@@ -45,8 +45,8 @@ struct TrainArgs {
   int max_neurons = 30;
   int neurons_between_reports = 1;
   // FANNTool's workflow.
-  std::string stop_function = "mse";
-  float bit_fail_limit = 0.35f;
+  std::string stop_function;    // empty: the network's (MSE for a new one)
+  float bit_fail_limit = 0.0f;  // 0: the network's (0.35 for a new one)
   int save_every = 0;
   std::string log, plot;
 };
@@ -134,12 +134,18 @@ void WriteLog(const std::string& path, const std::vector<nn::EpochStats>& curve,
 
 // The stop function and bit-fail limit: used by the trainer and stored in
 // the network's parameters, as FANN stores them in the .net file.
+// Options not given keep the network's values (an --init net's file).
 void ApplyStopOptions(const TrainArgs& a, nn::FannParams& p) {
-  Require(a.stop_function == "mse" || a.stop_function == "bit",
-          "--stop-function: must be 'mse' or 'bit', got '" + a.stop_function + "'");
-  Require(a.bit_fail_limit > 0 && std::isfinite(a.bit_fail_limit), "--bit-fail-limit: must be > 0");
-  p.train_stop_function = a.stop_function == "bit" ? 1 : 0;
-  p.bit_fail_limit = a.bit_fail_limit;
+  if (!a.stop_function.empty()) {
+    Require(a.stop_function == "mse" || a.stop_function == "bit",
+            "--stop-function: must be 'mse' or 'bit', got '" + a.stop_function + "'");
+    p.train_stop_function = a.stop_function == "bit" ? 1 : 0;
+  }
+  if (a.bit_fail_limit != 0) {
+    Require(a.bit_fail_limit > 0 && std::isfinite(a.bit_fail_limit),
+            "--bit-fail-limit: must be > 0");
+    p.bit_fail_limit = a.bit_fail_limit;
+  }
 }
 
 // --algorithm cascade: FANN's Cascade2 from a new shortcut network (or
@@ -228,8 +234,9 @@ void RunTrain(const TrainArgs& a) {
                                "incremental, adam)");
   t.algorithm = *alg;
   ApplyStopOptions(a, net.mutable_fann_params());
-  t.stop_function = a.stop_function == "bit" ? nn::StopFunction::kBit : nn::StopFunction::kMse;
-  t.bit_fail_limit = a.bit_fail_limit;
+  t.stop_function =
+      net.fann_params().train_stop_function == 1 ? nn::StopFunction::kBit : nn::StopFunction::kMse;
+  t.bit_fail_limit = static_cast<float>(net.fann_params().bit_fail_limit);
   Require(a.save_every >= 0, "--save-every: must be >= 0");
   t.max_epochs = a.epochs;
   t.desired_error = a.desired_error;
@@ -507,11 +514,11 @@ void RegisterNnCommands(CLI::App& app) {
   train->add_option("--neurons-between-reports", args->neurons_between_reports,
                     "cascade: print a report every K neurons (default 1; 0: none)");
   train->add_option("--stop-function", args->stop_function,
-                    "mse (default): stop when the FANN MSE reaches --desired-error; bit: when "
-                    "the bit fails are at most --desired-error");
+                    "mse: stop when the FANN MSE reaches --desired-error; bit: when the bit "
+                    "fails are at most --desired-error (default: the --init network's, else mse)");
   train->add_option("--bit-fail-limit", args->bit_fail_limit,
                     "an output whose (FANN, halved if symmetric) error is at least this fails "
-                    "(default 0.35)");
+                    "(default: the --init network's, else 0.35)");
   train->add_option("--save-every", args->save_every,
                     "write the network to -o every N epochs (atomically; 0: only at the end)");
   train->add_option("--log", args->log,
