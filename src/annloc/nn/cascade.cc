@@ -13,16 +13,23 @@ namespace {
 using MatrixF = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic>;  // column-major
 using MatrixR = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
-// FANN's iRPROP- state for one block of weights (fann_update_weights_irpropm):
-// a weight with a zeroed slope still moves by +step, the previous step is
-// floored at 0.0001, weights are clamped to +-1500.
-struct Rprop {
+// The weight update of one block of weights with FANN's rules: iRPROP-
+// (fann_update_weights_irpropm: a weight with a zeroed slope still moves by
+// +step, the previous step is floored at 0.0001) or QuickProp
+// (fann_update_weights_quickprop, epsilon = learning_rate / num_data);
+// weights clamped to +-1500. 'slope' is FANN's slope (the ascent direction).
+struct WeightUpdate {
   MatrixR prev_step, prev_slope;
-  void Reset(Eigen::Index rows, Eigen::Index cols, float delta_zero) {
-    prev_step = MatrixR::Constant(rows, cols, delta_zero);
+  // fann_clear_train_arrays: RPROP starts at delta_zero, QuickProp at 0.
+  void Reset(Eigen::Index rows, Eigen::Index cols, const FannParams& p) {
+    prev_step = MatrixR::Constant(rows, cols, p.training_algorithm == 2 ? p.rprop_delta_zero : 0);
     prev_slope = MatrixR::Zero(rows, cols);
   }
-  void Update(MatrixR& w, const MatrixR& slope, const FannParams& p) {
+  void Update(MatrixR& w, const MatrixR& slope, const FannParams& p, size_t num_data) {
+    if (p.training_algorithm == 3) {
+      Quickprop(w, slope, p, num_data);
+      return;
+    }
     for (Eigen::Index i = 0; i < w.size(); ++i) {
       const float step = std::max(prev_step.data()[i], 0.0001f);
       float s = slope.data()[i];
@@ -37,6 +44,28 @@ struct Rprop {
       wi = s < 0 ? std::max(wi - next, -1500.0f) : std::min(wi + next, 1500.0f);
       prev_step.data()[i] = next;
       prev_slope.data()[i] = s;
+    }
+  }
+  void Quickprop(MatrixR& w, const MatrixR& slope, const FannParams& p, size_t num_data) {
+    const float epsilon = p.learning_rate / static_cast<float>(num_data);
+    const float mu = p.quickprop_mu, shrink = static_cast<float>(mu / (1.0 + mu));
+    for (Eigen::Index i = 0; i < w.size(); ++i) {
+      float& wi = w.data()[i];
+      const float ps = prev_step.data()[i], pg = prev_slope.data()[i];
+      const float g = slope.data()[i] + p.quickprop_decay * wi;
+      float next = 0;
+      if (ps > 0.001) {  // double comparisons, as in FANN
+        if (g > 0) next += epsilon * g;
+        next += g > shrink * pg ? mu * ps : ps * g / (pg - g);
+      } else if (ps < -0.001) {
+        if (g < 0) next += epsilon * g;
+        next += g < shrink * pg ? mu * ps : ps * g / (pg - g);
+      } else {
+        next += epsilon * g;
+      }
+      prev_step.data()[i] = next;
+      wi = std::clamp(wi + next, -1500.0f, 1500.0f);
+      prev_slope.data()[i] = g;
     }
   }
 };
@@ -134,10 +163,11 @@ class Cascade {
       : p_(start.fann_params()), data_(data), o_(o), rng_(rng) {
     Require(start.topology() == Topology::kShortcut,
             "cascade training needs a shortcut network (FANN's fann_create_shortcut)");
-    Require(p_.training_algorithm == 2,
+    Require(p_.training_algorithm == 2 || p_.training_algorithm == 3,
             "cascade training: the network's training_algorithm is " +
                 std::to_string(p_.training_algorithm) +
-                "; only RPROP (2) is supported (FANN also allows QUICKPROP and SARPROP)");
+                "; RPROP (2) and QUICKPROP (3) are supported (FANN also allows SARPROP; it "
+                "refuses BATCH and INCREMENTAL)");
     Require(data.num_inputs == start.num_inputs() && data.num_outputs == start.num_outputs(),
             "cascade training: the data's widths do not match the network");
     Require(data.size() > 0, "cascade training: no training data");
@@ -290,7 +320,7 @@ class Cascade {
       }
     }
     const MatrixR slopes = delta.transpose() * H;
-    out_rprop_.Update(Wout_, slopes, p_);
+    out_update_.Update(Wout_, slopes, p_, data_.size());
     mse_value_ = mse_sum;
     mse_ = mse_sum / static_cast<float>(Z.rows() * nout_);
     bit_fail_ = bits;
@@ -299,7 +329,7 @@ class Cascade {
 
   // fann_train_outputs: the stagnation rule on the error improvement.
   int TrainOutputs(float desired) {
-    out_rprop_.Reset(nout_, features_, p_.rprop_delta_zero);
+    out_update_.Reset(nout_, features_, p_);
     const float initial = OutputEpoch();
     if (DesiredErrorReached(desired)) return 1;
     const int max_epochs = p_.cascade_max_out_epochs, min_epochs = p_.cascade_min_out_epochs;
@@ -354,9 +384,8 @@ class Cascade {
         }
       }
     }
-    const float dz = p_.rprop_delta_zero;
-    w_rprop_.Reset(nc, features_, dz);
-    v_rprop_.Reset(nc, nout_, dz);
+    w_update_.Reset(nc, features_, p_);
+    v_update_.Reset(nc, nout_, p_);
   }
 
   // One candidate epoch (fann_train_candidates_epoch): scores and slopes of
@@ -398,8 +427,8 @@ class Cascade {
         best_ = static_cast<int>(c);
       }
     }
-    w_rprop_.Update(Wc_, in_slopes_, p_);
-    v_rprop_.Update(Vc_, out_slopes_, p_);
+    w_update_.Update(Wc_, in_slopes_, p_, data_.size());
+    v_update_.Update(Vc_, out_slopes_, p_, data_.size());
     return best_score;
   }
 
@@ -486,7 +515,7 @@ class Cascade {
   std::vector<Activation> out_act_;
   std::vector<float> out_steep_, halve_;
   MatrixR Wout_;
-  Rprop out_rprop_, w_rprop_, v_rprop_;
+  WeightUpdate out_update_, w_update_, v_update_;
   double mse_ = 0;
   float mse_value_ = 0;  // FANN's MSE_value: the last output epoch's sum of squared errors
   long bit_fail_ = 0;

@@ -62,11 +62,11 @@ using CascadeCallback = std::function<bool(const CascadeReport&)>;
 // Trains 'start', a shortcut network whose hidden layers (if any) have one
 // neuron each (FANN's fann_create_shortcut(2, inputs, outputs) for a new
 // one), on 'data'. The network's training_algorithm must be RPROP (FANN's
-// default); QUICKPROP and SARPROP are refused (InputError), as are BATCH and
-// INCREMENTAL, which FANN refuses too. The arithmetic is float, with the
-// per-epoch sums as matrix products over all samples (FANN sums sample by
-// sample: trajectories agree closely, not bit for bit). Deterministic for a
-// given Rng seed (or uniform source).
+// default) or QUICKPROP, with its parameters from the network; SARPROP is
+// refused (InputError), as are BATCH and INCREMENTAL, which FANN refuses too. The arithmetic is
+// float, with the per-epoch sums as matrix products over all samples (FANN sums sample by sample:
+// trajectories agree closely, not bit for bit). Deterministic for a given Rng seed (or uniform
+// source).
 CascadeResult CascadeTrain(const Network& start, const TrainData& data,
                            const CascadeOptions& options, Rng& rng,
                            const CascadeCallback& callback = {});

@@ -80,9 +80,9 @@ TEST(CascadeTest, StopsAtTheDesiredErrorAndRefusesOtherTrainers) {
   EXPECT_LT(r.network.num_layers(), 22);
   EXPECT_LE(Evaluate(r.network, d).mse_fann, 0.03);
 
-  Network quick = ShortcutStart(3);
-  quick.mutable_fann_params().training_algorithm = 3;
-  EXPECT_THROW(CascadeTrain(quick, d, o, rng), InputError);
+  Network sarprop = ShortcutStart(3);
+  sarprop.mutable_fann_params().training_algorithm = 4;  // SARPROP
+  EXPECT_THROW(CascadeTrain(sarprop, d, o, rng), InputError);
   NetworkOptions layered;
   layered.layers = {2, 1};
   Rng r3(1);
@@ -100,34 +100,39 @@ using fann_test::NetworkFromFann;
 TEST(CascadeTest, MatchesLibfannCascade) {
   const TrainData d = SmoothProblem();
   FannData fd(d);
-  struct fann* ann = fann_create_shortcut(2, 2, 1);
-  fann_set_activation_function_output(ann, FANN_SIGMOID_SYMMETRIC);
-  srand(5);
-  fann_randomize_weights(ann, -0.1f, 0.1f);
-  const Network start = NetworkFromFann(ann);
-  const int neurons = 3;
-  srand(11);
-  fann_cascadetrain_on_data(ann, fd.d, neurons, 0, 0.0f);
-  const Network fann_net = NetworkFromFann(ann);
+  for (fann_train_enum alg : {FANN_TRAIN_RPROP, FANN_TRAIN_QUICKPROP}) {
+    struct fann* ann = fann_create_shortcut(2, 2, 1);
+    fann_set_activation_function_output(ann, FANN_SIGMOID_SYMMETRIC);
+    fann_set_training_algorithm(ann, alg);
+    srand(5);
+    fann_randomize_weights(ann, -0.1f, 0.1f);
+    const Network start = NetworkFromFann(ann);
+    const int neurons = 3;
+    srand(11);
+    fann_cascadetrain_on_data(ann, fd.d, neurons, 0, 0.0f);
+    const Network fann_net = NetworkFromFann(ann);
 
-  CascadeOptions o;
-  o.max_neurons = neurons;
-  o.neurons_between_reports = 0;
-  o.uniform = [](float lo, float hi) {
-    return lo + (hi - lo) * static_cast<float>(rand()) / (RAND_MAX + 1.0f);
-  };
-  srand(11);
-  Rng unused(1);
-  const CascadeResult r = CascadeTrain(start, d, o, unused);
-  ASSERT_EQ(r.network.layer_sizes(), fann_net.layer_sizes());
-  for (int li = 0; li < neurons; ++li) {
-    EXPECT_EQ(r.network.layers()[li].activation[0], fann_net.layers()[li].activation[0]) << li;
-    EXPECT_EQ(r.network.layers()[li].steepness[0], fann_net.layers()[li].steepness[0]) << li;
+    CascadeOptions o;
+    o.max_neurons = neurons;
+    o.neurons_between_reports = 0;
+    o.uniform = [](float lo, float hi) {
+      return lo + (hi - lo) * static_cast<float>(rand()) / (RAND_MAX + 1.0f);
+    };
+    srand(11);
+    Rng unused(1);
+    const CascadeResult r = CascadeTrain(start, d, o, unused);
+    ASSERT_EQ(r.network.layer_sizes(), fann_net.layer_sizes()) << alg;
+    for (int li = 0; li < neurons; ++li) {
+      EXPECT_EQ(r.network.layers()[li].activation[0], fann_net.layers()[li].activation[0])
+          << alg << " " << li;
+      EXPECT_EQ(r.network.layers()[li].steepness[0], fann_net.layers()[li].steepness[0])
+          << alg << " " << li;
+    }
+    const double mine = Evaluate(r.network, d).mse_fann;
+    const double ref = fann_test_data(ann, fd.d);
+    EXPECT_NEAR(mine, ref, 0.01 * ref) << alg << ": annloc " << mine << " libfann " << ref;
+    fann_destroy(ann);
   }
-  const double mine = Evaluate(r.network, d).mse_fann;
-  const double ref = fann_test_data(ann, fd.d);
-  EXPECT_NEAR(mine, ref, 0.01 * ref) << "annloc " << mine << " libfann " << ref;
-  fann_destroy(ann);
 }
 #endif
 
