@@ -53,6 +53,10 @@ foreach(layer common geometry world sensor sim nn localization planning io
     add_subdirectory(src/annloc/${layer})
   endif()
 endforeach()
+# ROS 1: the bag I/O of `annloc bag` and the node annloc_node (ros/).
+if(EXISTS ${PROJECT_SOURCE_DIR}/ros/CMakeLists.txt)
+  add_subdirectory(ros)
+endif()
 if(EXISTS ${PROJECT_SOURCE_DIR}/apps/CMakeLists.txt)
   add_subdirectory(apps)
 endif()

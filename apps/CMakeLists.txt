@@ -7,7 +7,8 @@ add_executable(annloc
   annloc/nn_commands.cc
   annloc/localize_commands.cc
   annloc/map_commands.cc
-  annloc/experiment_commands.cc)
+  annloc/experiment_commands.cc
+  annloc/bag_commands.cc)
 target_include_directories(annloc PRIVATE ${PROJECT_SOURCE_DIR})
 set(ANNLOC_APP_LIBS annloc::common annloc::geometry annloc::world annloc::sensor)
 foreach(layer sim nn localization planning io experiments)
@@ -16,3 +17,4 @@ foreach(layer sim nn localization planning io experiments)
   endif()
 endforeach()
 target_link_libraries(annloc PRIVATE ${ANNLOC_APP_LIBS} CLI11::CLI11)
+target_link_libraries(annloc PRIVATE annloc_rosbag)

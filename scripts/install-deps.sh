@@ -9,6 +9,13 @@ PACKAGES=(
   zlib1g-dev gnuplot-nox
   libgtest-dev libgmock-dev libbenchmark-dev
   libfann-dev
+  # ROS 1 (Debian's Noetic-era packages): the node annloc_node and `annloc bag`;
+  # the master, rosbag play/record and the Python message modules for the tests.
+  ros-core libroscpp-dev librosbag-dev libtf2-ros-dev libtf2-msgs-dev
+  libsensor-msgs-dev libnav-msgs-dev libgeometry-msgs-dev libstd-srvs-dev
+  libdiagnostic-updater-dev
+  python3-rosbag python3-rostopic python3-rosservice python3-sensor-msgs
+  python3-nav-msgs python3-geometry-msgs python3-tf2-msgs python3-std-srvs
 )
 
 missing=()

@@ -1,0 +1,46 @@
+# annloc on ROS 1 (Debian 12's ros-core, roscpp 1.15): the bag reader/writer
+# used by `annloc bag` and the localization node `annloc_node`.
+#
+# ROS 1's generated message headers use std::allocator<void>::rebind, removed
+# in C++20, so every translation unit that includes a ROS header is compiled
+# as C++17 and talks to annloc (C++20) only through a header of plain
+# standard types (rosbag_io.h, node_core.h). The core layers never see ROS.
+#
+# Debian's catkin CMake configs need its python3 modules (and catkin itself
+# for tf2_ros), so the ROS libraries are found through pkg-config; rosbag's
+# .pc names a pluginlib.pc that Debian does not ship, so it is assembled here.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ROS1 REQUIRED IMPORTED_TARGET
+  roscpp rosconsole tf2_ros tf2 sensor_msgs nav_msgs geometry_msgs std_srvs tf2_msgs
+  diagnostic_updater diagnostic_msgs std_msgs)
+find_library(ANNLOC_ROSBAG_LIB rosbag REQUIRED)
+find_library(ANNLOC_ROSBAG_STORAGE_LIB rosbag_storage REQUIRED)
+find_library(ANNLOC_CONSOLE_BRIDGE_LIB console_bridge REQUIRED)
+find_library(ANNLOC_CLASS_LOADER_LIB class_loader REQUIRED)
+find_library(ANNLOC_ROSLZ4_LIB roslz4 REQUIRED)
+add_library(annloc_ros1_rosbag INTERFACE)
+target_include_directories(annloc_ros1_rosbag SYSTEM INTERFACE
+  /usr/include/pluginlib /usr/include/class_loader /usr/include/rcpputils
+  /usr/include/rcutils /usr/include/ament_index_cpp)
+target_link_libraries(annloc_ros1_rosbag INTERFACE
+  ${ANNLOC_ROSBAG_LIB} ${ANNLOC_ROSBAG_STORAGE_LIB} ${ANNLOC_ROSLZ4_LIB}
+  ${ANNLOC_CONSOLE_BRIDGE_LIB} ${ANNLOC_CLASS_LOADER_LIB} PkgConfig::ROS1)
+
+# Bags <-> plain structs (C++17).
+add_library(annloc_rosbag STATIC rosbag_io.cc)
+target_link_libraries(annloc_rosbag PUBLIC annloc_flags PRIVATE annloc_ros1_rosbag)
+target_include_directories(annloc_rosbag PUBLIC ${PROJECT_SOURCE_DIR})
+set_target_properties(annloc_rosbag PROPERTIES CXX_STANDARD 17 POSITION_INDEPENDENT_CODE ON)
+
+# The localizer behind the node (C++20, no ROS).
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/node_core.cc)
+  add_library(annloc_node_core STATIC node_core.cc)
+  target_link_libraries(annloc_node_core PUBLIC annloc_flags
+    PRIVATE annloc::localization annloc::io annloc::experiments)
+  target_include_directories(annloc_node_core PUBLIC ${PROJECT_SOURCE_DIR})
+
+  # The node (C++17, ROS).
+  add_executable(annloc_node annloc_node.cc)
+  target_link_libraries(annloc_node PRIVATE annloc_node_core annloc_flags PkgConfig::ROS1)
+  set_target_properties(annloc_node PROPERTIES CXX_STANDARD 17)
+endif()
