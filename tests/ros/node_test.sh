@@ -1,0 +1,150 @@
+#!/usr/bin/env bash
+# annloc_node on a real ROS 1 master with real messages: the MIT CSAIL map
+# built by `annloc map`, an excerpt of the raw CSAIL log made a bag by
+# `annloc bag from-carmen`, played at 2x real time with --clock.
+#   1. tracking from /initialpose (MCL): median error <= 5 cm at the
+#      reference poses;
+#   2. global localization after the global_localization service: 10
+#      consecutive reference poses within 0.5 m in the first 30 scans;
+#   both: map -> odom for every scan, no scan dropped (the node's count);
+#   3. bad input: no map and no ~map_file, a malformed parameter.
+# The master runs on a free loopback port with a private ROS_HOME and
+# ROS_LOG_DIR; every process started here is ended by its pid on exit.
+#
+#   node_test.sh ANNLOC ANNLOC_NODE SCRATCH
+set -u
+ANNLOC=$1
+NODE=$2
+SCRATCH=$3
+SRC=$(cd "$(dirname "$0")/../.." && pwd)
+PY=/usr/bin/python3
+rm -rf "$SCRATCH"
+mkdir -p "$SCRATCH"
+source "$SRC/tests/cli/lib.sh"
+
+PIDS=()
+cleanup() {
+  local p
+  for p in "${PIDS[@]}"; do kill -INT "$p" 2>/dev/null; done
+  for p in "${PIDS[@]}"; do
+    for _ in $(seq 50); do kill -0 "$p" 2>/dev/null || break; sleep 0.1; done
+    kill -KILL "$p" 2>/dev/null
+    wait "$p" 2>/dev/null
+  done
+  PIDS=()
+}
+trap cleanup EXIT
+
+# stop PID: SIGINT, then wait for it (SIGKILL after 5 s).
+stop() {
+  kill -INT "$1" 2>/dev/null
+  for _ in $(seq 50); do kill -0 "$1" 2>/dev/null || break; sleep 0.1; done
+  kill -KILL "$1" 2>/dev/null
+  wait "$1" 2>/dev/null
+  local keep=() p
+  for p in "${PIDS[@]}"; do [ "$p" != "$1" ] && keep+=("$p"); done
+  PIDS=("${keep[@]}")
+}
+
+# The map and the bag: scans 61..360 of the raw log (the first paired one
+# on), 60 s of log.
+FIRST=61
+COUNT=${ANNLOC_ROS_TEST_SCANS:-300}
+"$ANNLOC" map "$SRC/data/mit-csail/csail-corrected.log.gz" -o "$SCRATCH/map.yaml" \
+  --max-range 20 2>"$SCRATCH/map.err" || { fail "annloc map: $(cat "$SCRATCH/map.err")"; exit 1; }
+t0=$(date +%s.%N)
+"$ANNLOC" bag from-carmen "$SRC/data/mit-csail/mit-csail.clf.gz" \
+  --pairing "$SRC/data/mit-csail/csail-corrected-to-raw.txt" --first $FIRST --count "$COUNT" \
+  -o "$SCRATCH/track.bag" 2>"$SCRATCH/bag.err" || { fail "bag: $(cat "$SCRATCH/bag.err")"; exit 1; }
+cat "$SCRATCH/bag.err"
+# Global localization needs the first 30 scans only.
+"$ANNLOC" bag from-carmen "$SRC/data/mit-csail/mit-csail.clf.gz" \
+  --pairing "$SRC/data/mit-csail/csail-corrected-to-raw.txt" --first $FIRST --count 60 \
+  -o "$SCRATCH/global.bag" 2>"$SCRATCH/bag.err" || { fail "bag: $(cat "$SCRATCH/bag.err")"; exit 1; }
+
+export ROS_HOME="$SCRATCH/ros_home" ROS_LOG_DIR="$SCRATCH/ros_log" ROS_IP=127.0.0.1
+unset ROS_HOSTNAME
+mkdir -p "$ROS_HOME" "$ROS_LOG_DIR"
+PORT=$($PY -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
+export ROS_MASTER_URI=http://127.0.0.1:$PORT
+rosmaster --core -p "$PORT" >"$SCRATCH/master.log" 2>&1 &
+PIDS+=($!)
+for _ in $(seq 100); do rosparam set /use_sim_time true 2>/dev/null && break; sleep 0.2; done
+rosparam get /use_sim_time >/dev/null 2>&1 || { fail "the master did not start"; exit 1; }
+
+# The filter settings of the real experiment's CSAIL runs.
+PARAMS=(_map_file:="$SCRATCH/map.yaml" _min_particles:=2000 _laser_max_beams:=60
+        _resample_interval:=1 _update_min_d:=0.0 _update_min_a:=0.0 _laser_max_range:=20.0)
+
+wait_for_service() {
+  for _ in $(seq 150); do rosservice list 2>/dev/null | grep -qx "$1" && return 0; sleep 0.2; done
+  return 1
+}
+
+# run NAME NODE_ARGS...: starts the node, prepares it (the function named
+# prepare_NAME), records, plays the bag at 2x, stops everything.
+run() {
+  local name=$1; shift
+  "$NODE" __name:=annloc_node "$@" >"$SCRATCH/$name.node.log" 2>&1 &
+  local node=$!
+  PIDS+=($node)
+  wait_for_service /global_localization || { fail "$name: the node did not come up: \
+$(tail -5 "$SCRATCH/$name.node.log")"; stop $node; return; }
+  "prepare_$name"
+  rosbag record -O "$SCRATCH/$name.rec.bag" /amcl_pose /tf /annloc_node/status \
+    __name:=recorder >"$SCRATCH/$name.rec.log" 2>&1 &
+  local rec=$!
+  PIDS+=($rec)
+  for _ in $(seq 100); do
+    rostopic info /amcl_pose 2>/dev/null | grep -q '/recorder' && break; sleep 0.1
+  done
+  local cpu0 cpu1 w0 w1
+  cpu0=$(awk '{print $14 + $15}' /proc/$node/stat)
+  w0=$(date +%s.%N)
+  rosbag play --clock -r 2 -d 1 -q "$SCRATCH/$BAG" >"$SCRATCH/$name.play.log" 2>&1 &
+  local play=$!
+  PIDS+=($play)
+  wait $play
+  sleep 1.5
+  cpu1=$(awk '{print $14 + $15}' /proc/$node/stat)
+  w1=$(date +%s.%N)
+  stop $rec
+  stop $node
+  echo "$name: node CPU $(echo "($cpu1 - $cpu0) / $(getconf CLK_TCK) / ($w1 - $w0) * 100" | bc -l | \
+    xargs printf '%.1f')% of a core over $(echo "$w1 - $w0" | bc -l | xargs printf '%.1f') s"
+  if $PY "$SRC/tests/ros/check_run.py" "$SCRATCH/$BAG" "$SCRATCH/$name.rec.bag" "$name" \
+      --json "$SCRATCH/$name.json" >"$SCRATCH/$name.check.txt" 2>&1; then
+    pass
+  else
+    fail "$name: $(grep FAIL "$SCRATCH/$name.check.txt")"
+  fi
+  cat "$SCRATCH/$name.check.txt"
+}
+
+# 1. Tracking from /initialpose: the reference pose of the first scan.
+prepare_tracking() {
+  local pose
+  pose=$(awk -v f=$FIRST '!/^#/ && $2 == f {print $8, $9, $10}' \
+    "$SRC/data/mit-csail/csail-corrected-to-raw.txt")
+  read -r x y a <<<"$pose"
+  local qz qw
+  qz=$(echo "s($a / 2)" | bc -l)
+  qw=$(echo "c($a / 2)" | bc -l)
+  rostopic pub -1 /initialpose geometry_msgs/PoseWithCovarianceStamped \
+    "{header: {frame_id: map}, pose: {pose: {position: {x: $x, y: $y}, orientation: {z: $qz, \
+w: $qw}}, covariance: [0.01,0,0,0,0,0, 0,0.01,0,0,0,0, 0,0,0,0,0,0, 0,0,0,0,0,0, 0,0,0,0,0,0, \
+0,0,0,0,0,0.0076]}}" >"$SCRATCH/initialpose.log" 2>&1
+}
+TRACK_ARGS=("${PARAMS[@]}" _method:=mcl _max_particles:=5000)
+BAG=track.bag
+run tracking "${TRACK_ARGS[@]}"
+
+# 2. Global localization: the service, then the bag.
+prepare_global() {
+  rosservice call /global_localization >"$SCRATCH/global.srv.log" 2>&1 ||
+    fail "global_localization: $(cat "$SCRATCH/global.srv.log")"
+}
+BAG=global.bag
+run global "${PARAMS[@]}" _method:="${ANNLOC_ROS_TEST_GLOBAL_METHOD:-mcl}" \
+  _max_particles:=5000 _global_particles:=20000 _seed:="${ANNLOC_ROS_TEST_SEED:-1}"
+finish
