@@ -17,7 +17,7 @@
 // Services: global_localization, request_nomotion_update (std_srvs/Empty).
 //
 // Scans are processed in order by one worker thread from a queue of
-// ~scan_queue_size scans (10); a scan that arrives when the queue is full
+// ~scan_queue_size scans (100, as amcl's laser filter queue); a scan that arrives when the queue is full
 // pushes out the oldest, which is counted as dropped, so the count says
 // whether the node keeps up.
 //
@@ -207,7 +207,7 @@ class Node {
     map_timeout_ = p.Double("map_timeout", 10.0);
     if (map_timeout_ < 0) throw InputError("parameter '~map_timeout': must be >= 0");
     tf_timeout_ = p.Double("tf_timeout", 0.5);
-    const int queue = p.Int("scan_queue_size", 10);
+    const int queue = p.Int("scan_queue_size", 100);
     if (queue < 1) throw InputError("parameter '~scan_queue_size': must be >= 1");
     scan_queue_size_ = static_cast<size_t>(queue);
     if (p.Has("initial_pose_x") || p.Has("initial_pose_y") || p.Has("initial_pose_a")) {
@@ -502,7 +502,7 @@ class Node {
   std::mutex mailbox_mutex_;
   std::condition_variable mailbox_cv_;
   std::deque<sensor_msgs::LaserScan::ConstPtr> pending_;
-  size_t scan_queue_size_ = 10;
+  size_t scan_queue_size_ = 100;
   bool stop_ = false;
   std::atomic<long> received_{0}, processed_{0}, dropped_{0}, skipped_{0};
 };

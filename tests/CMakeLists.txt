@@ -22,3 +22,15 @@ if(TARGET annloc)
                          RUN_SERIAL TRUE)
   endif()
 endif()
+
+# annloc_node on a real ROS 1 master (tests/ros/node_test.sh): a bag made by
+# `annloc bag from-carmen` from the raw CSAIL log, played at 2x. Release
+# only: the node links ROS 1's uninstrumented libraries, and it is timed.
+if(TARGET annloc AND TARGET annloc_node AND NOT ANNLOC_SANITIZE)
+  add_test(NAME ros.node
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ros/node_test.sh
+            $<TARGET_FILE:annloc> $<TARGET_FILE:annloc_node>
+            ${CMAKE_CURRENT_BINARY_DIR}/scratch/ros_node
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(ros.node PROPERTIES LABELS ros TIMEOUT 300 RUN_SERIAL TRUE)
+endif()

@@ -80,6 +80,7 @@ def main():
     out["position_error_median_m"] = med
     out["position_error_p95_m"] = pos[min(len(pos) - 1, int(0.95 * len(pos)))]
     out["amcl_pose_messages"] = len(est)
+    out["errors_m"] = [[i, round(d, 3)] for i, d, _ in errs]
     if a.mode == "tracking":
         if not med <= 0.05:
             fails.append("tracking: median position error %.4f m > 0.05 m" % med)
