@@ -44,3 +44,9 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/node_core.cc)
   target_link_libraries(annloc_node PRIVATE annloc_node_core annloc_flags PkgConfig::ROS1)
   set_target_properties(annloc_node PROPERTIES CXX_STANDARD 17)
 endif()
+
+# The build folder as the ROS package 'annloc' (package.xml, launch file,
+# parameters beside the node), for roslaunch / rosrun.
+configure_file(package.xml.in ${CMAKE_CURRENT_BINARY_DIR}/package.xml @ONLY)
+configure_file(launch/annloc.launch ${CMAKE_CURRENT_BINARY_DIR}/launch/annloc.launch COPYONLY)
+configure_file(config/csail.yaml ${CMAKE_CURRENT_BINARY_DIR}/config/csail.yaml COPYONLY)
