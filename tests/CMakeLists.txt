@@ -34,3 +34,12 @@ if(TARGET annloc AND TARGET annloc_node AND NOT ANNLOC_SANITIZE)
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(ros.node PROPERTIES LABELS ros TIMEOUT 300 RUN_SERIAL TRUE)
 endif()
+# `annloc drive` logs with Unix times, a bag made from one, and MRPT's
+# carmen2rawlog / rawlog-edit reading one (skipped without mrpt-apps).
+if(TARGET annloc AND TARGET annloc_rosbag)
+  add_test(NAME ros.carmen_mrpt
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ros/carmen_mrpt_test.sh
+            $<TARGET_FILE:annloc> ${CMAKE_CURRENT_BINARY_DIR}/scratch/carmen_mrpt
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(ros.carmen_mrpt PROPERTIES LABELS ros TIMEOUT 120 SKIP_RETURN_CODE 77)
+endif()

@@ -140,6 +140,8 @@ void RunCollect(const CollectArgs& a) {
   }
 }
 
+constexpr double kDriveLogStartTime = 1.6e9;
+
 void RunDrive(const DriveArgs& a) {
   const WorldSpec spec = LoadWithLaser(a.world, a.laser);
   SimulatorOptions so;
@@ -147,13 +149,16 @@ void RunDrive(const DriveArgs& a) {
   so.steer_by_odometry = a.steer_by_odometry;
   std::fprintf(stderr, "annloc: drive: world %s, path %s, %.1f s, seed %llu\n", spec.source.c_str(),
                a.path.c_str(), a.duration, static_cast<unsigned long long>(a.seed));
-  const SimRun run = Drive(spec, a.path, a.duration, a.seed, {}, so);
+  SimRun run = Drive(spec, a.path, a.duration, a.seed, {}, so);
+  // CARMEN logs carry Unix times: the run starts at 1,600,000,000 s
+  // (2020-09-13 12:26:40 UTC), fixed so that a seed gives the same bytes.
+  for (RunStep& s : run.steps) s.time += kDriveLogStartTime;
   io::WriteCarmenLog(a.output, run);
   const RunStep& last = run.steps.back();
   std::fprintf(stderr,
                "annloc: wrote %s (%zu steps, %.1f s%s, %d collisions, final odometry "
                "error %.3f m)\n",
-               a.output.c_str(), run.steps.size(), last.time,
+               a.output.c_str(), run.steps.size(), last.time - kDriveLogStartTime,
                run.completed ? ", path completed" : "", run.collisions,
                Distance(last.odom_pose, last.true_pose));
 }
