@@ -34,3 +34,23 @@ if(TARGET annloc AND NOT ANNLOC_SANITIZE)
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(install.package PROPERTIES LABELS install TIMEOUT 600)
 endif()
+# annloc_node on a real ROS 1 master (tests/ros/node_test.sh): a bag made by
+# `annloc bag from-carmen` from the raw CSAIL log, played at 2x. Release
+# only: the node links ROS 1's uninstrumented libraries, and it is timed.
+if(TARGET annloc AND TARGET annloc_node AND NOT ANNLOC_SANITIZE)
+  add_test(NAME ros.node
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ros/node_test.sh
+            $<TARGET_FILE:annloc> $<TARGET_FILE:annloc_node>
+            ${CMAKE_CURRENT_BINARY_DIR}/scratch/ros_node
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(ros.node PROPERTIES LABELS ros TIMEOUT 300 RUN_SERIAL TRUE)
+endif()
+# `annloc drive` logs with Unix times, a bag made from one, and MRPT's
+# carmen2rawlog / rawlog-edit reading one (skipped without mrpt-apps).
+if(TARGET annloc AND TARGET annloc_rosbag)
+  add_test(NAME ros.carmen_mrpt
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ros/carmen_mrpt_test.sh
+            $<TARGET_FILE:annloc> ${CMAKE_CURRENT_BINARY_DIR}/scratch/carmen_mrpt
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(ros.carmen_mrpt PROPERTIES LABELS ros TIMEOUT 120 SKIP_RETURN_CODE 77)
+endif()
