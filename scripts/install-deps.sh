@@ -9,6 +9,7 @@ PACKAGES=(
   zlib1g-dev gnuplot-nox
   libgtest-dev libgmock-dev libbenchmark-dev
   libfann-dev
+  chromium nodejs
 )
 
 missing=()

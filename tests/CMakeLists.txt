@@ -22,3 +22,12 @@ if(TARGET annloc)
                          RUN_SERIAL TRUE)
   endif()
 endif()
+# The replay page (view.html) opened in headless Chromium through the
+# DevTools protocol; skipped with a message when chromium or node is absent.
+if(TARGET annloc)
+  add_test(NAME browser.view
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/browser/view_test.sh
+            $<TARGET_FILE:annloc> ${CMAKE_CURRENT_BINARY_DIR}/scratch/browser_view
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(browser.view PROPERTIES LABELS browser TIMEOUT 180 SKIP_RETURN_CODE 77)
+endif()

@@ -10,7 +10,9 @@
 //
 // Outputs in OUTDIR: trajectory.csv (localize_run.h's WriteTrajectoryCsv),
 // metrics.json (ScoreJson plus the run's settings; scores need a truth:
-// TRUEPOS lines in a log), map.png (truth green, odometry red, estimate blue).
+// TRUEPOS lines in a log), map.png (truth green, odometry red, estimate blue),
+// view.html (the replay page, io/run_view.h, with view_frames.jsonl and
+// view_map.png).
 // On a log, the laser (beams, field of view, beam angles, max range) is the
 // one of the log's first front laser message unless --beams is given (then
 // the world's laser with that many beams, and every scan must match it).
@@ -181,7 +183,12 @@ void RunLocalize(const LocalizeArgs& a, bool replay) {
     cov(2, 2) = DegToRad(5.0) * DegToRad(5.0);
     loc->Reset(start.value_or(records.front().odometry_pose), cov);
   }
-  const LocalizeTrace trace = RunLocalizer(*loc, records);
+  // The replay page: frames recorded as the run goes (view.html).
+  LocalizeViewRecorder view(out, a.method + " " + a.scenario + " on " + a.input, spec.world,
+                            spec.laser, records, a.method, source.get(),
+                            {{"world", spec.source}, {"seed", std::to_string(a.seed)}});
+  const LocalizeTrace trace = RunLocalizer(*loc, records, view.Observer());
+  const fs::path page = view.Finish();
   const LocalizeScore score = ScoreTrace(trace, records, {}, score_from);
 
   WriteTrajectoryCsv(out / "trajectory.csv", records, trace);
@@ -234,6 +241,7 @@ void RunLocalize(const LocalizeArgs& a, bool replay) {
       score.update_us_median);
   std::printf("wrote %s, %s, %s\n", (out / "trajectory.csv").c_str(),
               (out / "metrics.json").c_str(), (out / "map.png").c_str());
+  std::printf("view: %s\n", page.c_str());
 }
 
 void AddCommon(CLI::App* c, LocalizeArgs* a) {

@@ -12,6 +12,7 @@
 
 #include "annloc/common/error.h"
 #include "annloc/io/atomic_file.h"
+#include "annloc/io/run_view.h"
 
 namespace annloc {
 
@@ -209,6 +210,10 @@ void AppendRunToReport(const ExperimentRun& run, io::Report& report, int* figure
           "script (.gp) are beside it.)";
     }
     report.Figure(f.path, caption);
+  }
+  for (const fs::path& v : io::FindRunViews(run.context.out_dir)) {
+    report.Link(v, "Replay page " + v.filename().string() +
+                       ": the run over time (map, trails, scans, particles, errors).");
   }
   for (const TableRef& t : run.result.tables) {
     io::ReportTable table = t.table;

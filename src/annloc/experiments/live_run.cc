@@ -9,6 +9,7 @@
 #include "annloc/io/image.h"
 #include "annloc/io/plot.h"
 #include "annloc/io/report.h"
+#include "annloc/io/run_view.h"
 #include "annloc/sim/simulator.h"
 
 namespace annloc {
@@ -324,7 +325,39 @@ std::vector<FigureRef> WriteLiveFigures(const LiveTrace& trace, const World& wor
              std::string(trace.names.empty() ? "" : ", full-pose estimates (blue dots)") + ".",
          true});
   }
+  if (options.view) WriteLiveView(trace, world, out_dir, stem);
   return figs;
+}
+
+std::filesystem::path WriteLiveView(const LiveTrace& trace, const World& world,
+                                    const std::filesystem::path& out_dir, const std::string& stem) {
+  io::ViewHeader h;
+  h.title = trace.path + " path in " + trace.world;
+  h.info = {{"seed", std::to_string(trace.seed)}};
+  io::ViewAgent robot;
+  robot.methods = trace.names;
+  h.agents = {robot};
+  io::ViewRecorder rec(out_dir, stem + "_view", h, world, trace.records.size());
+  for (size_t i = 0; i < trace.records.size(); ++i) {
+    if (!rec.Wants(i)) continue;
+    const LiveRecord& r = trace.records[i];
+    io::ViewFrame f;
+    f.time = r.time;
+    f.index = i;
+    io::ViewAgentFrame a;
+    a.truth = r.truth;
+    a.odometry = r.odometry;
+    for (const std::optional<LiveEstimate>& e : r.estimates) {
+      io::ViewEstimate v;
+      v.valid = e && e->x && e->y;
+      if (v.valid) v.pose = {*e->x, *e->y, e->theta.value_or(r.truth.theta)};
+      v.confidence = e ? e->confidence : 0.0;
+      a.estimates.push_back(v);
+    }
+    f.agents = {std::move(a)};
+    rec.Add(f);
+  }
+  return rec.Finish();
 }
 
 }  // namespace annloc

@@ -126,10 +126,20 @@ struct LiveFigureOptions {
   bool errors = true;              // position / heading error over time
   bool map = true;                 // the trajectories drawn on the map (RenderWorld PNG)
   int map_scale = 4;               // pixels per grid cell for the map, [1, 16]
+  bool view = true;                // the replay page <stem>_view.html (WriteLiveView)
 };
+// The replay page of a live run (io/run_view.h, stem "<stem>_view" in
+// out_dir): truth, odometry and every estimator with a position (x and y;
+// heading from the truth when the estimator gives none), thinned to
+// io::RunViewOptions' frame cap; no scans or particles (the trace keeps
+// none). Returns the page's path.
+std::filesystem::path WriteLiveView(const LiveTrace& trace, const World& world,
+                                    const std::filesystem::path& out_dir, const std::string& stem);
+
 // Writes <stem>_x, <stem>_y, <stem>_heading, <stem>_position_error,
 // <stem>_heading_error (gnuplot figures with their CSV) and <stem>_map.png
-// into out_dir; returns them with captions.
+// into out_dir, and the replay page (WriteLiveView); returns the figures
+// with captions.
 std::vector<FigureRef> WriteLiveFigures(const LiveTrace& trace, const World& world,
                                         const std::filesystem::path& out_dir,
                                         const std::string& stem,

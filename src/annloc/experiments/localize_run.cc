@@ -315,7 +315,8 @@ double ThreadCpuMicros() {
   return ts.tv_sec * 1e6 + ts.tv_nsec * 1e-3;
 }
 
-LocalizeTrace RunLocalizer(Localizer& loc, const std::vector<LocalizeRecord>& records) {
+LocalizeTrace RunLocalizer(Localizer& loc, const std::vector<LocalizeRecord>& records,
+                           const LocalizeObserver& observe) {
   LocalizeTrace t;
   t.method = loc.name();
   t.estimates.reserve(records.size());
@@ -324,6 +325,7 @@ LocalizeTrace RunLocalizer(Localizer& loc, const std::vector<LocalizeRecord>& re
     const double t0 = ThreadCpuMicros();
     t.estimates.push_back(loc.Update(r.odometry, r.scan));
     t.update_us.push_back(ThreadCpuMicros() - t0);
+    if (observe) observe(t.estimates.size() - 1, loc, t.estimates.back());
   }
   t.runtime_bytes = loc.RuntimeBytes();
   return t;
@@ -410,6 +412,64 @@ void WriteTrajectoryCsv(const std::filesystem::path& path,
       {"time", "truth_x", "truth_y", "truth_theta_deg", "odom_x", "odom_y", "odom_theta_deg",
        "est_x", "est_y", "est_theta_deg", "confidence", "valid", "update_us"},
       c);
+}
+
+// ---------------------------------------------------------------------------
+
+io::ViewHeader LocalizeViewRecorder::Header(const std::string& title, const LaserOptions& laser,
+                                            const std::string& method,
+                                            std::vector<std::pair<std::string, std::string>> info) {
+  io::ViewHeader h;
+  h.title = title;
+  io::ViewAgent robot;
+  robot.methods = {method};
+  robot.laser = laser;
+  h.agents = {robot};
+  h.info = std::move(info);
+  return h;
+}
+
+LocalizeViewRecorder::LocalizeViewRecorder(const std::filesystem::path& dir,
+                                           const std::string& title, const World& world,
+                                           const LaserOptions& laser,
+                                           const std::vector<LocalizeRecord>& records,
+                                           const std::string& method, PoseMeasurementSource* source,
+                                           std::vector<std::pair<std::string, std::string>> info,
+                                           const io::RunViewOptions& options,
+                                           const std::string& stem)
+    : records_(records),
+      source_(source),
+      options_(options),
+      recorder_(dir, stem, Header(title, laser, method, std::move(info)), world, records.size(),
+                options) {
+  if (!records.empty()) {
+    const Pose2D start = records.front().truth.value_or(records.front().odometry_pose);
+    odometry_anchor_ = start * records.front().odometry_pose.inverse();
+  }
+}
+
+LocalizeObserver LocalizeViewRecorder::Observer() {
+  return [this](size_t i, const Localizer& loc, const PoseEstimate& e) {
+    if (!recorder_.Wants(i)) return;
+    const LocalizeRecord& r = records_[i];
+    io::ViewFrame f;
+    f.time = r.time;
+    f.index = i;
+    io::ViewAgentFrame a;
+    a.truth = r.truth;
+    a.odometry = odometry_anchor_ * r.odometry_pose;
+    a.ranges = r.scan.ranges;
+    io::ViewEstimate ve;
+    ve.valid = e.valid;
+    ve.pose = e.pose;
+    ve.confidence = e.confidence;
+    ve.particles = io::SampleParticles(loc, options_.max_particles);
+    if (source_ != nullptr)
+      ve.candidates = io::Candidates(*source_, r.scan, options_.max_candidates);
+    a.estimates = {std::move(ve)};
+    f.agents = {std::move(a)};
+    recorder_.Add(f);
+  };
 }
 
 }  // namespace annloc

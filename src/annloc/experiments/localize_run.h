@@ -27,6 +27,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <span>
@@ -37,6 +38,7 @@
 #include "annloc/experiments/responsible_nets.h"
 #include "annloc/geometry/pose2d.h"
 #include "annloc/io/carmen.h"
+#include "annloc/io/run_view.h"
 #include "annloc/localization/factory.h"
 #include "annloc/localization/localizer.h"
 #include "annloc/sensor/laser.h"
@@ -200,9 +202,16 @@ struct LocalizeTrace {
 // The calling thread's CPU time (CLOCK_THREAD_CPUTIME_ID), in microseconds.
 double ThreadCpuMicros();
 
+// Called after each Update with the record index, the localizer (its state
+// after the update, e.g. the particles) and the estimate; not timed.
+using LocalizeObserver =
+    std::function<void(size_t index, const Localizer& loc, const PoseEstimate& estimate)>;
+
 // Calls loc.Update once per record, in order, timing each call with the
-// thread's CPU clock (CLOCK_THREAD_CPUTIME_ID). The caller resets it first.
-LocalizeTrace RunLocalizer(Localizer& loc, const std::vector<LocalizeRecord>& records);
+// thread's CPU clock (CLOCK_THREAD_CPUTIME_ID), then 'observe' (if set). The
+// caller resets it first.
+LocalizeTrace RunLocalizer(Localizer& loc, const std::vector<LocalizeRecord>& records,
+                           const LocalizeObserver& observe = nullptr);
 
 struct LocalizeScoring {
   double position_m = 0.5;    // "localized" radius (m, > 0)
@@ -237,6 +246,43 @@ nlohmann::json ScoreJson(const LocalizeScore& score, const LocalizeTrace& trace)
 // confidence, valid, update_us. Written atomically.
 void WriteTrajectoryCsv(const std::filesystem::path& path,
                         const std::vector<LocalizeRecord>& records, const LocalizeTrace& trace);
+
+// ---------------------------------------------------------------------------
+// Replay page
+
+// Records the replay page of one localizer run (io/run_view.h, stem "view"
+// in 'dir'): the truth, the odometry (in the map frame, anchored at the
+// first record's truth when it has one), the scan, the estimate, up to
+// options.max_particles particles and, with a source, its candidates for
+// the scan, for the kept records.
+//
+//   LocalizeViewRecorder view(out, "mcl on rooms", world, laser, recs, "mcl");
+//   LocalizeTrace trace = RunLocalizer(*loc, recs, view.Observer());
+//   fs::path page = view.Finish();
+//
+// 'records', 'source' and the recorder must outlive the run.
+class LocalizeViewRecorder {
+ public:
+  LocalizeViewRecorder(const std::filesystem::path& dir, const std::string& title,
+                       const World& world, const LaserOptions& laser,
+                       const std::vector<LocalizeRecord>& records, const std::string& method,
+                       PoseMeasurementSource* source = nullptr,
+                       std::vector<std::pair<std::string, std::string>> info = {},
+                       const io::RunViewOptions& options = {}, const std::string& stem = "view");
+  LocalizeObserver Observer();
+  // Writes the page; returns its path.
+  std::filesystem::path Finish() { return recorder_.Finish(); }
+
+ private:
+  static io::ViewHeader Header(const std::string& title, const LaserOptions& laser,
+                               const std::string& method,
+                               std::vector<std::pair<std::string, std::string>> info);
+  const std::vector<LocalizeRecord>& records_;
+  PoseMeasurementSource* source_;
+  io::RunViewOptions options_;
+  Pose2D odometry_anchor_;
+  io::ViewRecorder recorder_;
+};
 
 }  // namespace annloc
 

@@ -9,13 +9,15 @@ set(IO_SRCS
   # CARMEN logs, annloc datasets
   carmen.cc dataset_io.cc
   # experiment outputs: JSON/CSV, gnuplot figures, reports
-  report.cc plot.cc)
+  report.cc plot.cc
+  # the replay page of a run (run_view.html.in embedded at build time)
+  run_view.cc)
 set(IO_TESTS
   atomic_file_test.cc
   fann_net_io_test.cc fann_data_io_test.cc
   image_test.cc map_server_test.cc world_file_test.cc
   carmen_test.cc dataset_io_test.cc
-  report_test.cc plot_test.cc)
+  report_test.cc plot_test.cc run_view_test.cc)
 set(IO_TEST_DEPS)
 if(FANN_FOUND)
   list(APPEND IO_TEST_DEPS PkgConfig::FANN)
@@ -32,3 +34,12 @@ annloc_layer(NAME io
   DEPS ${IO_DEPS}
   TESTS ${IO_TESTS}
   TEST_DEPS ${IO_TEST_DEPS})
+
+# The replay page's source stays a readable HTML file; it is compiled in as a
+# raw string literal (regenerated when the file changes).
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
+             ${CMAKE_CURRENT_SOURCE_DIR}/run_view.html.in)
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/run_view.html.in ANNLOC_RUN_VIEW_PAGE)
+configure_file(${CMAKE_CURRENT_SOURCE_DIR}/run_view_page.h.in
+               ${CMAKE_CURRENT_BINARY_DIR}/generated/annloc/io/run_view_page.h @ONLY)
+target_include_directories(annloc_io PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)

@@ -385,6 +385,9 @@ void Report::Table(const ReportTable& table) {
 void Report::Figure(const fs::path& path, const std::string& caption) {
   blocks_.push_back({Kind::kFigure, caption, {}, {}, path});
 }
+void Report::Link(const fs::path& path, const std::string& text) {
+  blocks_.push_back({Kind::kLink, text, {}, {}, path});
+}
 void Report::KeyValues(const std::vector<std::pair<std::string, std::string>>& kv) {
   ReportTable t;
   t.header = {"name", "value"};
@@ -423,6 +426,9 @@ std::string Report::RenderMarkdown(const fs::path& report_dir) const {
       case Kind::kFigure:
         out << "![" << MdEscapeCell(b.text) << "](" << RelativeLink(b.path, report_dir) << ")\n\n*"
             << b.text << "*\n\n";
+        break;
+      case Kind::kLink:
+        out << "[" << MdEscapeCell(b.text) << "](" << RelativeLink(b.path, report_dir) << ")\n\n";
         break;
     }
   }
@@ -497,6 +503,10 @@ std::string Report::RenderHtml(const fs::path& report_dir) const {
         out << "<figure>\n<img src=\"" << HtmlEscape(RelativeLink(b.path, report_dir))
             << "\" alt=\"" << HtmlEscape(b.text) << "\">\n<figcaption>" << HtmlEscape(b.text)
             << "</figcaption>\n</figure>\n";
+        break;
+      case Kind::kLink:
+        out << "<p><a href=\"" << HtmlEscape(RelativeLink(b.path, report_dir)) << "\">"
+            << HtmlEscape(b.text) << "</a></p>\n";
         break;
     }
   }

@@ -132,6 +132,8 @@ class Report {
   // An image. 'path' is absolute or relative to the current directory; the
   // rendered link is relative to the directory the report is written to.
   void Figure(const std::filesystem::path& path, const std::string& caption);
+  // A link to a file (e.g. a run's replay page), relative like Figure's.
+  void Link(const std::filesystem::path& path, const std::string& text);
   // A two-column "name: value" table without header, e.g. seeds.
   void KeyValues(const std::vector<std::pair<std::string, std::string>>& kv);
 
@@ -148,7 +150,17 @@ class Report {
   const std::string& title() const { return title_; }
 
  private:
-  enum class Kind { kSection, kSubsection, kParagraph, kList, kCode, kTable, kFigure, kKeyValues };
+  enum class Kind {
+    kSection,
+    kSubsection,
+    kParagraph,
+    kList,
+    kCode,
+    kTable,
+    kFigure,
+    kKeyValues,
+    kLink
+  };
   struct Block {
     Kind kind;
     std::string text;
