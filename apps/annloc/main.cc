@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   annloc::cli::RegisterMapCommands(app);
   annloc::cli::RegisterExperimentCommands(app);
   annloc::cli::RegisterBagCommands(app);
+  annloc::cli::RegisterViewCommands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
