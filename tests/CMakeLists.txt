@@ -1,7 +1,7 @@
 # End-to-end tests of the annloc command-line tool: what a user types.
 # Each script takes the annloc binary and a scratch directory.
 if(TARGET annloc)
-  foreach(t world_cli sim_cli nn_cli localize_cli selection_cli)
+  foreach(t world_cli sim_cli nn_cli localize_cli selection_cli train_cli)
     if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cli/${t}_test.sh)
       add_test(NAME cli.${t}
         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/${t}_test.sh

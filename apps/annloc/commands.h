@@ -14,6 +14,7 @@ void RegisterNnCommands(CLI::App& app);          // nn train|test|run|info
 void RegisterLocalizeCommands(CLI::App& app);    // localize, replay
 void RegisterMapCommands(CLI::App& app);         // map (mapping with known poses)
 void RegisterExperimentCommands(CLI::App& app);  // experiment ..., reproduce
+void RegisterTrainCommands(CLI::App& app);       // train (a localization model)
 
 }  // namespace annloc::cli
 

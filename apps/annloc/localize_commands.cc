@@ -14,9 +14,13 @@
 // On a log, the laser (beams, field of view, beam angles, max range) is the
 // one of the log's first front laser message unless --beams is given (then
 // the world's laser with that many beams, and every scan must match it).
-// The networks of ekf/ann/hybrid come from --net (a ResponsibleNets
-// directory, as saved by the compare and grid experiments); without it a
-// small one is trained for the world and saved in OUTDIR/net.
+// The networks of ekf/ann/sequence/hybrid come from --model (a model
+// directory, `annloc train`), or from --net (a ResponsibleNets directory, as
+// saved by the compare and grid experiments); without either, a model is
+// trained as `annloc train` would and saved in OUTDIR/model. A model must
+// read the laser's beam geometry and, unless --allow-other-map, be trained on
+// the map used. replay scores against TRUEPOS when the log has it, else
+// against the log's own poses (a SLAM-corrected log; --truth).
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -30,15 +34,19 @@
 #include "annloc/common/error.h"
 #include "annloc/common/random.h"
 #include "annloc/experiments/grid_experiment.h"
+#include "annloc/experiments/known_pose_mapper.h"
+#include "annloc/experiments/localization_model.h"
 #include "annloc/experiments/localize_run.h"
 #include "annloc/experiments/metrics.h"
 #include "annloc/experiments/responsible_nets.h"
 #include "annloc/io/carmen.h"
 #include "annloc/io/image.h"
+#include "annloc/io/model_io.h"
 #include "annloc/io/report.h"
 #include "annloc/io/world_file.h"
 #include "annloc/localization/factory.h"
 #include "apps/annloc/commands.h"
+#include "apps/annloc/train_commands.h"
 
 namespace annloc::cli {
 namespace {
@@ -50,6 +58,12 @@ struct LocalizeArgs {
   std::string world;  // --world / --map for logs
   std::string method = "mcl";
   std::string net;
+  std::string model;
+  std::string truth = "auto";
+  bool allow_other_map = false;
+  bool quick = false;
+  int threads = 2;
+  LaserArgs laser;
   std::optional<int> particles;
   std::optional<int> beams;
   std::string scenario = "tracking";
@@ -102,34 +116,121 @@ ResponsibleNets LoadOrTrainNet(const LocalizeArgs& a, const WorldSpec& spec, con
   return nets;
 }
 
+const std::vector<std::string>& CliMethods() {
+  static const std::vector<std::string> m = {"dr",  "markov",   "mcl",   "ekf",
+                                             "ann", "sequence", "hybrid"};
+  return m;
+}
+
+bool NeedsNetworks(const std::string& method) {
+  return method == "ekf" || method == "ann" || method == "sequence" || method == "hybrid";
+}
+
+// The reference pose of every front laser message of a corrected log: the
+// laser line's own pose, as the known-pose mapper reads it.
+std::vector<Pose2D> LogPoses(const io::CarmenLog& log, const std::string& name) {
+  std::vector<Pose2D> out;
+  for (const PosedScan& s : PosedScansFromCarmen(log, name, MapPoseSource::kLaserPose)) {
+    out.push_back(s.robot_pose);
+  }
+  return out;
+}
+
+nlohmann::json Percentiles(std::vector<double> v) {
+  std::vector<double> f;
+  for (double x : v) {
+    if (std::isfinite(x)) f.push_back(x);
+  }
+  if (f.empty()) return {{"median", nullptr}, {"p95", nullptr}};
+  const ErrorStats s = Summarize(f);
+  return {{"median", s.median}, {"p95", s.p95}};
+}
+
 void RunLocalize(const LocalizeArgs& a, bool replay) {
-  CheckMethod(a.method, "--method: ");
+  Require(std::find(CliMethods().begin(), CliMethods().end(), a.method) != CliMethods().end(),
+          "--method: unknown method '" + a.method +
+              "' (valid: dr, markov, mcl, ekf, ann, sequence, hybrid)");
+  Require(a.model.empty() || a.net.empty(), "--model and --net: give one of them");
   const fs::path out(a.output);
-  fs::create_directories(out);
   const bool is_log = replay || (LooksLikeLog(a.input) && fs::is_regular_file(a.input));
+
+  // The model first: it may carry the map.
+  std::optional<io::LoadedModel> loaded;
+  if (!a.model.empty()) loaded = io::ReadModel(a.model);
   std::string world_name = is_log ? a.world : a.input;
-  Require(!world_name.empty(), (replay ? std::string("replay") : std::string("localize")) +
-                                   ": a log needs --world WORLD or --map MAP.yaml");
-  WorldSpec spec = io::LoadWorld(world_name);
+  WorldSpec spec;
+  if (world_name.empty()) {
+    Require(is_log && loaded && loaded->map,
+            (replay ? std::string("replay") : std::string("localize")) +
+                ": a log needs --map MAP.yaml (or --world WORLD), or a --model that holds its map");
+    spec.world.grid = *loaded->map;
+    spec.world.name = a.model + "/map.yaml";
+    spec.source = spec.world.name;
+  } else {
+    spec = io::LoadWorld(world_name);
+  }
   std::optional<io::CarmenLog> log;
-  if (is_log) log = io::ReadCarmenLog(a.input);
+  if (is_log) {
+    io::CarmenReadOptions ro;
+    ro.skip_bad_lines = true;
+    log = io::ReadCarmenLog(a.input, ro);
+  }
+  const std::optional<LaserOptions> laser_arg = LaserFromArgs(a.laser);
   // A log without laser options: the laser is the one that took its scans.
-  const bool laser_from_log = is_log && !a.beams;
+  const bool laser_from_log = is_log && !a.beams && !laser_arg;
   if (laser_from_log) {
     spec.laser = LaserFromCarmen(*log, spec.laser, a.input);
+  } else if (laser_arg) {
+    spec.laser = *laser_arg;
   } else if (a.beams) {
     io::LaserOverrides ov;
     ov.beams = a.beams;
     spec.laser = io::ApplyLaserOverrides(spec.laser, ov);
   }
+  if (loaded) {
+    CheckModelLaser(loaded->model, spec.laser, a.model,
+                    is_log ? "the log '" + a.input + "'" : "the world's laser");
+    const MapIdentity here = IdentifyMap(spec.world.grid);
+    Require(a.allow_other_map || here.hash == loaded->model.map.hash,
+            "the model '" + a.model + "' was trained on map " + loaded->model.map.hash + ", '" +
+                spec.source + "' is map " + here.hash + " (--allow-other-map to run anyway)");
+  }
 
   // The records.
   std::vector<LocalizeRecord> records;
   size_t score_from = 0;
+  std::string truth_used = "simulation";
+  double log_max_range = spec.laser.max_range;  // the laser's own, for metrics
   if (is_log) {
-    records = RecordsFromCarmen(*log, spec.laser, a.input);
     if (a.scenario == "kidnapped") {
       throw InputError("--scenario kidnapped needs a simulated run (a log cannot be teleported)");
+    }
+    records = RecordsFromCarmen(*log, spec.laser, a.input);
+    const bool has_truepos =
+        std::any_of(records.begin(), records.end(),
+                    [](const LocalizeRecord& r) { return r.truth.has_value(); });
+    std::string truth = a.truth;
+    if (truth == "auto") truth = has_truepos ? "truepos" : "log";
+    Require(truth != "truepos" || has_truepos,
+            "--truth truepos: the log '" + a.input + "' has no TRUEPOS lines");
+    if (truth == "log") {
+      const std::vector<Pose2D> poses = LogPoses(*log, a.input);
+      Require(poses.size() == records.size(), a.input + ": " + std::to_string(poses.size()) +
+                                                  " laser poses for " +
+                                                  std::to_string(records.size()) + " scans");
+      for (size_t i = 0; i < records.size(); ++i) records[i].truth = poses[i];
+    } else if (truth == "none") {
+      for (LocalizeRecord& r : records) r.truth.reset();
+    }
+    truth_used = truth;
+    // The map-based localizers read what a map built from a log holds.
+    log_max_range = spec.laser.max_range;
+    if (spec.laser.max_range > kLogMapMaxRange && laser_from_log) {
+      spec.laser.max_range = kLogMapMaxRange;
+      for (LocalizeRecord& r : records) {
+        r.scan.max_range = kLogMapMaxRange;
+        for (float& v : r.scan.ranges) v = std::min(v, static_cast<float>(kLogMapMaxRange));
+      }
     }
   } else {
     PathOptions po;
@@ -150,26 +251,72 @@ void RunLocalize(const LocalizeArgs& a, bool replay) {
     }
   }
   Require(!records.empty(), "localize: no scans");
+  const LocalizeScoring scoring;
+  const size_t scored = static_cast<size_t>(
+      std::count_if(records.begin() + static_cast<long>(score_from), records.end(),
+                    [](const LocalizeRecord& r) { return r.truth.has_value(); }));
+  Require(truth_used == "none" || scored >= static_cast<size_t>(scoring.hold_scans),
+          a.input + ": " + std::to_string(scored) + " scans with a reference pose, at least " +
+              std::to_string(scoring.hold_scans) +
+              " needed to score (--truth none to run unscored)");
   records.front().odometry.previous = records.front().odometry.current;
 
-  // The localizer.
-  LocalizerOptions opts;
+  // The networks.
+  LocalizerOptions opts = ProductLocalizerOptions();
   if (a.particles) {
     Require(*a.particles >= 1, "--particles must be >= 1");
     opts.mcl.max_particles = *a.particles;
     opts.mcl.min_particles = std::min(opts.mcl.min_particles, *a.particles);
+    opts.mcl.global_particles = std::max(opts.mcl.min_particles, *a.particles);
     opts.hybrid.mcl.max_particles = *a.particles;
     opts.hybrid.mcl.min_particles = std::min(opts.hybrid.mcl.min_particles, *a.particles);
+    opts.hybrid.mcl.global_particles = std::max(opts.hybrid.mcl.min_particles, *a.particles);
   }
+  fs::create_directories(out);
   std::optional<ResponsibleNets> nets;
-  std::unique_ptr<ResponsibleNetsSource> source;
-  if (a.method == "ekf" || a.method == "ann" || a.method == "hybrid") {
+  std::unique_ptr<PoseMeasurementSource> source;
+  std::optional<LocalizationModel> model;
+  size_t net_bytes = 0;
+  bool trained_here = false;
+  if (NeedsNetworks(a.method) && !a.net.empty()) {
+    Require(a.method != "sequence", "--method sequence needs a --model (not --net)");
     double sxy = 0.1, sth = 0.05;
     nets = LoadOrTrainNet(a, spec, out, &sxy, &sth);
     source = std::make_unique<ResponsibleNetsSource>(*nets, sxy, sth);
+    net_bytes = nets->ByteSize();
+  } else if (NeedsNetworks(a.method)) {
+    if (loaded) {
+      model = std::move(loaded->model);
+    } else {
+      std::fprintf(stderr,
+                   "annloc: no --model: training one as `annloc train%s` would (saved in %s; "
+                   "pass --model to reuse it)\n",
+                   a.quick ? " --quick" : "", (out / "model").c_str());
+      ModelSource src;
+      src.grid = spec.world.grid;
+      src.laser = spec.laser;
+      src.name = is_log ? a.input : spec.source;
+      TrainArgs ta;
+      ta.seed = a.seed;
+      ta.threads = a.threads;
+      ta.quick = a.quick;
+      model = TrainFromSource(src, ta);
+      io::WriteModel(out / "model", *model, &spec.world.grid);
+      trained_here = true;
+    }
+    if (model->laser.max_range != spec.laser.max_range)
+      model->laser.max_range = spec.laser.max_range;
+    source = std::make_unique<ResponsibleEnsembleSource>(model->members, model->stddev_xy_m,
+                                                         model->stddev_theta_rad);
+    net_bytes = model->ByteSize();
   }
-  std::unique_ptr<Localizer> loc = MakeMethod(a.method, spec.world.grid, spec.laser, opts, a.seed,
-                                              source.get(), nullptr, nets ? nets->ByteSize() : 0);
+  std::unique_ptr<Localizer> loc;
+  if (a.method == "sequence") {
+    loc = std::make_unique<SequenceLocalizer>(*model);
+  } else {
+    loc = MakeMethod(a.method, spec.world.grid, spec.laser, opts, a.seed, source.get(), nullptr,
+                     net_bytes);
+  }
   const std::optional<Pose2D> start = records.front().truth;
   if (a.scenario == "global") {
     loc->ResetGlobal();
@@ -182,10 +329,12 @@ void RunLocalize(const LocalizeArgs& a, bool replay) {
     loc->Reset(start.value_or(records.front().odometry_pose), cov);
   }
   const LocalizeTrace trace = RunLocalizer(*loc, records);
-  const LocalizeScore score = ScoreTrace(trace, records, {}, score_from);
+  const LocalizeScore score = ScoreTrace(trace, records, scoring, score_from);
 
   WriteTrajectoryCsv(out / "trajectory.csv", records, trace);
   nlohmann::json m = ScoreJson(score, trace);
+  m["update_us"] = Percentiles(trace.update_us);
+  m["truth"] = truth_used;
   m["method"] = a.method;
   m["scenario"] = a.scenario;
   m["input"] = a.input;
@@ -194,11 +343,15 @@ void RunLocalize(const LocalizeArgs& a, bool replay) {
   m["has_truth"] = std::any_of(records.begin(), records.end(),
                                [](const LocalizeRecord& r) { return r.truth.has_value(); });
   m["scored_from_scan"] = score_from;
+  m["model"] = !a.model.empty() ? nlohmann::json(a.model)
+               : trained_here   ? nlohmann::json((out / "model").string())
+                                : nlohmann::json(nullptr);
+  m["model_trained_here"] = trained_here;
   m["laser"] = {{"source", laser_from_log ? "log" : "world"},
                 {"beams", spec.laser.beams},
                 {"fov_deg", RadToDeg(spec.laser.fov)},
                 {"first_beam_deg", RadToDeg(spec.laser.mount.theta + spec.laser.angle_min())},
-                {"max_range_m", spec.laser.max_range}};
+                {"max_range_m", log_max_range}};
   io::WriteJsonFile(out / "metrics.json", m);
 
   io::RenderOptions ro;
@@ -237,8 +390,19 @@ void RunLocalize(const LocalizeArgs& a, bool replay) {
 }
 
 void AddCommon(CLI::App* c, LocalizeArgs* a) {
-  c->add_option("--method", a->method, "dr|markov|mcl|ekf|ann|hybrid")->capture_default_str();
-  c->add_option("--net", a->net, "network directory (ResponsibleNets; default: train one)");
+  c->add_option("--method", a->method, "dr|markov|mcl|ekf|ann|sequence|hybrid")
+      ->capture_default_str();
+  c->add_option("--model", a->model,
+                "model directory (`annloc train`; default for ekf/ann/sequence/hybrid: train "
+                "one)");
+  c->add_option("--net", a->net, "network directory (ResponsibleNets) instead of a model");
+  c->add_flag("--allow-other-map", a->allow_other_map,
+              "run a model trained on another map than the one used");
+  c->add_flag("--quick", a->quick, "train a quick model when none is given");
+  c->add_option("--threads", a->threads, "threads of a training")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  AddLaserOptions(c, &a->laser, true);
   c->add_option("--particles", a->particles, "max particles of mcl/hybrid");
   c->add_option("--beams", a->beams,
                 "laser beams (override the world's laser; without it, a log's laser geometry "
@@ -275,8 +439,13 @@ void RegisterLocalizeCommands(CLI::App& app) {
   rep->add_option("log", rargs->input, "CARMEN log (plain or gzip)")
       ->required()
       ->check(CLI::ExistingFile);
-  rep->add_option("--world,--map", rargs->world, "the log's world (name, world file or map YAML)")
-      ->required();
+  rep->add_option("--world,--map", rargs->world,
+                  "the log's world (name, world file or map YAML; default: the --model's map)");
+  rep->add_option("--truth", rargs->truth,
+                  "reference poses: auto (TRUEPOS if the log has them, else the log's own "
+                  "poses, as in a SLAM-corrected log), truepos, log, none")
+      ->check(CLI::IsMember({"auto", "truepos", "log", "none"}))
+      ->capture_default_str();
   AddCommon(rep, rargs.get());
   rep->callback([rargs] { RunLocalize(*rargs, true); });
 }

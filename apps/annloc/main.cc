@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   annloc::cli::RegisterLocalizeCommands(app);
   annloc::cli::RegisterMapCommands(app);
   annloc::cli::RegisterExperimentCommands(app);
+  annloc::cli::RegisterTrainCommands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

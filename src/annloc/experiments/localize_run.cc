@@ -10,8 +10,11 @@
 #include <vector>
 
 #include "annloc/common/error.h"
+#include "annloc/experiments/known_pose_mapper.h"
 #include "annloc/io/atomic_file.h"
+#include "annloc/io/carmen.h"
 #include "annloc/io/report.h"
+#include "annloc/io/world_file.h"
 
 namespace annloc {
 namespace {
@@ -320,7 +323,9 @@ LocalizeTrace RunLocalizer(Localizer& loc, const std::vector<LocalizeRecord>& re
   t.method = loc.name();
   t.estimates.reserve(records.size());
   t.update_us.reserve(records.size());
+  auto* timed = dynamic_cast<SequenceLocalizer*>(&loc);
   for (const LocalizeRecord& r : records) {
+    if (timed) timed->SetTime(r.time);
     const double t0 = ThreadCpuMicros();
     t.estimates.push_back(loc.Update(r.odometry, r.scan));
     t.update_us.push_back(ThreadCpuMicros() - t0);
@@ -410,6 +415,50 @@ void WriteTrajectoryCsv(const std::filesystem::path& path,
       {"time", "truth_x", "truth_y", "truth_theta_deg", "odom_x", "odom_y", "odom_theta_deg",
        "est_x", "est_y", "est_theta_deg", "confidence", "valid", "update_us"},
       c);
+}
+
+namespace {
+
+bool HasLogSuffix(const std::string& s) {
+  for (const char* suffix : {".log", ".log.gz", ".clf", ".clf.gz", ".gz"}) {
+    const std::string x(suffix);
+    if (s.size() >= x.size() && s.compare(s.size() - x.size(), x.size(), x) == 0) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+ModelSource LoadModelSource(const std::string& source, const std::optional<LaserOptions>& laser) {
+  ModelSource out;
+  out.name = source;
+  std::error_code ec;
+  if (HasLogSuffix(source) && std::filesystem::is_regular_file(source, ec)) {
+    io::CarmenReadOptions ro;
+    ro.skip_bad_lines = true;
+    const io::CarmenLog log = io::ReadCarmenLog(source, ro);
+    const std::vector<PosedScan> scans = PosedScansFromCarmen(log, source, MapPoseSource::kAuto);
+    KnownPoseMapperOptions mo;
+    mo.resolution = 0.05;
+    mo.max_range = kLogMapMaxRange;
+    out.grid = BuildKnownPoseMap(scans, mo).grid;
+    LaserOptions base;
+    base.range_noise_stddev = 0.03;
+    out.laser = LaserFromCarmen(log, base, source);
+    if (laser) {
+      const LaserOptions& l = *laser;
+      Require(l.beams == out.laser.beams && std::abs(l.fov - out.laser.fov) < 1e-4,
+              source + ": the log's laser has " + std::to_string(out.laser.beams) + " beams over " +
+                  std::to_string(RadToDeg(out.laser.fov)) + " deg, the laser given has " +
+                  std::to_string(l.beams) + " over " + std::to_string(RadToDeg(l.fov)) + " deg");
+    }
+    out.from_log = true;
+    return out;
+  }
+  const WorldSpec spec = io::LoadWorld(source);
+  out.grid = spec.world.grid;
+  out.laser = laser.value_or(spec.laser);
+  return out;
 }
 
 }  // namespace annloc

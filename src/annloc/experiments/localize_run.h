@@ -33,6 +33,7 @@
 #include <string>
 #include <vector>
 
+#include "annloc/experiments/localization_model.h"
 #include "annloc/experiments/metrics.h"
 #include "annloc/experiments/responsible_nets.h"
 #include "annloc/geometry/pose2d.h"
@@ -201,7 +202,8 @@ struct LocalizeTrace {
 double ThreadCpuMicros();
 
 // Calls loc.Update once per record, in order, timing each call with the
-// thread's CPU clock (CLOCK_THREAD_CPUTIME_ID). The caller resets it first.
+// thread's CPU clock (CLOCK_THREAD_CPUTIME_ID); a SequenceLocalizer is told
+// each record's time first. The caller resets it first.
 LocalizeTrace RunLocalizer(Localizer& loc, const std::vector<LocalizeRecord>& records);
 
 struct LocalizeScoring {
@@ -237,6 +239,28 @@ nlohmann::json ScoreJson(const LocalizeScore& score, const LocalizeTrace& trace)
 // confidence, valid, update_us. Written atomically.
 void WriteTrajectoryCsv(const std::filesystem::path& path,
                         const std::vector<LocalizeRecord>& records, const LocalizeTrace& trace);
+
+// ---------------------------------------------------------------------------
+// What a model is trained from
+
+// A map and the laser that scans it.
+struct ModelSource {
+  OccupancyGrid grid;
+  LaserOptions laser;
+  std::string name;  // the source as given
+  bool from_log = false;
+};
+
+// Usable range (m) of maps built from logs and of the scans the map-based
+// localizers read on them: the known-pose mapper keeps what it saw within it.
+inline constexpr double kLogMapMaxRange = 20.0;
+
+// 'source' is a CARMEN log (.log, .clf, .gz, ...: the map is built at the
+// log's poses by the known-pose mapper, 0.05 m cells, kLogMapMaxRange; the
+// laser is the log's first front laser's), or a built-in world, world file
+// or map_server YAML (io::LoadWorld; the laser is 'laser' when given, else
+// the world's). InputError when the log's laser differs from 'laser'.
+ModelSource LoadModelSource(const std::string& source, const std::optional<LaserOptions>& laser);
 
 }  // namespace annloc
 

@@ -95,6 +95,28 @@ RangeProfileNets RangeProfileNets::Train(const std::vector<Eigen::Vector2d>& pos
   return out;
 }
 
+RangeProfileNets RangeProfileNets::FromParts(RegionSplit split, std::vector<Region> regions,
+                                             int bearings, double max_range,
+                                             const std::string& where) {
+  Require(bearings >= 4 && bearings <= 3600, where + "bearings must be in [4, 3600]");
+  Require(max_range > 0 && std::isfinite(max_range), where + "max_range must be > 0");
+  Require(!regions.empty() && regions.size() == split.centers.size(),
+          where + "one network per region centre needed");
+  for (const Region& r : regions) {
+    Require(r.lo.allFinite() && r.hi.allFinite() && (r.hi - r.lo).minCoeff() >= 0,
+            where + "bad region box");
+    Require(
+        r.net.num_inputs() == 2 && r.net.num_outputs() == bearings,
+        where + "a region network must have 2 inputs and " + std::to_string(bearings) + " outputs");
+  }
+  RangeProfileNets out;
+  out.split_ = std::move(split);
+  out.regions_ = std::move(regions);
+  out.bearings_ = bearings;
+  out.max_range_ = max_range;
+  return out;
+}
+
 void RangeProfileNets::Profile(const Eigen::Vector2d& p, std::span<float> out) const {
   Require(static_cast<int>(out.size()) == bearings_,
           "range profile nets: the output has the wrong size");

@@ -28,6 +28,7 @@
 
 #include <cstdint>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "Eigen/Core"
@@ -102,11 +103,22 @@ class RangeProfileNets {
   double max_range() const { return max_range_; }
   const RegionSplit& split() const { return split_; }
 
- private:
+  // One region's network: input the position scaled from its box to
+  // [-1, 1] per axis, output 'bearings' ranges r mapped to 2 r / max_range
+  // - 1.
   struct Region {
     Eigen::Vector2d lo, hi;  // box of the region's training positions (m)
     nn::Network net;
   };
+  const Region& region(int k) const { return regions_[static_cast<size_t>(k)]; }
+  const nn::Network& region_network(int k) const { return region(k).net; }
+  // Trained networks put together again (e.g. read from files): one region
+  // per centre of 'split', each network 2 -> bearings. Throws InputError
+  // (prefixed 'where') when sizes disagree or a box is not finite.
+  static RangeProfileNets FromParts(RegionSplit split, std::vector<Region> regions, int bearings,
+                                    double max_range, const std::string& where);
+
+ private:
   RegionSplit split_;
   std::vector<Region> regions_;
   int bearings_ = 0;
