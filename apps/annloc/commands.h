@@ -16,6 +16,7 @@ void RegisterMapCommands(CLI::App& app);         // map (mapping with known pose
 void RegisterExperimentCommands(CLI::App& app);  // experiment ..., reproduce
 void RegisterBagCommands(CLI::App& app);         // bag from-carmen|to-carmen|info
 void RegisterViewCommands(CLI::App& app);        // view (replay page of a run)
+void RegisterTrainCommands(CLI::App& app);       // train (a localization model)
 
 }  // namespace annloc::cli
 

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   annloc::cli::RegisterExperimentCommands(app);
   annloc::cli::RegisterBagCommands(app);
   annloc::cli::RegisterViewCommands(app);
+  annloc::cli::RegisterTrainCommands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

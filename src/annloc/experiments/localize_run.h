@@ -34,6 +34,7 @@
 #include <string>
 #include <vector>
 
+#include "annloc/experiments/localization_model.h"
 #include "annloc/experiments/metrics.h"
 #include "annloc/experiments/responsible_nets.h"
 #include "annloc/geometry/pose2d.h"
@@ -208,8 +209,9 @@ using LocalizeObserver =
     std::function<void(size_t index, const Localizer& loc, const PoseEstimate& estimate)>;
 
 // Calls loc.Update once per record, in order, timing each call with the
-// thread's CPU clock (CLOCK_THREAD_CPUTIME_ID), then 'observe' (if set). The
-// caller resets it first.
+// thread's CPU clock (CLOCK_THREAD_CPUTIME_ID), then 'observe' (if set); a
+// SequenceLocalizer is told each record's time first. The caller resets it
+// first.
 LocalizeTrace RunLocalizer(Localizer& loc, const std::vector<LocalizeRecord>& records,
                            const LocalizeObserver& observe = nullptr);
 
@@ -283,6 +285,27 @@ class LocalizeViewRecorder {
   Pose2D odometry_anchor_;
   io::ViewRecorder recorder_;
 };
+
+// What a model is trained from
+
+// A map and the laser that scans it.
+struct ModelSource {
+  OccupancyGrid grid;
+  LaserOptions laser;
+  std::string name;  // the source as given
+  bool from_log = false;
+};
+
+// Usable range (m) of maps built from logs and of the scans the map-based
+// localizers read on them: the known-pose mapper keeps what it saw within it.
+inline constexpr double kLogMapMaxRange = 20.0;
+
+// 'source' is a CARMEN log (.log, .clf, .gz, ...: the map is built at the
+// log's poses by the known-pose mapper, 0.05 m cells, kLogMapMaxRange; the
+// laser is the log's first front laser's), or a built-in world, world file
+// or map_server YAML (io::LoadWorld; the laser is 'laser' when given, else
+// the world's). InputError when the log's laser differs from 'laser'.
+ModelSource LoadModelSource(const std::string& source, const std::optional<LaserOptions>& laser);
 
 }  // namespace annloc
 
