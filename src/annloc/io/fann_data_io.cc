@@ -1,9 +1,11 @@
 #include "annloc/io/fann_data_io.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <string_view>
+#include <vector>
 
 #include "annloc/common/error.h"
 #include "annloc/io/atomic_file.h"
@@ -11,48 +13,56 @@
 namespace annloc::io {
 namespace {
 
-// Whitespace tokenizer that tracks line numbers ('\r' is whitespace).
+// Whitespace tokenizer over the text that counts lines ('\r' is
+// whitespace). Next() builds no strings: the error messages are made only
+// when a check fails.
 class Tokens {
  public:
-  Tokens(const std::string& text, std::string origin) : text_(text), origin_(std::move(origin)) {}
+  Tokens(const std::string& text, std::string origin)
+      : p_(text.data()), end_(text.data() + text.size()), origin_(std::move(origin)) {}
   // False at the end of the text.
   bool Next(std::string_view& tok) {
-    while (pos_ < text_.size() && IsSpace(text_[pos_])) {
-      if (text_[pos_] == '\n') ++line_;
-      ++pos_;
+    while (p_ < end_ && IsSpace(*p_)) {
+      line_ += *p_ == '\n';
+      ++p_;
     }
-    if (pos_ >= text_.size()) return false;
+    if (p_ >= end_) return false;
     token_line_ = line_;
-    const size_t start = pos_;
-    while (pos_ < text_.size() && !IsSpace(text_[pos_])) ++pos_;
-    tok = std::string_view(text_).substr(start, pos_ - start);
+    const char* start = p_;
+    while (p_ < end_ && !IsSpace(*p_)) ++p_;
+    tok = std::string_view(start, static_cast<size_t>(p_ - start));
     return true;
   }
   // Line of the last token read (the last line with content at the end).
   std::string Where() const { return origin_ + ":" + std::to_string(token_line_) + ": "; }
 
  private:
-  static bool IsSpace(char c) {
-    return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\v' || c == '\f';
-  }
-  const std::string& text_;
+  static bool IsSpace(char c) { return c == ' ' || (c >= '\t' && c <= '\r'); }
+  const char* p_;
+  const char* end_;
   std::string origin_;
-  size_t pos_ = 0;
   int line_ = 1;
   int token_line_ = 1;
 };
 
 // Parsed directly in T (float like libfann's fscanf, double like
-// libdoublefann's).
+// libdoublefann's). False if 'tok' is not a finite number.
 template <typename T>
-T ParseNumber(std::string_view tok, const std::string& where) {
+bool ParseNumber(std::string_view tok, T& v) {
   if (!tok.empty() && tok[0] == '+') tok.remove_prefix(1);
-  T v = 0;
   const auto r = std::from_chars(tok.data(), tok.data() + tok.size(), v);
-  Require(r.ec == std::errc() && r.ptr == tok.data() + tok.size(),
-          where + "'" + std::string(tok.substr(0, 40)) + "' is not a number");
-  Require(std::isfinite(v), where + "value " + std::string(tok) + " is not finite");
-  return v;
+  return r.ec == std::errc() && r.ptr == tok.data() + tok.size() && std::isfinite(v);
+}
+
+template <typename T>
+[[noreturn]] void ThrowNotNumber(std::string_view tok, const std::string& where) {
+  T v = 0;
+  if (!tok.empty() && tok[0] == '+') tok.remove_prefix(1);
+  const auto r = std::from_chars(tok.data(), tok.data() + tok.size(), v);
+  if (r.ec == std::errc() && r.ptr == tok.data() + tok.size()) {
+    throw InputError(where + "value " + std::string(tok.substr(0, 40)) + " is not finite");
+  }
+  throw InputError(where + "'" + std::string(tok.substr(0, 40)) + "' is not a number");
 }
 
 long ParseCount(std::string_view tok, const std::string& where, long max) {
@@ -96,16 +106,24 @@ nn::BasicTrainData<T> ParseFannData(const std::string& text, const std::string& 
   nn::BasicTrainData<T> d;
   d.num_inputs = static_cast<int>(counts[1]);
   d.num_outputs = static_cast<int>(counts[2]);
-  d.inputs.reserve(counts[0] * counts[1]);
-  d.outputs.reserve(counts[0] * counts[2]);
+  // Sized by the header only as far as the text could hold (a value takes
+  // at least two bytes), so a hostile header allocates no more than the
+  // file's size; the rest grows as values are read.
+  const size_t cap = text.size() / 2 + 1;
+  d.inputs.reserve(std::min<size_t>(counts[0] * counts[1], cap));
+  d.outputs.reserve(std::min<size_t>(counts[0] * counts[2], cap));
   for (long i = 0; i < counts[0]; ++i) {
     for (int k = 0; k < 2; ++k) {
       const long n = k == 0 ? counts[1] : counts[2];
+      std::vector<T>& dst = k == 0 ? d.inputs : d.outputs;
       for (long j = 0; j < n; ++j) {
-        const bool more = t.Next(tok);
-        Require(more, t.Where() + "file ends in pair " + std::to_string(i + 1) + " of " +
-                          std::to_string(counts[0]) + " (truncated?)");
-        (k == 0 ? d.inputs : d.outputs).push_back(ParseNumber<T>(tok, t.Where()));
+        if (!t.Next(tok)) {
+          throw InputError(t.Where() + "file ends in pair " + std::to_string(i + 1) + " of " +
+                           std::to_string(counts[0]) + " (truncated?)");
+        }
+        T v = 0;
+        if (!ParseNumber(tok, v)) ThrowNotNumber<T>(tok, t.Where());
+        dst.push_back(v);
       }
     }
   }

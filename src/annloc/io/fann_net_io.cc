@@ -135,18 +135,27 @@ class NetFile {
     if (!tok.empty() && tok[0] == '+') tok.remove_prefix(1);
     T v = 0;
     const auto r = std::from_chars(tok.data(), tok.data() + tok.size(), v);
-    Require(r.ec == std::errc() && r.ptr == tok.data() + tok.size(),
-            At(line) + key + ": '" + std::string(tok.substr(0, 40)) + "' is not a number");
-    Require(std::isfinite(v), At(line) + key + ": value " + std::string(tok) + " is not finite");
+    // The messages are built only on failure (one file holds ~10^4 numbers).
+    if (r.ec != std::errc() || r.ptr != tok.data() + tok.size()) {
+      throw InputError(At(line) + key + ": '" + std::string(tok.substr(0, 40)) +
+                       "' is not a number");
+    }
+    if (!std::isfinite(v)) {
+      throw InputError(At(line) + key + ": value " + std::string(tok) + " is not finite");
+    }
     return v;
   }
   long ParseInt(std::string_view tok, int line, const std::string& key, long min, long max) const {
     long v = 0;
     const auto r = std::from_chars(tok.data(), tok.data() + tok.size(), v);
-    Require(r.ec == std::errc() && r.ptr == tok.data() + tok.size(),
-            At(line) + key + ": '" + std::string(tok.substr(0, 40)) + "' is not an integer");
-    Require(v >= min && v <= max, At(line) + key + ": " + std::to_string(v) + " out of range [" +
-                                      std::to_string(min) + ", " + std::to_string(max) + "]");
+    if (r.ec != std::errc() || r.ptr != tok.data() + tok.size()) {
+      throw InputError(At(line) + key + ": '" + std::string(tok.substr(0, 40)) +
+                       "' is not an integer");
+    }
+    if (v < min || v > max) {
+      throw InputError(At(line) + key + ": " + std::to_string(v) + " out of range [" +
+                       std::to_string(min) + ", " + std::to_string(max) + "]");
+    }
     return v;
   }
   void CheckAllUsed() const {

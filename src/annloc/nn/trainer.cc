@@ -10,8 +10,8 @@
 #include <type_traits>
 
 #include "annloc/common/error.h"
+#include "annloc/common/parallel.h"
 #include "annloc/nn/kernels.h"
-#include "annloc/nn/thread_pool.h"
 
 namespace annloc::nn {
 namespace {
@@ -19,6 +19,9 @@ namespace {
 // Samples per blocked matrix product: a block's inputs (256 x 360 floats,
 // 360 KB) and values stay in L2 between the forward and backward products.
 constexpr int kBlockRows = 256;
+// Multiply-adds per epoch that make a second thread worth its start and
+// join (about 0.2 ms of one core's work).
+constexpr double kMinThreadWork = 1 << 21;
 
 constexpr std::array<std::string_view, kNumAlgorithms> kAlgoNames = {
     "incremental", "batch", "rprop", "quickprop", "sarprop", "irprop-", "irprop+", "adam"};
@@ -519,8 +522,15 @@ void BasicTrainer<T>::PackedBlockPass(const Data& data, size_t r0, size_t r1, Wo
 template <typename T>
 void BasicTrainer<T>::BatchGradient(const Data& data, EpochStats& stats) {
   const size_t rows = data.size();
+  // Threads only where they pay off: each gets whole blocks and at least
+  // kMinThreadWork multiply-adds (waking a worker and joining it costs
+  // tens of microseconds on a loaded machine); the sums do not depend on
+  // the count beyond rounding, which the fixed split keeps deterministic.
+  const size_t blocks = (rows + kBlockRows - 1) / kBlockRows;
+  const double work = static_cast<double>(rows) * static_cast<double>(net_.num_connections());
   const int threads =
-      std::min<int>(options_.threads, static_cast<int>((rows + kBlockRows - 1) / kBlockRows));
+      static_cast<int>(std::max<size_t>(1, std::min({static_cast<size_t>(options_.threads), blocks,
+                                                     static_cast<size_t>(work / kMinThreadWork)})));
   if (!net_.packed_current_) net_.Pack();
   for (auto& w : workspaces_) {
     w.mse_fann = w.mse = 0;
@@ -529,7 +539,6 @@ void BasicTrainer<T>::BatchGradient(const Data& data, EpochStats& stats) {
   }
   auto run = [&](int t) {
     // Contiguous ranges aligned to blocks.
-    const size_t blocks = (rows + kBlockRows - 1) / kBlockRows;
     const size_t b0 = blocks * t / threads, b1 = blocks * (t + 1) / threads;
     const size_t r0 = b0 * kBlockRows, r1 = std::min(rows, b1 * kBlockRows);
     PackedBlockPass(data, r0, r1, workspaces_[t]);

@@ -15,6 +15,10 @@
 #include "annloc/nn/network.h"
 #include "annloc/nn/train_data.h"
 
+namespace annloc {
+class ThreadPool;  // common/parallel.h
+}  // namespace annloc
+
 namespace annloc::nn {
 
 // Training algorithms. 0..4 are FANN's (fann_train_enum) with FANN's update
@@ -144,7 +148,6 @@ using TrainResultD = BasicTrainResult<double>;
 // threads) and data. Trainer trains float networks (Network), TrainerD
 // double ones (NetworkD) with the same algorithms in double arithmetic, as
 // libdoublefann does (whose MSE accumulator stays a float).
-class ThreadPool;
 
 template <typename T>
 class BasicTrainer {

@@ -194,9 +194,11 @@ TEST(TrainerTest, RpropFirstStepIsFannsAndTextbookDiffers) {
 }
 
 TEST(TrainerTest, DeterministicAndThreadsAgree) {
-  const TrainData d = Random(21, 1000, 12, 3, -0.9f, 0.9f);
+  // Large enough (2048 x 1635 multiply-adds per epoch) for the trainer to
+  // use the second thread.
+  const TrainData d = Random(21, 2048, 64, 3, -0.9f, 0.9f);
   const Network n =
-      Make({12, 10, 3}, Activation::kSigmoidSymmetric, Activation::kSigmoidSymmetric, 4);
+      Make({64, 24, 3}, Activation::kSigmoidSymmetric, Activation::kSigmoidSymmetric, 4);
   TrainerOptions o;
   o.max_epochs = 20;
   Trainer a(n, o), b(n, o);
