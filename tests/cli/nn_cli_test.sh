@@ -263,6 +263,23 @@ PY
 run 0 "$ANNLOC" nn test cascade.net smooth.data --json
 python3 -c 'import json,sys; r=json.load(open(sys.argv[1])); assert r["mse"] < 0.01, r' out \
   || fail "cascade did not fit the smooth function: $(cat out)"
+# The cascade parameters come from the network file (--init), as in FANN:
+# one candidate function and steepness, one group, few epochs.
+run 0 "$ANNLOC" nn train smooth.data --algorithm cascade --max-neurons 0 -o start.net \
+  --output-activation SIGMOID_SYMMETRIC
+sed -e 's/^cascade_activation_functions_count=.*/cascade_activation_functions_count=1/' \
+    -e 's/^cascade_activation_functions=.*/cascade_activation_functions=5 /' \
+    -e 's/^cascade_activation_steepnesses_count=.*/cascade_activation_steepnesses_count=1/' \
+    -e 's/^cascade_activation_steepnesses=.*/cascade_activation_steepnesses=7.50000000000000000000e-01 /' \
+    -e 's/^cascade_num_candidate_groups=.*/cascade_num_candidate_groups=1/' \
+    -e 's/^cascade_max_cand_epochs=.*/cascade_max_cand_epochs=20/' \
+    -e 's/^cascade_min_cand_epochs=.*/cascade_min_cand_epochs=5/' start.net > start2.net
+run 0 "$ANNLOC" nn train smooth.data --algorithm cascade --init start2.net --max-neurons 2 \
+  --neurons-between-reports 0 -o custom.net
+grep -q '^cascade_max_cand_epochs=20$' custom.net || fail "cascade parameters not kept in the net"
+[ "$(grep -o '(3, 5, 7.50000000000000000000e-01)' custom.net | wc -l)" -eq 1 ] \
+  && [ "$(grep -o '(4, 5, 7.50000000000000000000e-01)' custom.net | wc -l)" -eq 1 ] \
+  || fail "hidden neurons are not the file's only candidate (SIGMOID_SYMMETRIC, 0.75): $(grep ^neurons custom.net)"
 run 2 "$ANNLOC" nn train smooth.data --algorithm cascade --layers 2,3,1 -o never.net
 grep -q -- '--layers' err || fail "cascade with --layers: $(cat err)"
 [ ! -e never.net ] || fail "refused cascade wrote a network"
