@@ -417,6 +417,43 @@ void RunRun(const std::string& net_path, const std::string& data_path, const std
   f.Commit();
 }
 
+// nn info on a fixed-point net: the structure, activations and
+// steepnesses (as integers and as the values they stand for).
+nlohmann::json FixedInfoJson(const std::string& path) {
+  const nn::FixedNetwork f = io::ParseFixedFannNet(io::ReadFile(path), path);
+  const nn::FixedRunner runner(f, path);  // validates the structure
+  const nn::FannLayout& l = f.layout;
+  const bool shortcut = l.network_type == 1;
+  nlohmann::json j;
+  j["type"] = shortcut ? "shortcut" : "layered";
+  j["decimal_point"] = f.decimal_point;
+  j["connections"] = l.connections.size();
+  std::vector<int> sizes;
+  nlohmann::json layers = nlohmann::json::array();
+  size_t g = 0;
+  for (size_t li = 0; li < l.layer_sizes.size(); ++li) {
+    const int n = l.layer_sizes[li] - ((!shortcut || li == 0) ? 1 : 0);
+    sizes.push_back(n);
+    if (li > 0) {
+      nlohmann::json layer, acts = nlohmann::json::array(), steep = nlohmann::json::array();
+      layer["size"] = n;
+      for (int k = 0; k < n; ++k) {
+        const nn::FannNeuron& fn = l.neurons[g + k];
+        acts.push_back(std::string(nn::ActivationName(static_cast<nn::Activation>(fn.activation))));
+        steep.push_back(fn.steepness / runner.multiplier());
+      }
+      layer["activations"] = acts;
+      layer["steepnesses"] = steep;
+      layers.push_back(layer);
+    }
+    g += l.layer_sizes[li];
+  }
+  j["layers"] = sizes;
+  j["neuron_layers"] = layers;
+  j["bit_fail_limit"] = l.params.bit_fail_limit / runner.multiplier();
+  return j;
+}
+
 // nn info --json.
 nlohmann::json InfoJson(const nn::Network& net) {
   nlohmann::json j;
@@ -631,6 +668,18 @@ void RegisterNnCommands(CLI::App& app) {
   info->add_flag("--json", *info_json,
                  "print JSON: structure, activations and steepnesses per layer, parameters");
   info->callback([info_net, info_json] {
+    if (IsFixedNetFile(*info_net)) {
+      const nlohmann::json j = FixedInfoJson(*info_net);
+      if (*info_json) {
+        std::printf("%s\n", j.dump(2).c_str());
+      } else {
+        std::printf("type: %s, fixed point (decimal point %d)\nlayers:",
+                    j["type"].get<std::string>().c_str(), j["decimal_point"].get<int>());
+        for (int n : j["layers"]) std::printf(" %d", n);
+        std::printf("\nconnections: %zu\n", j["connections"].get<size_t>());
+      }
+      return;
+    }
     const nn::Network net = io::ReadFannNet(*info_net);
     if (*info_json) {
       std::printf("%s\n", InfoJson(net).dump(2).c_str());

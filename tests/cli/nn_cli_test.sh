@@ -235,6 +235,14 @@ sed 's/(3, 5, 5.0/(3, 10, 5.0/' fann_xor.net > elliot.net
 run 2 "$ANNLOC" nn export elliot.net --fixed -o never.net
 grep -q 'ELLIOT' err || fail "ELLIOT not named: $(cat err)"
 [ ! -e never.net ] || fail "refused export wrote a file"
+run 0 "$ANNLOC" nn info fix.net --json
+python3 - out <<'PY' || fail "info --json on a fixed net: $(cat out)"
+import json, sys
+j = json.load(open(sys.argv[1]))
+assert j["decimal_point"] == 14 and j["layers"] == [2, 3, 1] and j["connections"] == 13, j
+assert j["neuron_layers"][0]["activations"] == ["SIGMOID_SYMMETRIC"] * 3
+assert j["neuron_layers"][1]["steepnesses"] == [0.5], j
+PY
 sed 's/(0, -2874)/(0, x)/' fix.net > badfix.net
 run 2 "$ANNLOC" nn run badfix.net fix.data -o never.txt
 grep -q '^annloc: error: badfix.net:' err || fail "malformed fixed net: $(cat err)"
