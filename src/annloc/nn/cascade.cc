@@ -189,8 +189,9 @@ class Cascade {
     input_neurons_.assign(l.neurons.begin(), l.neurons.begin() + nin_ + 1);
     const auto& layers = start.layers();
     const size_t n = data.size();
+    // Room for a few neurons; AddHiddenColumn grows it as they come.
     H_ = MatrixF::Zero(static_cast<Eigen::Index>(n),
-                       nin_ + 1 + o.max_neurons + static_cast<int>(layers.size()) - 1);
+                       nin_ + 1 + std::min(o.max_neurons, 16) + static_cast<int>(layers.size()));
     for (size_t i = 0; i < n; ++i) {
       for (int j = 0; j < nin_; ++j) H_(i, j) = data.input(i)[j];
       H_(i, nin_) = 1.0f;
@@ -291,6 +292,7 @@ class Cascade {
 
   // Appends the column of hidden neuron h's values for every sample.
   void AddHiddenColumn(const Hidden& h) {
+    if (features_ == H_.cols()) H_.conservativeResize(Eigen::NoChange, 2 * H_.cols());
     const Eigen::VectorXf net = H_.leftCols(features_) * h.w;
     for (Eigen::Index i = 0; i < net.size(); ++i) {
       H_(i, features_) = Activate(h.activation, h.steepness, net(i));
