@@ -112,6 +112,9 @@ int main(int argc, char** argv) {
         srand(2);
         double t0 = Now();
         fann_cascadetrain_on_data(ann, ftrain.d, static_cast<unsigned>(max_neurons), 0, 0.0f);
+        // libfann 2.2's fann_destroy does not free the candidate scores.
+        free(ann->cascade_candidate_scores);
+        ann->cascade_candidate_scores = nullptr;
         fann_s.push_back(Now() - t0);
         f.neurons = static_cast<int>(fann_get_num_layers(ann)) - 2;
         f.train_mse = fann_test_data(ann, ftrain.d);

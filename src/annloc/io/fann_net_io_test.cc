@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -377,6 +378,9 @@ TEST_F(FannNetIoTest, CascadeNetsInteroperateWithLibfann) {
   srand(3);
   fann_randomize_weights(ann, -0.1f, 0.1f);
   fann_cascadetrain_on_data(ann, d, 3, 0, 0.0f);
+  // libfann 2.2's fann_destroy does not free the candidate scores.
+  free(ann->cascade_candidate_scores);
+  ann->cascade_candidate_scores = nullptr;
   const fs::path q = dir_ / "cascade_fann.net";
   ASSERT_EQ(fann_save(ann, q.c_str()), 0);
   const nn::Network theirs = ReadFannNet(q);

@@ -110,6 +110,9 @@ TEST(CascadeTest, MatchesLibfannCascade) {
     const int neurons = 3;
     srand(11);
     fann_cascadetrain_on_data(ann, fd.d, neurons, 0, 0.0f);
+    // libfann 2.2's fann_destroy does not free the candidate scores.
+    free(ann->cascade_candidate_scores);
+    ann->cascade_candidate_scores = nullptr;
     const Network fann_net = NetworkFromFann(ann);
 
     CascadeOptions o;
