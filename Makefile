@@ -39,7 +39,9 @@ test-asan: build-asan
 
 test: test-release test-asan
 
-bench: build
+bench:
+	@bash scripts/install-deps.sh --bench
+	$(MAKE) build
 	bash bench/run.sh build/release/bench
 
 format:

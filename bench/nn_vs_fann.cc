@@ -38,8 +38,13 @@
 
 #include "annloc/nn/fann_test_util.h"
 #include "annloc/nn/trainer.h"
+#include "bench/bench_util.h"
 
 namespace {
+
+using annloc::bench::LoadAverage;
+using annloc::bench::Median;
+using annloc::bench::Now;
 
 using annloc::nn::Algorithm;
 using annloc::nn::Network;
@@ -49,10 +54,6 @@ using annloc::nn::TrainDataD;
 using annloc::nn::Trainer;
 using annloc::nn::TrainerD;
 using annloc::nn::TrainerOptions;
-
-double Now() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
 
 // Eigen's packet types carry alignment attributes that GCC warns about as
 // template arguments (harmless here).
@@ -108,19 +109,6 @@ double MeasuredPeakGflops(double seconds, int& width) {
 #if defined(__GNUC__)
 #pragma GCC diagnostic pop
 #endif
-
-double LoadAverage() {
-  std::ifstream f("/proc/loadavg");
-  double l = -1;
-  f >> l;
-  return l;
-}
-
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 struct Row {
   std::vector<double> fann, one, two;  // per round: epochs/s (or us/sample)
@@ -379,6 +367,26 @@ int main(int argc, char** argv) {
       }
       std::printf("\n");
     }
+  }
+  // The ratios bench/run.sh collects: steady-state RPROP epochs and the
+  // single-scan forward pass.
+  {
+    const Row& r = rows[1];
+    const double f = Median(r.fann), o = Median(r.one), t = Median(r.two);
+    std::printf(
+        "ratio: annloc/FANN | RPROP epochs/s, 360-30-3 x %u, steady state, 1 thread | %.1f | "
+        "%.1f | %.1f\n",
+        kSamples, o, f, o / f);
+    std::printf(
+        "ratio: annloc/FANN | RPROP epochs/s, 360-30-3 x %u, steady state, 2 threads | %.1f "
+        "| %.1f | %.1f\n",
+        kSamples, t, f, t / f);
+    const Row& w = rows[kFwd];
+    const double fw = Median(w.fann), aw = Median(w.one);
+    std::printf(
+        "ratio: annloc/FANN | forward pass of one scan, 360-30-3 (fann_run) | %.3f us | "
+        "%.3f us | %.1f\n",
+        aw, fw, fw / aw);
   }
   std::printf("load average at end %.1f\n", LoadAverage());
   fann_destroy(base);

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages annloc needs to build, test and plot.
 # Idempotent: prints nothing and installs nothing when everything is present.
+# Usage: scripts/install-deps.sh [--bench]   (--bench adds the benchmark peers: MRPT)
 set -euo pipefail
 
 PACKAGES=(
@@ -10,6 +11,10 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libfann-dev
 )
+# --bench: also the benchmark-only peers (never needed by the library or tests).
+if [ "${1:-}" = "--bench" ]; then
+  PACKAGES+=(libmrpt-dev)
+fi
 
 missing=()
 for p in "${PACKAGES[@]}"; do

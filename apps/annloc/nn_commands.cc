@@ -16,6 +16,7 @@
 #include "annloc/io/fann_data_io.h"
 #include "annloc/io/fann_net_io.h"
 #include "annloc/io/plot.h"
+#include "annloc/io/report.h"
 #include "annloc/nn/trainer.h"
 #include "apps/annloc/commands.h"
 
@@ -36,6 +37,7 @@ struct TrainArgs {
   uint64_t seed = 1;
   int threads = 1;
   bool save_state = false;
+  bool plot = false;  // render NET.png of the curve (a gnuplot process)
   std::string precision = "float";
 };
 
@@ -68,7 +70,19 @@ std::vector<int> ParseLayers(const std::string& s) {
   return out;
 }
 
-void WriteCurve(const fs::path& net_path, const std::vector<nn::EpochStats>& curve) {
+// NET.csv; with 'plot' also NET.gp and NET.png. The figure costs a gnuplot
+// process (~50 ms, more than training a small net takes), so only on request.
+void WriteCurve(const fs::path& net_path, const std::vector<nn::EpochStats>& curve, bool plot) {
+  if (!plot) {
+    io::CsvWriter csv(fs::path(net_path).replace_extension(".csv"),
+                      {"epoch", "mse_fann", "mse", "bit_fail", "test_mse_fann", "test_mse"});
+    for (const auto& s : curve) {
+      csv.AddRow(std::vector<double>{static_cast<double>(s.epoch), s.mse_fann, s.mse,
+                                     static_cast<double>(s.bit_fail), s.test_mse_fann, s.test_mse});
+    }
+    csv.Commit();
+    return;
+  }
   io::Figure f;
   f.title = "training error";
   f.x_label = "epoch";
@@ -188,7 +202,7 @@ void RunTrain(const TrainArgs& a) {
     io::WriteFileAtomic(state, trainer.SaveState());
   }
   if (!r.curve.empty()) {
-    WriteCurve(out, r.curve);
+    WriteCurve(out, r.curve, a.plot);
     const auto& last = r.curve.back();
     std::printf("epochs %d  MSE %.9g  MSE(FANN) %.9g  bit_fail %ld%s\n", last.epoch, last.mse,
                 last.mse_fann, last.bit_fail,
@@ -267,6 +281,7 @@ void RegisterNnCommands(CLI::App& app) {
   train->add_option("--init", args->init, "start from this network (FANN .net)");
   train->add_option("--resume", args->resume, "trainer state saved by --save-state");
   train->add_flag("--save-state", args->save_state, "also write NET.state for exact resume");
+  train->add_flag("--plot", args->plot, "also render the MSE curve as NET.png (gnuplot)");
   train->add_option("--precision", args->precision,
                     "float (default, like libfann) or double (like libdoublefann)");
   train->callback([args] {

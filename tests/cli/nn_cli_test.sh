@@ -42,16 +42,18 @@ grep -q 'seed 3' err || fail "seed not logged on stderr"
 # Progress line only on a terminal: stderr is a file here, so no redraws.
 if grep -q $'\r' err; then fail "progress line drawn although stderr is not a terminal"; fi
 [ "$(wc -l < err)" -le 2 ] || fail "unexpected stderr output: $(cat err)"
-# MSE curve next to the network: CSV always, PNG when gnuplot is available.
+# MSE curve next to the network: CSV always, PNG with --plot (gnuplot).
 [ -s xor.csv ] || fail "no xor.csv curve"
 head -n1 xor.csv | grep -q 'epoch' || fail "curve CSV has no header"
 # One row per epoch trained (training may stop early at the desired error).
 trained=$(sed -nE 's/^epochs ([0-9]+) .*/\1/p' out)
 [ -n "$trained" ] && [ "$trained" -ge 1 ] || fail "no epoch count in: $(cat out)"
 [ "$(($(wc -l < xor.csv)))" -ge "$trained" ] || fail "curve CSV has fewer than $trained rows"
+[ ! -e xor.png ] || fail "xor.png rendered without --plot"
 if command -v gnuplot >/dev/null; then
-  [ -s xor.png ] || fail "gnuplot available but no xor.png"
-  head -c 8 xor.png | od -An -c | grep -q 'P   N   G' || fail "xor.png is not a PNG"
+  run 0 "$ANNLOC" nn train xor.data -o xorplot.net --layers 2,4,1 --epochs 20 --plot
+  [ -s xorplot.png ] || fail "gnuplot available but no xorplot.png with --plot"
+  head -c 8 xorplot.png | od -An -c | grep -q 'P   N   G' || fail "xorplot.png is not a PNG"
 fi
 pass "train"
 
