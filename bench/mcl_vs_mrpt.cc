@@ -150,7 +150,9 @@ Run RunMrpt(const annloc::OccupancyGrid& g, const std::vector<Record>& recs, int
   bayes::CParticleFilter pf;
   pf.m_options.PF_algorithm = bayes::CParticleFilter::pfStandardProposal;
   pf.m_options.adaptiveSampleSize = true;
-  pf.m_options.resamplingMethod = bayes::CParticleFilter::prSystematic;
+  // MRPT's KLD-sampling draws multinomially (the only method it allows
+  // with a dynamic particle count).
+  pf.m_options.resamplingMethod = bayes::CParticleFilter::prMultinomial;
   pf.m_options.BETA = 1.1;  // resample on every update (ESS <= 1 always)
   // The same initial cloud as annloc's.
   const Pose2D s = *recs.front().truth;

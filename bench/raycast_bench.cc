@@ -295,23 +295,34 @@ void BM_BuildCaster(benchmark::State& state) {
 }
 BENCHMARK(BM_BuildCaster)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 
-// Console output as usual, and every run's rays/s kept by name for the
-// ratio lines.
+// Console output as usual, and each benchmark's rays/s kept by name for the
+// ratio lines: the "median" aggregate with repetitions (the console may see
+// only the aggregates), else the runs themselves.
 class RatioReporter : public benchmark::ConsoleReporter {
  public:
   void ReportRuns(const std::vector<Run>& runs) override {
     for (const Run& r : runs) {
-      if (r.run_type != Run::RT_Iteration || r.error_occurred) continue;
+      if (r.error_occurred) continue;
       const auto it = r.counters.find("rays/s");
-      if (it != r.counters.end())
-        rays[r.run_name.function_name + "/" + r.run_name.args].push_back(it->second);
+      if (it == r.counters.end()) continue;
+      const std::string name = r.run_name.function_name + "/" + r.run_name.args;
+      if (r.run_type == Run::RT_Iteration) {
+        rays[name].push_back(it->second);
+      } else if (r.aggregate_name == "median") {
+        median[name] = it->second;
+      }
     }
     ConsoleReporter::ReportRuns(runs);
   }
+  // Median rays/s of benchmark 'name', 0 if it did not run.
+  double MedianRays(const std::string& name) const {
+    if (const auto m = median.find(name); m != median.end()) return m->second;
+    if (const auto r = rays.find(name); r != rays.end()) return bench::Median(r->second);
+    return 0;
+  }
   std::map<std::string, std::vector<double>> rays;
+  std::map<std::string, double> median;
 };
-
-using bench::Median;
 
 }  // namespace
 }  // namespace annloc
@@ -325,11 +336,10 @@ int main(int argc, char** argv) {
 #ifdef ANNLOC_HAVE_MRPT
   for (int w = 0; w < 3; ++w) {
     const std::string wi = std::to_string(w);
-    const auto a = reporter.rays.find("BM_ScanOneThread/world:" + wi + "/fast:1");
-    const auto m = reporter.rays.find("BM_MrptScan/world:" + wi);
-    if (a == reporter.rays.end() || m == reporter.rays.end()) continue;
+    const double ra = reporter.MedianRays("BM_ScanOneThread/world:" + wi + "/fast:1");
+    const double rm = reporter.MedianRays("BM_MrptScan/world:" + wi);
+    if (ra <= 0 || rm <= 0) continue;
     const annloc::Scene& s = annloc::GetScene(annloc::kWorlds[w]);
-    const double ra = annloc::Median(a->second), rm = annloc::Median(m->second);
     std::printf(
         "ratio: annloc/MRPT | ray casting, %s, rays/s per core (annloc exact, mismatches %d; MRPT "
         "error median %.3f m, mean %.3f m, p99 %.3f m, %.1f%% of beams off by > 1 cell) | %.3g | "

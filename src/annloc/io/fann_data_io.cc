@@ -4,6 +4,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <fstream>
 #include <string_view>
 #include <vector>
 
@@ -133,9 +134,30 @@ nn::BasicTrainData<T> ParseFannData(const std::string& text, const std::string& 
   return d;
 }
 
+namespace {
+
+// The whole file in one read into a string of its size (a stream copy
+// grows its buffer by doubling and copies it once more: for a 6 MB file that
+// cost more than parsing it).
+std::string ReadWhole(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  std::error_code ec;
+  if (!in || std::filesystem::is_directory(path, ec)) {
+    throw InputError("cannot read '" + path.string() + "'");
+  }
+  const std::streamoff size = in.tellg();
+  if (size < 0) return ReadFile(path);  // not seekable (a pipe)
+  std::string text(static_cast<size_t>(size), '\0');
+  in.seekg(0);
+  if (!in.read(text.data(), size)) throw InputError("cannot read '" + path.string() + "'");
+  return text;
+}
+
+}  // namespace
+
 template <typename T>
 nn::BasicTrainData<T> ReadFannData(const std::filesystem::path& path) {
-  return ParseFannData<T>(ReadFile(path), path.string());
+  return ParseFannData<T>(ReadWhole(path), path.string());
 }
 
 template <typename T>
