@@ -9,7 +9,8 @@
 //     error 0.01, between 2000 and N particles (N = 5000 and 20000),
 //   - the same beams: every k-th of the 361 (k = beams / 60), cut at 20 m,
 //   - the same likelihood field: sigma_hit 0.2 m, z_hit 0.95, z_rand 0.05,
-//     distances capped at 2 m, unknown cells counting as obstacles,
+//     distances capped at 2 m (annloc's unknown cells count as obstacles,
+//     MRPT's as unknown: see RunMrpt),
 //   - the same motion noise (Thrun et al. 2005, Table 5.6, alphas 0.2 in
 //     annloc's variance form: std = sqrt(a1 rot^2 + a2 trans^2); MRPT's
 //     Thrun model takes unsquared factors: std = a1 |rot| + a2 trans, so it
@@ -113,8 +114,10 @@ Run RunMrpt(const annloc::OccupancyGrid& g, const std::vector<Record>& recs, int
             int beam_step) {
   using namespace mrpt;
   random::getRandomGenerator().randomize(1);
-  // The grid (cell value = probability of free; unknown 0.4, an obstacle
-  // for the likelihood field like annloc's unknown cells).
+  // The grid (cell value = probability of free; unknown 0.5). MRPT's
+  // likelihood field has no notion of a pose off the free space: with
+  // unknown cells as obstacles its particles drift into the unmapped area
+  // around the building, where every end point is near an "obstacle".
   const Eigen::Vector2d lo = g.MinCorner();
   const double res = g.resolution();
   auto grid = std::make_shared<maps::COccupancyGridMap2D>(
@@ -127,7 +130,7 @@ Run RunMrpt(const annloc::OccupancyGrid& g, const std::vector<Record>& recs, int
       grid->setCell(x, y,
                     st == annloc::CellState::kOccupied ? 0.0f
                     : st == annloc::CellState::kFree   ? 1.0f
-                                                       : 0.4f);
+                                                       : 0.5f);
     }
   }
   auto& lk = grid->likelihoodOptions;

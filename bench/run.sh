@@ -14,6 +14,8 @@
 # mcl_vs_mrpt, default all); smaller values for a busy machine.
 # --markdown FILE  also write the table and the full output as Markdown to
 #                  FILE (docs/benchmarks.md is made this way, never by hand)
+# --from-log LOG   run nothing: make the table (and --markdown) from LOG, the
+#                  saved output of an earlier bench/run.sh
 #
 # Each program prints its ratios as lines
 #   ratio: PAIR | WHAT | ANNLOC | PEER | RATIO
@@ -21,6 +23,7 @@
 set -euo pipefail
 dir=build/release/bench
 quick=0
+from_log=
 only=
 markdown=
 all_args="$*"
@@ -29,13 +32,14 @@ while [ $# -gt 0 ]; do
     --quick) quick=1 ;;
     --markdown) markdown=${2:?--markdown needs a file}; shift ;;
     --only) only=${2:?--only needs a list}; shift ;;
+    --from-log) from_log=${2:?--from-log needs a file}; shift ;;
     -*) echo "usage: bench/run.sh [BUILD/bench] [--quick] [--only LIST] [--markdown FILE]" >&2; exit 2 ;;
     *) dir=$1 ;;
   esac
   shift
 done
 
-cmdline="$(for v in ROUNDS EPOCHS REPS MCL_SCANS; do [ -n "${!v:-}" ] && printf '%s=%s ' "$v" "${!v}"; done)bench/run.sh ${all_args}"
+cmdline="$(for v in ROUNDS EPOCHS REPS MCL_SCANS; do [ -z "${!v:-}" ] || printf '%s=%s ' "$v" "${!v}"; done)bench/run.sh ${all_args}"
 log=$(mktemp)
 trap 'rm -f "$log"' EXIT
 reps=${REPS:-5}
@@ -47,9 +51,16 @@ machine() {
   load=$(cut -d' ' -f1-3 /proc/loadavg)
   echo "machine: ${cpu:-unknown CPU}, ${cores} hardware threads, $(uname -sr), load average ${load}"
 }
+if [ -n "$from_log" ]; then
+  # The programs' output of that run, without its closing table.
+  sed -e 's/\x1b\[[0-9;]*m//g' -e '/^== every ratio of this run/,$d' "$from_log" > "$log"
+  start_machine=$(sed -n 's/ (at start)$//; /^machine: /{p;q}' "$log")
+  end_machine=$(sed -n 's/ (at end)$//p' "$from_log" | grep '^machine: ' | tail -n1)
+else
 start_machine=$(machine)
 {
   echo "$start_machine (at start)"
+  echo "command: $cmdline"
   echo "date: $(date -u '+%Y-%m-%d %H:%M UTC'), commit $(git rev-parse --short HEAD 2>/dev/null || echo '?')"
 } | tee -a "$log"
 
@@ -79,6 +90,7 @@ else
   run localization_bench
 fi
 end_machine=$(machine)
+fi
 
 table() {
   echo "| pair | what | annloc | peer | ratio (> 1: annloc faster) |"
@@ -92,6 +104,7 @@ echo "$end_machine (at end)"
 table
 
 if [ -n "$markdown" ]; then
+  mkdir -p "$(dirname "$markdown")"
   {
     echo "# Benchmarks"
     echo
@@ -112,7 +125,7 @@ if [ -n "$markdown" ]; then
     echo '```'
     grep -v '^ratio: ' "$log"
     echo '```'
-  } > "$markdown.tmp"
+  } | sed -e 's/\x1b\[[0-9;]*m//g' > "$markdown.tmp"
   mv "$markdown.tmp" "$markdown"
   echo "wrote $markdown"
 fi
