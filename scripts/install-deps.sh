@@ -4,6 +4,7 @@
 #   scripts/install-deps.sh           install what is missing (needs root or sudo)
 #   scripts/install-deps.sh --print   list every package on one line and exit
 #                                     (for an administrator, or `apt-get install $(...)`)
+#   scripts/install-deps.sh --bench   also the benchmark peers (MRPT)
 set -euo pipefail
 
 PACKAGES=(
@@ -21,11 +22,15 @@ PACKAGES=(
   python3-nav-msgs python3-geometry-msgs python3-tf2-msgs python3-std-srvs
   chromium nodejs
 )
+# --bench: also the benchmark-only peers (never needed by the library or tests).
+if [ "${1:-}" = "--bench" ]; then
+  PACKAGES+=(libmrpt-dev)
+fi
 
 case "${1:-}" in
   --print) echo "${PACKAGES[*]}"; exit 0 ;;
-  "") ;;
-  *) echo "install-deps: error: unknown option '$1' (use --print or nothing)" >&2; exit 2 ;;
+  ""|--bench) ;;
+  *) echo "install-deps: error: unknown option '$1' (use --print, --bench or nothing)" >&2; exit 2 ;;
 esac
 
 missing=()

@@ -17,6 +17,7 @@
 #include "annloc/io/fann_data_io.h"
 #include "annloc/io/fann_net_io.h"
 #include "annloc/io/plot.h"
+#include "annloc/io/report.h"
 #include "annloc/nn/cascade.h"
 #include "annloc/nn/fixed_point.h"
 #include "annloc/nn/trainer.h"
@@ -80,6 +81,20 @@ std::vector<int> ParseLayers(const std::string& s) {
   return out;
 }
 
+// NET.csv of the curve, always (cheap).
+void WriteCurveCsv(const fs::path& net_path, const std::vector<nn::EpochStats>& curve) {
+  io::CsvWriter csv(fs::path(net_path).replace_extension(".csv"),
+                    {"epoch", "mse_fann", "mse", "bit_fail", "test_mse_fann", "test_mse"});
+  for (const auto& s : curve) {
+    csv.AddRow(std::vector<double>{static_cast<double>(s.epoch), s.mse_fann, s.mse,
+                                   static_cast<double>(s.bit_fail), s.test_mse_fann, s.test_mse});
+  }
+  csv.Commit();
+}
+
+// The figure of the curve at 'png' (with its .csv and .gp beside it). It costs
+// a gnuplot process (~50 ms, more than training a small net takes), so it is
+// drawn only on request (--plot).
 void WriteCurve(const fs::path& png, const std::vector<nn::EpochStats>& curve) {
   io::Figure f;
   f.title = "training error";
@@ -288,9 +303,7 @@ void RunTrain(const TrainArgs& a) {
   }
   if (!a.log.empty()) WriteLog(a.log, r.curve, seconds);
   if (!r.curve.empty()) {
-    fs::path png = out;
-    png.replace_extension(".png");
-    WriteCurve(png, r.curve);
+    WriteCurveCsv(out, r.curve);
     if (!a.plot.empty()) WriteCurve(a.plot, r.curve);
     const auto& last = r.curve.back();
     std::printf("epochs %d  MSE %.9g  MSE(FANN) %.9g  bit_fail %ld%s\n", last.epoch, last.mse,
