@@ -83,6 +83,11 @@ LaserScan Laser::Scan(const RayCaster& caster, const Pose2D& robot_pose, Rng* rn
 
 void Laser::ScanInto(const RayCaster& caster, const Pose2D& robot_pose, Rng* rng,
                      float* ranges) const {
+  ScanInto(caster, robot_pose, rng, ranges, {});
+}
+
+void Laser::ScanInto(const RayCaster& caster, const Pose2D& robot_pose, Rng* rng, float* ranges,
+                     std::span<const Disc> discs) const {
   const Pose2D sensor = robot_pose * options_.mount;
   const Eigen::Vector2d origin = sensor.translation();
   const double max_range = options_.max_range;
@@ -94,6 +99,10 @@ void Laser::ScanInto(const RayCaster& caster, const Pose2D& robot_pose, Rng* rng
     const int n = std::min(kChunk, options_.beams - first);
     caster.CastFan(origin, sensor.theta, cos_.data() + first, sin_.data() + first, n, max_range,
                    exact);
+    if (!discs.empty()) {
+      OccludeByDiscs(origin, sensor.theta, options_.BeamAngle(first), options_.angle_increment(), n,
+                     discs, exact);
+    }
     for (int k = 0; k < n; ++k) {
       double r = exact[k];
       if (rng != nullptr && r < max_range) {

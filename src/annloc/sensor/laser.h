@@ -1,11 +1,13 @@
 #ifndef ANNLOC_SENSOR_LASER_H_
 #define ANNLOC_SENSOR_LASER_H_
 
+#include <span>
 #include <string>
 #include <vector>
 
 #include "annloc/common/random.h"
 #include "annloc/geometry/pose2d.h"
+#include "annloc/sensor/discs.h"
 
 namespace annloc {
 
@@ -70,6 +72,12 @@ class Laser {
   LaserScan Scan(const RayCaster& caster, const Pose2D& robot_pose, Rng* rng) const;
   // Same, into a preallocated buffer of options().beams floats.
   void ScanInto(const RayCaster& caster, const Pose2D& robot_pose, Rng* rng, float* ranges) const;
+  // Same, with moving obstacles the map does not hold (people, other robots):
+  // each beam reads the nearer of the map and the discs (OccludeByDiscs)
+  // before noise and dropouts. With no discs it equals the overload above,
+  // draw for draw.
+  void ScanInto(const RayCaster& caster, const Pose2D& robot_pose, Rng* rng, float* ranges,
+                std::span<const Disc> discs) const;
   // An empty scan with this laser's geometry.
   LaserScan MakeScan() const;
 
