@@ -7,10 +7,14 @@
 // the in-code test arena (10 x 8 m with two items) stands in, and the
 // benchmark's label says so.
 
+#include <memory>
 #include <string>
+#include <vector>
 
+#include "annloc/common/random.h"
 #include "annloc/io/world_file.h"
 #include "annloc/sim/collection.h"
+#include "annloc/sim/multi_simulator.h"
 #include "annloc/sim/simulator.h"
 #include "annloc/sim/test_worlds.h"
 #include "benchmark/benchmark.h"
@@ -84,6 +88,68 @@ void BM_SimulatorSteps(benchmark::State& state, const char* path) {
 }
 BENCHMARK_CAPTURE(BM_SimulatorSteps, loop, "loop")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_SimulatorSteps, spiral, "spiral")->Unit(benchmark::kMillisecond);
+
+// Stage's use case: robots and people in one world, every laser seeing the
+// others. Args: robots, people, threads. Robots drive the reactive spiral
+// from random open poses; people random-walk. The counter real_time_factor
+// is simulated seconds per wall-clock second (10 Hz lasers, 360 beams).
+void BM_MultiRobot(benchmark::State& state) {
+  const int n_robots = static_cast<int>(state.range(0));
+  const int n_people = static_cast<int>(state.range(1));
+  const int threads = static_cast<int>(state.range(2));
+  std::string label;
+  WorldSpec spec = LoadOrArena("rooms", &label);
+  spec.laser = LaserPreset("360");
+  const MultiSimulator sim(spec);
+  // Random open, mutually apart starts for robots and people (fixed seed).
+  Rng rng(17);
+  std::vector<Eigen::Vector2d> taken;
+  auto place = [&](double clearance) {
+    const OccupancyGrid& g = spec.world.grid;
+    for (;;) {
+      const CellIndex c{static_cast<int>(UniformIndex(rng, g.width())),
+                        static_cast<int>(UniformIndex(rng, g.height()))};
+      if (sim.free_space().Clearance(c) < clearance) continue;
+      const Eigen::Vector2d p = g.CellCenter(c);
+      bool apart = true;
+      for (const auto& q : taken) apart = apart && (p - q).norm() > 1.0;
+      if (!apart) continue;
+      taken.push_back(p);
+      return p;
+    }
+  };
+  std::vector<Pose2D> starts;
+  for (int i = 0; i < n_robots; ++i) {
+    const Eigen::Vector2d p = place(spec.robot.radius + 0.3);
+    starts.emplace_back(p.x(), p.y(), Uniform(rng, -kPi, kPi));
+  }
+  std::vector<PersonOptions> people(n_people);
+  for (auto& person : people) person.start = place(0.5);
+  constexpr double kDuration = 30.0;
+  double simulated = 0;
+  uint64_t seed = 1;
+  for (auto _ : state) {
+    std::vector<std::unique_ptr<Controller>> controllers;
+    std::vector<RobotAgent> agents;
+    for (int i = 0; i < n_robots; ++i) {
+      controllers.push_back(std::make_unique<SpiralController>());
+      agents.push_back({"robot" + std::to_string(i), spec.robot, spec.laser, starts[i],
+                        controllers.back().get()});
+    }
+    const MultiRun run = sim.Drive(agents, people, kDuration, seed++, threads);
+    simulated += (run.robots[0].steps.size() - 1) * run.dt;
+    benchmark::DoNotOptimize(run.robots.data());
+  }
+  state.counters["real_time_factor"] = benchmark::Counter(simulated, benchmark::Counter::kIsRate);
+  state.SetLabel(label + ", " + std::to_string(n_robots) + " robots x 360 beams, " +
+                 std::to_string(n_people) + " people, " + std::to_string(threads) + " threads");
+}
+BENCHMARK(BM_MultiRobot)
+    ->Args({1, 0, 1})
+    ->Args({10, 20, 1})
+    ->Args({10, 20, 2})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 void BM_PlanLawnmower(benchmark::State& state) {
   std::string label;
