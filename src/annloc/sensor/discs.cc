@@ -23,6 +23,11 @@ void OccludeByDiscs(const Eigen::Vector2d& origin, double heading, double angle_
                     double angle_increment, int beams, std::span<const Disc> discs,
                     double* ranges) {
   if (beams <= 0) return;
+  // Directions are stepped by a rotation through one beam increment, so each
+  // disc costs one sin/cos pair rather than one per beam it covers.
+  const double ci = std::cos(angle_increment), si = std::sin(angle_increment);
+  double farthest = 0.0;
+  for (int j = 0; j < beams; ++j) farthest = std::max(farthest, ranges[j]);
   for (const Disc& disc : discs) {
     const Eigen::Vector2d d = disc.center - origin;
     const double dist = d.norm();
@@ -30,6 +35,8 @@ void OccludeByDiscs(const Eigen::Vector2d& origin, double heading, double angle_
       std::fill(ranges, ranges + beams, 0.0);
       return;
     }
+    // A disc no nearer than every beam's reading cannot shorten one.
+    if (dist - disc.radius >= farthest) continue;
     // Beams whose angle lies within the disc's half-angle asin(r / dist) of
     // its bearing, one beam of margin on each side for rounding; the bearing
     // is taken in [0, 2 pi) from beam 0 and a turn either side of it, so a
@@ -43,10 +50,15 @@ void OccludeByDiscs(const Eigen::Vector2d& origin, double heading, double angle_
           std::max(0, static_cast<int>(std::floor((rel + shift - half) / angle_increment)) - 1);
       const int hi = std::min(
           beams - 1, static_cast<int>(std::ceil((rel + shift + half) / angle_increment)) + 1);
+      if (lo > hi) continue;
+      const double a = heading + angle_min + lo * angle_increment;
+      double dx = std::cos(a), dy = std::sin(a);
       for (int j = lo; j <= hi; ++j) {
-        const double a = heading + angle_min + j * angle_increment;
-        const double t = RayDiscDistance(origin, std::cos(a), std::sin(a), disc);
+        const double t = RayDiscDistance(origin, dx, dy, disc);
         if (t >= 0 && t < ranges[j]) ranges[j] = t;
+        const double nx = dx * ci - dy * si;
+        dy = dx * si + dy * ci;
+        dx = nx;
       }
     }
   }

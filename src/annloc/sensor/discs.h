@@ -20,7 +20,9 @@ struct Disc {
 // hit. Ray i leaves 'origin' (map frame, m) at map angle heading + angle_min +
 // i * angle_increment (rad, angle_increment > 0); ranges[i] (m) becomes
 // min(ranges[i], t) where t >= 0 is the exact distance along the ray to the
-// first point of a disc (0 when the origin lies inside one). Only the beams
+// first point of a disc (0 when the origin lies inside one), exact up to
+// rounding (a disc's beam directions are stepped by rotation from one sin/cos
+// pair). Only the beams
 // inside each disc's angular extent are tested, so the cost is proportional
 // to the beams the discs cover, not to beams x discs.
 void OccludeByDiscs(const Eigen::Vector2d& origin, double heading, double angle_min,

@@ -69,7 +69,8 @@ TEST(OccludeByDiscsTest, MatchesBruteForceOnRandomFans) {
       std::vector<double> got(fan.beams, 10.0);
       OccludeByDiscs(origin, heading, angle_min, inc, fan.beams, discs, got.data());
       for (int i = 0; i < fan.beams; ++i) {
-        ASSERT_EQ(got[i], want[i]) << "beam " << i << " of " << fan.beams;
+        // Beam directions are stepped by rotation: equal to rounding.
+        ASSERT_NEAR(got[i], want[i], 1e-9) << "beam " << i << " of " << fan.beams;
         hits += want[i] < 10.0;
       }
     }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "annloc/common/error.h"
 #include "annloc/sensor/ray_caster.h"
@@ -91,30 +92,28 @@ void Laser::ScanInto(const RayCaster& caster, const Pose2D& robot_pose, Rng* rng
   const Pose2D sensor = robot_pose * options_.mount;
   const Eigen::Vector2d origin = sensor.translation();
   const double max_range = options_.max_range;
-  // Exact ranges in chunks (the caster shares the per-ray set-up), then noise
-  // and dropouts drawn beam by beam in order.
-  constexpr int kChunk = 64;
-  double exact[kChunk];
-  for (int first = 0; first < options_.beams; first += kChunk) {
-    const int n = std::min(kChunk, options_.beams - first);
-    caster.CastFan(origin, sensor.theta, cos_.data() + first, sin_.data() + first, n, max_range,
-                   exact);
-    if (!discs.empty()) {
-      OccludeByDiscs(origin, sensor.theta, options_.BeamAngle(first), options_.angle_increment(), n,
-                     discs, exact);
-    }
-    for (int k = 0; k < n; ++k) {
-      double r = exact[k];
-      if (rng != nullptr && r < max_range) {
-        if (options_.dropout_probability > 0 && UniformUnit(*rng) < options_.dropout_probability) {
-          r = max_range;
-        } else if (options_.range_noise_stddev > 0) {
-          r = std::clamp(r + Gaussian(*rng, 0.0, options_.range_noise_stddev), 0.0, max_range);
-        }
+  // Exact ranges for the whole fan (the caster shares the per-ray set-up),
+  // shortened by the discs in one pass, then noise and dropouts drawn beam by
+  // beam in order. The buffer is per thread, so concurrent scans never share it.
+  thread_local std::vector<double> exact;
+  exact.resize(static_cast<size_t>(options_.beams));
+  caster.CastFan(origin, sensor.theta, cos_.data(), sin_.data(), options_.beams, max_range,
+                 exact.data());
+  if (!discs.empty()) {
+    OccludeByDiscs(origin, sensor.theta, options_.BeamAngle(0), options_.angle_increment(),
+                   options_.beams, discs, exact.data());
+  }
+  for (int k = 0; k < options_.beams; ++k) {
+    double r = exact[k];
+    if (rng != nullptr && r < max_range) {
+      if (options_.dropout_probability > 0 && UniformUnit(*rng) < options_.dropout_probability) {
+        r = max_range;
+      } else if (options_.range_noise_stddev > 0) {
+        r = std::clamp(r + Gaussian(*rng, 0.0, options_.range_noise_stddev), 0.0, max_range);
       }
-      if (r < options_.min_range) r = max_range;
-      ranges[first + k] = static_cast<float>(r);
     }
+    if (r < options_.min_range) r = max_range;
+    ranges[k] = static_cast<float>(r);
   }
 }
 

@@ -97,9 +97,25 @@ SpiralController::SpiralController(SpiralOptions options)
   options_.Validate();
 }
 
-bool SpiralController::ArcBlocked(const ControllerInput& in, double radius, double length) const {
+void SpiralController::CacheBeamDirections(const LaserScan& scan) {
+  if (beam_cos_.size() == scan.size() && cached_angle_min_ == scan.angle_min &&
+      cached_angle_increment_ == scan.angle_increment) {
+    return;
+  }
+  cached_angle_min_ = scan.angle_min;
+  cached_angle_increment_ = scan.angle_increment;
+  beam_cos_.resize(scan.size());
+  beam_sin_.resize(scan.size());
+  for (size_t i = 0; i < scan.size(); ++i) {
+    beam_cos_[i] = std::cos(scan.BeamAngle(i));
+    beam_sin_[i] = std::sin(scan.BeamAngle(i));
+  }
+}
+
+bool SpiralController::ArcBlocked(const ControllerInput& in, double radius, double length) {
   if (in.scan == nullptr) return false;
   const LaserScan& scan = *in.scan;
+  CacheBeamDirections(scan);
   const double keep = options_.robot_radius + options_.side_margin;
   constexpr int kSamples = 8;
   Eigen::Vector2d arc[kSamples + 1];
@@ -111,8 +127,7 @@ bool SpiralController::ArcBlocked(const ControllerInput& in, double radius, doub
   for (size_t i = 0; i < scan.size(); ++i) {
     const double r = scan.ranges[i];
     if (!(r < scan.max_range) || r > length + keep + 1.0) continue;
-    const double b = scan.BeamAngle(i);
-    const Eigen::Vector2d q = in.laser_mount * Eigen::Vector2d(r * std::cos(b), r * std::sin(b));
+    const Eigen::Vector2d q = in.laser_mount * Eigen::Vector2d(r * beam_cos_[i], r * beam_sin_[i]);
     for (const Eigen::Vector2d& a : arc) {
       if ((q - a).squaredNorm() < keep * keep) return true;
     }

@@ -143,9 +143,15 @@ class SpiralController : public Controller {
  private:
   // True when the arc of curvature 1 / radius, 'length' m long, passes
   // within the footprint margin of a return of 'in.scan'.
-  bool ArcBlocked(const ControllerInput& in, double radius, double length) const;
+  bool ArcBlocked(const ControllerInput& in, double radius, double length);
+  // The mount-frame unit vector of each beam of 'scan', computed once per fan
+  // geometry (the same values as evaluating cos and sin per call).
+  void CacheBeamDirections(const LaserScan& scan);
 
   SpiralOptions options_;
+  double cached_angle_min_ = 0.0;
+  double cached_angle_increment_ = 0.0;
+  std::vector<double> beam_cos_, beam_sin_;
   double radius_;
   double phi_ = 0.0;
   bool avoiding_ = false;

@@ -1,10 +1,14 @@
 #include "annloc/sim/multi_simulator.h"
 
+#include <algorithm>
+#include <barrier>
 #include <cmath>
+#include <exception>
 #include <memory>
+#include <mutex>
+#include <thread>
 
 #include "annloc/common/error.h"
-#include "annloc/common/parallel.h"
 #include "annloc/sim/robot.h"
 
 namespace annloc {
@@ -79,62 +83,114 @@ MultiRun MultiSimulator::Drive(std::span<const RobotAgent> agents,
   std::vector<int> stalls(n, 0);
   std::vector<char> active(n, 1);
   const long steps = static_cast<long>(std::floor(duration / dt + 1e-9));
+  for (SimRun& run : out.robots) run.steps.reserve(static_cast<size_t>(steps) + 1);
+  out.people_positions.reserve(static_cast<size_t>(steps) + 1);
+
+  // Everything a laser can see this step: the people, then every robot's
+  // body; others[i] is that list without robot i's own body (its laser does
+  // not see it). Rebuilt in place each step, so stepping allocates nothing.
   std::vector<Disc> discs;
-  for (long k = 0; k <= steps; ++k) {
-    // Everything a laser can see this step: people, then every robot's body.
-    discs = crowd.Discs();
-    const size_t first_robot = discs.size();
+  std::vector<std::vector<Disc>> others(n);
+  const size_t first_robot = crowd.size();
+  auto snapshot = [&] {
+    discs.clear();
+    for (size_t j = 0; j < crowd.size(); ++j) {
+      discs.push_back({crowd.positions()[j], crowd.people()[j].radius});
+    }
     for (size_t i = 0; i < n; ++i) {
       discs.push_back({robots[i].true_pose().translation(), agents[i].robot.radius});
     }
     out.people_positions.push_back(crowd.positions());
-    const bool scan_now = k % options_.scan_every == 0;
-    if (scan_now) {
-      ParallelFor(static_cast<int>(n), threads, [&](int i) {
-        if (!active[i]) return;
-        // The robot's own body is not an obstacle to its laser.
-        std::vector<Disc> others(discs.begin(), discs.end());
-        others.erase(others.begin() + static_cast<std::ptrdiff_t>(first_robot + i));
-        lasers[i].ScanInto(caster_, robots[i].true_pose(),
-                           options_.laser_noise ? &laser_rng[i] : nullptr, scans[i].ranges.data(),
-                           others);
-      });
+  };
+
+  // One robot's step k: scan, record, steer, move. Touches only robot i's
+  // state and reads the snapshot, so robots step concurrently.
+  auto step_robot = [&](size_t i, long k) {
+    if (!active[i]) return;
+    SimRun& run = out.robots[i];
+    RunStep step;
+    step.time = static_cast<double>(k) * dt;
+    step.true_pose = robots[i].true_pose();
+    step.odom_pose = robots[i].odom_pose();
+    if (k % options_.scan_every == 0) {
+      std::vector<Disc>& seen = others[i];
+      seen.assign(discs.begin(), discs.end());
+      seen.erase(seen.begin() + static_cast<std::ptrdiff_t>(first_robot + i));
+      lasers[i].ScanInto(caster_, robots[i].true_pose(),
+                         options_.laser_noise ? &laser_rng[i] : nullptr, scans[i].ranges.data(),
+                         seen);
+      step.ranges = scans[i].ranges;
     }
-    bool any_active = false;
-    for (size_t i = 0; i < n; ++i) {
-      if (!active[i]) continue;
-      SimRun& run = out.robots[i];
-      RunStep step;
-      step.time = k * dt;
-      step.true_pose = robots[i].true_pose();
-      step.odom_pose = robots[i].odom_pose();
-      if (scan_now) step.ranges = scans[i].ranges;
-      Controller& controller = *agents[i].controller;
-      if (controller.done() || k == steps) {
-        run.completed = controller.done();
-        run.steps.push_back(std::move(step));
-        active[i] = 0;
-        continue;
-      }
-      ControllerInput in;
-      in.time = step.time;
-      in.pose = options_.steer_by_odometry ? robots[i].odom_pose() : robots[i].true_pose();
-      in.scan = &scans[i];
-      in.laser_mount = agents[i].laser.mount;
-      step.collided = robots[i].Step(controller.Update(in), motion_rng[i]);
-      step.command = robots[i].command();
+    Controller& controller = *agents[i].controller;
+    if (controller.done() || k == steps) {
+      run.completed = controller.done();
       run.steps.push_back(std::move(step));
-      if (run.steps.back().collided) {
-        ++run.collisions;
-        if (++stalls[i] >= options_.max_consecutive_stalls) active[i] = 0;
-      } else {
-        stalls[i] = 0;
-      }
-      any_active = any_active || active[i];
+      active[i] = 0;
+      return;
     }
-    if (!any_active) break;
-    crowd.Step(dt);
+    ControllerInput in;
+    in.time = step.time;
+    in.pose = options_.steer_by_odometry ? robots[i].odom_pose() : robots[i].true_pose();
+    in.scan = &scans[i];
+    in.laser_mount = agents[i].laser.mount;
+    step.collided = robots[i].Step(controller.Update(in), motion_rng[i]);
+    step.command = robots[i].command();
+    const bool collided = step.collided;
+    run.steps.push_back(std::move(step));
+    if (collided) {
+      ++run.collisions;
+      if (++stalls[i] >= options_.max_consecutive_stalls) active[i] = 0;
+    } else {
+      stalls[i] = 0;
+    }
+  };
+
+  // Workers live for the whole run (not one thread start per step); worker w
+  // steps robots w, w + t, ... and all meet at a barrier whose completion
+  // moves the people and takes the next snapshot.
+  const int t = static_cast<int>(std::clamp<size_t>(threads < 1 ? 1 : threads, 1, n));
+  long k = 0;
+  bool finished = false;
+  std::exception_ptr error;
+  std::mutex error_mu;
+  auto between_steps = [&]() noexcept {
+    bool any_active = false;
+    for (size_t i = 0; i < n; ++i) any_active = any_active || active[i];
+    if (!any_active || error || k >= steps) {
+      finished = true;
+      return;
+    }
+    try {
+      crowd.Step(dt);
+      ++k;
+      snapshot();
+    } catch (...) {
+      error = std::current_exception();
+      finished = true;
+    }
+  };
+  std::barrier sync(t, between_steps);
+  auto worker = [&](int w) {
+    while (!finished) {
+      for (size_t i = static_cast<size_t>(w); i < n; i += static_cast<size_t>(t)) {
+        try {
+          step_robot(i, k);
+        } catch (...) {
+          std::lock_guard<std::mutex> lock(error_mu);
+          if (!error) error = std::current_exception();
+          active[i] = 0;
+        }
+      }
+      sync.arrive_and_wait();
+    }
+  };
+  snapshot();
+  {
+    std::vector<std::jthread> pool;
+    for (int w = 1; w < t; ++w) pool.emplace_back(worker, w);
+    worker(0);
   }
+  if (error) std::rethrow_exception(error);
   return out;
 }
 
