@@ -255,8 +255,13 @@ void MclLocalizer::SensorUpdate(const LaserScan& scan) {
       gc_[i] = static_cast<float>(std::cos(g.theta));
       gs_[i] = static_cast<float>(std::sin(g.theta));
     }
-    field_->ScanLogLikelihoodGrid(gx_.data(), gy_.data(), gc_.data(), gs_.data(), n, prepared_,
-                                  loglik_.data());
+    if (options_.sensor.beam_skip) {
+      field_->ScanLogLikelihoodGridBeamSkip(gx_.data(), gy_.data(), gc_.data(), gs_.data(), n,
+                                            prepared_, &beam_scratch_, loglik_.data());
+    } else {
+      field_->ScanLogLikelihoodGrid(gx_.data(), gy_.data(), gc_.data(), gs_.data(), n, prepared_,
+                                    loglik_.data());
+    }
   } else {
     for (size_t i = 0; i < n; ++i) {
       loglik_[i] = BeamModelScanLogLikelihood(*caster_, poses_[i], prepared_, options_.sensor);

@@ -184,6 +184,7 @@ class MclLocalizer : public Localizer {
 
   // Scratch, sized once.
   std::vector<float> gx_, gy_, gc_, gs_;
+  std::vector<float> beam_scratch_;
   std::vector<double> loglik_;
   std::vector<uint32_t> indices_;
   std::vector<Pose2D> new_poses_;

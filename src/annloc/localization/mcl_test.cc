@@ -1,11 +1,15 @@
 #include "annloc/localization/mcl.h"
 
+#include <algorithm>
 #include <cmath>
+#include <utility>
 #include <vector>
 
 #include "annloc/common/error.h"
 #include "annloc/localization/dead_reckoning.h"
 #include "annloc/localization/localization_test_helpers.h"
+#include "annloc/sim/crowd.h"
+#include "annloc/sim/free_space.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 
@@ -106,6 +110,83 @@ TEST(MclTest, TracksASimulatedRun) {
   // KLD-sampling shrinks the set while tracking.
   EXPECT_LT(mcl.stats().particles, 1000u);
   EXPECT_GE(mcl.stats().particles, static_cast<size_t>(o.min_particles));
+}
+
+// SimulateRun's scans re-cast with 'people' random-walking people (radius
+// 0.25 m, 1.2 m/s, 0.1 s per step) that the map does not show; people never
+// start within 1 m of the robot's first pose.
+std::vector<testing_util::Step> CrowdedRun(const OccupancyGrid& grid, const LaserOptions& lo,
+                                           const Pose2D& start, int steps, int people,
+                                           uint64_t seed, int* occluded_beams) {
+  std::vector<testing_util::Step> run = testing_util::SimulateRun(grid, lo, start, steps, seed);
+  const FreeSpace free_space(grid);
+  Rng rng(seed + 1000);
+  std::vector<PersonOptions> crowd_options(people);
+  for (PersonOptions& p : crowd_options) {
+    do {
+      p.start = {Uniform(rng, 0.5, 7.5), Uniform(rng, 0.5, 5.5)};
+    } while (!free_space.DiscIsFree(p.start, p.radius + 0.05) ||
+             (p.start - start.translation()).norm() < 1.0);
+  }
+  Crowd crowd(free_space, crowd_options, seed + 2000);
+  const RayCaster caster(grid);
+  const Laser laser(lo);
+  *occluded_beams = 0;
+  for (testing_util::Step& s : run) {
+    const std::vector<Disc> discs = crowd.Discs();
+    const LaserScan clear = s.scan;
+    laser.ScanInto(caster, s.truth, &rng, s.scan.ranges.data(), discs);
+    for (size_t i = 0; i < clear.size(); ++i) {
+      *occluded_beams += s.scan.ranges[i] < clear.ranges[i] - 0.1f;
+    }
+    crowd.Step(0.1);
+  }
+  return run;
+}
+
+// Median and 95th-percentile position error (m) of MCL over 'run'.
+std::pair<double, double> TrackingErrors(const OccupancyGrid& grid, const LaserOptions& lo,
+                                         const Pose2D& start,
+                                         const std::vector<testing_util::Step>& run,
+                                         const MclOptions& o) {
+  MclLocalizer mcl(grid, lo, o);
+  mcl.Reset(start, Eigen::Vector3d(0.01, 0.01, 0.005).asDiagonal());
+  std::vector<double> errors;
+  for (const auto& s : run) {
+    const PoseEstimate e = mcl.Update(s.odom, s.scan);
+    EXPECT_TRUE(e.valid);
+    errors.push_back(PositionError(e, s.truth));
+  }
+  std::sort(errors.begin(), errors.end());
+  return {errors[errors.size() / 2], errors[errors.size() * 95 / 100]};
+}
+
+TEST(MclTest, TracksAmongPeopleTheMapDoesNotShow) {
+  // The likelihood field's z_rand term bounds what one beam ending on a
+  // person costs (AMCL's likelihood_field; Thrun et al. 2005 section 6.4);
+  // AMCL's beam skipping drops those beams altogether. 12 people in 48 m^2
+  // is a dense crowd.
+  const OccupancyGrid grid = AsymmetricWorld();
+  const LaserOptions lo = TestLaser();
+  const Pose2D start{1.0, 1.0, kPi / 2};
+  int occluded = 0;
+  const std::vector<testing_util::Step> run = CrowdedRun(grid, lo, start, 400, 12, 11, &occluded);
+  // The people block a real share of the beams (of 400 x 180).
+  EXPECT_GT(occluded, 400 * 180 / 20);
+  MclOptions o;
+  o.seed = 5;
+  const auto [median, p95] = TrackingErrors(grid, lo, start, run, o);
+  o.sensor.beam_skip = true;
+  const auto [skip_median, skip_p95] = TrackingErrors(grid, lo, start, run, o);
+  RecordProperty("median_mm", static_cast<int>(median * 1000));
+  RecordProperty("p95_mm", static_cast<int>(p95 * 1000));
+  RecordProperty("beam_skip_median_mm", static_cast<int>(skip_median * 1000));
+  RecordProperty("beam_skip_p95_mm", static_cast<int>(skip_p95 * 1000));
+  RecordProperty("occluded_beams", occluded);
+  EXPECT_LT(median, 0.06);
+  EXPECT_LT(p95, 0.15);
+  EXPECT_LT(skip_median, 0.06);
+  EXPECT_LT(skip_p95, 0.15);
 }
 
 TEST(MclTest, ConvergesGloballyFromAUniformStart) {

@@ -32,6 +32,14 @@ void SensorModelOptions::Validate() const {
           "sensor model: 'lambda_short' must be > 0");
   Require(std::isfinite(max_distance) && max_distance > 0,
           "sensor model: 'max_distance' must be > 0");
+  Require(std::isfinite(beam_skip_distance) && beam_skip_distance > 0,
+          "sensor model: 'beam_skip_distance' must be > 0");
+  Require(
+      std::isfinite(beam_skip_threshold) && beam_skip_threshold >= 0 && beam_skip_threshold <= 1,
+      "sensor model: 'beam_skip_threshold' must be in [0, 1]");
+  Require(std::isfinite(beam_skip_error_threshold) && beam_skip_error_threshold > 0 &&
+              beam_skip_error_threshold <= 1,
+          "sensor model: 'beam_skip_error_threshold' must be in (0, 1]");
   Require(std::isfinite(exponent) && exponent > 0 && exponent <= 1,
           "sensor model: 'exponent' must be in (0, 1]");
 }
@@ -136,6 +144,8 @@ void LikelihoodField::Build(const OccupancyGrid& grid, double max_range) {
   }
   log_off_map_ = static_cast<float>(
       std::log(LikelihoodFieldBeamProbability(options_.max_distance, options_, max_range)));
+  log_fits_ = static_cast<float>(std::log(LikelihoodFieldBeamProbability(
+      std::min(options_.beam_skip_distance, options_.max_distance), options_, max_range)));
 }
 
 double LikelihoodField::PointLogLikelihood(const Eigen::Vector2d& p) const {
@@ -179,6 +189,50 @@ void LikelihoodField::ScanLogLikelihoodGrid(const float* gx, const float* gy, co
       } else {
         sum += log_off_map_;
       }
+    }
+    out[i] = sum;
+  }
+}
+
+void LikelihoodField::ScanLogLikelihoodGridBeamSkip(const float* gx, const float* gy,
+                                                    const float* gc, const float* gs, size_t n,
+                                                    const PreparedScan& scan,
+                                                    std::vector<float>* scratch,
+                                                    double* out) const {
+  const size_t m = scan.end_x.size();
+  scratch->resize(n * m);
+  float* ll = scratch->data();
+  std::vector<size_t> fits(m, 0);
+  const float inv = inv_resolution_;
+  const float w = static_cast<float>(width_), h = static_cast<float>(height_);
+  for (size_t i = 0; i < n; ++i) {
+    const float x = gx[i] * inv, y = gy[i] * inv;
+    const float c = gc[i] * inv, s = gs[i] * inv;
+    for (size_t k = 0; k < m; ++k) {
+      const float px = x + c * scan.end_x[k] - s * scan.end_y[k];
+      const float py = y + s * scan.end_x[k] + c * scan.end_y[k];
+      const float v = px >= 0.0f && py >= 0.0f && px < w && py < h
+                          ? table_[static_cast<int>(py) * width_ + static_cast<int>(px)]
+                          : log_off_map_;
+      ll[i * m + k] = v;
+      fits[k] += v >= log_fits_;
+    }
+  }
+  std::vector<char> use(m, 1);
+  size_t dropped = 0;
+  for (size_t k = 0; k < m; ++k) {
+    if (static_cast<double>(fits[k]) < options_.beam_skip_threshold * static_cast<double>(n)) {
+      use[k] = 0;
+      ++dropped;
+    }
+  }
+  if (static_cast<double>(dropped) > options_.beam_skip_error_threshold * static_cast<double>(m)) {
+    std::fill(use.begin(), use.end(), 1);
+  }
+  for (size_t i = 0; i < n; ++i) {
+    float sum = 0.0f;
+    for (size_t k = 0; k < m; ++k) {
+      if (use[k]) sum += ll[i * m + k];
     }
     out[i] = sum;
   }

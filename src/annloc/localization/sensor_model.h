@@ -56,6 +56,21 @@ struct SensorModelOptions {
   // AMCL's field (occupied cells only), right for maps whose unknown cells
   // were merely never observed.
   bool unknown_is_occupied = true;
+  // Likelihood field: AMCL's beam skipping (likelihood_field_prob, do_beamskip),
+  // which drops the beams that fit the map at too few particles: readings on
+  // people or moved furniture, which the map does not show, the role of
+  // Thrun's z_short (section 6.3) in a model without expected ranges. A beam
+  // "fits" a particle when its endpoint lies within beam_skip_distance (m,
+  // > 0) of an obstacle; it is used when it fits at least beam_skip_threshold
+  // of the particles ([0, 1]); when more than beam_skip_error_threshold of
+  // the beams ((0, 1]) would be dropped, the filter is lost and all are used.
+  // Off by default, as in AMCL: it sharpens tracking among people but slows
+  // global convergence and recovery from a kidnapping, where a spread
+  // particle set makes the right beams look like misfits.
+  bool beam_skip = false;
+  double beam_skip_distance = 0.5;
+  double beam_skip_threshold = 0.3;
+  double beam_skip_error_threshold = 0.9;
   // The scan likelihood is raised to this power, (0, 1]: 1 is the book's
   // product of independent beams; smaller values flatten the posterior to
   // allow for correlated beams and map discretisation (not in AMCL).
@@ -122,6 +137,13 @@ class LikelihoodField {
   // ToGridFrame), written to 'out'. The hot loop of MCL.
   void ScanLogLikelihoodGrid(const float* gx, const float* gy, const float* gc, const float* gs,
                              size_t n, const PreparedScan& scan, double* out) const;
+  // As ScanLogLikelihoodGrid with AMCL's beam skipping (see
+  // SensorModelOptions::beam_skip): the sum runs over the beams that fit at
+  // least beam_skip_threshold of the n poses. 'scratch' is reused between
+  // calls.
+  void ScanLogLikelihoodGridBeamSkip(const float* gx, const float* gy, const float* gc,
+                                     const float* gs, size_t n, const PreparedScan& scan,
+                                     std::vector<float>* scratch, double* out) const;
   // log p of one endpoint at map point 'p'.
   double PointLogLikelihood(const Eigen::Vector2d& p) const;
   // Same for a point given in the grid frame (m).
@@ -153,6 +175,8 @@ class LikelihoodField {
   int height_ = 0;
   float inv_resolution_ = 1.0f;
   float log_off_map_ = 0.0f;
+  // log p at beam_skip_distance: an endpoint scoring above it fits.
+  float log_fits_ = 0.0f;
   std::vector<float> table_;
 };
 

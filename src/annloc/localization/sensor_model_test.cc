@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <memory>
+#include <vector>
 
 #include "annloc/common/error.h"
 #include "annloc/localization/localization_test_helpers.h"
@@ -113,6 +114,37 @@ TEST_F(LikelihoodFieldTest, ScanLikelihoodIsTheProductOfTable63) {
   EXPECT_NEAR(field.ScanLogLikelihood(turned, prepared), brute, 1e-4);
 }
 
+TEST_F(LikelihoodFieldTest, BeamSkipDropsTheBeamsThatFitTooFewPoses) {
+  SensorModelOptions o;
+  o.beam_skip = true;
+  const LikelihoodField field(grid_, o, laser_.max_range);
+  LaserScan scan = Laser(laser_).MakeScan();
+  // As above from (1.05, 1.05, 0): endpoints at 0 m and hypot(0.2, 0.3) =
+  // 0.36 m from the obstacle fit (< beam_skip_distance 0.5 m); the one at
+  // hypot(0.2, 0.5) = 0.54 m fits no pose, so it is dropped.
+  scan.ranges = {4.0f, 0.3f, 0.2f, 0.5f};
+  PreparedScan prepared;
+  PrepareScan(scan, laser_, EvenBeamSubset(4, 30), &prepared);
+  ASSERT_EQ(prepared.end_x.size(), 3u);
+  const Pose2D g = field.ToGridFrame({1.05, 1.05, 0.0});
+  const float x = static_cast<float>(g.x), y = static_cast<float>(g.y);
+  const float c = static_cast<float>(std::cos(g.theta)), s = static_cast<float>(std::sin(g.theta));
+  std::vector<float> scratch;
+  double skipped = 0.0;
+  field.ScanLogLikelihoodGridBeamSkip(&x, &y, &c, &s, 1, prepared, &scratch, &skipped);
+  const double expected = std::log(LikelihoodFieldBeamProbability(0.0, o, 4.0)) +
+                          std::log(LikelihoodFieldBeamProbability(std::hypot(0.2, 0.3), o, 4.0));
+  EXPECT_NEAR(skipped, expected, 1e-4);
+  // Dropping one beam of three is more than an error threshold of 0.2
+  // allows: the filter counts as lost and every beam is used.
+  o.beam_skip_error_threshold = 0.2;
+  const LikelihoodField lost(grid_, o, laser_.max_range);
+  double all = 0.0;
+  lost.ScanLogLikelihoodGridBeamSkip(&x, &y, &c, &s, 1, prepared, &scratch, &all);
+  EXPECT_NEAR(all, lost.ScanLogLikelihood({1.05, 1.05, 0.0}, prepared), 1e-6);
+  EXPECT_LT(all, skipped);
+}
+
 TEST_F(LikelihoodFieldTest, EndpointsOffTheMapCountAsFarFromObstacles) {
   SensorModelOptions o;
   const LikelihoodField field(grid_, o, laser_.max_range);
@@ -188,6 +220,9 @@ TEST(SensorModelOptionsTest, ValidateNamesTheKey) {
   }
   o = {};
   o.exponent = 1.5;
+  EXPECT_THROW(o.Validate(), InputError);
+  o = {};
+  o.beam_skip_threshold = 1.5;
   EXPECT_THROW(o.Validate(), InputError);
 }
 
