@@ -3,7 +3,9 @@
 // commands in, fd 4: replies and events out, NUL-separated JSON); Node's
 // built-ins only.
 //
-//   node view_page_check.mjs CHROMIUM PAGE.html SCREENSHOT.png
+//   node view_page_check.mjs CHROMIUM PAGE.html SCREENSHOT.png [PEOPLE]
+//
+// With PEOPLE (a number), the page must also draw that many people.
 //
 // Checks: no console error or uncaught exception; the slider moved by script
 // moves the drawn robot; unticking a layer hides it (its pixels vanish from
@@ -16,7 +18,7 @@ import { tmpdir } from "node:os";
 import { join, resolve } from "node:path";
 import { pathToFileURL } from "node:url";
 
-const [chromiumBin, pagePath, shotPath] = process.argv.slice(2);
+const [chromiumBin, pagePath, shotPath, peopleArg] = process.argv.slice(2);
 if (!chromiumBin || !pagePath || !shotPath) {
   console.error("usage: node view_page_check.mjs CHROMIUM PAGE.html SCREENSHOT.png");
   process.exit(2);
@@ -154,6 +156,14 @@ async function main() {
   check(particlesOn > 0 && particlesOff === 0, "unticking 'particles' hides them",
         `particles drawn ${particlesOn} -> ${particlesOff}`);
   await evaluate("document.getElementById('layer-particles').click()");
+
+  if (peopleArg !== undefined) {
+    const people = await evaluate("annlocView.drawn.people");
+    check(people === Number(peopleArg), "the people are drawn", `${people} of ${peopleArg}`);
+    await evaluate("document.getElementById('layer-people').click()");
+    check((await evaluate("annlocView.drawn.people")) === 0, "unticking 'people' hides them");
+    await evaluate("document.getElementById('layer-people').click()");
+  }
 
   // Clicking the error plot jumps the slider.
   const box = await evaluate(`(() => { const r = document.getElementById("errplot").getBoundingClientRect();

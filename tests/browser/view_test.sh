@@ -26,6 +26,28 @@ if node "$HERE/view_page_check.mjs" "$CHROMIUM" "$SCRATCH/run/view.html" "$SCRAT
     >"$SCRATCH/browser.txt" 2>&1; then pass; else fail "browser checks:"; fi
 cat "$SCRATCH/browser.txt"
 
+# Several agents: a person walking beside the robot (truth only) is added to
+# every frame; the same page draws and hides them.
+mkdir -p "$SCRATCH/multi"
+cp "$SCRATCH/run/view_map.png" "$SCRATCH/multi/"
+python3 - "$SCRATCH/run/view_frames.jsonl" "$SCRATCH/multi/view_frames.jsonl" <<'PY'
+import json, sys
+src, dst = sys.argv[1:]
+with open(src) as f, open(dst, "w") as out:
+    for n, line in enumerate(f):
+        j = json.loads(line)
+        if n == 0:
+            j["agents"].append({"id": "person1", "kind": "person", "methods": []})
+        else:
+            t = j["agents"][0]["truth"]
+            j["agents"].append({"truth": [t[0] + 0.8, t[1], t[2]], "est": []})
+        out.write(json.dumps(j) + "\n")
+PY
+expect_ok "$ANNLOC" view "$SCRATCH/multi"
+if node "$HERE/view_page_check.mjs" "$CHROMIUM" "$SCRATCH/multi/view.html" "$SCRATCH/multi.png" 1 \
+    >"$SCRATCH/browser_multi.txt" 2>&1; then pass; else fail "browser checks, two agents:"; fi
+cat "$SCRATCH/browser_multi.txt"
+
 # `annloc view` rebuilds the page elsewhere, and refuses a malformed run.
 expect_ok "$ANNLOC" view "$SCRATCH/run" -o "$SCRATCH/again.html" --max-frames 50
 [ -s "$SCRATCH/again.html" ] && pass || fail "annloc view -o did not write the page"
