@@ -117,6 +117,7 @@ async function main() {
   };
   for (let k = 0; k < 200 && !(await evaluate("!!(window.annlocView && annlocView.imageReady)")); k++) await sleep(50);
   const loadMs = Date.now() - t0;
+  console.log("timing: " + JSON.stringify(await evaluate("annlocView.timing")));
   check(await evaluate("!!(window.annlocView && annlocView.imageReady)"), "page ready with its map", `load ${loadMs} ms, in page ${Math.round(await evaluate("annlocView.loadMs"))} ms`);
 
   // Pixels of the map canvas close to an RGB colour (within 'tol' per channel).
