@@ -30,6 +30,8 @@ void RegisterViewCommands(CLI::App& app) {
       ->capture_default_str();
   c->add_option("--max-frames", a->options.max_frames, "frames kept in the page, [2, 100000]")
       ->capture_default_str();
+  c->add_option("--max-bytes", a->options.max_bytes, "page size budget (bytes, >= 10000)")
+      ->capture_default_str();
   c->callback([a] {
     const std::filesystem::path page = io::WriteRunView(a->dir, a->output, a->stem, a->options);
     std::printf("view: %s (%.1f MB)\n", page.c_str(),

@@ -213,7 +213,8 @@ void AppendRunToReport(const ExperimentRun& run, io::Report& report, int* figure
   }
   for (const fs::path& v : io::FindRunViews(run.context.out_dir)) {
     report.Link(v, "Replay page " + v.filename().string() +
-                       ": the run over time (map, trails, scans, particles, errors).");
+                       ": the run over time (map, trails, errors, confidence; scans and particles "
+                       "where the run recorded them).");
   }
   for (const TableRef& t : run.result.tables) {
     io::ReportTable table = t.table;

@@ -99,6 +99,7 @@ void RunViewOptions::Validate() const {
   Require(max_candidates >= 0 && max_candidates <= 100,
           "view: 'max_candidates' must be in [0, 100]");
   Require(map_pixels >= 64, "view: 'map_pixels' must be >= 64");
+  Require(max_bytes >= 10000, "view: 'max_bytes' must be >= 10000");
 }
 
 json ViewHeaderJson(const ViewHeader& header, const World& world, const RunViewOptions& options,
@@ -338,18 +339,29 @@ fs::path WriteRunView(const fs::path& dir, const fs::path& page, const std::stri
   }
   Require(!header.is_null(), frames_path.string() + ": empty (no view header)");
   Require(!frames.empty(), frames_path.string() + ": no frames");
-  // Thin to the cap, keeping the first and the last frame.
-  const size_t cap = static_cast<size_t>(options.max_frames);
+  // Thin to the frame cap and the byte budget, evenly, keeping the first
+  // and the last frame.
+  const std::string map_uri = "data:image/png;base64," + Base64(ReadFile(map_path));
+  size_t frame_bytes = 0;
+  for (const json& f : frames) frame_bytes += f.dump().size() + 1;
+  const size_t fixed = map_uri.size() + std::string(RunViewTemplate()).size() + 4096;
+  size_t cap = std::min(frames.size(), static_cast<size_t>(options.max_frames));
+  if (fixed + frame_bytes > options.max_bytes && frame_bytes > 0) {
+    const double room = options.max_bytes > fixed ? double(options.max_bytes - fixed) : 0.0;
+    cap = std::min(cap, static_cast<size_t>(frames.size() * room / frame_bytes));
+  }
+  cap = std::max<size_t>(cap, std::min<size_t>(2, frames.size()));
   if (frames.size() > cap) {
     std::vector<json> kept;
-    for (size_t k = 0; k < cap; ++k)
+    for (size_t k = 0; k < cap; ++k) {
       kept.push_back(std::move(frames[k * (frames.size() - 1) / (cap - 1)]));
+    }
     frames = std::move(kept);
   }
   json data;
   data["header"] = header;
   data["frames"] = std::move(frames);
-  data["map_image"] = "data:image/png;base64," + Base64(ReadFile(map_path));
+  data["map_image"] = map_uri;
   std::string text = data.dump(-1, ' ', true);
   // "</" only occurs inside JSON strings, where "<\/" means the same.
   for (size_t p = text.find("</"); p != std::string::npos; p = text.find("</", p + 3)) {

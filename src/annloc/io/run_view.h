@@ -55,6 +55,10 @@ struct RunViewOptions {
   int max_particles = 200;
   // Network candidates kept per estimate and frame, [0, 100].
   int max_candidates = 8;
+  // Page size budget (bytes, >= 1e4): WriteRunView thins the frames further
+  // (evenly) until the frames, the map and the page source fit. 9.5 MB keeps
+  // any run's page under 10 MB.
+  size_t max_bytes = 9500000;
   // Pixels per map cell of the embedded map: the largest scale in [1, 8]
   // that keeps the longer side at or below this many pixels (>= 64).
   int map_pixels = 1600;
@@ -151,7 +155,7 @@ const char* RunViewTemplate();
 
 // Reads D/S_frames.jsonl and D/S_map.png and writes the page to 'page'
 // (default D/S.html) atomically; returns its path. Frames beyond
-// options.max_frames are thinned evenly. InputError naming the missing
+// options.max_frames or options.max_bytes are thinned evenly. InputError naming the missing
 // file, or "file:line: ..." for a malformed header or frame.
 std::filesystem::path WriteRunView(const std::filesystem::path& dir,
                                    const std::filesystem::path& page = {},

@@ -130,6 +130,16 @@ TEST_F(RunViewTest, KeepsAtMostMaxFramesWithTheLast) {
   const std::string h2 = ReadFile(p2);
   EXPECT_NE(h2.find("\"i\":0,"), std::string::npos);
   EXPECT_NE(h2.find("\"i\":94,"), std::string::npos);
+
+  // A byte budget thins further: the page fits it.
+  const size_t full = fs::file_size(page);
+  const size_t source = std::string(RunViewTemplate()).size();
+  RunViewOptions tight;
+  tight.max_bytes = std::max<size_t>(10000, full - (full - source) / 2);
+  ASSERT_LT(tight.max_bytes, full);
+  const fs::path p3 = WriteRunView(dir_, dir_ / "tight.html", "view", tight);
+  EXPECT_LE(fs::file_size(p3), tight.max_bytes);
+  EXPECT_NE(ReadFile(p3).find("\"i\":94,"), std::string::npos);
 }
 
 TEST_F(RunViewTest, RefusesARunWithoutItsFiles) {
