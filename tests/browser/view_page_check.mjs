@@ -101,6 +101,7 @@ async function main() {
   await send("Log.enable", {}, s);
   await send("Page.enable", {}, s);
   await send("Network.enable", {}, s);
+  await send("Performance.enable", {}, s);
   await send("Emulation.setDeviceMetricsOverride",
              { width: 1280, height: 860, deviceScaleFactor: 1, mobile: false }, s);
   const loaded = new Promise((r) => listeners.push((m) => {
@@ -117,7 +118,12 @@ async function main() {
   };
   for (let k = 0; k < 200 && !(await evaluate("!!(window.annlocView && annlocView.imageReady)")); k++) await sleep(50);
   const loadMs = Date.now() - t0;
-  console.log("timing: " + JSON.stringify(await evaluate("annlocView.timing")));
+  const metrics = Object.fromEntries((await send("Performance.getMetrics", {}, s)).metrics
+      .map((m) => [m.name, m.value]));
+  console.log("timing (ms from navigation): " + JSON.stringify(await evaluate("annlocView.timing")) +
+              `; main thread busy ${Math.round(metrics.TaskDuration * 1000)} ms, script ` +
+              `${Math.round(metrics.ScriptDuration * 1000)} ms, JS heap ` +
+              `${(metrics.JSHeapUsedSize / 1e6).toFixed(0)} MB`);
   check(await evaluate("!!(window.annlocView && annlocView.imageReady)"), "page ready with its map", `load ${loadMs} ms, in page ${Math.round(await evaluate("annlocView.loadMs"))} ms`);
 
   // Pixels of the map canvas close to an RGB colour (within 'tol' per channel).
