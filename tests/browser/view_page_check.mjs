@@ -182,6 +182,14 @@ async function main() {
   check(f2 !== f1 && f2 > 0 && f2 < frames - 1, "clicking the error plot jumps the slider",
         `frame ${f1} -> ${f2}`);
 
+  // Redraw cost (informative: what playing costs per frame).
+  const msPerDraw = await evaluate(`(() => { const n = 40, last = Number(document.getElementById("slider").max);
+      const t = performance.now();
+      for (let k = 0; k < n; k++) annlocView.setFrame(Math.round(k * last / n));
+      return (performance.now() - t) / n; })()`);
+  console.log(`redraw: ${msPerDraw.toFixed(1)} ms per frame`);
+  await evaluate(`annlocView.setFrame(${f2})`);
+
   // Screenshot: not blank, shows the map.
   const shot = await send("Page.captureScreenshot", { format: "png" }, s);
   writeFileSync(shotPath, Buffer.from(shot.data, "base64"));
