@@ -79,6 +79,7 @@ TEST(RunLive, WritesCsvAndFigures) {
   EXPECT_GE(figs.size(), 4u);
   EXPECT_TRUE(std::filesystem::exists(dir / "live_map.png"));
   EXPECT_TRUE(std::filesystem::exists(dir / "live_heading.csv"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "live_view.html"));
   std::filesystem::remove_all(dir);
 }
 

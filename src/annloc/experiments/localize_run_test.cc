@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -315,6 +317,42 @@ TEST(LocalizeRunTest, NetworkLocalizerReportsTheSource) {
   const LocalizeScore s = ScoreTrace(t, recs, sc);
   EXPECT_EQ(*s.time_to_localize, 0);
   EXPECT_NEAR(s.position.max, 0.0, 1e-12);
+}
+
+// The replay page's frames: one per record (a short run keeps all), each
+// with the estimate the trace got, the filter's particles (sampled) and the
+// source's candidates for that scan.
+TEST(LocalizeRunTest, ViewRecorderWritesTheRunsFrames) {
+  const WorldSpec spec = MakeArena();
+  const std::vector<LocalizeRecord> recs = SimRecords(spec, 20);
+  OracleSource src(recs);
+  std::unique_ptr<Localizer> mcl =
+      MakeMethod("mcl", spec.world.grid, spec.laser, {}, 1, nullptr, nullptr);
+  mcl->Reset(*recs[0].truth, Eigen::Matrix3d::Identity() * 0.01);
+  const auto dir = std::filesystem::temp_directory_path() / "annloc_localize_view_test";
+  std::filesystem::remove_all(dir);
+  LocalizeViewRecorder view(dir, "mcl test", spec.world, spec.laser, recs, "mcl", &src);
+  const LocalizeTrace t = RunLocalizer(*mcl, recs, view.Observer());
+  EXPECT_EQ(view.Finish(), dir / "view.html");
+  std::ifstream in(dir / "view_frames.jsonl");
+  std::string line;
+  std::getline(in, line);  // header
+  size_t i = 0;
+  for (; std::getline(in, line); ++i) {
+    const nlohmann::json f = nlohmann::json::parse(line);
+    ASSERT_LT(i, recs.size());
+    EXPECT_EQ(f["i"], i);
+    const nlohmann::json& a = f["agents"][0];
+    EXPECT_EQ(a["scan"].size(), recs[i].scan.ranges.size());
+    const nlohmann::json& e = a["est"][0];
+    EXPECT_NEAR(e["pose"][0].get<double>(), t.estimates[i].pose.x, 1e-3);
+    EXPECT_GE(e["particles"].size(), 3u * 100u);  // min_particles (KLD) or the 200 drawn
+    EXPECT_LE(e["particles"].size(), 3u * 200u);
+    EXPECT_NEAR(e["cand"][0][0].get<double>(), recs[i].truth->x, 1e-3);
+    EXPECT_NEAR(a["truth"][1].get<double>(), recs[i].truth->y, 1e-3);
+  }
+  EXPECT_EQ(i, recs.size());
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace
