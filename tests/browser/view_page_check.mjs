@@ -3,7 +3,9 @@
 // commands in, fd 4: replies and events out, NUL-separated JSON); Node's
 // built-ins only.
 //
-//   node view_page_check.mjs CHROMIUM PAGE.html SCREENSHOT.png
+//   node view_page_check.mjs CHROMIUM PAGE.html SCREENSHOT.png [PEOPLE]
+//
+// With PEOPLE (a number), the page must also draw that many people.
 //
 // Checks: no console error or uncaught exception; the slider moved by script
 // moves the drawn robot; unticking a layer hides it (its pixels vanish from
@@ -16,7 +18,7 @@ import { tmpdir } from "node:os";
 import { join, resolve } from "node:path";
 import { pathToFileURL } from "node:url";
 
-const [chromiumBin, pagePath, shotPath] = process.argv.slice(2);
+const [chromiumBin, pagePath, shotPath, peopleArg] = process.argv.slice(2);
 if (!chromiumBin || !pagePath || !shotPath) {
   console.error("usage: node view_page_check.mjs CHROMIUM PAGE.html SCREENSHOT.png");
   process.exit(2);
@@ -99,6 +101,7 @@ async function main() {
   await send("Log.enable", {}, s);
   await send("Page.enable", {}, s);
   await send("Network.enable", {}, s);
+  await send("Performance.enable", {}, s);
   await send("Emulation.setDeviceMetricsOverride",
              { width: 1280, height: 860, deviceScaleFactor: 1, mobile: false }, s);
   const loaded = new Promise((r) => listeners.push((m) => {
@@ -115,6 +118,12 @@ async function main() {
   };
   for (let k = 0; k < 200 && !(await evaluate("!!(window.annlocView && annlocView.imageReady)")); k++) await sleep(50);
   const loadMs = Date.now() - t0;
+  const metrics = Object.fromEntries((await send("Performance.getMetrics", {}, s)).metrics
+      .map((m) => [m.name, m.value]));
+  console.log("timing (ms from navigation): " + JSON.stringify(await evaluate("annlocView.timing")) +
+              `; main thread busy ${Math.round(metrics.TaskDuration * 1000)} ms, script ` +
+              `${Math.round(metrics.ScriptDuration * 1000)} ms, JS heap ` +
+              `${(metrics.JSHeapUsedSize / 1e6).toFixed(0)} MB`);
   check(await evaluate("!!(window.annlocView && annlocView.imageReady)"), "page ready with its map", `load ${loadMs} ms, in page ${Math.round(await evaluate("annlocView.loadMs"))} ms`);
 
   // Pixels of the map canvas close to an RGB colour (within 'tol' per channel).
@@ -155,6 +164,14 @@ async function main() {
         `particles drawn ${particlesOn} -> ${particlesOff}`);
   await evaluate("document.getElementById('layer-particles').click()");
 
+  if (peopleArg !== undefined) {
+    const people = await evaluate("annlocView.drawn.people");
+    check(people === Number(peopleArg), "the people are drawn", `${people} of ${peopleArg}`);
+    await evaluate("document.getElementById('layer-people').click()");
+    check((await evaluate("annlocView.drawn.people")) === 0, "unticking 'people' hides them");
+    await evaluate("document.getElementById('layer-people').click()");
+  }
+
   // Clicking the error plot jumps the slider.
   const box = await evaluate(`(() => { const r = document.getElementById("errplot").getBoundingClientRect();
       return { x: r.left + r.width * 0.25, y: r.top + r.height / 2 }; })()`);
@@ -164,6 +181,14 @@ async function main() {
   const f2 = await evaluate("annlocView.frame");
   check(f2 !== f1 && f2 > 0 && f2 < frames - 1, "clicking the error plot jumps the slider",
         `frame ${f1} -> ${f2}`);
+
+  // Redraw cost (informative: what playing costs per frame).
+  const msPerDraw = await evaluate(`(() => { const n = 40, last = Number(document.getElementById("slider").max);
+      const t = performance.now();
+      for (let k = 0; k < n; k++) annlocView.setFrame(Math.round(k * last / n));
+      return (performance.now() - t) / n; })()`);
+  console.log(`redraw: ${msPerDraw.toFixed(1)} ms per frame`);
+  await evaluate(`annlocView.setFrame(${f2})`);
 
   // Screenshot: not blank, shows the map.
   const shot = await send("Page.captureScreenshot", { format: "png" }, s);
