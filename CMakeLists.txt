@@ -2,10 +2,11 @@ cmake_minimum_required(VERSION 3.25)
 project(annloc VERSION 0.1.0 LANGUAGES CXX)
 
 # annloc: mobile-robot localization with artificial neural networks.
-# Layers (linked in one direction, each one CMake target):
-#   common -> geometry -> world -> sensor -> sim -> localization -> planning
+# Layers (linked in one direction, each one CMake target; DEVELOPERS.md):
+#   common -> geometry -> world -> sensor -> sim -> localization
+#   world -> planning
 #   common -> nn
-#   {world, sensor, sim, nn, localization, planning} -> io -> experiments -> apps
+#   {nn, localization, planning} -> learned -> io -> experiments -> apps
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -47,8 +48,8 @@ if(ANNLOC_BUILD_TESTS)
 endif()
 
 # Layers in dependency order; a layer's folder holds its CMakeLists.txt.
-foreach(layer common geometry world sensor sim nn localization planning io
-        experiments)
+foreach(layer common geometry world sensor sim nn localization planning learned
+        io experiments)
   if(EXISTS ${PROJECT_SOURCE_DIR}/src/annloc/${layer}/CMakeLists.txt)
     add_subdirectory(src/annloc/${layer})
   endif()

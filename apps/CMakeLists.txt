@@ -10,7 +10,7 @@ add_executable(annloc
   annloc/experiment_commands.cc)
 target_include_directories(annloc PRIVATE ${PROJECT_SOURCE_DIR})
 set(ANNLOC_APP_LIBS annloc::common annloc::geometry annloc::world annloc::sensor)
-foreach(layer sim nn localization planning io experiments)
+foreach(layer sim nn localization planning learned io experiments)
   if(TARGET annloc::${layer})
     list(APPEND ANNLOC_APP_LIBS annloc::${layer})
   endif()

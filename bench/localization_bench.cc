@@ -18,11 +18,11 @@
 #include <vector>
 
 #include "annloc/common/random.h"
-#include "annloc/experiments/range_profile_nets.h"
-#include "annloc/experiments/responsible_nets.h"
-#include "annloc/experiments/scan_net.h"
-#include "annloc/experiments/sequence_vote.h"
-#include "annloc/experiments/steering_net.h"
+#include "annloc/learned/range_profile_nets.h"
+#include "annloc/learned/responsible_nets.h"
+#include "annloc/learned/scan_net.h"
+#include "annloc/learned/sequence_vote.h"
+#include "annloc/learned/steering_net.h"
 #include "annloc/localization/markov.h"
 #include "annloc/localization/mcl.h"
 #include "annloc/nn/trainer.h"

@@ -22,3 +22,14 @@ if(TARGET annloc)
                          RUN_SERIAL TRUE)
   endif()
 endif()
+
+# Includes go one way between the layers (the graph in DEVELOPERS.md); the
+# second test shows the check rejects a tree with an include the wrong way.
+add_test(NAME layers.includes
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layers/check_layer_includes.sh ${PROJECT_SOURCE_DIR})
+add_test(NAME layers.rejects_wrong_way
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layers/check_layer_includes.sh
+          ${CMAKE_CURRENT_SOURCE_DIR}/layers/bad_tree)
+set_tests_properties(layers.includes layers.rejects_wrong_way PROPERTIES LABELS layers)
+set_tests_properties(layers.rejects_wrong_way PROPERTIES
+  PASS_REGULAR_EXPRESSION "grid.h:2: layer 'world' may not include annloc/io/")

@@ -5,6 +5,8 @@
 //                        [--methods m,...] [--activations f,...] [--epochs N]
 //                        [--seeds K] [--shard I/N] [common options]
 // annloc experiment selection --merge DIR [DIR...] -o OUT
+// annloc experiment real -o OUTDIR [--dataset NAME|LOG[,...]] [--raw LOG --pairing FILE]
+//                        [common options]
 // annloc reproduce [-o out] [--quick] [--seed N] [--only a,b] [--config FILE]
 //                  [--set name.key=value]... [--world W] [--threads N]
 //
@@ -257,6 +259,54 @@ void ApplySelectionArgs(const CLI::App& sub, const SelectionArgs& s, const Commo
   }
 }
 
+// ---------------------------------------------------------------------------
+// `annloc experiment real`: --dataset, --raw and --pairing set the keys
+// 'dataset', 'raw_log' and 'pairing' (after --config and --set; a flag and
+// --set for the same key is an error).
+
+struct RealArgs {
+  std::vector<std::string> datasets;  // key 'dataset', comma-joined
+  std::string raw;                    // key 'raw_log'
+  std::string pairing;                // key 'pairing'
+};
+
+void AddRealOptions(CLI::App* sub, RealArgs* r) {
+  sub->add_option("--dataset", r->datasets,
+                  "Buildings: shipped names (all, intel-lab, aces, mit-csail) or corrected "
+                  "CARMEN logs (each named by its file's stem); comma-separated")
+      ->delimiter(',');
+  sub->add_option("--raw", r->raw,
+                  "Raw CARMEN log with the robot's own odometry for the single --dataset log "
+                  "(needs --pairing)")
+      ->check(CLI::ExistingFile);
+  sub->add_option("--pairing", r->pairing,
+                  "Pairing of the raw log's scans with the corrected log's (10 numbers a row, "
+                  "as MIT CSAIL's csail-corrected-to-raw.txt)")
+      ->check(CLI::ExistingFile);
+}
+
+void ApplyRealArgs(const CLI::App& sub, const RealArgs& r, const CommonArgs& a,
+                   YAML::Node& config) {
+  const std::vector<std::pair<std::string, std::string>> flags = {
+      {"--dataset", "dataset"}, {"--raw", "raw_log"}, {"--pairing", "pairing"}};
+  for (const auto& [flag, key] : flags) {
+    if (sub.count(flag) == 0) continue;
+    for (const std::string& set : a.sets) {
+      if (SetKey(set) == key) {
+        throw InputError(flag + " and --set " + key + "=... both given; use one of them");
+      }
+    }
+  }
+  if (!config || config.IsNull()) config = YAML::Node(YAML::NodeType::Map);
+  if (sub.count("--dataset") > 0) {
+    std::string joined;
+    for (const std::string& d : r.datasets) joined += (joined.empty() ? "" : ",") + d;
+    config["dataset"] = joined;
+  }
+  if (sub.count("--raw") > 0) config["raw_log"] = r.raw;
+  if (sub.count("--pairing") > 0) config["pairing"] = r.pairing;
+}
+
 void PrintSelectionSummary(const ExperimentRun& run) {
   const nlohmann::json& m = run.result.metrics;
   if (!m.contains("cells_total")) return;
@@ -283,15 +333,17 @@ void RegisterExperimentCommands(CLI::App& app) {
   list->allow_extras(false);
   std::vector<std::pair<CLI::App*, std::shared_ptr<CommonArgs>>> subs;
   auto sel = std::make_shared<SelectionArgs>();
+  auto real = std::make_shared<RealArgs>();
   for (const ExperimentInfo& e : ListExperiments()) {
     CLI::App* sub = exp->add_subcommand(e.name, e.description);
     sub->allow_extras(false);  // (inherited from 'experiment' otherwise)
     auto args = std::make_shared<CommonArgs>();
     AddCommonOptions(sub, args.get(), /*out_required=*/true);
     if (e.name == "selection") AddSelectionOptions(sub, sel.get());
+    if (e.name == "real") AddRealOptions(sub, real.get());
     subs.emplace_back(sub, args);
   }
-  exp->callback([exp, list, subs, sel] {
+  exp->callback([exp, list, subs, sel, real] {
     const std::vector<std::string> extra = exp->remaining();
     if (list->parsed()) {
       if (!extra.empty()) throw InputError("experiment list: unexpected '" + Join(extra) + "'");
@@ -314,6 +366,12 @@ void RegisterExperimentCommands(CLI::App& app) {
           ApplySelectionArgs(*sub, *sel, a, config);
         });
         PrintSelectionSummary(run);
+        return;
+      }
+      if (sub->get_name() == "real") {
+        const CommonArgs& a = *args;
+        RunOne("real", a,
+               [sub, real, &a](YAML::Node& config) { ApplyRealArgs(*sub, *real, a, config); });
         return;
       }
       RunOne(sub->get_name(), *args);

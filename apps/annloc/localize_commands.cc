@@ -31,12 +31,13 @@
 #include "annloc/common/random.h"
 #include "annloc/experiments/grid_experiment.h"
 #include "annloc/experiments/localize_run.h"
-#include "annloc/experiments/metrics.h"
-#include "annloc/experiments/responsible_nets.h"
 #include "annloc/io/carmen.h"
 #include "annloc/io/image.h"
+#include "annloc/io/learned_io.h"
 #include "annloc/io/report.h"
 #include "annloc/io/world_file.h"
+#include "annloc/learned/metrics.h"
+#include "annloc/learned/responsible_nets.h"
 #include "annloc/localization/factory.h"
 #include "apps/annloc/commands.h"
 
@@ -73,7 +74,7 @@ ResponsibleNets LoadOrTrainNet(const LocalizeArgs& a, const WorldSpec& spec, con
                                double* stddev_xy, double* stddev_theta) {
   ResponsibleNets nets;
   if (!a.net.empty()) {
-    nets = ResponsibleNets::Load(a.net);
+    nets = io::ReadResponsibleNets(a.net);
   } else {
     std::fprintf(stderr, "annloc: training a network for '%s' (use --net to reuse one)\n",
                  spec.source.c_str());
@@ -88,7 +89,7 @@ ResponsibleNets LoadOrTrainNet(const LocalizeArgs& a, const WorldSpec& spec, con
     o.classifier.trainer.max_epochs = 100;
     o.seed = DeriveSeed(a.seed, 2);
     nets = ResponsibleNets::Train(CollectLattice(spec, lo, DeriveSeed(a.seed, 1)), o);
-    nets.Save(out / "net");
+    io::WriteResponsibleNets(out / "net", nets);
   }
   Require(nets.beams() == spec.laser.beams,
           "--net: the network reads " + std::to_string(nets.beams()) + " beams, the laser has " +

@@ -10,10 +10,11 @@
 #include <vector>
 
 #include "annloc/common/error.h"
-#include "annloc/experiments/known_pose_mapper.h"
 #include "annloc/io/carmen.h"
 #include "annloc/io/image.h"
 #include "annloc/io/map_server.h"
+#include "annloc/io/posed_scans.h"
+#include "annloc/learned/known_pose_mapper.h"
 #include "apps/annloc/commands.h"
 
 namespace annloc::cli {
@@ -39,10 +40,10 @@ void RunMap(const MapArgs& a) {
     std::fprintf(stderr, "annloc: map: skipped %d malformed lines of %s (first: %s)\n",
                  log.skipped_lines, a.log.c_str(), log.first_error.c_str());
   }
-  const MapPoseSource source = a.poses == "laser"     ? MapPoseSource::kLaserPose
-                               : a.poses == "truepos" ? MapPoseSource::kTruePos
-                                                      : MapPoseSource::kAuto;
-  const std::vector<PosedScan> scans = PosedScansFromCarmen(log, a.log, source);
+  const io::MapPoseSource source = a.poses == "laser"     ? io::MapPoseSource::kLaserPose
+                                   : a.poses == "truepos" ? io::MapPoseSource::kTruePos
+                                                          : io::MapPoseSource::kAuto;
+  const std::vector<PosedScan> scans = io::PosedScansFromCarmen(log, a.log, source);
   KnownPoseMapperOptions o;
   o.resolution = a.resolution;
   o.max_range = a.max_range.value_or(0.0);
@@ -51,7 +52,7 @@ void RunMap(const MapArgs& a) {
   io::WriteMapServer(a.output, map.grid);
   std::filesystem::path png(a.output);
   png.replace_extension(".png");
-  io::WritePng(png.string(), RenderMapWithTrajectory(map.grid, Trajectory(scans)));
+  io::WritePng(png.string(), io::RenderMapWithTrajectory(map.grid, Trajectory(scans)));
   std::filesystem::path pgm(a.output);
   pgm.replace_extension(".pgm");
   std::fprintf(stderr,

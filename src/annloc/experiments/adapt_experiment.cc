@@ -21,9 +21,9 @@
 #include "annloc/common/error.h"
 #include "annloc/experiments/grid_experiment.h"
 #include "annloc/experiments/live_run.h"
-#include "annloc/experiments/metrics.h"
 #include "annloc/io/report.h"
 #include "annloc/io/world_file.h"
+#include "annloc/learned/metrics.h"
 #include "annloc/sim/free_space.h"
 #include "annloc/world/world.h"
 

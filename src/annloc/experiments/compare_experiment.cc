@@ -20,11 +20,12 @@
 #include "annloc/common/random.h"
 #include "annloc/experiments/grid_experiment.h"
 #include "annloc/experiments/localize_run.h"
-#include "annloc/experiments/metrics.h"
-#include "annloc/experiments/responsible_nets.h"
+#include "annloc/io/learned_io.h"
 #include "annloc/io/plot.h"
 #include "annloc/io/report.h"
 #include "annloc/io/world_file.h"
+#include "annloc/learned/metrics.h"
+#include "annloc/learned/responsible_nets.h"
 #include "annloc/localization/factory.h"
 #include "annloc/localization/hybrid.h"
 #include "annloc/world/distance_map.h"
@@ -73,9 +74,17 @@ struct Settings {
   HybridOptions hybrid;  // proposal keys only; the filter's come from above
 };
 
+// The name a world goes by in file names and metrics: a built-in world's
+// name as it is, a world file or map_server map by its file's stem.
+std::string WorldKey(const std::string& name_or_path) {
+  const std::filesystem::path p(name_or_path);
+  if (!p.has_extension() && name_or_path.find('/') == std::string::npos) return name_or_path;
+  return p.stem().string();
+}
+
 // One world, prepared once and shared (read-only) by all runs.
 struct WorldData {
-  std::string name;
+  std::string name;  // WorldKey: file and metrics name
   WorldSpec spec;
   std::shared_ptr<const DistanceMap> distance_map;
   ResponsibleNets nets;
@@ -148,7 +157,7 @@ void PrepareNetwork(const ExperimentContext& ctx, const Settings& s, size_t wi, 
     const nlohmann::json old = io::ReadJsonFile(key_file);
     if (old.contains("key") && old["key"] == key) {
       try {
-        w->nets = ResponsibleNets::Load(dir);
+        w->nets = io::ReadResponsibleNets(dir);
       } catch (const InputError& e) {
         // An unreadable cache is retrained (and overwritten), not fatal.
         std::fprintf(stderr, "compare: retraining '%s': %s\n", w->name.c_str(), e.what());
@@ -171,7 +180,7 @@ void PrepareNetwork(const ExperimentContext& ctx, const Settings& s, size_t wi, 
   const Dataset train = CollectLattice(w->spec, s.lattice, DeriveSeed(seed, 1), &spacing);
   ResponsibleNetsTraining info;
   w->nets = ResponsibleNets::Train(train, o, nullptr, &info);
-  w->nets.Save(dir);
+  io::WriteResponsibleNets(dir, w->nets);
   const Dataset test =
       CollectTestPoses(w->spec, s.test_poses, s.lattice.margin_m, DeriveSeed(seed, 3));
   const PoseErrors e = EvaluateNets(w->nets, test);
@@ -364,7 +373,8 @@ nlohmann::json Aggregate(const Settings& s, const std::vector<const ItemResult*>
 
 // Config keys (defaults full / --quick):
 //   worlds: [arena-items, rooms, willow] / [arena-items, rooms]; --world W
-//     replaces the list by W.
+//     replaces the list by W. Built-in names, world files or map_server
+//     maps; a file goes by its stem in the outputs.
 //   methods: [dr, markov, mcl, ekf, ann, hybrid] (LocalizeMethods()).
 //   seeds: 20 / 3, [1, 1000]: runs per world, method and scenario.
 //   scans: 80 / 40, [12, 100000]: records per run (scans used).
@@ -462,8 +472,13 @@ ExperimentResult RunCompare(const ExperimentContext& ctx) {
   std::vector<WorldData> worlds(s.worlds.size());
   for (size_t wi = 0; wi < s.worlds.size(); ++wi) {
     WorldData& w = worlds[wi];
-    w.name = s.worlds[wi];
-    w.spec = io::LoadWorld(w.name);
+    w.name = WorldKey(s.worlds[wi]);
+    for (size_t other = 0; other < wi; ++other) {
+      Require(worlds[other].name != w.name, cfg.Where("worlds") + "'worlds': '" + s.worlds[other] +
+                                                "' and '" + s.worlds[wi] +
+                                                "' go by the same name '" + w.name + "'");
+    }
+    w.spec = io::LoadWorld(s.worlds[wi]);
     w.distance_map = std::make_shared<const DistanceMap>(
         w.spec.world.grid, LocalizerOptions{}.mcl.sensor.max_distance,
         LocalizerOptions{}.mcl.sensor.unknown_is_occupied);

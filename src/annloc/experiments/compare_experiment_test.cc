@@ -11,7 +11,9 @@
 #include <vector>
 
 #include "annloc/common/error.h"
+#include "annloc/io/map_server.h"
 #include "annloc/io/report.h"
+#include "annloc/sim/test_worlds.h"
 
 namespace annloc {
 namespace {
@@ -149,6 +151,21 @@ TEST_F(CompareExperimentTest, HybridSettlingAndWakingKeysReachTheHybrid) {
   EXPECT_EQ(rate(asleep, "tracking", "settled_rate"), 1.0);
   EXPECT_EQ(rate(asleep, "kidnapped", "wakes_per_run"), 0.0);
   EXPECT_EQ(rate(asleep, "kidnapped", "settled_rate"), 1.0);
+}
+
+// A bare map_server map (YAML + PGM, no world file) given by its path runs,
+// and goes by its file's stem in the outputs.
+TEST_F(CompareExperimentTest, RunsOnABareMapServerMap) {
+  const fs::path map = dir_ / "maps" / "office.yaml";
+  fs::create_directories(map.parent_path());
+  io::WriteMapServer(map.string(), sim_testing::MakeArena(6.0, 4.0, true, false, 0.05).world.grid);
+  std::string config = kTiny;
+  config.replace(config.find("[arena-items]"), 13, "['" + map.string() + "']");
+  config.replace(config.find("seeds: 2"), 8, "seeds: 1");
+  const json m = RunExperiment("compare", Context(config + "methods: [dr, mcl]\n")).result.metrics;
+  ASSERT_TRUE(m.contains("worlds")) << m.dump();
+  EXPECT_TRUE(m["worlds"].contains("office")) << m["worlds"].dump();
+  EXPECT_TRUE(fs::exists(dir_ / "nets" / "office" / "responsible.json"));
 }
 
 TEST_F(CompareExperimentTest, BadMethodAndUnknownKeyAreInputErrors) {

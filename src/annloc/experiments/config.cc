@@ -138,6 +138,7 @@ void ConfigReader::Finish() const {
     }
   }
   for (const auto& [key, section] : sections_) section->Finish();
+  if (stop_after_finish_) throw ConfigChecked{};
 }
 
 YAML::Node ConfigReader::Effective() const {

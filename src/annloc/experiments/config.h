@@ -66,7 +66,12 @@ class ConfigReader {
   // Throws InputError naming the first key (with its line) that no Get()/
   // Section()/Has() asked for, listing the known keys. Checks sections
   // recursively. Call it after reading everything, before the real work.
+  // A reader made with StopAfterFinish() then throws ConfigChecked.
   void Finish() const;
+
+  // Makes Finish() throw ConfigChecked once the keys pass: runs an
+  // experiment only as far as reading its config.
+  void StopAfterFinish() { stop_after_finish_ = true; }
 
   // The effective configuration: every key read, with its value or default.
   YAML::Node Effective() const;
@@ -90,7 +95,11 @@ class ConfigReader {
   std::vector<std::string> order_;
   std::map<std::string, YAML::Node> values_;
   std::map<std::string, std::unique_ptr<ConfigReader>> sections_;
+  bool stop_after_finish_ = false;
 };
+
+// Thrown by Finish() of a StopAfterFinish() reader whose keys are all known.
+struct ConfigChecked {};
 
 // Applies one "--set key=value" override to 'config' (a map or null; a null
 // node becomes a map). 'key' may be dotted ("network.hidden"); 'value' is

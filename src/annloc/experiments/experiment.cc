@@ -12,6 +12,7 @@
 
 #include "annloc/common/error.h"
 #include "annloc/io/atomic_file.h"
+#include "annloc/source_dir.h"
 
 namespace annloc {
 
@@ -256,6 +257,49 @@ void AppendRunToReport(const ExperimentRun& run, io::Report& report, int* figure
   }
 }
 
+YAML::Node ShippedConfig(const std::string& name, bool quick) {
+  const fs::path path = fs::path(ANNLOC_SOURCE_DIR) / "configs" / (name + ".yaml");
+  if (!fs::exists(path)) return YAML::Node();
+  YAML::Node node = LoadConfigFile(path.string());
+  if (!node.IsMap()) throw InputError(path.string() + ": not a map of config keys");
+  YAML::Node out(YAML::NodeType::Map);
+  for (const auto& kv : node) {
+    if (kv.first.Scalar() != "quick") out[kv.first.Scalar()] = YAML::Clone(kv.second);
+  }
+  if (quick && node["quick"]) {
+    if (!node["quick"].IsMap()) throw InputError(path.string() + ": 'quick' must be a map");
+    out = MergeConfig(out, node["quick"]);
+  }
+  return out;
+}
+
+YAML::Node MergeConfig(const YAML::Node& base, const YAML::Node& user) {
+  if (!user || user.IsNull()) return YAML::Clone(base);
+  if (!base || base.IsNull() || !base.IsMap() || !user.IsMap()) return YAML::Clone(user);
+  YAML::Node out = YAML::Clone(base);
+  for (const auto& kv : user) {
+    const std::string key = kv.first.Scalar();
+    out[key] = MergeConfig(out[key], kv.second);
+  }
+  return out;
+}
+
+void CheckExperimentConfig(const std::string& name, const ExperimentContext& ctx) {
+  const std::optional<ExperimentInfo> info = FindExperiment(name);
+  if (!info) {
+    throw InputError("unknown experiment '" + name + "' (valid: " + ExperimentNames() + ")");
+  }
+  ExperimentContext c = ctx;
+  c.config = MergeConfig(ShippedConfig(name, ctx.quick), ctx.config);
+  c.check_config_only = true;
+  try {
+    info->fn(c);
+  } catch (const ConfigChecked&) {
+    return;
+  }
+  throw InputError("experiment " + name + ": ran past reading its config (no Finish())");
+}
+
 ExperimentRun RunExperiment(const std::string& name, const ExperimentContext& ctx) {
   const std::optional<ExperimentInfo> info = FindExperiment(name);
   if (!info) {
@@ -267,6 +311,7 @@ ExperimentRun RunExperiment(const std::string& name, const ExperimentContext& ct
   run.name = name;
   run.description = info->description;
   run.context = ctx;
+  run.context.config = MergeConfig(ShippedConfig(name, ctx.quick), ctx.config);
   run.context.out_dir = fs::absolute(ctx.out_dir).lexically_normal();
   const bool out_existed = fs::exists(run.context.out_dir);
   io::EnsureDirectory(run.context.out_dir);
@@ -295,7 +340,7 @@ ExperimentRun RunExperiment(const std::string& name, const ExperimentContext& ct
   // config_used.yaml
   {
     YAML::Node cfg = run.result.config_used;
-    if (!cfg.IsDefined() || cfg.IsNull()) cfg = ctx.config;
+    if (!cfg.IsDefined() || cfg.IsNull()) cfg = run.context.config;
     YAML::Emitter e;
     if (!cfg.IsDefined() || cfg.IsNull() || (cfg.IsMap() && cfg.size() == 0)) {
       e << YAML::BeginMap << YAML::EndMap;

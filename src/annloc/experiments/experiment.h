@@ -58,9 +58,15 @@ struct ExperimentContext {
   YAML::Node config;                     // the user's config for this experiment; may be null
   std::string config_source = "config";  // file name for error messages
   int threads = 1;                       // worker threads the experiment may use, >= 1
+  // Stop once the config is read (ConfigReader::StopAfterFinish).
+  bool check_config_only = false;
 
   // A reader over 'config' (see config.h).
-  ConfigReader Config() const { return ConfigReader(config, config_source); }
+  ConfigReader Config() const {
+    ConfigReader r(config, config_source);
+    if (check_config_only) r.StopAfterFinish();
+    return r;
+  }
   // out_dir / name.
   std::filesystem::path Path(const std::string& name) const { return out_dir / name; }
 };
@@ -151,11 +157,24 @@ struct ExperimentRun {
   std::string error;  // non-empty if the experiment threw (set by Reproduce)
 };
 
+// The experiment's shipped config: configs/<name>.yaml of the source tree
+// (ANNLOC_SOURCE_DIR), its keys with their values; a 'quick' map in it holds
+// the values of --quick runs. Null when the experiment ships none.
+// 'quick' selects the values. Throws InputError for a malformed file.
+YAML::Node ShippedConfig(const std::string& name, bool quick);
+// 'user' over 'base': maps merge key by key (recursively), anything else
+// in 'user' replaces. Neither argument is changed.
+YAML::Node MergeConfig(const YAML::Node& base, const YAML::Node& user);
+// Runs experiment 'name' with 'config' (the shipped config under the user's)
+// only as far as reading it: throws InputError naming an unknown key.
+void CheckExperimentConfig(const std::string& name, const ExperimentContext& ctx);
+
 // Runs experiment 'name' with 'ctx': creates ctx.out_dir, calls it, makes
 // figure/table paths absolute, evaluates the targets, and writes
 // metrics.json, config_used.yaml and report.md into ctx.out_dir. Throws
 // InputError for an unknown name (listing the valid ones); exceptions of the
-// experiment propagate (and none of the three files is written).
+// experiment propagate (and none of the three files is written). The
+// experiment reads ShippedConfig(name, ctx.quick) with ctx.config over it.
 ExperimentRun RunExperiment(const std::string& name, const ExperimentContext& ctx);
 
 // The command line that re-runs 'run' from its config_used.yaml.

@@ -11,11 +11,11 @@
 #include "annloc/common/error.h"
 #include "annloc/common/random.h"
 #include "annloc/experiments/config.h"
-#include "annloc/experiments/metrics.h"
 #include "annloc/experiments/reproduce.h"
 #include "annloc/io/atomic_file.h"
 #include "annloc/io/plot.h"
 #include "annloc/io/report.h"
+#include "annloc/learned/metrics.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 

@@ -11,11 +11,13 @@
 #include "annloc/common/error.h"
 #include "annloc/common/random.h"
 #include "annloc/experiments/live_run.h"
-#include "annloc/experiments/metrics.h"
-#include "annloc/experiments/scan_net.h"
+#include "annloc/experiments/network_report.h"
 #include "annloc/io/image.h"
+#include "annloc/io/learned_io.h"
 #include "annloc/io/report.h"
 #include "annloc/io/world_file.h"
+#include "annloc/learned/metrics.h"
+#include "annloc/learned/scan_net.h"
 #include "annloc/sim/collection.h"
 #include "annloc/sim/free_space.h"
 #include "annloc/sim/simulator.h"
@@ -544,8 +546,8 @@ ExperimentResult RunGrid(const ExperimentContext& ctx) {
     r.tables.push_back({t, ""});
   }
   if (save_nets) {
-    global.Save(ctx.Path("nets/global"));
-    resp.Save(ctx.Path("nets/responsible"));
+    io::WriteResponsibleNets(ctx.Path("nets/global"), global);
+    io::WriteResponsibleNets(ctx.Path("nets/responsible"), resp);
     r.notes.push_back(
         "networks saved as FANN .net files in nets/global and nets/responsible "
         "(ResponsibleNets::Load reads them back)");

@@ -31,7 +31,7 @@
 #include "annloc/experiments/config.h"
 #include "annloc/experiments/experiment.h"
 #include "annloc/experiments/live_run.h"
-#include "annloc/experiments/responsible_nets.h"
+#include "annloc/learned/responsible_nets.h"
 #include "annloc/sim/dataset.h"
 #include "annloc/sim/paths.h"
 #include "annloc/sim/world_spec.h"

@@ -11,6 +11,7 @@
 
 #include "annloc/common/error.h"
 #include "annloc/experiments/experiment_test_helpers.h"
+#include "annloc/io/learned_io.h"
 #include "annloc/io/report.h"
 #include "annloc/io/world_file.h"
 
@@ -86,7 +87,7 @@ TEST_F(GridExperimentTest, QuickRunGolden) {
   EXPECT_FALSE(fs::exists(dir_ / "nets/global/classifier.net"));
   EXPECT_EQ(run.result.targets.size(), 5u);
   // The saved networks answer like the trained ones did.
-  const ResponsibleNets back = ResponsibleNets::Load(dir_ / "nets/responsible");
+  const ResponsibleNets back = io::ReadResponsibleNets(dir_ / "nets/responsible");
   EXPECT_EQ(back.regions(), 4);
 }
 

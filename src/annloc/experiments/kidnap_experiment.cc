@@ -20,9 +20,9 @@
 #include "annloc/common/error.h"
 #include "annloc/experiments/grid_experiment.h"
 #include "annloc/experiments/live_run.h"
-#include "annloc/experiments/metrics.h"
 #include "annloc/io/plot.h"
 #include "annloc/io/world_file.h"
+#include "annloc/learned/metrics.h"
 
 namespace annloc {
 

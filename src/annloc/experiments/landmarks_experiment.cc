@@ -7,11 +7,14 @@
 
 #include "annloc/common/error.h"
 #include "annloc/experiments/experiment.h"
-#include "annloc/experiments/metrics.h"
+#include "annloc/experiments/learned_config.h"
+#include "annloc/experiments/network_report.h"
 #include "annloc/io/image.h"
+#include "annloc/io/learned_io.h"
 #include "annloc/io/plot.h"
 #include "annloc/io/report.h"
 #include "annloc/io/world_file.h"
+#include "annloc/learned/metrics.h"
 #include "annloc/planning/astar.h"
 #include "annloc/sim/collection.h"
 #include "annloc/sim/free_space.h"
@@ -128,7 +131,8 @@ ExperimentResult RunLandmarks(const ExperimentContext& ctx) {
   std::cerr << "landmarks: world " << world_name << ", seed " << ctx.seed << "\n";
 
   TrainedRooms soft = TrainRoomClassifier(spec, s, ctx.seed);
-  soft.classifier.Save(ctx.Path("rooms_" + RoomOutputName(s.classifier.output) + ".net"));
+  io::WriteRoomClassifier(ctx.Path("rooms_" + RoomOutputName(s.classifier.output) + ".net"),
+                          soft.classifier);
 
   Rng door_rng(DeriveSeed(ctx.seed, 2));
   const Dataset doors =
@@ -163,7 +167,8 @@ ExperimentResult RunLandmarks(const ExperimentContext& ctx) {
     s2.classifier.output =
         s.classifier.output == RoomOutput::kSoftmax ? RoomOutput::kSigmoid : RoomOutput::kSoftmax;
     sig = TrainRoomClassifier(spec, s2, ctx.seed);
-    sig->classifier.Save(ctx.Path("rooms_" + RoomOutputName(s2.classifier.output) + ".net"));
+    io::WriteRoomClassifier(ctx.Path("rooms_" + RoomOutputName(s2.classifier.output) + ".net"),
+                            sig->classifier);
     const RoomEvaluation e2 = EvaluateRooms(sig->classifier, spec.world, eval, ctx.threads);
     r.metrics[RoomOutputName(s2.classifier.output)] = ScoresJson(e2);
     curves.push_back({RoomOutputName(s2.classifier.output), &sig->info.curve});

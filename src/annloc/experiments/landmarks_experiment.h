@@ -22,8 +22,8 @@
 #include <vector>
 
 #include "annloc/experiments/config.h"
-#include "annloc/experiments/room_classifier.h"
 #include "annloc/io/report.h"
+#include "annloc/learned/room_classifier.h"
 #include "annloc/sim/world_spec.h"
 namespace annloc {
 // How the room classifier is trained (the keys above).

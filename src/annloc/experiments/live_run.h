@@ -24,8 +24,8 @@
 
 #include "Eigen/Core"
 #include "annloc/experiments/experiment.h"
-#include "annloc/experiments/metrics.h"
 #include "annloc/geometry/pose2d.h"
+#include "annloc/learned/metrics.h"
 #include "annloc/localization/localizer.h"
 #include "annloc/sensor/laser.h"
 #include "annloc/sim/paths.h"

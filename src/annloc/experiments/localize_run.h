@@ -33,10 +33,10 @@
 #include <string>
 #include <vector>
 
-#include "annloc/experiments/metrics.h"
-#include "annloc/experiments/responsible_nets.h"
 #include "annloc/geometry/pose2d.h"
 #include "annloc/io/carmen.h"
+#include "annloc/learned/metrics.h"
+#include "annloc/learned/responsible_nets.h"
 #include "annloc/localization/factory.h"
 #include "annloc/localization/localizer.h"
 #include "annloc/sensor/laser.h"

@@ -46,13 +46,16 @@
 #include "annloc/common/progress.h"
 #include "annloc/experiments/experiment.h"
 #include "annloc/experiments/landmarks_experiment.h"
-#include "annloc/experiments/metrics.h"
+#include "annloc/experiments/learned_config.h"
+#include "annloc/experiments/network_report.h"
 #include "annloc/experiments/spiral_experiment.h"
-#include "annloc/experiments/steering_net.h"
 #include "annloc/io/fann_net_io.h"
 #include "annloc/io/image.h"
+#include "annloc/io/learned_io.h"
 #include "annloc/io/report.h"
 #include "annloc/io/world_file.h"
+#include "annloc/learned/metrics.h"
+#include "annloc/learned/steering_net.h"
 #include "annloc/nn/trainer.h"
 #include "annloc/sim/collection.h"
 #include "annloc/sim/simulator.h"
@@ -193,7 +196,7 @@ ExperimentResult RunPathfindingExperiment(const ExperimentContext& ctx) {
   // Room classifier: arrival test of the network and the spiral baseline.
   const TrainedRooms tr = TrainRoomClassifier(spec, rs, ctx.seed);
   const RoomClassifier& cl = tr.classifier;
-  cl.Save(ctx.Path("rooms_classifier.net"));
+  io::WriteRoomClassifier(ctx.Path("rooms_classifier.net"), cl);
   std::vector<int> rooms;  // classifier index -> world index
   for (const std::string& name : cl.room_names()) {
     for (size_t i = 0; i < spec.world.rooms.size(); ++i) {

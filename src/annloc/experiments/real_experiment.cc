@@ -21,16 +21,21 @@
 #include "annloc/common/random.h"
 #include "annloc/experiments/experiment.h"
 #include "annloc/experiments/grid_experiment.h"
-#include "annloc/experiments/known_pose_mapper.h"
+#include "annloc/experiments/learned_config.h"
 #include "annloc/experiments/localize_run.h"
-#include "annloc/experiments/metrics.h"
-#include "annloc/experiments/range_profile_nets.h"
-#include "annloc/experiments/scan_net.h"
-#include "annloc/experiments/sequence_vote.h"
 #include "annloc/io/carmen.h"
+#include "annloc/io/csail_pairing.h"
+#include "annloc/io/datasets.h"
 #include "annloc/io/image.h"
 #include "annloc/io/map_server.h"
 #include "annloc/io/plot.h"
+#include "annloc/io/posed_scans.h"
+#include "annloc/learned/building.h"
+#include "annloc/learned/known_pose_mapper.h"
+#include "annloc/learned/metrics.h"
+#include "annloc/learned/range_profile_nets.h"
+#include "annloc/learned/scan_net.h"
+#include "annloc/learned/sequence_vote.h"
 #include "annloc/localization/factory.h"
 #include "annloc/localization/hybrid.h"
 #include "annloc/sensor/ray_caster.h"
@@ -40,61 +45,6 @@
 #include "annloc/world/distance_map.h"
 
 namespace annloc {
-
-std::filesystem::path FindDatasetsDirectory(const std::string& configured) {
-  std::vector<std::filesystem::path> tried;
-  if (!configured.empty()) {
-    tried.emplace_back(configured);
-  } else {
-    if (const char* env = std::getenv("ANNLOC_DATASETS_DIR"); env != nullptr && *env != '\0') {
-      tried.emplace_back(env);
-    }
-    tried.emplace_back(std::filesystem::path(ANNLOC_SOURCE_DIR) / "data");
-  }
-  for (const auto& p : tried) {
-    std::error_code ec;
-    if (std::filesystem::is_directory(p, ec)) return std::filesystem::weakly_canonical(p, ec);
-  }
-  std::string list;
-  for (const auto& p : tried) list += (list.empty() ? "'" : ", '") + p.string() + "'";
-  throw InputError("real: no datasets folder (tried " + list +
-                   "; set 'datasets_dir' or $ANNLOC_DATASETS_DIR)");
-}
-
-std::vector<CsailPair> ReadCsailPairing(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError("cannot read '" + path.string() + "'");
-  std::vector<CsailPair> out;
-  std::string line;
-  int line_no = 0;
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (line.empty() || line[0] == '#') continue;
-    std::istringstream ss(line);
-    CsailPair p;
-    ss >> p.corrected_index >> p.raw_index >> p.ipc_time >> p.logger_time >> p.raw_odometry.x >>
-        p.raw_odometry.y >> p.raw_odometry.theta >> p.corrected.x >> p.corrected.y >>
-        p.corrected.theta;
-    std::string extra;
-    if (!ss || (ss >> extra) || !p.raw_odometry.IsFinite() || !p.corrected.IsFinite()) {
-      throw InputError(path.string() + ":" + std::to_string(line_no) +
-                       ": expected 10 numbers (corrected_scan_idx raw_scan_idx ipc_time "
-                       "logger_time raw_x raw_y raw_theta corrected_x corrected_y "
-                       "corrected_theta)");
-    }
-    if (!out.empty() &&
-        (p.corrected_index <= out.back().corrected_index || p.raw_index <= out.back().raw_index)) {
-      throw InputError(path.string() + ":" + std::to_string(line_no) +
-                       ": scan indices must increase");
-    }
-    if (p.corrected_index < 0 || p.raw_index < 0) {
-      throw InputError(path.string() + ":" + std::to_string(line_no) + ": negative index");
-    }
-    out.push_back(p);
-  }
-  if (out.empty()) throw InputError(path.string() + ": no pairs");
-  return out;
-}
 
 SegmentSplitResult SegmentSplit(size_t n, int segments, int every, int offset) {
   Require(segments >= 1 && static_cast<size_t>(segments) <= n,
@@ -134,13 +84,30 @@ LaserScan ClipScan(const LaserScan& scan, double max_range) {
   return out;
 }
 
+// Where a building's logs are: a corrected CARMEN log (scans at reference
+// poses) and, optionally, a raw log with its own odometry and the pairing of
+// its scans with the corrected log's (io/csail_pairing.h).
+struct BuildingSource {
+  std::string name;  // metrics key: the shipped name, else the log's stem
+  std::filesystem::path log;
+  std::filesystem::path raw, pairing;  // both or neither
+  uint64_t seed_index = 0;             // seeds follow the building
+};
+
+// A log file's stem without a compression suffix ("a/b.log.gz" -> "b").
+std::string LogStem(const std::filesystem::path& p) {
+  std::filesystem::path q = p.filename();
+  if (q.extension() == ".gz") q = q.stem();
+  return q.stem().string();
+}
+
 struct Building {
-  std::string name;              // "intel-lab", "aces", "mit-csail"
+  std::string name;              // BuildingSource::name
   std::vector<PosedScan> scans;  // at the GMapping-corrected reference poses
   // MIT CSAIL: the raw odometry of each scan (same order), the raw scans.
   std::vector<Pose2D> raw_odometry;
   std::vector<LaserScan> raw_scans;
-  std::vector<double> times;
+  std::vector<double> times;  // s, logger time of each scan (same order)
   // MIT CSAIL: every raw scan from the first to the last paired one (about
   // 0.2 s apart), with its raw odometry, logger time (s) and, for the paired
   // scans only, the corrected reference pose.
@@ -149,25 +116,42 @@ struct Building {
   std::vector<double> all_raw_times;
   std::vector<std::optional<Pose2D>> all_raw_truth;
   int all_raw_first = 0;  // the raw log's index of all_raw_scans[0]
+  std::string raw_name;   // the raw log's file name (for messages)
   // Malformed lines of the corrected log skipped by the reader, and the
   // first error among them.
   int skipped_lines = 0;
   std::string first_error;
 };
 
-// The corrected log of a building folder.
-std::filesystem::path CorrectedLog(const std::filesystem::path& dir, const std::string& name) {
-  if (name == "intel-lab") return dir / "intel-corrected.log.gz";
-  if (name == "aces") return dir / "aces-corrected.log.gz";
-  return dir / "csail-corrected.log.gz";
+// The shipped buildings, in seed order.
+const std::vector<std::string>& ShippedBuildings() {
+  static const std::vector<std::string> kNames = {"intel-lab", "aces", "mit-csail"};
+  return kNames;
 }
 
-Building LoadBuilding(const std::filesystem::path& root, const std::string& name,
-                      size_t max_scans) {
-  Building b;
-  b.name = name;
+// A shipped building's files in the datasets folder 'root'.
+BuildingSource ShippedBuilding(const std::filesystem::path& root, const std::string& name) {
+  BuildingSource s;
+  s.name = name;
   const std::filesystem::path dir = root / name;
-  const std::filesystem::path log_path = CorrectedLog(dir, name);
+  const auto& all = ShippedBuildings();
+  s.seed_index = static_cast<uint64_t>(std::find(all.begin(), all.end(), name) - all.begin());
+  if (name == "intel-lab") {
+    s.log = dir / "intel-corrected.log.gz";
+  } else if (name == "aces") {
+    s.log = dir / "aces-corrected.log.gz";
+  } else {
+    s.log = dir / "csail-corrected.log.gz";
+    s.raw = dir / "mit-csail.clf.gz";
+    s.pairing = dir / "csail-corrected-to-raw.txt";
+  }
+  return s;
+}
+
+Building LoadBuilding(const BuildingSource& source, size_t max_scans) {
+  Building b;
+  b.name = source.name;
+  const std::filesystem::path& log_path = source.log;
   io::CarmenReadOptions ro;
   ro.max_lasers = max_scans;
   // Skip (and report) malformed lines: the Intel log has 5-field PARAM lines
@@ -176,19 +160,21 @@ Building LoadBuilding(const std::filesystem::path& root, const std::string& name
   const io::CarmenLog log = io::ReadCarmenLog(log_path, ro);
   b.skipped_lines = log.skipped_lines;
   b.first_error = log.first_error;
-  b.scans = PosedScansFromCarmen(log, log_path.string(), MapPoseSource::kLaserPose);
-  if (name != "mit-csail") return b;
-  // Raw odometry and raw scans through the pairing (PROVENANCE.md: corrected
-  // scan k <-> raw FLASER raw_index, identical ranges).
-  const std::filesystem::path pair_path = dir / "csail-corrected-to-raw.txt";
-  std::vector<CsailPair> pairs = ReadCsailPairing(pair_path);
+  b.scans = io::PosedScansFromCarmen(log, log_path.string(), io::MapPoseSource::kLaserPose);
+  for (const PosedScan& s : b.scans) b.times.push_back(s.time);
+  if (source.raw.empty()) return b;
+  // Raw odometry and raw scans through the pairing (corrected scan k <->
+  // raw FLASER raw_index, identical ranges).
+  const std::filesystem::path& pair_path = source.pairing;
+  std::vector<io::CsailPair> pairs = io::ReadCsailPairing(pair_path);
   while (!pairs.empty() && static_cast<size_t>(pairs.back().corrected_index) >= b.scans.size()) {
     pairs.pop_back();
   }
   if (pairs.size() < 2) throw InputError(pair_path.string() + ": fewer than 2 usable pairs");
   io::CarmenReadOptions raw_ro;
   raw_ro.max_lasers = static_cast<size_t>(pairs.back().raw_index) + 1;
-  const std::filesystem::path raw_path = dir / "mit-csail.clf.gz";
+  const std::filesystem::path& raw_path = source.raw;
+  b.raw_name = raw_path.filename().string();
   const io::CarmenLog raw = io::ReadCarmenLog(raw_path, raw_ro);
   if (raw.lasers.size() < raw_ro.max_lasers) {
     throw InputError(raw_path.string() + ": has " + std::to_string(raw.lasers.size()) +
@@ -196,7 +182,7 @@ Building LoadBuilding(const std::filesystem::path& root, const std::string& name
   }
   std::vector<PosedScan> paired;
   b.times.clear();
-  for (const CsailPair& p : pairs) {
+  for (const io::CsailPair& p : pairs) {
     PosedScan s = b.scans[static_cast<size_t>(p.corrected_index)];
     s.robot_pose = p.corrected;
     paired.push_back(std::move(s));
@@ -500,8 +486,14 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
   const auto t_start = std::chrono::steady_clock::now();
   ConfigReader cfg = ctx.Config();
   const std::string datasets_dir = cfg.Get("datasets_dir", "");
+  // Comma-separated: shipped names (all, intel-lab, aces, mit-csail) or
+  // corrected CARMEN logs (a building per file, named by its stem).
   const std::string dataset =
       cfg.Get("dataset", ctx.quick ? std::string("mit-csail") : std::string("all"));
+  // A raw log with its own odometry and the pairing of its scans with the
+  // corrected log's (both or neither; with a single 'dataset' log).
+  const std::string raw_log = cfg.Get("raw_log", "");
+  const std::string pairing = cfg.Get("pairing", "");
   const int max_scans = cfg.Get("max_scans", ctx.quick ? 120 : 0, 0, 10000000);
   const double resolution = cfg.Get("resolution", ctx.quick ? 0.1 : 0.05, 0.01, 1.0);
   const double map_max_range = cfg.Get("map_max_range", 20.0, 1.0, 200.0);
@@ -529,43 +521,28 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
   // sim_clearance_m) with uniform headings, for the sim-trained responsible
   // networks only.
   const int responsible_poses = cfg.Get("responsible_poses", ctx.quick ? 1500 : 30000, 1, 10000000);
-  // The buildings they run on ("all" or comma-separated names). Default:
-  // mit-csail, the one log with raw odometry to compare against; each
-  // building costs about 75 s (2 cores) at the default sizes.
-  const std::string responsible_buildings = cfg.Get("responsible_buildings", "mit-csail");
-  // Probability of a random no-return per beam in their simulated scans.
-  // Default 0, not the log's no-return fraction (as the sim-to-real step
-  // uses): real no-returns are far or glass-facing beams, not random ones,
-  // and random gaps break the walls the wall direction is taken from. CSAIL,
-  // 30k poses, classifier alone (region centres): 0.027 (the log's) gave a
-  // region accuracy of 0.29 on the real test scans, 0.008 gave 0.39, 0
-  // gave 0.43.
+  // The buildings they run on ("all", "auto" or comma-separated names or
+  // logs). auto: the buildings with raw odometry to compare against
+  // (mit-csail, a log given with raw_log) and every log given by its path.
+  const std::string responsible_buildings = cfg.Get("responsible_buildings", "auto");
+  // Probability of a random no-return per beam in their simulated scans
+  // ([0, 1]). 0, not the log's no-return fraction: real no-returns are far
+  // or glass-facing beams, not random ones, and random gaps break the walls
+  // the wall direction is taken from.
   const double responsible_dropout = cfg.Get("responsible_dropout", 0.0, 0.0, 1.0);
-  // Members of the ensemble (EstimateByEnsemble): networks trained with
-  // different seeds, so on different region splits, on the same scans.
-  // CSAIL, held-out median (dead reckoning 7.78 m), seeds 1-5: 3 members
-  // 6.25 / 5.97 / 5.77 / 5.92 / 5.80 m; with the earlier wall direction
-  // (a mean over neighbouring beams' segments) 7.13 / 6.70 / 6.69 / 7.70 /
-  // 6.65 m, its single networks 14.2 / 8.5 / 7.2 / 7.2 / 6.3 m, and 3
-  // members on 20000 poses 6.60 / 14.34 / 7.93 m (seeds 1, 3, 5). Each
-  // member costs about 30 s of one core.
+  // Members of the ensemble (EstimateByEnsemble), [1, 16]: networks trained
+  // with different seeds, so on different region splits, on the same scans.
   const int responsible_ensemble = cfg.Get("responsible_ensemble", ctx.quick ? 1 : 3, 1, 16);
   // The ensemble over the scan sequence (sequence_vote.h), scored beside it.
   SequenceVoteOptions seq_opt;
   seq_opt.max_speed_mps = cfg.Get("sequence_max_speed_mps", seq_opt.max_speed_mps, 1e-3, 100.0);
   seq_opt.slack_m = cfg.Get("sequence_slack_m", seq_opt.slack_m, 0.0, 100.0);
-  // MIT CSAIL: the vote reads every raw scan from the first to the last
-  // paired one (about 0.2 s apart, as the CSAIL localizers do with
-  // all_scans) and is scored at the paired ones; false: the paired scans
-  // alone (about 1 s apart). Five scans a second pile up a wrong place's
-  // evidence five times as fast, so the jump cost's default goes from 0.5
-  // to 1.5 per metre with it. CSAIL, seeds 1-5, with the check's band
-  // (range_profile_nets.h Check): all 10 segments won on every seed,
-  // segments 0 / 1 (dead reckoning 1.16 / 0.78 m) at 0.24-0.75 / 0.26-0.34
-  // m, held-out median 0.24-0.38 m. Jump cost 2.5: segment 0 lost on seed 5
-  // (1.53 m); 0.5: on seed 1 (2.1 m); the interpolated check at 0.5 10 / 10
-  // / 10 / 9 / 9 segments (segment 0 at 25.3 and 28.8 m on seeds 4-5); the
-  // paired scans, band, 0.5: 8 of 10 (seed 1).
+  // On a building with a raw log: the vote reads every raw scan from the
+  // first to the last paired one (about 0.2 s apart, as the localizers do
+  // with all_scans) and is scored at the paired ones; false: the paired
+  // scans alone (about 1 s apart). Five scans a second pile up a wrong
+  // place's evidence five times as fast, so the jump cost's default goes
+  // from 0.5 to 1.5 per metre with it.
   const bool sequence_all_scans = cfg.Get("sequence_all_scans", true);
   seq_opt.jump_cost_per_m =
       cfg.Get("sequence_jump_cost_per_m", sequence_all_scans ? 1.5 : 0.5, 0.0, 100.0);
@@ -574,26 +551,7 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
   // Regions of the sequence vote's own ensemble (as many members, same
   // scans and options otherwise; 0: it votes among the responsible
   // networks above). Finer regions give finer answers to choose from, which
-  // a choice along the sequence can use and a per-scan choice cannot. CSAIL,
-  // seeds 1-5, a single ensemble of 64 regions against 8: the best answer
-  // of its networks 0.42-0.85 m per segment against 1.2-8.0 m; the
-  // sequence vote 1.58 / 1.31 / 1.67 / 0.96 / 1.33 m held-out median
-  // against 4.18 / 4.75 / 3.97 / 4.09 / 4.61 m, beating dead reckoning in
-  // 7 / 7 / 6 / 6 / 7 segments against 4 / 5 / 5 / 6 / 5; but the per-scan
-  // vote lost 7 / 5 / 6 / 6 / 7 segments against 4 / 6 / 6 / 5 / 6, and the
-  // hybrid failed to localize globally on seeds 4 and 5 (390 scans, never):
-  // hence a second ensemble, which costs one more training of the members
-  // (55-62 s on 2 cores). With it (seeds 1-5) the sequence vote gets 1.16 /
-  // 1.99 / 1.84 / 1.43 / 1.37 m and beats dead reckoning in 6 / 7 / 5 / 6 /
-  // 6 segments; the per-scan vote and the hybrid are unchanged. At memory 1
-  // with 24 candidates per member (the SequenceVoteOptions defaults since):
-  // 1.13 / 1.17 / 1.52 / 1.50 / 1.20 m, 8 / 8 / 8 / 8 / 8 segments. 128
-  // regions (the default since; the same training time, as each network
-  // learns from fewer scans): 1.05 / 0.97 / 0.89 / 1.15 / 0.94 m, 8 / 8 / 8
-  // / 8 / 8 segments, and the best answer in the west rooms of segments 0
-  // and 1 drops from 0.54-0.83 and 0.55-0.89 m to 0.38-0.49 and 0.46-0.53 m,
-  // below dead reckoning's 1.16 and 0.78 m (the vote still follows a wrong
-  // room there).
+  // a choice along the sequence can use and a per-scan choice cannot.
   const int sequence_regions = cfg.Get("sequence_regions", ctx.quick ? 8 : 128, 0, 1024);
   // The sequence vote's check of its candidates (sequence_vote.h
   // CandidateCheck): "nets", range-profile networks (range_profile_nets.h)
@@ -603,19 +561,7 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
   // the fraction of a scan's returns (every sequence_check_stride-th beam)
   // within sequence_check_tolerance_m of the predicted range; each
   // candidate is refined on it (sequence_refine_*) and the sequence_carry
-  // best carried to the next scan. CSAIL, seeds 1-5, held-out median of
-  // the sequence vote on the paired scans alone (before sequence_all_scans,
-  // below, and the check's band): "nets" at weight 20 0.37 / 0.68 / 0.63 / 0.59 /
-  // 0.30 m against 1.05 / 0.97 / 0.89 / 1.15 / 0.94 m "off", the same 8
-  // segments won; segments 0 / 1 (dead reckoning 1.16 / 0.78 m) 2.6-12.2
-  // / 1.1-2.8 m against 27.5-32.9 / 21.8-29.3 m. Weight 10 (seeds 1-3):
-  // 0.45 / 0.65 / 0.60 m, but segments 0 / 1 at 2.5 / 2.4, 27.0 / 25.8 and
-  // 33.7 / 34.0 m; 40 (seed 1) 0.65 m, segment 0 at 27.0 m. "map" (seed 1,
-  // weight 10) won segment 1 (0.26 m) and 9 of 10 segments, segment 0 at
-  // 3.3 m: even the map's own ray casts do not win the start of the log.
-  // Seed 1 at weight 20: 96 refinement checks put segments 0 / 1 at 24.7 /
-  // 28.5 m (a wrong place refined far enough fits as well); first steps of
-  // 0.5 m / 0.2 rad 3.0 / 1.3 m, held-out 0.35 m (0.37 m at the defaults).
+  // best carried to the next scan.
   const std::string sequence_check =
       cfg.GetChoice("sequence_check", "nets", {"off", "nets", "map"});
   seq_opt.check_weight = cfg.Get("sequence_check_weight", 20.0, 0.0, 1000.0);
@@ -640,32 +586,17 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
   // Their options: the 'responsible' section takes grid's keys (regions,
   // hidden, epochs, features, classifier_hidden, classifier_algorithm, ...;
   // see ReadNetsOptions). Defaults: 8 regions; wall-aligned features
-  // (scan_net.h kWallAligned); mini-batch Adam for the classifier and the
-  // region networks. CSAIL, median on the held-out segments (dead
-  // reckoning 7.78 m), one network, seeds 1-5, earlier wall direction:
-  // 14.2 / 8.5 / 7.2 / 7.2 / 6.3 m (region accuracy 0.41-0.66). With the
-  // line-fit wall direction (seed 1, harness, whole log): 12 regions gave
-  // a mean segment median of 14.5 m against 11.1 m for 8, a 512-wide
-  // classifier 11.3 m, 100k poses at 30 epochs 13.2 m, headings drawn
-  // towards open space 12.3-14.6 m. The region count was chosen on five
-  // other seeds (derived as before seeds followed the building): 8 regions 9.3 / 6.1 / 7.1 / 6.0
-  // / 6.9 m; 6 regions 9.2 / 5.7 / 9.2 m (3 seeds); 12 regions 12.6 / 13.3
-  // / 6.4 m; 16 regions 9.9 / 7.4 / 7.2 / 9.6 / 12.4 m. That is a choice
-  // made on the test segments: the log has no other stretch with raw
-  // odometry to validate on.
+  // (scan_net.h kWallAligned, for a laser of less than 360 degrees);
+  // mini-batch Adam for the classifier and the region networks.
   ResponsibleNetsOptions resp_opt;
   {
     LaserOptions partial;
     partial.fov = kPi;
     ResponsibleNetsOptions d = DefaultGridNets(partial, ctx.quick, ctx.quick ? 4 : 8);
     d.features = ScanFeatures::kWallAligned;
-    // Not standardised, FANN's uniform +-0.1 initial weights, softmax
-    // steepness 1. Standardising lets the rarely seen bins at the window's
-    // edges (inv_std in the hundreds) dominate: classifier alone, CSAIL,
-    // 30k poses: 0.84 region accuracy on its own scans, 0.21 at the real
-    // test poses (0.52 / 0.38 not standardised). With the defaults above
-    // (Nguyen-Widrow, steepness 0.5, standardised): 10.5 / 11.4 m on seeds
-    // 1 / 2, against 9.9 / 7.4 m.
+    // Not standardised (the rarely seen bins at the window's edges would
+    // get inverse deviations in the hundreds and dominate), FANN's uniform
+    // +-0.1 initial weights, softmax steepness 1.
     d.standardize = false;
     d.classifier.hidden = {ctx.quick ? 32 : 256};
     d.region_net.hidden = {ctx.quick ? 16 : 64};
@@ -685,25 +616,19 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
   ConfigReader& net_section = cfg.Section("network");
   const ScanNetOptions net_opt =
       ReadScanNetOptions(net_section, net_defaults, ctx.seed, ctx.threads);
-  // The CSAIL localizers (MCL, and the filter inside the hybrid). Defaults
-  // differ from MclOptions' (AMCL's) where this robot and budget call for it.
-  // Full CSAIL run, seeds 1-3, MCL tracking median with all defaults 3.5-3.6
-  // cm; with one default reverted:
-  //  - mcl_particles 5000, mcl.min_particles 2000 (AMCL 5000 / 100; min 100:
-  //    4.4-4.5 cm): KLD-sampling over 0.5 m x 10 degree bins shrinks a
-  //    tracking cloud to min_particles, too few to resolve centimetres;
-  //    2000 particles x 60 beams cost about 0.5 ms a scan, a tenth of the
-  //    5 ms budget.
-  //  - mcl.motion_alphas 0.2 each (MclOptions 0.02/0.004/0.02/0.004: 5.5-5.6
-  //    cm), in this model's variance form (std = sqrt(alpha1 rot^2 + alpha2
-  //    trans^2), AMCL's "diff-corrected" form): this robot's odometry
-  //    heading is poor (PROVENANCE.md: p95 16 degrees a second).
-  //  - mcl.max_beams 60, mcl.resample_interval 1 (nav2's; AMCL's 30 and 2:
-  //    3.8 cm and 3.9-4.3 cm).
+  // The localizers on the raw log (MCL, and the filter inside the hybrid).
+  // Defaults differ from MclOptions' (AMCL's) where a real robot and a 5 ms
+  // budget call for it:
+  //  - mcl_particles 5000, mcl.min_particles 2000: KLD-sampling over 0.5 m x
+  //    10 degree bins shrinks a tracking cloud to min_particles, and 100 are
+  //    too few to resolve centimetres;
+  //  - mcl.motion_alphas 0.2 each, in this model's variance form (std =
+  //    sqrt(alpha1 rot^2 + alpha2 trans^2), AMCL's "diff-corrected" form),
+  //    for odometry with a poor heading;
+  //  - mcl.max_beams 60, mcl.resample_interval 1 (nav2's);
   //  - mcl.update_min_d 0, mcl.update_min_a_deg 0: filter every scan (AMCL's
   //    0.2 m / 30 degree gates only save CPU).
-  // sigma_hit, z_hit, z_rand and kld_bin_xy keep AMCL's values (sigma_hit
-  // 0.1 gave 3.1-3.3 cm tracking, but global MCL then failed on seeds 1-3).
+  // sigma_hit, z_hit, z_rand and kld_bin_xy keep AMCL's values.
   const int mcl_particles = cfg.Get("mcl_particles", 5000, 10, 1000000);
   ConfigReader& mcl_section = cfg.Section("mcl");
   MclOptions mcl_opt;
@@ -735,32 +660,20 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
   const bool all_scans = cfg.Get("all_scans", true);
   const int global_particles = cfg.Get("global_particles", ctx.quick ? 5000 : 20000, 10, 10000000);
   const int hybrid_particles = cfg.Get("hybrid_particles", 2000, 10, 1000000);
-  // The network the CSAIL EKF and hybrid read: "global" (the sim-trained
-  // global network), "ensemble" (the responsible networks' ensemble, its
-  // EnsembleHypotheses as the hybrid's candidates; needs them trained on
-  // CSAIL) or "auto" (the ensemble when it is trained on CSAIL, else the
-  // global network). With the global network the hybrid never uses it on
-  // CSAIL: csail/hybrid_*/network_use counts 0 injections in 1856 scans on
-  // seeds 1-5 (one candidate per scan, never above min_source_confidence),
-  // so hybrid_global localizes (seeds 1-3) or not (4, 5: 1492 and 1711
-  // raw scans) as plain MCL does from its global_particles start. The
-  // ensemble localizes it on all five (below), but while the filter tracks,
-  // its confident wrong candidates pull it off (tracking p95 24-28 m on
-  // seeds 4 and 5) unless the hybrid settles (hybrid_settle_updates). What
-  // pulled it off was mostly augmented MCL's likelihood-drop trigger (seed
-  // 4 tracking: 105 of 991 injections took 0.25-0.26 of the belief, with
-  // w_fast / w_slow 0.55-0.69 where the real scans fit the built map less
-  // well); likelihood_ratio 0.3 or 0.5 instead of 0.7, a scan-likelihood
-  // check of the candidates or only temporally consistent candidates did
-  // not stop it (tracking p95 22-35 m).
+  // The network the EKF and hybrid on the raw log read: "global" (the
+  // sim-trained global network), "ensemble" (the responsible networks'
+  // ensemble, its EnsembleHypotheses as the hybrid's candidates; needs them
+  // trained on that building) or "auto" (the ensemble when it is trained
+  // there, else the global network). The global network's single candidate
+  // per scan rarely passes the hybrid's min_source_confidence on real scans;
+  // the ensemble's do, and the hybrid settles (hybrid_settle_updates) so
+  // that its confident wrong candidates do not pull a tracking filter off.
   const std::string localizer_network_key =
       cfg.GetChoice("localizer_network", "auto", {"auto", "global", "ensemble"});
   // The hybrid stops asking its network once its filter has been sure of
   // itself (confidence >= 0.9) for this many updates in a row (0: never;
   // HybridOptions::settle_updates): the network finds the robot, the map
-  // keeps it. Measured with the ensemble (seeds 1-5): localized after 0, 0,
-  // 0, 15 and 22 raw scans, then hybrid global p95 0.12-0.14 m and
-  // tracking p95 0.11-0.12 m; without settling, tracking p95 24-28 m.
+  // keeps it.
   const int hybrid_settle_updates = cfg.Get("hybrid_settle_updates", 20, 0, 100000);
   // A settled hybrid wakes and asks its network again when the per-beam
   // likelihood's fast average stays below this fraction of the slow one
@@ -777,41 +690,95 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
 
   ExperimentResult r;
   r.config_used = cfg.Effective();
-  const std::filesystem::path root = FindDatasetsDirectory(datasets_dir);
-  const std::vector<std::string> all = {"intel-lab", "aces", "mit-csail"};
-  // "all" or comma-separated building names, from config key 'key'.
-  const auto parse_buildings = [&](const std::string& key, const std::string& value) {
-    if (value == "all") return all;
-    std::vector<std::string> out;
-    std::stringstream ss(value);
+  // The buildings: shipped names through the datasets folder, other
+  // entries as corrected logs.
+  std::filesystem::path root;
+  std::vector<BuildingSource> sources;
+  {
+    const auto& shipped = ShippedBuildings();
+    std::vector<std::string> entries;
+    std::stringstream ss(dataset);
     for (std::string n; std::getline(ss, n, ',');) {
-      if (std::find(all.begin(), all.end(), n) == all.end()) {
-        throw InputError(cfg.Where(key) + "'" + key + "': unknown building '" + n +
-                         "' (valid: all, intel-lab, aces, mit-csail, comma-separated)");
+      if (n == "all") {
+        entries.insert(entries.end(), shipped.begin(), shipped.end());
+      } else if (!n.empty()) {
+        entries.push_back(n);
       }
-      out.push_back(n);
     }
-    return out;
-  };
-  const std::vector<std::string> names = parse_buildings("dataset", dataset);
-  const std::vector<std::string> resp_names =
-      parse_buildings("responsible_buildings", responsible_buildings);
-  std::vector<bool> responsible_here(names.size());
-  for (size_t i = 0; i < names.size(); ++i) {
-    responsible_here[i] =
-        std::find(resp_names.begin(), resp_names.end(), names[i]) != resp_names.end();
+    Require(!entries.empty(), cfg.Where("dataset") + "'dataset' names no building");
+    for (const std::string& n : entries) {
+      if (std::find(shipped.begin(), shipped.end(), n) != shipped.end()) {
+        if (root.empty()) root = io::FindDatasetsDirectory(datasets_dir);
+        sources.push_back(ShippedBuilding(root, n));
+        continue;
+      }
+      Require(std::filesystem::is_regular_file(n),
+              cfg.Where("dataset") + "'dataset': '" + n +
+                  "' is neither a shipped building (all, intel-lab, aces, mit-csail) nor a "
+                  "CARMEN log file");
+      BuildingSource src;
+      src.name = LogStem(n);
+      src.log = n;
+      src.seed_index = shipped.size() + sources.size();
+      sources.push_back(src);
+    }
+    Require(raw_log.empty() == pairing.empty(),
+            cfg.Where(raw_log.empty() ? "pairing" : "raw_log") +
+                "'raw_log' and 'pairing' go together (a raw log and the pairing of its scans)");
+    if (!raw_log.empty()) {
+      Require(sources.size() == 1 && sources[0].raw.empty(),
+              cfg.Where("raw_log") + "'raw_log': needs a single 'dataset' log without its own");
+      sources[0].raw = raw_log;
+      sources[0].pairing = pairing;
+    }
+    int with_raw = 0;
+    for (size_t i = 0; i < sources.size(); ++i) {
+      with_raw += sources[i].raw.empty() ? 0 : 1;
+      for (size_t k = 0; k < i; ++k) {
+        Require(sources[k].name != sources[i].name,
+                cfg.Where("dataset") + "'dataset': two buildings named '" + sources[i].name + "'");
+      }
+    }
+    Require(with_raw <= 1,
+            cfg.Where("dataset") + "'dataset': at most one building with raw odometry per run");
   }
-  const bool ensemble_on_csail =
-      responsible_train != "off" &&
-      std::find(resp_names.begin(), resp_names.end(), "mit-csail") != resp_names.end();
+  std::vector<bool> responsible_here(sources.size());
+  {
+    std::vector<std::string> resp;
+    std::stringstream ss(responsible_buildings);
+    for (std::string n; std::getline(ss, n, ',');) {
+      if (!n.empty()) resp.push_back(n);
+    }
+    for (const std::string& n : resp) {
+      bool known = n == "all" || n == "auto";
+      for (size_t i = 0; i < sources.size(); ++i) {
+        const bool here =
+            n == "all" ||
+            (n == "auto" && (!sources[i].raw.empty() || sources[i].seed_index >= 3)) ||
+            n == sources[i].name || n == sources[i].log.string();
+        responsible_here[i] = responsible_here[i] || here;
+        known = known || here;
+      }
+      std::string valid;
+      for (const BuildingSource& b : sources) valid += ", " + b.name;
+      Require(known, cfg.Where("responsible_buildings") + "'responsible_buildings': '" + n +
+                         "' is not a building of 'dataset' (valid: all, auto" + valid + ")");
+    }
+  }
+  bool ensemble_on_raw = false;
+  for (size_t i = 0; i < sources.size(); ++i) {
+    ensemble_on_raw = ensemble_on_raw || (responsible_train != "off" && responsible_here[i] &&
+                                          !sources[i].raw.empty());
+  }
   const std::string localizer_network = localizer_network_key == "auto"
-                                            ? (ensemble_on_csail ? "ensemble" : "global")
+                                            ? (ensemble_on_raw ? "ensemble" : "global")
                                             : localizer_network_key;
-  Require(localizer_network != "ensemble" || ensemble_on_csail,
+  Require(localizer_network != "ensemble" || ensemble_on_raw,
           cfg.Where("localizer_network") +
-              "'localizer_network': ensemble needs the responsible networks trained on "
-              "mit-csail ('responsible_train' not off, mit-csail in 'responsible_buildings')");
-  r.metrics["datasets_dir"] = root.string();
+              "'localizer_network': ensemble needs the responsible networks trained on the "
+              "building with raw odometry ('responsible_train' not off, that building in "
+              "'responsible_buildings')");
+  if (!root.empty()) r.metrics["datasets_dir"] = root.string();
   std::vector<std::pair<std::string, std::vector<double>>> cdf_x, cdf_f;
   io::Figure cdf_fig;
   cdf_fig.title = "ANN position error on held-out real segments";
@@ -820,14 +787,13 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
   cdf_fig.log_x = true;
   cdf_fig.key = "bottom right";
 
-  for (size_t bi = 0; bi < names.size(); ++bi) {
-    const std::string& name = names[bi];
+  for (size_t bi = 0; bi < sources.size(); ++bi) {
+    const std::string& name = sources[bi].name;
     // Seeds follow the building, not its place in 'dataset': a building
     // gets the same numbers alone as with the others.
-    const uint64_t bs =
-        static_cast<uint64_t>(std::find(all.begin(), all.end(), name) - all.begin());
+    const uint64_t bs = sources[bi].seed_index;
     std::fprintf(stderr, "real: %s: loading\n", name.c_str());
-    const Building b = LoadBuilding(root, name, static_cast<size_t>(max_scans));
+    const Building b = LoadBuilding(sources[bi], static_cast<size_t>(max_scans));
     nlohmann::json& bm = r.metrics["buildings"][name];
     bm["scans"] = b.scans.size();
     bm["skipped_log_lines"] = b.skipped_lines;
@@ -842,7 +808,7 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
     const KnownPoseMap map = BuildKnownPoseMap(b.scans, mo);
     io::WriteMapServer(ctx.Path(name + "_map.yaml").string(), map.grid);
     io::WritePng(ctx.Path(name + "_map.png").string(),
-                 RenderMapWithTrajectory(map.grid, Trajectory(b.scans)));
+                 io::RenderMapWithTrajectory(map.grid, Trajectory(b.scans)));
     r.figures.push_back({name + "_map.png",
                          name + ": occupancy map built at the corrected poses (" +
                              std::to_string(resolution).substr(0, 4) +
@@ -914,14 +880,7 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
     std::vector<CellIndex> free;
     if (sim_free_poses > 0 ||
         (responsible_here[bi] && (responsible_train == "sim" || sequence_check == "nets"))) {
-      const DistanceMap clearance(map.grid, sim_clearance + map.grid.resolution(), true);
-      for (int y = 0; y < map.grid.height(); ++y) {
-        for (int x = 0; x < map.grid.width(); ++x) {
-          if (map.grid.state(x, y) == CellState::kFree && clearance.At({x, y}) >= sim_clearance) {
-            free.push_back({x, y});
-          }
-        }
-      }
+      free = FreeCells(map.grid, sim_clearance);
       Require(!free.empty(), "real: " + name + ": the built map has no free cell with " +
                                  std::to_string(sim_clearance) + " m clearance");
       bm["sim_free_area_m2"] =
@@ -929,12 +888,7 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
     }
     // 'count' poses uniformly over the free cells, uniform headings.
     const auto free_poses = [&](int count, Rng& rng, std::vector<Pose2D>& poses) {
-      const double half = 0.5 * map.grid.resolution();
-      for (int k = 0; k < count; ++k) {
-        const Eigen::Vector2d c = map.grid.CellCenter(free[UniformIndex(rng, free.size())]);
-        poses.push_back({c.x() + Uniform(rng, -half, half), c.y() + Uniform(rng, -half, half),
-                         Uniform(rng, -kPi, kPi)});
-      }
+      SampleFreePoses(map.grid, free, count, rng, poses);
     };
     free_poses(sim_free_poses, jitter_rng, sim_poses);
     const Dataset sim_data = ScanPoses(sim_world, sim_poses, true, DeriveSeed(ctx.seed, 200 + bs));
@@ -959,9 +913,7 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
       ro.threads = ctx.threads;
       Dataset resp_sim;
       if (responsible_train == "sim") {
-        // Free-space poses only: adding the sim-to-real step's scans at the
-        // training trajectory (3 x 326 on CSAIL) gave 6.2-14.5 m over seeds
-        // 2-5 against 7.2-12.4 m without them.
+        // Free-space poses only (not the training trajectory's scans).
         std::vector<Pose2D> poses;
         Rng pose_rng(DeriveSeed(ctx.seed, 500 + bs));
         free_poses(responsible_poses, pose_rng, poses);
@@ -973,23 +925,11 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
         // and the ring ignore them).
         resp_sim.meta.laser.max_range = net_max_range;
       }
-      // Members train side by side, one thread each (a member's networks
-      // do not depend on its thread count), so the cores stay busy; with
-      // one member it uses them all. Member m's seed: DeriveSeed(ro.seed,
-      // seed_base + m); 'regions' > 0 overrides the split's.
+      // Member m's seed: DeriveSeed(ro.seed, seed_base + m); 'regions' > 0
+      // overrides the split's.
       const auto train_members = [&](int regions, uint64_t seed_base) {
-        std::vector<std::optional<ResponsibleNets>> trained(responsible_ensemble);
-        ParallelFor(responsible_ensemble, ctx.threads, [&](int m) {
-          ResponsibleNetsOptions member_opt = ro;
-          if (regions > 0) member_opt.split.regions = regions;
-          member_opt.seed = DeriveSeed(ro.seed, seed_base + static_cast<uint64_t>(m));
-          member_opt.threads = responsible_ensemble == 1 ? ro.threads : 1;
-          trained[m] =
-              ResponsibleNets::Train(responsible_train == "sim" ? resp_sim : rtrain, member_opt);
-        });
-        std::vector<ResponsibleNets> out;
-        for (std::optional<ResponsibleNets>& t : trained) out.push_back(std::move(*t));
-        return out;
+        return TrainEnsemble(responsible_train == "sim" ? resp_sim : rtrain, ro,
+                             responsible_ensemble, regions, seed_base, ctx.threads);
       };
       const auto seconds_since = [](std::chrono::steady_clock::time_point t0) {
         return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -1070,7 +1010,6 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
         if (sequence_check == "nets") {
           const auto t_prof = std::chrono::steady_clock::now();
           RangeProfileNetsOptions po = profile_opt;
-          po.max_range = net_max_range;
           po.seed = DeriveSeed(ctx.seed, 2000 + bs);
           po.threads = ctx.threads;
           Rng prof_rng(DeriveSeed(ctx.seed, 2100 + bs));
@@ -1078,33 +1017,13 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
           free_poses(profile_positions, prof_rng, poses);
           std::vector<Eigen::Vector2d> positions;
           for (const Pose2D& p : poses) positions.push_back(p.translation());
-          std::vector<std::vector<float>> profiles(positions.size(),
-                                                   std::vector<float>(po.bearings));
-          ParallelFor(static_cast<int>(positions.size()), ctx.threads, [&](int i) {
-            for (int j = 0; j < po.bearings; ++j) {
-              profiles[i][j] = static_cast<float>(
-                  check_caster.Cast(positions[i], 2 * kPi * j / po.bearings, net_max_range));
-            }
-          });
-          profile_nets = RangeProfileNets::Train(positions, profiles, po);
+          profile_nets =
+              TrainRangeProfilesInMap(map.grid, positions, po, net_max_range, ctx.threads);
           profile_train_s = seconds_since(t_prof);
-          check = [&](const Pose2D& pose, std::span<const float> ranges) {
-            return profile_nets->Check(pose, ranges, real.meta.laser, check_tolerance,
-                                       check_stride);
-          };
+          check = ProfileCheck(*profile_nets, real.meta.laser, check_tolerance, check_stride);
         } else if (sequence_check == "map") {
-          check = [&](const Pose2D& pose, std::span<const float> ranges) {
-            int returns = 0, explained = 0;
-            for (size_t k = 0; k < ranges.size(); k += static_cast<size_t>(check_stride)) {
-              if (!(ranges[k] < net_max_range)) continue;
-              ++returns;
-              const double expected = check_caster.Cast(
-                  pose.translation(), pose.theta + real.meta.laser.BeamAngle(static_cast<int>(k)),
-                  net_max_range);
-              explained += std::abs(expected - ranges[k]) <= check_tolerance ? 1 : 0;
-            }
-            return returns ? static_cast<double>(explained) / returns : 0.0;
-          };
+          check =
+              MapCheck(check_caster, real.meta.laser, check_tolerance, check_stride, net_max_range);
         }
         // The scans the vote reads: every raw scan (CSAIL with
         // sequence_all_scans; a raw scan counts as unseen when the next
@@ -1123,7 +1042,7 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
             const LaserScan& raw = b.all_raw_scans[ri];
             if (static_cast<int>(raw.ranges.size()) != real.meta.laser.beams) {
               throw InputError(b.name + ": raw scan " + std::to_string(b.all_raw_first + ri) +
-                               " (mit-csail.clf.gz, from 0) has " +
+                               " (" + b.raw_name + ", from 0) has " +
                                std::to_string(raw.ranges.size()) + " ranges, the paired ones " +
                                std::to_string(real.meta.laser.beams));
             }
@@ -1139,23 +1058,16 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
           }
         }
         SequenceVote vote(seq_members, seq_opt, check);
-        int time_reversals = 0;  // stamps earlier than the scan before: dt 0
+        std::vector<SequenceScan> seq_scans;
+        for (const VoteScan& vs : vote_scans) seq_scans.push_back({vs.ranges, vs.time, vs.unseen});
+        const SequenceVoteTrace trace = RunSequenceVote(vote, seq_scans);
         for (size_t v = 0; v < vote_scans.size(); ++v) {
-          const VoteScan& vs = vote_scans[v];
-          if (!vs.unseen) {
-            vote.Reset();
-            continue;
-          }
-          const double dt =
-              v > 0 && vote_scans[v - 1].unseen ? vs.time - vote_scans[v - 1].time : 0.0;
-          const auto t_update = std::chrono::steady_clock::now();
-          time_reversals += dt < 0 ? 1 : 0;
-          const Pose2D answer = vote.Update(vs.ranges, std::max(0.0, dt)).pose;
-          seq_update_us.push_back(1e6 * seconds_since(t_update));
-          if (vs.paired < 0) continue;
-          const size_t i = static_cast<size_t>(vs.paired);
-          resp_seq_err[i] = Distance(answer, real.samples[i].pose);
+          if (vote_scans[v].paired < 0 || !trace.answers[v]) continue;
+          const size_t i = static_cast<size_t>(vote_scans[v].paired);
+          resp_seq_err[i] = Distance(*trace.answers[v], real.samples[i].pose);
         }
+        seq_update_us = trace.update_us;
+        const int time_reversals = trace.time_reversals;
         seq_time_reversals = time_reversals;
       }
       const auto errors_at = [&](const std::vector<size_t>& indices) {
@@ -1468,8 +1380,6 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
   // poses, so there it is a run that starts within the first 30 scans.
   // Beyond the task: back on track within a minute of the log (at about 5
   // raw scans per second; 12 paired scans a minute) after the kidnapping.
-  // Measured on every raw scan, seeds 1-5: 50 / 47 / 20 / 115 / 233; asleep
-  // never.
   r.targets.push_back(
       {"/csail/hybrid_kidnapped/time_to_localize_scans", Comparison::kLessEqual,
        all_scans ? 300.0 : 60.0,

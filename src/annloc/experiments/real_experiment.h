@@ -18,9 +18,7 @@
 // (tracking) and from no prior (global). Their filter settings are the
 // config section 'mcl' (real_experiment.cc documents each default).
 //
-// Dataset lookup (config key 'datasets_dir', default ""): the key if given,
-// else $ANNLOC_DATASETS_DIR, else ANNLOC_SOURCE_DIR "/data" (the logs shipped with annloc);
-// an absent folder is an InputError naming every place tried.
+// Dataset lookup: config key 'datasets_dir' (io::FindDatasetsDirectory).
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -29,22 +27,6 @@
 #include "annloc/sensor/laser.h"
 
 namespace annloc {
-
-// The datasets folder (see above); 'configured' is the config's value.
-std::filesystem::path FindDatasetsDirectory(const std::string& configured);
-
-// One row of csail-corrected-to-raw.txt.
-struct CsailPair {
-  int corrected_index = 0;   // 0-based FLASER index in csail-corrected.log.gz
-  int raw_index = 0;         // 0-based FLASER index in mit-csail.clf.gz
-  double ipc_time = 0.0;     // s (Unix)
-  double logger_time = 0.0;  // s since the start of logging
-  Pose2D raw_odometry;       // odometry frame
-  Pose2D corrected;          // GMapping map frame
-};
-// Reads the pairing ('#' lines are comments; 10 numbers a row, indices
-// increasing). Throws InputError "path:line: ..." on a malformed row.
-std::vector<CsailPair> ReadCsailPairing(const std::filesystem::path& path);
 
 // Splits 0..n-1 into 'segments' contiguous, near-equal blocks of the
 // trajectory and puts the blocks with index % every == offset into 'test'

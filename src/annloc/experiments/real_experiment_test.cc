@@ -59,35 +59,6 @@ TEST(LaserForScanTest, ReproducesTheScansBeamAngles) {
   EXPECT_DOUBLE_EQ(o.max_range, 81.83);
 }
 
-TEST(CsailPairingTest, ReadsRowsAndRejectsBadOnes) {
-  const auto pairs = ReadCsailPairing(kTestData + "/mit-csail/csail-corrected-to-raw.txt");
-  ASSERT_EQ(pairs.size(), 60u);
-  EXPECT_EQ(pairs[0].corrected_index, 0);
-  EXPECT_NEAR(pairs[0].raw_odometry.x, 576.480680, 1e-9);
-  EXPECT_NEAR(pairs[0].corrected.theta, 0.562729, 1e-9);
-  const std::filesystem::path bad = TempDir("pairs.txt");
-  {
-    std::ofstream out(bad);
-    out << "# comment\n0 0 1 2 3 4 5 6 7 8\n1 1 1 2 3 4 5 6 7\n";
-  }
-  try {
-    ReadCsailPairing(bad);
-    FAIL();
-  } catch (const InputError& e) {
-    EXPECT_THAT(e.what(), HasSubstr(bad.string() + ":3: expected 10 numbers"));
-  }
-  std::filesystem::remove(bad);
-}
-
-TEST(RealExperimentTest, MissingDatasetsFolderIsAClearError) {
-  try {
-    FindDatasetsDirectory("/nonexistent/real_datasets");
-    FAIL();
-  } catch (const InputError& e) {
-    EXPECT_THAT(e.what(), HasSubstr("'/nonexistent/real_datasets'"));
-  }
-}
-
 // The quick run on the real 60-scan CSAIL excerpt (testdata/PROVENANCE.md):
 // map, networks, dead reckoning and the localizers all run on real data.
 // Bounds are loose and physical: the map has walls, tracking MCL stays
@@ -120,6 +91,36 @@ TEST(RealExperimentTest, QuickRunOnRealExcerpt) {
   EXPECT_TRUE(std::filesystem::exists(ctx.out_dir / "metrics.json"));
   EXPECT_EQ(run.outcomes.size(), 7u);  // the targets of real on one building
   std::filesystem::remove_all(ctx.out_dir);
+}
+
+// A building without raw odometry (here the CSAIL excerpt's corrected log
+// in Intel's place) with the responsible networks and the sequence vote
+// trained on it: the vote reads the corrected log's scans with their own
+// stamps (it once read the stamps of the raw log, which only CSAIL has).
+TEST(RealExperimentTest, SequenceVoteOnABuildingWithoutRawOdometry) {
+  RegisterAllExperiments();
+  const std::filesystem::path data = TempDir("intel-from-csail");
+  std::filesystem::create_directories(data / "intel-lab");
+  std::filesystem::copy_file(kTestData + "/mit-csail/csail-corrected.log.gz",
+                             data / "intel-lab/intel-corrected.log.gz",
+                             std::filesystem::copy_options::overwrite_existing);
+  ExperimentContext ctx;
+  ctx.out_dir = TempDir("intel-from-csail-out");
+  ctx.quick = true;
+  ctx.seed = 3;
+  ctx.config = YAML::Load("{datasets_dir: '" + data.string() +
+                          "', dataset: intel-lab, responsible_buildings: intel-lab, "
+                          "segments: 5, network: {epochs: 5}, responsible: {regions: 2}, "
+                          "responsible_poses: 100, responsible_ensemble: 1, "
+                          "sequence_check: map}");
+  const ExperimentRun run = RunExperiment("real", ctx);
+  const nlohmann::json& r = run.result.metrics["buildings"]["intel-lab"]["ann_responsible"];
+  EXPECT_EQ(r["sequence_position_error_m"]["count"].get<int>(), 12);
+  EXPECT_TRUE(std::isfinite(r["sequence_position_error_m"]["median"].get<double>()));
+  EXPECT_EQ(r["sequence_scans"].get<int>(), 60);  // sim-trained: every scan is unseen
+  EXPECT_EQ(r["sequence_time_reversals"].get<int>(), 0);
+  std::filesystem::remove_all(ctx.out_dir);
+  std::filesystem::remove_all(data);
 }
 
 // The sequence vote without its check chooses among its networks' raw
@@ -475,6 +476,41 @@ TEST(RealExperimentTest, ResponsibleNetsOnSimulatedFreeSpace) {
   std::filesystem::remove_all(ctx.out_dir);
 }
 
+// Any CARMEN log by its path, named by its stem; a raw log with its pairing
+// gives it the dead-reckoning comparison and the localizers, as the shipped
+// MIT CSAIL has.
+TEST(RealExperimentTest, DatasetByPathWithRawLogAndPairing) {
+  RegisterAllExperiments();
+  const std::string dir = kTestData + "/mit-csail/";
+  ExperimentContext ctx;
+  ctx.out_dir = TempDir("by-path");
+  ctx.quick = true;
+  ctx.seed = 3;
+  ctx.config = YAML::Load("{dataset: '" + dir + "csail-corrected.log.gz', raw_log: '" + dir +
+                          "mit-csail.clf.gz', pairing: '" + dir +
+                          "csail-corrected-to-raw.txt', segments: 5, network: {epochs: 5}, "
+                          "global_particles: 2000, responsible: {regions: 2}, "
+                          "responsible_poses: 100, responsible_ensemble: 1, sequence_check: map}");
+  const ExperimentRun run = RunExperiment("real", ctx);
+  const nlohmann::json& m = run.result.metrics;
+  ASSERT_TRUE(m["buildings"].contains("csail-corrected")) << m["buildings"].dump();
+  const nlohmann::json& b = m["buildings"]["csail-corrected"];
+  EXPECT_EQ(b["scans"].get<int>(), 60);
+  EXPECT_TRUE(b["dead_reckoning"].is_object());
+  EXPECT_TRUE(b.contains("ann_responsible"));  // auto: a log given by its path
+  EXPECT_TRUE(
+      std::isfinite(m["csail"]["mcl_tracking"]["position_error_m"]["median"].get<double>()));
+  std::filesystem::remove_all(ctx.out_dir);
+  // raw_log without pairing, and with two logs: errors naming the key.
+  for (const std::string& bad :
+       {"{dataset: '" + dir + "csail-corrected.log.gz', raw_log: '" + dir + "mit-csail.clf.gz'}",
+        "{dataset: '" + dir + "csail-corrected.log.gz," + dir + "csail-corrected.log.gz'}"}) {
+    ctx.config = YAML::Load(bad);
+    EXPECT_THROW(RunExperiment("real", ctx), InputError) << bad;
+  }
+  EXPECT_FALSE(std::filesystem::exists(ctx.out_dir / "metrics.json"));
+}
+
 TEST(RealExperimentTest, UnknownBuildingIsAnError) {
   RegisterAllExperiments();
   ExperimentContext ctx;
@@ -485,7 +521,7 @@ TEST(RealExperimentTest, UnknownBuildingIsAnError) {
     RunExperiment("real", ctx);
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_THAT(e.what(), HasSubstr("unknown building 'freiburg'"));
+    EXPECT_THAT(e.what(), HasSubstr("'dataset': 'freiburg' is neither a shipped building"));
   }
   ctx.config = YAML::Load("{datasets_dir: '" + kTestData +
                           "', dataset: mit-csail, responsible_buildings: 'mit-csail,stata'}");
@@ -493,7 +529,7 @@ TEST(RealExperimentTest, UnknownBuildingIsAnError) {
     RunExperiment("real", ctx);
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_THAT(e.what(), HasSubstr("'responsible_buildings': unknown building 'stata'"));
+    EXPECT_THAT(e.what(), HasSubstr("'responsible_buildings': 'stata' is not a building of"));
   }
   // The ensemble as the localizers' network, but none trained.
   ctx.config = YAML::Load("{datasets_dir: '" + kTestData +

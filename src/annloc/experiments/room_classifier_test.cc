@@ -1,4 +1,4 @@
-#include "annloc/experiments/room_classifier.h"
+#include "annloc/learned/room_classifier.h"
 
 #include <gtest/gtest.h>
 
@@ -7,8 +7,9 @@
 
 #include "annloc/common/error.h"
 #include "annloc/experiments/landmarks_experiment.h"
-#include "annloc/experiments/scan_net.h"
+#include "annloc/io/learned_io.h"
 #include "annloc/io/world_file.h"
+#include "annloc/learned/scan_net.h"
 #include "annloc/sim/collection.h"
 #include "annloc/sim/test_worlds.h"
 
@@ -70,9 +71,9 @@ TEST(RoomClassifierTest, SaveLoadRoundTripGivesTheSameAnswers) {
   TrainedRooms t = TrainRoomClassifier(spec, s, 3);
   const fs::path p =
       fs::temp_directory_path() / ("annloc_rooms_" + std::to_string(::getpid()) + ".net");
-  t.classifier.Save(p);
+  io::WriteRoomClassifier(p, t.classifier);
   const RoomClassifier back =
-      RoomClassifier::Load(p, t.classifier.room_names(), spec.laser, s.classifier);
+      io::ReadRoomClassifier(p, t.classifier.room_names(), spec.laser, s.classifier);
   fs::remove(p);
   for (size_t i = 0; i < t.test.size(); i += 7) {
     const auto a = t.classifier.Classify(t.test.samples[i].ranges);

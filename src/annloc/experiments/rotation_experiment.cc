@@ -5,13 +5,15 @@
 #include <iostream>
 
 #include "annloc/common/error.h"
+#include "annloc/experiments/learned_config.h"
 #include "annloc/experiments/live_run.h"
-#include "annloc/experiments/metrics.h"
-#include "annloc/experiments/scan_net.h"
+#include "annloc/experiments/network_report.h"
 #include "annloc/io/fann_net_io.h"
 #include "annloc/io/plot.h"
 #include "annloc/io/report.h"
 #include "annloc/io/world_file.h"
+#include "annloc/learned/metrics.h"
+#include "annloc/learned/scan_net.h"
 #include "annloc/sim/collection.h"
 #include "annloc/sim/free_space.h"
 #include "annloc/sim/paths.h"

@@ -9,9 +9,9 @@
 
 #include "annloc/common/error.h"
 #include "annloc/common/random.h"
-#include "annloc/experiments/scan_net.h"
 #include "annloc/io/fann_data_io.h"
 #include "annloc/io/world_file.h"
+#include "annloc/learned/scan_net.h"
 #include "annloc/sim/collection.h"
 
 namespace annloc {

@@ -11,10 +11,11 @@
 #include "annloc/common/progress.h"
 #include "annloc/experiments/experiment.h"
 #include "annloc/experiments/landmarks_experiment.h"
-#include "annloc/experiments/metrics.h"
 #include "annloc/io/image.h"
+#include "annloc/io/learned_io.h"
 #include "annloc/io/report.h"
 #include "annloc/io/world_file.h"
+#include "annloc/learned/metrics.h"
 #include "annloc/sim/collection.h"
 #include "annloc/sim/simulator.h"
 
@@ -219,7 +220,7 @@ ExperimentResult RunSpiralExperiment(const ExperimentContext& ctx) {
 
   const TrainedRooms tr = TrainRoomClassifier(spec, s, ctx.seed);
   const RoomClassifier& cl = tr.classifier;
-  cl.Save(ctx.Path("rooms_classifier.net"));
+  io::WriteRoomClassifier(ctx.Path("rooms_classifier.net"), cl);
 
   // Unknown random starts, clear of walls.
   const FreeSpace fs(spec.world.grid);

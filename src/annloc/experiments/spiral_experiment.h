@@ -25,7 +25,7 @@
 #include <vector>
 
 #include "annloc/experiments/config.h"
-#include "annloc/experiments/room_classifier.h"
+#include "annloc/learned/room_classifier.h"
 #include "annloc/sim/controller.h"
 namespace annloc {
 // One classifier answer during the search.

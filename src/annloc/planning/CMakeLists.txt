@@ -1,4 +1,4 @@
 annloc_layer(NAME planning
   SRCS astar.cc
-  DEPS annloc::localization
+  DEPS annloc::world
   TESTS astar_test.cc)

@@ -1,0 +1,2 @@
+// io may use world.
+#include "annloc/world/grid.h"
