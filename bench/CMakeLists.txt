@@ -8,7 +8,7 @@ foreach(b nn_vs_fann raycast_bench sim_bench localization_bench)
   endif()
 endforeach()
 if(TARGET localization_bench)
-  target_link_libraries(localization_bench PRIVATE annloc::experiments)
+  target_link_libraries(localization_bench PRIVATE annloc::learned)
 endif()
 # MRPT (libmrpt-dev, installed by `make bench`) as the ray-casting and
 # particle-filter peer: optional, never a dependency of the library or tests.

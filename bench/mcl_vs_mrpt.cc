@@ -47,9 +47,11 @@
 #include <string>
 #include <vector>
 
-#include "annloc/experiments/known_pose_mapper.h"
+#include "annloc/learned/known_pose_mapper.h"
 #include "annloc/experiments/real_experiment.h"
 #include "annloc/io/carmen.h"
+#include "annloc/io/csail_pairing.h"
+#include "annloc/io/posed_scans.h"
 #include "annloc/localization/mcl.h"
 #include "annloc/source_dir.h"
 #include "bench/bench_util.h"
@@ -230,19 +232,19 @@ int main(int argc, char** argv) {
   namespace fs = std::filesystem;
   const fs::path dir = fs::path(ANNLOC_SOURCE_DIR) / "data" / "mit-csail";
   // The map: the corrected scans at their reference poses.
-  std::vector<annloc::CsailPair> pairs =
-      annloc::ReadCsailPairing(dir / "csail-corrected-to-raw.txt");
+  std::vector<annloc::io::CsailPair> pairs =
+      annloc::io::ReadCsailPairing(dir / "csail-corrected-to-raw.txt");
   annloc::io::CarmenReadOptions ro;
   ro.skip_bad_lines = true;
   const annloc::io::CarmenLog corrected =
       annloc::io::ReadCarmenLog(dir / "csail-corrected.log.gz", ro);
   const std::vector<annloc::PosedScan> scans =
-      annloc::PosedScansFromCarmen(corrected, "csail-corrected", annloc::MapPoseSource::kLaserPose);
+      annloc::io::PosedScansFromCarmen(corrected, "csail-corrected", annloc::io::MapPoseSource::kLaserPose);
   while (!pairs.empty() && static_cast<size_t>(pairs.back().corrected_index) >= scans.size()) {
     pairs.pop_back();
   }
   std::vector<annloc::PosedScan> paired;
-  for (const annloc::CsailPair& p : pairs) {
+  for (const annloc::io::CsailPair& p : pairs) {
     paired.push_back(scans[static_cast<size_t>(p.corrected_index)]);
     paired.back().robot_pose = p.corrected;
   }

@@ -28,7 +28,8 @@
 #include <vector>
 
 #include "annloc/common/random.h"
-#include "annloc/experiments/known_pose_mapper.h"
+#include "annloc/io/posed_scans.h"
+#include "annloc/learned/known_pose_mapper.h"
 #include "annloc/io/carmen.h"
 #include "annloc/io/world_file.h"
 #include "annloc/sensor/laser.h"
@@ -105,7 +106,7 @@ const Scene& GetScene(const std::string& world) {
                                                 "/data/mit-csail/csail-corrected.log.gz");
     KnownPoseMapperOptions mo;
     mo.max_range = 20.0;
-    s->spec.world.grid = BuildKnownPoseMap(PosedScansFromCarmen(log, "csail"), mo).grid;
+    s->spec.world.grid = BuildKnownPoseMap(io::PosedScansFromCarmen(log, "csail"), mo).grid;
     s->spec.laser.max_range = 20.0;
   } else {
     s->spec = io::LoadWorld(world);

@@ -36,6 +36,7 @@
 #include "annloc/experiments/real_experiment.h"
 #include "annloc/io/atomic_file.h"
 #include "annloc/io/carmen.h"
+#include "annloc/io/csail_pairing.h"
 #include "apps/annloc/commands.h"
 #include "ros/rosbag_io.h"
 
@@ -71,7 +72,7 @@ void RunFromCarmen(const BagArgs& a) {
     Require(front == records.size(), "--pairing: " + a.input +
                                          " has front laser messages without odometry, so its "
                                          "indices cannot be paired");
-    for (const CsailPair& p : ReadCsailPairing(a.pairing)) {
+    for (const io::CsailPair& p : io::ReadCsailPairing(a.pairing)) {
       Require(static_cast<size_t>(p.raw_index) < records.size(),
               "--pairing: " + a.pairing + ": raw index " + std::to_string(p.raw_index) +
                   " is beyond the log's " + std::to_string(records.size()) + " scans");

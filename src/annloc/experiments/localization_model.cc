@@ -12,7 +12,7 @@
 #include "annloc/common/progress.h"
 #include "annloc/common/random.h"
 #include "annloc/experiments/grid_experiment.h"
-#include "annloc/experiments/scan_net.h"
+#include "annloc/learned/scan_net.h"
 #include "annloc/sensor/ray_caster.h"
 #include "annloc/sim/world_spec.h"
 #include "annloc/world/distance_map.h"

@@ -26,9 +26,9 @@
 #include <string>
 #include <vector>
 
-#include "annloc/experiments/range_profile_nets.h"
-#include "annloc/experiments/responsible_nets.h"
-#include "annloc/experiments/sequence_vote.h"
+#include "annloc/learned/range_profile_nets.h"
+#include "annloc/learned/responsible_nets.h"
+#include "annloc/learned/sequence_vote.h"
 #include "annloc/geometry/pose2d.h"
 #include "annloc/localization/factory.h"
 #include "annloc/localization/localizer.h"

@@ -10,7 +10,8 @@
 #include <vector>
 
 #include "annloc/common/error.h"
-#include "annloc/experiments/known_pose_mapper.h"
+#include "annloc/io/posed_scans.h"
+#include "annloc/learned/known_pose_mapper.h"
 #include "annloc/io/atomic_file.h"
 #include "annloc/io/carmen.h"
 #include "annloc/io/report.h"
@@ -499,7 +500,7 @@ ModelSource LoadModelSource(const std::string& source, const std::optional<Laser
     io::CarmenReadOptions ro;
     ro.skip_bad_lines = true;
     const io::CarmenLog log = io::ReadCarmenLog(source, ro);
-    const std::vector<PosedScan> scans = PosedScansFromCarmen(log, source, MapPoseSource::kAuto);
+    const std::vector<PosedScan> scans = io::PosedScansFromCarmen(log, source, io::MapPoseSource::kAuto);
     KnownPoseMapperOptions mo;
     mo.resolution = 0.05;
     mo.max_range = kLogMapMaxRange;

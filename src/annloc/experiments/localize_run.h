@@ -35,11 +35,11 @@
 #include <vector>
 
 #include "annloc/experiments/localization_model.h"
-#include "annloc/experiments/metrics.h"
-#include "annloc/experiments/responsible_nets.h"
 #include "annloc/geometry/pose2d.h"
 #include "annloc/io/carmen.h"
 #include "annloc/io/run_view.h"
+#include "annloc/learned/metrics.h"
+#include "annloc/learned/responsible_nets.h"
 #include "annloc/localization/factory.h"
 #include "annloc/localization/localizer.h"
 #include "annloc/sensor/laser.h"

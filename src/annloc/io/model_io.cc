@@ -10,6 +10,7 @@
 #include "annloc/common/error.h"
 #include "annloc/io/atomic_file.h"
 #include "annloc/io/fann_net_io.h"
+#include "annloc/io/learned_io.h"
 #include "annloc/io/map_server.h"
 #include "annloc/io/report.h"
 #include "nlohmann/json.hpp"
@@ -151,7 +152,7 @@ void WriteModel(const fs::path& dir, const LocalizationModel& model, const Occup
                        const std::string& prefix) {
     for (size_t i = 0; i < list.size(); ++i) {
       const std::string sub = prefix + std::to_string(i);
-      list[i].Save(tmp / sub);
+      WriteResponsibleNets(tmp / sub, list[i]);
       members.push_back({{"role", role}, {"dir", sub}, {"regions", list[i].regions()}});
     }
   };
@@ -273,7 +274,7 @@ LoadedModel ReadModel(const fs::path& dir) {
       Require(role == "scan" || role == "sequence",
               where + "members: unknown role '" + role + "' (valid: scan, sequence)");
       listed(sub + "/responsible.json");
-      ResponsibleNets nets = ResponsibleNets::Load(dir / sub);
+      ResponsibleNets nets = ReadResponsibleNets(dir / sub);
       CheckMember(nets, (dir / sub).string());
       Require(nets.beams() == l.beams,
               (dir / sub).string() + ": reads " + std::to_string(nets.beams()) +
