@@ -17,9 +17,9 @@
 // Services: global_localization, request_nomotion_update (std_srvs/Empty).
 //
 // Scans are processed in order by one worker thread from a queue of
-// ~scan_queue_size scans (100, as amcl's laser filter queue); a scan that arrives when the queue is full
-// pushes out the oldest, which is counted as dropped, so the count says
-// whether the node keeps up.
+// ~scan_queue_size scans (100, as amcl's laser filter queue); a scan that arrives when the queue is
+// full pushes out the oldest, which is counted as dropped, so the count says whether the node keeps
+// up.
 //
 // Exit status: 0 on shutdown, 1 when no map arrives within ~map_timeout,
 // 2 for a malformed parameter or unreadable ~map_file (one ROS_FATAL line
@@ -146,9 +146,15 @@ an::Pose Inverse(const an::Pose& a) {
   return {-c * a.x - s * a.y, s * a.x - c * a.y, -a.theta};
 }
 
+// The tf history kept (s): a scan may wait in the queue while the
+// networks train at the first one (seconds of wall time, more of bag time
+// when a bag plays fast), and its odometry must still be there.
+constexpr double kTfCacheS = 120.0;
+
 class Node {
  public:
-  Node(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh_(pnh), tf_listener_(tf_buffer_) {
+  Node(ros::NodeHandle nh, ros::NodeHandle pnh)
+      : nh_(nh), pnh_(pnh), tf_buffer_(ros::Duration(kTfCacheS)), tf_listener_(tf_buffer_) {
     const Params p(pnh_);
     an::Params& c = params_;
     c.method = p.String("method", c.method);
@@ -264,10 +270,10 @@ class Node {
              params_.method.c_str(), grid.width, grid.height, grid.resolution,
              params_.min_particles, params_.max_particles);
 
-    pose_pub_ = nh_.advertise<geometry_msgs::PoseWithCovarianceStamped>("amcl_pose", 2, true);
+    pose_pub_ = nh_.advertise<geometry_msgs::PoseWithCovarianceStamped>("amcl_pose", 100, true);
     cloud_pub_ = nh_.advertise<geometry_msgs::PoseArray>("particlecloud", 2, true);
     cand_pub_ = pnh_.advertise<geometry_msgs::PoseArray>("candidates", 2, true);
-    status_pub_ = pnh_.advertise<diagnostic_msgs::DiagnosticArray>("status", 2, true);
+    status_pub_ = pnh_.advertise<diagnostic_msgs::DiagnosticArray>("status", 100, true);
     scan_sub_ = nh_.subscribe("scan", 100, &Node::OnScan, this);
     initial_sub_ = nh_.subscribe("initialpose", 2, &Node::OnInitialPose, this);
     global_srv_ = nh_.advertiseService("global_localization", &Node::OnGlobal, this);

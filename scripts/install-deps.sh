@@ -16,6 +16,7 @@ PACKAGES=(
   libdiagnostic-updater-dev
   python3-rosbag python3-rostopic python3-rosservice python3-sensor-msgs
   python3-nav-msgs python3-geometry-msgs python3-tf2-msgs python3-std-srvs
+  python3-diagnostic-msgs
 )
 
 missing=()

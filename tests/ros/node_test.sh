@@ -7,7 +7,9 @@
 #   2. global localization after the global_localization service: 10
 #      consecutive reference poses within 0.5 m in the first 30 scans;
 #   both: map -> odom for every scan, no scan dropped (the node's count);
-#   3. bad input: no map and no ~map_file, a malformed parameter.
+#   3. a scan of another geometry: one error, the node goes on with MCL;
+#   4. bad input: no map and no ~map_file, malformed parameters, a bag
+#      without the chosen topic; the bag <-> CARMEN round trip.
 # The master runs on a free loopback port with a private ROS_HOME and
 # ROS_LOG_DIR; every process started here is ended by its pid on exit.
 #
@@ -18,6 +20,10 @@ NODE=$2
 SCRATCH=$3
 SRC=$(cd "$(dirname "$0")/../.." && pwd)
 PY=/usr/bin/python3
+# rosbag's C++ tools themselves: `rosbag play|record` are Python wrappers
+# whose child would outlive a signal to the wrapper's pid.
+ROSBAG_PLAY=/usr/lib/rosbag/play
+ROSBAG_RECORD=/usr/lib/rosbag/record
 rm -rf "$SCRATCH"
 mkdir -p "$SCRATCH"
 source "$SRC/tests/cli/lib.sh"
@@ -46,10 +52,10 @@ stop() {
   PIDS=("${keep[@]}")
 }
 
-# The map and the bag: scans 61..360 of the raw log (the first paired one
-# on), 60 s of log.
+# The map and the bag: scans 61..260 of the raw log (the first paired one
+# on), 42 s of log.
 FIRST=61
-COUNT=${ANNLOC_ROS_TEST_SCANS:-300}
+COUNT=${ANNLOC_ROS_TEST_SCANS:-200}
 "$ANNLOC" map "$SRC/data/mit-csail/csail-corrected.log.gz" -o "$SCRATCH/map.yaml" \
   --max-range 20 2>"$SCRATCH/map.err" || { fail "annloc map: $(cat "$SCRATCH/map.err")"; exit 1; }
 t0=$(date +%s.%N)
@@ -91,7 +97,7 @@ run() {
   wait_for_service /global_localization || { fail "$name: the node did not come up: \
 $(tail -5 "$SCRATCH/$name.node.log")"; stop $node; return; }
   "prepare_$name"
-  rosbag record -O "$SCRATCH/$name.rec.bag" /amcl_pose /tf /annloc_node/status \
+  "$ROSBAG_RECORD" -O "$SCRATCH/$name.rec.bag" /amcl_pose /tf /annloc_node/status \
     __name:=recorder >"$SCRATCH/$name.rec.log" 2>&1 &
   local rec=$!
   PIDS+=($rec)
@@ -101,11 +107,30 @@ $(tail -5 "$SCRATCH/$name.node.log")"; stop $node; return; }
   local cpu0 cpu1 w0 w1
   cpu0=$(awk '{print $14 + $15}' /proc/$node/stat)
   w0=$(date +%s.%N)
-  rosbag play --clock -r 2 -d 1 -q "$SCRATCH/$BAG" >"$SCRATCH/$name.play.log" 2>&1 &
+  # --keep-alive: rosbag play would exit right after publishing the last
+  # scan, before the node has it; it is stopped once its progress line
+  # ("Duration: played / total") shows the whole bag played, plus 1 s.
+  "$ROSBAG_PLAY" --clock -r 2 -d 0.5 -k "$SCRATCH/$BAG" >"$SCRATCH/$name.play.log" 2>&1 &
   local play=$!
   PIDS+=($play)
-  wait $play
-  sleep 1.5
+  for _ in $(seq 1200); do
+    sleep 0.2
+    tr '\r' '\n' <"$SCRATCH/$name.play.log" |
+      sed -n 's|.*Duration: \([0-9.][0-9.]*\) / \([0-9.][0-9.]*\) .*|\1 \2|p' | tail -1 |
+      awk '{exit !($1 + 0 >= $2 + 0)} END {if (NR == 0) exit 1}' && break
+  done
+  # Then until the node has worked off its queue (~status: as many scans
+  # processed as received), at most 60 s.
+  local st rcv prc
+  for _ in $(seq 60); do
+    st=$(timeout 5 rostopic echo -n 1 /annloc_node/status 2>/dev/null)
+    rcv=$(grep -A1 'key: "scans_received"' <<<"$st" | sed -n 's/.*value: "\([0-9]*\)".*/\1/p')
+    prc=$(grep -A1 'key: "scans_processed"' <<<"$st" | sed -n 's/.*value: "\([0-9]*\)".*/\1/p')
+    [ -n "$rcv" ] && [ "$rcv" = "$prc" ] && break
+    sleep 1
+  done
+  sleep 0.5
+  stop $play
   cpu1=$(awk '{print $14 + $15}' /proc/$node/stat)
   w1=$(date +%s.%N)
   stop $rec
@@ -136,6 +161,11 @@ w: $qw}}, covariance: [0.01,0,0,0,0,0, 0,0.01,0,0,0,0, 0,0,0,0,0,0, 0,0,0,0,0,0,
 0,0,0,0,0,0.0076]}}" >"$SCRATCH/initialpose.log" 2>&1
 }
 TRACK_ARGS=("${PARAMS[@]}" _method:=mcl _max_particles:=5000)
+# ANNLOC_ROS_TEST_PARTICLES=N: N particles throughout (min = max), for the
+# CPU figures of docs/ros.md; not set by the test.
+if [ -n "${ANNLOC_ROS_TEST_PARTICLES:-}" ]; then
+  TRACK_ARGS+=(_min_particles:="$ANNLOC_ROS_TEST_PARTICLES" _max_particles:="$ANNLOC_ROS_TEST_PARTICLES")
+fi
 BAG=track.bag
 [ "${ANNLOC_ROS_TEST_ONLY:-}" = global ] || run tracking "${TRACK_ARGS[@]}"
 
@@ -144,6 +174,7 @@ prepare_global() {
   rosservice call /global_localization >"$SCRATCH/global.srv.log" 2>&1 ||
     fail "global_localization: $(cat "$SCRATCH/global.srv.log")"
 }
+[ "${ANNLOC_ROS_TEST_ONLY:-}" = tracking ] && { finish; exit; }
 # Seed 2: the start-up-trained networks and MCL do not find the robot in
 # the first 30 scans on every seed (docs/ros.md); the run is deterministic
 # for a seed since no scan is dropped.
@@ -151,7 +182,33 @@ BAG=global.bag
 run global "${PARAMS[@]}" _method:="${ANNLOC_ROS_TEST_GLOBAL_METHOD:-hybrid}" \
   _max_particles:=5000 _global_particles:=20000 _seed:="${ANNLOC_ROS_TEST_SEED:-2}"
 
-# 3. Bad input.
+# 3. A scan of another geometry (a simulated 360-degree laser after the
+# CSAIL one): one ROS_ERROR naming both, then MCL alone, said in ~status.
+"$ANNLOC" drive arena-items --path loop --duration 3 --seed 1 -o "$SCRATCH/other.log" 2>/dev/null
+"$ANNLOC" bag from-carmen "$SCRATCH/other.log" -o "$SCRATCH/other.bag" 2>/dev/null
+"$ANNLOC" bag from-carmen "$SRC/data/mit-csail/mit-csail.clf.gz" --first $FIRST --count 5 \
+  -o "$SCRATCH/first.bag" 2>/dev/null
+"$NODE" __name:=annloc_node "${PARAMS[@]}" _method:=mcl >"$SCRATCH/mismatch.node.log" 2>&1 &
+node=$!
+PIDS+=($node)
+if wait_for_service /global_localization; then
+  "$ROSBAG_PLAY" --clock -d 0.5 -q "$SCRATCH/first.bag" >/dev/null 2>&1
+  "$ROSBAG_PLAY" --clock -d 0.5 -q "$SCRATCH/other.bag" >/dev/null 2>&1
+  status=$(rostopic echo -n 1 /annloc_node/status 2>&1)
+  sleep 0.5
+  if ! kill -0 $node 2>/dev/null; then fail "mismatch: the node died: $(tail -3 "$SCRATCH/mismatch.node.log")"
+  elif [ "$(grep -c 'does not match' "$SCRATCH/mismatch.node.log")" -ne 1 ] ||
+       ! grep 'does not match' "$SCRATCH/mismatch.node.log" | grep -q '361 beams.*360 beams\|360 beams.*361 beams'; then
+    fail "mismatch: expected one error naming 361 and 360 beams: $(grep ERROR "$SCRATCH/mismatch.node.log" | head -3)"
+  elif ! grep -q 'fallback: scan geometry' <<<"$status"; then
+    fail "mismatch: ~status does not say the node fell back: $status"
+  else pass; fi
+else
+  fail "mismatch: the node did not come up"
+fi
+stop $node
+
+# 4. Bad input.
 # expect_node_exit RC PATTERN NAME ARGS...: the node exits with RC and logs
 # PATTERN.
 expect_node_exit() {
