@@ -1,6 +1,9 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages annloc needs to build, test and plot.
 # Idempotent: prints nothing and installs nothing when everything is present.
+#   scripts/install-deps.sh           install what is missing (needs root or sudo)
+#   scripts/install-deps.sh --print   list every package on one line and exit
+#                                     (for an administrator, or `apt-get install $(...)`)
 set -euo pipefail
 
 PACKAGES=(
@@ -17,7 +20,14 @@ PACKAGES=(
   python3-rosbag python3-rostopic python3-rosservice python3-sensor-msgs
   python3-nav-msgs python3-geometry-msgs python3-tf2-msgs python3-std-srvs
   python3-diagnostic-msgs
+  chromium nodejs
 )
+
+case "${1:-}" in
+  --print) echo "${PACKAGES[*]}"; exit 0 ;;
+  "") ;;
+  *) echo "install-deps: error: unknown option '$1' (use --print or nothing)" >&2; exit 2 ;;
+esac
 
 missing=()
 for p in "${PACKAGES[@]}"; do

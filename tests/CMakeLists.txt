@@ -1,7 +1,7 @@
 # End-to-end tests of the annloc command-line tool: what a user types.
 # Each script takes the annloc binary and a scratch directory.
 if(TARGET annloc)
-  foreach(t world_cli sim_cli nn_cli localize_cli selection_cli)
+  foreach(t world_cli sim_cli nn_cli localize_cli selection_cli train_cli)
     if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cli/${t}_test.sh)
       add_test(NAME cli.${t}
         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/${t}_test.sh
@@ -23,6 +23,17 @@ if(TARGET annloc)
   endif()
 endif()
 
+# `cmake --install` into a scratch prefix, then an outside project built
+# against the installed package (tests/install/). Release only: it compiles
+# a program of its own.
+if(TARGET annloc AND NOT ANNLOC_SANITIZE)
+  add_test(NAME install.package
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh
+            ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/scratch/install
+            ${PROJECT_VERSION} ${CMAKE_CXX_COMPILER}
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(install.package PROPERTIES LABELS install TIMEOUT 600)
+endif()
 # annloc_node on a real ROS 1 master (tests/ros/node_test.sh): a bag made by
 # `annloc bag from-carmen` from the raw CSAIL log, played at 2x. Release
 # only: the node links ROS 1's uninstrumented libraries, and it is timed.
@@ -42,4 +53,13 @@ if(TARGET annloc AND TARGET annloc_rosbag)
             $<TARGET_FILE:annloc> ${CMAKE_CURRENT_BINARY_DIR}/scratch/carmen_mrpt
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(ros.carmen_mrpt PROPERTIES LABELS ros TIMEOUT 120 SKIP_RETURN_CODE 77)
+endif()
+# The replay page (view.html) opened in headless Chromium through the
+# DevTools protocol; skipped with a message when chromium or node is absent.
+if(TARGET annloc)
+  add_test(NAME browser.view
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/browser/view_test.sh
+            $<TARGET_FILE:annloc> ${CMAKE_CURRENT_BINARY_DIR}/scratch/browser_view
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(browser.view PROPERTIES LABELS browser TIMEOUT 180 SKIP_RETURN_CODE 77)
 endif()

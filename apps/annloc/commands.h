@@ -15,6 +15,8 @@ void RegisterLocalizeCommands(CLI::App& app);    // localize, replay
 void RegisterMapCommands(CLI::App& app);         // map (mapping with known poses)
 void RegisterExperimentCommands(CLI::App& app);  // experiment ..., reproduce
 void RegisterBagCommands(CLI::App& app);         // bag from-carmen|to-carmen|info
+void RegisterViewCommands(CLI::App& app);        // view (replay page of a run)
+void RegisterTrainCommands(CLI::App& app);       // train (a localization model)
 
 }  // namespace annloc::cli
 

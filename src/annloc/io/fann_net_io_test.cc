@@ -12,6 +12,7 @@
 #include "annloc/common/error.h"
 #include "annloc/io/atomic_file.h"
 #include "annloc/io/fann_data_io.h"
+#include "annloc/nn/cascade.h"
 #include "gtest/gtest.h"
 
 #if __has_include(<floatfann.h>)
@@ -264,6 +265,130 @@ TEST_F(FannNetIoTest, LibfannInteropByteIdentical) {
       fann_destroy(ann);
     }
   }
+}
+// fann_save_to_fixed and fann_save_train_to_fixed (libfann's float build)
+// write exactly what annloc's fixed-point export writes for the same net
+// and data, for every activation FANN runs in fixed point, every network
+// type and weight ranges that move the decimal point (0.01 gives the
+// largest, 15; 2000 a small one); fann_save_to_fixed's return value is
+// annloc's decimal point.
+TEST_F(FannNetIoTest, FixedExportByteIdenticalToLibfann) {
+  const fann_activationfunc_enum acts[] = {FANN_LINEAR,
+                                           FANN_THRESHOLD,
+                                           FANN_THRESHOLD_SYMMETRIC,
+                                           FANN_SIGMOID,
+                                           FANN_SIGMOID_STEPWISE,
+                                           FANN_SIGMOID_SYMMETRIC,
+                                           FANN_SIGMOID_SYMMETRIC_STEPWISE,
+                                           FANN_LINEAR_PIECE,
+                                           FANN_LINEAR_PIECE_SYMMETRIC};
+  const float ranges[] = {0.01f, 0.1f, 1.5f, 30.0f, 2000.0f};
+  const unsigned layers[] = {4, 5, 3, 2};
+  std::vector<int> seen_dp;
+  int n = 0;
+  for (fann_activationfunc_enum act : acts) {
+    for (int type = 0; type < 3; ++type) {
+      for (float range : ranges) {
+        srand(50 + n++);
+        struct fann* ann = type == 0   ? fann_create_standard_array(4, layers)
+                           : type == 1 ? fann_create_shortcut_array(4, layers)
+                                       : fann_create_sparse_array(0.6f, 4, layers);
+        fann_set_activation_function_hidden(ann, act);
+        fann_set_activation_function_output(ann, act);
+        fann_set_activation_steepness_hidden(ann, 0.75f);
+        fann_set_activation_steepness(ann, 1.3f, 1, 0);
+        fann_set_bit_fail_limit(ann, 0.2f);
+        srand(7 + n);
+        fann_randomize_weights(ann, -range, range);
+        const fs::path flo = dir_ / "float.net", fix = dir_ / "fixed.net";
+        ASSERT_EQ(fann_save(ann, flo.c_str()), 0);
+        const int dp = fann_save_to_fixed(ann, fix.c_str());
+        const nn::Network net = ReadFannNet(flo);
+        const std::string what = "act " + std::to_string(act) + " type " + std::to_string(type) +
+                                 " range " + std::to_string(range);
+        EXPECT_EQ(nn::FannFixedDecimalPoint(net), dp) << what;
+        EXPECT_EQ(FormatFixedFannNet(nn::ToFixed(net)), ReadFile(fix)) << what;
+        seen_dp.push_back(dp);
+
+        struct fann_train_data* d = fann_create_train(6, 4, 2);
+        for (unsigned i = 0; i < 6; ++i) {
+          for (unsigned j = 0; j < 4; ++j) d->input[i][j] = 2.0f * rand() / RAND_MAX - 1.0f;
+          for (unsigned j = 0; j < 2; ++j) d->output[i][j] = static_cast<float>(rand()) / RAND_MAX;
+        }
+        const int data_dp = dp < 0 ? 0 : dp;
+        const fs::path fd = dir_ / "fixed.data";
+        ASSERT_EQ(fann_save_train_to_fixed(d, fd.c_str(), data_dp), 0);
+        nn::TrainData mine;
+        for (unsigned i = 0; i < 6; ++i) {
+          mine.Add(std::vector<float>(d->input[i], d->input[i] + 4),
+                   std::vector<float>(d->output[i], d->output[i] + 2));
+        }
+        const std::string fixed_text = ReadFile(fd);
+        EXPECT_EQ(FormatFixedFannData(nn::ToFixedData(mine, data_dp)), fixed_text) << what;
+        // The fixed data reads back as the same integers.
+        EXPECT_EQ(FormatFixedFannData(ParseFixedFannData(fixed_text, "fixed.data")), fixed_text);
+        fann_destroy_train(d);
+        fann_destroy(ann);
+      }
+    }
+  }
+  std::sort(seen_dp.begin(), seen_dp.end());
+  EXPECT_EQ(seen_dp.back(), 15);
+  EXPECT_LT(seen_dp.front(), 10);
+}
+// A cascade network annloc trains loads in libfann with the same outputs,
+// and one libfann's fann_cascadetrain_on_data trains loads in annloc with
+// the same outputs and saves back byte-identically.
+TEST_F(FannNetIoTest, CascadeNetsInteroperateWithLibfann) {
+  nn::TrainData data;
+  for (int i = 0; i < 60; ++i) {
+    const float a = -1 + 2 * (i % 10) / 9.0f, b = -1 + 2 * (i / 10) / 5.0f;
+    data.Add(std::vector<float>{a, b}, std::vector<float>{0.7f * std::sin(2 * a * b)});
+  }
+  nn::NetworkOptions o;
+  o.layers = {2, 1};
+  o.topology = nn::Topology::kShortcut;
+  o.output_activation = nn::Activation::kSigmoidSymmetric;
+  Rng rng(4);
+  nn::CascadeOptions c;
+  c.max_neurons = 3;
+  c.neurons_between_reports = 0;
+  const nn::Network mine = nn::CascadeTrain(nn::Network::Create(o, rng), data, c, rng).network;
+  ASSERT_EQ(mine.num_layers(), 5);
+  const fs::path p = dir_ / "cascade_annloc.net";
+  WriteFannNet(p, mine);
+  struct fann* back = fann_create_from_file(p.c_str());
+  ASSERT_NE(back, nullptr);
+  std::vector<float> y(1);
+  for (size_t i = 0; i < data.size(); ++i) {
+    std::vector<float> in(data.input(i).begin(), data.input(i).end());
+    mine.Run(data.input(i), y);
+    EXPECT_NEAR(y[0], fann_run(back, in.data())[0], 1e-6);
+  }
+  fann_destroy(back);
+
+  struct fann* ann = fann_create_shortcut(2, 2, 1);
+  fann_set_activation_function_output(ann, FANN_SIGMOID_SYMMETRIC);
+  struct fann_train_data* d = fann_create_train(static_cast<unsigned>(data.size()), 2, 1);
+  for (size_t i = 0; i < data.size(); ++i) {
+    std::copy(data.input(i).begin(), data.input(i).end(), d->input[i]);
+    d->output[i][0] = data.output(i)[0];
+  }
+  srand(3);
+  fann_randomize_weights(ann, -0.1f, 0.1f);
+  fann_cascadetrain_on_data(ann, d, 3, 0, 0.0f);
+  const fs::path q = dir_ / "cascade_fann.net";
+  ASSERT_EQ(fann_save(ann, q.c_str()), 0);
+  const nn::Network theirs = ReadFannNet(q);
+  EXPECT_EQ(theirs.num_layers(), 5);
+  EXPECT_EQ(FormatFannNet(theirs), ReadFile(q));
+  for (size_t i = 0; i < data.size(); ++i) {
+    std::vector<float> in(data.input(i).begin(), data.input(i).end());
+    theirs.Run(data.input(i), y);
+    EXPECT_NEAR(y[0], fann_run(ann, in.data())[0], 1e-6);
+  }
+  fann_destroy_train(d);
+  fann_destroy(ann);
 }
 #endif
 
