@@ -475,6 +475,10 @@ LocalizeObserver LocalizeViewRecorder::Observer() {
     f.agents = {std::move(a)};
     recorder_.Add(f);
   };
+}
+
+// ---------------------------------------------------------------------------
+
 namespace {
 
 bool HasLogSuffix(const std::string& s) {
