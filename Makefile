@@ -2,6 +2,8 @@
 #   make run    build (Release) and run the main job: `annloc reproduce` on the built-in worlds
 #   make test   build Release and ASan+UBSan, run the whole test suite in both
 #   make bench  build Release and run the benchmarks (annloc against libfann and the peers)
+#   make fuzz   build the libFuzzer targets (clang) and run each FUZZ_SECONDS (default 60)
+#   make test-tsan  build the threaded code's tests with ThreadSanitizer and run them
 # Set ANNLOC_WERROR=ON to turn warnings into errors (CI does).
 
 JOBS ?= $(shell nproc)
@@ -10,7 +12,17 @@ PRESET_PREFIX := $(if $(filter ON 1 true,$(ANNLOC_WERROR)),ci-,)
 RELEASE := $(PRESET_PREFIX)release
 ASAN := $(PRESET_PREFIX)asan
 
-.PHONY: all deps build build-asan run test test-release test-asan bench format clean
+FUZZ_SECONDS ?= 60
+FUZZ_SMOKE_SECONDS ?= 3
+# The tests that run threads (ParallelFor, the threaded trainers, the
+# ensemble of responsible nets trained with 2 threads, selection with 2
+# threads), as binary:gtest-filter pairs, run under ThreadSanitizer.
+TSAN_TESTS ?= common_test:ParallelFor* \
+	nn_test:*ThreadsAgree*:*Parallel*:*Thread* \
+	experiments_test:ResponsibleNetsTest.*:SelectionTest.SameResultRegardlessOfThreads
+
+.PHONY: all deps build build-asan run test test-release test-asan test-fuzz test-tsan fuzz \
+	build-fuzz bench format clean
 
 all: build
 
@@ -37,7 +49,28 @@ test-asan: build-asan
 	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
 	  ctest --output-on-failure -j $(JOBS) --timeout 1800
 
-test: test-release test-asan
+build-fuzz: deps
+	@cmake --preset fuzz >/dev/null
+	@cmake --build build/fuzz --target fuzz_all -j $(JOBS)
+
+# Every parser's fuzz target for FUZZ_SECONDS on its corpus and dictionary.
+fuzz: build-fuzz
+	bash fuzz/run.sh build/fuzz $(FUZZ_SECONDS)
+
+# The same for a few seconds each: the seeds and every crash ever found.
+test-fuzz: build-fuzz
+	bash fuzz/run.sh build/fuzz $(FUZZ_SMOKE_SECONDS)
+
+test-tsan: deps
+	@cmake --preset $(PRESET_PREFIX)tsan >/dev/null
+	@cmake --build build/tsan -j $(JOBS) --target $(foreach t,$(TSAN_TESTS),$(firstword $(subst :, ,$(t))))
+	@set -e; for t in $(TSAN_TESTS); do bin=$${t%%:*}; filter=$${t#*:}; \
+	  echo "tsan: $$bin --gtest_filter=$$filter"; \
+	  TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 \
+	    ./build/tsan/$$(cd build/tsan && find . -name $$bin -type f | head -1) --gtest_filter="$$filter" \
+	    --gtest_brief=1; done
+
+test: test-release test-asan test-fuzz
 
 bench: build
 	bash bench/run.sh build/release/bench

@@ -7,7 +7,8 @@ add_executable(annloc
   annloc/nn_commands.cc
   annloc/localize_commands.cc
   annloc/map_commands.cc
-  annloc/experiment_commands.cc)
+  annloc/experiment_commands.cc
+  annloc/cli_checks.cc)
 target_include_directories(annloc PRIVATE ${PROJECT_SOURCE_DIR})
 set(ANNLOC_APP_LIBS annloc::common annloc::geometry annloc::world annloc::sensor)
 foreach(layer sim nn localization planning io experiments)

@@ -28,6 +28,18 @@ if(ANNLOC_SANITIZE)
       -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
   target_link_options(annloc_flags INTERFACE -fsanitize=address,undefined)
 endif()
+if(ANNLOC_FUZZ)
+  # Coverage instrumentation for the libraries; the fuzz targets link the
+  # fuzzer runtime (fuzz/CMakeLists.txt).
+  target_compile_options(annloc_flags INTERFACE
+      -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+      -fno-omit-frame-pointer)
+  target_link_options(annloc_flags INTERFACE -fsanitize=address,undefined)
+endif()
+if(ANNLOC_TSAN)
+  target_compile_options(annloc_flags INTERFACE -fsanitize=thread -fno-omit-frame-pointer)
+  target_link_options(annloc_flags INTERFACE -fsanitize=thread)
+endif()
 # The source directory reaches only the files that include it (not every
 # compile line), so object files do not depend on where the tree is checked out.
 configure_file(${PROJECT_SOURCE_DIR}/cmake/source_dir.h.in

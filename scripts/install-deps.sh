@@ -9,6 +9,7 @@ PACKAGES=(
   zlib1g-dev gnuplot-nox
   libgtest-dev libgmock-dev libbenchmark-dev
   libfann-dev
+  clang-14 libclang-rt-14-dev
 )
 
 missing=()

@@ -22,3 +22,12 @@ if(TARGET annloc)
                          RUN_SERIAL TRUE)
   endif()
 endif()
+# Hostile inputs for every format and command: exit 2, one clear line, no
+# output left, no input destroyed, bounded time and memory.
+if(TARGET annloc)
+  add_test(NAME cli.hostile
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/hostile_test.sh
+            $<TARGET_FILE:annloc> ${CMAKE_CURRENT_BINARY_DIR}/scratch/hostile
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(cli.hostile PROPERTIES LABELS cli TIMEOUT 900)
+endif()

@@ -15,6 +15,11 @@ void RegisterLocalizeCommands(CLI::App& app);    // localize, replay
 void RegisterMapCommands(CLI::App& app);         // map (mapping with known poses)
 void RegisterExperimentCommands(CLI::App& app);  // experiment ..., reproduce
 
+// Validators shared by the commands (cli_checks.cc).
+// A seed: a decimal integer in [0, 2^64 - 1] (CLI11 alone wraps "-1" and
+// values past 2^64 silently).
+CLI::Validator SeedCheck();
+
 }  // namespace annloc::cli
 
 #endif  // ANNLOC_APPS_ANNLOC_COMMANDS_H_

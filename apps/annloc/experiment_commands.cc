@@ -29,6 +29,7 @@
 #include "annloc/experiments/reproduce.h"
 #include "annloc/experiments/selection.h"
 #include "annloc/experiments/selection_experiment.h"
+#include "annloc/io/output_guard.h"
 #include "apps/annloc/commands.h"
 
 namespace annloc::cli {
@@ -69,6 +70,7 @@ int Threads(int requested) {
 
 // The user's config: the file (if any) with the --set overrides applied.
 YAML::Node BuildConfig(const CommonArgs& a, std::string* source) {
+  io::CheckOutputDirectories({{"-o", a.out}}, {{"--config", a.config}});
   YAML::Node config = LoadConfigFile(a.config);
   *source = a.config.empty() ? "--set" : a.config;
   for (const std::string& s : a.sets) ApplyOverride(config, s);

@@ -35,6 +35,8 @@
 #include "annloc/experiments/responsible_nets.h"
 #include "annloc/io/carmen.h"
 #include "annloc/io/image.h"
+#include "annloc/io/limits.h"
+#include "annloc/io/output_guard.h"
 #include "annloc/io/report.h"
 #include "annloc/io/world_file.h"
 #include "annloc/localization/factory.h"
@@ -105,7 +107,8 @@ ResponsibleNets LoadOrTrainNet(const LocalizeArgs& a, const WorldSpec& spec, con
 void RunLocalize(const LocalizeArgs& a, bool replay) {
   CheckMethod(a.method, "--method: ");
   const fs::path out(a.output);
-  fs::create_directories(out);
+  io::CheckOutputDirectories({{"-o", out}}, {{"input", a.input}});
+  io::EnsureDirectory(out);
   const bool is_log = replay || (LooksLikeLog(a.input) && fs::is_regular_file(a.input));
   std::string world_name = is_log ? a.world : a.input;
   Require(!world_name.empty(), (replay ? std::string("replay") : std::string("localize")) +
@@ -134,6 +137,8 @@ void RunLocalize(const LocalizeArgs& a, bool replay) {
   } else {
     PathOptions po;
     po.loop_laps = 20;
+    io::CheckMemoryCost("--duration " + std::to_string(a.duration),
+                        a.duration / spec.robot.dt * 13e3);
     const std::vector<ScanStep> steps = DriveScans(spec, a.path, a.duration, a.seed, po);
     std::vector<double> t;
     std::vector<Pose2D> odo, truth;

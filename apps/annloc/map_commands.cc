@@ -2,6 +2,7 @@
 // known poses (experiments/known_pose_mapper.h), written as a ROS
 // map_server map (OUT.yaml + OUT.pgm) and a figure of the map with the
 // trajectory (OUT.png).
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -13,7 +14,9 @@
 #include "annloc/experiments/known_pose_mapper.h"
 #include "annloc/io/carmen.h"
 #include "annloc/io/image.h"
+#include "annloc/io/limits.h"
 #include "annloc/io/map_server.h"
+#include "annloc/io/output_guard.h"
 #include "apps/annloc/commands.h"
 
 namespace annloc::cli {
@@ -32,13 +35,16 @@ struct MapArgs {
 void RunMap(const MapArgs& a) {
   Require(a.output.size() > 5 && a.output.substr(a.output.size() - 5) == ".yaml",
           "-o: the output must be a map_server .yaml path, got '" + a.output + "'");
+  std::filesystem::path pgm(a.output), png(a.output);
+  pgm.replace_extension(".pgm");
+  png.replace_extension(".png");
+  io::CheckOutputs({{"-o", a.output}, {"-o (image)", pgm}, {"-o (figure)", png}}, {{"log", a.log}});
   io::CarmenReadOptions ro;
   ro.skip_bad_lines = a.skip_bad_lines;
   const io::CarmenLog log = io::ReadCarmenLog(a.log, ro);
-  if (log.skipped_lines > 0) {
-    std::fprintf(stderr, "annloc: map: skipped %d malformed lines of %s (first: %s)\n",
-                 log.skipped_lines, a.log.c_str(), log.first_error.c_str());
-  }
+  const std::string warnings = io::CarmenWarnings(log);
+  if (!warnings.empty())
+    std::fprintf(stderr, "annloc: map: %s: %s\n", a.log.c_str(), warnings.c_str());
   const MapPoseSource source = a.poses == "laser"     ? MapPoseSource::kLaserPose
                                : a.poses == "truepos" ? MapPoseSource::kTruePos
                                                       : MapPoseSource::kAuto;
@@ -47,13 +53,15 @@ void RunMap(const MapArgs& a) {
   o.resolution = a.resolution;
   o.max_range = a.max_range.value_or(0.0);
   o.no_return_free_m = a.no_return_free;
+  // Per cell: the grid (2 bytes), log-odds and marks (5), the PGM (1) and
+  // the figure (3 at scale 1).
+  o.max_cells = std::min<long long>(o.max_cells, static_cast<long long>(io::MemoryLimit() / 11));
   const KnownPoseMap map = BuildKnownPoseMap(scans, o);
+  // The figure first: it is the output most likely to be refused (too
+  // large), and nothing is written before every output can be.
+  const io::RgbImage figure = RenderMapWithTrajectory(map.grid, Trajectory(scans));
   io::WriteMapServer(a.output, map.grid);
-  std::filesystem::path png(a.output);
-  png.replace_extension(".png");
-  io::WritePng(png.string(), RenderMapWithTrajectory(map.grid, Trajectory(scans)));
-  std::filesystem::path pgm(a.output);
-  pgm.replace_extension(".pgm");
+  io::WritePng(png.string(), figure);
   std::fprintf(stderr,
                "annloc: map: %zu scans, %zu beams (%zu hits) -> %d x %d cells at %g m; "
                "%d occupied, %d free; wrote %s, %s, %s\n",

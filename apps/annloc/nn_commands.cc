@@ -15,6 +15,7 @@
 #include "annloc/io/atomic_file.h"
 #include "annloc/io/fann_data_io.h"
 #include "annloc/io/fann_net_io.h"
+#include "annloc/io/output_guard.h"
 #include "annloc/io/plot.h"
 #include "annloc/nn/trainer.h"
 #include "apps/annloc/commands.h"
@@ -111,6 +112,8 @@ void WriteCurve(const fs::path& net_path, const std::vector<nn::EpochStats>& cur
 template <typename T>
 void RunTrain(const TrainArgs& a) {
   using Data = nn::BasicTrainData<T>;
+  io::CheckOutputs({{"-o", a.output}},
+                   {{"data", a.data}, {"--test-data", a.test_data}, {"--init", a.init}});
   const Data data = io::ReadFannData<T>(a.data);
   std::unique_ptr<Data> test;
   if (!a.test_data.empty()) test = std::make_unique<Data>(io::ReadFannData<T>(a.test_data));
@@ -217,6 +220,7 @@ void RunTest(const std::string& net_path, const std::string& data_path, bool jso
 
 template <typename T>
 void RunRun(const std::string& net_path, const std::string& data_path, const std::string& out) {
+  io::CheckOutputs({{"-o", out}}, {{"net", net_path}, {"data", data_path}});
   const nn::BasicNetwork<T> net = io::ReadFannNet<T>(net_path);
   const nn::BasicTrainData<T> d = io::ReadFannData<T>(data_path);
   Require(d.num_inputs == net.num_inputs(), data_path + ": " + std::to_string(d.num_inputs) +

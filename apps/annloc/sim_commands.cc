@@ -1,5 +1,6 @@
 // annloc collect | drive: scan datasets with the thesis' collection patterns,
 // and simulated runs along named paths written as CARMEN logs.
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -11,6 +12,8 @@
 #include "annloc/common/error.h"
 #include "annloc/io/carmen.h"
 #include "annloc/io/dataset_io.h"
+#include "annloc/io/limits.h"
+#include "annloc/io/output_guard.h"
 #include "annloc/io/world_file.h"
 #include "annloc/sim/collection.h"
 #include "annloc/sim/paths.h"
@@ -84,7 +87,47 @@ std::string DefaultTarget(const std::string& pattern) {
   return "pose";
 }
 
+// Memory of one collected sample with 'beams' readings (bytes): the
+// ranges as floats, the dataset text and the FANN text (up to ~10 bytes a
+// reading each), and the pose and bookkeeping.
+double SampleBytes(int beams) { return 160.0 + 24.0 * beams; }
+
+// Checks the samples the flags ask for against the memory limit before any
+// is collected, naming the flag that sets the count.
+void CheckCollectCost(const CollectArgs& a, const WorldSpec& spec, const CollectionSpec& cs) {
+  double samples = 0;
+  std::string what;
+  if (a.pattern == "random") {
+    samples = cs.random.count;
+    what = "--count " + std::to_string(cs.random.count);
+  } else if (a.pattern == "grid") {
+    const OccupancyGrid& g = spec.world.grid;
+    const double w = g.width() * g.resolution(), h = g.height() * g.resolution();
+    samples = (std::floor(w / cs.grid.spacing) + 1) * (std::floor(h / cs.grid.spacing) + 1) *
+              cs.grid.headings;
+    char buf[64];
+    std::snprintf(buf, sizeof(buf), "%g", cs.grid.spacing);
+    what = std::string("--spacing ") + buf + " on a " + std::to_string(static_cast<int>(w)) +
+           " x " + std::to_string(static_cast<int>(h)) + " m map";
+  } else if (a.pattern == "rotation") {
+    samples = static_cast<double>(std::max<size_t>(1, cs.rotation.points.size())) *
+              cs.rotation.headings * cs.rotation.repeats;
+    what = "--points x --headings";
+  } else if (a.pattern == "line") {
+    samples = static_cast<double>(cs.line.points) * cs.line.headings;
+    what = "--points x --headings";
+  } else if (a.pattern == "rooms") {
+    samples = static_cast<double>(cs.rooms.per_room) * cs.rooms.headings *
+              static_cast<double>(std::max<size_t>(1, spec.world.rooms.size()));
+    what = "--per-room x --headings";
+  }
+  char count[64];
+  std::snprintf(count, sizeof(count), " (%.3g samples of %d beams)", samples, spec.laser.beams);
+  io::CheckMemoryCost(what + count, samples * SampleBytes(spec.laser.beams));
+}
+
 void RunCollect(const CollectArgs& a) {
+  io::CheckOutputs({{"-o", a.output}, {"--fann", a.fann}}, {{"world", a.world}});
   const WorldSpec spec = LoadWithLaser(a.world, a.laser);
   CollectionSpec cs;
   cs.pattern = a.pattern;
@@ -125,6 +168,11 @@ void RunCollect(const CollectArgs& a) {
     Require(a.pattern == "rooms", "--per-room applies to the rooms pattern only");
     cs.rooms.per_room = *a.per_room;
   }
+  CheckCollectCost(a, spec, cs);
+  if (!a.fann.empty() && (a.target.empty() ? DefaultTarget(a.pattern) : a.target) == "room") {
+    Require(!spec.world.rooms.empty(),
+            "--target room: the world '" + spec.source + "' has no rooms to label");
+  }
   std::fprintf(stderr, "annloc: collect: world %s, pattern %s, seed %llu\n", spec.source.c_str(),
                a.pattern.c_str(), static_cast<unsigned long long>(a.seed));
   const Dataset data = Collect(spec, cs, a.seed);
@@ -141,7 +189,20 @@ void RunCollect(const CollectArgs& a) {
 }
 
 void RunDrive(const DriveArgs& a) {
+  io::CheckOutputs({{"-o", a.output}}, {{"world", a.world}});
   const WorldSpec spec = LoadWithLaser(a.world, a.laser);
+  {
+    // Every step keeps its poses and scan, and the log's text is built in
+    // memory: ODOM + TRUEPOS (~200 bytes) and a laser line (~7 bytes a
+    // reading) per step, held twice.
+    RobotOptions ro = spec.robot;
+    const double steps = std::ceil(a.duration / ro.dt);
+    const double bytes = steps * (2 * (200.0 + 7.0 * spec.laser.beams) + 4.0 * spec.laser.beams);
+    char what[96];
+    std::snprintf(what, sizeof(what), "--duration %g (%.3g steps of %g s, %d beams)", a.duration,
+                  steps, ro.dt, spec.laser.beams);
+    io::CheckMemoryCost(what, bytes);
+  }
   SimulatorOptions so;
   so.laser_noise = a.laser.noise == "on";
   so.steer_by_odometry = a.steer_by_odometry;
@@ -188,6 +249,7 @@ void RegisterSimCommands(CLI::App& app) {
       ->capture_default_str();
   AddLaserOptions(c, &collect->laser);
   c->add_option("--seed", collect->seed, "Random seed (poses and laser noise)")
+      ->check(SeedCheck())
       ->capture_default_str();
   c->add_option("-o,--output", collect->output, "Output dataset (gzipped annloc-dataset text)")
       ->required();
@@ -212,6 +274,7 @@ void RegisterSimCommands(CLI::App& app) {
       ->check(CLI::Range(0.1, 1e7))
       ->capture_default_str();
   d->add_option("--seed", drive->seed, "Random seed (odometry and laser noise)")
+      ->check(SeedCheck())
       ->capture_default_str();
   AddLaserOptions(d, &drive->laser);
   d->add_flag("--steer-by-odometry", drive->steer_by_odometry,

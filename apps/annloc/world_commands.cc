@@ -13,6 +13,8 @@
 #include "annloc/common/random.h"
 #include "annloc/io/carmen.h"
 #include "annloc/io/image.h"
+#include "annloc/io/limits.h"
+#include "annloc/io/output_guard.h"
 #include "annloc/io/world_file.h"
 #include "annloc/sensor/laser.h"
 #include "annloc/sensor/ray_caster.h"
@@ -58,7 +60,10 @@ void RunWorldList() {
 }
 
 void RunWorldRender(const RenderArgs& a) {
+  io::CheckOutputs({{"-o", a.output}}, {{"world", a.world}, {"--log", a.log}});
   const WorldSpec spec = io::LoadWorld(a.world);
+  io::CheckMemoryCost("--scale " + std::to_string(a.scale),
+                      3.0 * spec.world.grid.width() * spec.world.grid.height() * a.scale * a.scale);
   io::RenderOptions o;
   o.scale = a.scale;
   o.draw_rooms = !a.no_rooms;
@@ -83,10 +88,9 @@ void RunWorldRender(const RenderArgs& a) {
                                    " outside the map (is the log in this map's frame?)")
                                       .c_str());
     }
-    if (log.skipped_lines > 0) {
-      std::fprintf(stderr, "annloc: %s: skipped %d malformed lines (first: %s)\n", a.log.c_str(),
-                   log.skipped_lines, log.first_error.c_str());
-    }
+    const std::string warnings = io::CarmenWarnings(log);
+    if (!warnings.empty())
+      std::fprintf(stderr, "annloc: %s: %s\n", a.log.c_str(), warnings.c_str());
   }
   const io::RgbImage img = io::RenderWorld(spec.world, o);
   io::WritePng(a.output, img);
@@ -191,7 +195,9 @@ void RegisterWorldCommands(CLI::App& app) {
       ->check(CLI::IsMember(LaserPresetNames()));
   s->add_option("--beams", scan->beams, "Number of beams")->check(CLI::Range(1, 100000));
   s->add_option("--max-range", scan->max_range, "Maximum range (m)")->check(CLI::PositiveNumber);
-  s->add_option("--seed", scan->seed, "Seed of the noise generator")->capture_default_str();
+  s->add_option("--seed", scan->seed, "Seed of the noise generator")
+      ->check(SeedCheck())
+      ->capture_default_str();
   s->add_flag("--json", scan->json,
               "Print {\"pose\":[x,y,theta],\"angles\":[...],\"ranges\":[...]} "
               "(angles in the sensor frame, rad)");

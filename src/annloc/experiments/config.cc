@@ -4,7 +4,11 @@
 #include <charconv>
 #include <cmath>
 #include <fstream>
+#include <set>
 #include <utility>
+
+#include "annloc/common/error.h"
+#include "annloc/io/atomic_file.h"
 
 namespace annloc {
 
@@ -192,17 +196,54 @@ void ApplyOverride(YAML::Node& config, const std::string& assignment) {
   node[parts.back()] = value;
 }
 
+namespace {
+
+// Throws InputError at the second occurrence of a key in any mapping of
+// 'n' (yaml-cpp keeps both and lookups would silently take the first).
+void RejectDuplicateKeys(const YAML::Node& n, const std::string& source, int depth = 0) {
+  if (depth > 64) throw InputError(Position(source, n.Mark()) + "the config nests too deeply");
+  if (n.IsSequence()) {
+    for (const auto& item : n) RejectDuplicateKeys(item, source, depth + 1);
+  } else if (n.IsMap()) {
+    std::set<std::string> seen;
+    for (const auto& kv : n) {
+      const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : "";
+      if (!kv.first.IsScalar()) {
+        throw InputError(Position(source, kv.first.Mark()) + "a key must be a plain name");
+      }
+      if (!seen.insert(key).second) {
+        throw InputError(Position(source, kv.first.Mark()) + "duplicate key '" + key + "'");
+      }
+      RejectDuplicateKeys(kv.second, source, depth + 1);
+    }
+  }
+}
+
+}  // namespace
+
+YAML::Node ParseConfigText(const std::string& text, const std::string& source) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::ParserException& e) {
+    throw InputError(Position(source, e.mark) + e.msg);
+  } catch (const YAML::Exception& e) {
+    throw InputError(source + ": " + e.msg);
+  }
+  if (!root || root.IsNull()) {
+    throw InputError(source + ": the config is empty (expected a mapping of keys)");
+  }
+  if (!root.IsMap()) {
+    throw InputError(Position(source, root.Mark()) +
+                     "a config is a mapping of keys (key: value lines)");
+  }
+  RejectDuplicateKeys(root, source);
+  return root;
+}
+
 YAML::Node LoadConfigFile(const std::string& path) {
   if (path.empty()) return YAML::Node();
-  std::ifstream in(path);
-  if (!in) throw InputError("cannot read '" + path + "'");
-  try {
-    return YAML::Load(in);
-  } catch (const YAML::ParserException& e) {
-    throw InputError(Position(path, e.mark) + e.msg);
-  } catch (const YAML::Exception& e) {
-    throw InputError(path + ": " + e.msg);
-  }
+  return ParseConfigText(io::ReadFile(path), path);
 }
 
 }  // namespace annloc

@@ -99,8 +99,12 @@ class ConfigReader {
 void ApplyOverride(YAML::Node& config, const std::string& assignment);
 
 // Loads a YAML config file (empty path = null node). Throws InputError
-// "file:line: ..." on a syntax error or "cannot read 'file'".
+// "file:line: ..." on a syntax error, an empty file, a top level that is
+// not a mapping, or a key given twice in one mapping; "cannot read 'file'"
+// for a missing file or one that is not a regular file.
 YAML::Node LoadConfigFile(const std::string& path);
+// The same for text in memory; 'source' names it in messages.
+YAML::Node ParseConfigText(const std::string& text, const std::string& source);
 
 // ---------------------------------------------------------------------------
 // Implementation of the templates.

@@ -1,7 +1,7 @@
 # File formats. The core layers do no I/O; everything that reads or writes a
 # file lives here.
 set(IO_SRCS
-  atomic_file.cc
+  atomic_file.cc limits.cc output_guard.cc
   # FANN .net / .data (nn engine)
   fann_net_io.cc fann_data_io.cc
   # ROS map_server maps, annloc world files, images

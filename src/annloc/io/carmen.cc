@@ -6,10 +6,13 @@
 #include <charconv>
 #include <cmath>
 #include <cstring>
+#include <functional>
+#include <map>
 #include <string_view>
 
 #include "annloc/common/error.h"
 #include "annloc/io/atomic_file.h"
+#include "annloc/io/limits.h"
 
 namespace annloc::io {
 namespace {
@@ -69,10 +72,9 @@ int ParseCount(std::string_view s, const char* what, int max) {
   return v;
 }
 
-void RequireTokens(const LineTokens& t, size_t n, const char* message) {
+void RequireTokens(const LineTokens& t, size_t n) {
   if (t.size() != n) {
-    throw LineError{std::string(message) + ": expected " + std::to_string(n) + " fields, found " +
-                    std::to_string(t.size())};
+    throw LineError{"expected " + std::to_string(n) + " fields, found " + std::to_string(t.size())};
   }
 }
 
@@ -107,7 +109,7 @@ constexpr int kMaxBeams = 100000;
 CarmenLaser ParseOldLaser(const LineTokens& t, bool rear, int line) {
   if (t.size() < 2) throw LineError{"missing reading count"};
   const int n = ParseCount(t[1], "reading count", kMaxBeams);
-  RequireTokens(t, static_cast<size_t>(n) + 11, rear ? "RLASER" : "FLASER");
+  RequireTokens(t, static_cast<size_t>(n) + 11);
   CarmenLaser l;
   l.kind = rear ? CarmenLaser::Kind::kRlaser : CarmenLaser::Kind::kFlaser;
   l.scan.ranges = ParseRanges(t, 2, n);
@@ -126,9 +128,17 @@ size_t ParseNewLaserHead(const LineTokens& t, CarmenLaser* l) {
   const double fov = ParseDouble(t[3], "field_of_view");
   const double res = ParseDouble(t[4], "angular_resolution");
   const double max_range = ParseDouble(t[5], "maximum_range");
-  (void)fov;
   if (!(max_range > 0)) throw LineError{"maximum_range must be > 0"};
   const int n = ParseCount(t[8], "reading count", kMaxBeams);
+  // The beams must fit the field of view: n beams 'res' apart span (n - 1)
+  // res, and loggers write either that or n res as the FOV.
+  if (!(fov > 0 && fov <= 2 * kPi + 1e-6)) {
+    throw LineError{"field_of_view " + std::string(t[3]) + " must be in (0, 2 pi] rad"};
+  }
+  if (n > 1 && !(res > 0 && std::abs(fov - res * (n - 1)) <= 1.01 * res + 1e-6)) {
+    throw LineError{"field_of_view " + std::string(t[3]) + " does not match " + std::to_string(n) +
+                    " readings " + std::string(t[4]) + " rad apart"};
+  }
   if (t.size() < 9 + static_cast<size_t>(n) + 1) throw LineError{"too few readings"};
   l->scan.angle_min = start;
   l->scan.angle_increment = res;
@@ -188,32 +198,81 @@ bool HasFlaserGeometry(const LaserOptions& o) {
 
 }  // namespace
 
-std::string ReadMaybeGzipped(const std::filesystem::path& path) {
+namespace {
+
+// Reads 'path' (gzip or plain) in chunks of up to 64 KiB, passing each to
+// 'sink' until it returns false. Throws InputError naming the file on a
+// read or zlib error.
+void ReadChunks(const std::filesystem::path& path,
+                const std::function<bool(std::string_view)>& sink) {
+  RequireReadableFile(path);
   // gzopen/gzread read gzip streams and, in transparent mode, plain files:
   // zlib decides by the magic bytes 1f 8b, never by the name.
   gzFile f = gzopen(path.c_str(), "rb");
   if (f == nullptr) throw InputError("cannot read '" + path.string() + "'");
-  std::string data;
-  char buf[1 << 16];
-  while (true) {
-    const int n = gzread(f, buf, sizeof(buf));
-    if (n < 0) {
-      int code = 0;
-      const std::string msg = gzerror(f, &code);
-      gzclose(f);
-      throw InputError("'" + path.string() + "': corrupt gzip data: " + msg);
+  std::vector<char> buf(1 << 16);
+  try {
+    while (true) {
+      const int n = gzread(f, buf.data(), static_cast<unsigned>(buf.size()));
+      if (n < 0) {
+        int code = 0;
+        const std::string msg = gzerror(f, &code);
+        throw InputError("'" + path.string() + "': corrupt gzip data: " + msg);
+      }
+      if (n == 0 || !sink(std::string_view(buf.data(), static_cast<size_t>(n)))) break;
     }
-    if (n == 0) break;
-    data.append(buf, n);
+  } catch (...) {
+    gzclose(f);
+    throw;
   }
   const int rc = gzclose(f);
-  if (rc != Z_OK && rc != Z_BUF_ERROR) {
-    throw InputError("'" + path.string() + "': " + GzipError("cannot read", rc));
-  }
-  if (rc == Z_BUF_ERROR) {
-    throw InputError("'" + path.string() + "': truncated gzip data");
-  }
+  if (rc == Z_BUF_ERROR) throw InputError("'" + path.string() + "': truncated gzip data");
+  if (rc != Z_OK) throw InputError("'" + path.string() + "': " + GzipError("cannot read", rc));
+}
+
+}  // namespace
+
+std::string ReadMaybeGzipped(const std::filesystem::path& path) {
+  std::string data;
+  ReadChunks(path, [&](std::string_view chunk) {
+    if (data.size() + chunk.size() > MemoryLimit()) {
+      CheckMemoryCost("reading '" + path.string() + "' (uncompressed)",
+                      static_cast<double>(data.size() + chunk.size()));
+    }
+    data.append(chunk);
+    return true;
+  });
   return data;
+}
+
+void ReadLinesMaybeGzipped(const std::filesystem::path& path,
+                           const std::function<bool(std::string_view)>& line) {
+  std::string pending;
+  bool more = true;
+  ReadChunks(path, [&](std::string_view chunk) {
+    while (more && !chunk.empty()) {
+      const size_t nl = chunk.find('\n');
+      const std::string_view part = chunk.substr(0, nl);
+      if (pending.size() + part.size() > kMaxLogLineBytes) {
+        throw InputError("'" + path.string() + "': a line longer than " +
+                         std::to_string(kMaxLogLineBytes >> 20) + " MB");
+      }
+      if (nl == std::string_view::npos) {
+        pending.append(part);
+        break;
+      }
+      if (pending.empty()) {
+        more = line(part);
+      } else {
+        pending.append(part);
+        more = line(pending);
+        pending.clear();
+      }
+      chunk.remove_prefix(nl + 1);
+    }
+    return more;
+  });
+  if (more && !pending.empty()) line(pending);
 }
 
 std::string GzipCompress(const std::string& data, int level) {
@@ -255,85 +314,156 @@ std::string CarmenLog::Param(const std::string& name, const std::string& fallbac
   return fallback;
 }
 
-CarmenLog ParseCarmenLog(const std::string& text, const std::string& origin,
-                         const CarmenReadOptions& options) {
-  CarmenLog log;
-  int line_no = 0;
-  size_t pos = 0;
-  while (pos < text.size()) {
-    if (options.max_lasers > 0 && log.lasers.size() >= options.max_lasers) break;
-    size_t end = text.find('\n', pos);
-    if (end == std::string::npos) end = text.size();
-    std::string_view line(text.data() + pos, end - pos);
-    pos = end + 1;
-    ++line_no;
+namespace {
+
+// A CARMEN message name: upper-case letters, digits and '_' (FLASER,
+// ROBOTLASER1, GPSNMEA, ...). Anything else on a line is garbage.
+bool IsMessageName(std::string_view s) {
+  if (s.empty() || s.size() > 40 || !(s[0] >= 'A' && s[0] <= 'Z')) return false;
+  return std::all_of(s.begin(), s.end(), [](char c) {
+    return (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_';
+  });
+}
+
+// At most 40 bytes of 'token' for a message (main() escapes control bytes).
+std::string Quote(std::string_view token) {
+  std::string s(token.substr(0, 40));
+  if (token.size() > 40) s += "...";
+  return "'" + s + "'";
+}
+
+// Parses a log one line at a time; only the messages are kept, so comments
+// and unknown messages cost no memory however many there are.
+class CarmenParser {
+ public:
+  CarmenParser(std::string origin, const CarmenReadOptions& options)
+      : origin_(std::move(origin)), options_(options) {}
+
+  bool Full() const { return options_.max_lasers > 0 && log_.lasers.size() >= options_.max_lasers; }
+
+  void Line(std::string_view line, int line_no) {
     if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
     const LineTokens t(line);
-    if (t.size() == 0 || t[0].front() == '#') continue;
+    if (t.size() == 0 || t[0].front() == '#') return;
+    const std::string_view kind = t[0];
     try {
-      const std::string_view kind = t[0];
-      if (kind == "FLASER" || kind == "RLASER") {
-        log.lasers.push_back(ParseOldLaser(t, kind == "RLASER", line_no));
-      } else if (kind == "ROBOTLASER1") {
-        CarmenLaser l;
-        l.kind = CarmenLaser::Kind::kRobotLaser1;
-        const size_t i = ParseNewLaserHead(t, &l);
-        RequireTokens(t, i + 14, "ROBOTLASER1");
-        const Pose2D laser_pose = ParsePose(t, i, "laser pose");
-        l.pose = ParsePose(t, i + 3, "robot pose");
-        l.odom = l.pose;
-        l.has_pose = true;
-        l.mount = l.pose.inverse() * laser_pose;
-        l.tv = ParseDouble(t[i + 6], "tv");
-        l.rv = ParseDouble(t[i + 7], "rv");
-        l.stamp = ParseStamp(t, i + 11, line_no);
-        ClampToMaxRange(&l.scan);
-        log.lasers.push_back(std::move(l));
-      } else if (kind == "RAWLASER1") {
-        CarmenLaser l;
-        l.kind = CarmenLaser::Kind::kRawLaser1;
-        const size_t i = ParseNewLaserHead(t, &l);
-        RequireTokens(t, i + 3, "RAWLASER1");
-        l.stamp = ParseStamp(t, i, line_no);
-        ClampToMaxRange(&l.scan);
-        log.lasers.push_back(std::move(l));
-      } else if (kind == "ODOM") {
-        RequireTokens(t, 10, "ODOM");
-        CarmenOdom o;
-        o.pose = ParsePose(t, 1, "pose");
-        o.tv = ParseDouble(t[4], "tv");
-        o.rv = ParseDouble(t[5], "rv");
-        o.accel = ParseDouble(t[6], "accel");
-        o.stamp = ParseStamp(t, 7, line_no);
-        log.odometry.push_back(std::move(o));
-      } else if (kind == "TRUEPOS") {
-        RequireTokens(t, 10, "TRUEPOS");
-        CarmenTruePos p;
-        p.true_pose = ParsePose(t, 1, "true pose");
-        p.odom_pose = ParsePose(t, 4, "odometry");
-        p.stamp = ParseStamp(t, 7, line_no);
-        log.true_poses.push_back(std::move(p));
-      } else if (kind == "PARAM") {
-        // The value is one token; older logs omit the stamp, and some (the
-        // Intel and ACES logs) write only "hostname timestamp" after it.
-        if (t.size() != 3 && t.size() != 5 && t.size() != 6) {
-          throw LineError{"PARAM: expected 3, 5 or 6 fields, found " + std::to_string(t.size())};
-        }
-        log.params.emplace_back(std::string(t[1]), std::string(t[2]));
-      } else if (kind == "NEFF") {
-        if (t.size() < 2) throw LineError{"NEFF: missing value"};
-        log.neff.push_back(ParseDouble(t[1], "NEFF value"));
-      } else {
-        ++log.unknown_lines;
+      if (!IsMessageName(kind)) {
+        throw LineError{Quote(kind) + " is not a CARMEN message (expected a name such as FLASER)"};
       }
+      Message(t, kind, line_no);
     } catch (const LineError& e) {
-      const std::string message =
-          origin + ":" + std::to_string(line_no) + ": " + std::string(t[0]) + ": " + e.message;
-      if (!options.skip_bad_lines) throw InputError(message);
-      if (log.skipped_lines++ == 0) log.first_error = message;
+      const std::string head = IsMessageName(kind) ? std::string(kind) + ": " : "";
+      const std::string message = origin_ + ":" + std::to_string(line_no) + ": " + head + e.message;
+      if (!options_.skip_bad_lines) throw InputError(message);
+      if (log_.skipped_lines++ == 0) log_.first_error = message;
     }
   }
 
+  CarmenLog Finish();
+
+ private:
+  void Account(size_t bytes) {
+    bytes_ += bytes;
+    if (bytes_ > next_check_) {
+      CheckMemoryCost("the messages of '" + origin_ + "'", static_cast<double>(bytes_));
+      next_check_ = bytes_ + (1u << 20);
+    }
+  }
+
+  // Counts a message stamped earlier than the previous one of its kind
+  // (real logs interleave corrected laser lines with raw odometry, so this
+  // is a warning, not an error).
+  void CheckTime(std::string_view kind, const CarmenStamp& s) {
+    double& last = last_time_[std::string(kind)];
+    if (s.ipc_timestamp < last) {
+      if (log_.time_reversals++ == 0) {
+        log_.first_time_reversal = origin_ + ":" + std::to_string(s.line) + ": " +
+                                   std::string(kind) + " stamped before the previous one";
+      }
+    }
+    last = std::max(last, s.ipc_timestamp);
+  }
+
+  void Message(const LineTokens& t, std::string_view kind, int line_no) {
+    if (kind == "FLASER" || kind == "RLASER") {
+      CarmenLaser l = ParseOldLaser(t, kind == "RLASER", line_no);
+      CheckTime(kind, l.stamp);
+      Account(sizeof(CarmenLaser) + 4 * l.scan.ranges.size() + l.stamp.host.size());
+      log_.lasers.push_back(std::move(l));
+    } else if (kind == "ROBOTLASER1") {
+      CarmenLaser l;
+      l.kind = CarmenLaser::Kind::kRobotLaser1;
+      const size_t i = ParseNewLaserHead(t, &l);
+      RequireTokens(t, i + 14);
+      const Pose2D laser_pose = ParsePose(t, i, "laser pose");
+      l.pose = ParsePose(t, i + 3, "robot pose");
+      l.odom = l.pose;
+      l.has_pose = true;
+      l.mount = l.pose.inverse() * laser_pose;
+      l.tv = ParseDouble(t[i + 6], "tv");
+      l.rv = ParseDouble(t[i + 7], "rv");
+      l.stamp = ParseStamp(t, i + 11, line_no);
+      ClampToMaxRange(&l.scan);
+      CheckTime(kind, l.stamp);
+      Account(sizeof(CarmenLaser) + 4 * (l.scan.ranges.size() + l.remissions.size()));
+      log_.lasers.push_back(std::move(l));
+    } else if (kind == "RAWLASER1") {
+      CarmenLaser l;
+      l.kind = CarmenLaser::Kind::kRawLaser1;
+      const size_t i = ParseNewLaserHead(t, &l);
+      RequireTokens(t, i + 3);
+      l.stamp = ParseStamp(t, i, line_no);
+      ClampToMaxRange(&l.scan);
+      CheckTime(kind, l.stamp);
+      Account(sizeof(CarmenLaser) + 4 * (l.scan.ranges.size() + l.remissions.size()));
+      log_.lasers.push_back(std::move(l));
+    } else if (kind == "ODOM") {
+      RequireTokens(t, 10);
+      CarmenOdom o;
+      o.pose = ParsePose(t, 1, "pose");
+      o.tv = ParseDouble(t[4], "tv");
+      o.rv = ParseDouble(t[5], "rv");
+      o.accel = ParseDouble(t[6], "accel");
+      o.stamp = ParseStamp(t, 7, line_no);
+      CheckTime(kind, o.stamp);
+      Account(sizeof(CarmenOdom) + o.stamp.host.size());
+      log_.odometry.push_back(std::move(o));
+    } else if (kind == "TRUEPOS") {
+      RequireTokens(t, 10);
+      CarmenTruePos p;
+      p.true_pose = ParsePose(t, 1, "true pose");
+      p.odom_pose = ParsePose(t, 4, "odometry");
+      p.stamp = ParseStamp(t, 7, line_no);
+      CheckTime(kind, p.stamp);
+      Account(sizeof(CarmenTruePos) + p.stamp.host.size());
+      log_.true_poses.push_back(std::move(p));
+    } else if (kind == "PARAM") {
+      // The value is one token; older logs omit the stamp, and some (the
+      // Intel and ACES logs) write only "hostname timestamp" after it.
+      if (t.size() != 3 && t.size() != 5 && t.size() != 6) {
+        throw LineError{"expected 3, 5 or 6 fields, found " + std::to_string(t.size())};
+      }
+      Account(64 + t[1].size() + t[2].size());
+      log_.params.emplace_back(std::string(t[1]), std::string(t[2]));
+    } else if (kind == "NEFF") {
+      if (t.size() < 2) throw LineError{"missing value"};
+      Account(sizeof(double));
+      log_.neff.push_back(ParseDouble(t[1], "NEFF value"));
+    } else {
+      if (log_.unknown_lines++ == 0) log_.first_unknown = std::string(kind);
+    }
+  }
+
+  std::string origin_;
+  CarmenReadOptions options_;
+  CarmenLog log_;
+  size_t bytes_ = 0;
+  size_t next_check_ = 1u << 20;
+  std::map<std::string, double> last_time_;
+};
+
+CarmenLog CarmenParser::Finish() {
+  CarmenLog& log = log_;
   // Old-style lasers: geometry, mount and the no-return threshold.
   // Numeric PARAM values (0 when absent or not a number).
   auto param_value = [&log](const char* name) {
@@ -348,7 +478,7 @@ CarmenLog ParseCarmenLog(const std::string& text, const std::string& origin,
   const double rear_res = param_value("laser_rear_laser_resolution");
   const double front_off = param_value("robot_frontlaser_offset");
   const double rear_off = param_value("robot_rearlaser_offset");
-  double max_range = options.max_range;
+  double max_range = options_.max_range;
   if (max_range <= 0) {
     float largest = 0.0f;
     long count = 0;
@@ -385,11 +515,53 @@ CarmenLog ParseCarmenLog(const std::string& text, const std::string& origin,
     l.mount = rear ? Pose2D{-rear_off, 0.0, kPi} : Pose2D{front_off, 0.0, 0.0};
     ClampToMaxRange(&l.scan);
   }
-  return log;
+  return std::move(log_);
+}
+
+}  // namespace
+
+CarmenLog ParseCarmenLog(const std::string& text, const std::string& origin,
+                         const CarmenReadOptions& options) {
+  CarmenParser parser(origin, options);
+  int line_no = 0;
+  size_t pos = 0;
+  while (pos < text.size() && !parser.Full()) {
+    size_t end = text.find('\n', pos);
+    if (end == std::string::npos) end = text.size();
+    parser.Line(std::string_view(text.data() + pos, end - pos), ++line_no);
+    pos = end + 1;
+  }
+  return parser.Finish();
 }
 
 CarmenLog ReadCarmenLog(const std::filesystem::path& path, const CarmenReadOptions& options) {
-  return ParseCarmenLog(ReadMaybeGzipped(path), path.string(), options);
+  CarmenParser parser(path.string(), options);
+  int line_no = 0;
+  bool full = false;
+  ReadLinesMaybeGzipped(path, [&](std::string_view line) {
+    parser.Line(line, ++line_no);
+    full = parser.Full();
+    return !full;
+  });
+  return parser.Finish();
+}
+
+std::string CarmenWarnings(const CarmenLog& log) {
+  std::string out;
+  auto add = [&out](const std::string& part) { out += (out.empty() ? "" : "; ") + part; };
+  if (log.skipped_lines > 0) {
+    add("skipped " + std::to_string(log.skipped_lines) + " malformed line" +
+        (log.skipped_lines == 1 ? "" : "s") + " (first: " + log.first_error + ")");
+  }
+  if (log.unknown_lines > 0) {
+    add("skipped " + std::to_string(log.unknown_lines) + " unknown message" +
+        (log.unknown_lines == 1 ? "" : "s") + " (first: " + log.first_unknown + ")");
+  }
+  if (log.time_reversals > 0) {
+    add(std::to_string(log.time_reversals) + " message" + (log.time_reversals == 1 ? "" : "s") +
+        " stamped before the previous one of their kind (first: " + log.first_time_reversal + ")");
+  }
+  return out;
 }
 
 std::string FormatCarmenLog(const SimRun& run) {

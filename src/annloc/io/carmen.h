@@ -24,7 +24,10 @@
 //          logger_timestamp
 //   NEFF value                                  (GMapping "gfs" logs only)
 // Other message names (SYNC, RAWLASER2..4, ROBOTLASER2, ...) are counted as
-// unknown and skipped. Layouts: CARMEN's logger documentation
+// unknown and skipped; a line that does not start with a message name
+// (upper-case letters, digits, '_') is malformed. A message stamped before
+// the previous one of its kind is kept and counted (time_reversals): real
+// logs interleave corrected laser lines with raw odometry. Layouts: CARMEN's logger documentation
 // (carmen.sourceforge.net/logger_playback.html), MRPT's
 // libs/obs/src/carmen_log_tools.cpp, and the PROVENANCE notes of the logs in
 // data/ in the source tree.
@@ -59,7 +62,9 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -126,6 +131,11 @@ struct CarmenLog {
   int skipped_lines = 0;
   std::string first_error;
   int unknown_lines = 0;
+  std::string first_unknown;  // the first unknown message name
+  // Messages stamped (ipc_timestamp) before the previous one of their kind,
+  // and where the first one is ("file:line: KIND ...").
+  int time_reversals = 0;
+  std::string first_time_reversal;
 
   // The value of the last PARAM 'name', or 'fallback'.
   std::string Param(const std::string& name, const std::string& fallback = "") const;
@@ -142,11 +152,21 @@ struct CarmenReadOptions {
 };
 
 // Reads a CARMEN log, plain or gzip-compressed (detected by the magic bytes,
-// not the extension). Tolerates CRLF line ends, tabs and '#' comments.
+// not the extension), one line at a time: memory grows with the messages
+// kept, not with the file (comments and unknown messages cost nothing), and
+// is checked against io::MemoryLimit(). Tolerates CRLF line ends, tabs and
+// '#' comments. ROBOTLASER1 / RAWLASER1 lines whose field of view is not in
+// (0, 2 pi] or does not match their readings and resolution are malformed.
 CarmenLog ReadCarmenLog(const std::filesystem::path& path, const CarmenReadOptions& options = {});
 // Same from text in memory; 'origin' names it in error messages.
 CarmenLog ParseCarmenLog(const std::string& text, const std::string& origin,
                          const CarmenReadOptions& options = {});
+
+// What reading the log skipped or found odd, for the user ("" when
+// nothing): "skipped 2 malformed lines (first: f:9: ...); 5 unknown
+// messages (first: SYNC); 440 messages stamped before the previous one of
+// their kind (first: f:12: ODOM ...)".
+std::string CarmenWarnings(const CarmenLog& log);
 
 // The CARMEN text of a simulated run (see the writer notes above).
 std::string FormatCarmenLog(const SimRun& run);
@@ -159,8 +179,17 @@ void WriteCarmenLog(const std::filesystem::path& path, const SimRun& run);
 void FlaserGeometry(int n, double resolution_deg, double* angle_min, double* angle_increment);
 
 // Reads a whole file, gunzipping it when it starts with the gzip magic
-// bytes 1f 8b. Throws InputError "cannot read 'path'" or a zlib error.
+// bytes 1f 8b. Throws InputError "cannot read 'path'" or a zlib error, or
+// when the uncompressed size exceeds io::MemoryLimit().
 std::string ReadMaybeGzipped(const std::filesystem::path& path);
+
+// The longest line ReadLinesMaybeGzipped accepts (bytes).
+inline constexpr size_t kMaxLogLineBytes = size_t{16} << 20;
+// Passes each line of 'path' (gzip or plain; without its '\n') to 'line'
+// until it returns false, holding one line at a time. Throws InputError for
+// a line longer than kMaxLogLineBytes and for read or zlib errors.
+void ReadLinesMaybeGzipped(const std::filesystem::path& path,
+                           const std::function<bool(std::string_view)>& line);
 // Deterministic gzip (no name, mtime 0) of 'data' at the given level (0-9).
 std::string GzipCompress(const std::string& data, int level = 6);
 

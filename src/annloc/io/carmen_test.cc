@@ -210,6 +210,73 @@ TEST(CarmenParseTest, MalformedLinesNameFileAndLine) {
   EXPECT_THROW(ReadCarmenLog(TempPath("does_not_exist.log")), InputError);
 }
 
+TEST(CarmenParseTest, StrictLinesGeometryAndCountedWarnings) {
+  const std::string good = "ODOM 1 2 3 0 0 0 5 h 5\n";
+  const std::vector<std::pair<std::string, std::string>> bad = {
+      {"\x01\x1b[2J\x7f\n", "is not a CARMEN message"},
+      {"flaser 3 1 1 1 0 0 0 0 0 0 1 h 1\n", "is not a CARMEN message"},
+      // Field of view 0, above 2 pi, and 3 beams 0.5 rad apart in 3 rad.
+      {"ROBOTLASER1 0 -1.5 0 1.5 5.0 0.01 0 3 1 1 1 0 0 0 0 0 0 0 0 0 0 0 0 1 h 1\n",
+       "field_of_view 0 must be"},
+      {"ROBOTLASER1 0 -1.5 7 1.5 5.0 0.01 0 3 1 1 1 0 0 0 0 0 0 0 0 0 0 0 0 1 h 1\n",
+       "field_of_view 7 must be"},
+      {"RAWLASER1 0 -1.5 3.0 0.5 5.0 0.01 0 3 1 1 1 0 1 h 1\n", "does not match 3 readings"},
+  };
+  for (const auto& [line, what] : bad) {
+    try {
+      ParseCarmenLog(good + line, "my.log");
+      ADD_FAILURE() << "accepted: " << line;
+    } catch (const InputError& e) {
+      const std::string msg = e.what();
+      EXPECT_NE(msg.find("my.log:2: "), std::string::npos) << msg;
+      EXPECT_NE(msg.find(what), std::string::npos) << msg;
+    }
+  }
+  // The message name is given once ("FLASER: expected ...").
+  try {
+    ParseCarmenLog("FLASER 3 1 2 0 0 0 0 0 0 1 h 1\n", "my.log");
+    ADD_FAILURE();
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), "my.log:1: FLASER: expected 14 fields, found 13");
+  }
+  // Unknown messages and time going backwards are kept count of.
+  const CarmenLog log = ParseCarmenLog(
+      good + "SYNC 1\n" + "ODOM 1 2 3 0 0 0 4 h 4\n" + "GPSNMEA x\n" + good, "my.log");
+  EXPECT_EQ(log.unknown_lines, 2);
+  EXPECT_EQ(log.first_unknown, "SYNC");
+  EXPECT_EQ(log.time_reversals, 1);
+  EXPECT_EQ(log.first_time_reversal, "my.log:3: ODOM stamped before the previous one");
+  const std::string w = CarmenWarnings(log);
+  EXPECT_NE(w.find("skipped 2 unknown messages (first: SYNC)"), std::string::npos) << w;
+  EXPECT_NE(w.find("1 message stamped before"), std::string::npos) << w;
+  EXPECT_EQ(CarmenWarnings(ParseCarmenLog(good, "my.log")), "");
+}
+
+TEST(CarmenReadTest, StreamsLinesAndMatchesTheInMemoryParser) {
+  // 20,000 comment lines around the messages, gzip-compressed: the reader
+  // holds one line at a time and gives what the in-memory parser gives.
+  std::string text;
+  for (int i = 0; i < 10000; ++i) text += "# comment line " + std::to_string(i) + "\n";
+  text += "PARAM robot_front_laser_max 8\nFLASER 3 1 2 3 0 0 0 0 0 0 1 h 1\r\n";
+  for (int i = 0; i < 10000; ++i) text += "# more\n";
+  text += "ODOM 1 2 3 0 0 0 2 h 2";  // no final newline
+  const fs::path p = TempPath("stream.log.gz");
+  WriteFileAtomic(p, GzipCompress(text));
+  const CarmenLog a = ReadCarmenLog(p);
+  const CarmenLog b = ParseCarmenLog(text, p.string());
+  ASSERT_EQ(a.lasers.size(), 1u);
+  EXPECT_EQ(a.lasers[0].stamp.line, 10002);
+  EXPECT_EQ(a.lasers[0].scan.ranges, b.lasers[0].scan.ranges);
+  ASSERT_EQ(a.odometry.size(), 1u);
+  EXPECT_EQ(a.odometry[0].stamp.line, b.odometry[0].stamp.line);
+  fs::remove(p);
+  // A line longer than the cap is refused before it is held whole.
+  const fs::path q = TempPath("long.log");
+  WriteFileAtomic(q, "FLASER " + std::string(kMaxLogLineBytes, '1'));
+  EXPECT_THROW(ReadCarmenLog(q), InputError);
+  fs::remove(q);
+}
+
 TEST(CarmenReadTest, TruncatedGzipIsAnInputError) {
   const std::string gz = GzipCompress(std::string(5000, 'x') + "\n");
   const fs::path p = TempPath("truncated.gz");

@@ -3,12 +3,14 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <string>
 
 #include "annloc/common/error.h"
 #include "annloc/io/atomic_file.h"
 #include "annloc/io/carmen.h"
+#include "annloc/io/limits.h"
 
 #define STB_IMAGE_IMPLEMENTATION
 #define STB_IMAGE_WRITE_IMPLEMENTATION
@@ -49,7 +51,11 @@ class PgmReader {
   int ReadInt(const char* what) {
     SkipSpaceAndComments();
     if (pos_ >= bytes_.size() || !std::isdigit(static_cast<unsigned char>(bytes_[pos_]))) {
-      throw InputError(name_ + ": malformed PGM header (expected " + what + ")");
+      const bool raster = std::strcmp(what, "pixel value") == 0;
+      throw InputError(name_ +
+                       (raster ? ": truncated or malformed PGM raster (expected "
+                               : ": malformed PGM header (expected ") +
+                       what + ")");
     }
     long v = 0;
     while (pos_ < bytes_.size() && std::isdigit(static_cast<unsigned char>(bytes_[pos_]))) {
@@ -66,6 +72,11 @@ class PgmReader {
     ++pos_;
   }
   size_t pos() const { return pos_; }
+  // True when only whitespace and comments are left.
+  bool AtEnd() {
+    SkipSpaceAndComments();
+    return pos_ >= bytes_.size();
+  }
 
  private:
   void SkipSpaceAndComments() {
@@ -101,6 +112,16 @@ RawImage DecodePgm(const std::string& bytes, const std::string& name) {
   }
   img.channels = 1;
   const size_t n = static_cast<size_t>(img.width) * img.height;
+  const size_t bpp = img.max_value > 255 ? 2 : 1;
+  // The declared raster must fit the bytes that are there (P2: a digit and
+  // a separator per pixel at least) before anything is allocated.
+  const size_t left = bytes.size() - std::min(bytes.size(), r.pos());
+  const std::string dims = std::to_string(img.width) + " x " + std::to_string(img.height);
+  if (ascii ? left + 1 < 2 * n : left < n * bpp + 1) {
+    throw InputError(name + ": truncated PGM raster (the header declares " + dims +
+                     " pixels, the file has " + std::to_string(left) + " bytes after it)");
+  }
+  CheckMemoryCost(name + ": a " + dims + " image", static_cast<double>(n) * kImageBytesPerPixel);
   img.samples.resize(n);
   if (ascii) {
     for (size_t i = 0; i < n; ++i) {
@@ -111,13 +132,17 @@ RawImage DecodePgm(const std::string& bytes, const std::string& name) {
       }
       img.samples[i] = static_cast<uint16_t>(v);
     }
+    if (!r.AtEnd()) throw InputError(name + ": unexpected data after the PGM raster");
     return img;
   }
   r.SkipOneWhitespace();
-  const size_t bpp = img.max_value > 255 ? 2 : 1;
   if (bytes.size() - r.pos() < n * bpp) {
     throw InputError(name + ": truncated PGM raster (" + std::to_string(bytes.size() - r.pos()) +
                      " of " + std::to_string(n * bpp) + " bytes)");
+  }
+  if (bytes.size() - r.pos() > n * bpp) {
+    throw InputError(name + ": " + std::to_string(bytes.size() - r.pos() - n * bpp) +
+                     " unexpected bytes after the " + dims + " PGM raster");
   }
   const auto* p = reinterpret_cast<const unsigned char*>(bytes.data() + r.pos());
   for (size_t i = 0; i < n; ++i) {
@@ -289,9 +314,27 @@ RawImage DecodeImage(const std::string& bytes, const std::string& name) {
     throw InputError(name + ": not a readable image (expected a PGM P2/P5 or a PNG)");
   }
   int w = 0, h = 0, n = 0;
+  // The size IHDR (the first chunk) declares, checked before stb sees it.
+  if (bytes.size() >= 24 && bytes.compare(12, 4, "IHDR") == 0) {
+    auto be32 = [&bytes](size_t i) {
+      const auto* p = reinterpret_cast<const unsigned char*>(bytes.data() + i);
+      return static_cast<double>(uint32_t{p[0]} << 24 | uint32_t{p[1]} << 16 | uint32_t{p[2]} << 8 |
+                                 uint32_t{p[3]});
+    };
+    char dims[64];
+    std::snprintf(dims, sizeof(dims), "a %.0f x %.0f image", be32(16), be32(20));
+    CheckMemoryCost(name + ": " + dims, be32(16) * be32(20) * kImageBytesPerPixel);
+  }
   if (bytes.size() > static_cast<size_t>(1 << 30)) {
     throw InputError(name + ": image file too large");
   }
+  // The header's size first: stb would allocate whatever it declares.
+  if (!stbi_info_from_memory(reinterpret_cast<const unsigned char*>(bytes.data()),
+                             static_cast<int>(bytes.size()), &w, &h, &n)) {
+    throw InputError(name + ": not a readable image (corrupt PNG: " + stbi_failure_reason() + ")");
+  }
+  CheckMemoryCost(name + ": a " + std::to_string(w) + " x " + std::to_string(h) + " image",
+                  static_cast<double>(w) * h * kImageBytesPerPixel);
   unsigned char* data = stbi_load_from_memory(reinterpret_cast<const unsigned char*>(bytes.data()),
                                               static_cast<int>(bytes.size()), &w, &h, &n, 0);
   if (data == nullptr) {

@@ -73,10 +73,16 @@ struct RawImage {
   bool has_alpha() const { return channels == 2 || channels == 4; }
 };
 
+// Memory a decoded map image costs per pixel at most (bytes): 4 samples of
+// 16 bits, stb's 4 bytes, and the grid's 2. A file's declared size is
+// checked against io::MemoryLimit() with it before anything is allocated.
+inline constexpr size_t kImageBytesPerPixel = 14;
+
 // Reads a PGM (P2 or P5, maxval up to 65535; 16-bit P5 is big-endian as
 // Netpbm specifies) or a PNG (stb_image, 8 bits per sample; 16-bit PNGs are
 // reduced to 8). Throws InputError naming the file if it is missing or
-// not an image.
+// not an image, if the raster is shorter or (PGM) longer than its header
+// declares, or if the declared size exceeds the memory limit.
 RawImage ReadImage(const std::string& path);
 // Same from bytes in memory; 'name' is used in error messages.
 RawImage DecodeImage(const std::string& bytes, const std::string& name);

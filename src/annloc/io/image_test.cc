@@ -1,6 +1,7 @@
 #include "annloc/io/image.h"
 
 #include <unistd.h>
+#include <zlib.h>
 
 #include <cmath>
 #include <filesystem>
@@ -74,6 +75,49 @@ TEST_F(ImageTest, PgmWriteAndReadBothEncodings) {
   EXPECT_THROW(DecodeImage("P5\n0 2\n255\n", "d"), InputError);
   EXPECT_THROW(DecodeImage("GIF89a....", "e"), InputError);
   EXPECT_THROW(ReadImage(Path("missing.png")), InputError);
+}
+
+// The message of DecodeImage's InputError for 'bytes' ("" if none).
+std::string DecodeError(const std::string& bytes) {
+  try {
+    DecodeImage(bytes, "m.pgm");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(ImageLimitsTest, DeclaredSizesAreCheckedBeforeAllocation) {
+  // 10^6 x 10^6 pixels declared, 50 KB there: refused from the header.
+  const std::string body(50000, '\xfe');
+  EXPECT_NE(DecodeError("P5\n1000000 1000000\n255\n" + body).find("truncated PGM raster"),
+            std::string::npos);
+  EXPECT_NE(DecodeError("P2\n1000 1000\n255\n1 2 3\n").find("truncated PGM raster"),
+            std::string::npos);
+  // A raster that fits the file but not the memory limit.
+  EXPECT_NE(DecodeError("P5\n40000 40000\n255\n" + std::string(40000u * 40000u + 1, '\0'))
+                .find("above the limit"),
+            std::string::npos);
+  // Bytes after the raster.
+  EXPECT_NE(DecodeError("P5\n2 2\n255\n\x01\x02\x03\x04\x05").find("1 unexpected bytes after"),
+            std::string::npos);
+  EXPECT_NE(DecodeError("P2\n2 1\n255\n1 2 3\n").find("unexpected data after"), std::string::npos);
+  EXPECT_EQ(DecodeError("P2\n2 1\n255\n1 2 # end\n\n"), "");
+  EXPECT_EQ(DecodeError("P5\n2 2\n255\n\x01\x02\x03\x04"), "");
+}
+
+TEST(ImageLimitsTest, PngHeaderSizeIsCheckedBeforeDecoding) {
+  // IHDR of 1,000,000 x 1,000,000 gray pixels (CRC of the chunk included).
+  std::string png("\x89PNG\r\n\x1a\n", 8);
+  const std::string ihdr("\x00\x00\x00\x0dIHDR\x00\x0f\x42\x40\x00\x0f\x42\x40\x08\x00\x00\x00\x00",
+                         25);
+  png += ihdr;
+  const uint32_t crc = static_cast<uint32_t>(::crc32(
+      0, reinterpret_cast<const Bytef*>(ihdr.data() + 4), static_cast<uInt>(ihdr.size() - 4)));
+  for (int k = 3; k >= 0; --k) png += static_cast<char>(crc >> (8 * k) & 0xff);
+  png += std::string("\x00\x00\x00\x00IEND\xae\x42\x60\x82", 12);
+  const std::string e = DecodeError(png);
+  EXPECT_NE(e.find("a 1000000 x 1000000 image needs about"), std::string::npos) << e;
 }
 
 TEST_F(ImageTest, RenderColoursCellsTopRowFirst) {

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <iomanip>
+#include <set>
 #include <sstream>
 #include <vector>
 
@@ -58,8 +59,12 @@ MapMetadata ReadMapMetadata(const std::string& yaml_path) {
   }
   MapMetadata m;
   bool have_image = false, have_resolution = false;
+  std::set<std::string> seen;
   for (const auto& kv : root) {
     const std::string key = kv.first.Scalar();
+    if (!seen.insert(key).second) {
+      throw InputError(Where(yaml_path, kv.first) + ": duplicate key '" + key + "'");
+    }
     const YAML::Node& v = kv.second;
     if (key == "image") {
       if (!v.IsScalar() || v.Scalar().empty()) {

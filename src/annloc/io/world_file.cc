@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <functional>
 #include <map>
@@ -111,6 +112,12 @@ class Reader {
  private:
   std::string file_;
 };
+
+std::string FormatNumber(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%g", v);
+  return buf;
+}
 
 YAML::Node LoadYaml(const std::string& path) {
   const std::string text = ReadFile(path);
@@ -302,6 +309,7 @@ WorldSpec LoadWorldFile(const std::string& path) {
   spec.world.name = fs::path(path).stem().string();
   OccupancyGrid base;
   bool have_map = false;
+  std::vector<YAML::Node> item_nodes;
   r.ForEachKey(root, "world",
                {{"name", [&](const YAML::Node& v) { spec.world.name = r.String(v, "name"); }},
                 {"description", [&](const YAML::Node& v) { r.String(v, "description"); }},
@@ -313,7 +321,10 @@ WorldSpec LoadWorldFile(const std::string& path) {
                 {"items",
                  [&](const YAML::Node& v) {
                    if (!v.IsSequence()) r.Fail(v, "'items' must be a list");
-                   for (const auto& it : v) spec.world.items.push_back(ReadItem(r, it));
+                   for (const auto& it : v) {
+                     spec.world.items.push_back(ReadItem(r, it));
+                     item_nodes.push_back(it);
+                   }
                  }},
                 {"rooms",
                  [&](const YAML::Node& v) {
@@ -323,6 +334,19 @@ WorldSpec LoadWorldFile(const std::string& path) {
                 {"laser", [&](const YAML::Node& v) { spec.laser = ReadLaser(r, v); }},
                 {"robot", [&](const YAML::Node& v) { spec.robot = ReadRobot(r, v); }}});
   if (!have_map) throw InputError(path + ": missing key 'map'");
+  // An item that does not touch the map is a typo (a pose in cm, a sign),
+  // not an obstacle.
+  for (size_t i = 0; i < spec.world.items.size(); ++i) {
+    const Item& item = spec.world.items[i];
+    const double reach = item.shape == Item::Shape::kCircle ? item.radius : 0.5 * item.size.norm();
+    const Eigen::Vector2d g = base.MapToGrid(item.pose.translation());
+    const double w = base.width() * base.resolution(), h = base.height() * base.resolution();
+    if (g.x() + reach < 0 || g.y() + reach < 0 || g.x() - reach > w || g.y() - reach > h) {
+      r.Fail(item_nodes[i], "item '" + item.name + "' at (" + FormatNumber(item.pose.x) + ", " +
+                                FormatNumber(item.pose.y) + ") m lies outside the map (" +
+                                FormatNumber(w) + " x " + FormatNumber(h) + " m)");
+    }
+  }
   spec.world.grid = DrawItems(base, spec.world.items);
   return spec;
 }

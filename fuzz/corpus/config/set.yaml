@@ -1,0 +1,3 @@
+net.hidden=[3]
+seeds: 3
+threads: 2

@@ -1,0 +1,14 @@
+// FANN .data training files.
+#include "annloc/io/fann_data_io.h"
+#include "fuzz/fuzz_util.h"
+
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  annloc::fuzz::Init();
+  return 0;
+}
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  const std::string text(reinterpret_cast<const char*>(data), size);
+  annloc::fuzz::Expect([&] { annloc::io::ParseFannData<float>(text, "fuzz"); });
+  return 0;
+}

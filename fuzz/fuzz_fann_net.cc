@@ -1,0 +1,15 @@
+// FANN .net files (FANN_FLO_2.1 and the fixed-point layout).
+#include "annloc/io/fann_net_io.h"
+#include "fuzz/fuzz_util.h"
+
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  annloc::fuzz::Init();
+  return 0;
+}
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  const std::string text(reinterpret_cast<const char*>(data), size);
+  annloc::fuzz::Expect([&] { annloc::io::ParseFannLayout(text, "fuzz"); });
+  annloc::fuzz::Expect([&] { annloc::io::ParseFannNet<float>(text, "fuzz"); });
+  return 0;
+}

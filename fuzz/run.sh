@@ -1,0 +1,47 @@
+#!/usr/bin/env bash
+# Runs every libFuzzer target for SECONDS each on its corpus, with its
+# dictionary, after replaying its regression inputs (every crash found so
+# far). Usage: fuzz/run.sh BUILD_DIR SECONDS [TARGET...]
+# New inputs go to BUILD_DIR/fuzz-corpus/<target> (the seeds in
+# fuzz/corpus are never modified); a crash is copied to
+# fuzz/regressions/<target>/ and the script fails. Prints one line per
+# target: execs/s, coverage (edges) and features.
+set -u
+BUILD=$1 SECONDS_EACH=$2; shift 2
+HERE=$(cd "$(dirname "$0")" && pwd)
+TARGETS=("$@")
+[ ${#TARGETS[@]} -eq 0 ] && TARGETS=(image map_yaml world fann_net fann_data carmen carmen_file dataset config)
+export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:allocator_may_return_null=1
+export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+status=0
+for t in "${TARGETS[@]}"; do
+  bin=$BUILD/fuzz/fuzz_$t
+  [ -x "$bin" ] || { echo "fuzz: $bin not built" >&2; status=1; continue; }
+  work=$BUILD/fuzz-corpus/$t
+  mkdir -p "$work" "$HERE/regressions/$t"
+  # Regression inputs first: each must parse or be rejected cleanly.
+  if [ -n "$(ls -A "$HERE/regressions/$t" 2>/dev/null)" ]; then
+    if ! "$bin" -runs=0 "$HERE/regressions/$t"/* >"$work.regress.log" 2>&1; then
+      echo "fuzz: $t: a regression input fails again (see $work.regress.log)" >&2
+      status=1
+      continue
+    fi
+  fi
+  dict=()
+  [ -f "$HERE/dict/$t.dict" ] && dict=(-dict="$HERE/dict/$t.dict")
+  (cd "$work" && "$bin" "${dict[@]}" -max_total_time="$SECONDS_EACH" -max_len=65536 \
+      -rss_limit_mb=2048 -timeout=10 -print_final_stats=1 -artifact_prefix="$work/" \
+      "$work" "$HERE/corpus/$t") >"$work.log" 2>&1
+  rc=$?
+  stats=$(grep -E '^#[0-9]+.*(DONE|pulse|NEW|REDUCE|INITED)' "$work.log" | tail -1)
+  execs=$(grep -oE 'stat::average_exec_per_sec: *[0-9]+' "$work.log" | grep -oE '[0-9]+$')
+  echo "fuzz: $t: ${SECONDS_EACH} s, ${execs:-?} execs/s, ${stats#*\#}"
+  if [ $rc -ne 0 ]; then
+    for a in "$work"/crash-* "$work"/leak-* "$work"/timeout-* "$work"/oom-*; do
+      [ -e "$a" ] && cp "$a" "$HERE/regressions/$t/" && echo "fuzz: $t: found $(basename "$a"), kept in fuzz/regressions/$t" >&2
+    done
+    tail -40 "$work.log" >&2
+    status=1
+  fi
+done
+exit $status
