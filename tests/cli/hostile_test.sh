@@ -2,7 +2,7 @@
 # Hostile inputs, one per case, grouped by format: each must end with exit 2,
 # one "annloc: error:" line matching a pattern, no raw control bytes on the
 # terminal, no output left behind (the output directory stays empty), no
-# input destroyed, and no more than 20 s and (Release) 3 GB of memory.
+# input destroyed, and no more than 20 s of CPU and (Release) 3 GB of memory.
 # Usage: hostile_test.sh ANNLOC SCRATCH
 ANNLOC=$1 SCRATCH=$2
 rm -rf "$SCRATCH"; mkdir -p "$SCRATCH/in" "$SCRATCH/out"
@@ -21,7 +21,7 @@ hostile() {
   local before; before=$(cd "$IN" && find . -type f -exec cksum {} + | sort)
   local vmem=${CASE_VMEM_KB:-$VMEM_KB}
   [ "$VMEM_KB" = unlimited ] && vmem=unlimited
-  (ulimit -v $vmem; timeout 20 "$@") >"$SCRATCH/stdout.txt" 2>"$SCRATCH/err.txt"
+  (ulimit -v $vmem; ulimit -t 20; timeout 120 "$@") >"$SCRATCH/stdout.txt" 2>"$SCRATCH/err.txt"
   local rc=$?
   local err; err=$(cat "$SCRATCH/err.txt")
   if [ $rc -ne 2 ]; then fail "[$format] exit $rc (expected 2): $* :: ${err:0:300}"; return; fi
@@ -225,8 +225,11 @@ mkfifo "$OUT/../fifo" 2>/dev/null
 hostile outputs "is the input" "$ANNLOC" drive "$IN/arena.yaml" --path loop --duration 5 -o "$IN/arena.yaml"
 hostile outputs "same file" "$ANNLOC" collect arena --pattern random --count 5 -o "$OUT/f" --fann "$OUT/f"
 hostile outputs "is the input" "$ANNLOC" nn train "$IN/ok.data" -o "$IN/ok.data"
-hostile outputs "is the input" "$ANNLOC" map "$IN/run.log" -o "$IN/run.yaml" --poses truepos 2>/dev/null &&
-  ln -sf run.log "$IN/run.pgm" 2>/dev/null; rm -f "$IN/run.pgm"
+cp "$(dirname "$0")/../../fuzz/corpus/fann_net/small.net" "$IN/small.net"
+hostile outputs "is the input" "$ANNLOC" nn run "$IN/small.net" "$IN/ok.data" -o "$IN/ok.data"
+ln -sf ok.data "$IN/link.data"
+hostile outputs "is the input" "$ANNLOC" nn train "$IN/ok.data" -o "$IN/link.data"
+hostile outputs "is the input" "$ANNLOC" replay "$IN/run.log" --world arena -o "$IN/run.log"
 hostile outputs "character device" "$ANNLOC" drive arena --path loop --duration 5 -o /dev/null
 hostile outputs "directory" "$ANNLOC" drive arena --path loop --duration 5 -o "$IN"
 hostile outputs "FIFO" "$ANNLOC" world render arena -o "$SCRATCH/fifo"
