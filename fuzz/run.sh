@@ -7,7 +7,7 @@
 # fuzz/regressions/<target>/ and the script fails. Prints one line per
 # target: execs/s, coverage (edges) and features.
 set -u
-BUILD=$1 SECONDS_EACH=$2; shift 2
+BUILD=$(cd "$1" && pwd) SECONDS_EACH=$2; shift 2
 HERE=$(cd "$(dirname "$0")" && pwd)
 TARGETS=("$@")
 [ ${#TARGETS[@]} -eq 0 ] && TARGETS=(image map_yaml world fann_net fann_data carmen carmen_file dataset config)
