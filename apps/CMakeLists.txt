@@ -10,7 +10,8 @@ add_executable(annloc
   annloc/experiment_commands.cc
   annloc/bag_commands.cc
   annloc/view_commands.cc
-  annloc/train_commands.cc)
+  annloc/train_commands.cc
+  annloc/cli_checks.cc)
 target_include_directories(annloc PRIVATE ${PROJECT_SOURCE_DIR})
 set(ANNLOC_APP_LIBS annloc::common annloc::geometry annloc::world annloc::sensor)
 foreach(layer sim nn localization planning learned io experiments)

@@ -22,6 +22,7 @@ PACKAGES=(
   python3-nav-msgs python3-geometry-msgs python3-tf2-msgs python3-std-srvs
   python3-diagnostic-msgs
   chromium nodejs
+  clang-14 libclang-rt-14-dev
 )
 # --bench: also the benchmark-only peers (never needed by the library or tests).
 if [ "${1:-}" = "--bench" ]; then

@@ -18,6 +18,11 @@ void RegisterBagCommands(CLI::App& app);         // bag from-carmen|to-carmen|in
 void RegisterViewCommands(CLI::App& app);        // view (replay page of a run)
 void RegisterTrainCommands(CLI::App& app);       // train (a localization model)
 
+// Validators shared by the commands (cli_checks.cc).
+// A seed: a decimal integer in [0, 2^64 - 1] (CLI11 alone wraps "-1" and
+// values past 2^64 silently).
+CLI::Validator SeedCheck();
+
 }  // namespace annloc::cli
 
 #endif  // ANNLOC_APPS_ANNLOC_COMMANDS_H_

@@ -42,8 +42,10 @@
 #include "annloc/experiments/localize_run.h"
 #include "annloc/io/carmen.h"
 #include "annloc/io/image.h"
-#include "annloc/io/model_io.h"
 #include "annloc/io/learned_io.h"
+#include "annloc/io/limits.h"
+#include "annloc/io/model_io.h"
+#include "annloc/io/output_guard.h"
 #include "annloc/io/report.h"
 #include "annloc/io/world_file.h"
 #include "annloc/learned/metrics.h"
@@ -156,6 +158,8 @@ void RunLocalize(const LocalizeArgs& a, bool replay) {
               "' (valid: dr, markov, mcl, ekf, ann, sequence, hybrid)");
   Require(a.model.empty() || a.net.empty(), "--model and --net: give one of them");
   const fs::path out(a.output);
+  io::CheckOutputDirectories({{"-o", out}}, {{"input", a.input}});
+  io::EnsureDirectory(out);
   const bool is_log = replay || (LooksLikeLog(a.input) && fs::is_regular_file(a.input));
 
   // The model first: it may carry the map.
@@ -239,6 +243,8 @@ void RunLocalize(const LocalizeArgs& a, bool replay) {
   } else {
     PathOptions po;
     po.loop_laps = 20;
+    io::CheckMemoryCost("--duration " + std::to_string(a.duration),
+                        a.duration / spec.robot.dt * 13e3);
     const std::vector<ScanStep> steps = DriveScans(spec, a.path, a.duration, a.seed, po);
     std::vector<double> t;
     std::vector<Pose2D> odo, truth;

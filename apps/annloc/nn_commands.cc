@@ -16,6 +16,7 @@
 #include "annloc/io/atomic_file.h"
 #include "annloc/io/fann_data_io.h"
 #include "annloc/io/fann_net_io.h"
+#include "annloc/io/output_guard.h"
 #include "annloc/io/plot.h"
 #include "annloc/io/report.h"
 #include "annloc/nn/cascade.h"
@@ -214,6 +215,8 @@ void RunCascade(const TrainArgs& a) {
 template <typename T>
 void RunTrain(const TrainArgs& a) {
   using Data = nn::BasicTrainData<T>;
+  io::CheckOutputs({{"-o", a.output}},
+                   {{"data", a.data}, {"--test-data", a.test_data}, {"--init", a.init}});
   const Data data = io::ReadFannData<T>(a.data);
   std::unique_ptr<Data> test;
   if (!a.test_data.empty()) test = std::make_unique<Data>(io::ReadFannData<T>(a.test_data));
@@ -401,6 +404,7 @@ bool UseScaling(const std::string& mode) {
 template <typename T>
 void RunRun(const std::string& net_path, const std::string& data_path, const std::string& out,
             bool scaling) {
+  io::CheckOutputs({{"-o", out}}, {{"net", net_path}, {"data", data_path}});
   if (IsFixedNetFile(net_path)) {
     RunRunFixed(net_path, data_path, out);
     return;
