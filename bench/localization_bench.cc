@@ -4,7 +4,7 @@
 // that `real` scores and its wall direction, A* and the
 // cost-to-go field on a 20 m x 12 m map.
 //
-// The MCL target (issue 6): <= 2 ms per update at 5000 particles and 60
+// The MCL goal: <= 2 ms per update at 5000 particles and 60
 // beams on one core. Run: build/release/bench/localization_bench
 //   --benchmark_filter=Mcl
 
@@ -215,7 +215,7 @@ BENCHMARK(BM_MarkovUpdate)
     ->Complexity(benchmark::oN)
     ->Unit(benchmark::kMillisecond);
 
-// The responsible networks' answer per scan (issue 6: the network's cost
+// The responsible networks' answer per scan (the network's cost
 // against an MCL update): K regions on the same 20 m x 12 m world, aligned
 // features of a 360-beam laser (8 terms), region networks 64 hidden, the
 // classifier AutoClassifierHidden(K) wide, as grid's defaults, trained

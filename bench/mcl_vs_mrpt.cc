@@ -48,11 +48,11 @@
 #include <vector>
 
 #include "annloc/learned/known_pose_mapper.h"
-#include "annloc/experiments/real_experiment.h"
 #include "annloc/io/carmen.h"
 #include "annloc/io/csail_pairing.h"
 #include "annloc/io/posed_scans.h"
 #include "annloc/localization/mcl.h"
+#include "annloc/sensor/laser.h"
 #include "annloc/source_dir.h"
 #include "bench/bench_util.h"
 

@@ -13,12 +13,12 @@
 #include "annloc/experiments/grid_experiment.h"
 #include "annloc/experiments/localize_run.h"
 #include "annloc/learned/metrics.h"
-#include "annloc/experiments/real_experiment.h"
 #include "annloc/learned/responsible_nets.h"
 #include "annloc/io/map_server.h"
 #include "annloc/localization/factory.h"
 #include "annloc/localization/hybrid.h"
 #include "annloc/localization/mcl.h"
+#include "annloc/sensor/laser.h"
 #include "annloc/sim/world_spec.h"
 #include "annloc/world/distance_map.h"
 

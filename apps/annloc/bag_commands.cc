@@ -33,10 +33,10 @@
 
 #include "annloc/common/error.h"
 #include "annloc/experiments/localize_run.h"
-#include "annloc/experiments/real_experiment.h"
 #include "annloc/io/atomic_file.h"
 #include "annloc/io/carmen.h"
 #include "annloc/io/csail_pairing.h"
+#include "annloc/sensor/laser.h"
 #include "apps/annloc/commands.h"
 #include "ros/rosbag_io.h"
 

@@ -38,7 +38,7 @@
 #include "annloc/experiments/grid_experiment.h"
 #include "annloc/io/posed_scans.h"
 #include "annloc/learned/known_pose_mapper.h"
-#include "annloc/experiments/localization_model.h"
+#include "annloc/learned/localization_model.h"
 #include "annloc/experiments/localize_run.h"
 #include "annloc/io/carmen.h"
 #include "annloc/io/image.h"

@@ -12,7 +12,7 @@
 #include <string>
 
 #include "annloc/common/error.h"
-#include "annloc/experiments/localization_model.h"
+#include "annloc/learned/localization_model.h"
 #include "annloc/experiments/localize_run.h"
 #include "annloc/io/model_io.h"
 #include "annloc/io/world_file.h"

@@ -9,7 +9,7 @@
 #include <string>
 
 #include "CLI/CLI.hpp"
-#include "annloc/experiments/localization_model.h"
+#include "annloc/learned/localization_model.h"
 #include "annloc/experiments/localize_run.h"
 
 namespace annloc::cli {

@@ -229,7 +229,7 @@ cp "$(dirname "$0")/../../fuzz/corpus/fann_net/small.net" "$IN/small.net"
 hostile outputs "is the input" "$ANNLOC" nn run "$IN/small.net" "$IN/ok.data" -o "$IN/ok.data"
 ln -sf ok.data "$IN/link.data"
 hostile outputs "is the input" "$ANNLOC" nn train "$IN/ok.data" -o "$IN/link.data"
-hostile outputs "is the input|Not a directory" "$ANNLOC" replay "$IN/run.log" --world arena -o "$IN/run.log"
+hostile outputs "is the input|not a directory" "$ANNLOC" replay "$IN/run.log" --world arena -o "$IN/run.log"
 hostile outputs "character device" "$ANNLOC" drive arena --path loop --duration 5 -o /dev/null
 hostile outputs "directory" "$ANNLOC" drive arena --path loop --duration 5 -o "$IN"
 hostile outputs "FIFO" "$ANNLOC" world render arena -o "$SCRATCH/fifo"

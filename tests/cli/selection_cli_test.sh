@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# `annloc experiment selection` through its flags (issue 7): a tiny grid end
+# `annloc experiment selection` through its flags: a tiny grid end
 # to end, shards merged equal to the unsharded run, a killed run resumed
 # equal to an uninterrupted one, and bad names / shards exit 2 naming the
 # valid ones.

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# world list/render and scan, with the bad inputs the issue names.
+# world list/render and scan, with bad inputs.
 ANNLOC=$1 SCRATCH=$2
 rm -rf "$SCRATCH"; mkdir -p "$SCRATCH"
 source "$(dirname "$0")/lib.sh"

@@ -6,19 +6,10 @@ annloc_layer(NAME experiments
        selection.cc selection_experiment.cc grid_experiment.cc adapt_experiment.cc
        kidnap_experiment.cc real_experiment.cc landmarks_experiment.cc spiral_experiment.cc
        pathfinding_experiment.cc localize_run.cc compare_experiment.cc
-       localization_model.cc ../io/model_io.cc
   DEPS annloc::io yaml-cpp nlohmann_json::nlohmann_json
   TESTS config_test.cc experiment_test.cc learned_config_test.cc network_report_test.cc
         live_run_test.cc rotation_experiment_test.cc line_experiment_test.cc
         selection_test.cc selection_experiment_test.cc grid_experiment_test.cc
         real_experiment_test.cc landmarks_experiment_test.cc
         room_classifier_test.cc localize_run_test.cc compare_experiment_test.cc
-        shipped_configs_test.cc localization_model_test.cc)
-# The in-memory model records the version that trained it.
-set_source_files_properties(localization_model.cc PROPERTIES
-  COMPILE_DEFINITIONS ANNLOC_VERSION="${PROJECT_VERSION}")
-# The model test checks every network file of a model with libfann.
-if(TARGET experiments_test AND FANN_FOUND)
-  target_link_libraries(experiments_test PRIVATE PkgConfig::FANN)
-  target_compile_definitions(experiments_test PRIVATE ANNLOC_HAVE_FANN=1)
-endif()
+        shipped_configs_test.cc)

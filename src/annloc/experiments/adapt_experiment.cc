@@ -304,7 +304,7 @@ ExperimentResult RunAdapt(const ExperimentContext& ctx) {
       "run-time scores are over the second half of each run; 'test_poses' are "
       "single-scan errors on random free poses of the changed world");
   r.targets.push_back({"/adapting_over_static_position_median", Comparison::kLess, 1.0,
-                       "task: adapting beats the frozen networks after the move"});
+                       "goal: adapting beats the frozen networks after the move"});
   return r;
 }
 

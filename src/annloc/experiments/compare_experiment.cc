@@ -683,20 +683,20 @@ ExperimentResult RunCompare(const ExperimentContext& ctx) {
 
   // Targets.
   r.targets.push_back({"/mcl/tracking/position_error_m/median", Comparison::kLessEqual, 0.05,
-                       "issue 6: MCL tracking <= 5 cm in simulation"});
+                       "goal: MCL tracking <= 5 cm in simulation"});
   r.targets.push_back({"/timing/mcl_5000_update_us", Comparison::kLessEqual, 2000.0,
-                       "issue 6: MCL update <= 2 ms at 5000 particles, 60 "
+                       "goal: MCL update <= 2 ms at 5000 particles, 60 "
                        "beams (bench 1.15 ms)"});
   for (const std::string& wn : {std::string("rooms"), std::string("willow")}) {
     r.targets.push_back({"/worlds/" + wn + "/hybrid/global/" + within_key,
                          Comparison::kGreaterEqual, 0.95,
-                         "issue 6: hybrid localizes globally in >= 95% of "
+                         "goal: hybrid localizes globally in >= 95% of "
                          "seeds within 10 scans"});
   }
   r.targets.push_back({"/hybrid/kidnapped/success_rate", Comparison::kGreaterEqual, 1.0,
-                       "issue 6: the hybrid recovers from every kidnapping"});
+                       "goal: the hybrid recovers from every kidnapping"});
   r.targets.push_back({"/timing/network_cost_fraction", Comparison::kLessEqual, 0.01,
-                       "issue 6: network cost per scan <= 1% of an MCL update"});
+                       "goal: network cost per scan <= 1% of an MCL update"});
 
   r.notes.push_back("Runs: " + std::to_string(s.scans) + " scans per run, one every " +
                     std::to_string(s.scan_every) + " simulation steps along the '" + s.path +
@@ -725,7 +725,7 @@ ExperimentResult RunCompare(const ExperimentContext& ctx) {
 void RegisterCompare() {
   RegisterExperiment("compare",
                      "dr, markov, mcl, ekf, ann, hybrid: tracking, global, "
-                     "kidnapped (issue 6)",
+                     "kidnapped",
                      RunCompare);
 }
 

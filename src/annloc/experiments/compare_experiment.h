@@ -1,7 +1,7 @@
 #ifndef ANNLOC_EXPERIMENTS_COMPARE_EXPERIMENT_H_
 #define ANNLOC_EXPERIMENTS_COMPARE_EXPERIMENT_H_
 
-// compare: the localizers side by side (project issue 6). Methods dr,
+// compare: the localizers side by side. Methods dr,
 // markov, mcl, ekf (odometry + the network's pose), ann (the network alone)
 // and hybrid (MCL + network proposals, Lenser & Veloso ICRA 2000) in three
 // scenarios - tracking (start known up to small noise), global (start

@@ -280,8 +280,10 @@ YAML::Node ShippedConfig(const std::string& name, bool quick) {
 }
 
 YAML::Node MergeConfig(const YAML::Node& base, const YAML::Node& user) {
-  if (!user || user.IsNull()) return YAML::Clone(base);
-  if (!base || base.IsNull() || !base.IsMap() || !user.IsMap()) return YAML::Clone(user);
+  // Unmerged nodes are returned as they are, so their marks (the lines that
+  // errors name) survive.
+  if (!user || user.IsNull()) return base;
+  if (!base || base.IsNull() || !base.IsMap() || !user.IsMap()) return user;
   YAML::Node out = YAML::Clone(base);
   for (const auto& kv : user) {
     const std::string key = kv.first.Scalar();

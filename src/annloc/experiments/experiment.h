@@ -92,7 +92,7 @@ struct TableRef {
 
 enum class Comparison { kLess, kLessEqual, kGreater, kGreaterEqual };
 
-// A number the experiment should reach (from the thesis or the task).
+// A number the experiment should reach (from the thesis or a named product goal).
 struct Target {
   std::string metric;  // JSON pointer into ExperimentResult::metrics, "/a/b"
   Comparison comparison = Comparison::kLessEqual;

@@ -64,44 +64,6 @@ LatticeOptions ReadLatticeOptions(ConfigReader& s, bool quick, bool aligned) {
   return o;
 }
 
-ResponsibleNetsOptions DefaultGridNets(const LaserOptions& laser, bool quick, int regions) {
-  ResponsibleNetsOptions o;
-  o.split.regions = regions;
-  // Measured with 'regions' 0 (grid, full, seed 1): 2.5 m^2 per region gave
-  // willow (256 regions, 30611 lattice points) region accuracy 0.85 and a
-  // median of 7 cm; 48 regions 0.53 / 1.0 m, 96 regions 0.76 / 18 cm. Rooms
-  // 64 regions: 2.8 cm / p95 24 cm (9 regions: 14 cm / 1.9 m).
-  o.split.region_area_m2 = quick ? 8.0 : 2.5;
-  o.region_net.hidden = {quick ? 32 : 64};
-  o.region_net.trainer.max_epochs = quick ? 300 : 800;
-  o.classifier.hidden = regions == 0 ? std::vector<int>{} : std::vector<int>{quick ? 32 : 64};
-  o.classifier.trainer.max_epochs = quick ? 200 : 400;
-  if (!quick) {
-    // Mini-batch Adam: a few hundred updates per epoch instead of one.
-    // Willow, 256 regions, 141k lattice points (seed 1): RPROP, 400
-    // epochs, 240 s: region accuracy 0.916, p95 4.1 m; Adam, batches of
-    // 256, 150 epochs at 0.003: 0.944 / 36 cm (181 s); 200 epochs at
-    // 0.005: 0.952 / 29 cm (193 s); seeds 2 and 3: 0.962 / 23 cm and
-    // 0.960 / 27 cm. (Those times predate the vectorised softmax and Adam
-    // update: compare's willow networks now train in 94 s, seed 1.)
-    o.classifier.trainer.algorithm = nn::Algorithm::kAdam;
-    o.classifier.trainer.batch_size = 256;
-    o.classifier.trainer.adam_learning_rate = 0.005f;
-    o.classifier.trainer.max_epochs = 200;
-  }
-  const bool full_circle = std::abs(laser.fov - 2 * kPi) < 1e-9;
-  // Measured on arena-items (0.15 m lattice, 9 regions): 8 aligned terms
-  // gave a median of 4.4 cm, 16 terms 8 cm and 32 terms 42 cm - the high
-  // harmonics carry the range noise and the occlusion edges, and the
-  // networks overfit them.
-  o.features = full_circle ? ScanFeatures::kAlignedFourier : ScanFeatures::kRanges;
-  o.fourier_terms = 8;
-  o.standardize = full_circle;
-  // Headings come for free with aligned features; a partial scan needs
-  // real ones.
-  o.heading_augment = 0;
-  return o;
-}
 
 Dataset CollectLattice(const WorldSpec& spec, const LatticeOptions& o, uint64_t seed,
                        double* spacing_used) {
@@ -561,12 +523,12 @@ ExperimentResult RunGrid(const ExperimentContext& ctx) {
       "live: estimates use the previous estimate moved by the odometry only to "
       "break classifier ties (margin < " +
       Fmt(resp.options().tie_margin) + ") and for the confidence");
-  const std::string task = "task (issue 4)";
+  const std::string task = "goal: responsible location networks in 2-D (thesis 4.1.3)";
   r.targets.push_back({"/responsible/position_error_m/median", Comparison::kLessEqual, 0.10, task});
   r.targets.push_back({"/responsible/position_error_m/p95", Comparison::kLessEqual, 0.30, task});
   r.targets.push_back({"/responsible/heading_error_deg/median", Comparison::kLessEqual, 2.0, task});
   r.targets.push_back({"/responsible_over_global_position_median", Comparison::kLess, 1.0,
-                       "task: responsible better than single"});
+                       "goal: responsible better than single"});
   r.targets.push_back({"/responsible/inference_us_per_scan", Comparison::kLessEqual, 20.0, task});
   return r;
 }

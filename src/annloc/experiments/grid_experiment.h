@@ -64,12 +64,6 @@ Dataset CollectLattice(const WorldSpec& spec, const LatticeOptions& options, uin
 // poses that are not in the training set.
 Dataset CollectTestPoses(const WorldSpec& spec, int count, double margin_m, uint64_t seed);
 
-// The networks' defaults of grid, compare, adapt and kidnap: 'regions'
-// regions (0: one per split.region_area_m2 of lattice area, 2.5 m^2, 8
-// with 'quick'; the classifier's hidden width then follows K), aligned
-// Fourier features (8 terms, standardised) for a 360-degree laser, raw
-// ranges otherwise; smaller and shorter with 'quick'.
-ResponsibleNetsOptions DefaultGridNets(const LaserOptions& laser, bool quick, int regions);
 
 // Reads a networks section: regions, method, overlap_m, classifier_hidden,
 // classifier_epochs, tie_margin, max_alternatives and

@@ -40,7 +40,8 @@ live: {duration_s: 12}
 save_networks: true
 )";
 
-// Measured 2026-12-12 (Release, build/release of the lead's tree).
+// Fixed-seed goldens of the tiny grid run; regenerate by running this test
+// and copying the values it reports when the algorithm changes on purpose.
 constexpr double kGoldenGlobalPos = 1.256;
 constexpr double kGoldenRespPos = 0.2237;
 constexpr double kGoldenRespHead = 4.382;

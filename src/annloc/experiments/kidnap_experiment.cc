@@ -194,9 +194,9 @@ ExperimentResult RunKidnap(const ExperimentContext& ctx) {
     WriteLiveCsv(trace, ctx.Path("kidnap_live.csv"));
   }
   r.targets.push_back({"/confidence_drop_ratio", Comparison::kLessEqual, 0.5,
-                       "task: the confidence drops at a kidnap"});
+                       "goal: the confidence drops at a kidnap"});
   r.targets.push_back({"/scans_to_recover_max", Comparison::kLessEqual, 5.0,
-                       "task: the estimate recovers on the next scans"});
+                       "goal: the estimate recovers on the next scans"});
   r.notes.push_back(
       "kidnap = the run continues at the drive's scan farthest from the robot; "
       "recovered = error below " +

@@ -265,7 +265,7 @@ ExperimentResult RunLandmarks(const ExperimentContext& ctx) {
       "mark the room the robot is truly in (none in door zones). Thesis Fig 4.21."));
 
   r.targets.push_back({"/accuracy_in_rooms", Comparison::kGreaterEqual, 0.99,
-                       "issue 5 (held-out poses inside rooms)"});
+                       "goal: room accuracy on held-out poses inside rooms"});
   r.notes.push_back(
       "Door-zone poses count as right when the answer is any room within 0.6 m of the pose "
       "(the rooms the doorway joins); 'unknown' answers are never right.");

@@ -266,9 +266,9 @@ ExperimentResult RunLineExperiment(const ExperimentContext& ctx) {
   r.metrics["network_bytes"] = bytes;
 
   r.targets.push_back({"/network/position_error_m/median", Comparison::kLessEqual, 0.05,
-                       "task: x from one scan along the line (thesis 4.1.2)"});
+                       "goal: x from one scan along the line (thesis 4.1.2)"});
   r.targets.push_back(
-      {"/inference_us_per_scan", Comparison::kLessEqual, 20.0, "task: inference per scan"});
+      {"/inference_us_per_scan", Comparison::kLessEqual, 20.0, "goal: inference per scan"});
 
   // Figures: training curves (Fig 4.9), live x / heading (Figs 4.11, 4.12),
   // errors, the path on the map.

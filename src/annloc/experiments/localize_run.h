@@ -19,7 +19,7 @@
 // non_finite count and in the percentiles' absence rather than vanishing);
 // the time to localize: the index (in records, counted from 'from') of the
 // first of 'hold_scans' consecutive scans within 'position_m' and
-// 'heading_deg' of the truth (the task's "first of 10 consecutive scans
+// 'heading_deg' of the truth (the "first of 10 consecutive scans
 // within 0.5 m / 10 degrees"), where "consecutive" counts only the records
 // that have a truth (records without one neither extend nor break a run);
 // success = the run localized at all.
@@ -34,7 +34,7 @@
 #include <string>
 #include <vector>
 
-#include "annloc/experiments/localization_model.h"
+#include "annloc/learned/localization_model.h"
 #include "annloc/geometry/pose2d.h"
 #include "annloc/io/carmen.h"
 #include "annloc/io/run_view.h"

@@ -467,10 +467,10 @@ ExperimentResult RunPathfindingExperiment(const ExperimentContext& ctx) {
                        "Runs of the steering network from random starts (squares) to goal "
                        "rooms: green reached, red not (thesis Figs 4.22-4.23).",
                        true});
-  r.targets.push_back({"/success_rate", Comparison::kGreaterEqual, 0.95, "issue 5"});
-  r.targets.push_back({"/path_length_ratio", Comparison::kLessEqual, 1.3, "issue 5"});
-  r.targets.push_back({"/collisions", Comparison::kLessEqual, 0.0, "issue 5"});
-  r.targets.push_back({"/pairs", Comparison::kGreaterEqual, 50.0, "issue 5 (>= 50 pairs)"});
+  r.targets.push_back({"/success_rate", Comparison::kGreaterEqual, 0.95, "goal: >= 95% of the paths reach their goal"});
+  r.targets.push_back({"/path_length_ratio", Comparison::kLessEqual, 1.3, "goal: paths within 1.3x the shortest"});
+  r.targets.push_back({"/collisions", Comparison::kLessEqual, 0.0, "goal: no collisions"});
+  r.targets.push_back({"/pairs", Comparison::kGreaterEqual, 50.0, "goal: >= 50 start/goal pairs"});
   r.notes.push_back(
       "The network sees only the scan (min-pooled into " + std::to_string(so.sectors) +
       " sectors, plus the largest depth jump per sector) and the goal one-hot, in a frame "

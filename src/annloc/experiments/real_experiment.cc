@@ -58,18 +58,6 @@ SegmentSplitResult SegmentSplit(size_t n, int segments, int every, int offset) {
   return r;
 }
 
-LaserOptions LaserForScan(const LaserScan& scan, double noise_stddev, double dropout) {
-  LaserOptions o;
-  o.beams = static_cast<int>(scan.size());
-  o.fov = scan.angle_increment * (o.beams - 1);
-  o.mount = Pose2D{0.0, 0.0, scan.angle_min + 0.5 * o.fov};
-  o.max_range = scan.max_range;
-  o.min_range = std::min(scan.min_range, 0.5 * scan.max_range);
-  o.range_noise_stddev = noise_stddev;
-  o.dropout_probability = dropout;
-  return o;
-}
-
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -1369,41 +1357,41 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
         "scans simulated in the built map; the responsible networks"));
   }
   r.targets.push_back({"/csail/mcl_tracking/position_error_m/median", Comparison::kLessEqual, 0.05,
-                       "task: annloc MCL tracking on CSAIL (MRPT anchor 0.037 m)"});
+                       "goal: annloc MCL tracking on CSAIL (MRPT anchor 0.037 m)"});
   r.targets.push_back({"/csail/mcl_tracking/update_us_median", Comparison::kLessEqual, 5000.0,
-                       "task: <= 5 ms per scan (MRPT anchor 51 ms)"});
+                       "goal: <= 5 ms per scan (MRPT anchor 51 ms)"});
   // time_to_localize_scans counts the localizer's scans up to the first of
   // the 10 good reference scans. On the paired scans (every scan a
-  // reference one) the task's "10 consecutive reference poses within the
+  // reference one) the "10 consecutive reference poses within the
   // first 30 scans" is a run that starts by scan 20; on every raw scan
   // (about 5 per reference pose) 30 scans hold only about 6 reference
   // poses, so there it is a run that starts within the first 30 scans.
-  // Beyond the task: back on track within a minute of the log (at about 5
+  // Beyond that: back on track within a minute of the log (at about 5
   // raw scans per second; 12 paired scans a minute) after the kidnapping.
   r.targets.push_back(
       {"/csail/hybrid_kidnapped/time_to_localize_scans", Comparison::kLessEqual,
        all_scans ? 300.0 : 60.0,
-       "beyond the task: the settled hybrid wakes and relocalizes after a kidnapping on the real "
+       "extra goal: the settled hybrid wakes and relocalizes after a kidnapping on the real "
        "log within a minute of it"});
   r.targets.push_back(
       {"/csail/hybrid_global/time_to_localize_scans", Comparison::kLessEqual,
        all_scans ? 30.0 : 20.0,
-       all_scans ? "task: hybrid localizes globally within the first 30 raw scans (the first of "
+       all_scans ? "goal: hybrid localizes globally within the first 30 raw scans (the first of "
                    "10 consecutive reference scans within 0.5 m)"
-                 : "task: hybrid localizes globally (10 consecutive reference scans within 0.5 "
+                 : "goal: hybrid localizes globally (10 consecutive reference scans within 0.5 "
                    "m) within the first 30 scans"});
   r.targets.push_back({"/buildings/mit-csail/ann_responsible_minus_dr_median_m", Comparison::kLess,
                        0.0,
-                       "task: ANN alone (responsible networks, wall-aligned, trained in "
+                       "goal: ANN alone (responsible networks, wall-aligned, trained in "
                        "simulation) beats dead reckoning on held-out segments"});
   r.targets.push_back({"/buildings/mit-csail/ann_responsible_segments_losing_to_dr",
                        Comparison::kLessEqual, 0.0,
-                       "beyond the task: a single scan's answer alone (the per-scan vote, no "
+                       "extra goal: a single scan's answer alone (the per-scan vote, no "
                        "sequence) beats dead reckoning everywhere (every segment of the log "
                        "whose scans its networks never trained on)"});
   r.targets.push_back({"/buildings/mit-csail/ann_sequence_segments_losing_to_dr",
                        Comparison::kLessEqual, 0.0,
-                       "task: ANN alone beats dead reckoning everywhere (every segment of the "
+                       "goal: ANN alone beats dead reckoning everywhere (every segment of the "
                        "log; the sequence vote: networks over the scan sequence with a speed "
                        "bound, no odometry, no map)"});
   r.notes.push_back(

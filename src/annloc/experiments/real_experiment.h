@@ -37,10 +37,6 @@ struct SegmentSplitResult {
 };
 SegmentSplitResult SegmentSplit(size_t n, int segments, int every, int offset);
 
-// A LaserOptions with the beam geometry of 'scan' (fov, beams, mount
-// rotation so that BeamAngle(i) == scan.BeamAngle(i); max_range the scan's)
-// and the given noise.
-LaserOptions LaserForScan(const LaserScan& scan, double noise_stddev, double dropout);
 
 // Registers "real".
 void RegisterRealExperiment();

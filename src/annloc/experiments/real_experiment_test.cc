@@ -386,7 +386,7 @@ TEST(RealExperimentTest, ResponsibleNetsOnSimulatedFreeSpace) {
   // The EKF and hybrid read the ensemble when it is trained on CSAIL
   // ('auto'), the global network when told to.
   EXPECT_EQ(run.result.metrics["csail"]["localizer_network"].get<std::string>(), "ensemble");
-  // The hybrid's target: the task's "within the first 30 scans" on every
+  // The hybrid's target: the "within the first 30 scans" on every
   // raw scan, a run that starts by scan 20 on the paired scans (the second
   // run below).
   const auto hybrid_threshold = [](const ExperimentRun& er) {

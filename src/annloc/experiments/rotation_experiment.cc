@@ -368,11 +368,11 @@ ExperimentResult RunRotationExperiment(const ExperimentContext& ctx) {
     }
   }
   r.targets.push_back({"/network/heading_error_deg/median", Comparison::kLessEqual, 1.0,
-                       "task: rotation in " + s.primary + " (thesis 4.1.1)"});
+                       "goal: rotation in " + s.primary + " (thesis 4.1.1)"});
   r.targets.push_back({"/network/heading_error_deg/p95", Comparison::kLessEqual, 3.0,
-                       "task: rotation in " + s.primary});
+                       "goal: rotation in " + s.primary});
   r.targets.push_back(
-      {"/inference_us_per_scan", Comparison::kLessEqual, 20.0, "task: inference per scan"});
+      {"/inference_us_per_scan", Comparison::kLessEqual, 20.0, "goal: inference per scan"});
 
   r.notes.push_back(
       "Test poses are not in the training set: headings half a training step off the "

@@ -308,8 +308,8 @@ ExperimentResult RunSpiralExperiment(const ExperimentContext& ctx) {
                          true});
   }
   r.tables.push_back({tab, "runs.csv"});
-  r.targets.push_back({"/collisions", Comparison::kLessEqual, 0.0, "issue 5"});
-  r.targets.push_back({"/starts", Comparison::kGreaterEqual, 50.0, "issue 5 (>= 50 starts)"});
+  r.targets.push_back({"/collisions", Comparison::kLessEqual, 0.0, "goal: the spiral never collides"});
+  r.targets.push_back({"/starts", Comparison::kGreaterEqual, 50.0, "goal: >= 50 spiral starts"});
   r.notes.push_back(
       "The spiral takes its heading changes from odometry; neither the spiral nor the "
       "recognition uses the map or the true pose. Success: the recognised room is the room "

@@ -9,7 +9,7 @@ set(IO_SRCS
   # CARMEN logs, annloc datasets, scans at known poses
   carmen.cc dataset_io.cc posed_scans.cc csail_pairing.cc datasets.cc
   # the learned localizers' files
-  learned_io.cc
+  learned_io.cc model_io.cc
   # experiment outputs: JSON/CSV, gnuplot figures, reports
   report.cc plot.cc
   # the replay page of a run (run_view.html.in embedded at build time)
@@ -19,7 +19,7 @@ set(IO_TESTS
   fann_net_io_test.cc fann_data_io_test.cc
   image_test.cc map_server_test.cc world_file_test.cc
   carmen_test.cc dataset_io_test.cc csail_pairing_test.cc
-  report_test.cc plot_test.cc run_view_test.cc)
+  report_test.cc plot_test.cc run_view_test.cc model_io_test.cc)
 set(IO_TEST_DEPS)
 if(FANN_FOUND)
   list(APPEND IO_TEST_DEPS PkgConfig::FANN)
@@ -40,3 +40,7 @@ file(READ ${CMAKE_CURRENT_SOURCE_DIR}/run_view.html.in ANNLOC_RUN_VIEW_PAGE)
 configure_file(${CMAKE_CURRENT_SOURCE_DIR}/run_view_page.h.in
                ${CMAKE_CURRENT_BINARY_DIR}/generated/annloc/io/run_view_page.h @ONLY)
 target_include_directories(annloc_io PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+# The model test checks every network file of a model with libfann.
+if(TARGET io_test AND FANN_FOUND)
+  target_compile_definitions(io_test PRIVATE ANNLOC_HAVE_FANN=1)
+endif()

@@ -16,7 +16,7 @@
 #include <optional>
 #include <string>
 
-#include "annloc/experiments/localization_model.h"
+#include "annloc/learned/localization_model.h"
 #include "annloc/world/occupancy_grid.h"
 
 namespace annloc::io {

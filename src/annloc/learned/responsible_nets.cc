@@ -845,4 +845,30 @@ void OnlineLearner::Learn(std::span<const float> ranges, const Pose2D& truth) {
   }
 }
 
+ResponsibleNetsOptions DefaultGridNets(const LaserOptions& laser, bool quick, int regions) {
+  ResponsibleNetsOptions o;
+  o.split.regions = regions;
+  o.split.region_area_m2 = quick ? 8.0 : 2.5;
+  o.region_net.hidden = {quick ? 32 : 64};
+  o.region_net.trainer.max_epochs = quick ? 300 : 800;
+  o.classifier.hidden = regions == 0 ? std::vector<int>{} : std::vector<int>{quick ? 32 : 64};
+  o.classifier.trainer.max_epochs = quick ? 200 : 400;
+  if (!quick) {
+    o.classifier.trainer.algorithm = nn::Algorithm::kAdam;
+    o.classifier.trainer.batch_size = 256;
+    o.classifier.trainer.adam_learning_rate = 0.005f;
+    o.classifier.trainer.max_epochs = 200;
+  }
+  const bool full_circle = std::abs(laser.fov - 2 * kPi) < 1e-9;
+  // Higher harmonics carry the range noise and the occlusion edges, and the
+  // networks overfit them: 8 terms.
+  o.features = full_circle ? ScanFeatures::kAlignedFourier : ScanFeatures::kRanges;
+  o.fourier_terms = 8;
+  o.standardize = full_circle;
+  // Headings come for free with aligned features; a partial scan needs real
+  // ones.
+  o.heading_augment = 0;
+  return o;
+}
+
 }  // namespace annloc

@@ -388,6 +388,15 @@ class OnlineLearner {
   long updates_ = 0;
 };
 
+// The networks' defaults for a laser: 'regions' regions (0: one per
+// split.region_area_m2 of lattice area, 2.5 m^2, 8 with 'quick'; the
+// classifier's hidden width then follows K), aligned Fourier features (8
+// terms, standardised; Swords 2012 reads raw ranges) for a 360-degree laser,
+// raw ranges otherwise; smaller and shorter with 'quick'. The classifier
+// trains with mini-batch Adam (Kingma & Ba 2015) outside 'quick': hundreds
+// of updates per epoch on lattices of 10^5 scans, where RPROP takes one.
+ResponsibleNetsOptions DefaultGridNets(const LaserOptions& laser, bool quick, int regions);
+
 }  // namespace annloc
 
 #endif  // ANNLOC_LEARNED_RESPONSIBLE_NETS_H_

@@ -117,4 +117,16 @@ void Laser::ScanInto(const RayCaster& caster, const Pose2D& robot_pose, Rng* rng
   }
 }
 
+LaserOptions LaserForScan(const LaserScan& scan, double noise_stddev, double dropout) {
+  LaserOptions o;
+  o.beams = static_cast<int>(scan.size());
+  o.fov = scan.angle_increment * (o.beams - 1);
+  o.mount = Pose2D{0.0, 0.0, scan.angle_min + 0.5 * o.fov};
+  o.max_range = scan.max_range;
+  o.min_range = std::min(scan.min_range, 0.5 * scan.max_range);
+  o.range_noise_stddev = noise_stddev;
+  o.dropout_probability = dropout;
+  return o;
+}
+
 }  // namespace annloc

@@ -87,6 +87,12 @@ class Laser {
   std::vector<double> sin_;
 };
 
+// A LaserOptions with the beam geometry of 'scan' (fov, beams, mount
+// rotation so that BeamAngle(i) == scan.BeamAngle(i); max_range the scan's)
+// and the given range noise (m, >= 0) and dropout probability ([0, 1]): the
+// laser a recorded scan implies.
+LaserOptions LaserForScan(const LaserScan& scan, double noise_stddev, double dropout);
+
 }  // namespace annloc
 
 #endif  // ANNLOC_SENSOR_LASER_H_

@@ -1,5 +1,5 @@
-#ifndef ANNLOC_EXPERIMENTS_LOCALIZATION_MODEL_H_
-#define ANNLOC_EXPERIMENTS_LOCALIZATION_MODEL_H_
+#ifndef ANNLOC_LEARNED_LOCALIZATION_MODEL_H_
+#define ANNLOC_LEARNED_LOCALIZATION_MODEL_H_
 
 // The learned localizer of one building as one value: what a robot carries
 // to localize there. It holds the laser it was trained for, the identity of
@@ -187,4 +187,4 @@ std::string DescribeLaserGeometry(const LaserOptions& laser);
 
 }  // namespace annloc
 
-#endif  // ANNLOC_EXPERIMENTS_LOCALIZATION_MODEL_H_
+#endif  // ANNLOC_LEARNED_LOCALIZATION_MODEL_H_

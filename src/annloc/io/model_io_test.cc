@@ -1,4 +1,4 @@
-#include "annloc/experiments/localization_model.h"
+#include "annloc/learned/localization_model.h"
 
 #include <unistd.h>
 

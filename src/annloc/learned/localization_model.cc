@@ -1,4 +1,4 @@
-#include "annloc/experiments/localization_model.h"
+#include "annloc/learned/localization_model.h"
 
 #include <algorithm>
 #include <chrono>
@@ -11,15 +11,12 @@
 #include "annloc/common/parallel.h"
 #include "annloc/common/progress.h"
 #include "annloc/common/random.h"
-#include "annloc/experiments/grid_experiment.h"
 #include "annloc/learned/scan_net.h"
 #include "annloc/sensor/ray_caster.h"
 #include "annloc/sim/world_spec.h"
+#include "annloc/version.h"
 #include "annloc/world/distance_map.h"
 
-#ifndef ANNLOC_VERSION
-#define ANNLOC_VERSION "unknown"
-#endif
 
 namespace annloc {
 

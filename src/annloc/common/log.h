@@ -1,0 +1,51 @@
+#ifndef ANNLOC_COMMON_LOG_H_
+#define ANNLOC_COMMON_LOG_H_
+
+// The one channel for diagnostics: every warning, note and debug line of the
+// library and the tool goes through here, to standard error, one line each,
+// prefixed "annloc: <level>: ".
+//
+//   log::Warning("skipped " + std::to_string(n) + " bad lines in " + path);
+//   log::Info("training the sequence ensemble (3 x 128 regions)");
+//
+// Results (tables, JSON, paths of written files) are not diagnostics: they go
+// to standard output and are not filtered.
+
+#include <cstdio>
+#include <string>
+#include <string_view>
+
+namespace annloc::log {
+
+enum class Level {
+  kError = 0,    // what made a command fail
+  kWarning = 1,  // something was skipped or substituted; the result is still valid
+  kInfo = 2,     // what long work is doing (shown on a terminal)
+  kDebug = 3,    // details for diagnosing a run (--verbose)
+};
+
+// The most detailed level shown. Default: kInfo when standard error is a
+// terminal, kWarning when it is piped or redirected (logs stay clean).
+// `annloc --quiet` sets kError, `--verbose` kDebug. Thread-safe.
+void SetLevel(Level level);
+Level GetLevel();
+bool Enabled(Level level);
+
+// Writes one line "annloc: <level>: <message>" to 'stream' (standard error by
+// default) when 'level' is enabled. Control characters in the message
+// (anything below 0x20 but tab, and DEL) are written as \xHH, so bytes from a
+// hostile file never reach the terminal raw. Lines from several threads never
+// interleave.
+void Write(Level level, std::string_view message, std::FILE* stream = stderr);
+
+inline void Error(std::string_view message) { Write(Level::kError, message); }
+inline void Warning(std::string_view message) { Write(Level::kWarning, message); }
+inline void Info(std::string_view message) { Write(Level::kInfo, message); }
+inline void Debug(std::string_view message) { Write(Level::kDebug, message); }
+
+// 'text' with control characters escaped as Write() does.
+std::string Printable(std::string_view text);
+
+}  // namespace annloc::log
+
+#endif  // ANNLOC_COMMON_LOG_H_
