@@ -32,6 +32,7 @@
 #include <vector>
 
 #include "annloc/common/error.h"
+#include "annloc/common/log.h"
 #include "annloc/experiments/localize_run.h"
 #include "annloc/io/atomic_file.h"
 #include "annloc/io/carmen.h"
@@ -130,11 +131,9 @@ void RunFromCarmen(const BagArgs& a) {
   }
   rb::WriteBag(a.output, c, a.topics);
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::fprintf(stderr,
-               "annloc: bag: %zu scans (%d beams), %zu reference poses, %.1f s of log -> %s "
-               "in %.2f s\n",
-               end - a.first, laser.beams, truths, records[end - 1].time - records[a.first].time,
-               a.output.c_str(), s);
+  log::Infof("bag: %zu scans (%d beams), %zu reference poses, %.1f s of log -> %s in %.2f s",
+             end - a.first, laser.beams, truths, records[end - 1].time - records[a.first].time,
+             a.output.c_str(), s);
 }
 
 // The planar pose of 'child' in 'parent' at time t, linearly interpolated
@@ -250,10 +249,10 @@ void RunToCarmen(const BagArgs& a) {
   const std::string name = a.output;
   const bool gz = name.size() > 3 && name.compare(name.size() - 3, 3, ".gz") == 0;
   io::WriteFileAtomic(a.output, gz ? io::GzipCompress(out, 6) : out);
-  std::fprintf(stderr, "annloc: bag: %zu scans (%zu beams), %zu with a reference pose -> %s\n",
-               run.steps.size(), s0.ranges.size(),
-               static_cast<size_t>(std::count(has_truth.begin(), has_truth.end(), true)),
-               a.output.c_str());
+  log::Infof("bag: %zu scans (%zu beams), %zu with a reference pose -> %s", run.steps.size(),
+             s0.ranges.size(),
+             static_cast<size_t>(std::count(has_truth.begin(), has_truth.end(), true)),
+             a.output.c_str());
 }
 
 void RunInfo(const BagArgs& a) {

@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "annloc/common/error.h"
+#include "annloc/common/log.h"
 #include "annloc/experiments/config.h"
 #include "annloc/experiments/experiment.h"
 #include "annloc/experiments/reproduce.h"
@@ -410,7 +411,7 @@ void RegisterExperimentCommands(CLI::App& app) {
     o.world = rargs->world;
     o.config = BuildConfig(*rargs, &o.config_source);
     if (ListExperiments().empty()) {
-      std::fprintf(stderr, "annloc: warning: no experiments are registered\n");
+      log::Warningf("no experiments are registered");
     }
     const ReproduceSummary s = Reproduce(o);
     std::printf(

@@ -34,11 +34,9 @@
 #include <vector>
 
 #include "annloc/common/error.h"
+#include "annloc/common/log.h"
 #include "annloc/common/random.h"
 #include "annloc/experiments/grid_experiment.h"
-#include "annloc/io/posed_scans.h"
-#include "annloc/learned/known_pose_mapper.h"
-#include "annloc/learned/localization_model.h"
 #include "annloc/experiments/localize_run.h"
 #include "annloc/io/carmen.h"
 #include "annloc/io/image.h"
@@ -46,8 +44,11 @@
 #include "annloc/io/limits.h"
 #include "annloc/io/model_io.h"
 #include "annloc/io/output_guard.h"
+#include "annloc/io/posed_scans.h"
 #include "annloc/io/report.h"
 #include "annloc/io/world_file.h"
+#include "annloc/learned/known_pose_mapper.h"
+#include "annloc/learned/localization_model.h"
 #include "annloc/learned/metrics.h"
 #include "annloc/learned/responsible_nets.h"
 #include "annloc/localization/factory.h"
@@ -95,8 +96,7 @@ ResponsibleNets LoadOrTrainNet(const LocalizeArgs& a, const WorldSpec& spec, con
   if (!a.net.empty()) {
     nets = io::ReadResponsibleNets(a.net);
   } else {
-    std::fprintf(stderr, "annloc: training a network for '%s' (use --net to reuse one)\n",
-                 spec.source.c_str());
+    log::Infof("training a network for '%s' (use --net to reuse one)", spec.source.c_str());
     LatticeOptions lo;
     lo.spacing_m = 0.5;
     lo.headings = 8;
@@ -298,10 +298,10 @@ void RunLocalize(const LocalizeArgs& a, bool replay) {
     if (loaded) {
       model = std::move(loaded->model);
     } else {
-      std::fprintf(stderr,
-                   "annloc: no --model: training one as `annloc train%s` would (saved in %s; "
-                   "pass --model to reuse it)\n",
-                   a.quick ? " --quick" : "", (out / "model").c_str());
+      log::Infof(
+          "no --model: training one as `annloc train%s` would (saved in %s; pass --model to reuse "
+          "it)",
+          a.quick ? " --quick" : "", (out / "model").c_str());
       ModelSource src;
       src.grid = spec.world.grid;
       src.laser = spec.laser;

@@ -9,6 +9,7 @@
 
 #include "CLI/CLI.hpp"
 #include "annloc/common/error.h"
+#include "annloc/common/log.h"
 #include "annloc/io/limits.h"
 #include "annloc/io/output_guard.h"
 #include "annloc/version.h"
@@ -59,7 +60,7 @@ std::string Printable(const std::string& text) {
 
 int Fail(const std::string& message) {
   annloc::io::RollbackOutputs();
-  std::fprintf(stderr, "annloc: error: %s\n", Printable(message).c_str());
+  annloc::log::Errorf("%s", Printable(message).c_str());
   return 2;
 }
 
@@ -124,6 +125,14 @@ int main(int argc, char** argv) {
          "Memory bound (MB) checked by every reader and against the counts, durations and "
          "spacings given (default 2048)")
       ->trigger_on_parse();
+  app.add_flag_callback(
+         "-q,--quiet", [] { annloc::log::SetLevel(annloc::log::Level::kWarning); },
+         "Only warnings and errors on standard error (no notes)")
+      ->trigger_on_parse();
+  app.add_flag_callback(
+         "-v,--verbose", [] { annloc::log::SetLevel(annloc::log::Level::kDebug); },
+         "Also debug lines on standard error")
+      ->trigger_on_parse();
   annloc::cli::RegisterWorldCommands(app);
   annloc::cli::RegisterSimCommands(app);
   annloc::cli::RegisterNnCommands(app);
@@ -145,7 +154,7 @@ int main(int argc, char** argv) {
     // Raised by a command that ran but failed (e.g. reproduce with a failed
     // experiment); its message was already printed.
     if (*e.what() != '\0') {
-      std::fprintf(stderr, "annloc: error: %s\n", Printable(e.what()).c_str());
+      annloc::log::Errorf("%s", Printable(e.what()).c_str());
     }
     return e.get_exit_code();
   } catch (const CLI::ParseError& e) {
@@ -164,7 +173,7 @@ int main(int argc, char** argv) {
     return Fail("out of memory (lower the sizes asked for, or the --max-memory limit)");
   } catch (const std::exception& e) {
     annloc::io::RollbackOutputs();
-    std::fprintf(stderr, "annloc: internal error: %s\n", Printable(e.what()).c_str());
+    annloc::log::Errorf("internal error: %s", Printable(e.what()).c_str());
     return 1;
   }
   annloc::io::KeepOutputs();

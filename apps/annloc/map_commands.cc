@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "annloc/common/error.h"
+#include "annloc/common/log.h"
 #include "annloc/io/carmen.h"
 #include "annloc/io/image.h"
 #include "annloc/io/limits.h"
@@ -44,8 +45,7 @@ void RunMap(const MapArgs& a) {
   ro.skip_bad_lines = a.skip_bad_lines;
   const io::CarmenLog log = io::ReadCarmenLog(a.log, ro);
   const std::string warnings = io::CarmenWarnings(log);
-  if (!warnings.empty())
-    std::fprintf(stderr, "annloc: map: %s: %s\n", a.log.c_str(), warnings.c_str());
+  if (!warnings.empty()) log::Infof("map: %s: %s", a.log.c_str(), warnings.c_str());
   const io::MapPoseSource source = a.poses == "laser"     ? io::MapPoseSource::kLaserPose
                                    : a.poses == "truepos" ? io::MapPoseSource::kTruePos
                                                           : io::MapPoseSource::kAuto;
@@ -63,12 +63,12 @@ void RunMap(const MapArgs& a) {
   const io::RgbImage figure = io::RenderMapWithTrajectory(map.grid, Trajectory(scans));
   io::WriteMapServer(a.output, map.grid);
   io::WritePng(png.string(), figure);
-  std::fprintf(stderr,
-               "annloc: map: %zu scans, %zu beams (%zu hits) -> %d x %d cells at %g m; "
-               "%d occupied, %d free; wrote %s, %s, %s\n",
-               map.scans, map.beams, map.hits, map.grid.width(), map.grid.height(),
-               map.grid.resolution(), map.grid.CountState(CellState::kOccupied),
-               map.grid.CountState(CellState::kFree), a.output.c_str(), pgm.c_str(), png.c_str());
+  log::Infof(
+      "map: %zu scans, %zu beams (%zu hits) -> %d x %d cells at %g m; %d occupied, %d free; wrote "
+      "%s, %s, %s",
+      map.scans, map.beams, map.hits, map.grid.width(), map.grid.height(), map.grid.resolution(),
+      map.grid.CountState(CellState::kOccupied), map.grid.CountState(CellState::kFree),
+      a.output.c_str(), pgm.c_str(), png.c_str());
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 
 #include "CLI/CLI.hpp"
 #include "annloc/common/error.h"
+#include "annloc/common/log.h"
 #include "annloc/common/progress.h"
 #include "annloc/common/random.h"
 #include "annloc/io/atomic_file.h"
@@ -129,7 +130,7 @@ void WriteCurve(const fs::path& png, const std::vector<nn::EpochStats>& curve) {
   }
   const io::FigureFiles files = io::WriteFigure(f, png);
   if (!files.rendered) {
-    std::fprintf(stderr, "annloc: warning: no PNG of the MSE curve: %s\n", files.message.c_str());
+    log::Warningf("no PNG of the MSE curve: %s", files.message.c_str());
   }
 }
 
@@ -191,8 +192,8 @@ void RunCascade(const TrainArgs& a) {
   c.max_neurons = a.max_neurons;
   c.desired_error = a.desired_error;
   c.neurons_between_reports = a.neurons_between_reports;
-  std::fprintf(stderr, "annloc nn train: seed %llu, cascade, max %d neurons\n",
-               static_cast<unsigned long long>(a.seed), a.max_neurons);
+  log::Infof("annloc nn train: seed %llu, cascade, max %d neurons",
+             static_cast<unsigned long long>(a.seed), a.max_neurons);
   const nn::CascadeResult r = nn::CascadeTrain(start, data, c, rng, [](const nn::CascadeReport& s) {
     std::printf("neurons %d  MSE(FANN) %.9g  bit_fail %ld  epochs %d", s.neurons, s.mse_fann,
                 s.bit_fail, s.total_epochs);
@@ -272,9 +273,9 @@ void RunTrain(const TrainArgs& a) {
   } catch (const InputError& e) {
     throw InputError(std::string("--algorithm/--batch-size/--learning-rate: ") + e.what());
   }
-  std::fprintf(stderr, "annloc nn train: seed %llu, %s, %d epochs, %s precision\n",
-               static_cast<unsigned long long>(a.seed), a.algorithm.c_str(), a.epochs,
-               a.precision.c_str());
+  log::Infof("annloc nn train: seed %llu, %s, %d epochs, %s precision",
+             static_cast<unsigned long long>(a.seed), a.algorithm.c_str(), a.epochs,
+             a.precision.c_str());
   nn::BasicTrainer<T> trainer(std::move(net), t);
   if (!a.resume.empty()) trainer.LoadState(io::ReadFile(a.resume));
   Progress progress("train", a.epochs);
@@ -379,10 +380,10 @@ void RunRunFixed(const std::string& net_path, const std::string& data_path,
   for (size_t i = 0; i < d.size(); ++i) {
     for (int32_t v : d.input(i)) {
       if (!warned && (v > net.multiplier() || v < -net.multiplier())) {
-        std::fprintf(stderr,
-                     "annloc: warning: %s: pair %zu has an input beyond +-%d (1.0 at decimal "
-                     "point %d); integer overflow may occur, as in libfixedfann\n",
-                     data_path.c_str(), i + 1, net.multiplier(), net.decimal_point());
+        log::Warningf(
+            "%s: pair %zu has an input beyond +-%d (1.0 at decimal point %d); integer overflow may "
+            "occur, as in libfixedfann",
+            data_path.c_str(), i + 1, net.multiplier(), net.decimal_point());
         warned = true;
       }
     }

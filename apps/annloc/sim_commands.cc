@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "annloc/common/error.h"
+#include "annloc/common/log.h"
 #include "annloc/io/carmen.h"
 #include "annloc/io/dataset_io.h"
 #include "annloc/io/limits.h"
@@ -173,18 +174,17 @@ void RunCollect(const CollectArgs& a) {
     Require(!spec.world.rooms.empty(),
             "--target room: the world '" + spec.source + "' has no rooms to label");
   }
-  std::fprintf(stderr, "annloc: collect: world %s, pattern %s, seed %llu\n", spec.source.c_str(),
-               a.pattern.c_str(), static_cast<unsigned long long>(a.seed));
+  log::Infof("collect: world %s, pattern %s, seed %llu", spec.source.c_str(), a.pattern.c_str(),
+             static_cast<unsigned long long>(a.seed));
   const Dataset data = Collect(spec, cs, a.seed);
   io::WriteDataset(a.output, data, !a.plain);
-  std::fprintf(stderr, "annloc: wrote %s (%zu samples, %d beams)\n", a.output.c_str(), data.size(),
-               data.meta.laser.beams);
+  log::Infof("wrote %s (%zu samples, %d beams)", a.output.c_str(), data.size(),
+             data.meta.laser.beams);
   if (!a.fann.empty()) {
     io::FannExportOptions fo;
     fo.target = io::ParseFannTarget(a.target.empty() ? DefaultTarget(a.pattern) : a.target);
     io::ExportFannData(a.fann, data, fo);
-    std::fprintf(stderr, "annloc: wrote %s (target %s)\n", a.fann.c_str(),
-                 io::FannTargetName(fo.target).c_str());
+    log::Infof("wrote %s (target %s)", a.fann.c_str(), io::FannTargetName(fo.target).c_str());
   }
 }
 
@@ -208,20 +208,18 @@ void RunDrive(const DriveArgs& a) {
   SimulatorOptions so;
   so.laser_noise = a.laser.noise == "on";
   so.steer_by_odometry = a.steer_by_odometry;
-  std::fprintf(stderr, "annloc: drive: world %s, path %s, %.1f s, seed %llu\n", spec.source.c_str(),
-               a.path.c_str(), a.duration, static_cast<unsigned long long>(a.seed));
+  log::Infof("drive: world %s, path %s, %.1f s, seed %llu", spec.source.c_str(), a.path.c_str(),
+             a.duration, static_cast<unsigned long long>(a.seed));
   SimRun run = Drive(spec, a.path, a.duration, a.seed, {}, so);
   // CARMEN logs carry Unix times: the run starts at 1,600,000,000 s
   // (2020-09-13 12:26:40 UTC), fixed so that a seed gives the same bytes.
   for (RunStep& s : run.steps) s.time += kDriveLogStartTime;
   io::WriteCarmenLog(a.output, run);
   const RunStep& last = run.steps.back();
-  std::fprintf(stderr,
-               "annloc: wrote %s (%zu steps, %.1f s%s, %d collisions, final odometry "
-               "error %.3f m)\n",
-               a.output.c_str(), run.steps.size(), last.time - kDriveLogStartTime,
-               run.completed ? ", path completed" : "", run.collisions,
-               Distance(last.odom_pose, last.true_pose));
+  log::Infof("wrote %s (%zu steps, %.1f s%s, %d collisions, final odometry error %.3f m)",
+             a.output.c_str(), run.steps.size(), last.time - kDriveLogStartTime,
+             run.completed ? ", path completed" : "", run.collisions,
+             Distance(last.odom_pose, last.true_pose));
 }
 
 }  // namespace

@@ -12,10 +12,11 @@
 #include <string>
 
 #include "annloc/common/error.h"
-#include "annloc/learned/localization_model.h"
+#include "annloc/common/log.h"
 #include "annloc/experiments/localize_run.h"
 #include "annloc/io/model_io.h"
 #include "annloc/io/world_file.h"
+#include "annloc/learned/localization_model.h"
 #include "apps/annloc/commands.h"
 
 namespace annloc::cli {
@@ -61,15 +62,15 @@ namespace {
 
 void RunTrain(const TrainArgs& a, const LaserArgs& laser_args) {
   const ModelSource src = LoadModelSource(a.source, LaserFromArgs(laser_args));
-  std::fprintf(stderr, "annloc: train: %s: %d x %d map at %g m, laser %s, encoding %s\n",
-               a.source.c_str(), src.grid.width(), src.grid.height(), src.grid.resolution(),
-               DescribeLaserGeometry(src.laser).c_str(),
-               std::string(ScanFeaturesName(EncodingForLaser(src.laser))).c_str());
+  log::Infof("train: %s: %d x %d map at %g m, laser %s, encoding %s", a.source.c_str(),
+             src.grid.width(), src.grid.height(), src.grid.resolution(),
+             DescribeLaserGeometry(src.laser).c_str(),
+             std::string(ScanFeaturesName(EncodingForLaser(src.laser))).c_str());
   const LocalizationModel m = TrainFromSource(src, a);
   io::WriteModel(a.output, m, &src.grid);
-  std::fprintf(stderr, "annloc: train: wrote %s (%zu + %zu members, %.1f s, map %s)\n",
-               a.output.c_str(), m.members.size(), m.sequence_members.size(),
-               m.provenance.wall_time_s, m.map.hash.c_str());
+  log::Infof("train: wrote %s (%zu + %zu members, %.1f s, map %s)", a.output.c_str(),
+             m.members.size(), m.sequence_members.size(), m.provenance.wall_time_s,
+             m.map.hash.c_str());
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "annloc/common/error.h"
+#include "annloc/common/log.h"
 #include "annloc/common/random.h"
 #include "annloc/io/carmen.h"
 #include "annloc/io/image.h"
@@ -81,21 +82,18 @@ void RunWorldRender(const RenderArgs& a) {
     for (const io::Polyline& line : o.trajectories) {
       size_t outside = 0;
       for (const Eigen::Vector2d& p : line.points) outside += !g.Contains(g.WorldToCell(p));
-      std::fprintf(stderr, "annloc: %s: %zu %s poses%s\n", a.log.c_str(), line.points.size(),
-                   line.label.c_str(),
-                   outside == 0 ? ""
-                                : (", " + std::to_string(outside) +
-                                   " outside the map (is the log in this map's frame?)")
-                                      .c_str());
+      log::Infof("%s: %zu %s poses%s", a.log.c_str(), line.points.size(), line.label.c_str(),
+                 outside == 0 ? ""
+                              : (", " + std::to_string(outside) +
+                                 " outside the map (is the log in this map's frame?)")
+                                    .c_str());
     }
     const std::string warnings = io::CarmenWarnings(log);
-    if (!warnings.empty())
-      std::fprintf(stderr, "annloc: %s: %s\n", a.log.c_str(), warnings.c_str());
+    if (!warnings.empty()) log::Infof("%s: %s", a.log.c_str(), warnings.c_str());
   }
   const io::RgbImage img = io::RenderWorld(spec.world, o);
   io::WritePng(a.output, img);
-  std::fprintf(stderr, "annloc: wrote %s (%d x %d px)\n", a.output.c_str(), img.width(),
-               img.height());
+  log::Infof("wrote %s (%d x %d px)", a.output.c_str(), img.width(), img.height());
 }
 
 // A pose must be finite and lie in a free cell of the map.

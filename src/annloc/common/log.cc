@@ -1,16 +1,15 @@
 #include "annloc/common/log.h"
 
 #include <atomic>
+#include <cstdarg>
 #include <mutex>
-
-#include "annloc/common/progress.h"
+#include <vector>
 
 namespace annloc::log {
 namespace {
 
 std::atomic<int>& LevelStore() {
-  static std::atomic<int> level{static_cast<int>(IsTerminal(stderr) ? Level::kInfo
-                                                                    : Level::kWarning)};
+  static std::atomic<int> level{static_cast<int>(Level::kInfo)};
   return level;
 }
 
@@ -19,18 +18,18 @@ std::mutex& WriteMutex() {
   return m;
 }
 
-const char* Name(Level level) {
+const char* Prefix(Level level) {
   switch (level) {
     case Level::kError:
-      return "error";
+      return "annloc: error: ";
     case Level::kWarning:
-      return "warning";
+      return "annloc: warning: ";
     case Level::kInfo:
-      return "note";
+      return "annloc: ";
     case Level::kDebug:
-      return "debug";
+      return "annloc: debug: ";
   }
-  return "?";
+  return "annloc: ";
 }
 
 }  // namespace
@@ -57,11 +56,50 @@ std::string Printable(std::string_view text) {
 }
 
 void Write(Level level, std::string_view message, std::FILE* stream) {
-  if (!Enabled(level)) return;
-  const std::string line = std::string("annloc: ") + Name(level) + ": " + Printable(message) + "\n";
+  if (level != Level::kError && !Enabled(level)) return;
+  const std::string line = Prefix(level) + Printable(message) + "\n";
   const std::lock_guard<std::mutex> lock(WriteMutex());
   std::fwrite(line.data(), 1, line.size(), stream);
   std::fflush(stream);
 }
+
+namespace {
+
+void VWritef(Level level, const char* format, va_list args)
+    __attribute__((format(printf, 2, 0)));
+
+void VWritef(Level level, const char* format, va_list args) {
+  if (level != Level::kError && !Enabled(level)) return;
+  va_list copy;
+  va_copy(copy, args);
+  const int n = std::vsnprintf(nullptr, 0, format, copy);
+  va_end(copy);
+  if (n < 0) return;
+  std::vector<char> buf(static_cast<size_t>(n) + 1);
+  std::vsnprintf(buf.data(), buf.size(), format, args);
+  Write(level, std::string_view(buf.data(), static_cast<size_t>(n)), stderr);
+}
+
+}  // namespace
+
+void Writef(Level level, const char* format, ...) {
+  va_list args;
+  va_start(args, format);
+  VWritef(level, format, args);
+  va_end(args);
+}
+
+#define ANNLOC_LOG_PRINTF(name, level)   \
+  void name(const char* format, ...) {   \
+    va_list args;                        \
+    va_start(args, format);              \
+    VWritef(level, format, args);        \
+    va_end(args);                        \
+  }
+ANNLOC_LOG_PRINTF(Errorf, Level::kError)
+ANNLOC_LOG_PRINTF(Warningf, Level::kWarning)
+ANNLOC_LOG_PRINTF(Infof, Level::kInfo)
+ANNLOC_LOG_PRINTF(Debugf, Level::kDebug)
+#undef ANNLOC_LOG_PRINTF
 
 }  // namespace annloc::log

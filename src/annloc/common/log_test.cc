@@ -41,11 +41,17 @@ TEST_F(LogTest, LevelsFilterAndPrefix) {
     Write(Level::kDebug, "detail", f);
   });
   EXPECT_EQ(out, "annloc: error: bad\nannloc: warning: odd\n");
+  SetLevel(Level::kInfo);
+  EXPECT_EQ(Capture([](std::FILE* f) { Write(Level::kInfo, "wrote x", f); }), "annloc: wrote x\n");
   SetLevel(Level::kDebug);
   EXPECT_TRUE(Enabled(Level::kDebug));
   SetLevel(Level::kError);
   EXPECT_FALSE(Enabled(Level::kWarning));
   EXPECT_EQ(Capture([](std::FILE* f) { Write(Level::kWarning, "hidden", f); }), "");
+  // Errors are never filtered.
+  SetLevel(static_cast<Level>(-1));
+  EXPECT_EQ(Capture([](std::FILE* f) { Write(Level::kError, "shown", f); }),
+            "annloc: error: shown\n");
 }
 
 TEST_F(LogTest, ControlBytesAreEscaped) {
@@ -53,7 +59,7 @@ TEST_F(LogTest, ControlBytesAreEscaped) {
   EXPECT_EQ(Printable("a\x1b[2Jb\tc\n\x7f"), "a\\x1b[2Jb\tc\\x0a\\x7f");
   const std::string out =
       Capture([](std::FILE* f) { Write(Level::kInfo, std::string("x\0y", 3), f); });
-  EXPECT_EQ(out, "annloc: note: x\\x00y\n");
+  EXPECT_EQ(out, "annloc: x\\x00y\n");
 }
 
 TEST_F(LogTest, LinesFromThreadsDoNotInterleave) {
@@ -72,9 +78,9 @@ TEST_F(LogTest, LinesFromThreadsDoNotInterleave) {
     const size_t end = out.find('\n', pos);
     ASSERT_NE(end, std::string::npos);
     const std::string line = out.substr(pos, end - pos);
-    ASSERT_EQ(line.size(), std::string("annloc: note: ").size() + 50) << line;
+    ASSERT_EQ(line.size(), std::string("annloc: ").size() + 50) << line;
     const char c = line.back();
-    EXPECT_EQ(line.find_first_not_of(c, std::string("annloc: note: ").size()), std::string::npos);
+    EXPECT_EQ(line.find_first_not_of(c, std::string("annloc: ").size()), std::string::npos);
     ++lines;
     pos = end + 1;
   }

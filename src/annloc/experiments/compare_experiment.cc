@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "annloc/common/error.h"
+#include "annloc/common/log.h"
 #include "annloc/common/progress.h"
 #include "annloc/common/random.h"
 #include "annloc/experiments/grid_experiment.h"
@@ -160,7 +161,7 @@ void PrepareNetwork(const ExperimentContext& ctx, const Settings& s, size_t wi, 
         w->nets = io::ReadResponsibleNets(dir);
       } catch (const InputError& e) {
         // An unreadable cache is retrained (and overwritten), not fatal.
-        std::fprintf(stderr, "compare: retraining '%s': %s\n", w->name.c_str(), e.what());
+        log::Infof("compare: retraining '%s': %s", w->name.c_str(), e.what());
         old_unreadable = true;
       }
     }

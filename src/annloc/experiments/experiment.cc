@@ -11,6 +11,7 @@
 #include <system_error>
 
 #include "annloc/common/error.h"
+#include "annloc/common/log.h"
 #include "annloc/io/atomic_file.h"
 #include "annloc/io/run_view.h"
 #include "annloc/source_dir.h"
@@ -393,8 +394,7 @@ ExperimentRun RunExperiment(const std::string& name, const ExperimentContext& ct
     j["notes"] = run.result.notes;
     const auto flagged = io::WriteJsonFile(out / "metrics.json", j);
     if (!flagged.empty()) {
-      std::fprintf(stderr, "annloc: warning: %s: %zu non-finite metric(s) written as null\n",
-                   name.c_str(), flagged.size());
+      log::Warningf("%s: %zu non-finite metric(s) written as null", name.c_str(), flagged.size());
     }
   }
 

@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "annloc/common/error.h"
+#include "annloc/common/log.h"
 #include "annloc/experiments/experiment.h"
 #include "annloc/experiments/learned_config.h"
 #include "annloc/experiments/network_report.h"
@@ -128,7 +129,7 @@ ExperimentResult RunLandmarks(const ExperimentContext& ctx) {
 
   const WorldSpec spec = io::LoadWorld(world_name);
   RequireRooms(spec, "landmarks");
-  std::cerr << "landmarks: world " << world_name << ", seed " << ctx.seed << "\n";
+  log::Info("landmarks: world " + world_name + ", seed " + std::to_string(ctx.seed));
 
   TrainedRooms soft = TrainRoomClassifier(spec, s, ctx.seed);
   io::WriteRoomClassifier(ctx.Path("rooms_" + RoomOutputName(s.classifier.output) + ".net"),

@@ -43,6 +43,7 @@
 #include <thread>
 
 #include "annloc/common/error.h"
+#include "annloc/common/log.h"
 #include "annloc/common/progress.h"
 #include "annloc/experiments/experiment.h"
 #include "annloc/experiments/landmarks_experiment.h"
@@ -191,7 +192,7 @@ ExperimentResult RunPathfindingExperiment(const ExperimentContext& ctx) {
     throw InputError("pathfinding: key 'steering.sectors' (" + std::to_string(so.sectors) +
                      ") must divide the laser's " + std::to_string(spec.laser.beams) + " beams");
   }
-  std::cerr << "pathfinding: world " << world_name << ", seed " << ctx.seed << "\n";
+  log::Info("pathfinding: world " + world_name + ", seed " + std::to_string(ctx.seed));
 
   // Room classifier: arrival test of the network and the spiral baseline.
   const TrainedRooms tr = TrainRoomClassifier(spec, rs, ctx.seed);
@@ -467,8 +468,10 @@ ExperimentResult RunPathfindingExperiment(const ExperimentContext& ctx) {
                        "Runs of the steering network from random starts (squares) to goal "
                        "rooms: green reached, red not (thesis Figs 4.22-4.23).",
                        true});
-  r.targets.push_back({"/success_rate", Comparison::kGreaterEqual, 0.95, "goal: >= 95% of the paths reach their goal"});
-  r.targets.push_back({"/path_length_ratio", Comparison::kLessEqual, 1.3, "goal: paths within 1.3x the shortest"});
+  r.targets.push_back({"/success_rate", Comparison::kGreaterEqual, 0.95,
+                       "goal: >= 95% of the paths reach their goal"});
+  r.targets.push_back(
+      {"/path_length_ratio", Comparison::kLessEqual, 1.3, "goal: paths within 1.3x the shortest"});
   r.targets.push_back({"/collisions", Comparison::kLessEqual, 0.0, "goal: no collisions"});
   r.targets.push_back({"/pairs", Comparison::kGreaterEqual, 50.0, "goal: >= 50 start/goal pairs"});
   r.notes.push_back(

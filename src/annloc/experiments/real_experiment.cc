@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "annloc/common/error.h"
+#include "annloc/common/log.h"
 #include "annloc/common/parallel.h"
 #include "annloc/common/progress.h"
 #include "annloc/common/random.h"
@@ -780,7 +781,7 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
     // Seeds follow the building, not its place in 'dataset': a building
     // gets the same numbers alone as with the others.
     const uint64_t bs = sources[bi].seed_index;
-    std::fprintf(stderr, "real: %s: loading\n", name.c_str());
+    log::Infof("real: %s: loading", name.c_str());
     const Building b = LoadBuilding(sources[bi], static_cast<size_t>(max_scans));
     nlohmann::json& bm = r.metrics["buildings"][name];
     bm["scans"] = b.scans.size();
@@ -1138,14 +1139,13 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
                                      real.samples[i].pose);
         }
       }
-      std::fprintf(stderr,
-                   "real: %s: responsible nets (%d x %d regions, %s-trained): median %.2f m, "
-                   "mean region accuracy %.3f on the real test scans; sequence vote (%d x %d "
-                   "regions): median %.2f m, %.0f us/scan\n",
-                   name.c_str(), responsible_ensemble, members[0].regions(),
-                   responsible_train.c_str(), Summarize(te.position_m).median, mean_accuracy,
-                   responsible_ensemble, seq_members[0].regions(), seq_median,
-                   Median(seq_update_us));
+      log::Infof(
+          "real: %s: responsible nets (%d x %d regions, %s-trained): median %.2f m, mean region "
+          "accuracy %.3f on the real test scans; sequence vote (%d x %d regions): median %.2f m, "
+          "%.0f us/scan",
+          name.c_str(), responsible_ensemble, members[0].regions(), responsible_train.c_str(),
+          Summarize(te.position_m).median, mean_accuracy, responsible_ensemble,
+          seq_members[0].regions(), seq_median, Median(seq_update_us));
     }
 
     const nn::TrainData sim_train = BuildTrainData(sim_data, codec);
@@ -1278,8 +1278,8 @@ ExperimentResult RunReal(const ExperimentContext& ctx) {
       if (const auto* h = dynamic_cast<const HybridLocalizer*>(loc.get())) {
         cm[key]["network_use"] = NetworkUseJson(h->hybrid_stats());
       }
-      std::fprintf(stderr, "real: csail %s: median %.3f m, p95 %.3f m, %.0f us/scan\n", key.c_str(),
-                   score.position.median, score.position.p95, score.update_us_median);
+      log::Infof("real: csail %s: median %.3f m, p95 %.3f m, %.0f us/scan", key.c_str(),
+                 score.position.median, score.position.p95, score.update_us_median);
       std::vector<double> e = score.position_error_m;
       for (double& v : e) v = std::isfinite(v) ? std::max(v, 1e-3) : kNaN;
       io::Series series;

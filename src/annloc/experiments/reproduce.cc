@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "annloc/common/error.h"
+#include "annloc/common/log.h"
 #include "annloc/common/progress.h"
 #include "annloc/io/atomic_file.h"
 #include "annloc/io/report.h"
@@ -118,10 +119,10 @@ ReproduceSummary Reproduce(const ReproduceOptions& options) {
       if (run.error.empty()) {
         int met = 0;
         for (const auto& o : run.outcomes) met += o.met.value_or(false) ? 1 : 0;
-        std::fprintf(stderr, "%s: %s s, %d/%zu targets met\n", e.name.c_str(),
-                     Seconds(run.wall_time_s).c_str(), met, run.outcomes.size());
+        log::Infof("%s: %s s, %d/%zu targets met", e.name.c_str(), Seconds(run.wall_time_s).c_str(),
+                   met, run.outcomes.size());
       } else {
-        std::fprintf(stderr, "%s: FAILED: %s\n", e.name.c_str(), run.error.c_str());
+        log::Infof("%s: FAILED: %s", e.name.c_str(), run.error.c_str());
       }
     }
     summary.runs.push_back(std::move(run));

@@ -17,6 +17,7 @@
 #include <utility>
 
 #include "annloc/common/error.h"
+#include "annloc/common/log.h"
 #include "annloc/common/progress.h"
 #include "annloc/common/random.h"
 #include "annloc/io/atomic_file.h"
@@ -658,11 +659,11 @@ SelectionSummary RunSelection(const SelectionPlan& plan,
   }
   const long limit = run.max_cells < 0 ? static_cast<long>(todo.size())
                                        : std::min<long>(run.max_cells, todo.size());
-  std::fprintf(stderr,
-               "selection: %zu cells in the grid, %ld in this shard already done, %ld to "
-               "train (shard %d/%d, %d threads, seed %llu)\n",
-               plan.cells.size(), existing, limit, run.shard_index, run.shard_count, run.threads,
-               static_cast<unsigned long long>(plan.options.seed));
+  log::Infof(
+      "selection: %zu cells in the grid, %ld in this shard already done, %ld to train (shard "
+      "%d/%d, %d threads, seed %llu)",
+      plan.cells.size(), existing, limit, run.shard_index, run.shard_count, run.threads,
+      static_cast<unsigned long long>(plan.options.seed));
 
   const auto start = std::chrono::steady_clock::now();
   std::atomic<long> next{0};

@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "annloc/common/error.h"
+#include "annloc/common/log.h"
 #include "annloc/common/progress.h"
 #include "annloc/experiments/experiment.h"
 #include "annloc/experiments/landmarks_experiment.h"
@@ -216,7 +217,7 @@ ExperimentResult RunSpiralExperiment(const ExperimentContext& ctx) {
   ExperimentResult r;
   r.config_used = cfg.Effective();
   RequireRooms(spec, "spiral");
-  std::cerr << "spiral: world " << world_name << ", seed " << ctx.seed << "\n";
+  log::Info("spiral: world " + world_name + ", seed " + std::to_string(ctx.seed));
 
   const TrainedRooms tr = TrainRoomClassifier(spec, s, ctx.seed);
   const RoomClassifier& cl = tr.classifier;
@@ -308,7 +309,8 @@ ExperimentResult RunSpiralExperiment(const ExperimentContext& ctx) {
                          true});
   }
   r.tables.push_back({tab, "runs.csv"});
-  r.targets.push_back({"/collisions", Comparison::kLessEqual, 0.0, "goal: the spiral never collides"});
+  r.targets.push_back(
+      {"/collisions", Comparison::kLessEqual, 0.0, "goal: the spiral never collides"});
   r.targets.push_back({"/starts", Comparison::kGreaterEqual, 50.0, "goal: >= 50 spiral starts"});
   r.notes.push_back(
       "The spiral takes its heading changes from odometry; neither the spiral nor the "

@@ -19,6 +19,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "annloc/common/log.h"
 #include "annloc/io/atomic_file.h"
 #include "annloc/io/report.h"
 
@@ -73,9 +74,8 @@ std::once_flag g_missing_warning;
 
 void WarnOnceMissing() {
   std::call_once(g_missing_warning, [] {
-    std::fprintf(stderr,
-                 "annloc: warning: gnuplot not found; figures are written as data "
-                 "(.csv) + script (.gp) only, PNGs skipped\n");
+    log::Warningf(
+        "gnuplot not found; figures are written as data (.csv) + script (.gp) only, PNGs skipped");
   });
 }
 
@@ -231,8 +231,7 @@ FigureFiles Render(const fs::path& png_path, const std::string& script, FigureFi
   fs::remove(tmp, ec);
   files.message =
       "gnuplot failed (status " + std::to_string(status) + "): " + FirstLines(output, 3);
-  std::fprintf(stderr, "annloc: warning: figure '%s' not rendered: %s\n", png_path.string().c_str(),
-               files.message.c_str());
+  log::Warningf("figure '%s' not rendered: %s", png_path.string().c_str(), files.message.c_str());
   return files;
 }
 
