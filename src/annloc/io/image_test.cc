@@ -110,7 +110,7 @@ TEST(ImageLimitsTest, PngHeaderSizeIsCheckedBeforeDecoding) {
   // IHDR of 1,000,000 x 1,000,000 gray pixels (CRC of the chunk included).
   std::string png("\x89PNG\r\n\x1a\n", 8);
   const std::string ihdr("\x00\x00\x00\x0dIHDR\x00\x0f\x42\x40\x00\x0f\x42\x40\x08\x00\x00\x00\x00",
-                         25);
+                         21);
   png += ihdr;
   const uint32_t crc = static_cast<uint32_t>(::crc32(
       0, reinterpret_cast<const Bytef*>(ihdr.data() + 4), static_cast<uInt>(ihdr.size() - 4)));
