@@ -21,6 +21,7 @@
 #include "annloc/common/random.h"
 #include "annloc/experiments/grid_experiment.h"
 #include "annloc/experiments/localize_run.h"
+#include "annloc/experiments/run_pages.h"
 #include "annloc/io/learned_io.h"
 #include "annloc/io/plot.h"
 #include "annloc/io/report.h"
@@ -301,7 +302,7 @@ Eigen::Matrix3d TrackingCov(const Settings& s) {
 }
 
 ItemResult RunItem(const Settings& s, const ExperimentContext& ctx, const WorldData& w,
-                   const RunSpec& it) {
+                   const RunSpec& it, MethodsView* view, size_t view_method) {
   ResponsibleNetsSource source(w.nets, w.stddev_xy, w.stddev_theta, s.hybrid.max_hypotheses,
                                s.hybrid.min_hypothesis_confidence);
   const LocalizerOptions opts = MakeOptions(s, false);
@@ -315,11 +316,12 @@ ItemResult RunItem(const Settings& s, const ExperimentContext& ctx, const WorldD
   }
   const auto& recs = w.records[it.seed][it.scenario];
   const size_t from = w.score_from[it.seed][it.scenario];
-  const LocalizeTrace trace = RunLocalizer(*loc, recs);
+  const bool uses_net = it.method == "ekf" || it.method == "ann" || it.method == "hybrid";
+  const LocalizeTrace trace = RunLocalizer(
+      *loc, recs, view ? view->Observer(view_method, uses_net ? &source : nullptr) : nullptr);
   ItemResult r;
   r.score = ScoreTrace(trace, recs, s.scoring, from);
   r.update_us = trace.update_us;
-  const bool uses_net = it.method == "ekf" || it.method == "ann" || it.method == "hybrid";
   r.network_bytes = uses_net ? w.nets.ByteSize() : 0;
   r.localizer_bytes = it.method == "ann" ? 0 : trace.runtime_bytes;
   r.error_over_time = r.score.position_error_m;
@@ -514,6 +516,24 @@ ExperimentResult RunCompare(const ExperimentContext& ctx) {
       }
     }
   }
+  // The replay pages: every method on seed 0 of each world and scenario.
+  std::vector<std::vector<std::unique_ptr<MethodsView>>> views(worlds.size());
+  std::vector<std::vector<std::string>> view_methods(worlds.size());
+  for (size_t wi = 0; wi < worlds.size(); ++wi) {
+    for (const std::string& m : s.methods) {
+      if (m != "markov" || worlds[wi].markov_ok) view_methods[wi].push_back(m);
+    }
+    for (size_t sc = 0; sc < kScenarios.size(); ++sc) {
+      views[wi].push_back(
+          std::make_unique<MethodsView>(worlds[wi].records[0][sc], view_methods[wi]));
+    }
+  }
+  auto view_of = [&](const RunSpec& it) -> std::pair<MethodsView*, size_t> {
+    if (it.seed != 0) return {nullptr, 0};
+    const auto& ms = view_methods[it.world];
+    const size_t m = std::find(ms.begin(), ms.end(), it.method) - ms.begin();
+    return {views[it.world][it.scenario].get(), m};
+  };
   std::vector<ItemResult> results(items.size());
   {
     Progress progress("compare", static_cast<long>(items.size()));
@@ -524,7 +544,8 @@ ExperimentResult RunCompare(const ExperimentContext& ctx) {
     auto worker = [&] {
       for (size_t i = next++; i < items.size(); i = next++) {
         try {
-          results[i] = RunItem(s, ctx, worlds[items[i].world], items[i]);
+          const auto [view, view_method] = view_of(items[i]);
+          results[i] = RunItem(s, ctx, worlds[items[i].world], items[i], view, view_method);
         } catch (...) {
           std::lock_guard<std::mutex> lock(mu);
           if (!error) error = std::current_exception();
@@ -542,6 +563,14 @@ ExperimentResult RunCompare(const ExperimentContext& ctx) {
     for (std::thread& t : pool) t.join();
     progress.Finish();
     if (error) std::rethrow_exception(error);
+  }
+  for (size_t wi = 0; wi < worlds.size(); ++wi) {
+    for (size_t sc = 0; sc < kScenarios.size(); ++sc) {
+      views[wi][sc]->Write(ctx.out_dir, worlds[wi].name + "_" + kScenarios[sc] + "_view",
+                           "compare: " + kScenarios[sc] + " on " + worlds[wi].name + ", seed 0",
+                           worlds[wi].spec.world, worlds[wi].spec.laser,
+                           {{"scenario", kScenarios[sc]}, {"seed", "0"}});
+    }
   }
 
   // In-experiment timing: MCL with a fixed 5000 particles (no KLD, no

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -96,6 +97,16 @@ TEST_F(CompareExperimentTest, QuickRunGoldenAndDeterministic) {
   EXPECT_TRUE(fs::exists(dir_ / "compare_table.csv"));
   EXPECT_TRUE(fs::exists(dir_ / "update_cpu.csv"));
   EXPECT_TRUE(fs::exists(dir_ / "error_global.csv"));
+  // A replay page per world and scenario, every method on seed 0.
+  for (const std::string sc : {"tracking", "global", "kidnapped"}) {
+    EXPECT_TRUE(fs::exists(dir_ / ("arena-items_" + sc + "_view.html"))) << sc;
+  }
+  {
+    std::ifstream in(dir_ / "arena-items_global_view_frames.jsonl");
+    std::string header;
+    std::getline(in, header);
+    EXPECT_EQ(json::parse(header)["agents"][0]["methods"].size(), 6u);
+  }
   EXPECT_FALSE(m["worlds"]["arena-items"]["network"]["cached"].get<bool>());
 
   // Golden (seed 1).

@@ -64,7 +64,6 @@ LatticeOptions ReadLatticeOptions(ConfigReader& s, bool quick, bool aligned) {
   return o;
 }
 
-
 Dataset CollectLattice(const WorldSpec& spec, const LatticeOptions& o, uint64_t seed,
                        double* spacing_used) {
   CollectionSpec c;
@@ -399,7 +398,11 @@ ExperimentResult RunGrid(const ExperimentContext& ctx) {
       if (last && !in.first) predicted = *last * Between(in.odometry.previous, in.odometry.current);
       const ResponsibleEstimate e = nets->Estimate(in.scan.ranges, predicted);
       last = e.pose;
-      return LiveEstimate{e.pose.x, e.pose.y, e.pose.theta, e.confidence};
+      LiveEstimate out{e.pose.x, e.pose.y, e.pose.theta, e.confidence};
+      for (const ResponsibleEstimate& h : nets->Hypotheses(in.scan.ranges, 8, 0.02)) {
+        out.candidates.emplace_back(h.pose, h.confidence);
+      }
+      return out;
     }
   };
   const LiveTrace trace = RunLive(

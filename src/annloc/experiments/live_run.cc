@@ -1,5 +1,6 @@
 #include "annloc/experiments/live_run.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -85,6 +86,7 @@ LiveTrace RunLive(const WorldSpec& spec, const LiveRunOptions& options,
   trace.world = spec.source;
   trace.path = options.path;
   trace.seed = options.seed;
+  trace.laser = s.laser;
   trace.completed = run.completed;
   trace.collisions = run.collisions;
   for (const NamedEstimator& e : estimators) trace.names.push_back(e.name);
@@ -102,6 +104,7 @@ LiveTrace RunLive(const WorldSpec& spec, const LiveRunOptions& options,
     rec.time = st.time;
     rec.truth = st.true_pose;
     rec.odometry = st.odom_pose;
+    if (options.keep_scans) rec.ranges = st.ranges;
     rec.estimates.resize(estimators.size());
     for (size_t i = 0; i < estimators.size(); ++i) {
       const auto a = std::chrono::steady_clock::now();
@@ -336,6 +339,9 @@ std::filesystem::path WriteLiveView(const LiveTrace& trace, const World& world,
   h.info = {{"seed", std::to_string(trace.seed)}};
   io::ViewAgent robot;
   robot.methods = trace.names;
+  const bool scans = std::any_of(trace.records.begin(), trace.records.end(),
+                                 [](const LiveRecord& r) { return !r.ranges.empty(); });
+  if (scans) robot.laser = trace.laser;
   h.agents = {robot};
   io::ViewRecorder rec(out_dir, stem + "_view", h, world, trace.records.size());
   for (size_t i = 0; i < trace.records.size(); ++i) {
@@ -347,12 +353,17 @@ std::filesystem::path WriteLiveView(const LiveTrace& trace, const World& world,
     io::ViewAgentFrame a;
     a.truth = r.truth;
     a.odometry = r.odometry;
+    if (scans) a.ranges = r.ranges;
     for (const std::optional<LiveEstimate>& e : r.estimates) {
       io::ViewEstimate v;
       v.valid = e && e->x && e->y;
       if (v.valid) v.pose = {*e->x, *e->y, e->theta.value_or(r.truth.theta)};
       v.confidence = e ? e->confidence : 0.0;
-      a.estimates.push_back(v);
+      if (e) {
+        v.candidates = e->candidates;
+        v.particles = e->particles;
+      }
+      a.estimates.push_back(std::move(v));
     }
     f.agents = {std::move(a)};
     rec.Add(f);

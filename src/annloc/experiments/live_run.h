@@ -20,6 +20,7 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "Eigen/Core"
@@ -46,9 +47,19 @@ struct LiveInput {
 // An estimate; components an estimator does not produce stay nullopt (e.g.
 // a heading-only network), and are not scored.
 struct LiveEstimate {
+  LiveEstimate() = default;
+  LiveEstimate(std::optional<double> x_m, std::optional<double> y_m,
+               std::optional<double> theta_rad, double confidence_01 = 1.0)
+      : x(x_m), y(y_m), theta(theta_rad), confidence(confidence_01) {}
+
   std::optional<double> x, y;   // map frame (m)
   std::optional<double> theta;  // rad
   double confidence = 1.0;      // [0, 1], recorded as is
+  // For the replay page only: the estimator's candidate poses (map frame)
+  // with their scores in [0, 1], best first, and its particles; empty for
+  // estimators that have none.
+  std::vector<std::pair<Pose2D, double>> candidates;
+  std::vector<Pose2D> particles;
 };
 
 using LiveEstimator = std::function<std::optional<LiveEstimate>(const LiveInput&)>;
@@ -69,6 +80,9 @@ struct LiveRunOptions {
   double odometry_noise_scale = 1.0;
   // Run the estimators every this many simulation steps (>= 1).
   int scan_every = 1;
+  // Keep each scan's ranges in the trace (4 bytes per beam and scan), so
+  // the replay page draws the beams from each estimate.
+  bool keep_scans = true;
 
   // Throws InputError naming the bad field ("live: ...").
   void Validate() const;
@@ -79,12 +93,14 @@ struct LiveRecord {
   Pose2D truth;
   Pose2D odometry;
   std::vector<std::optional<LiveEstimate>> estimates;  // per estimator
+  std::vector<float> ranges;  // the noisy scan (m); empty unless keep_scans
 };
 
 struct LiveTrace {
   std::string world;
   std::string path;
   uint64_t seed = 0;
+  LaserOptions laser;                // the robot's laser
   std::vector<std::string> names;    // estimator names
   std::vector<LiveRecord> records;   // one per scan
   std::vector<double> estimator_us;  // median wall time per call, per estimator
@@ -130,9 +146,9 @@ struct LiveFigureOptions {
 };
 // The replay page of a live run (io/run_view.h, stem "<stem>_view" in
 // out_dir): truth, odometry and every estimator with a position (x and y;
-// heading from the truth when the estimator gives none), thinned to
-// io::RunViewOptions' frame cap; no scans or particles (the trace keeps
-// none). Returns the page's path.
+// heading from the truth when the estimator gives none) with its
+// candidates and particles, and the scan when the trace kept it, thinned
+// to io::RunViewOptions' frame cap. Returns the page's path.
 std::filesystem::path WriteLiveView(const LiveTrace& trace, const World& world,
                                     const std::filesystem::path& out_dir, const std::string& stem);
 

@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <string>
 
 #include "annloc/common/error.h"
 #include "annloc/io/world_file.h"
@@ -81,6 +83,47 @@ TEST(RunLive, WritesCsvAndFigures) {
   EXPECT_TRUE(std::filesystem::exists(dir / "live_heading.csv"));
   EXPECT_TRUE(std::filesystem::exists(dir / "live_view.html"));
   std::filesystem::remove_all(dir);
+}
+
+// The live page carries the scans, and each estimator's candidates and
+// particles, frame by frame.
+TEST(RunLive, ViewHasScansCandidatesAndParticles) {
+  const WorldSpec spec = io::LoadWorld("arena");
+  const LiveTrace t = RunLive(spec, Rotate(), {{"net", [](const LiveInput& in) {
+                                                  LiveEstimate e(in.dead_reckoning.x,
+                                                                 in.dead_reckoning.y,
+                                                                 in.dead_reckoning.theta, 0.5);
+                                                  e.candidates = {{in.dead_reckoning, 0.75}};
+                                                  e.particles = {in.dead_reckoning,
+                                                                 in.dead_reckoning};
+                                                  return std::optional<LiveEstimate>(e);
+                                                }}});
+  ASSERT_FALSE(t.records.empty());
+  EXPECT_EQ(t.records[0].ranges.size(), 360u);
+  const auto dir = std::filesystem::temp_directory_path() / "annloc_live_view_test";
+  std::filesystem::remove_all(dir);
+  EXPECT_EQ(WriteLiveView(t, spec.world, dir, "live"), dir / "live_view.html");
+  std::ifstream in(dir / "live_view_frames.jsonl");
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(nlohmann::json::parse(line)["agents"][0]["laser"]["beams"], 360);
+  size_t frames = 0;
+  for (; std::getline(in, line); ++frames) {
+    const nlohmann::json f = nlohmann::json::parse(line);
+    const size_t i = f["i"].get<size_t>();
+    ASSERT_LT(i, t.records.size());
+    const nlohmann::json& a = f["agents"][0];
+    ASSERT_EQ(a["scan"].size(), 360u);
+    EXPECT_NEAR(a["scan"][7].get<double>(), t.records[i].ranges[7], 0.006);
+    EXPECT_NEAR(a["est"][0]["cand"][0][3].get<double>(), 0.75, 1e-9);
+    EXPECT_EQ(a["est"][0]["particles"].size(), 6u);
+  }
+  EXPECT_EQ(frames, t.records.size());
+  std::filesystem::remove_all(dir);
+
+  LiveRunOptions o = Rotate();
+  o.keep_scans = false;
+  EXPECT_TRUE(RunLive(spec, o, {}).records[0].ranges.empty());
 }
 
 TEST(RunLive, RejectsBadOptionsAndNames) {

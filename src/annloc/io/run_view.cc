@@ -208,13 +208,17 @@ std::vector<std::pair<Pose2D, double>> Candidates(PoseMeasurementSource& source,
 
 // ---------------------------------------------------------------------------
 
+size_t ViewStride(size_t records, const RunViewOptions& options) {
+  const size_t cap = static_cast<size_t>(std::max(2, options.max_frames));
+  return std::max<size_t>(1, (records + cap - 2) / (cap - 1));
+}
+
 ViewRecorder::ViewRecorder(const fs::path& dir, const std::string& stem, const ViewHeader& header,
                            const World& world, size_t records, const RunViewOptions& options)
     : dir_(dir), stem_(stem), options_(options), agents_(header.agents.size()), records_(records) {
   options_.Validate();
   Require(!header.agents.empty(), "view: a run needs at least one agent");
-  const size_t cap = static_cast<size_t>(options_.max_frames);
-  stride_ = std::max<size_t>(1, (records + cap - 2) / (cap - 1));
+  stride_ = ViewStride(records, options_);
   page_ = dir / (stem + ".html");
   EnsureDirectory(dir);
   RenderOptions ro;

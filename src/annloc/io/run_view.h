@@ -67,6 +67,11 @@ struct RunViewOptions {
   void Validate() const;
 };
 
+// Every how many records a run keeps a frame for its page: the smallest
+// stride that keeps at most options.max_frames frames (every stride-th
+// record and the last), >= 1.
+size_t ViewStride(size_t records, const RunViewOptions& options);
+
 // One agent of a run: a robot with a laser and estimates, or a person (or
 // another robot) seen only through its truth.
 struct ViewAgent {
