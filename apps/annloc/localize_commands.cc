@@ -22,12 +22,16 @@
 // trained as `annloc train` would and saved in OUTDIR/model. A model must
 // read the laser's beam geometry and, unless --allow-other-map, be trained on
 // the map used. replay scores against TRUEPOS when the log has it, else
-// against the log's own poses (a SLAM-corrected log; --truth).
+// against the log's own poses (a SLAM-corrected log; --truth); with --pairing
+// (a raw log and the pairing of its scans with a corrected log's poses,
+// io/csail_pairing.h) against the paired corrected poses.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <iterator>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -38,7 +42,9 @@
 #include "annloc/common/random.h"
 #include "annloc/experiments/grid_experiment.h"
 #include "annloc/experiments/localize_run.h"
+#include "annloc/experiments/real_experiment.h"
 #include "annloc/io/carmen.h"
+#include "annloc/io/csail_pairing.h"
 #include "annloc/io/image.h"
 #include "annloc/io/learned_io.h"
 #include "annloc/io/limits.h"
@@ -67,6 +73,7 @@ struct LocalizeArgs {
   std::string net;
   std::string model;
   std::string truth = "auto";
+  std::string pairing;  // --pairing: raw log <-> corrected poses
   bool allow_other_map = false;
   bool quick = false;
   int threads = 2;
@@ -140,6 +147,67 @@ std::vector<Pose2D> LogPoses(const io::CarmenLog& log, const std::string& name) 
     out.push_back(s.robot_pose);
   }
   return out;
+}
+
+// The records of a raw log paired with a corrected one (--pairing): every
+// front-laser scan from the first paired one to the last, with its own
+// odometry; the paired ones carry the corrected pose as their reference.
+std::vector<LocalizeRecord> PairedRecords(const io::CarmenLog& log, const std::string& log_name,
+                                          const std::string& pairing_path,
+                                          std::vector<LocalizeRecord> records) {
+  const std::vector<io::CsailPair> pairs = io::ReadCsailPairing(pairing_path);
+  io::CheckCsailPairing(pairs, pairing_path, log, log_name);
+  // RecordsFromCarmen leaves out the front scans before the first odometry.
+  const size_t front = static_cast<size_t>(std::count_if(
+      log.lasers.begin(), log.lasers.end(),
+      [](const io::CarmenLaser& l) { return l.kind != io::CarmenLaser::Kind::kRlaser; }));
+  const size_t skipped = front - records.size();
+  for (const io::CsailPair& p : pairs) {
+    Require(static_cast<size_t>(p.raw_index) >= skipped,
+            pairing_path + ":" + std::to_string(p.line) + ": raw scan " +
+                std::to_string(p.raw_index) + " of '" + log_name +
+                "' comes before its first "
+                "odometry");
+  }
+  for (LocalizeRecord& r : records) r.truth.reset();
+  const size_t first = static_cast<size_t>(pairs.front().raw_index) - skipped;
+  const size_t last = static_cast<size_t>(pairs.back().raw_index) - skipped;
+  for (const io::CsailPair& p : pairs) {
+    records[static_cast<size_t>(p.raw_index) - skipped].truth = p.corrected;
+  }
+  std::vector<LocalizeRecord> out(
+      std::make_move_iterator(records.begin() + static_cast<long>(first)),
+      std::make_move_iterator(records.begin() + static_cast<long>(last) + 1));
+  out.front().odometry.previous = out.front().odometry.current;
+  return out;
+}
+
+// The errors at the held-out segments of the real-data experiment
+// (SegmentSplit: the scored scans cut into 10 segments in time, every 5th
+// from the 3rd held out), so a replay compares with its figures.
+nlohmann::json HeldOutSegmentsJson(const LocalizeTrace& trace,
+                                   const std::vector<LocalizeRecord>& records) {
+  constexpr int kSegments = 10, kEvery = 5, kOffset = 2;
+  std::vector<size_t> scored;
+  for (size_t i = 0; i < records.size(); ++i) {
+    if (records[i].truth) scored.push_back(i);
+  }
+  nlohmann::json j = {{"segments", kSegments}, {"every", kEvery}, {"offset", kOffset}};
+  if (scored.size() < static_cast<size_t>(kSegments)) return nullptr;
+  const SegmentSplitResult split = SegmentSplit(scored.size(), kSegments, kEvery, kOffset);
+  std::vector<double> pe, he;
+  for (size_t k : split.test) {
+    const size_t i = scored[k];
+    const PoseEstimate& e = trace.estimates[i];
+    pe.push_back(e.valid ? Distance(e.pose, *records[i].truth)
+                         : std::numeric_limits<double>::infinity());
+    he.push_back(e.valid ? HeadingErrorDeg(e.pose.theta, records[i].truth->theta)
+                         : std::numeric_limits<double>::infinity());
+  }
+  j["scans"] = split.test.size();
+  j["position_error_m"] = ToJson(Summarize(pe));
+  j["heading_error_deg"] = ToJson(Summarize(he));
+  return j;
 }
 
 nlohmann::json Percentiles(std::vector<double> v) {
@@ -218,10 +286,20 @@ void RunLocalize(const LocalizeArgs& a, bool replay) {
         std::any_of(records.begin(), records.end(),
                     [](const LocalizeRecord& r) { return r.truth.has_value(); });
     std::string truth = a.truth;
-    if (truth == "auto") truth = has_truepos ? "truepos" : "log";
+    if (truth == "auto") truth = !a.pairing.empty() ? "pairing" : has_truepos ? "truepos" : "log";
     Require(truth != "truepos" || has_truepos,
             "--truth truepos: the log '" + a.input + "' has no TRUEPOS lines");
-    if (truth == "log") {
+    Require(a.pairing.empty() || truth == "pairing" || truth == "none",
+            "--truth " + truth +
+                ": with --pairing the reference poses are the pairing's "
+                "(--truth pairing or none)");
+    Require(truth != "pairing" || !a.pairing.empty(), "--truth pairing needs --pairing FILE");
+    if (!a.pairing.empty()) {
+      records = PairedRecords(*log, a.input, a.pairing, std::move(records));
+      if (truth == "none") {
+        for (LocalizeRecord& r : records) r.truth.reset();
+      }
+    } else if (truth == "log") {
       const std::vector<Pose2D> poses = LogPoses(*log, a.input);
       Require(poses.size() == records.size(), a.input + ": " + std::to_string(poses.size()) +
                                                   " laser poses for " +
@@ -350,6 +428,8 @@ void RunLocalize(const LocalizeArgs& a, bool replay) {
   nlohmann::json m = ScoreJson(score, trace);
   m["update_us"] = Percentiles(trace.update_us);
   m["truth"] = truth_used;
+  if (!a.pairing.empty()) m["pairing"] = a.pairing;
+  if (is_log && truth_used != "none") m["held_out_segments"] = HeldOutSegmentsJson(trace, records);
   m["method"] = a.method;
   m["scenario"] = a.scenario;
   m["input"] = a.input;
@@ -459,9 +539,15 @@ void RegisterLocalizeCommands(CLI::App& app) {
                   "the log's world (name, world file or map YAML; default: the --model's map)");
   rep->add_option("--truth", rargs->truth,
                   "reference poses: auto (TRUEPOS if the log has them, else the log's own "
-                  "poses, as in a SLAM-corrected log), truepos, log, none")
-      ->check(CLI::IsMember({"auto", "truepos", "log", "none"}))
+                  "poses, as in a SLAM-corrected log; the pairing's with --pairing), truepos, "
+                  "log, pairing, none")
+      ->check(CLI::IsMember({"auto", "truepos", "log", "pairing", "none"}))
       ->capture_default_str();
+  rep->add_option("--pairing", rargs->pairing,
+                  "pairing of this raw log's scans with a corrected log's poses (as "
+                  "data/mit-csail/csail-corrected-to-raw.txt): replays every scan from the first "
+                  "paired one to the last, scored at the paired ones")
+      ->check(CLI::ExistingFile);
   AddCommon(rep, rargs.get());
   rep->callback([rargs] { RunLocalize(*rargs, true); });
 }

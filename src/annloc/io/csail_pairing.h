@@ -10,9 +10,11 @@
 // comments.
 
 #include <filesystem>
+#include <string>
 #include <vector>
 
 #include "annloc/geometry/pose2d.h"
+#include "annloc/io/carmen.h"
 
 namespace annloc::io {
 
@@ -23,10 +25,21 @@ struct CsailPair {
   double logger_time = 0.0;  // s since the start of logging
   Pose2D raw_odometry;       // odometry frame (m, rad)
   Pose2D corrected;          // map frame of the corrected log (m, rad)
+  int line = 0;              // 1-based line of the row in its file
 };
 // Reads the pairing (indices increasing). Throws InputError "path:line:
 // ..." on a malformed row, "path: no pairs" for none.
 std::vector<CsailPair> ReadCsailPairing(const std::filesystem::path& path);
+
+// Checks that 'pairs' (read from 'path') pair scans of the raw log 'raw'
+// (read from 'raw_name'): every raw_index names one of its front-laser scans
+// and that scan's odometry (odom_x odom_y odom_theta) equals the row's raw
+// odometry within 'tolerance_m' and 'tolerance_rad' (the pairing prints 6
+// decimals). Throws InputError "path:line: ..." naming the raw scan and the
+// log otherwise.
+void CheckCsailPairing(const std::vector<CsailPair>& pairs, const std::filesystem::path& path,
+                       const CarmenLog& raw, const std::string& raw_name, double tolerance_m = 1e-3,
+                       double tolerance_rad = 1e-3);
 
 }  // namespace annloc::io
 

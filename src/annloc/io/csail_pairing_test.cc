@@ -7,8 +7,10 @@
 #include <initializer_list>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "annloc/common/error.h"
+#include "annloc/io/carmen.h"
 #include "annloc/io/datasets.h"
 #include "annloc/source_dir.h"
 #include "gmock/gmock.h"
@@ -54,6 +56,38 @@ TEST(CsailPairingTest, RejectsBadRowsNamingTheLine) {
   }
   std::filesystem::remove(bad);
   EXPECT_THROW(ReadCsailPairing(bad), InputError);  // missing file
+}
+
+TEST(CsailPairingTest, ChecksThePairingAgainstItsRawLog) {
+  const std::string dir =
+      std::string(ANNLOC_SOURCE_DIR) + "/src/annloc/experiments/testdata/mit-csail/";
+  const std::filesystem::path pairing = dir + "csail-corrected-to-raw.txt";
+  std::vector<CsailPair> pairs = ReadCsailPairing(pairing);
+  EXPECT_EQ(pairs.front().line, 3);  // after the two comment lines
+  const CarmenLog raw = ReadCarmenLog(dir + "mit-csail.clf.gz");
+  EXPECT_NO_THROW(CheckCsailPairing(pairs, pairing, raw, "raw.clf"));
+  // The corrected log's odometry is the corrected pose, not the raw one.
+  const CarmenLog corrected = ReadCarmenLog(dir + "csail-corrected.log.gz");
+  try {
+    CheckCsailPairing(pairs, pairing, corrected, "corrected.log");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr(pairing.string() + ":3: raw odometry"));
+    EXPECT_THAT(e.what(), HasSubstr("scan 0 of 'corrected.log'"));
+  }
+  pairs.back().raw_index = 1000;
+  try {
+    CheckCsailPairing(pairs, pairing, raw, "raw.clf");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr(pairing.string() + ":62: raw scan 1000, but 'raw.clf' has 60"));
+  }
+  // Within the tolerance (1 mm, 1 mrad) the same scan; beyond it not.
+  pairs.back().raw_index = 59;
+  pairs[5].raw_odometry.x += 0.5e-3;
+  EXPECT_NO_THROW(CheckCsailPairing(pairs, pairing, raw, "raw.clf"));
+  pairs[5].raw_odometry.theta += 2e-3;
+  EXPECT_THROW(CheckCsailPairing(pairs, pairing, raw, "raw.clf"), InputError);
 }
 
 TEST(DatasetsTest, MissingFolderNamesEveryPlaceTried) {
