@@ -10,6 +10,10 @@ endforeach()
 if(TARGET localization_bench)
   target_link_libraries(localization_bench PRIVATE annloc::learned)
 endif()
+# A localization model's per-scan cost beside an MCL update.
+add_executable(learned_bench learned_bench.cc)
+target_include_directories(learned_bench PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(learned_bench PRIVATE annloc::io annloc::learned benchmark::benchmark)
 # MRPT (libmrpt-dev, installed by `make bench`) as the ray-casting and
 # particle-filter peer: optional, never a dependency of the library or tests.
 find_package(mrpt-maps CONFIG QUIET)

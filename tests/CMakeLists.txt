@@ -82,3 +82,12 @@ if(TARGET annloc)
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(cli.hostile PROPERTIES LABELS cli TIMEOUT 900)
 endif()
+# A generated building annloc was not tuned on: train and replay a
+# corrected log of it, localize in it (Release only: it trains networks).
+if(TARGET annloc AND NOT ANNLOC_SANITIZE)
+  set(heldout_script ${CMAKE_CURRENT_SOURCE_DIR}/cli/heldout_building_test.sh)
+  set(heldout_scratch ${CMAKE_CURRENT_BINARY_DIR}/scratch/heldout_building)
+  add_test(NAME e2e.heldout_building WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+    COMMAND bash ${heldout_script} $<TARGET_FILE:annloc> ${heldout_scratch})
+  set_tests_properties(e2e.heldout_building PROPERTIES LABELS e2e TIMEOUT 600)
+endif()
