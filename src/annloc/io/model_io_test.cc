@@ -1,4 +1,4 @@
-#include "annloc/learned/localization_model.h"
+#include "annloc/io/model_io.h"
 
 #include <unistd.h>
 
@@ -10,9 +10,9 @@
 #include "annloc/common/error.h"
 #include "annloc/io/atomic_file.h"
 #include "annloc/io/fann_net_io.h"
-#include "annloc/io/model_io.h"
 #include "annloc/io/report.h"
 #include "annloc/io/world_file.h"
+#include "annloc/learned/localization_model.h"
 #include "gtest/gtest.h"
 
 #if __has_include(<floatfann.h>) && defined(ANNLOC_HAVE_FANN)
@@ -213,6 +213,27 @@ TEST(LocalizationModelTest, EncodingFollowsTheFieldOfView) {
   EXPECT_EQ(ModelLaserPreset("sick-lms-0.5deg").beams, 361);
   EXPECT_NEAR(RadToDeg(ModelLaserPreset("hokuyo-utm30lx").angle_increment()), 0.25, 1e-12);
   EXPECT_THROW(ModelLaserPreset("nope"), InputError);
+}
+
+TEST(LocalizationModelTest, MembersAreTheWallAlignedNetsForAnyFieldOfView) {
+  const ResponsibleNetsOptions w = WallAlignedNets(false, 8);
+  EXPECT_EQ(w.features, ScanFeatures::kWallAligned);
+  EXPECT_FALSE(w.standardize);
+  EXPECT_EQ(w.split.regions, 8);
+  EXPECT_EQ(w.classifier.hidden, std::vector<int>{256});
+  EXPECT_EQ(w.region_net.hidden, std::vector<int>{64});
+  EXPECT_EQ(w.classifier.trainer.algorithm, nn::Algorithm::kAdam);
+  EXPECT_EQ(w.region_net.trainer.max_epochs, 100);
+  EXPECT_EQ(WallAlignedNets(true, 4).classifier.hidden, std::vector<int>{32});
+  for (const char* name : {"sick-lms-1deg", "sick-lms-0.5deg", "hokuyo-utm30lx", "scan360"}) {
+    const LaserOptions l = ModelLaserPreset(name);
+    const ResponsibleNetsOptions m = ModelMemberOptions(l, false, 8);
+    EXPECT_EQ(m.features, EncodingForLaser(l)) << name;
+    EXPECT_EQ(m.standardize, w.standardize) << name;
+    EXPECT_EQ(m.classifier.hidden, w.classifier.hidden) << name;
+    EXPECT_EQ(m.region_net.hidden, w.region_net.hidden) << name;
+    EXPECT_EQ(m.fourier_terms, 8) << name;
+  }
 }
 
 #ifdef ANNLOC_MODEL_TEST_FANN

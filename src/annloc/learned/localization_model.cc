@@ -17,7 +17,6 @@
 #include "annloc/version.h"
 #include "annloc/world/distance_map.h"
 
-
 namespace annloc {
 
 namespace {
@@ -171,20 +170,10 @@ double MedianOf(std::vector<double> v) {
 }  // namespace
 
 ResponsibleNetsOptions ModelMemberOptions(const LaserOptions& laser, bool quick, int regions) {
-  ResponsibleNetsOptions d = DefaultGridNets(laser, quick, regions);
+  // The same networks for every field of view; a full circle reads the
+  // aligned DFT instead of the wall-aligned ring.
+  ResponsibleNetsOptions d = WallAlignedNets(quick, regions);
   d.features = EncodingForLaser(laser);
-  d.fourier_terms = 8;
-  d.standardize = false;
-  d.classifier.hidden = {quick ? 32 : 256};
-  d.region_net.hidden = {quick ? 16 : 64};
-  d.classifier.init = d.region_net.init = nn::WeightInit::kUniform;
-  d.classifier.output_steepness = 1.0f;
-  for (nn::TrainerOptions* t : {&d.classifier.trainer, &d.region_net.trainer}) {
-    t->algorithm = nn::Algorithm::kAdam;
-    t->batch_size = 256;
-    t->adam_learning_rate = 0.003f;
-    t->max_epochs = quick ? 20 : 100;
-  }
   return d;
 }
 

@@ -26,10 +26,10 @@
 #include <string>
 #include <vector>
 
+#include "annloc/geometry/pose2d.h"
 #include "annloc/learned/range_profile_nets.h"
 #include "annloc/learned/responsible_nets.h"
 #include "annloc/learned/sequence_vote.h"
-#include "annloc/geometry/pose2d.h"
 #include "annloc/localization/factory.h"
 #include "annloc/localization/localizer.h"
 #include "annloc/sensor/laser.h"
@@ -138,11 +138,9 @@ struct LocalizationModel {
 SequenceVoteOptions ModelSequenceDefaults();
 
 // The responsible networks' options of a model's members (before seeds):
-// the real-data experiment's: EncodingForLaser's features (8 Fourier terms
-// for the aligned DFT), not standardised (each network file reads the
-// features as they are), FANN's uniform initial weights, mini-batch Adam
-// (batches of 256, rate 0.003, 100 epochs; 20 'quick'), a 256-wide
-// classifier and 64-wide region networks (32 / 16 'quick'), 'regions'.
+// WallAlignedNets (responsible_nets.h) with EncodingForLaser's features
+// (the aligned DFT, 8 terms, for a 360-degree laser), so each network file
+// reads the features as they are.
 ResponsibleNetsOptions ModelMemberOptions(const LaserOptions& laser, bool quick, int regions);
 
 // Trains a model for 'laser' on scans simulated in 'grid' (see

@@ -871,4 +871,24 @@ ResponsibleNetsOptions DefaultGridNets(const LaserOptions& laser, bool quick, in
   return o;
 }
 
+ResponsibleNetsOptions WallAlignedNets(bool quick, int regions) {
+  LaserOptions partial;
+  partial.fov = kPi;
+  ResponsibleNetsOptions o = DefaultGridNets(partial, quick, regions);
+  o.features = ScanFeatures::kWallAligned;
+  o.fourier_terms = 8;
+  o.standardize = false;
+  o.classifier.hidden = {quick ? 32 : 256};
+  o.region_net.hidden = {quick ? 16 : 64};
+  o.classifier.init = o.region_net.init = nn::WeightInit::kUniform;
+  o.classifier.output_steepness = 1.0f;
+  for (nn::TrainerOptions* t : {&o.classifier.trainer, &o.region_net.trainer}) {
+    t->algorithm = nn::Algorithm::kAdam;
+    t->batch_size = 256;
+    t->adam_learning_rate = 0.003f;
+    t->max_epochs = quick ? 20 : 100;
+  }
+  return o;
+}
+
 }  // namespace annloc

@@ -397,6 +397,19 @@ class OnlineLearner {
 // of updates per epoch on lattices of 10^5 scans, where RPROP takes one.
 ResponsibleNetsOptions DefaultGridNets(const LaserOptions& laser, bool quick, int regions);
 
+// The networks for scans of a real building with a laser of any field of
+// view (the real-data experiment's and a model's, localization_model.h):
+// 'regions' regions ([1, 256]); wall-aligned features (ScanFeatures::
+// kWallAligned: the scan turned into its dominant wall direction modulo 90
+// degrees on a 360-bin ring, so a partial field of view reads like a full
+// one), not standardised (the rarely seen bins at a partial scan's edges
+// would get inverse deviations in the hundreds), FANN's uniform +-0.1
+// initial weights, a 256-wide classifier with softmax steepness 1 and
+// 64-wide region networks (32 / 16 with 'quick'), both trained by
+// mini-batch Adam (Kingma & Ba 2015: batches of 256, rate 0.003, 100 epochs;
+// 20 with 'quick').
+ResponsibleNetsOptions WallAlignedNets(bool quick, int regions);
+
 }  // namespace annloc
 
 #endif  // ANNLOC_LEARNED_RESPONSIBLE_NETS_H_
