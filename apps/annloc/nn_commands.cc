@@ -47,6 +47,7 @@ struct TrainArgs {
   // Cascade2 (--algorithm cascade).
   int max_neurons = 30;
   int neurons_between_reports = 1;
+  std::string cascade_algorithm;  // empty: the network's (RPROP for a new one)
   // FANNTool's workflow.
   std::string stop_function;    // empty: the network's (MSE for a new one)
   float bit_fail_limit = 0.0f;  // 0: the network's (0.35 for a new one)
@@ -165,14 +166,105 @@ void ApplyStopOptions(const TrainArgs& a, nn::FannParams& p) {
   }
 }
 
+// Every file nn train writes, for io::CheckOutputs: the network, the
+// curve beside it (NET.csv, not for cascade), the state, the log, and the
+// plot with its data and script, so that no two of them collide.
+std::vector<io::NamedPath> TrainOutputs(const TrainArgs& a, bool cascade) {
+  auto beside = [](const std::string& path, const char* ext) {
+    return path.empty() ? fs::path() : fs::path(path).replace_extension(ext);
+  };
+  std::vector<io::NamedPath> out = {{"-o", a.output}};
+  // NET.csv and the plot's data hold the same table: they may coincide.
+  if (!cascade && beside(a.output, ".csv") != beside(a.plot, ".csv")) {
+    out.push_back({"-o's curve", beside(a.output, ".csv")});
+  }
+  if (a.save_state) out.push_back({"--save-state", beside(a.output, ".state")});
+  out.push_back({"--log", a.log});
+  out.push_back({"--plot", a.plot});
+  out.push_back({"--plot's data", beside(a.plot, ".csv")});
+  out.push_back({"--plot's script", beside(a.plot, ".gp")});
+  return out;
+}
+
+// --training-algorithm: the cascade's trainer, a fann_train_enum code.
+// Empty keeps the network's (an --init net's file; RPROP for a new one).
+void ApplyCascadeAlgorithm(const TrainArgs& a, nn::FannParams& p) {
+  if (a.cascade_algorithm.empty()) return;
+  const std::string& n = a.cascade_algorithm;
+  Require(n != "batch" && n != "incremental",
+          "--training-algorithm: FANN's cascade cannot use '" + n +
+              "' (FANN_E_CANT_USE_TRAIN_ALG); use rprop, quickprop or sarprop");
+  Require(n == "rprop" || n == "quickprop" || n == "sarprop",
+          "--training-algorithm: unknown '" + n + "' (rprop, quickprop or sarprop)");
+  p.training_algorithm = n == "rprop" ? 2 : n == "quickprop" ? 3 : 4;
+}
+
+// One row of the cascade's --log and --plot: a report and the test error
+// of the network at that point.
+struct CascadeRow {
+  nn::CascadeReport report;
+  double test_mse = std::numeric_limits<double>::quiet_NaN();
+  double seconds = 0;
+};
+
+// --log of a cascade run: one row per installed neuron and the final one.
+void WriteCascadeLog(const std::string& path, const std::vector<CascadeRow>& rows) {
+  io::AtomicFile f(path);
+  f.stream() << "epoch,neurons,train_mse,test_mse,bit_fail,seconds\n";
+  char buf[160];
+  for (const CascadeRow& r : rows) {
+    std::snprintf(buf, sizeof buf, "%d,%d,%.9g,%.9g,%ld,%.6f\n", r.report.total_epochs,
+                  r.report.neurons, r.report.mse_fann, r.test_mse, r.report.bit_fail, r.seconds);
+    f.stream() << buf;
+  }
+  f.Commit();
+}
+
+// --plot of a cascade run: train and test MSE against the hidden neurons.
+void WriteCascadePlot(const fs::path& png, const std::vector<CascadeRow>& rows) {
+  io::Figure f;
+  f.title = "cascade training error";
+  f.x_label = "hidden neurons";
+  f.y_label = "MSE (FANN)";
+  f.log_y = true;
+  std::vector<double> neurons, train, test;
+  for (const CascadeRow& r : rows) {
+    neurons.push_back(r.report.neurons);
+    train.push_back(r.report.mse_fann);
+    test.push_back(r.test_mse);
+  }
+  f.AddColumn("neurons", neurons);
+  f.AddColumn("train_mse", train);
+  f.AddColumn("test_mse", test);
+  f.series.push_back(
+      {"neurons", "train_mse", "training MSE", io::SeriesStyle::kLinesPoints, "", {}});
+  if (!rows.empty() && !std::isnan(rows.front().test_mse)) {
+    f.series.push_back({"neurons", "test_mse", "test MSE", io::SeriesStyle::kLinesPoints, "", {}});
+  }
+  const io::FigureFiles files = io::WriteFigure(f, png);
+  if (!files.rendered) log::Warningf("no PNG of the MSE curve: %s", files.message.c_str());
+}
+
 // --algorithm cascade: FANN's Cascade2 from a new shortcut network (or
-// --init's), float only.
+// --init's), float only, with FANNTool's workflow: a test set, a log and a
+// plot per neuron, snapshots every N neurons.
 void RunCascade(const TrainArgs& a) {
   Require(a.precision == "float", "--algorithm cascade: float precision only");
   Require(a.layers.empty(), "--layers: cascade training grows its own hidden layers");
   Require(a.max_neurons >= 0, "--max-neurons: must be >= 0");
   Require(a.neurons_between_reports >= 0, "--neurons-between-reports: must be >= 0");
+  Require(a.save_every >= 0, "--save-every: must be >= 0 (hidden neurons between snapshots)");
+  Require(a.learning_rate >= 0 && std::isfinite(a.learning_rate),
+          "--learning-rate: must be > 0 (or 0 for the network's)");
+  io::CheckOutputs(TrainOutputs(a, true),
+                   {{"data", a.data}, {"--test-data", a.test_data}, {"--init", a.init}});
   const nn::TrainData data = io::ReadFannData<float>(a.data);
+  std::unique_ptr<nn::TrainData> test;
+  if (!a.test_data.empty()) {
+    test = std::make_unique<nn::TrainData>(io::ReadFannData<float>(a.test_data));
+    Require(test->num_inputs == data.num_inputs && test->num_outputs == data.num_outputs,
+            a.test_data + ": data widths differ from the training data's");
+  }
   Rng rng(a.seed);
   nn::Network start;
   if (!a.init.empty()) {
@@ -187,24 +279,64 @@ void RunCascade(const TrainArgs& a) {
   }
   Require(start.num_inputs() == data.num_inputs && start.num_outputs() == data.num_outputs,
           a.data + ": data widths do not match the network");
-  ApplyStopOptions(a, start.mutable_fann_params());
+  nn::FannParams& params = start.mutable_fann_params();
+  ApplyStopOptions(a, params);
+  ApplyCascadeAlgorithm(a, params);
+  if (a.learning_rate > 0) params.learning_rate = a.learning_rate;
   nn::CascadeOptions c;
   c.max_neurons = a.max_neurons;
   c.desired_error = a.desired_error;
-  c.neurons_between_reports = a.neurons_between_reports;
-  log::Infof("annloc nn train: seed %llu, cascade, max %d neurons",
-             static_cast<unsigned long long>(a.seed), a.max_neurons);
-  const nn::CascadeResult r = nn::CascadeTrain(start, data, c, rng, [](const nn::CascadeReport& s) {
-    std::printf("neurons %d  MSE(FANN) %.9g  bit_fail %ld  epochs %d", s.neurons, s.mse_fann,
-                s.bit_fail, s.total_epochs);
-    if (s.neurons > 0) {
-      std::printf("  last %s steepness %g", std::string(nn::ActivationName(s.activation)).c_str(),
-                  static_cast<double>(s.steepness));
+  c.neurons_between_reports = 1;  // every neuron; printed every K below
+  const int k = a.neurons_between_reports;
+  log::Infof("annloc nn train: seed %llu, cascade (%s), max %d neurons",
+             static_cast<unsigned long long>(a.seed),
+             nn::AlgorithmName(static_cast<nn::Algorithm>(params.training_algorithm)).data(),
+             a.max_neurons);
+  const fs::path out(a.output);
+  std::vector<CascadeRow> rows;
+  Progress progress("cascade", a.max_neurons);
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto callback = [&](const nn::CascadeReport& s, const nn::Network& net) {
+    CascadeRow row;
+    row.report = s;
+    row.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (test) row.test_mse = nn::Evaluate(net, *test).mse_fann;
+    rows.push_back(row);
+    // FANN's report rule (fann_cascadetrain_on_data), i = neurons + 1.
+    const int i = s.neurons + 1;
+    if (k > 0 && (s.final || i % k == 0 || i == a.max_neurons || i == 1 || s.reached)) {
+      progress.Finish();
+      std::printf("%sneurons %d  MSE(FANN) %.9g  bit_fail %ld  epochs %d", s.final ? "final  " : "",
+                  s.neurons, s.mse_fann, s.bit_fail, s.total_epochs);
+      if (test) std::printf("  test MSE(FANN) %.9g", row.test_mse);
+      if (s.neurons > 0) {
+        std::printf("  last %s steepness %g", std::string(nn::ActivationName(s.activation)).c_str(),
+                    static_cast<double>(s.steepness));
+      }
+      std::printf("\n");
+      std::fflush(stdout);
     }
-    std::printf("\n");
+    if (!s.final && a.save_every > 0 && s.neurons > 0 && s.neurons % a.save_every == 0) {
+      io::WriteFannNet(out, net);  // atomic: a whole snapshot or none
+    }
+    if (progress.enabled() && !s.final) {
+      char extra[96];
+      std::snprintf(extra, sizeof extra, "MSE %.6g", s.mse_fann);
+      progress.Update(s.neurons, extra);
+    }
     return true;
-  });
-  io::WriteFannNet(fs::path(a.output), r.network);
+  };
+  const nn::CascadeResult r = [&] {
+    try {
+      return nn::CascadeTrain(start, data, c, rng, callback);
+    } catch (const InputError& e) {
+      throw InputError((a.init.empty() ? std::string() : a.init + ": ") + e.what());
+    }
+  }();
+  progress.Finish();
+  io::WriteFannNet(out, r.network);
+  if (!a.log.empty()) WriteCascadeLog(a.log, rows);
+  if (!a.plot.empty()) WriteCascadePlot(a.plot, rows);
   const nn::TestResult t =
       nn::Evaluate(r.network, data, static_cast<float>(r.network.fann_params().bit_fail_limit));
   std::printf("cascade: %d hidden neurons  epochs %d  MSE(FANN) %.9g  bit_fail %ld%s\n",
@@ -216,7 +348,7 @@ void RunCascade(const TrainArgs& a) {
 template <typename T>
 void RunTrain(const TrainArgs& a) {
   using Data = nn::BasicTrainData<T>;
-  io::CheckOutputs({{"-o", a.output}},
+  io::CheckOutputs(TrainOutputs(a, false),
                    {{"data", a.data}, {"--test-data", a.test_data}, {"--init", a.init}});
   const Data data = io::ReadFannData<T>(a.data);
   std::unique_ptr<Data> test;
@@ -568,6 +700,10 @@ void RegisterNnCommands(CLI::App& app) {
                     "cascade: hidden neurons to add at most (default 30)");
   train->add_option("--neurons-between-reports", args->neurons_between_reports,
                     "cascade: print a report every K neurons (default 1; 0: none)");
+  train->add_option("--training-algorithm", args->cascade_algorithm,
+                    "cascade: rprop|quickprop|sarprop trains the outputs and candidates, stored "
+                    "in the .net (default: the --init network's, else rprop; FANN's cascade "
+                    "cannot use batch or incremental)");
   train->add_option("--stop-function", args->stop_function,
                     "mse: stop when the FANN MSE reaches --desired-error; bit: when the bit "
                     "fails are at most --desired-error (default: the --init network's, else mse)");
@@ -575,9 +711,11 @@ void RegisterNnCommands(CLI::App& app) {
                     "an output whose (FANN, halved if symmetric) error is at least this fails "
                     "(default: the --init network's, else 0.35)");
   train->add_option("--save-every", args->save_every,
-                    "write the network to -o every N epochs (atomically; 0: only at the end)");
+                    "write the network to -o every N epochs (cascade: every N hidden neurons; "
+                    "atomically; 0: only at the end)");
   train->add_option("--log", args->log,
-                    "CSV per epoch: epoch, train MSE, test MSE (FANN's), bit fail, seconds");
+                    "CSV per epoch: epoch, train MSE, test MSE (FANN's), bit fail, seconds "
+                    "(cascade: per hidden neuron, with a neurons column)");
   train->add_option("--plot", args->plot, "PNG of the train and test MSE curves (gnuplot)");
   train->callback([args] {
     Require(args->epochs >= 0, "--epochs: must be >= 0");

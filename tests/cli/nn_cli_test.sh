@@ -295,6 +295,102 @@ grep -q -- '--layers' err || fail "cascade with --layers: $(cat err)"
 [ ! -e never.net ] || fail "refused cascade wrote a network"
 pass "cascade"
 
+# --- cascade training algorithms: RPROP, QUICKPROP, SARPROP; stored in the net --
+for alg in rprop:2 quickprop:3 sarprop:4; do
+  name=${alg%:*}; code=${alg#*:}
+  run 0 "$ANNLOC" nn train smooth.data --algorithm cascade --training-algorithm "$name" \
+    --max-neurons 2 --neurons-between-reports 0 --output-activation SIGMOID_SYMMETRIC \
+    -o "alg_$name.net" --seed 2
+  grep -q "^training_algorithm=$code\$" "alg_$name.net" || fail "$name not stored: $(grep ^training_algorithm "alg_$name.net")"
+  grep -q '^layer_sizes=3 1 1 1 $' "alg_$name.net" || fail "$name cascade layers: $(grep layer_sizes "alg_$name.net")"
+  run 0 "$ANNLOC" nn info "alg_$name.net" --json
+  python3 -c 'import json,sys; p=json.load(open(sys.argv[1]))["parameters"]; assert p["training_algorithm"] == int(sys.argv[2]), p' \
+    out "$code" || fail "info --json: training_algorithm of $name: $(cat out)"
+done
+# Each algorithm trains differently from the same start and seed.
+! cmp -s alg_rprop.net alg_quickprop.net && ! cmp -s alg_rprop.net alg_sarprop.net \
+  && ! cmp -s alg_quickprop.net alg_sarprop.net || fail "the cascade algorithms gave the same network"
+# Without the flag the --init network's stored algorithm is used (read as FANN reads it).
+run 0 "$ANNLOC" nn train smooth.data --algorithm cascade --max-neurons 0 -o start_sar.net \
+  --output-activation SIGMOID_SYMMETRIC --training-algorithm sarprop --seed 2
+run 0 "$ANNLOC" nn train smooth.data --algorithm cascade --init start_sar.net --max-neurons 2 \
+  --neurons-between-reports 0 -o init_sar.net --seed 2
+grep -q '^training_algorithm=4$' init_sar.net || fail "--init's SARPROP not kept"
+grep -q 'cascade (sarprop)' err || fail "--init's SARPROP not used: $(cat err)"
+# FANN's cascade cannot use BATCH or INCREMENTAL (FANN_E_CANT_USE_TRAIN_ALG): refused by name.
+for name in batch incremental; do
+  run 2 "$ANNLOC" nn train smooth.data --algorithm cascade --training-algorithm "$name" -o never.net
+  grep -q "^annloc: error: --training-algorithm: FANN's cascade cannot use '$name'" err \
+    || fail "cascade with $name: $(cat err)"
+  [ ! -e never.net ] || fail "refused cascade ($name) wrote a network"
+done
+sed 's/^training_algorithm=.*/training_algorithm=1/' start_sar.net > start_batch.net
+run 2 "$ANNLOC" nn train smooth.data --algorithm cascade --init start_batch.net -o never.net
+grep -q '^annloc: error: start_batch.net: .*FANN_TRAIN_BATCH' err || fail "--init BATCH net: $(cat err)"
+[ ! -e never.net ] || fail "refused --init BATCH cascade wrote a network"
+run 2 "$ANNLOC" nn train smooth.data --algorithm cascade --training-algorithm adam -o never.net
+grep -q -- "--training-algorithm: unknown 'adam'" err || fail "cascade with adam: $(cat err)"
+pass "cascade training algorithms"
+
+# --- cascade with FANNTool's workflow: test data, log, plot, snapshots ---------
+head -n 41 smooth.data | sed '1s/.*/20 2 1/' > cwf_test.data
+run 0 "$ANNLOC" nn train smooth.data --algorithm cascade --max-neurons 5 \
+  --output-activation SIGMOID_SYMMETRIC --neurons-between-reports 2 --test-data cwf_test.data \
+  --log cwf_log.csv --plot cwf_plot.png --save-every 2 -o cwf.net --seed 2
+[ "$(head -n1 cwf_log.csv)" = "epoch,neurons,train_mse,test_mse,bit_fail,seconds" ] \
+  || fail "cascade log header: $(head -n1 cwf_log.csv)"
+# The printed reports keep FANN's rule (before neuron i when i % K == 0,
+# i == 1 or i == max: after 0, 1, 3, 4 neurons with K = 2 and 5 neurons, then
+# the final one), with the test error.
+[ "$(grep -oE '^neurons [0-9]+' out | tr '\n' ,)" = "neurons 0,neurons 1,neurons 3,neurons 4," ] \
+  || fail "cascade reports with --log: $(cat out)"
+grep -qE '^final  neurons 5 .*test MSE\(FANN\) [0-9.e-]+' out || fail "final report: $(cat out)"
+run 0 "$ANNLOC" nn test cwf.net cwf_test.data --json
+cp out cwf_test.json
+run 0 "$ANNLOC" nn test cwf.net smooth.data --json
+python3 - cwf_log.csv cwf_test.json out <<'PY' || fail "cascade log values: $(cat cwf_log.csv)"
+import csv, json, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+# One row per hidden neuron count 0..5 (each after its output training).
+assert [int(r["neurons"]) for r in rows] == list(range(6)), rows
+e = [int(r["epoch"]) for r in rows]
+assert e == sorted(e) and e[0] >= 1 and len(set(e)) == len(e), e
+s = [float(r["seconds"]) for r in rows]
+assert s == sorted(s) and s[0] >= 0
+tr = [float(r["train_mse"]) for r in rows]
+assert tr[-1] < 0.5 * tr[0], tr  # hidden neurons help on tanh(3ab)
+# The last row is the written network: its test MSE is nn test's on the
+# test data, its train MSE that of the last output epoch (one RPROP step
+# before the final weights: close).
+test = json.load(open(sys.argv[2]))["mse_fann"]
+train = json.load(open(sys.argv[3]))["mse_fann"]
+assert abs(float(rows[-1]["test_mse"]) - test) <= 1e-6 * test, (rows[-1], test)
+assert abs(tr[-1] - train) <= 0.1 * train, (tr[-1], train)
+assert all(float(r["test_mse"]) > 0 for r in rows) and int(rows[-1]["bit_fail"]) >= 0
+PY
+if command -v gnuplot >/dev/null; then
+  head -c 8 cwf_plot.png | od -An -c | grep -q 'P   N   G' || fail "cascade --plot wrote no PNG"
+fi
+# Snapshots: -o is replaced (by rename, atomically) after neurons 2 and 4,
+# then once more at the end.
+if command -v strace >/dev/null && strace -o /dev/null true 2>/dev/null; then
+  strace -f -e trace=rename,renameat,renameat2 -o snap.trace "$ANNLOC" nn train smooth.data \
+    --algorithm cascade --max-neurons 5 --save-every 2 --neurons-between-reports 0 -o snap.net \
+    --output-activation SIGMOID_SYMMETRIC \
+    --seed 2 >out 2>err || fail "cascade with --save-every under strace: $(cat err)"
+  [ "$(grep -c 'rename.*"snap.net"' snap.trace)" -eq 3 ] || fail "snapshots: $(cat snap.trace)"
+  cmp -s snap.net cwf.net \
+    || fail "the snapshots changed the network"
+else
+  echo "note: strace unavailable, the snapshot count is not checked"
+fi
+# The log and the plot's data beside the PNG must not collide.
+run 2 "$ANNLOC" nn train smooth.data --algorithm cascade --max-neurons 1 --log same.csv \
+  --plot same.png -o never.net
+grep -q "are the same file" err || fail "--log onto --plot's data: $(cat err)"
+[ ! -e never.net ] || fail "colliding outputs: a network was written"
+pass "cascade workflow"
+
 # --- FANNTool's workflow: test data, stop function, snapshots, log, plot -------
 head -n 41 smooth.data | sed '1s/.*/20 2 1/' > smooth_test.data
 run 0 "$ANNLOC" nn train smooth.data -o wf.net --layers 2,6,1 --hidden-activation SIGMOID_SYMMETRIC \

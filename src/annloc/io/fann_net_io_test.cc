@@ -4,8 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -337,9 +337,11 @@ TEST_F(FannNetIoTest, FixedExportByteIdenticalToLibfann) {
   EXPECT_EQ(seen_dp.back(), 15);
   EXPECT_LT(seen_dp.front(), 10);
 }
-// A cascade network annloc trains loads in libfann with the same outputs,
-// and one libfann's fann_cascadetrain_on_data trains loads in annloc with
-// the same outputs and saves back byte-identically.
+// A cascade network annloc trains (with each training algorithm FANN's
+// cascade accepts) loads in libfann with the same outputs and training
+// algorithm, and one libfann's fann_cascadetrain_on_data trains (SARPROP)
+// loads in annloc with the same outputs and algorithm and saves back
+// byte-identically.
 TEST_F(FannNetIoTest, CascadeNetsInteroperateWithLibfann) {
   nn::TrainData data;
   for (int i = 0; i < 60; ++i) {
@@ -350,23 +352,28 @@ TEST_F(FannNetIoTest, CascadeNetsInteroperateWithLibfann) {
   o.layers = {2, 1};
   o.topology = nn::Topology::kShortcut;
   o.output_activation = nn::Activation::kSigmoidSymmetric;
-  Rng rng(4);
-  nn::CascadeOptions c;
-  c.max_neurons = 3;
-  c.neurons_between_reports = 0;
-  const nn::Network mine = nn::CascadeTrain(nn::Network::Create(o, rng), data, c, rng).network;
-  ASSERT_EQ(mine.num_layers(), 5);
-  const fs::path p = dir_ / "cascade_annloc.net";
-  WriteFannNet(p, mine);
-  struct fann* back = fann_create_from_file(p.c_str());
-  ASSERT_NE(back, nullptr);
   std::vector<float> y(1);
-  for (size_t i = 0; i < data.size(); ++i) {
-    std::vector<float> in(data.input(i).begin(), data.input(i).end());
-    mine.Run(data.input(i), y);
-    EXPECT_NEAR(y[0], fann_run(back, in.data())[0], 1e-6);
+  for (int alg : {FANN_TRAIN_RPROP, FANN_TRAIN_QUICKPROP, FANN_TRAIN_SARPROP}) {
+    Rng rng(4);
+    nn::Network start = nn::Network::Create(o, rng);
+    start.mutable_fann_params().training_algorithm = alg;
+    nn::CascadeOptions c;
+    c.max_neurons = 3;
+    c.neurons_between_reports = 0;
+    const nn::Network mine = nn::CascadeTrain(start, data, c, rng).network;
+    ASSERT_EQ(mine.num_layers(), 5);
+    const fs::path p = dir_ / "cascade_annloc.net";
+    WriteFannNet(p, mine);
+    struct fann* back = fann_create_from_file(p.c_str());
+    ASSERT_NE(back, nullptr);
+    EXPECT_EQ(static_cast<int>(fann_get_training_algorithm(back)), alg);
+    for (size_t i = 0; i < data.size(); ++i) {
+      std::vector<float> in(data.input(i).begin(), data.input(i).end());
+      mine.Run(data.input(i), y);
+      EXPECT_NEAR(y[0], fann_run(back, in.data())[0], 1e-6) << alg;
+    }
+    fann_destroy(back);
   }
-  fann_destroy(back);
 
   struct fann* ann = fann_create_shortcut(2, 2, 1);
   fann_set_activation_function_output(ann, FANN_SIGMOID_SYMMETRIC);
@@ -375,6 +382,7 @@ TEST_F(FannNetIoTest, CascadeNetsInteroperateWithLibfann) {
     std::copy(data.input(i).begin(), data.input(i).end(), d->input[i]);
     d->output[i][0] = data.output(i)[0];
   }
+  fann_set_training_algorithm(ann, FANN_TRAIN_SARPROP);
   srand(3);
   fann_randomize_weights(ann, -0.1f, 0.1f);
   fann_cascadetrain_on_data(ann, d, 3, 0, 0.0f);
@@ -385,6 +393,7 @@ TEST_F(FannNetIoTest, CascadeNetsInteroperateWithLibfann) {
   ASSERT_EQ(fann_save(ann, q.c_str()), 0);
   const nn::Network theirs = ReadFannNet(q);
   EXPECT_EQ(theirs.num_layers(), 5);
+  EXPECT_EQ(theirs.fann_params().training_algorithm, FANN_TRAIN_SARPROP);
   EXPECT_EQ(FormatFannNet(theirs), ReadFile(q));
   for (size_t i = 0; i < data.size(); ++i) {
     std::vector<float> in(data.input(i).begin(), data.input(i).end());

@@ -13,17 +13,71 @@ namespace {
 using MatrixF = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic>;  // column-major
 using MatrixR = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
+// SARPROP's state across one weight update (fann_update_weights_sarprop
+// over a range of weights): the epoch's constants and next_step, which FANN
+// carries from one weight to the next (a weight whose slope product is
+// exactly zero takes the previous weight's next step as its own).
+struct SarpropPass {
+  float increase, decrease, delta_max, threshold, rmse;
+  float decay, step_error;  // 2^(-T epoch + shift), rounded to float
+  const std::function<float()>* draw;
+  float next_step = 0;
+
+  SarpropPass(const FannParams& p, const CascadeOptions& o, int epoch, float mse,
+              const std::function<float()>& u)
+      : increase(p.rprop_increase_factor),
+        decrease(p.rprop_decrease_factor),
+        delta_max(p.rprop_delta_max),
+        threshold(o.sarprop_step_error_threshold_factor * mse),
+        rmse(std::sqrt(mse)),
+        draw(&u) {
+    const float e = -o.sarprop_temperature * static_cast<float>(epoch);
+    // fann_exp2(x) = exp(ln 2 * x) in double.
+    decay =
+        static_cast<float>(std::exp(0.69314718055994530942 * (e + o.sarprop_weight_decay_shift)));
+    step_error =
+        static_cast<float>(std::exp(0.69314718055994530942 * (e + o.sarprop_step_error_shift)));
+  }
+  // One weight: FANN's three cases on the product of the previous and the
+  // current SARPROP slope (no clamping, as in FANN).
+  void Step(float& w, float train_slope, float& prev_step, float& prev_slope) {
+    const float ps = std::max(prev_step, 0.000001f);
+    float slope = -train_slope - w * decay;
+    const float same = prev_slope * slope;
+    if (same > 0) {
+      next_step = std::min(ps * increase, delta_max);
+      w = slope < 0 ? w + next_step : w - next_step;
+    } else if (same < 0) {
+      next_step = ps < threshold ? ps * decrease + (*draw)() * rmse * step_error
+                                 : std::max(ps * decrease, 0.000001f);
+      slope = 0;
+    } else {
+      w = slope < 0 ? w + ps : w - ps;
+    }
+    prev_step = next_step;
+    prev_slope = slope;
+  }
+};
+
 // The weight update of one block of weights with FANN's rules: iRPROP-
 // (fann_update_weights_irpropm: a weight with a zeroed slope still moves by
 // +step, the previous step is floored at 0.0001) or QuickProp
 // (fann_update_weights_quickprop, epsilon = learning_rate / num_data);
 // weights clamped to +-1500. 'slope' is FANN's slope (the ascent direction).
+// SARPROP goes through SarpropPass, in FANN's weight order.
 struct WeightUpdate {
   MatrixR prev_step, prev_slope;
-  // fann_clear_train_arrays: RPROP starts at delta_zero, QuickProp at 0.
+  // fann_clear_train_arrays: RPROP starts at delta_zero, QuickProp and
+  // SARPROP at 0.
   void Reset(Eigen::Index rows, Eigen::Index cols, const FannParams& p) {
     prev_step = MatrixR::Constant(rows, cols, p.training_algorithm == 2 ? p.rprop_delta_zero : 0);
     prev_slope = MatrixR::Zero(rows, cols);
+  }
+  // Row r of the block through a SARPROP pass.
+  void Sarprop(SarpropPass& pass, MatrixR& w, const MatrixR& slope, Eigen::Index r) {
+    for (Eigen::Index j = 0; j < w.cols(); ++j) {
+      pass.Step(w(r, j), slope(r, j), prev_step(r, j), prev_slope(r, j));
+    }
   }
   void Update(MatrixR& w, const MatrixR& slope, const FannParams& p, size_t num_data) {
     if (p.training_algorithm == 3) {
@@ -69,6 +123,12 @@ struct WeightUpdate {
     }
   }
 };
+
+std::string CascadeAlgorithmName(int code) {
+  static const char* const kNames[] = {"INCREMENTAL", "BATCH", "RPROP", "QUICKPROP", "SARPROP"};
+  if (code >= 0 && code <= 4) return std::string("FANN_TRAIN_") + kNames[code];
+  return std::to_string(code) + " (not a FANN training algorithm)";
+}
 
 float ErrorTerm(float d, bool tanh_error) {
   if (!tanh_error) return d;
@@ -163,11 +223,10 @@ class Cascade {
       : p_(start.fann_params()), data_(data), o_(o), rng_(rng) {
     Require(start.topology() == Topology::kShortcut,
             "cascade training needs a shortcut network (FANN's fann_create_shortcut)");
-    Require(p_.training_algorithm == 2 || p_.training_algorithm == 3,
-            "cascade training: the network's training_algorithm is " +
-                std::to_string(p_.training_algorithm) +
-                "; RPROP (2) and QUICKPROP (3) are supported (FANN also allows SARPROP; it "
-                "refuses BATCH and INCREMENTAL)");
+    Require(p_.training_algorithm >= 2 && p_.training_algorithm <= 4,
+            "cascade training cannot use the training algorithm " +
+                CascadeAlgorithmName(p_.training_algorithm) +
+                " (FANN_E_CANT_USE_TRAIN_ALG); it needs RPROP, QUICKPROP or SARPROP");
     Require(data.num_inputs == start.num_inputs() && data.num_outputs == start.num_outputs(),
             "cascade training: the data's widths do not match the network");
     Require(data.size() > 0, "cascade training: no training data");
@@ -228,6 +287,9 @@ class Cascade {
       for (int k = 0; k < nout_; ++k) T_(i, k) = data.output(i)[k];
     }
     for (int k = 0; k < nout_; ++k) halve_.push_back(IsFannSymmetric(out_act_[k]) ? 0.5f : 1.0f);
+    draw_ = o.sarprop_uniform
+                ? o.sarprop_uniform
+                : std::function<float()>([this] { return static_cast<float>(UniformUnit(rng_)); });
   }
 
   CascadeResult Run(const CascadeCallback& callback) {
@@ -238,9 +300,10 @@ class Cascade {
       const bool reached = DesiredErrorReached(o_.desired_error);
       const int k = o_.neurons_between_reports;
       if (k > 0 && (i % k == 0 || i == o_.max_neurons || i == 1 || reached)) {
-        const CascadeReport rep = Report(total_epochs);
+        CascadeReport rep = Report(total_epochs);
+        rep.reached = reached;
         r.reports.push_back(rep);
-        if (callback && !callback(rep)) {
+        if (callback && !callback(rep, BuildNetwork())) {
           r.stopped_by_callback = true;
           break;
         }
@@ -256,8 +319,13 @@ class Cascade {
     total_epochs += TrainOutputs(0.0f);
     if (!r.reached_desired_error) r.reached_desired_error = DesiredErrorReached(o_.desired_error);
     r.total_epochs = total_epochs;
-    if (k_reports()) r.reports.push_back(Report(total_epochs));
     r.network = BuildNetwork();
+    if (k_reports()) {
+      r.reports.push_back(Report(total_epochs));
+      r.reports.back().final = true;
+      r.reports.back().reached = r.reached_desired_error;
+      if (callback) callback(r.reports.back(), r.network);
+    }
     return r;
   }
 
@@ -322,10 +390,18 @@ class Cascade {
       }
     }
     const MatrixR slopes = delta.transpose() * H;
-    out_update_.Update(Wout_, slopes, p_, data_.size());
     mse_value_ = mse_sum;
     mse_ = mse_sum / static_cast<float>(Z.rows() * nout_);
     bit_fail_ = bits;
+    if (p_.training_algorithm == 4) {
+      // fann_train_outputs_epoch: SARPROP with this epoch's MSE; the
+      // SARPROP epoch counts output epochs only.
+      SarpropPass pass(p_, o_, sarprop_epoch_, static_cast<float>(mse_), draw_);
+      for (int k = 0; k < nout_; ++k) out_update_.Sarprop(pass, Wout_, slopes, k);
+      ++sarprop_epoch_;
+    } else {
+      out_update_.Update(Wout_, slopes, p_, data_.size());
+    }
     return static_cast<float>(mse_);
   }
 
@@ -429,8 +505,19 @@ class Cascade {
         best_ = static_cast<int>(c);
       }
     }
-    w_update_.Update(Wc_, in_slopes_, p_, data_.size());
-    v_update_.Update(Vc_, out_slopes_, p_, data_.size());
+    if (p_.training_algorithm == 4) {
+      // fann_update_candidate_weights: one pass over each candidate's input
+      // then output weights, at the current SARPROP epoch and the last
+      // output epoch's MSE.
+      SarpropPass pass(p_, o_, sarprop_epoch_, static_cast<float>(mse_), draw_);
+      for (Eigen::Index c = 0; c < nc; ++c) {
+        w_update_.Sarprop(pass, Wc_, in_slopes_, c);
+        v_update_.Sarprop(pass, Vc_, out_slopes_, c);
+      }
+    } else {
+      w_update_.Update(Wc_, in_slopes_, p_, data_.size());
+      v_update_.Update(Vc_, out_slopes_, p_, data_.size());
+    }
     return best_score;
   }
 
@@ -525,7 +612,9 @@ class Cascade {
   std::vector<float> cand_steep_;
   MatrixR Wc_, Vc_;
   int best_ = 0;
-  MatrixF A_, D_, EV_;  // CandidateEpoch's workspaces
+  int sarprop_epoch_ = 0;        // FANN's sarprop_epoch: output epochs so far
+  std::function<float()> draw_;  // U[0, 1] for SARPROP's random steps
+  MatrixF A_, D_, EV_;           // CandidateEpoch's workspaces
   MatrixR AtE_, in_slopes_, out_slopes_;
 };
 
@@ -535,6 +624,13 @@ void CascadeOptions::Validate() const {
   Require(max_neurons >= 0 && max_neurons <= 100000, "max_neurons must be in [0, 100000]");
   Require(desired_error >= 0 && std::isfinite(desired_error), "desired_error must be >= 0");
   Require(neurons_between_reports >= 0, "neurons_between_reports must be >= 0");
+  Require(std::isfinite(sarprop_weight_decay_shift) && std::isfinite(sarprop_step_error_shift),
+          "sarprop shifts must be finite");
+  Require(sarprop_step_error_threshold_factor >= 0 &&
+              std::isfinite(sarprop_step_error_threshold_factor),
+          "sarprop_step_error_threshold_factor must be >= 0");
+  Require(sarprop_temperature >= 0 && std::isfinite(sarprop_temperature),
+          "sarprop_temperature must be >= 0");
 }
 
 CascadeResult CascadeTrain(const Network& start, const TrainData& data,

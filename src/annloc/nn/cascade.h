@@ -33,6 +33,17 @@ struct CascadeOptions {
   // rand() / (RAND_MAX + 1.0f); a test can pass exactly that). Empty: draws
   // U[lo, hi) from the Rng given to CascadeTrain.
   std::function<float(float, float)> uniform;
+  // SARPROP (Treadgold & Gedeon 1998) as fann_update_weights_sarprop uses it;
+  // FANN does not store these in the .net, so a loaded network has FANN's
+  // defaults.
+  float sarprop_weight_decay_shift = -6.644f;        // log2 of the decay, finite
+  float sarprop_step_error_threshold_factor = 0.1f;  // random step below factor * MSE, >= 0
+  float sarprop_step_error_shift = 1.385f;           // log2 of the random step's scale, finite
+  float sarprop_temperature = 0.015f;                // annealing per output epoch, >= 0
+  // Optional source of SARPROP's U[0, 1] draws (FANN: rand() / RAND_MAX,
+  // from the same rand() sequence as the candidates' weights). Empty: the
+  // Rng given to CascadeTrain.
+  std::function<float()> sarprop_uniform;
   void Validate() const;
 };
 
@@ -45,6 +56,8 @@ struct CascadeReport {
   // The last installed neuron (kLinear / 0 before the first).
   Activation activation = Activation::kLinear;
   float steepness = 0;
+  bool reached = false;  // the desired error is reached (FANN's stop function)
+  bool final = false;    // after the last output training (the returned network)
 };
 
 struct CascadeResult {
@@ -55,15 +68,21 @@ struct CascadeResult {
   bool stopped_by_callback = false;
 };
 
-// Reports as FANN's callback sees them; returning false stops the training
-// (the outputs are still trained once more, as FANN does on -1).
-using CascadeCallback = std::function<bool(const CascadeReport&)>;
+// Reports as FANN's callback sees them, with the network as it stands (the
+// installed neurons and the just trained output weights); returning false
+// stops the training (the outputs are still trained once more, as FANN does
+// on -1). After the last output training the callback is called once more
+// with the final report and the returned network (its answer is ignored).
+using CascadeCallback = std::function<bool(const CascadeReport&, const Network&)>;
 
 // Trains 'start', a shortcut network whose hidden layers (if any) have one
 // neuron each (FANN's fann_create_shortcut(2, inputs, outputs) for a new
-// one), on 'data'. The network's training_algorithm must be RPROP (FANN's
-// default) or QUICKPROP, with its parameters from the network; SARPROP is
-// refused (InputError), as are BATCH and INCREMENTAL, which FANN refuses too. The arithmetic is
+// one), on 'data'. The network's training_algorithm (stored in its .net)
+// trains both the outputs and the candidates: RPROP (FANN's default),
+// QUICKPROP or SARPROP, with its parameters from the network (SARPROP's from
+// the options; its epoch counts output epochs from 0, as in a new FANN
+// network); BATCH and INCREMENTAL, which FANN cannot use in cascade
+// (FANN_E_CANT_USE_TRAIN_ALG), throw InputError naming them. The arithmetic is
 // float, with the per-epoch sums as matrix products over all samples (FANN sums sample by sample:
 // trajectories agree closely, not bit for bit). Deterministic for a given Rng seed (or uniform
 // source).

@@ -80,9 +80,20 @@ TEST(CascadeTest, StopsAtTheDesiredErrorAndRefusesOtherTrainers) {
   EXPECT_LT(r.network.num_layers(), 22);
   EXPECT_LE(Evaluate(r.network, d).mse_fann, 0.03);
 
-  Network sarprop = ShortcutStart(3);
-  sarprop.mutable_fann_params().training_algorithm = 4;  // SARPROP
-  EXPECT_THROW(CascadeTrain(sarprop, d, o, rng), InputError);
+  // FANN's cascade cannot use BATCH or INCREMENTAL: refused by name.
+  for (int alg : {0, 1, 7}) {
+    Network net = ShortcutStart(3);
+    net.mutable_fann_params().training_algorithm = alg;
+    try {
+      CascadeTrain(net, d, o, rng);
+      ADD_FAILURE() << "algorithm " << alg << " accepted";
+    } catch (const InputError& e) {
+      const std::string want = alg == 0   ? "FANN_TRAIN_INCREMENTAL"
+                               : alg == 1 ? "FANN_TRAIN_BATCH"
+                                          : "7 (not a FANN training algorithm)";
+      EXPECT_NE(std::string(e.what()).find(want), std::string::npos) << e.what();
+    }
+  }
   NetworkOptions layered;
   layered.layers = {2, 1};
   Rng r3(1);
@@ -100,7 +111,7 @@ using fann_test::NetworkFromFann;
 TEST(CascadeTest, MatchesLibfannCascade) {
   const TrainData d = SmoothProblem();
   FannData fd(d);
-  for (fann_train_enum alg : {FANN_TRAIN_RPROP, FANN_TRAIN_QUICKPROP}) {
+  for (fann_train_enum alg : {FANN_TRAIN_RPROP, FANN_TRAIN_QUICKPROP, FANN_TRAIN_SARPROP}) {
     struct fann* ann = fann_create_shortcut(2, 2, 1);
     fann_set_activation_function_output(ann, FANN_SIGMOID_SYMMETRIC);
     fann_set_training_algorithm(ann, alg);
@@ -121,6 +132,7 @@ TEST(CascadeTest, MatchesLibfannCascade) {
     o.uniform = [](float lo, float hi) {
       return lo + (hi - lo) * static_cast<float>(rand()) / (RAND_MAX + 1.0f);
     };
+    o.sarprop_uniform = [] { return static_cast<float>(rand()) / RAND_MAX; };
     srand(11);
     Rng unused(1);
     const CascadeResult r = CascadeTrain(start, d, o, unused);
