@@ -553,8 +553,13 @@ class Cascade {
   }
 
   // fann_install_candidate: the best candidate becomes the last hidden
-  // neuron; its output weights, times cascade_weight_multiplier, become each
-  // output neuron's last connection.
+  // neuron; its output weights, times cascade_weight_multiplier, become the
+  // output neurons' last connections in reverse order, as
+  // fann_add_candidate_neuron assigns them (it walks the outputs from the
+  // last while reading the candidate's weights from the first): output k
+  // starts from the weight trained for output nout - 1 - k. The output
+  // training that follows starts from these weights, so a multi-output
+  // cascade only follows FANN's trajectory with the same assignment.
   void InstallCandidate() {
     Hidden h;
     h.activation = cand_act_[best_];
@@ -565,7 +570,7 @@ class Cascade {
     MatrixR w = MatrixR::Zero(nout_, features_);
     w.leftCols(features_ - 1) = Wout_;
     const float mult = static_cast<float>(p_.cascade_weight_multiplier);
-    for (int k = 0; k < nout_; ++k) w(k, features_ - 1) = Vc_(best_, k) * mult;
+    for (int k = 0; k < nout_; ++k) w(k, features_ - 1) = Vc_(best_, nout_ - 1 - k) * mult;
     Wout_ = std::move(w);
   }
 

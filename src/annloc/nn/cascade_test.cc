@@ -104,49 +104,73 @@ TEST(CascadeTest, StopsAtTheDesiredErrorAndRefusesOtherTrainers) {
 using fann_test::FannData;
 using fann_test::NetworkFromFann;
 
+// Three outputs of the smooth problem's inputs (the candidates' output
+// weights are installed per output).
+TrainData ThreeOutputProblem() {
+  TrainData d;
+  for (int i = 0; i < 8; ++i) {
+    for (int j = 0; j < 10; ++j) {
+      const float a = -1 + 2 * (i + 0.5f) / 8, b = -1 + 2 * (j + 0.5f) / 10;
+      d.Add(std::vector<float>{a, b},
+            std::vector<float>{0.8f * std::tanh(3 * a * b), 0.6f * std::sin(3 * a) * b,
+                               0.5f * (a * a - b)});
+    }
+  }
+  return d;
+}
+
 // From the same start and the same candidate draws (rand() after one
 // srand), annloc installs the same neurons as libfann (function and
-// steepness of each) and ends within 1% of libfann's error. The sums are
-// taken in another order, so the weights are close, not equal.
+// effective weights of each) and ends within 1% of libfann's error, with each
+// algorithm FANN's cascade accepts, on one output and on three. The sums
+// are taken in another order, so the weights are close, not equal.
 TEST(CascadeTest, MatchesLibfannCascade) {
-  const TrainData d = SmoothProblem();
-  FannData fd(d);
-  for (fann_train_enum alg : {FANN_TRAIN_RPROP, FANN_TRAIN_QUICKPROP, FANN_TRAIN_SARPROP}) {
-    struct fann* ann = fann_create_shortcut(2, 2, 1);
-    fann_set_activation_function_output(ann, FANN_SIGMOID_SYMMETRIC);
-    fann_set_training_algorithm(ann, alg);
-    srand(5);
-    fann_randomize_weights(ann, -0.1f, 0.1f);
-    const Network start = NetworkFromFann(ann);
-    const int neurons = 3;
-    srand(11);
-    fann_cascadetrain_on_data(ann, fd.d, neurons, 0, 0.0f);
-    // libfann 2.2's fann_destroy does not free the candidate scores.
-    free(ann->cascade_candidate_scores);
-    ann->cascade_candidate_scores = nullptr;
-    const Network fann_net = NetworkFromFann(ann);
+  for (const TrainData& d : {SmoothProblem(), ThreeOutputProblem()}) {
+    FannData fd(d);
+    for (fann_train_enum alg : {FANN_TRAIN_RPROP, FANN_TRAIN_QUICKPROP, FANN_TRAIN_SARPROP}) {
+      struct fann* ann = fann_create_shortcut(2, 2, static_cast<unsigned>(d.num_outputs));
+      fann_set_activation_function_output(ann, FANN_SIGMOID_SYMMETRIC);
+      fann_set_training_algorithm(ann, alg);
+      srand(5);
+      fann_randomize_weights(ann, -0.1f, 0.1f);
+      const Network start = NetworkFromFann(ann);
+      const int neurons = 3;
+      srand(11);
+      fann_cascadetrain_on_data(ann, fd.d, neurons, 0, 0.0f);
+      // libfann 2.2's fann_destroy does not free the candidate scores.
+      free(ann->cascade_candidate_scores);
+      ann->cascade_candidate_scores = nullptr;
+      const Network fann_net = NetworkFromFann(ann);
 
-    CascadeOptions o;
-    o.max_neurons = neurons;
-    o.neurons_between_reports = 0;
-    o.uniform = [](float lo, float hi) {
-      return lo + (hi - lo) * static_cast<float>(rand()) / (RAND_MAX + 1.0f);
-    };
-    o.sarprop_uniform = [] { return static_cast<float>(rand()) / RAND_MAX; };
-    srand(11);
-    Rng unused(1);
-    const CascadeResult r = CascadeTrain(start, d, o, unused);
-    ASSERT_EQ(r.network.layer_sizes(), fann_net.layer_sizes()) << alg;
-    for (int li = 0; li < neurons; ++li) {
-      EXPECT_EQ(r.network.layers()[li].activation[0], fann_net.layers()[li].activation[0])
-          << alg << " " << li;
-      EXPECT_EQ(r.network.layers()[li].steepness[0], fann_net.layers()[li].steepness[0])
-          << alg << " " << li;
+      CascadeOptions o;
+      o.max_neurons = neurons;
+      o.neurons_between_reports = 0;
+      o.uniform = [](float lo, float hi) {
+        return lo + (hi - lo) * static_cast<float>(rand()) / (RAND_MAX + 1.0f);
+      };
+      o.sarprop_uniform = [] { return static_cast<float>(rand()) / RAND_MAX; };
+      srand(11);
+      Rng unused(1);
+      const CascadeResult r = CascadeTrain(start, d, o, unused);
+      ASSERT_EQ(r.network.layer_sizes(), fann_net.layer_sizes()) << alg;
+      for (int li = 0; li < neurons; ++li) {
+        EXPECT_EQ(r.network.layers()[li].activation[0], fann_net.layers()[li].activation[0])
+            << alg << " " << li;
+        // Candidates of one function whose steepness x weights agree are the
+        // same neuron (their scores tie up to float rounding, and either
+        // may win): compare the effective weights s w.
+        const auto& ma = r.network.layers()[li];
+        const auto& mf = fann_net.layers()[li];
+        const Eigen::VectorXf ea = ma.steepness[0] * ma.weights.row(0).transpose();
+        const Eigen::VectorXf ef = mf.steepness[0] * mf.weights.row(0).transpose();
+        EXPECT_LE((ea - ef).norm(), 0.02 * ef.norm())
+            << alg << " " << li << ": steepness " << ma.steepness[0] << " and " << mf.steepness[0];
+      }
+      const double mine = Evaluate(r.network, d).mse_fann;
+      const double ref = fann_test_data(ann, fd.d);
+      EXPECT_NEAR(mine, ref, 0.01 * ref) << alg << ": annloc " << mine << " libfann " << ref;
+      fann_destroy(ann);
     }
-    const double mine = Evaluate(r.network, d).mse_fann;
-    const double ref = fann_test_data(ann, fd.d);
-    EXPECT_NEAR(mine, ref, 0.01 * ref) << alg << ": annloc " << mine << " libfann " << ref;
-    fann_destroy(ann);
   }
 }
 #endif
