@@ -98,7 +98,7 @@ int main(int argc, char** argv) {
     } else if (!std::strcmp(argv[i], "--algorithm") && i + 1 < argc) {
       algorithm = argv[++i];
     } else if (!std::strcmp(argv[i], "--max-neurons") && i + 1 < argc) {
-      max_neurons = std::max(1, std::atoi(argv[++i]));
+      max_neurons = std::max(0, std::atoi(argv[++i]));
     } else {
       problems.push_back(argv[i]);
     }
@@ -175,7 +175,7 @@ int main(int argc, char** argv) {
         f.seconds = Median(fann_s);
         a.seconds = Median(annloc_s);
         std::printf(
-            "%-11s %4d %5zu %3d/%-2d | %3d %9.3g %9.3g %6.2f | %3d %9.3g %9.3g %6.2f | %6.1fx\n",
+            "%-11s %4d %5zu %3d/%-2d | %3d %9.4g %9.4g %6.2f | %3d %9.4g %9.4g %6.2f | %6.1fx\n",
             name.c_str(), seed, train.size(), train.num_inputs, train.num_outputs, f.neurons,
             f.train_mse, f.test_mse, f.seconds, a.neurons, a.train_mse, a.test_mse, a.seconds,
             f.seconds / a.seconds);

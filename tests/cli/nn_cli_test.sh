@@ -237,6 +237,12 @@ sed 's/(3, 5, 5.0/(3, 10, 5.0/' fann_xor.net > elliot.net
 run 2 "$ANNLOC" nn export elliot.net --fixed -o never.net
 grep -q 'ELLIOT' err || fail "ELLIOT not named: $(cat err)"
 [ ! -e never.net ] || fail "refused export wrote a file"
+# ... and so is a fixed-point file holding one (COS: 2.2's fixed fann_run
+# has no case for it and leaves the neurons without a value).
+sed 's/(3, 5, 8192)/(3, 17, 8192)/g' fix.net > cosfix.net
+run 2 "$ANNLOC" nn run cosfix.net fix.data -o never.txt
+grep -q '^annloc: error: cosfix.net:.* COS' err || fail "COS fixed net not refused by name: $(cat err)"
+[ ! -e never.txt ] || fail "refused fixed run wrote a file"
 run 0 "$ANNLOC" nn info fix.net --json
 python3 - out <<'PY' || fail "info --json on a fixed net: $(cat out)"
 import json, sys

@@ -147,22 +147,89 @@ TEST_F(FixedFannAgreementTest, OutputsIdenticalEveryRunnableActivation) {
   EXPECT_EQ(checked, static_cast<int>(acts.size()) * 3 * 4);
 }
 
-// Functions fann_run cannot evaluate in fixed point are refused by name.
+// Expects 'f' to throw InputError naming the activation 'a'.
+template <typename F>
+void ExpectRefusedByName(Activation a, const std::string& what, F f) {
+  try {
+    f();
+    ADD_FAILURE() << ActivationName(a) << " accepted (" << what << ")";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(ActivationName(a)), std::string::npos)
+        << what << ": " << e.what();
+  }
+}
+
+// Every function of FANN 2.2 (and annloc's own) is either runnable in fixed
+// point or refused by name, as a hidden and as an output function, both on
+// export (ToFixed) and on loading a FANN_FIX file (FixedRunner); and the
+// runnable set is libfixedfann's: a fixed file with a refused function
+// makes its fann_run raise FANN_E_CANT_USE_ACTIVATION (SIN and COS, for
+// which it has no case, it leaves without a value), one with a runnable
+// function runs without an error.
 TEST_F(FixedFannAgreementTest, RefusesFunctionsFannCannotRunFixed) {
-  for (Activation a : {Activation::kElliot, Activation::kGaussian, Activation::kSin,
-                       Activation::kCosSymmetric, Activation::kElliotSymmetric}) {
-    NetworkOptions o;
-    o.layers = {2, 3, 1};
-    o.hidden_activation = a;
-    Rng rng(1);
-    const Network net = Network::Create(o, rng);
-    try {
-      (void)ToFixed(net);
-      ADD_FAILURE() << ActivationName(a) << " was exported";
-    } catch (const InputError& e) {
-      EXPECT_NE(std::string(e.what()).find(ActivationName(a)), std::string::npos) << e.what();
+  int refused = 0;
+  for (int code = 0; code < kNumActivations; ++code) {
+    const Activation a = static_cast<Activation>(code);
+    const std::string name(ActivationName(a));
+    for (bool output : {false, true}) {
+      if (a == Activation::kSoftmax && !output) continue;  // output layers only
+      NetworkOptions o;
+      o.layers = {2, 3, 1};
+      o.hidden_activation = output ? Activation::kSigmoidSymmetric : a;
+      o.output_activation = output ? a : Activation::kSigmoidSymmetric;
+      Rng rng(1);
+      const Network net = Network::Create(o, rng);
+      const std::string what = name + (output ? " output" : " hidden");
+      // The same network with a runnable function in its place, then the
+      // function written into its fixed-point file.
+      NetworkOptions ro = o;
+      (output ? ro.output_activation : ro.hidden_activation) = Activation::kSigmoid;
+      Rng rng2(1);
+      FixedNetwork f = ToFixed(Network::Create(ro, rng2));
+      const size_t first = output ? 2 + 1 + 3 + 1 : 2 + 1;
+      const size_t count = output ? 1 : 3;
+      if (code < kNumFann22Activations) {
+        for (size_t g = first; g < first + count; ++g) f.layout.neurons[g].activation = code;
+      }
+      const std::string text = io::FormatFixedFannNet(f);
+      if (FixedPointRunnable(a)) {
+        EXPECT_NO_THROW((void)ToFixed(net)) << what;
+        EXPECT_NO_THROW(FixedRunner(io::ParseFixedFannNet(text, "net.net"), "net.net")) << what;
+      } else {
+        ++refused;
+        ExpectRefusedByName(a, what + ", export", [&] { (void)ToFixed(net); });
+        if (code < kNumFann22Activations) {
+          ExpectRefusedByName(a, what + ", load", [&] {
+            FixedRunner(io::ParseFixedFannNet(text, "net.net"), "net.net");
+          });
+        }
+      }
+      if (code >= kNumFann22Activations) continue;  // not in libfixedfann
+      const fs::path p = dir_ / "act.net";
+      io::WriteFileAtomic(p, text);
+      struct fann* ann = fann_create_from_file(p.c_str());
+      ASSERT_NE(ann, nullptr) << what;
+      fann_set_error_log(reinterpret_cast<struct fann_error*>(ann), nullptr);
+      int in[2] = {1000, -2000}, in2[2] = {-3000, 500};
+      const int y = fann_run(ann, in)[0];
+      const unsigned err = fann_get_errno(reinterpret_cast<struct fann_error*>(ann));
+      const int y2 = fann_run(ann, in2)[0];
+      if (FixedPointRunnable(a)) {
+        EXPECT_EQ(err, 0u) << what;
+      } else if (a == Activation::kSin || a == Activation::kCos) {
+        // No case in 2.2's fixed-point fann_run: no error, but the neurons
+        // never take a value, so the output ignores the input.
+        EXPECT_EQ(err, 0u) << what;
+        EXPECT_EQ(y, y2) << what;
+      } else {
+        EXPECT_EQ(err, static_cast<unsigned>(FANN_E_CANT_USE_ACTIVATION)) << what;
+      }
+      fann_destroy(ann);
     }
   }
+  // ELLIOT(_SYMMETRIC), GAUSSIAN(_SYMMETRIC, _STEPWISE), SIN(_SYMMETRIC),
+  // COS(_SYMMETRIC), RELU, LEAKY_RELU hidden and output, SOFTMAX output.
+  EXPECT_EQ(refused, 2 * 11 + 1);
 }
 
 }  // namespace
