@@ -3,6 +3,7 @@
 // the same candidate draws through rand()), and basic properties.
 #include "annloc/nn/cascade.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <vector>
@@ -121,9 +122,10 @@ TrainData ThreeOutputProblem() {
 
 // From the same start and the same candidate draws (rand() after one
 // srand), annloc installs the same neurons as libfann (function and
-// effective weights of each) and ends within 1% of libfann's error, with each
-// algorithm FANN's cascade accepts, on one output and on three. The sums
-// are taken in another order, so the weights are close, not equal.
+// effective weights of each), ends within 1% of libfann's error and gives
+// the same outputs to 1e-3, with each algorithm FANN's cascade accepts, on
+// one output and on three. The sums are taken in another order, so the
+// weights are close, not equal.
 TEST(CascadeTest, MatchesLibfannCascade) {
   for (const TrainData& d : {SmoothProblem(), ThreeOutputProblem()}) {
     FannData fd(d);
@@ -169,6 +171,17 @@ TEST(CascadeTest, MatchesLibfannCascade) {
       const double mine = Evaluate(r.network, d).mse_fann;
       const double ref = fann_test_data(ann, fd.d);
       EXPECT_NEAR(mine, ref, 0.01 * ref) << alg << ": annloc " << mine << " libfann " << ref;
+      // And the outputs, sample by sample.
+      std::vector<float> y(d.num_outputs);
+      float worst = 0;
+      for (size_t i = 0; i < d.size(); ++i) {
+        r.network.Run(d.input(i), y);
+        const float* f = fann_run(ann, fd.d->input[i]);
+        for (int k = 0; k < d.num_outputs; ++k) worst = std::max(worst, std::fabs(y[k] - f[k]));
+      }
+      // Float rounding: about 1e-7 here; 2.4e-4 where QuickProp's tied
+      // candidates of one function and s * w installed the other one.
+      EXPECT_LE(worst, 1e-3f) << alg << " outputs " << d.num_outputs;
       fann_destroy(ann);
     }
   }
