@@ -368,25 +368,76 @@ class Cascade {
     ++features_;
   }
 
+  // Output k's errors d (halved if symmetric) and deltas f'(u) e(d) for all
+  // samples at once, for the output functions FANN's cascade examples use
+  // (LINEAR, SIGMOID, SIGMOID_SYMMETRIC): the same arithmetic as Activate,
+  // ActivationDerivative and ErrorTerm (the exponential and the logarithm in
+  // double, as libfann's float build computes them), vectorised. False for
+  // other functions (the caller goes element by element).
+  bool OutputColumn(int k, const Eigen::ArrayXf& z, Eigen::Ref<Eigen::ArrayXf> d,
+                    Eigen::Ref<Eigen::ArrayXf> delta) const {
+    const Activation a = out_act_[k];
+    if (a != Activation::kLinear && a != Activation::kSigmoid &&
+        a != Activation::kSigmoidSymmetric) {
+      return false;
+    }
+    const float s = out_steep_[k], max_u = 150 / s;
+    const Eigen::ArrayXf u = (s * z).max(-max_u).min(max_u);
+    Eigen::ArrayXf y, deriv;
+    if (a == Activation::kLinear) {
+      y = u;
+      deriv = Eigen::ArrayXf::Constant(u.size(), s);
+    } else {
+      const Eigen::ArrayXd ex = (-2.0 * u.cast<double>()).exp();
+      if (a == Activation::kSigmoid) {
+        y = (1.0 / (1.0 + ex)).cast<float>();
+        const Eigen::ArrayXf v = y.max(0.01f).min(0.99f);
+        deriv = 2.0f * s * v * (1.0f - v);
+      } else {
+        y = (2.0 / (1.0 + ex) - 1.0).cast<float>();
+        const Eigen::ArrayXf v = y.max(-0.98f).min(0.98f);
+        deriv = s * (1.0f - v * v);
+      }
+    }
+    d = (T_.col(k).array() - y) * halve_[k];
+    if (p_.train_error_function != 1) {
+      delta = deriv * d;
+      return true;
+    }
+    const Eigen::ArrayXd dd = d.cast<double>();
+    const Eigen::ArrayXf e = ((1.0 + dd) / (1.0 - dd)).log().cast<float>();
+    delta = deriv * (dd < -.9999999).select(-17.0f, (dd > .9999999).select(17.0f, e));
+    return true;
+  }
+
   // One epoch of output training (fann_train_outputs_epoch): errors and
   // slopes with the current weights, then one RPROP step.
   float OutputEpoch() {
     const auto H = H_.leftCols(features_);
     const MatrixF Z = H * Wout_.transpose();
-    MatrixF delta(Z.rows(), nout_);
-    float mse_sum = 0;
-    long bits = 0;
+    MatrixF delta(Z.rows(), nout_), diff(Z.rows(), nout_);
     const bool tanh_error = p_.train_error_function == 1;
     const float bfl = static_cast<float>(p_.bit_fail_limit);
+    for (int k = 0; k < nout_; ++k) {
+      if (!OutputColumn(k, Z.col(k).array(), diff.col(k).array(), delta.col(k).array())) {
+        for (Eigen::Index i = 0; i < Z.rows(); ++i) {
+          float u;
+          const float y = Activate(out_act_[k], out_steep_[k], Z(i, k), &u);
+          const float d = (T_(i, k) - y) * halve_[k];
+          diff(i, k) = d;
+          delta(i, k) =
+              ActivationDerivative(out_act_[k], out_steep_[k], y, u) * ErrorTerm(d, tanh_error);
+        }
+      }
+    }
+    // FANN's MSE_value: summed sample by sample, output by output.
+    float mse_sum = 0;
+    long bits = 0;
     for (Eigen::Index i = 0; i < Z.rows(); ++i) {
       for (int k = 0; k < nout_; ++k) {
-        float u;
-        const float y = Activate(out_act_[k], out_steep_[k], Z(i, k), &u);
-        const float d = (T_(i, k) - y) * halve_[k];
+        const float d = diff(i, k);
         mse_sum += d * d;
         if (std::fabs(d) >= bfl) ++bits;
-        delta(i, k) =
-            ActivationDerivative(out_act_[k], out_steep_[k], y, u) * ErrorTerm(d, tanh_error);
       }
     }
     const MatrixR slopes = delta.transpose() * H;
