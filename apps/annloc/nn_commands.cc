@@ -631,6 +631,8 @@ nlohmann::json InfoJson(const nn::Network& net) {
   q["learning_rate"] = p.learning_rate;
   q["learning_momentum"] = p.learning_momentum;
   q["training_algorithm"] = p.training_algorithm;
+  q["training_algorithm_name"] =
+      std::string(nn::AlgorithmName(static_cast<nn::Algorithm>(p.training_algorithm)));
   q["train_error_function"] = p.train_error_function;
   q["train_stop_function"] = p.train_stop_function;
   q["bit_fail_limit"] = p.bit_fail_limit;

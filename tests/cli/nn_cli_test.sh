@@ -310,8 +310,8 @@ for alg in rprop:2 quickprop:3 sarprop:4; do
   grep -q "^training_algorithm=$code\$" "alg_$name.net" || fail "$name not stored: $(grep ^training_algorithm "alg_$name.net")"
   grep -q '^layer_sizes=3 1 1 1 $' "alg_$name.net" || fail "$name cascade layers: $(grep layer_sizes "alg_$name.net")"
   run 0 "$ANNLOC" nn info "alg_$name.net" --json
-  python3 -c 'import json,sys; p=json.load(open(sys.argv[1]))["parameters"]; assert p["training_algorithm"] == int(sys.argv[2]), p' \
-    out "$code" || fail "info --json: training_algorithm of $name: $(cat out)"
+  python3 -c 'import json,sys; p=json.load(open(sys.argv[1]))["parameters"]; assert p["training_algorithm"] == int(sys.argv[2]) and p["training_algorithm_name"] == sys.argv[3], p' \
+    out "$code" "$name" || fail "info --json: training_algorithm of $name: $(cat out)"
 done
 # Each algorithm trains differently from the same start and seed.
 ! cmp -s alg_rprop.net alg_quickprop.net && ! cmp -s alg_rprop.net alg_sarprop.net \
