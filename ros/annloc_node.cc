@@ -107,6 +107,14 @@ class Params {
     }
     throw InputError("parameter '~" + name + "': expected an integer, got " + TypeName(v));
   }
+  bool Bool(const std::string& name, bool fallback) const {
+    XmlRpc::XmlRpcValue v;
+    if (!pnh_.getParam(name, v)) return fallback;
+    if (v.getType() != XmlRpc::XmlRpcValue::TypeBoolean) {
+      throw InputError("parameter '~" + name + "': expected a boolean, got " + TypeName(v));
+    }
+    return static_cast<bool>(v);
+  }
   std::string String(const std::string& name, const std::string& fallback) const {
     XmlRpc::XmlRpcValue v;
     if (!pnh_.getParam(name, v)) return fallback;
@@ -199,12 +207,8 @@ class Node {
     c.net_regions = p.Int("net_regions", c.net_regions);
     c.net_spacing = p.Double("net_spacing", c.net_spacing);
     c.net_max_poses = p.Int("net_max_poses", c.net_max_poses);
-    model_ = p.String("model", "");
-    if (!model_.empty()) {
-      throw InputError("parameter '~model': '" + model_ +
-                       "': model directories are not supported by this build; use ~method "
-                       "hybrid (networks trained at start-up) or mcl");
-    }
+    c.model = p.String("model", "");
+    c.allow_other_map = p.Bool("allow_other_map", false);
     global_frame_ = p.String("global_frame_id", "map");
     odom_frame_ = p.String("odom_frame_id", "odom");
     base_frame_ = p.String("base_frame_id", "base_link");
@@ -232,6 +236,9 @@ class Node {
     an::Grid grid;
     if (!map_file_.empty()) {
       grid = an::LoadMapFile(map_file_);
+    } else if (an::MapFreeMethod(params_.method) && !params_.model.empty()) {
+      // Map-free on a model: no map needed (the model's own, if it holds
+      // one, for the MCL fallback).
     } else {
       std::optional<an::Grid> got;
       ros::Subscriber sub = nh_.subscribe<nav_msgs::OccupancyGrid>(
@@ -266,9 +273,10 @@ class Node {
     } else {
       core_->GlobalLocalization();
     }
-    ROS_INFO("annloc_node: method %s, map %d x %d cells at %.3f m, particles %d..%d",
+    ROS_INFO("annloc_node: method %s, map %d x %d cells at %.3f m, particles %d..%d%s%s",
              params_.method.c_str(), grid.width, grid.height, grid.resolution,
-             params_.min_particles, params_.max_particles);
+             params_.min_particles, params_.max_particles, params_.model.empty() ? "" : ", model ",
+             params_.model.c_str());
 
     pose_pub_ = nh_.advertise<geometry_msgs::PoseWithCovarianceStamped>("amcl_pose", 100, true);
     cloud_pub_ = nh_.advertise<geometry_msgs::PoseArray>("particlecloud", 2, true);
@@ -386,6 +394,7 @@ class Node {
     s.range_min = m.range_min;
     s.range_max = m.range_max;
     s.ranges = m.ranges;
+    s.stamp = m.header.stamp.toSec();
     an::Estimate e;
     an::Status st;
     std::vector<an::Pose> particles, candidates;
@@ -472,6 +481,7 @@ class Node {
     };
     char buf[64];
     kv("method", st.method);
+    kv("model", st.model);
     kv("particles", std::to_string(st.particles));
     std::snprintf(buf, sizeof(buf), "%.3f", st.update_ms);
     kv("update_ms", buf);
@@ -495,7 +505,7 @@ class Node {
   tf2_ros::TransformListener tf_listener_;
   tf2_ros::TransformBroadcaster tf_broadcaster_;
   an::Params params_;
-  std::string model_, global_frame_, odom_frame_, base_frame_, map_file_;
+  std::string global_frame_, odom_frame_, base_frame_, map_file_;
   double transform_tolerance_ = 0.1, map_timeout_ = 10.0, tf_timeout_ = 0.5;
   std::optional<std::pair<an::Pose, an::Covariance>> initial_;
   std::unique_ptr<an::Core> core_;

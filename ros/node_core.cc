@@ -12,9 +12,11 @@
 #include "annloc/common/random.h"
 #include "annloc/experiments/grid_experiment.h"
 #include "annloc/experiments/localize_run.h"
+#include "annloc/io/map_server.h"
+#include "annloc/io/model_io.h"
+#include "annloc/learned/localization_model.h"
 #include "annloc/learned/metrics.h"
 #include "annloc/learned/responsible_nets.h"
-#include "annloc/io/map_server.h"
 #include "annloc/localization/factory.h"
 #include "annloc/localization/hybrid.h"
 #include "annloc/localization/mcl.h"
@@ -89,7 +91,8 @@ std::string Geometry(const LaserScan& s) {
 
 class CoreImpl : public Core {
  public:
-  CoreImpl(const Params& p, OccupancyGrid grid) : params_(p), grid_(std::move(grid)) {
+  CoreImpl(const Params& p, OccupancyGrid grid, std::unique_ptr<LocalizationModel> model)
+      : params_(p), grid_(std::move(grid)), model_(std::move(model)) {
     MclOptions m;
     m.min_particles = p.min_particles;
     m.max_particles = p.max_particles;
@@ -114,7 +117,8 @@ class CoreImpl : public Core {
     options_.hybrid.mcl = m;
     options_.mcl.Validate();
     options_.hybrid.Validate();
-    dmap_ = std::make_shared<const DistanceMap>(grid_, m.sensor.max_distance);
+    have_map_ = grid_.width() > 0;
+    if (have_map_) dmap_ = std::make_shared<const DistanceMap>(grid_, m.sensor.max_distance);
     method_ = p.method;
   }
 
@@ -143,7 +147,7 @@ class CoreImpl : public Core {
     LaserScan scan = ToScan(in);
     const Pose2D mount2{mount.x, mount.y, mount.theta};
     if (!loc_) {
-      Build(scan, mount2, method_);
+      Build(scan, mount2, method_, error);
     } else if (!SameGeometry(scan, mount2)) {
       const std::string msg = "scan geometry (" + Geometry(scan) + ") does not match the " +
                               method_ + " localizer's laser (" + Geometry(geometry_) +
@@ -151,7 +155,7 @@ class CoreImpl : public Core {
       if (error) *error = msg;
       fallback_ = msg;
       const PoseEstimate last = loc_->Update({odom_prev_, odom_prev_}, Reexpress(geometry_));
-      Build(scan, mount2, "mcl");
+      Build(scan, mount2, "mcl", nullptr);
       if (last.valid) {
         pending_pose_ = last.pose;
         pending_cov_ = last.covariance + Eigen::Matrix3d::Identity() * 1e-4;
@@ -162,6 +166,7 @@ class CoreImpl : public Core {
     const OdometryPair pair{have_odom_ ? odom_prev_ : o, o};
     odom_prev_ = o;
     have_odom_ = true;
+    if (auto* seq = dynamic_cast<SequenceLocalizer*>(loc_.get())) seq->SetTime(in.stamp);
     const double t0 = ThreadCpuMicros();
     const PoseEstimate e = loc_->Update(pair, Reexpress(scan));
     status_.update_ms = (ThreadCpuMicros() - t0) / 1000.0;
@@ -208,6 +213,8 @@ class CoreImpl : public Core {
     std::vector<Pose> out;
     if (recorder_) {
       for (const Pose2D& p : recorder_->last()) out.push_back(ToPose(p));
+    } else if (loc_ && loc_->name() == "sequence" && estimate_.valid) {
+      out.push_back(ToPose(estimate_.pose));  // the vote's answer
     }
     return out;
   }
@@ -216,6 +223,7 @@ class CoreImpl : public Core {
     Status s = status_;
     s.method = loc_ ? loc_->name() : method_;
     s.fallback = fallback_;
+    s.model = model_ ? params_.model : "";
     return s;
   }
 
@@ -258,23 +266,47 @@ class CoreImpl : public Core {
     return s;
   }
 
-  void Build(const LaserScan& scan, const Pose2D& mount, const std::string& method) {
+  // The localizer for 'method' on this laser. A model whose laser differs
+  // from the scan's: MCL instead, and 'error' (if set) says why.
+  void Build(const LaserScan& scan, const Pose2D& mount, std::string method, std::string* error) {
     Require(scan.ranges.size() >= 2 && scan.angle_increment > 0 && scan.max_range > 0,
             "scan: " + Geometry(scan) + " is not a usable laser");
     geometry_ = scan;
     mount_ = mount;
     laser_ = LaserForScan(scan, 0.01, 0.0);
     laser_.mount = mount * laser_.mount;
-    if ((method == "hybrid" || method == "ann") && !nets_) TrainNets();
+    if (method != "mcl" && model_) {
+      try {
+        CheckModelLaser(*model_, laser_, params_.model, "the scans");
+        model_->laser.max_range = laser_.max_range;
+      } catch (const InputError& e) {
+        fallback_ = std::string(e.what()) + "; continuing with MCL alone";
+        if (error) *error = fallback_;
+        method = "mcl";
+      }
+    }
+    Require(have_map_ || MapFreeMethod(method),
+            "no map to run " + method + " on (give ~map_file or publish map)");
+    const bool nets = method == "hybrid" || method == "ann";
+    if (nets && !model_ && !nets_) TrainNets();
+    if (nets && model_ && !ensemble_) {
+      ensemble_ = std::make_unique<ResponsibleEnsembleSource>(model_->members, model_->stddev_xy_m,
+                                                              model_->stddev_theta_rad);
+    }
     PoseMeasurementSource* src = nullptr;
-    if (method == "hybrid" || method == "ann") {
-      recorder_.emplace(source_.get());
+    if (nets) {
+      recorder_.emplace(model_ ? static_cast<PoseMeasurementSource*>(ensemble_.get())
+                               : static_cast<PoseMeasurementSource*>(source_.get()));
       src = &*recorder_;
     } else {
       recorder_.reset();
     }
-    loc_ = MakeMethod(method, grid_, laser_, options_, params_.seed, src, dmap_,
-                      nets_ ? nets_->ByteSize() : 0);
+    const size_t bytes = model_ ? model_->ByteSize() : nets_ ? nets_->ByteSize() : 0;
+    if (method == "sequence") {
+      loc_ = std::make_unique<SequenceLocalizer>(*model_);
+    } else {
+      loc_ = MakeMethod(method, grid_, laser_, options_, params_.seed, src, dmap_, bytes);
+    }
     if (!pending_pose_ && !pending_global_) pending_global_ = true;
     ApplyPending();
     if (force_pending_) RequestNoMotionUpdate();
@@ -327,6 +359,9 @@ class CoreImpl : public Core {
   std::shared_ptr<const DistanceMap> dmap_;
   std::string method_;
   std::string fallback_;
+  bool have_map_ = false;
+  std::unique_ptr<LocalizationModel> model_;
+  std::unique_ptr<ResponsibleEnsembleSource> ensemble_;
   std::optional<ResponsibleNets> nets_;
   std::unique_ptr<ResponsibleNetsSource> source_;
   std::optional<RecordingSource> recorder_;
@@ -353,19 +388,24 @@ Grid LoadMapFile(const std::string& yaml_path) {
   out.height = g.height();
   out.resolution = g.resolution();
   out.origin = ToPose(g.origin());
-  out.data = g.values();
+  out.data.resize(g.states().size());
+  for (size_t i = 0; i < out.data.size(); ++i) {
+    const CellState c = g.states()[i];
+    out.data[i] = c == CellState::kFree ? 0 : c == CellState::kOccupied ? 100 : -1;
+  }
   return out;
 }
 
 std::vector<std::string> NodeMethods() { return {"hybrid", "mcl", "ann", "sequence"}; }
 
+bool MapFreeMethod(const std::string& method) { return method == "ann" || method == "sequence"; }
+
 std::unique_ptr<Core> Core::Create(const Params& p, const Grid& g) {
   const std::vector<std::string> methods = NodeMethods();
   RequireParam(std::find(methods.begin(), methods.end(), p.method) != methods.end(), "method",
                "is '" + p.method + "' (valid: hybrid, mcl, ann, sequence)");
-  RequireParam(p.method != "sequence", "method",
-               "'sequence' needs a trained model (~model); this build trains only the hybrid's "
-               "and ann's networks at start-up");
+  RequireParam(p.method != "sequence" || !p.model.empty(), "method",
+               "'sequence' needs a model (~model, a directory written by `annloc train`)");
   RequireParam(p.min_particles >= 1, "min_particles", "must be >= 1");
   RequireParam(p.max_particles >= p.min_particles && p.max_particles <= 10000000, "max_particles",
                "must be in [min_particles, 10^7]");
@@ -394,21 +434,44 @@ std::unique_ptr<Core> Core::Create(const Params& p, const Grid& g) {
   RequireParam(p.net_regions >= 1, "net_regions", "must be >= 1");
   RequireParam(p.net_spacing > 0, "net_spacing", "must be > 0");
   RequireParam(p.net_max_poses >= 10, "net_max_poses", "must be >= 10");
-  Require(g.width > 0 && g.height > 0 && g.resolution > 0 &&
-              g.data.size() == static_cast<size_t>(g.width) * static_cast<size_t>(g.height),
-          "map: " + std::to_string(g.width) + " x " + std::to_string(g.height) + " cells at " +
-              std::to_string(g.resolution) + " m with " + std::to_string(g.data.size()) +
-              " values is not a usable grid");
-  OccupancyGrid grid(g.width, g.height, g.resolution,
-                     Pose2D{g.origin.x, g.origin.y, g.origin.theta});
-  for (int y = 0; y < g.height; ++y) {
-    for (int x = 0; x < g.width; ++x) {
-      const int8_t v = g.data[static_cast<size_t>(y) * g.width + x];
-      grid.Set({x, y}, StateOf(v), v);
+  std::unique_ptr<LocalizationModel> model;
+  std::optional<OccupancyGrid> model_map;
+  if (!p.model.empty()) {
+    try {
+      io::LoadedModel loaded = io::ReadModel(p.model);
+      model = std::make_unique<LocalizationModel>(std::move(loaded.model));
+      model_map = std::move(loaded.map);
+    } catch (const InputError& e) {
+      throw InputError("parameter '~model': " + std::string(e.what()));
     }
   }
-  Require(grid.CountState(CellState::kFree) > 0, "map: no free cell");
-  return std::make_unique<CoreImpl>(p, std::move(grid));
+  OccupancyGrid grid;
+  if (g.width == 0 && g.height == 0 && g.data.empty() && model && MapFreeMethod(p.method)) {
+    // Map-free on a model: its own map, if any, for the MCL fallback.
+    if (model_map) grid = std::move(*model_map);
+  } else {
+    Require(g.width > 0 && g.height > 0 && g.resolution > 0 &&
+                g.data.size() == static_cast<size_t>(g.width) * static_cast<size_t>(g.height),
+            "map: " + std::to_string(g.width) + " x " + std::to_string(g.height) + " cells at " +
+                std::to_string(g.resolution) + " m with " + std::to_string(g.data.size()) +
+                " values is not a usable grid");
+    grid = OccupancyGrid(g.width, g.height, g.resolution,
+                         Pose2D{g.origin.x, g.origin.y, g.origin.theta});
+    for (int y = 0; y < g.height; ++y) {
+      for (int x = 0; x < g.width; ++x) {
+        const int8_t v = g.data[static_cast<size_t>(y) * g.width + x];
+        grid.Set({x, y}, StateOf(v), v);
+      }
+    }
+    Require(grid.CountState(CellState::kFree) > 0, "map: no free cell");
+    if (model) {
+      const std::string here = IdentifyMap(grid).hash;
+      RequireParam(p.allow_other_map || here == model->map.hash, "model",
+                   "'" + p.model + "' was trained on map " + model->map.hash +
+                       ", the map given is map " + here + " (~allow_other_map to run anyway)");
+    }
+  }
+  return std::make_unique<CoreImpl>(p, std::move(grid), std::move(model));
 }
 
 }  // namespace annloc::node

@@ -44,13 +44,20 @@ struct Scan {
   double angle_min = 0.0, angle_increment = 0.0;  // rad, laser frame
   double range_min = 0.0, range_max = 0.0;        // m
   std::vector<float> ranges;  // m; NaN, +-Inf or outside [range_min, range_max]: no return
+  double stamp = 0.0;         // s (the time between scans paces the sequence vote)
 };
 
 struct Params {
-  // "hybrid" (MCL with the networks' proposals), "mcl", "ann" (the network
-  // alone, no map needed for its answers), "sequence" (not available yet:
-  // Create throws naming it).
+  // "hybrid" (MCL with the networks' proposals), "mcl", "ann" (the
+  // per-scan ensemble alone) or "sequence" (the model's sequence vote); the
+  // last two need no map for their answers, "sequence" needs a ~model.
   std::string method = "hybrid";
+  // A model directory written by `annloc train` ("" : none; hybrid and ann
+  // then train networks at the first scan). Its networks replace those.
+  std::string model;
+  // Run a model trained on another map than the one given (else an error
+  // naming both map hashes).
+  bool allow_other_map = false;
   // amcl: min_particles, max_particles, kld_err, kld_z.
   int min_particles = 100;
   int max_particles = 5000;
@@ -81,9 +88,10 @@ struct Params {
   double odom_alpha1 = 0.2, odom_alpha2 = 0.2, odom_alpha3 = 0.2, odom_alpha4 = 0.2;
   // Seed of the filter (and the networks trained at start-up).
   uint64_t seed = 1;
-  // The networks of the hybrid / ann methods, trained at the first scan on
-  // scans simulated in the map with that scan's laser: regions (>= 1),
-  // lattice spacing (m, > 0) and at most this many lattice poses (>= 10).
+  // Without a model: the networks of the hybrid / ann methods, trained at
+  // the first scan on scans simulated in the map with that scan's laser:
+  // regions (>= 1), lattice spacing (m, > 0) and at most this many lattice
+  // poses (>= 10).
   int net_regions = 4;
   double net_spacing = 0.5;
   int net_max_poses = 400;
@@ -99,6 +107,7 @@ struct Estimate {
 struct Status {
   std::string method;           // the method running now ("mcl" after a fallback)
   std::string fallback;         // why the method fell back to MCL ("" when it did not)
+  std::string model;            // the model directory in use ("" : none)
   size_t particles = 0;         // current particle count
   double update_ms = 0.0;       // CPU time of the last Update (ms)
   bool filter_updated = false;  // whether the last Update ran the filter
@@ -112,8 +121,12 @@ struct Status {
 class Core {
  public:
   // Validates 'params' (InputError naming the amcl parameter) and the grid
-  // (InputError when empty or inconsistent). The localizer itself is built
-  // at the first scan.
+  // (InputError when inconsistent, or empty unless a map-free method runs
+  // on a model: then the model's own map, if it holds one, is the map),
+  // and loads params.model (InputError naming the file; a model trained on
+  // another map: InputError naming both hashes, unless allow_other_map).
+  // The localizer itself is built at the first scan; a model whose laser
+  // differs from that scan's makes it fall back to MCL (Update's 'error').
   static std::unique_ptr<Core> Create(const Params& params, const Grid& grid);
   virtual ~Core() = default;
 
@@ -141,12 +154,15 @@ class Core {
   virtual Status status() const = 0;
 };
 
-// A map_server map (YAML + PGM/PNG) as a grid. Throws InputError naming the
-// file.
+// A map_server map (YAML + PGM/PNG) as a grid of trinary values (0 free,
+// 100 occupied, -1 unknown, as map_server publishes it in trinary mode).
+// Throws InputError naming the file.
 Grid LoadMapFile(const std::string& yaml_path);
 
 // The methods Params::method accepts.
 std::vector<std::string> NodeMethods();
+// Whether 'method' answers without a map (ann, sequence).
+bool MapFreeMethod(const std::string& method);
 
 }  // namespace annloc::node
 

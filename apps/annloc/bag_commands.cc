@@ -22,6 +22,8 @@
 // and takes the reference pose nearest in time (within 0.05 s), and writes a
 // CARMEN log (io/carmen.h's writer: FLASER when the laser has its geometry,
 // else ROBOTLASER1; TRUEPOS only for scans with a reference pose).
+#include "apps/annloc/bag_commands.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -52,10 +54,8 @@ struct BagArgs {
   std::string pairing;
   size_t first = 0;
   size_t count = 0;  // 0: to the end
-  rb::BagTopics topics;
+  BagReadArgs read;
   std::string map_frame = "map";
-  std::string odom_frame = "odom";
-  std::string base_frame = "base_link";
   std::string laser_frame = "laser";
 };
 
@@ -87,7 +87,7 @@ void RunFromCarmen(const BagArgs& a) {
   rb::BagContents c;
   rb::BagTransform mount;
   mount.stamp = records[a.first].time;
-  mount.parent = a.base_frame;
+  mount.parent = a.read.base_frame;
   mount.child = a.laser_frame;
   mount.x = laser.mount.x;
   mount.y = laser.mount.y;
@@ -111,8 +111,8 @@ void RunFromCarmen(const BagArgs& a) {
     c.scans.push_back(std::move(s));
     rb::BagTransform odom;
     odom.stamp = r.time;
-    odom.parent = a.odom_frame;
-    odom.child = a.base_frame;
+    odom.parent = a.read.odom_frame;
+    odom.child = a.read.base_frame;
     odom.x = r.odometry_pose.x;
     odom.y = r.odometry_pose.y;
     odom.theta = r.odometry_pose.theta;
@@ -121,7 +121,7 @@ void RunFromCarmen(const BagArgs& a) {
       rb::BagPose p;
       p.stamp = r.time;
       p.frame_id = a.map_frame;
-      p.child_frame_id = a.base_frame;
+      p.child_frame_id = a.read.base_frame;
       p.x = r.truth->x;
       p.y = r.truth->y;
       p.theta = r.truth->theta;
@@ -129,7 +129,7 @@ void RunFromCarmen(const BagArgs& a) {
       ++truths;
     }
   }
-  rb::WriteBag(a.output, c, a.topics);
+  rb::WriteBag(a.output, c, a.read.topics);
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   log::Infof("bag: %zu scans (%d beams), %zu reference poses, %.1f s of log -> %s in %.2f s",
              end - a.first, laser.beams, truths, records[end - 1].time - records[a.first].time,
@@ -150,9 +150,12 @@ std::optional<Pose2D> PoseAt(const std::vector<rb::BagTransform>& tf, double t, 
                 NormalizeAngle(a.theta + u * NormalizeAngle(b.theta - a.theta))};
 }
 
-void RunToCarmen(const BagArgs& a) {
-  const rb::BagContents c = rb::ReadBag(a.input, a.topics, false);
-  Require(!c.scans.empty(), "'" + a.input + "': no messages on '" + a.topics.scan + "'");
+}  // namespace
+
+std::string BagToCarmenText(const std::string& input, const BagReadArgs& a, size_t* scans,
+                            size_t* truths) {
+  const rb::BagContents c = rb::ReadBag(input, a.topics, false);
+  Require(!c.scans.empty(), "'" + input + "': no messages on '" + a.topics.scan + "'");
   std::vector<rb::BagTransform> odom;
   std::vector<std::string> pairs;
   for (const rb::BagTransform& t : c.tf) {
@@ -165,7 +168,7 @@ void RunToCarmen(const BagArgs& a) {
   if (odom.empty()) {
     std::string have;
     for (const std::string& p : pairs) have += (have.empty() ? "" : ", ") + p;
-    throw InputError("'" + a.input + "': no transform " + a.odom_frame + " -> " + a.base_frame +
+    throw InputError("'" + input + "': no transform " + a.odom_frame + " -> " + a.base_frame +
                      " on '" + a.topics.tf + "' (its transforms: " +
                      (have.empty() ? "none" : have) + "; see --odom-frame, --base-frame)");
   }
@@ -185,10 +188,10 @@ void RunToCarmen(const BagArgs& a) {
   geom.min_range = s0.range_min;
   geom.ranges.resize(s0.ranges.size());
   Require(s0.ranges.size() >= 2 && s0.range_max > 0,
-          "'" + a.input + "': the first scan has " + std::to_string(s0.ranges.size()) +
+          "'" + input + "': the first scan has " + std::to_string(s0.ranges.size()) +
               " beams and range_max " + std::to_string(s0.range_max));
   SimRun run;
-  run.world_source = a.input;
+  run.world_source = input;
   run.path = "bag";
   run.laser = LaserForScan(geom, 0.0, 0.0);
   run.laser.mount = mount * run.laser.mount;
@@ -205,10 +208,9 @@ void RunToCarmen(const BagArgs& a) {
     const rb::BagScan& s = c.scans[k];
     if (s.ranges.size() != s0.ranges.size() || std::abs(s.angle_min - s0.angle_min) > 1e-6 ||
         std::abs(s.angle_increment - s0.angle_increment) > 1e-7) {
-      throw InputError("'" + a.input + "': scan " + std::to_string(k) + " has " +
-                       std::to_string(s.ranges.size()) +
-                       " beams or other angles than the first scan's " +
-                       std::to_string(s0.ranges.size()));
+      throw InputError(
+          "'" + input + "': scan " + std::to_string(k) + " has " + std::to_string(s.ranges.size()) +
+          " beams or other angles than the first scan's " + std::to_string(s0.ranges.size()));
     }
     RunStep step;
     step.time = s.stamp;
@@ -246,28 +248,45 @@ void RunToCarmen(const BagArgs& a) {
     if (truepos) ++step;
     pos += len;
   }
+  if (scans) *scans = run.steps.size();
+  if (truths) *truths = static_cast<size_t>(std::count(has_truth.begin(), has_truth.end(), true));
+  return out;
+}
+
+bool IsBagPath(const std::string& path) {
+  return path.size() > 4 && path.compare(path.size() - 4, 4, ".bag") == 0;
+}
+
+io::CarmenLog ReadLogOrBag(const std::string& path, const io::CarmenReadOptions& options,
+                           const BagReadArgs& bag) {
+  if (!IsBagPath(path)) return io::ReadCarmenLog(path, options);
+  return io::ParseCarmenLog(BagToCarmenText(path, bag, nullptr, nullptr), path, options);
+}
+
+void AddBagReadOptions(CLI::App* c, BagReadArgs* a) {
+  c->add_option("--scan-topic", a->topics.scan, "LaserScan topic of a bag")->capture_default_str();
+  c->add_option("--tf-topic", a->topics.tf, "tf topic of a bag (odometry)")->capture_default_str();
+  c->add_option("--truth-topic", a->topics.truth, "reference poses of a bag (nav_msgs/Odometry)")
+      ->capture_default_str();
+  c->add_option("--odom-frame", a->odom_frame, "odometry frame of a bag")->capture_default_str();
+  c->add_option("--base-frame", a->base_frame, "robot frame of a bag")->capture_default_str();
+}
+
+namespace {
+
+void RunToCarmen(const BagArgs& a) {
+  size_t scans = 0, truths = 0;
+  const std::string out = BagToCarmenText(a.input, a.read, &scans, &truths);
   const std::string name = a.output;
   const bool gz = name.size() > 3 && name.compare(name.size() - 3, 3, ".gz") == 0;
   io::WriteFileAtomic(a.output, gz ? io::GzipCompress(out, 6) : out);
-  log::Infof("bag: %zu scans (%zu beams), %zu with a reference pose -> %s", run.steps.size(),
-             s0.ranges.size(),
-             static_cast<size_t>(std::count(has_truth.begin(), has_truth.end(), true)),
-             a.output.c_str());
+  log::Infof("bag: %zu scans, %zu with a reference pose -> %s", scans, truths, a.output.c_str());
 }
 
 void RunInfo(const BagArgs& a) {
   for (const auto& [topic, type] : rb::BagTopicList(a.input)) {
     std::printf("%s %s\n", topic.c_str(), type.c_str());
   }
-}
-
-void AddTopics(CLI::App* c, BagArgs* a) {
-  c->add_option("--scan-topic", a->topics.scan, "LaserScan topic")->capture_default_str();
-  c->add_option("--tf-topic", a->topics.tf, "tf topic (odometry)")->capture_default_str();
-  c->add_option("--truth-topic", a->topics.truth, "reference poses (nav_msgs/Odometry)")
-      ->capture_default_str();
-  c->add_option("--odom-frame", a->odom_frame, "odometry frame")->capture_default_str();
-  c->add_option("--base-frame", a->base_frame, "robot frame")->capture_default_str();
 }
 
 }  // namespace
@@ -291,14 +310,14 @@ void RegisterBagCommands(CLI::App& app) {
   from->add_option("--map-frame", fa->map_frame, "frame of the reference poses")
       ->capture_default_str();
   from->add_option("--laser-frame", fa->laser_frame, "frame of the scans")->capture_default_str();
-  AddTopics(from, fa.get());
+  AddBagReadOptions(from, &fa->read);
   from->callback([fa] { RunFromCarmen(*fa); });
 
   auto ta = std::make_shared<BagArgs>();
   CLI::App* to = bag->add_subcommand("to-carmen", "write a ROS bag's scans and odometry as CARMEN");
   to->add_option("bag", ta->input, "ROS bag")->required()->check(CLI::ExistingFile);
   to->add_option("-o,--output", ta->output, "output CARMEN log (.gz: gzip-compressed)")->required();
-  AddTopics(to, ta.get());
+  AddBagReadOptions(to, &ta->read);
   to->callback([ta] { RunToCarmen(*ta); });
 
   auto ia = std::make_shared<BagArgs>();
