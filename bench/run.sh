@@ -11,7 +11,8 @@
 # Environment: ROUNDS (interleaved rounds of the nn programs, default 3),
 # EPOCHS (nn_vs_fann's epochs per run, default 200), REPS (Google Benchmark
 # repetitions, default 5), MCL_SCANS (first scans of the CSAIL log for
-# mcl_vs_mrpt, default all); smaller values for a busy machine.
+# mcl_vs_mrpt, default all); smaller values for a busy machine. SOAK_S
+# (bag seconds of bench/ros_soak.sh, the node's soak; default 3600, 0 skips).
 # --markdown FILE  also write the table and the full output as Markdown to
 #                  FILE (docs/benchmarks.md is made this way, never by hand)
 # --from-log LOG   run nothing: make the table (and --markdown) from LOG, the
@@ -88,6 +89,12 @@ else
   run mcl_vs_mrpt ${MCL_SCANS:+--scans "$MCL_SCANS"}
   run sim_bench
   run localization_bench
+  # Optional: the annloc_node soak (an hour of bag time; SOAK_S=0 skips it).
+  if [ "${SOAK_S:-3600}" != 0 ] && [ -x "$dir/../ros/annloc_node" ] &&
+     { [ -z "$only" ] || [[ " $only " == *" ros_soak "* ]]; }; then
+    echo "== ros_soak" | tee -a "$log"
+    bash "$(dirname "$0")/ros_soak.sh" "$dir/.." 2>&1 | tee -a "$log" || true
+  fi
 fi
 end_machine=$(machine)
 fi

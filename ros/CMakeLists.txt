@@ -51,8 +51,9 @@ configure_file(package.xml.in ${CMAKE_CURRENT_BINARY_DIR}/package.xml @ONLY)
 configure_file(launch/annloc.launch ${CMAKE_CURRENT_BINARY_DIR}/launch/annloc.launch COPYONLY)
 configure_file(config/csail.yaml ${CMAKE_CURRENT_BINARY_DIR}/config/csail.yaml COPYONLY)
 
-# The node's localizer on the shipped CSAIL data, without ROS.
-if(ANNLOC_BUILD_TESTS AND TARGET annloc_node_core)
+# The node's localizer on the shipped CSAIL data, without ROS (Release only:
+# 100000-particle global starts on three seeds).
+if(ANNLOC_BUILD_TESTS AND TARGET annloc_node_core AND NOT ANNLOC_SANITIZE)
   add_executable(ros_node_core_test ${PROJECT_SOURCE_DIR}/tests/ros/node_core_test.cc)
   target_link_libraries(ros_node_core_test PRIVATE annloc_node_core annloc::experiments annloc::io
                         GTest::gtest_main)

@@ -43,7 +43,7 @@ if(TARGET annloc AND TARGET annloc_node AND NOT ANNLOC_SANITIZE)
             $<TARGET_FILE:annloc> $<TARGET_FILE:annloc_node>
             ${CMAKE_CURRENT_BINARY_DIR}/scratch/ros_node
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-  set_tests_properties(ros.node PROPERTIES LABELS ros TIMEOUT 300 RUN_SERIAL TRUE)
+  set_tests_properties(ros.node PROPERTIES LABELS ros TIMEOUT 420 RUN_SERIAL TRUE)
 endif()
 # `annloc drive` logs with Unix times, a bag made from one, and MRPT's
 # carmen2rawlog / rawlog-edit reading one (skipped without mrpt-apps).

@@ -52,6 +52,7 @@
 #include "annloc/learned/metrics.h"
 #include "annloc/learned/responsible_nets.h"
 #include "annloc/localization/factory.h"
+#include "apps/annloc/bag_commands.h"
 #include "apps/annloc/commands.h"
 #include "apps/annloc/train_commands.h"
 
@@ -79,6 +80,7 @@ struct LocalizeArgs {
   int scan_every = 4;
   uint64_t seed = 1;
   std::string output;
+  BagReadArgs bag;  // a .bag input: its topics and frames
 };
 
 bool LooksLikeLog(const std::string& s) {
@@ -160,7 +162,8 @@ void RunLocalize(const LocalizeArgs& a, bool replay) {
   const fs::path out(a.output);
   io::CheckOutputDirectories({{"-o", out}}, {{"input", a.input}});
   io::EnsureDirectory(out);
-  const bool is_log = replay || (LooksLikeLog(a.input) && fs::is_regular_file(a.input));
+  const bool is_log =
+      replay || ((LooksLikeLog(a.input) || IsBagPath(a.input)) && fs::is_regular_file(a.input));
 
   // The model first: it may carry the map.
   std::optional<io::LoadedModel> loaded;
@@ -181,7 +184,7 @@ void RunLocalize(const LocalizeArgs& a, bool replay) {
   if (is_log) {
     io::CarmenReadOptions ro;
     ro.skip_bad_lines = true;
-    log = io::ReadCarmenLog(a.input, ro);
+    log = ReadLogOrBag(a.input, ro, a.bag);
   }
   const std::optional<LaserOptions> laser_arg = LaserFromArgs(a.laser);
   // A log without laser options: the laser is the one that took its scans.
@@ -452,7 +455,7 @@ void RegisterLocalizeCommands(CLI::App& app) {
 
   auto rargs = std::make_shared<LocalizeArgs>();
   CLI::App* rep = app.add_subcommand("replay", "run a localizer on a CARMEN log");
-  rep->add_option("log", rargs->input, "CARMEN log (plain or gzip)")
+  rep->add_option("log", rargs->input, "CARMEN log (plain or gzip) or ROS bag (.bag)")
       ->required()
       ->check(CLI::ExistingFile);
   rep->add_option("--world,--map", rargs->world,
@@ -463,6 +466,7 @@ void RegisterLocalizeCommands(CLI::App& app) {
       ->check(CLI::IsMember({"auto", "truepos", "log", "none"}))
       ->capture_default_str();
   AddCommon(rep, rargs.get());
+  AddBagReadOptions(rep, &rargs->bag);
   rep->callback([rargs] { RunLocalize(*rargs, true); });
 }
 

@@ -17,6 +17,7 @@
 #include "annloc/io/model_io.h"
 #include "annloc/io/world_file.h"
 #include "annloc/learned/localization_model.h"
+#include "apps/annloc/bag_commands.h"
 #include "apps/annloc/commands.h"
 
 namespace annloc::cli {
@@ -61,7 +62,10 @@ LocalizationModel TrainFromSource(const ModelSource& src, const TrainArgs& a) {
 namespace {
 
 void RunTrain(const TrainArgs& a, const LaserArgs& laser_args) {
-  const ModelSource src = LoadModelSource(a.source, LaserFromArgs(laser_args));
+  const ModelSource src = IsBagPath(a.source)
+                              ? ModelSourceFromLog(ReadLogOrBag(a.source, {}, a.bag), a.source,
+                                                   LaserFromArgs(laser_args))
+                              : LoadModelSource(a.source, LaserFromArgs(laser_args));
   log::Infof("train: %s: %d x %d map at %g m, laser %s, encoding %s", a.source.c_str(),
              src.grid.width(), src.grid.height(), src.grid.resolution(),
              DescribeLaserGeometry(src.laser).c_str(),
@@ -83,8 +87,8 @@ void RegisterTrainCommands(CLI::App& app) {
       "Train a localization model (ensembles, sequence vote, range-profile check) on scans "
       "simulated in a map; writes a model directory");
   c->add_option("source", args->source,
-                "built-in world, world file, map_server YAML or CARMEN log (map built at its "
-                "poses, laser from its scans)")
+                "built-in world, world file, map_server YAML, CARMEN log or ROS bag (.bag; map "
+                "built at its poses, laser from its scans)")
       ->required();
   c->add_option("-o,--output", args->output, "model directory")->required();
   AddLaserOptions(c, laser.get(), false);
@@ -93,6 +97,7 @@ void RegisterTrainCommands(CLI::App& app) {
       ->check(CLI::Range(1, 256))
       ->capture_default_str();
   c->add_flag("--quick", args->quick, "a small, fast training (tests, smoke runs)");
+  AddBagReadOptions(c, &args->bag);
   c->callback([args, laser] { RunTrain(*args, *laser); });
 }
 

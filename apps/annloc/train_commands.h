@@ -11,6 +11,7 @@
 #include "CLI/CLI.hpp"
 #include "annloc/learned/localization_model.h"
 #include "annloc/experiments/localize_run.h"
+#include "apps/annloc/bag_commands.h"
 
 namespace annloc::cli {
 
@@ -27,6 +28,7 @@ struct TrainArgs {
   uint64_t seed = 1;
   int threads = 2;
   bool quick = false;
+  BagReadArgs bag;  // a .bag source: its topics and frames
 };
 
 // --laser PRESET and, unless 'preset_only', --beams --fov-deg --max-range.

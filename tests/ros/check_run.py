@@ -8,7 +8,10 @@ map -> odom transforms and the node's ~status counters.
 MODE 'tracking': the median position error over the reference poses must be
 <= 0.05 m. MODE 'global': a run of 10 consecutive reference poses with an
 error <= 0.5 m (and heading within 10 degrees) must start within the first
-30 scans. Both: one map -> odom transform per played scan (stamped scan time
+30 scans. MODE 'kidnap' (the robot moved at scan --jump, kidnap_bag.py):
+every reference pose before the jump within 0.5 m, the first after it
+more than 5 m off, then such a run of 10 starting within 60 scans of the
+jump. All: one map -> odom transform per played scan (stamped scan time
 + tolerance), every scan received and none dropped. Prints the figures;
 exits 1 when a check fails.
 """
@@ -28,9 +31,10 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("played")
     ap.add_argument("recorded")
-    ap.add_argument("mode", choices=["tracking", "global"])
+    ap.add_argument("mode", choices=["tracking", "global", "kidnap"])
     ap.add_argument("--status-topic", default="/annloc_node/status")
     ap.add_argument("--tolerance", type=float, default=0.1)
+    ap.add_argument("--jump", type=int, default=40)
     ap.add_argument("--json")
     a = ap.parse_args()
 
@@ -89,7 +93,10 @@ def main():
         # (scans without a reference pose neither extend nor break a run).
         first = None
         run, start = 0, None
+        after = a.jump if a.mode == "kidnap" else 0
         for i, d, h in errs:
+            if i < after:
+                continue
             if d <= 0.5 and h <= 10.0:
                 if run == 0:
                     start = i
@@ -100,7 +107,19 @@ def main():
                 first = start
                 break
         out["localized_at_scan"] = first
-        if first is None or first >= 30:
+        if a.mode == "kidnap":
+            before = [d for i, d, _ in errs if i < a.jump]
+            jumped = [d for i, d, _ in errs if i >= a.jump]
+            out["relocalized_after_scans"] = None if first is None else first - a.jump
+            if not before or max(before) > 0.5:
+                fails.append("kidnap: not tracking before the jump (errors %s)" % before)
+            if not jumped or not jumped[0] > 5.0:
+                fails.append("kidnap: the first estimate after the jump is not > 5 m off")
+            if first is None or first >= a.jump + 60:
+                fails.append("kidnap: no 10 consecutive reference poses within 0.5 m / 10 deg "
+                             "starting within 60 scans of the jump (first such run at scan %s)" %
+                             first)
+        elif first is None or first >= 30:
             fails.append("global: no 10 consecutive reference poses within 0.5 m / 10 deg "
                          "starting within the first 30 scans (first such run at scan %s)" % first)
     missing = [st for st in scans if round(st, 6) not in map_odom]

@@ -4,12 +4,19 @@
 # `annloc bag from-carmen`, played at 2x real time with --clock.
 #   1. tracking from /initialpose (MCL): median error <= 5 cm at the
 #      reference poses;
-#   2. global localization after the global_localization service: 10
-#      consecutive reference poses within 0.5 m in the first 30 scans;
-#   both: map -> odom for every scan, no scan dropped (the node's count);
-#   3. a scan of another geometry: one error, the node goes on with MCL;
-#   4. bad input: no map and no ~map_file, malformed parameters, a bag
-#      without the chosen topic; the bag <-> CARMEN round trip.
+#   2. global localization after the global_localization service (the
+#      hybrid on a model trained by `annloc train --quick` on the map): 10
+#      consecutive reference poses within 0.5 m in the first 30 scans
+#      (one seed here; tests/ros/node_core_test.cc runs three);
+#   3. a kidnapping: 40 scans of tracking, then the robot is 14 m away
+#      (kidnap_bag.py: scans 400 on, odometry unaware of the jump): the node
+#      finds it again (10 consecutive reference poses within 0.5 m);
+#   all three: map -> odom for every scan, no scan dropped (the node's count);
+#   4. a scan of another geometry: one error, the node goes on with MCL; a
+#      model for another laser: the same;
+#   5. bad input: no map and no ~map_file, malformed parameters, a model
+#      for another map, a bag without the chosen topic; the bag <-> CARMEN
+#      round trip; `annloc replay` and `annloc train` reading a bag.
 # The master runs on a free loopback port with a private ROS_HOME and
 # ROS_LOG_DIR; every process started here is ended by its pid on exit.
 #
@@ -28,29 +35,9 @@ rm -rf "$SCRATCH"
 mkdir -p "$SCRATCH"
 source "$SRC/tests/cli/lib.sh"
 
-PIDS=()
-cleanup() {
-  local p
-  for p in "${PIDS[@]}"; do kill -INT "$p" 2>/dev/null; done
-  for p in "${PIDS[@]}"; do
-    for _ in $(seq 50); do kill -0 "$p" 2>/dev/null || break; sleep 0.1; done
-    kill -KILL "$p" 2>/dev/null
-    wait "$p" 2>/dev/null
-  done
-  PIDS=()
-}
-trap cleanup EXIT
-
-# stop PID: SIGINT, then wait for it (SIGKILL after 5 s).
-stop() {
-  kill -INT "$1" 2>/dev/null
-  for _ in $(seq 50); do kill -0 "$1" 2>/dev/null || break; sleep 0.1; done
-  kill -KILL "$1" 2>/dev/null
-  wait "$1" 2>/dev/null
-  local keep=() p
-  for p in "${PIDS[@]}"; do [ "$p" != "$1" ] && keep+=("$p"); done
-  PIDS=("${keep[@]}")
-}
+source "$SRC/tests/ros/procs.sh"
+trap stop_all EXIT
+stop() { stop_pid "$1"; }
 
 # The map and the bag: scans 61..260 of the raw log (the first paired one
 # on), 42 s of log.
@@ -67,6 +54,10 @@ cat "$SCRATCH/bag.err"
 "$ANNLOC" bag from-carmen "$SRC/data/mit-csail/mit-csail.clf.gz" \
   --pairing "$SRC/data/mit-csail/csail-corrected-to-raw.txt" --first $FIRST --count 100 \
   -o "$SCRATCH/global.bag" 2>"$SCRATCH/bag.err" || { fail "bag: $(cat "$SCRATCH/bag.err")"; exit 1; }
+
+# The model of the hybrid: trained on the map for the CSAIL laser.
+"$ANNLOC" train "$SCRATCH/map.yaml" --beams 361 --fov-deg 180 --max-range 20 --quick \
+  -o "$SCRATCH/model" 2>"$SCRATCH/train.err" || { fail "train: $(cat "$SCRATCH/train.err")"; exit 1; }
 
 export ROS_HOME="$SCRATCH/ros_home" ROS_LOG_DIR="$SCRATCH/ros_log" ROS_IP=127.0.0.1
 unset ROS_HOSTNAME
@@ -147,18 +138,21 @@ $(tail -5 "$SCRATCH/$name.node.log")"; stop $node; return; }
 }
 
 # 1. Tracking from /initialpose: the reference pose of the first scan.
-prepare_tracking() {
-  local pose
-  pose=$(awk -v f=$FIRST '!/^#/ && $2 == f {print $8, $9, $10}' \
-    "$SRC/data/mit-csail/csail-corrected-to-raw.txt")
-  read -r x y a <<<"$pose"
-  local qz qw
+# publish_initialpose X Y A: /initialpose with 0.1 m and 5 deg deviations.
+publish_initialpose() {
+  local x=$1 y=$2 a=$3 qz qw
   qz=$(echo "s($a / 2)" | bc -l)
   qw=$(echo "c($a / 2)" | bc -l)
   rostopic pub -1 /initialpose geometry_msgs/PoseWithCovarianceStamped \
     "{header: {frame_id: map}, pose: {pose: {position: {x: $x, y: $y}, orientation: {z: $qz, \
 w: $qw}}, covariance: [0.01,0,0,0,0,0, 0,0.01,0,0,0,0, 0,0,0,0,0,0, 0,0,0,0,0,0, 0,0,0,0,0,0, \
 0,0,0,0,0,0.0076]}}" >"$SCRATCH/initialpose.log" 2>&1
+}
+prepare_tracking() {
+  local pose
+  pose=$(awk -v f=$FIRST '!/^#/ && $2 == f {print $8, $9, $10}' \
+    "$SRC/data/mit-csail/csail-corrected-to-raw.txt")
+  publish_initialpose $pose
 }
 TRACK_ARGS=("${PARAMS[@]}" _method:=mcl _max_particles:=5000)
 # ANNLOC_ROS_TEST_PARTICLES=N: N particles throughout (min = max), for the
@@ -175,14 +169,27 @@ prepare_global() {
     fail "global_localization: $(cat "$SCRATCH/global.srv.log")"
 }
 [ "${ANNLOC_ROS_TEST_ONLY:-}" = tracking ] && { finish; exit; }
-# Seed 2: the start-up-trained networks and MCL do not find the robot in
-# the first 30 scans on every seed (docs/ros.md); the run is deterministic
-# for a seed since no scan is dropped.
+# The parameters of ros/config/csail.yaml's global start: 100000 particles
+# spread, amcl's recovery (augmented MCL); the run is deterministic for a
+# seed since no scan is dropped.
+RECOVERY=(_global_particles:=100000 _recovery_alpha_slow:=0.001 _recovery_alpha_fast:=0.1)
 BAG=global.bag
-run global "${PARAMS[@]}" _method:="${ANNLOC_ROS_TEST_GLOBAL_METHOD:-hybrid}" \
-  _max_particles:=5000 _global_particles:=20000 _seed:="${ANNLOC_ROS_TEST_SEED:-2}"
+run global "${PARAMS[@]}" "${RECOVERY[@]}" _method:="${ANNLOC_ROS_TEST_GLOBAL_METHOD:-hybrid}" \
+  _model:="$SCRATCH/model" _max_particles:=5000 _seed:="${ANNLOC_ROS_TEST_SEED:-1}"
 
-# 3. A scan of another geometry (a simulated 360-degree laser after the
+# 3. A kidnapping: from the first reference pose, tracked for 40 scans,
+# then the robot is at scan 400 (14 m away).
+prepare_kidnap() { prepare_tracking; }
+"$ANNLOC" bag from-carmen "$SRC/data/mit-csail/mit-csail.clf.gz" \
+  --pairing "$SRC/data/mit-csail/csail-corrected-to-raw.txt" --first $FIRST --count 460 \
+  -o "$SCRATCH/long.bag" 2>/dev/null
+$PY "$SRC/tests/ros/kidnap_bag.py" "$SCRATCH/long.bag" "$SCRATCH/kidnap.bag" 40 400 100 ||
+  fail "kidnap_bag.py failed"
+BAG=kidnap.bag
+run kidnap "${PARAMS[@]}" "${RECOVERY[@]}" _method:=hybrid _model:="$SCRATCH/model" \
+  _max_particles:=5000
+
+# 4. A scan of another geometry (a simulated 360-degree laser after the
 # CSAIL one): one ROS_ERROR naming both, then MCL alone, said in ~status.
 "$ANNLOC" drive arena-items --path loop --duration 3 --seed 1 -o "$SCRATCH/other.log" 2>/dev/null
 "$ANNLOC" bag from-carmen "$SCRATCH/other.log" -o "$SCRATCH/other.bag" 2>/dev/null
@@ -207,8 +214,29 @@ else
   fail "mismatch: the node did not come up"
 fi
 stop $node
+# A model for another laser (a 1-degree SICK, 181 beams): one error naming
+# both geometries, MCL alone, said in ~status.
+"$ANNLOC" train "$SCRATCH/map.yaml" --laser sick-lms-1deg --quick -o "$SCRATCH/model181" 2>/dev/null
+"$NODE" __name:=annloc_node "${PARAMS[@]}" _method:=hybrid _model:="$SCRATCH/model181" \
+  >"$SCRATCH/model181.node.log" 2>&1 &
+node=$!
+PIDS+=($node)
+if wait_for_service /global_localization; then
+  "$ROSBAG_PLAY" --clock -d 0.5 -q "$SCRATCH/first.bag" >/dev/null 2>&1
+  status=$(rostopic echo -n 1 /annloc_node/status 2>&1)
+  if ! kill -0 $node 2>/dev/null; then fail "model181: the node died: $(tail -3 "$SCRATCH/model181.node.log")"
+  elif [ "$(grep -c 'ERROR.*model181' "$SCRATCH/model181.node.log")" -ne 1 ] ||
+       ! grep 'ERROR.*model181' "$SCRATCH/model181.node.log" | grep -q '181 beams.*361 beams'; then
+    fail "model181: expected one error naming 181 and 361 beams: $(grep ERROR "$SCRATCH/model181.node.log" | head -3)"
+  elif ! grep -q 'continuing with MCL alone' <<<"$status" || ! grep -A1 'key: "method"' <<<"$status" | grep -q '"mcl"'; then
+    fail "model181: ~status does not say the node runs MCL alone: $status"
+  else pass; fi
+else
+  fail "model181: the node did not come up"
+fi
+stop $node
 
-# 4. Bad input.
+# 5. Bad input.
 # expect_node_exit RC PATTERN NAME ARGS...: the node exits with RC and logs
 # PATTERN.
 expect_node_exit() {
@@ -233,6 +261,18 @@ expect_node_exit 2 "parameter '~max_particles': expected an integer, got the str
   badparam _map_file:="$SCRATCH/map.yaml" _max_particles:=many
 expect_node_exit 2 "parameter '~method' is 'amcl'" badmethod _map_file:="$SCRATCH/map.yaml" \
   _method:=amcl
+"$ANNLOC" bag from-carmen "$SRC/data/mit-csail/csail-corrected.log.gz" -o "$SCRATCH/corrected.bag" 2>/dev/null
+"$ANNLOC" train "$SCRATCH/corrected.bag" --quick -o "$SCRATCH/model_other" 2>/dev/null
+expect_node_exit 2 "parameter '~model' '$SCRATCH/model_other' was trained on map fnv1a64:.*, the map given is map fnv1a64:" \
+  othermap _map_file:="$SCRATCH/map.yaml" _model:="$SCRATCH/model_other"
+# replay and train read bags; a bag without the topic names those it has.
+expect_ok "$ANNLOC" replay "$SCRATCH/global.bag" --map "$SCRATCH/map.yaml" --method mcl -o "$SCRATCH/replay_bag"
+if $PY -c "import json,sys; m=json.load(open('$SCRATCH/replay_bag/metrics.json')); sys.exit(not (m['scans'] == 100 and m['position_error_m']['count'] == 23))"; then
+  pass; else fail "replay of a bag: not 100 scans with 23 reference poses"; fi
+expect_bad_input "$SCRATCH/replay_nope" "has no topic '/base_scan' of type sensor_msgs/LaserScan (its topics: /base_pose_ground_truth" \
+  "$ANNLOC" replay "$SCRATCH/global.bag" --map "$SCRATCH/map.yaml" -o "$SCRATCH/replay_nope" --scan-topic base_scan
+expect_bad_input "$SCRATCH/model_nope" "has no topic '/nope' of type sensor_msgs/LaserScan (its topics: /scan" \
+  "$ANNLOC" train "$SCRATCH/corrected.bag" --quick -o "$SCRATCH/model_nope" --scan-topic nope
 expect_bad_input "$SCRATCH/x.log" "has no topic '/base_scan' of type sensor_msgs/LaserScan (its topics: /base_pose_ground_truth" \
   "$ANNLOC" bag to-carmen "$SCRATCH/global.bag" -o "$SCRATCH/x.log" --scan-topic base_scan
 # The round trip: a bag's CARMEN log made a bag again gives the same log.

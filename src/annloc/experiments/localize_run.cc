@@ -10,12 +10,12 @@
 #include <vector>
 
 #include "annloc/common/error.h"
-#include "annloc/io/posed_scans.h"
-#include "annloc/learned/known_pose_mapper.h"
 #include "annloc/io/atomic_file.h"
 #include "annloc/io/carmen.h"
+#include "annloc/io/posed_scans.h"
 #include "annloc/io/report.h"
 #include "annloc/io/world_file.h"
+#include "annloc/learned/known_pose_mapper.h"
 
 namespace annloc {
 namespace {
@@ -492,32 +492,39 @@ bool HasLogSuffix(const std::string& s) {
 
 }  // namespace
 
-ModelSource LoadModelSource(const std::string& source, const std::optional<LaserOptions>& laser) {
+ModelSource ModelSourceFromLog(const io::CarmenLog& log, const std::string& source,
+                               const std::optional<LaserOptions>& laser) {
   ModelSource out;
   out.name = source;
+  const std::vector<PosedScan> scans =
+      io::PosedScansFromCarmen(log, source, io::MapPoseSource::kAuto);
+  KnownPoseMapperOptions mo;
+  mo.resolution = 0.05;
+  mo.max_range = kLogMapMaxRange;
+  out.grid = BuildKnownPoseMap(scans, mo).grid;
+  LaserOptions base;
+  base.range_noise_stddev = 0.03;
+  out.laser = LaserFromCarmen(log, base, source);
+  if (laser) {
+    const LaserOptions& l = *laser;
+    Require(l.beams == out.laser.beams && std::abs(l.fov - out.laser.fov) < 1e-4,
+            source + ": the log's laser has " + std::to_string(out.laser.beams) + " beams over " +
+                std::to_string(RadToDeg(out.laser.fov)) + " deg, the laser given has " +
+                std::to_string(l.beams) + " over " + std::to_string(RadToDeg(l.fov)) + " deg");
+  }
+  out.from_log = true;
+  return out;
+}
+
+ModelSource LoadModelSource(const std::string& source, const std::optional<LaserOptions>& laser) {
   std::error_code ec;
   if (HasLogSuffix(source) && std::filesystem::is_regular_file(source, ec)) {
     io::CarmenReadOptions ro;
     ro.skip_bad_lines = true;
-    const io::CarmenLog log = io::ReadCarmenLog(source, ro);
-    const std::vector<PosedScan> scans = io::PosedScansFromCarmen(log, source, io::MapPoseSource::kAuto);
-    KnownPoseMapperOptions mo;
-    mo.resolution = 0.05;
-    mo.max_range = kLogMapMaxRange;
-    out.grid = BuildKnownPoseMap(scans, mo).grid;
-    LaserOptions base;
-    base.range_noise_stddev = 0.03;
-    out.laser = LaserFromCarmen(log, base, source);
-    if (laser) {
-      const LaserOptions& l = *laser;
-      Require(l.beams == out.laser.beams && std::abs(l.fov - out.laser.fov) < 1e-4,
-              source + ": the log's laser has " + std::to_string(out.laser.beams) + " beams over " +
-                  std::to_string(RadToDeg(out.laser.fov)) + " deg, the laser given has " +
-                  std::to_string(l.beams) + " over " + std::to_string(RadToDeg(l.fov)) + " deg");
-    }
-    out.from_log = true;
-    return out;
+    return ModelSourceFromLog(io::ReadCarmenLog(source, ro), source, laser);
   }
+  ModelSource out;
+  out.name = source;
   const WorldSpec spec = io::LoadWorld(source);
   out.grid = spec.world.grid;
   out.laser = laser.value_or(spec.laser);

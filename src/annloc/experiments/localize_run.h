@@ -306,6 +306,9 @@ inline constexpr double kLogMapMaxRange = 20.0;
 // or map_server YAML (io::LoadWorld; the laser is 'laser' when given, else
 // the world's). InputError when the log's laser differs from 'laser'.
 ModelSource LoadModelSource(const std::string& source, const std::optional<LaserOptions>& laser);
+// The same for a log already read ('name' names it).
+ModelSource ModelSourceFromLog(const io::CarmenLog& log, const std::string& name,
+                               const std::optional<LaserOptions>& laser);
 
 }  // namespace annloc
 
