@@ -58,6 +58,7 @@ if(ANNLOC_BUILD_TESTS AND TARGET annloc_node_core AND NOT ANNLOC_SANITIZE)
   target_link_libraries(ros_node_core_test PRIVATE annloc_node_core annloc::experiments annloc::io
                         GTest::gtest_main)
   gtest_discover_tests(ros_node_core_test
+      TEST_PREFIX ros.node_core.
       WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
       DISCOVERY_MODE PRE_TEST
       PROPERTIES LABELS ros)

@@ -2,6 +2,8 @@
 // interface (topics, services, tf, parameter names), docs/ros.md.
 //
 //   rosrun annloc annloc_node _map_file:=map.yaml _method:=mcl
+//   rosrun annloc annloc_node _map_file:=map.yaml _model:=model   # hybrid
+//   rosrun annloc annloc_node _model:=model _method:=sequence     # map-free
 //
 // Subscribes: scan (sensor_msgs/LaserScan, any field of view and beam
 // count), initialpose (geometry_msgs/PoseWithCovarianceStamped), map
@@ -21,9 +23,12 @@
 // full pushes out the oldest, which is counted as dropped, so the count says whether the node keeps
 // up.
 //
+// ~model: a model directory written by `annloc train` (node_core.h says how
+// each method uses it and how it is checked against the map and the laser).
+//
 // Exit status: 0 on shutdown, 1 when no map arrives within ~map_timeout,
-// 2 for a malformed parameter or unreadable ~map_file (one ROS_FATAL line
-// naming it).
+// 2 for a malformed parameter, an unreadable ~map_file or ~model, or a model
+// for another map (one ROS_FATAL line naming it).
 //
 // Compiled as C++17 (ROS 1's message headers); annloc is reached through
 // node_core.h only.
@@ -31,6 +36,7 @@
 #include <geometry_msgs/PoseArray.h>
 #include <geometry_msgs/PoseWithCovarianceStamped.h>
 #include <geometry_msgs/TransformStamped.h>
+#include <malloc.h>
 #include <nav_msgs/OccupancyGrid.h>
 #include <ros/ros.h>
 #include <sensor_msgs/LaserScan.h>
@@ -158,6 +164,9 @@ an::Pose Inverse(const an::Pose& a) {
 // networks train at the first one (seconds of wall time, more of bag time
 // when a bag plays fast), and its odometry must still be there.
 constexpr double kTfCacheS = 120.0;
+
+// Scans between returns of freed heap to the system (malloc_trim).
+constexpr long kTrimEveryScans = 100;
 
 class Node {
  public:
@@ -363,7 +372,10 @@ class Node {
         pending_.pop_front();
       }
       Process(*scan);
-      ++processed_;
+      // glibc keeps freed heap mapped (the peak of a global start's
+      // particles, message buffers of other threads): handing it back now
+      // and then makes the resident size follow what is live.
+      if (++processed_ % kTrimEveryScans == 0) malloc_trim(0);
     }
   }
 
@@ -526,6 +538,9 @@ class Node {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Two malloc arenas at most: scans are received, processed and published
+  // on different threads, and an arena per thread pins memory of its own.
+  mallopt(M_ARENA_MAX, 2);
   ros::init(argc, argv, "annloc_node");
   ros::NodeHandle nh, pnh("~");
   try {
