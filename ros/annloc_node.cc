@@ -2,6 +2,8 @@
 // interface (topics, services, tf, parameter names), docs/ros.md.
 //
 //   rosrun annloc annloc_node _map_file:=map.yaml _method:=mcl
+//   rosrun annloc annloc_node _map_file:=map.yaml _model:=model   # hybrid
+//   rosrun annloc annloc_node _model:=model _method:=sequence     # map-free
 //
 // Subscribes: scan (sensor_msgs/LaserScan, any field of view and beam
 // count), initialpose (geometry_msgs/PoseWithCovarianceStamped), map
@@ -21,9 +23,12 @@
 // full pushes out the oldest, which is counted as dropped, so the count says whether the node keeps
 // up.
 //
+// ~model: a model directory written by `annloc train` (node_core.h says how
+// each method uses it and how it is checked against the map and the laser).
+//
 // Exit status: 0 on shutdown, 1 when no map arrives within ~map_timeout,
-// 2 for a malformed parameter or unreadable ~map_file (one ROS_FATAL line
-// naming it).
+// 2 for a malformed parameter, an unreadable ~map_file or ~model, or a model
+// for another map (one ROS_FATAL line naming it).
 //
 // Compiled as C++17 (ROS 1's message headers); annloc is reached through
 // node_core.h only.
@@ -31,6 +36,7 @@
 #include <geometry_msgs/PoseArray.h>
 #include <geometry_msgs/PoseWithCovarianceStamped.h>
 #include <geometry_msgs/TransformStamped.h>
+#include <malloc.h>
 #include <nav_msgs/OccupancyGrid.h>
 #include <ros/ros.h>
 #include <sensor_msgs/LaserScan.h>
@@ -107,6 +113,14 @@ class Params {
     }
     throw InputError("parameter '~" + name + "': expected an integer, got " + TypeName(v));
   }
+  bool Bool(const std::string& name, bool fallback) const {
+    XmlRpc::XmlRpcValue v;
+    if (!pnh_.getParam(name, v)) return fallback;
+    if (v.getType() != XmlRpc::XmlRpcValue::TypeBoolean) {
+      throw InputError("parameter '~" + name + "': expected a boolean, got " + TypeName(v));
+    }
+    return static_cast<bool>(v);
+  }
   std::string String(const std::string& name, const std::string& fallback) const {
     XmlRpc::XmlRpcValue v;
     if (!pnh_.getParam(name, v)) return fallback;
@@ -150,6 +164,9 @@ an::Pose Inverse(const an::Pose& a) {
 // networks train at the first one (seconds of wall time, more of bag time
 // when a bag plays fast), and its odometry must still be there.
 constexpr double kTfCacheS = 120.0;
+
+// Scans between returns of freed heap to the system (malloc_trim).
+constexpr long kTrimEveryScans = 100;
 
 class Node {
  public:
@@ -199,12 +216,8 @@ class Node {
     c.net_regions = p.Int("net_regions", c.net_regions);
     c.net_spacing = p.Double("net_spacing", c.net_spacing);
     c.net_max_poses = p.Int("net_max_poses", c.net_max_poses);
-    model_ = p.String("model", "");
-    if (!model_.empty()) {
-      throw InputError("parameter '~model': '" + model_ +
-                       "': model directories are not supported by this build; use ~method "
-                       "hybrid (networks trained at start-up) or mcl");
-    }
+    c.model = p.String("model", "");
+    c.allow_other_map = p.Bool("allow_other_map", false);
     global_frame_ = p.String("global_frame_id", "map");
     odom_frame_ = p.String("odom_frame_id", "odom");
     base_frame_ = p.String("base_frame_id", "base_link");
@@ -232,6 +245,9 @@ class Node {
     an::Grid grid;
     if (!map_file_.empty()) {
       grid = an::LoadMapFile(map_file_);
+    } else if (an::MapFreeMethod(params_.method) && !params_.model.empty()) {
+      // Map-free on a model: no map needed (the model's own, if it holds
+      // one, for the MCL fallback).
     } else {
       std::optional<an::Grid> got;
       ros::Subscriber sub = nh_.subscribe<nav_msgs::OccupancyGrid>(
@@ -266,9 +282,10 @@ class Node {
     } else {
       core_->GlobalLocalization();
     }
-    ROS_INFO("annloc_node: method %s, map %d x %d cells at %.3f m, particles %d..%d",
+    ROS_INFO("annloc_node: method %s, map %d x %d cells at %.3f m, particles %d..%d%s%s",
              params_.method.c_str(), grid.width, grid.height, grid.resolution,
-             params_.min_particles, params_.max_particles);
+             params_.min_particles, params_.max_particles, params_.model.empty() ? "" : ", model ",
+             params_.model.c_str());
 
     pose_pub_ = nh_.advertise<geometry_msgs::PoseWithCovarianceStamped>("amcl_pose", 100, true);
     cloud_pub_ = nh_.advertise<geometry_msgs::PoseArray>("particlecloud", 2, true);
@@ -355,7 +372,10 @@ class Node {
         pending_.pop_front();
       }
       Process(*scan);
-      ++processed_;
+      // glibc keeps freed heap mapped (the peak of a global start's
+      // particles, message buffers of other threads): handing it back now
+      // and then makes the resident size follow what is live.
+      if (++processed_ % kTrimEveryScans == 0) malloc_trim(0);
     }
   }
 
@@ -386,6 +406,7 @@ class Node {
     s.range_min = m.range_min;
     s.range_max = m.range_max;
     s.ranges = m.ranges;
+    s.stamp = m.header.stamp.toSec();
     an::Estimate e;
     an::Status st;
     std::vector<an::Pose> particles, candidates;
@@ -472,6 +493,7 @@ class Node {
     };
     char buf[64];
     kv("method", st.method);
+    kv("model", st.model);
     kv("particles", std::to_string(st.particles));
     std::snprintf(buf, sizeof(buf), "%.3f", st.update_ms);
     kv("update_ms", buf);
@@ -495,7 +517,7 @@ class Node {
   tf2_ros::TransformListener tf_listener_;
   tf2_ros::TransformBroadcaster tf_broadcaster_;
   an::Params params_;
-  std::string model_, global_frame_, odom_frame_, base_frame_, map_file_;
+  std::string global_frame_, odom_frame_, base_frame_, map_file_;
   double transform_tolerance_ = 0.1, map_timeout_ = 10.0, tf_timeout_ = 0.5;
   std::optional<std::pair<an::Pose, an::Covariance>> initial_;
   std::unique_ptr<an::Core> core_;
@@ -516,6 +538,9 @@ class Node {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Two malloc arenas at most: scans are received, processed and published
+  // on different threads, and an arena per thread pins memory of its own.
+  mallopt(M_ARENA_MAX, 2);
   ros::init(argc, argv, "annloc_node");
   ros::NodeHandle nh, pnh("~");
   try {

@@ -58,6 +58,7 @@
 #include "annloc/learned/metrics.h"
 #include "annloc/learned/responsible_nets.h"
 #include "annloc/localization/factory.h"
+#include "apps/annloc/bag_commands.h"
 #include "apps/annloc/commands.h"
 #include "apps/annloc/train_commands.h"
 
@@ -86,6 +87,7 @@ struct LocalizeArgs {
   int scan_every = 4;
   uint64_t seed = 1;
   std::string output;
+  BagReadArgs bag;  // a .bag input: its topics and frames
 };
 
 bool LooksLikeLog(const std::string& s) {
@@ -228,7 +230,8 @@ void RunLocalize(const LocalizeArgs& a, bool replay) {
   const fs::path out(a.output);
   io::CheckOutputDirectories({{"-o", out}}, {{"input", a.input}});
   io::EnsureDirectory(out);
-  const bool is_log = replay || (LooksLikeLog(a.input) && fs::is_regular_file(a.input));
+  const bool is_log =
+      replay || ((LooksLikeLog(a.input) || IsBagPath(a.input)) && fs::is_regular_file(a.input));
 
   // The model first: it may carry the map.
   std::optional<io::LoadedModel> loaded;
@@ -249,7 +252,7 @@ void RunLocalize(const LocalizeArgs& a, bool replay) {
   if (is_log) {
     io::CarmenReadOptions ro;
     ro.skip_bad_lines = true;
-    log = io::ReadCarmenLog(a.input, ro);
+    log = ReadLogOrBag(a.input, ro, a.bag);
   }
   const std::optional<LaserOptions> laser_arg = LaserFromArgs(a.laser);
   // A log without laser options: the laser is the one that took its scans.
@@ -532,7 +535,7 @@ void RegisterLocalizeCommands(CLI::App& app) {
 
   auto rargs = std::make_shared<LocalizeArgs>();
   CLI::App* rep = app.add_subcommand("replay", "run a localizer on a CARMEN log");
-  rep->add_option("log", rargs->input, "CARMEN log (plain or gzip)")
+  rep->add_option("log", rargs->input, "CARMEN log (plain or gzip) or ROS bag (.bag)")
       ->required()
       ->check(CLI::ExistingFile);
   rep->add_option("--world,--map", rargs->world,
@@ -549,6 +552,7 @@ void RegisterLocalizeCommands(CLI::App& app) {
                   "paired one to the last, scored at the paired ones")
       ->check(CLI::ExistingFile);
   AddCommon(rep, rargs.get());
+  AddBagReadOptions(rep, &rargs->bag);
   rep->callback([rargs] { RunLocalize(*rargs, true); });
 }
 
