@@ -22,6 +22,11 @@ constexpr int kBlockRows = 256;
 // Multiply-adds per epoch that make a second thread worth its start and
 // join (about 0.2 ms of one core's work).
 constexpr double kMinThreadWork = 1 << 21;
+// A batch gradient is summed over at most this many contiguous ranges of
+// blocks, whatever the thread count, and the ranges' sums are added in
+// order: the slopes are the same bytes for 1 thread or many (the threads
+// take the ranges in turn).
+constexpr int kGradientParts = 2;
 
 constexpr std::array<std::string_view, kNumAlgorithms> kAlgoNames = {
     "incremental", "batch", "rprop", "quickprop", "sarprop", "irprop-", "irprop+", "adam"};
@@ -252,14 +257,13 @@ BasicTrainer<T>::BasicTrainer(Net net, TrainerOptions options)
       sarprop_kind_.resize(std::max<size_t>(sarprop_kind_.size(), static_cast<size_t>(r * c)));
   }
   for (Activation a : out_activations()) halve_.push_back(IsFannSymmetric(a) ? T(0.5) : T(1));
-  workspaces_.resize(options_.threads);
   const bool incremental = options_.algorithm == Algorithm::kIncremental;
+  workspaces_.resize(incremental ? options_.threads : std::max(options_.threads, kGradientParts));
   const int rows = incremental ? 1 : kBlockRows;
   const int values = net_.total_values_ - net_.num_inputs_;
   if (!net_.packed_current_) net_.Pack();
   const size_t nl = net_.layers_.size();
-  for (int t = 0; t < options_.threads; ++t) {
-    Workspace& w = workspaces_[t];
+  for (Workspace& w : workspaces_) {
     w.err_scratch = Eigen::ArrayXd::Zero(static_cast<Eigen::Index>(rows) * net_.num_outputs());
     if (incremental) {
       w.values = MatrixCM<T>::Zero(rows, values);
@@ -522,15 +526,17 @@ void BasicTrainer<T>::PackedBlockPass(const Data& data, size_t r0, size_t r1, Wo
 template <typename T>
 void BasicTrainer<T>::BatchGradient(const Data& data, EpochStats& stats) {
   const size_t rows = data.size();
-  // Threads only where they pay off: each gets whole blocks and at least
-  // kMinThreadWork multiply-adds (waking a worker and joining it costs
-  // tens of microseconds on a loaded machine); the sums do not depend on
-  // the count beyond rounding, which the fixed split keeps deterministic.
+  // Ranges only where a thread pays off: each gets whole blocks and at
+  // least kMinThreadWork multiply-adds (waking a worker and joining it
+  // costs tens of microseconds on a loaded machine). The split depends on
+  // the data and the network only, so the sums do not depend on the
+  // thread count.
   const size_t blocks = (rows + kBlockRows - 1) / kBlockRows;
   const double work = static_cast<double>(rows) * static_cast<double>(net_.num_connections());
-  const int threads =
-      static_cast<int>(std::max<size_t>(1, std::min({static_cast<size_t>(options_.threads), blocks,
+  const int parts =
+      static_cast<int>(std::max<size_t>(1, std::min({static_cast<size_t>(kGradientParts), blocks,
                                                      static_cast<size_t>(work / kMinThreadWork)})));
+  const int threads = pool_ ? std::min(parts, options_.threads) : 1;
   if (!net_.packed_current_) net_.Pack();
   for (auto& w : workspaces_) {
     w.mse_fann = w.mse = 0;
@@ -538,19 +544,21 @@ void BasicTrainer<T>::BatchGradient(const Data& data, EpochStats& stats) {
     for (auto& g : w.pslopes) std::fill(g.begin(), g.end(), T(0));
   }
   auto run = [&](int t) {
-    // Contiguous ranges aligned to blocks.
-    const size_t b0 = blocks * t / threads, b1 = blocks * (t + 1) / threads;
-    const size_t r0 = b0 * kBlockRows, r1 = std::min(rows, b1 * kBlockRows);
-    PackedBlockPass(data, r0, r1, workspaces_[t]);
+    // Contiguous ranges aligned to blocks, one workspace each.
+    for (int p = t; p < parts; p += threads) {
+      const size_t b0 = blocks * p / parts, b1 = blocks * (p + 1) / parts;
+      const size_t r0 = b0 * kBlockRows, r1 = std::min(rows, b1 * kBlockRows);
+      PackedBlockPass(data, r0, r1, workspaces_[p]);
+    }
   };
-  if (threads <= 1 || !pool_) {
-    for (int t = 0; t < threads; ++t) run(t);
+  if (threads <= 1) {
+    run(0);
   } else {
     pool_->Run(threads, run);
   }
   double mf = 0, m = 0;
   long bf = 0;
-  for (int t = 0; t < threads; ++t) {
+  for (int t = 0; t < parts; ++t) {
     mf += workspaces_[t].mse_fann;
     m += workspaces_[t].mse;
     bf += workspaces_[t].bit_fail;
@@ -559,7 +567,7 @@ void BasicTrainer<T>::BatchGradient(const Data& data, EpochStats& stats) {
   Workspace& w0 = workspaces_[0];
   for (size_t li = 0; li < slopes_.size(); ++li) {
     auto& g = w0.pslopes[li];
-    for (int t = 1; t < threads; ++t) {
+    for (int t = 1; t < parts; ++t) {
       const auto& gt = workspaces_[t].pslopes[li];
       for (size_t i = 0; i < g.size(); ++i) g[i] += gt[i];
     }

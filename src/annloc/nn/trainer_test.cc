@@ -207,7 +207,7 @@ TEST(TrainerTest, DeterministicAndThreadsAgree) {
   const auto ra = a.Train(d), rb = b.Train(d), rc = c.Train(d);
   for (int e = 0; e < 20; ++e) {
     EXPECT_EQ(ra.curve[e].mse_fann, rb.curve[e].mse_fann);
-    EXPECT_NEAR(ra.curve[e].mse_fann, rc.curve[e].mse_fann, 1e-4 * ra.curve[e].mse_fann);
+    EXPECT_EQ(ra.curve[e].mse_fann, rc.curve[e].mse_fann);  // same bytes, whatever the threads
   }
 }
 
