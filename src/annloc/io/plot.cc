@@ -21,6 +21,7 @@
 
 #include "annloc/common/log.h"
 #include "annloc/io/atomic_file.h"
+#include "annloc/io/output_guard.h"
 #include "annloc/io/report.h"
 
 extern char** environ;
@@ -221,8 +222,10 @@ FigureFiles Render(const fs::path& png_path, const std::string& script, FigureFi
   const fs::path tmp = dir / tmp_name;
   std::error_code ec;
   if (status == 0 && HasPngMagic(tmp) && fs::file_size(tmp, ec) > 0) {
+    const bool replaces = fs::exists(png_path, ec);
     fs::rename(tmp, png_path, ec);
     if (!ec) {
+      if (!replaces) NoteCreatedFile(png_path);  // a failed run removes it again
       files.rendered = true;
       return files;
     }
