@@ -82,3 +82,39 @@ if(TARGET annloc)
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(cli.hostile PROPERTIES LABELS cli TIMEOUT 900)
 endif()
+# Same seed, same bytes, whatever the thread count (each experiment's
+# --quick and `annloc train --quick`, three runs each); crash safety
+# (SIGKILL at seeded points, then a rerun; a full disk); sampled valid
+# configurations (each experiment's keys within the ranges its config code
+# checks, tests/configs/config_probe.cc). Determinism and crash safety run
+# long quick runs: Release only. The sampler runs in both builds, fewer
+# runs under the sanitizers.
+if(TARGET annloc)
+  add_executable(config_probe configs/config_probe.cc)
+  target_link_libraries(config_probe PRIVATE annloc::experiments)
+  if(NOT ANNLOC_SANITIZE)
+    add_test(NAME determinism.quick
+      COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/determinism/determinism_test.sh
+              $<TARGET_FILE:annloc> ${CMAKE_CURRENT_BINARY_DIR}/scratch/determinism
+      WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+    set_tests_properties(determinism.quick PROPERTIES LABELS e2e TIMEOUT 1200)
+    add_test(NAME crash.kill_and_full_disk
+      COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/crash/crash_test.sh
+              $<TARGET_FILE:annloc> ${CMAKE_CURRENT_BINARY_DIR}/scratch/crash
+      WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+    set_tests_properties(crash.kill_and_full_disk PROPERTIES LABELS e2e TIMEOUT 600)
+    set(sampled_runs 22)  # every experiment twice
+    set(sampled_skip "")
+  else()
+    # Under the sanitizers: six runs of the quicker experiments.
+    set(sampled_runs 6)
+    set(sampled_skip compare,pathfinding,real)
+  endif()
+  add_test(NAME configs.sampled
+    COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/configs/sample_configs.py
+            $<TARGET_FILE:annloc> $<TARGET_FILE:config_probe>
+            ${CMAKE_CURRENT_BINARY_DIR}/scratch/configs --runs ${sampled_runs} --seed 2012
+            --skip "${sampled_skip}"
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(configs.sampled PROPERTIES LABELS cli TIMEOUT 900)
+endif()
