@@ -17,12 +17,15 @@ ASAN := $(PRESET_PREFIX)asan
 
 FUZZ_SECONDS ?= 60
 FUZZ_SMOKE_SECONDS ?= 3
-# The tests that run threads (ParallelFor, the threaded trainers, the
-# ensemble of responsible nets trained with 2 threads, selection with 2
-# threads), as binary:gtest-filter pairs, run under ThreadSanitizer.
-TSAN_TESTS ?= common_test:ParallelFor* \
+# The tests that run threads (ParallelFor and the thread pool, the
+# threaded trainers, the responsible nets, range profiles and ensembles
+# trained with 2 threads, the selection grid, its experiment and compare
+# with 2 threads), as binary:gtest-filter pairs, run under
+# ThreadSanitizer. A filter that matches no test fails the run.
+TSAN_TESTS ?= common_test:ParallelFor*:ThreadPool* \
 	nn_test:*ThreadsAgree*:*Parallel*:*Thread* \
-	experiments_test:ResponsibleNetsTest.*:SelectionTest.SameResultRegardlessOfThreads
+	learned_test:ResponsibleNetsTest.*:RangeProfileNetsTest.*:BuildingTest.TrainEnsemble* \
+	experiments_test:SelectionTest.*:SelectionExperimentTest.*:CompareExperimentTest.QuickRun*
 
 .PHONY: all deps build build-asan build-tool run install test test-release test-asan test-fuzz \
 	test-tsan fuzz build-fuzz bench format clean
@@ -76,10 +79,12 @@ test-tsan: deps
 	@cmake --preset $(PRESET_PREFIX)tsan >/dev/null
 	@cmake --build build/tsan -j $(JOBS) --target $(foreach t,$(TSAN_TESTS),$(firstword $(subst :, ,$(t))))
 	@set -e; for t in $(TSAN_TESTS); do bin=$${t%%:*}; filter=$${t#*:}; \
-	  echo "tsan: $$bin --gtest_filter=$$filter"; \
+	  exe=./build/tsan/$$(cd build/tsan && find . -name $$bin -type f | head -1); \
+	  n=$$($$exe --gtest_filter="$$filter" --gtest_list_tests | grep -c '^  ' || true); \
+	  if [ "$$n" -eq 0 ]; then echo "tsan: $$bin: no test matches $$filter" >&2; exit 1; fi; \
+	  echo "tsan: $$bin --gtest_filter=$$filter ($$n tests)"; \
 	  TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 \
-	    ./build/tsan/$$(cd build/tsan && find . -name $$bin -type f | head -1) --gtest_filter="$$filter" \
-	    --gtest_brief=1; done
+	    $$exe --gtest_filter="$$filter" --gtest_brief=1; done
 
 test: test-release test-asan test-fuzz
 
