@@ -2,7 +2,7 @@
 # undefined). Configured by the `fuzz` preset, which builds only the io
 # layer and what it links; see fuzz/README.md.
 set(ANNLOC_FUZZ_TARGETS image map_yaml world fann_net fann_data carmen carmen_file dataset
-    config)
+    config model)
 foreach(t ${ANNLOC_FUZZ_TARGETS})
   set(srcs fuzz_${t}.cc)
   if(t STREQUAL "config")
