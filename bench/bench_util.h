@@ -6,7 +6,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <fstream>
+#include <numeric>
 #include <vector>
 
 namespace annloc::bench {
@@ -14,6 +16,20 @@ namespace annloc::bench {
 // Monotonic time in seconds.
 inline double Now() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+// CPU time of the calling thread in seconds: unlike wall time, it does not
+// count the time the thread waits for a core on a busy machine.
+inline double CpuNow() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+// Mean of the values (NaN for none).
+inline double Mean(const std::vector<double>& v) {
+  if (v.empty()) return NAN;
+  return std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
 }
 
 // Median of the values (the mean of the middle two for an even count; NaN
