@@ -10,7 +10,7 @@
 // FANN / annloc. The two runs alternate in
 // this process (FANN first, then annloc, per round), so the ratio compares
 // the same machine conditions; with several rounds the median time is
-// shown.
+// shown. Each ratio is also printed as a "ratio:" line for bench/run.sh.
 //
 // Usage: cascade_vs_fann [--quick] [--rounds R] [--max-neurons N] [PROBLEM...]
 //   PROBLEM       a stem in data/fann-benchmarks (reads STEM.train.gz and
@@ -142,6 +142,11 @@ int main(int argc, char** argv) {
                   name.c_str(), train.size(), train.num_inputs, train.num_outputs, f.neurons,
                   f.train_mse, f.test_mse, f.seconds, a.neurons, a.train_mse, a.test_mse, a.seconds,
                   f.seconds / a.seconds);
+      std::printf(
+          "ratio: annloc/FANN | Cascade2 training, %s (%d hidden at most; test MSE annloc %.3g, "
+          "FANN %.3g), CPU time | %.3f s | %.3f s | %.1f\n",
+          name.c_str(), max_neurons, a.test_mse, f.test_mse, a.seconds, f.seconds,
+          f.seconds / a.seconds);
       std::fflush(stdout);
     }
   } catch (const annloc::InputError& e) {

@@ -19,7 +19,9 @@
 #
 # Each program prints its ratios as lines
 #   ratio: PAIR | WHAT | ANNLOC | PEER | RATIO
-# (RATIO > 1: annloc is faster); this script only collects them.
+# (RATIO > 1: annloc is faster); this script only collects them, adding the
+# load average at the moment each was printed (the machine is measured as it
+# was: on a busy one the ratios are noisy).
 set -euo pipefail
 dir=build/release/bench
 quick=0
@@ -70,7 +72,14 @@ run() {  # name, args...
   if [ -n "$only" ] && [[ " $only " != *" $b "* ]]; then return 0; fi
   if [ -x "$dir/$b" ]; then
     echo "== $b $*" | tee -a "$log"
-    "$dir/$b" "$@" 2>&1 | tee -a "$log"
+    # Each ratio line gets the 1-minute load average at the moment it was
+    # printed, as a sixth field.
+    "$dir/$b" "$@" 2>&1 | while IFS= read -r line; do
+      case "$line" in
+        ratio:*) printf '%s | %s\n' "$line" "$(cut -d' ' -f1 /proc/loadavg)" ;;
+        *) printf '%s\n' "$line" ;;
+      esac
+    done | tee -a "$log"
   fi
 }
 gb=(--benchmark_repetitions=$reps --benchmark_report_aggregates_only=false --benchmark_color=false)
@@ -79,6 +88,7 @@ if [ "$quick" = 1 ]; then
   run nn_whole_job --quick
   run raycast_bench --benchmark_min_time=0.05 --benchmark_color=false --benchmark_filter='OneThread|Mrpt'
   run mcl_vs_mrpt --quick
+  run cascade_vs_fann --quick
   run sim_bench --benchmark_min_time=0.05
   run localization_bench --benchmark_min_time=0.05
 else
@@ -86,6 +96,7 @@ else
   run nn_vs_fann --epochs "${EPOCHS:-200}" --rounds "${ROUNDS:-3}"
   run raycast_bench "${gb[@]}" --benchmark_display_aggregates_only=true
   run mcl_vs_mrpt ${MCL_SCANS:+--scans "$MCL_SCANS"}
+  run cascade_vs_fann
   run sim_bench
   run localization_bench
 fi
@@ -93,9 +104,10 @@ end_machine=$(machine)
 fi
 
 table() {
-  echo "| pair | what | annloc | peer | ratio (> 1: annloc faster) |"
-  echo "| --- | --- | --- | --- | --- |"
-  grep '^ratio: ' "$log" | sed 's/^ratio: //' | awk -F' [|] ' '{ printf "| %s | %s | %s | %s | %s |\n", $1, $2, $3, $4, $5 }'
+  echo "| pair | what | annloc | peer | ratio (> 1: annloc faster) | load average |"
+  echo "| --- | --- | --- | --- | --- | --- |"
+  grep '^ratio: ' "$log" | sed 's/^ratio: //' |
+    awk -F' [|] ' '{ printf "| %s | %s | %s | %s | %s | %s |\n", $1, $2, $3, $4, $5, $6 }'
 }
 echo
 echo "== every ratio of this run"

@@ -1,11 +1,17 @@
 #include "annloc/io/fann_data_io.h"
 
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <fstream>
 #include <string_view>
+#include <type_traits>
 #include <vector>
 
 #include "annloc/common/error.h"
@@ -19,7 +25,7 @@ namespace {
 // when a check fails.
 class Tokens {
  public:
-  Tokens(const std::string& text, std::string origin)
+  Tokens(std::string_view text, std::string origin)
       : p_(text.data()), end_(text.data() + text.size()), origin_(std::move(origin)) {}
   // False at the end of the text.
   bool Next(std::string_view& tok) {
@@ -46,10 +52,49 @@ class Tokens {
   int token_line_ = 1;
 };
 
+// Clinger's fast path (W. D. Clinger, "How to read floating point numbers
+// accurately", PLDI 1990) for the common token [-]digits[.digits]: when the
+// digits as an integer m and the power 10^e are both exact in T, m / 10^e
+// rounded once by the division is the correctly rounded value, the same
+// as from_chars (and fscanf) give. False when the token is not of that
+// form or too long: the caller then uses from_chars.
+template <typename T>
+bool ParseShortDecimal(std::string_view tok, T& v) {
+  // Largest exact integer mantissa and power of ten of T.
+  constexpr uint64_t kMaxMantissa = std::is_same_v<T, float> ? (1u << 24) : (uint64_t{1} << 53);
+  constexpr int kMaxPower = std::is_same_v<T, float> ? 10 : 22;
+  static constexpr T kPow10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
+                                 1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
+                                 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+  const char* p = tok.data();
+  const char* const end = p + tok.size();
+  const bool negative = p < end && *p == '-';
+  p += negative;
+  uint64_t m = 0;
+  int digits = 0, fraction = -1;
+  for (; p < end; ++p) {
+    const unsigned d = static_cast<unsigned>(*p - '0');
+    if (d < 10) {
+      if (++digits > 18) return false;
+      m = m * 10 + d;
+      fraction += fraction >= 0;
+    } else if (*p == '.' && fraction < 0) {
+      fraction = 0;
+    } else {
+      return false;
+    }
+  }
+  if (digits == 0 || m > kMaxMantissa || fraction > kMaxPower) return false;
+  const T x = static_cast<T>(m) / kPow10[fraction < 0 ? 0 : fraction];
+  v = negative ? -x : x;
+  return true;
+}
+
 // Parsed directly in T (float like libfann's fscanf, double like
 // libdoublefann's). False if 'tok' is not a finite number.
 template <typename T>
 bool ParseNumber(std::string_view tok, T& v) {
+  if (ParseShortDecimal(tok, v)) return true;
   if (!tok.empty() && tok[0] == '+') tok.remove_prefix(1);
   const auto r = std::from_chars(tok.data(), tok.data() + tok.size(), v);
   return r.ec == std::errc() && r.ptr == tok.data() + tok.size() && std::isfinite(v);
@@ -91,8 +136,10 @@ void AppendValue(std::string& s, double d) {
 
 }  // namespace
 
+namespace {
+
 template <typename T>
-nn::BasicTrainData<T> ParseFannData(const std::string& text, const std::string& origin) {
+nn::BasicTrainData<T> ParseText(std::string_view text, const std::string& origin) {
   Tokens t(text, origin);
   std::string_view tok;
   long counts[3];
@@ -134,7 +181,45 @@ nn::BasicTrainData<T> ParseFannData(const std::string& text, const std::string& 
   return d;
 }
 
+}  // namespace
+
+template <typename T>
+nn::BasicTrainData<T> ParseFannData(const std::string& text, const std::string& origin) {
+  return ParseText<T>(text, origin);
+}
+
 namespace {
+
+// A regular file mapped read-only (its pages straight from the page cache:
+// no zero-filled buffer, no copy); empty data() if it cannot be mapped.
+class MappedFile {
+ public:
+  explicit MappedFile(const std::filesystem::path& path) {
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) return;
+    struct stat st {};
+    if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0) {
+      void* p = ::mmap(nullptr, static_cast<size_t>(st.st_size), PROT_READ,
+                       MAP_PRIVATE | MAP_POPULATE, fd, 0);
+      if (p != MAP_FAILED) {
+        data_ = static_cast<const char*>(p);
+        size_ = static_cast<size_t>(st.st_size);
+      }
+    }
+    ::close(fd);
+  }
+  ~MappedFile() {
+    if (data_) ::munmap(const_cast<char*>(data_), size_);
+  }
+  MappedFile(const MappedFile&) = delete;
+  MappedFile& operator=(const MappedFile&) = delete;
+  std::string_view view() const { return {data_, size_}; }
+  bool ok() const { return data_ != nullptr; }
+
+ private:
+  const char* data_ = nullptr;
+  size_t size_ = 0;
+};
 
 // The whole file in one read into a string of its size (a stream copy
 // grows its buffer by doubling and copies it once more: for a 6 MB file that
@@ -157,7 +242,9 @@ std::string ReadWhole(const std::filesystem::path& path) {
 
 template <typename T>
 nn::BasicTrainData<T> ReadFannData(const std::filesystem::path& path) {
-  return ParseFannData<T>(ReadWhole(path), path.string());
+  const MappedFile mapped(path);
+  if (mapped.ok()) return ParseText<T>(mapped.view(), path.string());
+  return ParseText<T>(ReadWhole(path), path.string());
 }
 
 template <typename T>

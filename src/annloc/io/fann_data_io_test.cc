@@ -2,10 +2,16 @@
 
 #include <unistd.h>
 
+#include <bit>
+#include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <random>
 #include <string>
+#include <string_view>
+#include <vector>
 
 #include "annloc/common/error.h"
 #include "annloc/io/atomic_file.h"
@@ -49,6 +55,39 @@ TEST_F(FannDataIoTest, ParsesFannsXorExample) {
   }
   EXPECT_EQ(FormatFannData(ParseFannData(crlf, "crlf.data")), xor_data);
   EXPECT_EQ(ParseFannData("1 2 1 0.5\n\n 0.25 1", "x").inputs[1], 0.25f);
+}
+
+// Every value is the correctly rounded one, as from_chars (and libfann's
+// fscanf) give it, in both precisions: short decimals (the fast path),
+// long ones, exponents and signs, drawn from a fixed seed.
+TEST_F(FannDataIoTest, ValuesAreCorrectlyRoundedInBothPrecisions) {
+  std::mt19937_64 gen(7);
+  std::vector<std::string> toks;
+  for (int i = 0; i < 200000; ++i) {
+    std::string t = gen() % 3 == 0 ? "-" : "";
+    const int int_digits = static_cast<int>(gen() % 6), frac_digits = static_cast<int>(gen() % 12);
+    for (int k = 0; k < int_digits; ++k) t += static_cast<char>('0' + gen() % 10);
+    if (int_digits == 0 || frac_digits > 0) t += int_digits == 0 ? "0." : ".";
+    for (int k = 0; k < frac_digits; ++k) t += static_cast<char>('0' + gen() % 10);
+    if (gen() % 50 == 0) t += "e-" + std::to_string(gen() % 20);
+    if (t.back() == '.') t += '5';
+    toks.push_back(t);
+  }
+  toks.insert(toks.end(), {"16777216", "16777217", "0.16777217", "9007199254740993", "0.0000000001",
+                           "1e22", "+0.5", "-0", "0.1", "0.7", "2.5e-5"});
+  std::string text = std::to_string(toks.size()) + " 1 1\n";
+  for (const std::string& t : toks) text += t + "\n0\n";
+  const nn::TrainData f = ParseFannData<float>(text, "f.data");
+  const nn::TrainDataD d = ParseFannData<double>(text, "d.data");
+  for (size_t i = 0; i < toks.size(); ++i) {
+    const std::string_view t = toks[i][0] == '+' ? std::string_view(toks[i]).substr(1) : toks[i];
+    float ef = 0;
+    double ed = 0;
+    std::from_chars(t.data(), t.data() + t.size(), ef);
+    std::from_chars(t.data(), t.data() + t.size(), ed);
+    ASSERT_EQ(std::bit_cast<uint32_t>(f.inputs[i]), std::bit_cast<uint32_t>(ef)) << toks[i];
+    ASSERT_EQ(std::bit_cast<uint64_t>(d.inputs[i]), std::bit_cast<uint64_t>(ed)) << toks[i];
+  }
 }
 
 TEST_F(FannDataIoTest, RejectsMalformedFilesWithLine) {
