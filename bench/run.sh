@@ -23,6 +23,7 @@
 # load average at the moment each was printed (the machine is measured as it
 # was: on a busy one the ratios are noisy).
 set -euo pipefail
+shopt -s extglob
 dir=build/release/bench
 quick=0
 from_log=
@@ -75,6 +76,7 @@ run() {  # name, args...
     # Each ratio line gets the 1-minute load average at the moment it was
     # printed, as a sixth field.
     "$dir/$b" "$@" 2>&1 | while IFS= read -r line; do
+      line=${line//$'\e'\[*([0-9;])m/}  # colour codes (Google Benchmark's)
       case "$line" in
         ratio:*) printf '%s | %s\n' "$line" "$(cut -d' ' -f1 /proc/loadavg)" ;;
         *) printf '%s\n' "$line" ;;
