@@ -28,10 +28,10 @@
 #include <vector>
 
 #include "annloc/common/random.h"
-#include "annloc/io/posed_scans.h"
-#include "annloc/learned/known_pose_mapper.h"
 #include "annloc/io/carmen.h"
+#include "annloc/io/posed_scans.h"
 #include "annloc/io/world_file.h"
+#include "annloc/learned/known_pose_mapper.h"
 #include "annloc/sensor/laser.h"
 #include "annloc/sensor/ray_caster.h"
 #include "annloc/source_dir.h"
@@ -140,9 +140,10 @@ const Scene& GetScene(const std::string& world) {
     }
   }
 #ifdef ANNLOC_HAVE_MRPT
-  // The same grid in MRPT (cell value = probability of free: occupied 0,
-  // free 1, unknown 0.5, which stops its rays as annloc's unknown cells do)
-  // and its error against the exact ranges at the same beam angles.
+  // The same grid in MRPT (cell value = probability of free: free 1,
+  // occupied and unknown 0, as annloc's rays stop at unknown cells too; an
+  // unknown cell's 0.5 would let MRPT's rays through) and its error against
+  // the exact ranges at the same beam angles.
   const double res = g.resolution();
   s->mrpt_grid = std::make_unique<mrpt::maps::COccupancyGridMap2D>(
       static_cast<float>(lo_c.x()), static_cast<float>(lo_c.x() + g.width() * res),
@@ -151,10 +152,7 @@ const Scene& GetScene(const std::string& world) {
   for (int y = 0; y < g.height(); ++y) {
     for (int x = 0; x < g.width(); ++x) {
       const CellState st = g.state(x, y);
-      s->mrpt_grid->setCell(x, y,
-                            st == CellState::kOccupied ? 0.0f
-                            : st == CellState::kFree   ? 1.0f
-                                                       : 0.5f);
+      s->mrpt_grid->setCell(x, y, st == CellState::kFree ? 1.0f : 0.0f);
     }
   }
   std::vector<double> errors;
