@@ -23,6 +23,8 @@
 //               reference's); incremental uses N/4 (it is ~10x slower)
 //   --rounds R  interleaved repetitions (default 1; --quick: 1)
 //   --quick     20 epochs, for a smoke test
+// Timing: libfann and annloc on one thread in CPU time of the thread, annloc
+// on two threads in wall time.
 #include <floatfann.h>
 
 #include <Eigen/Core>
@@ -42,6 +44,7 @@
 
 namespace {
 
+using annloc::bench::CpuNow;
 using annloc::bench::LoadAverage;
 using annloc::bench::Median;
 using annloc::bench::Now;
@@ -127,9 +130,12 @@ double AnnlocEpochsPerSecond(const Net& start, const Data& data, Algorithm alg, 
     warm.TrainEpoch(data);
   }
   Tr tr(start, o);
-  const double t0 = Now();
+  // One thread: CPU time of this thread (the peer's measure too); more:
+  // the wall time the user waits.
+  const auto clock = threads == 1 ? CpuNow : Now;
+  const double t0 = clock();
   for (int e = 0; e < n; ++e) mse = tr.TrainEpoch(data).mse_fann;
-  return n / (Now() - t0);
+  return n / (clock() - t0);
 }
 
 }  // namespace
@@ -215,11 +221,11 @@ int main(int argc, char** argv) {
       const Alg& g = algs[a];
       struct fann* ann = fann_copy(base);
       fann_set_training_algorithm(ann, g.fann_alg);
-      srand(7);  // SARPROP's rand()
-      double t0 = Now();
+      srand(7);              // SARPROP's rand()
+      double t0 = CpuNow();  // libfann uses this one thread
       float mse = 0;
       for (int e = 0; e < g.epochs; ++e) mse = fann_train_epoch(ann, fd.d);
-      rows[a].fann.push_back(g.epochs / (Now() - t0));
+      rows[a].fann.push_back(g.epochs / (CpuNow() - t0));
       rows[a].fann_mse = mse;
       fann_destroy(ann);
       rows[a].one.push_back(annloc_eps(g.alg, 1, g.epochs, rows[a].one_mse));
@@ -378,7 +384,8 @@ int main(int argc, char** argv) {
         "%.1f | %.1f\n",
         kSamples, o, f, o / f);
     std::printf(
-        "ratio: annloc/FANN | RPROP epochs/s, 360-30-3 x %u, steady state, 2 threads | %.1f "
+        "ratio: annloc/FANN | RPROP epochs/s, 360-30-3 x %u, steady state, 2 threads (annloc wall "
+        "time, FANN CPU time: meaningful on an idle machine) | %.1f "
         "| %.1f | %.1f\n",
         kSamples, t, f, t / f);
     const Row& w = rows[kFwd];
