@@ -12,7 +12,8 @@
 // FANN / annloc. The two runs alternate in
 // this process (FANN first, then annloc, per round), so the ratio compares
 // the same machine conditions; with several rounds the median time is
-// shown.
+// shown. Each problem's ratio is also printed as a "ratio:" line for
+// bench/run.sh.
 //
 // Float sums in another order make the two trajectories part after some
 // neurons, so one seed's MSE ratio is partly chance: with several seeds
@@ -188,6 +189,12 @@ int main(int argc, char** argv) {
         ++sum.runs;
       }
       summaries.push_back(sum);
+      std::printf(
+          "ratio: annloc/FANN | Cascade2 training, %s (%d hidden at most, %d seed%s; train MSE "
+          "annloc/FANN %.4f), CPU time | %.3f s | %.3f s | %.1f\n",
+          name.c_str(), max_neurons, sum.runs, sum.runs == 1 ? "" : "s",
+          std::exp(sum.log_ratio / sum.runs), sum.annloc_s, sum.fann_s, sum.fann_s / sum.annloc_s);
+      std::fflush(stdout);
     }
     if (seeds > 1) {
       std::printf("\n%-11s %-26s %-22s %s\n", "problem", "train MSE annloc/libfann",
