@@ -50,10 +50,7 @@ LatticeOptions ReadLatticeOptions(ConfigReader& s, bool quick, bool aligned) {
   LatticeOptions o;
   // With aligned features a second heading at the same point is nearly the
   // same sample (the inputs do not depend on the heading), so the full
-  // lattice spends its samples on positions instead. Willow, 256 regions,
-  // Adam classifier (seed 1): 141k points at 0.07 m and one heading gave
-  // region accuracy 0.952 and a p95 of 29 cm; 28k points at 0.16 m and two
-  // headings (the earlier default) 0.85 and 23 m.
+  // lattice spends its samples on positions instead.
   const bool dense = aligned && !quick;
   o.spacing_m = s.Get("spacing_m", quick ? 0.3 : (dense ? 0.07 : 0.1), 1e-3, 100.0);
   o.headings = s.Get("headings", dense ? 1 : 2, 1, 360);
@@ -63,7 +60,6 @@ LatticeOptions ReadLatticeOptions(ConfigReader& s, bool quick, bool aligned) {
   o.max_points = s.Get("max_points", quick ? 1000 : (dense ? 200000 : 40000), 1, 1000000);
   return o;
 }
-
 
 Dataset CollectLattice(const WorldSpec& spec, const LatticeOptions& o, uint64_t seed,
                        double* spacing_used) {
@@ -172,34 +168,6 @@ ResponsibleNetsOptions ReadNetsOptions(ConfigReader& s, const ResponsibleNetsOpt
                                       "' entries must be in [1, 10000]");
   }
   return o;
-}
-
-PoseErrors EvaluateNets(const ResponsibleNets& nets, const Dataset& test) {
-  PoseErrors e;
-  size_t right = 0, top4 = 0;
-  for (const Sample& s : test.samples) {
-    const ResponsibleEstimate r = nets.Estimate(s.ranges);
-    e.position_m.push_back(Distance(r.pose, s.pose));
-    e.heading_deg.push_back(HeadingErrorDeg(r.pose.theta, s.pose.theta));
-    const int truth_region = nets.split().Nearest(s.pose.translation());
-    if (r.classified_region == truth_region) ++right;
-    if (nets.regions() > 1) {
-      const std::vector<double> p = nets.RegionProbabilities(s.ranges);
-      int above = 0;  // regions more probable than the truth's
-      for (double q : p) above += q > p[truth_region] ? 1 : 0;
-      if (above < 4) ++top4;
-    } else {
-      ++top4;
-    }
-    double best = std::numeric_limits<double>::infinity();
-    for (const ResponsibleEstimate& h : nets.Hypotheses(s.ranges, 4, 0.0)) {
-      best = std::min(best, Distance(h.pose, s.pose));
-    }
-    e.best_of4_position_m.push_back(best);
-  }
-  e.region_accuracy = test.size() ? static_cast<double>(right) / test.size() : 1.0;
-  e.region_top4_recall = test.size() ? static_cast<double>(top4) / test.size() : 1.0;
-  return e;
 }
 
 double EstimateMicros(const ResponsibleNets& nets, const Dataset& test, int calls) {

@@ -31,6 +31,7 @@
 #include "annloc/experiments/config.h"
 #include "annloc/experiments/experiment.h"
 #include "annloc/experiments/live_run.h"
+#include "annloc/learned/log_evaluation.h"
 #include "annloc/learned/responsible_nets.h"
 #include "annloc/sim/dataset.h"
 #include "annloc/sim/paths.h"
@@ -64,7 +65,6 @@ Dataset CollectLattice(const WorldSpec& spec, const LatticeOptions& options, uin
 // poses that are not in the training set.
 Dataset CollectTestPoses(const WorldSpec& spec, int count, double margin_m, uint64_t seed);
 
-
 // Reads a networks section: regions, method, overlap_m, classifier_hidden,
 // classifier_epochs, tie_margin, max_alternatives and
 // min_alternative_probability (all read only when 'fixed_regions' is 0; else
@@ -76,17 +76,7 @@ ResponsibleNetsOptions ReadNetsOptions(ConfigReader& section,
                                        const ResponsibleNetsOptions& defaults,
                                        int fixed_regions = 0);
 
-// Errors of single-scan estimates (no prediction) on a dataset.
-struct PoseErrors {
-  std::vector<double> position_m, heading_deg;
-  double region_accuracy = 1.0;  // classifier argmax == nearest region of the truth
-  // The truth's region is among the classifier's 4 most probable.
-  double region_top4_recall = 1.0;
-  // Per scan, the least position error among Hypotheses(scan, 4, 0): what
-  // a filter that weighs 4 candidates (the hybrid) can find.
-  std::vector<double> best_of4_position_m;
-};
-PoseErrors EvaluateNets(const ResponsibleNets& nets, const Dataset& test);
+// PoseErrors and EvaluateNets: learned/log_evaluation.h.
 
 // Median microseconds of one ResponsibleNets::Estimate over 'test' scans.
 double EstimateMicros(const ResponsibleNets& nets, const Dataset& test, int calls = 2000);

@@ -13,30 +13,14 @@
 // same poses with the log's laser geometry and no-return rate. On MIT CSAIL
 // also dead reckoning, MCL, EKF and the hybrid on the raw odometry and raw
 // scans (mit-csail.clf.gz; every scan from the first to the last paired one,
-// config 'all_scans'), scored at the 406 scans that have a corrected
-// reference pose (csail-corrected-to-raw.txt), from the true start
-// (tracking) and from no prior (global). Their filter settings are the
-// config section 'mcl' (real_experiment.cc documents each default).
+// config 'all_scans'), scored at the scans that have a corrected reference
+// pose (csail-corrected-to-raw.txt), from the true start (tracking) and
+// from no prior (global). configs/real.yaml documents every key.
 //
 // Dataset lookup: config key 'datasets_dir' (io::FindDatasetsDirectory).
-#include <filesystem>
-#include <string>
-#include <vector>
-
-#include "annloc/geometry/pose2d.h"
-#include "annloc/sensor/laser.h"
+#include "annloc/learned/log_evaluation.h"  // SegmentSplit
 
 namespace annloc {
-
-// Splits 0..n-1 into 'segments' contiguous, near-equal blocks of the
-// trajectory and puts the blocks with index % every == offset into 'test'
-// (whole segments, never single neighbouring scans), the others into
-// 'train'. REQUIRES 1 <= segments <= n, every >= 2, 0 <= offset < every.
-struct SegmentSplitResult {
-  std::vector<size_t> train, test;
-};
-SegmentSplitResult SegmentSplit(size_t n, int segments, int every, int offset);
-
 
 // Registers "real".
 void RegisterRealExperiment();

@@ -31,19 +31,6 @@ std::filesystem::path TempDir(const std::string& name) {
          ("real_" + name + "_" + std::to_string(::getpid()));
 }
 
-TEST(SegmentSplitTest, WholeSegmentsGoToTheTestSet) {
-  const SegmentSplitResult s = SegmentSplit(100, 10, 5, 2);
-  ASSERT_EQ(s.test.size(), 20u);
-  EXPECT_EQ(s.train.size(), 80u);
-  // Segments 2 (20..29) and 7 (70..79), contiguous.
-  for (size_t i = 0; i < 10; ++i) {
-    EXPECT_EQ(s.test[i], 20 + i);
-    EXPECT_EQ(s.test[10 + i], 70 + i);
-  }
-  EXPECT_THROW(SegmentSplit(5, 10, 5, 2), InputError);
-  EXPECT_THROW(SegmentSplit(100, 10, 1, 0), InputError);
-}
-
 TEST(LaserForScanTest, ReproducesTheScansBeamAngles) {
   LaserScan scan;
   scan.angle_min = -kPi / 2;
