@@ -142,7 +142,7 @@ void ConfigReader::Finish() const {
     }
   }
   for (const auto& [key, section] : sections_) section->Finish();
-  if (stop_after_finish_) throw ConfigChecked{};
+  if (stop_after_finish_) throw ConfigChecked{Effective()};
 }
 
 YAML::Node ConfigReader::Effective() const {

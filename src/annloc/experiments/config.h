@@ -98,8 +98,11 @@ class ConfigReader {
   bool stop_after_finish_ = false;
 };
 
-// Thrown by Finish() of a StopAfterFinish() reader whose keys are all known.
-struct ConfigChecked {};
+// Thrown by Finish() of a StopAfterFinish() reader whose keys are all known;
+// 'effective' is its Effective() configuration.
+struct ConfigChecked {
+  YAML::Node effective;
+};
 
 // Applies one "--set key=value" override to 'config' (a map or null; a null
 // node becomes a map). 'key' may be dotted ("network.hidden"); 'value' is

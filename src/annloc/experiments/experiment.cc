@@ -293,7 +293,7 @@ YAML::Node MergeConfig(const YAML::Node& base, const YAML::Node& user) {
   return out;
 }
 
-void CheckExperimentConfig(const std::string& name, const ExperimentContext& ctx) {
+YAML::Node CheckExperimentConfig(const std::string& name, const ExperimentContext& ctx) {
   const std::optional<ExperimentInfo> info = FindExperiment(name);
   if (!info) {
     throw InputError("unknown experiment '" + name + "' (valid: " + ExperimentNames() + ")");
@@ -303,8 +303,8 @@ void CheckExperimentConfig(const std::string& name, const ExperimentContext& ctx
   c.check_config_only = true;
   try {
     info->fn(c);
-  } catch (const ConfigChecked&) {
-    return;
+  } catch (const ConfigChecked& checked) {
+    return checked.effective;
   }
   throw InputError("experiment " + name + ": ran past reading its config (no Finish())");
 }

@@ -167,7 +167,8 @@ YAML::Node ShippedConfig(const std::string& name, bool quick);
 YAML::Node MergeConfig(const YAML::Node& base, const YAML::Node& user);
 // Runs experiment 'name' with 'config' (the shipped config under the user's)
 // only as far as reading it: throws InputError naming an unknown key.
-void CheckExperimentConfig(const std::string& name, const ExperimentContext& ctx);
+// Returns the effective configuration (every key read, defaults included).
+YAML::Node CheckExperimentConfig(const std::string& name, const ExperimentContext& ctx);
 
 // Runs experiment 'name' with 'ctx': creates ctx.out_dir, calls it, makes
 // figure/table paths absolute, evaluates the targets, and writes

@@ -75,10 +75,8 @@ struct WorldOutcome {
 ExperimentResult RunRotationExperiment(const ExperimentContext& ctx) {
   ConfigReader cfg = ctx.Config();
   RotationSettings s;
-  const std::vector<std::string> default_worlds =
-      ctx.world.empty() ? std::vector<std::string>{"arena", "arena-items"}
-                        : std::vector<std::string>{ctx.world};
-  s.worlds = cfg.Get("worlds", default_worlds);
+  s.worlds = cfg.Get("worlds", std::vector<std::string>{"arena", "arena-items"});
+  if (!ctx.world.empty()) s.worlds = {ctx.world};  // --world replaces the list
   Require(!s.worlds.empty(), cfg.Where("worlds") + "key 'worlds' must list at least one world");
   const std::string default_primary =
       std::find(s.worlds.begin(), s.worlds.end(), "arena-items") != s.worlds.end()
@@ -94,10 +92,6 @@ ExperimentResult RunRotationExperiment(const ExperimentContext& ctx) {
                      "key 'points' must be a flat list of x, y pairs (m), e.g. [5, 5, 3, 4]");
   }
   s.headings = cfg.Get("headings", ctx.quick ? 180 : 360, 1, 100000);
-  // Full-run heading error in arena-items, seeds 1-3 (median / p95 deg):
-  // 8 repeats 0.64-0.78 / 2.6-3.2, 16 repeats 0.53-0.64 / 2.0-2.6, 24 repeats
-  // 0.50-0.58 / 1.8-2.1; a larger or longer-trained network overfits instead
-  // (64 hidden: p95 3.0-3.6).
   s.repeats = cfg.Get("repeats", ctx.quick ? 4 : 24, 1, 1000);
   s.train_jitter_m = cfg.Get("train_jitter_m", 0.08, 0.0, 1.0);
   s.test_headings = cfg.Get("test_headings", ctx.quick ? 180 : 360, 1, 100000);

@@ -33,7 +33,57 @@ TEST(ShippedConfigsTest, EveryKeyIsKnownToItsExperiment) {
     }
     ++checked;
   }
-  EXPECT_GE(checked, 1);
+  EXPECT_GE(checked, 11);
+}
+
+// The dotted names of the keys of 'node' (sections recursively) that 'shipped'
+// does not hold; a null value in 'shipped' counts (a value derived from
+// others or from the command line).
+void MissingKeys(const YAML::Node& node, const YAML::Node& shipped, const std::string& prefix,
+                 std::vector<std::string>* missing) {
+  for (const auto& kv : node) {
+    const std::string key = kv.first.Scalar();
+    const YAML::Node s = shipped.IsMap() ? shipped[key] : YAML::Node();
+    if (!s.IsDefined()) {
+      missing->push_back(prefix + key);
+    } else if (kv.second.IsMap() && s.IsMap()) {
+      MissingKeys(kv.second, s, prefix + key + ".", missing);
+    }
+  }
+}
+
+// Every registered experiment ships a config that holds every key it reads,
+// for full and --quick runs.
+TEST(ShippedConfigsTest, EveryExperimentShipsEveryKeyItReads) {
+  RegisterAllExperiments();
+  const std::vector<ExperimentInfo> all = ListExperiments();
+  ASSERT_GE(all.size(), 11u);
+  for (const ExperimentInfo& info : all) {
+    for (const bool quick : {false, true}) {
+      const YAML::Node shipped = ShippedConfig(info.name, quick);
+      ASSERT_TRUE(shipped.IsMap()) << "configs/" << info.name << ".yaml missing";
+      ExperimentContext ctx;
+      ctx.quick = quick;
+      const YAML::Node effective = CheckExperimentConfig(info.name, ctx);
+      ASSERT_TRUE(effective.IsMap()) << info.name;
+      std::vector<std::string> missing;
+      MissingKeys(effective, shipped, "", &missing);
+      std::string list;
+      for (const std::string& k : missing) list += " " + k;
+      EXPECT_TRUE(missing.empty())
+          << "configs/" << info.name << ".yaml (quick " << quick << ") lacks:" << list;
+    }
+  }
+}
+
+// A key left out of a config is reported by name.
+TEST(ShippedConfigsTest, MissingKeysNamesTheSectionPath) {
+  const YAML::Node effective = YAML::Load("{a: 1, s: {x: 1, y: 2}, d: 3}");
+  const YAML::Node shipped = YAML::Load("{a: 1, s: {x: 1}, d: ~}");
+  std::vector<std::string> missing;
+  MissingKeys(effective, shipped, "", &missing);
+  ASSERT_EQ(missing.size(), 1u);
+  EXPECT_EQ(missing[0], "s.y");
 }
 
 // The check itself fails on a key the experiment does not read.

@@ -1,0 +1,57 @@
+# annloc experiment kidnap: every config key at the value the experiment uses
+# (src/annloc/experiments/kidnap_experiment.cc reads them). `--config FILE` and
+# `--set key=value` go over it; 'quick' holds the values of --quick runs; ~
+# is a value derived as its comment says.
+lattice:
+  spacing_m: 0.1
+  headings: 2
+  jitter_m: 0.05
+  random_heading_offset: true
+  margin_m: 0.1
+  max_points: 40000
+networks:
+  regions: 9
+  region_area_m2: 2.5
+  method: kmeans
+  overlap_m: 0.5
+  classifier_hidden: [64]
+  classifier_epochs: 200
+  classifier_algorithm: adam
+  classifier_batch_size: 256
+  classifier_adam_learning_rate: 0.005
+  tie_margin: 0.3
+  max_alternatives: 2
+  classifier_features: same
+  classifier_fourier_terms: 0
+  min_alternative_probability: 0.02
+  hidden: [64]
+  epochs: 800
+  algorithm: rprop
+  batch_size: 0
+  adam_learning_rate: 0.001
+  consistency_stddev_m: 0.5
+  heading_augment: 0
+  features: ~  # the world's laser: aligned for 360 degrees, else ranges
+  fourier_terms: 8
+  standardize: ~  # true for a 360-degree laser
+path: loop
+kidnaps: 3
+segment_s: 15
+recover_m: 0.5
+recover_hold: 5
+min_jump_m: 2
+
+quick:
+  lattice:
+    spacing_m: 0.3
+    jitter_m: 0.1
+    max_points: 1000
+  networks:
+    region_area_m2: 8
+    classifier_hidden: [32]
+    classifier_algorithm: rprop
+    classifier_batch_size: 0
+    classifier_adam_learning_rate: 0.001
+    hidden: [32]
+    epochs: 300
+  segment_s: 8
