@@ -490,10 +490,6 @@ ExperimentResult RunCompare(const ExperimentContext& ctx) {
         MarkovOptions{}.angle_bins;
     w.markov_ok = cells <= s.markov_max_cells;
     if (!w.markov_ok && std::count(s.methods.begin(), s.methods.end(), "markov")) {
-      // Measured on willow (5.5e6 cells, --set markov_max_cells=1e8 --set
-      // 'methods=[markov]', 20 seeds, one thread): 183 ms per update, 14.8
-      // min for the 60 runs; tracking 5.4 cm median, global localized in
-      // 20/20 seeds (16/20 within 10 scans), kidnappings recovered 20/20.
       r.notes.push_back("markov skipped on '" + w.name + "': its histogram has " + Fmt(cells) +
                         " cells (> markov_max_cells " + Fmt(s.markov_max_cells) +
                         "); --set markov_max_cells=1e8 runs it (about 0.2 s per update)");

@@ -65,7 +65,8 @@ double Num(const json& m, const std::string& ptr) {
   return v.is_number() ? v.get<double>() : std::nan("");
 }
 
-// Golden values from a run with seed 1 (Release, 2026-12-12); the
+// Fixed-seed goldens (seed 1); regenerate by running this test and copying
+// the values it reports when the algorithm changes on purpose. The
 // tolerances cover float summation-order differences between builds (the
 // network's error, which depends on the training numerics, gets more).
 constexpr double kGoldenMclTrackingPos = 0.0409;

@@ -491,13 +491,13 @@ ExperimentResult RunGrid(const ExperimentContext& ctx) {
       "live: estimates use the previous estimate moved by the odometry only to "
       "break classifier ties (margin < " +
       Fmt(resp.options().tie_margin) + ") and for the confidence");
-  const std::string task = "goal: responsible location networks in 2-D (thesis 4.1.3)";
-  r.targets.push_back({"/responsible/position_error_m/median", Comparison::kLessEqual, 0.10, task});
-  r.targets.push_back({"/responsible/position_error_m/p95", Comparison::kLessEqual, 0.30, task});
-  r.targets.push_back({"/responsible/heading_error_deg/median", Comparison::kLessEqual, 2.0, task});
+  const std::string goal = "goal: responsible location networks in 2-D (thesis 4.1.3)";
+  r.targets.push_back({"/responsible/position_error_m/median", Comparison::kLessEqual, 0.10, goal});
+  r.targets.push_back({"/responsible/position_error_m/p95", Comparison::kLessEqual, 0.30, goal});
+  r.targets.push_back({"/responsible/heading_error_deg/median", Comparison::kLessEqual, 2.0, goal});
   r.targets.push_back({"/responsible_over_global_position_median", Comparison::kLess, 1.0,
                        "goal: responsible better than single"});
-  r.targets.push_back({"/responsible/inference_us_per_scan", Comparison::kLessEqual, 20.0, task});
+  r.targets.push_back({"/responsible/inference_us_per_scan", Comparison::kLessEqual, 20.0, goal});
   return r;
 }
 

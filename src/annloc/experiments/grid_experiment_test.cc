@@ -27,9 +27,9 @@ class GridExperimentTest : public ExperimentTestBase {
 };
 
 // grid --quick, shrunk further for the sanitizer build: a 0.3 m lattice
-// with two headings per point, small networks, a short live run. Golden
-// values from a run with seed 5; the tolerance covers float summation-order
-// differences between builds (-O3 -march=native vs -O1 with sanitizers).
+// with two headings per point, small networks, a short live run. The
+// golden tolerance covers float summation-order differences between builds
+// (-O3 -march=native vs -O1 with sanitizers).
 constexpr const char* kTinyGrid = R"(
 lattice: {spacing_m: 0.3, headings: 2, max_points: 2000}
 test: {samples: 60}

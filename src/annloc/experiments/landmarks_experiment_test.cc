@@ -45,11 +45,11 @@ TEST_F(LandmarksTest, UnknownKeyIsRejected) {
   EXPECT_THROW(RunExperiment("landmarks", Context("per_rom: 3\n")), InputError);
 }
 
-// Golden fixed-seed runs at a tiny size (quick mode, seed 5, 2 threads).
-// The pinned values were measured in the Release build; the tolerances
-// cover the ASan/UBSan build and the previous NN engine (other rounding, so
-// other training results; measured). Closed-loop rates over a few runs move
-// in steps of 1 / runs, hence the wide bands there.
+// Golden fixed-seed runs at a tiny size (quick mode, seed 5, 2 threads),
+// pinned from the Release build; regenerate by running this test when the
+// algorithm changes on purpose. The tolerances cover the ASan/UBSan build's
+// rounding; closed-loop rates over a few runs move in steps of 1 / runs,
+// hence the wide bands there.
 TEST_F(LandmarksTest, LandmarksGolden) {
   const std::string yaml =
       std::string(kTinyRooms) + "door_samples: 40\ncompare_sigmoid: true\nlive_duration_s: 20\n";

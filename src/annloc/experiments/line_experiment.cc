@@ -49,9 +49,7 @@ ExperimentResult RunLineExperiment(const ExperimentContext& ctx) {
   const WorldSpec spec = io::LoadWorld(world_name);
   // x features: for a 360-degree laser the scan's DFT aligned to its first
   // harmonic's phase (as in grid; standardised), which keeps the position
-  // information the magnitudes drop. Measured (seeds 1-3, full run,
-  // arena-items): aligned with 16 terms 2.2 / 1.9 / 1.6 cm median x error,
-  // magnitudes with 48 terms 4.8 / 6.3 / 7.7 cm. Other lasers: magnitudes.
+  // information the magnitudes drop. Other lasers: magnitudes.
   const bool full_circle = std::abs(spec.laser.fov - 2 * kPi) < 1e-9;
   const ScanFeatures x_features =
       ScanFeaturesFromName(cfg.GetChoice("x_features", full_circle ? "aligned" : "fourier",

@@ -22,16 +22,15 @@ ExperimentContext Ctx(const std::string& name) {
 }
 
 // Pinned values of the quick run at seed 1 (`annloc experiment line --quick
-// --seed 1`), Release build, 2026-12-12. Same build and seed give these bit
-// for bit; kRelTol allows for float reassociation across builds (ASan -O1,
-// other -march) and thread counts.
+// --seed 1`, Release build; the test prints them for updating the pins).
+// Same build and seed give these bit for bit; kRelTol allows for float
+// reassociation across builds (ASan -O1, other -march) and thread counts.
 constexpr double kGoldenXMedian = 0.031337209824059187;  // m (aligned x features)
 constexpr double kGoldenHMedian = 19.745005115043654;    // deg
 constexpr double kRelTol = 0.05;
-// The line networks' training amplifies rounding differences between builds:
-// measured x median 0.0798 m in Release (-O3 -march=native) and 0.0998 m in
-// the ASan build (-O1), heading 20.2 vs 17.7 deg. Same build, same seed gives
-// the same value bit for bit; across builds the golden holds to 30 %.
+// The line networks' training amplifies rounding differences between builds
+// (Release -O3 -march=native against ASan -O1); across builds the golden
+// holds to 30 %.
 constexpr double kLineRelTol = 0.30;
 
 double At(const nlohmann::json& m, const std::string& ptr) {

@@ -22,9 +22,10 @@ ExperimentContext Ctx(const std::string& name) {
 }
 
 // Pinned values of the quick run at seed 1 (`annloc experiment rotation
-// --quick --seed 1`; the same with --threads 1 and 2), Release build,
-// 2026-12-12. Same build and seed give these bit for bit; kRelTol allows
-// for float reassociation across builds (ASan -O1, other -march).
+// --quick --seed 1`; the same with --threads 1 and 2), Release build; the
+// test prints them for updating the pins. Same build and seed give these
+// bit for bit; kRelTol allows for float reassociation across builds (ASan
+// -O1, other -march).
 constexpr double kGoldenItemsMedian = 2.012459885238421;   // deg
 constexpr double kGoldenArenaMedian = 36.607690051755043;  // deg
 constexpr double kRelTol = 0.05;

@@ -22,9 +22,7 @@ using nlohmann::json;
 
 // The rotation problems' point (m): off the arena's centre (so that the
 // vacant arena's view does not repeat every 90 degrees), clear of the items
-// of arena-items, and not on a 5 cm cell boundary (a ray starting exactly on
-// a boundary with a direction 1e-17 off an axis made RayCaster's free-space
-// jumps loop forever as of 2026-12-12).
+// of arena-items, and not on a 5 cm cell boundary.
 constexpr double kRotationX = 3.53, kRotationY = 5.47;
 
 std::vector<std::string> SplitList(const std::string& s) {
