@@ -53,7 +53,8 @@ void AddCommonOptions(CLI::App* sub, CommonArgs* a, bool out_required) {
   auto* o = sub->add_option("-o,--output", a->out, "Output directory");
   if (out_required) o->required();
   sub->add_option("--config", a->config,
-                  "YAML config file (config_used.yaml of an earlier run reproduces it)");
+                  "YAML config over the experiment's shipped one (config_used.yaml of an "
+                  "earlier run reproduces it)");
   sub->add_option("--set", a->sets,
                   "Override a config key, parsed as YAML: --set epochs=50 (repeatable)")
       ->allow_extra_args(false);
@@ -342,6 +343,8 @@ void RegisterExperimentCommands(CLI::App& app) {
     sub->allow_extras(false);  // (inherited from 'experiment' otherwise)
     auto args = std::make_shared<CommonArgs>();
     AddCommonOptions(sub, args.get(), /*out_required=*/true);
+    sub->footer("Config: " + ShippedConfigPath(e.name).string() +
+                " lists every key with the value used; --config and --set go over it.");
     if (e.name == "selection") AddSelectionOptions(sub, sel.get());
     if (e.name == "real") AddRealOptions(sub, real.get());
     subs.emplace_back(sub, args);

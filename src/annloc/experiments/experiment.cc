@@ -264,8 +264,12 @@ void AppendRunToReport(const ExperimentRun& run, io::Report& report, int* figure
   }
 }
 
+fs::path ShippedConfigPath(const std::string& name) {
+  return fs::path(ANNLOC_SOURCE_DIR) / "configs" / (name + ".yaml");
+}
+
 YAML::Node ShippedConfig(const std::string& name, bool quick) {
-  const fs::path path = fs::path(ANNLOC_SOURCE_DIR) / "configs" / (name + ".yaml");
+  const fs::path path = ShippedConfigPath(name);
   if (!fs::exists(path)) return YAML::Node();
   YAML::Node node = LoadConfigFile(path.string());
   if (!node.IsMap()) throw InputError(path.string() + ": not a map of config keys");

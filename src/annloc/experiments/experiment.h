@@ -162,6 +162,8 @@ struct ExperimentRun {
 // the values of --quick runs. Null when the experiment ships none.
 // 'quick' selects the values. Throws InputError for a malformed file.
 YAML::Node ShippedConfig(const std::string& name, bool quick);
+// Where that file is: configs/<name>.yaml of the source tree.
+std::filesystem::path ShippedConfigPath(const std::string& name);
 // 'user' over 'base': maps merge key by key (recursively), anything else
 // in 'user' replaces. Neither argument is changed.
 YAML::Node MergeConfig(const YAML::Node& base, const YAML::Node& user);
