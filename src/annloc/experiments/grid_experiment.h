@@ -33,37 +33,18 @@
 #include "annloc/experiments/live_run.h"
 #include "annloc/learned/log_evaluation.h"
 #include "annloc/learned/responsible_nets.h"
+#include "annloc/learned/scan_sets.h"
 #include "annloc/sim/dataset.h"
 #include "annloc/sim/paths.h"
 #include "annloc/sim/world_spec.h"
 
 namespace annloc {
 
-// The training lattice (config section 'lattice').
-struct LatticeOptions {
-  double spacing_m = 0.5;             // lattice spacing (m, (0, 100]); grown to fit max_points
-  int headings = 8;                   // headings per point, [1, 360]
-  double jitter_m = 0.1;              // uniform jitter per axis (m, >= 0)
-  bool random_heading_offset = true;  // a random heading offset per point
-  double margin_m = 0.1;              // wall clearance beyond the robot radius (m, >= 0)
-  int max_points = 600;               // [1, 1000000]
-};
-
-// Reads the 'lattice' section (quick: a coarse lattice). 'aligned': the
-// networks read aligned features (a 360-degree laser), so the full lattice
-// is one heading per point at 0.07 m, at most 200 000 points; otherwise two
-// headings at 0.1 m, at most 40 000 points.
+// Reads the 'lattice' section into LatticeOptions (learned/scan_sets.h);
+// quick: a coarse lattice. 'aligned': the networks read aligned features (a
+// 360-degree laser), so the full lattice is one heading per point at 0.07 m,
+// at most 200 000 points; otherwise two headings at 0.1 m, at most 40 000.
 LatticeOptions ReadLatticeOptions(ConfigReader& section, bool quick, bool aligned = false);
-
-// Collects the training lattice of 'spec' (laser noise on). The spacing is
-// grown (x1.25 per try) until at most max_points lattice points fit; the
-// spacing used is returned in *spacing_used (may be null).
-Dataset CollectLattice(const WorldSpec& spec, const LatticeOptions& options, uint64_t seed,
-                       double* spacing_used = nullptr);
-
-// 'count' uniformly random free poses (random headings), laser noise on:
-// poses that are not in the training set.
-Dataset CollectTestPoses(const WorldSpec& spec, int count, double margin_m, uint64_t seed);
 
 // Reads a networks section: regions, method, overlap_m, classifier_hidden,
 // classifier_epochs, tie_margin, max_alternatives and
@@ -76,37 +57,14 @@ ResponsibleNetsOptions ReadNetsOptions(ConfigReader& section,
                                        const ResponsibleNetsOptions& defaults,
                                        int fixed_regions = 0);
 
-// PoseErrors and EvaluateNets: learned/log_evaluation.h.
-
-// Median microseconds of one ResponsibleNets::Estimate over 'test' scans.
-double EstimateMicros(const ResponsibleNets& nets, const Dataset& test, int calls = 2000);
+// PoseErrors and EvaluateNets: learned/log_evaluation.h; the scan sets and
+// tracking (CollectLattice, DriveScans, TrackScans): learned/scan_sets.h.
 
 // The lattice on the map, coloured by region, with the test poses (thesis
 // Fig 4.13); returns the figure.
 FigureRef WriteLatticeFigure(const World& world, const Dataset& lattice, const RegionSplit& split,
                              const Dataset* test, const std::filesystem::path& png,
                              const std::string& caption);
-
-// One scan of a simulated drive.
-struct ScanStep {
-  double time = 0.0;  // s
-  Pose2D truth;       // map frame
-  Pose2D odometry;    // odometry pose (starts at the true start)
-  std::vector<float> ranges;
-};
-// Drives the named path (laser and odometry noise of the world on) and keeps
-// the steps that carry a scan.
-std::vector<ScanStep> DriveScans(const WorldSpec& spec, const std::string& path, double duration_s,
-                                 uint64_t seed, const PathOptions& path_options = {});
-
-// Estimates every scan in order, each with the previous estimate moved by
-// the odometry as the prediction (none for the first). With a learner, each
-// scan is learnt (labelled with its truth) after it was estimated, every
-// 'learn_every' scans (>= 1), from scan index 'learn_from' on.
-std::vector<ResponsibleEstimate> TrackScans(const ResponsibleNets& nets,
-                                            const std::vector<ScanStep>& steps,
-                                            OnlineLearner* learner = nullptr, int learn_every = 1,
-                                            size_t learn_from = 0);
 
 // A LiveTrace of the steps with one named estimate series per entry (for
 // SummarizeLive, WriteLiveCsv and WriteLiveFigures).
