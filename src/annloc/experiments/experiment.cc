@@ -264,8 +264,12 @@ void AppendRunToReport(const ExperimentRun& run, io::Report& report, int* figure
   }
 }
 
+fs::path ShippedConfigPath(const std::string& name) {
+  return fs::path(ANNLOC_SOURCE_DIR) / "configs" / (name + ".yaml");
+}
+
 YAML::Node ShippedConfig(const std::string& name, bool quick) {
-  const fs::path path = fs::path(ANNLOC_SOURCE_DIR) / "configs" / (name + ".yaml");
+  const fs::path path = ShippedConfigPath(name);
   if (!fs::exists(path)) return YAML::Node();
   YAML::Node node = LoadConfigFile(path.string());
   if (!node.IsMap()) throw InputError(path.string() + ": not a map of config keys");
@@ -293,7 +297,7 @@ YAML::Node MergeConfig(const YAML::Node& base, const YAML::Node& user) {
   return out;
 }
 
-void CheckExperimentConfig(const std::string& name, const ExperimentContext& ctx) {
+YAML::Node CheckExperimentConfig(const std::string& name, const ExperimentContext& ctx) {
   const std::optional<ExperimentInfo> info = FindExperiment(name);
   if (!info) {
     throw InputError("unknown experiment '" + name + "' (valid: " + ExperimentNames() + ")");
@@ -303,8 +307,8 @@ void CheckExperimentConfig(const std::string& name, const ExperimentContext& ctx
   c.check_config_only = true;
   try {
     info->fn(c);
-  } catch (const ConfigChecked&) {
-    return;
+  } catch (const ConfigChecked& checked) {
+    return checked.effective;
   }
   throw InputError("experiment " + name + ": ran past reading its config (no Finish())");
 }

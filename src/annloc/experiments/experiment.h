@@ -162,12 +162,15 @@ struct ExperimentRun {
 // the values of --quick runs. Null when the experiment ships none.
 // 'quick' selects the values. Throws InputError for a malformed file.
 YAML::Node ShippedConfig(const std::string& name, bool quick);
+// Where that file is: configs/<name>.yaml of the source tree.
+std::filesystem::path ShippedConfigPath(const std::string& name);
 // 'user' over 'base': maps merge key by key (recursively), anything else
 // in 'user' replaces. Neither argument is changed.
 YAML::Node MergeConfig(const YAML::Node& base, const YAML::Node& user);
 // Runs experiment 'name' with 'config' (the shipped config under the user's)
 // only as far as reading it: throws InputError naming an unknown key.
-void CheckExperimentConfig(const std::string& name, const ExperimentContext& ctx);
+// Returns the effective configuration (every key read, defaults included).
+YAML::Node CheckExperimentConfig(const std::string& name, const ExperimentContext& ctx);
 
 // Runs experiment 'name' with 'ctx': creates ctx.out_dir, calls it, makes
 // figure/table paths absolute, evaluates the targets, and writes

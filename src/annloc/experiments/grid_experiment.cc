@@ -50,10 +50,7 @@ LatticeOptions ReadLatticeOptions(ConfigReader& s, bool quick, bool aligned) {
   LatticeOptions o;
   // With aligned features a second heading at the same point is nearly the
   // same sample (the inputs do not depend on the heading), so the full
-  // lattice spends its samples on positions instead. Willow, 256 regions,
-  // Adam classifier (seed 1): 141k points at 0.07 m and one heading gave
-  // region accuracy 0.952 and a p95 of 29 cm; 28k points at 0.16 m and two
-  // headings (the earlier default) 0.85 and 23 m.
+  // lattice spends its samples on positions instead.
   const bool dense = aligned && !quick;
   o.spacing_m = s.Get("spacing_m", quick ? 0.3 : (dense ? 0.07 : 0.1), 1e-3, 100.0);
   o.headings = s.Get("headings", dense ? 1 : 2, 1, 360);
@@ -62,38 +59,6 @@ LatticeOptions ReadLatticeOptions(ConfigReader& s, bool quick, bool aligned) {
   o.margin_m = s.Get("margin_m", 0.1, 0.0, 10.0);
   o.max_points = s.Get("max_points", quick ? 1000 : (dense ? 200000 : 40000), 1, 1000000);
   return o;
-}
-
-Dataset CollectLattice(const WorldSpec& spec, const LatticeOptions& o, uint64_t seed,
-                       double* spacing_used) {
-  CollectionSpec c;
-  c.pattern = "grid";
-  c.grid.headings = o.headings;
-  c.grid.jitter = o.jitter_m;
-  c.grid.random_heading_offset = o.random_heading_offset;
-  c.margin = o.margin_m;
-  c.laser_noise = true;
-  const FreeSpace free_space(spec.world.grid);
-  double spacing = o.spacing_m;
-  for (int tries = 0; tries < 60; ++tries) {
-    c.grid.spacing = spacing;
-    Rng rng(DeriveSeed(seed, 0));
-    const size_t poses = CollectionPoses(spec.world, free_space, spec.robot.radius, c, rng).size();
-    if (poses <= static_cast<size_t>(o.max_points) * o.headings) break;
-    spacing *= 1.25;
-  }
-  c.grid.spacing = spacing;
-  if (spacing_used) *spacing_used = spacing;
-  return Collect(spec, c, seed);
-}
-
-Dataset CollectTestPoses(const WorldSpec& spec, int count, double margin_m, uint64_t seed) {
-  CollectionSpec c;
-  c.pattern = "random";
-  c.random.count = count;
-  c.margin = margin_m;
-  c.laser_noise = true;
-  return Collect(spec, c, seed);
 }
 
 namespace {
@@ -173,47 +138,6 @@ ResponsibleNetsOptions ReadNetsOptions(ConfigReader& s, const ResponsibleNetsOpt
   return o;
 }
 
-PoseErrors EvaluateNets(const ResponsibleNets& nets, const Dataset& test) {
-  PoseErrors e;
-  size_t right = 0, top4 = 0;
-  for (const Sample& s : test.samples) {
-    const ResponsibleEstimate r = nets.Estimate(s.ranges);
-    e.position_m.push_back(Distance(r.pose, s.pose));
-    e.heading_deg.push_back(HeadingErrorDeg(r.pose.theta, s.pose.theta));
-    const int truth_region = nets.split().Nearest(s.pose.translation());
-    if (r.classified_region == truth_region) ++right;
-    if (nets.regions() > 1) {
-      const std::vector<double> p = nets.RegionProbabilities(s.ranges);
-      int above = 0;  // regions more probable than the truth's
-      for (double q : p) above += q > p[truth_region] ? 1 : 0;
-      if (above < 4) ++top4;
-    } else {
-      ++top4;
-    }
-    double best = std::numeric_limits<double>::infinity();
-    for (const ResponsibleEstimate& h : nets.Hypotheses(s.ranges, 4, 0.0)) {
-      best = std::min(best, Distance(h.pose, s.pose));
-    }
-    e.best_of4_position_m.push_back(best);
-  }
-  e.region_accuracy = test.size() ? static_cast<double>(right) / test.size() : 1.0;
-  e.region_top4_recall = test.size() ? static_cast<double>(top4) / test.size() : 1.0;
-  return e;
-}
-
-double EstimateMicros(const ResponsibleNets& nets, const Dataset& test, int calls) {
-  Require(test.size() > 0, "EstimateMicros: no scans");
-  volatile double sink = 0;
-  const double us = MedianMicros(
-      [&](size_t i) {
-        const ResponsibleEstimate r = nets.Estimate(test.samples[i % test.size()].ranges);
-        sink = sink + r.pose.x;
-      },
-      calls);
-  (void)sink;
-  return us;
-}
-
 FigureRef WriteLatticeFigure(const World& world, const Dataset& lattice, const RegionSplit& split,
                              const Dataset* test, const std::filesystem::path& png,
                              const std::string& caption) {
@@ -240,39 +164,6 @@ FigureRef WriteLatticeFigure(const World& world, const Dataset& lattice, const R
   }
   io::WritePng(png.string(), io::RenderWorld(world, ro));
   return {png, caption, true};
-}
-
-std::vector<ScanStep> DriveScans(const WorldSpec& spec, const std::string& path, double duration_s,
-                                 uint64_t seed, const PathOptions& path_options) {
-  SimulatorOptions so;
-  so.laser_noise = true;
-  const SimRun run = Drive(spec, path, duration_s, seed, path_options, so);
-  std::vector<ScanStep> out;
-  for (const RunStep& st : run.steps) {
-    if (st.ranges.empty()) continue;
-    out.push_back({st.time, st.true_pose, st.odom_pose, st.ranges});
-  }
-  return out;
-}
-
-std::vector<ResponsibleEstimate> TrackScans(const ResponsibleNets& nets,
-                                            const std::vector<ScanStep>& steps,
-                                            OnlineLearner* learner, int learn_every,
-                                            size_t learn_from) {
-  Require(learn_every >= 1, "TrackScans: learn_every must be >= 1");
-  std::vector<ResponsibleEstimate> out;
-  out.reserve(steps.size());
-  for (size_t i = 0; i < steps.size(); ++i) {
-    std::optional<Pose2D> predicted;
-    if (i > 0) {
-      predicted = out.back().pose * Between(steps[i - 1].odometry, steps[i].odometry);
-    }
-    out.push_back(nets.Estimate(steps[i].ranges, predicted));
-    if (learner && i >= learn_from && (i - learn_from) % learn_every == 0) {
-      learner->Learn(steps[i].ranges, steps[i].truth);
-    }
-  }
-  return out;
 }
 
 LiveTrace MakeTrace(
@@ -526,13 +417,13 @@ ExperimentResult RunGrid(const ExperimentContext& ctx) {
       "live: estimates use the previous estimate moved by the odometry only to "
       "break classifier ties (margin < " +
       Fmt(resp.options().tie_margin) + ") and for the confidence");
-  const std::string task = "goal: responsible location networks in 2-D (thesis 4.1.3)";
-  r.targets.push_back({"/responsible/position_error_m/median", Comparison::kLessEqual, 0.10, task});
-  r.targets.push_back({"/responsible/position_error_m/p95", Comparison::kLessEqual, 0.30, task});
-  r.targets.push_back({"/responsible/heading_error_deg/median", Comparison::kLessEqual, 2.0, task});
+  const std::string goal = "goal: responsible location networks in 2-D (thesis 4.1.3)";
+  r.targets.push_back({"/responsible/position_error_m/median", Comparison::kLessEqual, 0.10, goal});
+  r.targets.push_back({"/responsible/position_error_m/p95", Comparison::kLessEqual, 0.30, goal});
+  r.targets.push_back({"/responsible/heading_error_deg/median", Comparison::kLessEqual, 2.0, goal});
   r.targets.push_back({"/responsible_over_global_position_median", Comparison::kLess, 1.0,
                        "goal: responsible better than single"});
-  r.targets.push_back({"/responsible/inference_us_per_scan", Comparison::kLessEqual, 20.0, task});
+  r.targets.push_back({"/responsible/inference_us_per_scan", Comparison::kLessEqual, 20.0, goal});
   return r;
 }
 
