@@ -37,6 +37,8 @@ find_package(benchmark)
 find_package(OpenMP)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+# Lines and text on figures (io/image.cc).
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 
 if(ANNLOC_BUILD_TESTS OR ANNLOC_BUILD_BENCH)
   pkg_check_modules(FANN IMPORTED_TARGET fann)

@@ -11,6 +11,8 @@ PACKAGES=(
   cmake ninja-build g++ pkg-config make
   libeigen3-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libstb-dev
   zlib1g-dev gnuplot-nox
+  # figures: lines and text drawn with Cairo, labels in DejaVu Sans
+  libcairo2-dev fonts-dejavu-core
   libgtest-dev libgmock-dev libbenchmark-dev
   libfann-dev
   # ROS 1 (Debian's Noetic-era packages): the node annloc_node and `annloc bag`;

@@ -25,7 +25,7 @@ if(FANN_FOUND)
   list(APPEND IO_TEST_DEPS PkgConfig::FANN)
 endif()
 set(IO_DEPS annloc::world annloc::sensor annloc::sim annloc::nn annloc::learned
-    yaml-cpp nlohmann_json::nlohmann_json PkgConfig::STB ZLIB::ZLIB)
+    yaml-cpp nlohmann_json::nlohmann_json PkgConfig::STB PkgConfig::CAIRO ZLIB::ZLIB)
 annloc_layer(NAME io
   SRCS ${IO_SRCS}
   DEPS ${IO_DEPS}

@@ -1,5 +1,7 @@
 #include "annloc/io/image.h"
 
+#include <cairo.h>
+
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -162,58 +164,153 @@ void AppendToString(void* context, void* data, int size) {
 
 // ------------------------------------------------------------ drawing ----
 
-// Classic 5x7 font, ASCII 0x20..0x5F, five columns per glyph, bit 0 at top.
-constexpr uint8_t kFont[64][5] = {
-    {0x00, 0x00, 0x00, 0x00, 0x00}, {0x00, 0x00, 0x5F, 0x00, 0x00}, {0x00, 0x07, 0x00, 0x07, 0x00},
-    {0x14, 0x7F, 0x14, 0x7F, 0x14}, {0x24, 0x2A, 0x7F, 0x2A, 0x12}, {0x23, 0x13, 0x08, 0x64, 0x62},
-    {0x36, 0x49, 0x55, 0x22, 0x50}, {0x00, 0x05, 0x03, 0x00, 0x00}, {0x00, 0x1C, 0x22, 0x41, 0x00},
-    {0x00, 0x41, 0x22, 0x1C, 0x00}, {0x08, 0x2A, 0x1C, 0x2A, 0x08}, {0x08, 0x08, 0x3E, 0x08, 0x08},
-    {0x00, 0x50, 0x30, 0x00, 0x00}, {0x08, 0x08, 0x08, 0x08, 0x08}, {0x00, 0x60, 0x60, 0x00, 0x00},
-    {0x20, 0x10, 0x08, 0x04, 0x02}, {0x3E, 0x51, 0x49, 0x45, 0x3E}, {0x00, 0x42, 0x7F, 0x40, 0x00},
-    {0x42, 0x61, 0x51, 0x49, 0x46}, {0x21, 0x41, 0x45, 0x4B, 0x31}, {0x18, 0x14, 0x12, 0x7F, 0x10},
-    {0x27, 0x45, 0x45, 0x45, 0x39}, {0x3C, 0x4A, 0x49, 0x49, 0x30}, {0x01, 0x71, 0x09, 0x05, 0x03},
-    {0x36, 0x49, 0x49, 0x49, 0x36}, {0x06, 0x49, 0x49, 0x29, 0x1E}, {0x00, 0x36, 0x36, 0x00, 0x00},
-    {0x00, 0x56, 0x36, 0x00, 0x00}, {0x00, 0x08, 0x14, 0x22, 0x41}, {0x14, 0x14, 0x14, 0x14, 0x14},
-    {0x41, 0x22, 0x14, 0x08, 0x00}, {0x02, 0x01, 0x51, 0x09, 0x06}, {0x32, 0x49, 0x79, 0x41, 0x3E},
-    {0x7E, 0x11, 0x11, 0x11, 0x7E}, {0x7F, 0x49, 0x49, 0x49, 0x36}, {0x3E, 0x41, 0x41, 0x41, 0x22},
-    {0x7F, 0x41, 0x41, 0x22, 0x1C}, {0x7F, 0x49, 0x49, 0x49, 0x41}, {0x7F, 0x09, 0x09, 0x01, 0x01},
-    {0x3E, 0x41, 0x41, 0x51, 0x32}, {0x7F, 0x08, 0x08, 0x08, 0x7F}, {0x00, 0x41, 0x7F, 0x41, 0x00},
-    {0x20, 0x40, 0x41, 0x3F, 0x01}, {0x7F, 0x08, 0x14, 0x22, 0x41}, {0x7F, 0x40, 0x40, 0x40, 0x40},
-    {0x7F, 0x02, 0x04, 0x02, 0x7F}, {0x7F, 0x04, 0x08, 0x10, 0x7F}, {0x3E, 0x41, 0x41, 0x41, 0x3E},
-    {0x7F, 0x09, 0x09, 0x09, 0x06}, {0x3E, 0x41, 0x51, 0x21, 0x5E}, {0x7F, 0x09, 0x19, 0x29, 0x46},
-    {0x46, 0x49, 0x49, 0x49, 0x31}, {0x01, 0x01, 0x7F, 0x01, 0x01}, {0x3F, 0x40, 0x40, 0x40, 0x3F},
-    {0x1F, 0x20, 0x40, 0x20, 0x1F}, {0x7F, 0x20, 0x18, 0x20, 0x7F}, {0x63, 0x14, 0x08, 0x14, 0x63},
-    {0x03, 0x04, 0x78, 0x04, 0x03}, {0x61, 0x51, 0x49, 0x45, 0x43}, {0x00, 0x00, 0x7F, 0x41, 0x41},
-    {0x02, 0x04, 0x08, 0x10, 0x20}, {0x41, 0x41, 0x7F, 0x00, 0x00}, {0x04, 0x02, 0x01, 0x02, 0x04},
-    {0x40, 0x40, 0x40, 0x40, 0x40},
+// A Cairo image surface holding a copy of an RgbImage: draw through cr(),
+// then Finish() writes the pixels back. Lines and fills are not
+// antialiased (figures keep exact palette colours); text is.
+class Canvas {
+ public:
+  explicit Canvas(RgbImage* image) : image_(image) {
+    Require(image->width() <= kMaxDrawingSide && image->height() <= kMaxDrawingSide,
+            "render: images drawn on must be at most " + std::to_string(kMaxDrawingSide) +
+                " pixels wide and tall (got " + std::to_string(image->width()) + " x " +
+                std::to_string(image->height()) + "); lower 'scale'");
+    surface_ = cairo_image_surface_create(CAIRO_FORMAT_RGB24, image->width(), image->height());
+    if (cairo_surface_status(surface_) != CAIRO_STATUS_SUCCESS) {
+      cairo_surface_destroy(surface_);
+      throw InputError("render: cannot allocate a " + std::to_string(image->width()) + " x " +
+                       std::to_string(image->height()) + " drawing surface");
+    }
+    unsigned char* data = cairo_image_surface_get_data(surface_);
+    const int stride = cairo_image_surface_get_stride(surface_);
+    const std::vector<uint8_t>& rgb = image->bytes();
+    for (int y = 0; y < image->height(); ++y) {
+      const uint8_t* in = rgb.data() + static_cast<size_t>(y) * image->width() * 3;
+      unsigned char* out = data + static_cast<size_t>(y) * stride;
+      for (int x = 0; x < image->width(); ++x, in += 3) {
+        const uint32_t px = uint32_t{in[0]} << 16 | uint32_t{in[1]} << 8 | uint32_t{in[2]};
+        std::memcpy(out + 4 * static_cast<size_t>(x), &px, 4);
+      }
+    }
+    cairo_surface_mark_dirty(surface_);
+    cr_ = cairo_create(surface_);
+    cairo_set_antialias(cr_, CAIRO_ANTIALIAS_NONE);
+    cairo_set_line_cap(cr_, CAIRO_LINE_CAP_ROUND);
+    cairo_set_line_join(cr_, CAIRO_LINE_JOIN_ROUND);
+  }
+  ~Canvas() {
+    cairo_destroy(cr_);
+    cairo_surface_destroy(surface_);
+  }
+  Canvas(const Canvas&) = delete;
+  Canvas& operator=(const Canvas&) = delete;
+
+  cairo_t* cr() { return cr_; }
+
+  void SetColor(Rgb c) { cairo_set_source_rgb(cr_, c.r / 255.0, c.g / 255.0, c.b / 255.0); }
+
+  // Copies the drawing back into the image.
+  void Finish() {
+    Require(cairo_status(cr_) == CAIRO_STATUS_SUCCESS,
+            std::string("render: drawing failed: ") + cairo_status_to_string(cairo_status(cr_)));
+    cairo_surface_flush(surface_);
+    const unsigned char* data = cairo_image_surface_get_data(surface_);
+    const int stride = cairo_image_surface_get_stride(surface_);
+    for (int y = 0; y < image_->height(); ++y) {
+      const unsigned char* in = data + static_cast<size_t>(y) * stride;
+      for (int x = 0; x < image_->width(); ++x) {
+        uint32_t px = 0;
+        std::memcpy(&px, in + 4 * static_cast<size_t>(x), 4);
+        image_->Set(x, y,
+                    {static_cast<uint8_t>(px >> 16 & 0xff), static_cast<uint8_t>(px >> 8 & 0xff),
+                     static_cast<uint8_t>(px & 0xff)});
+      }
+    }
+  }
+
+ private:
+  RgbImage* image_;
+  cairo_surface_t* surface_ = nullptr;
+  cairo_t* cr_ = nullptr;
 };
 
-void FillSquare(RgbImage* img, int cx, int cy, int half, Rgb c) {
-  for (int y = cy - half; y <= cy + half; ++y) {
-    for (int x = cx - half; x <= cx + half; ++x) img->Set(x, y, c);
+// Beyond this many pixels off the image a coordinate is clamped: Cairo's
+// fixed-point coordinates hold about +-8e6.
+constexpr double kCoordLimit = 1 << 22;
+
+double ClampCoord(double v) { return std::clamp(v, -kCoordLimit, kCoordLimit); }
+
+// Builds and strokes the polyline (see DrawPolyline) with the canvas' colour.
+void StrokePolyline(Canvas* canvas, const std::vector<Eigen::Vector2d>& pixels, bool closed,
+                    int width) {
+  cairo_t* cr = canvas->cr();
+  cairo_new_path(cr);
+  cairo_set_line_width(cr, width);
+  bool open = false;  // a subpath is in progress
+  for (const Eigen::Vector2d& p : pixels) {
+    if (!std::isfinite(p.x()) || !std::isfinite(p.y())) {
+      open = false;
+      continue;
+    }
+    const double x = ClampCoord(p.x()), y = ClampCoord(p.y());
+    if (open) {
+      cairo_line_to(cr, x, y);
+    } else {
+      cairo_move_to(cr, x, y);
+      // A lone point is a zero-length segment: its round caps make a dot.
+      cairo_line_to(cr, x, y);
+      open = true;
+    }
   }
+  if (closed && open && pixels.size() > 2) cairo_close_path(cr);
+  cairo_stroke(cr);
 }
 
-// Bresenham's line between pixel centres, 'width' pixels wide.
-void DrawLine(RgbImage* img, int x0, int y0, int x1, int y1, Rgb c, int width) {
-  const int half = (width - 1) / 2;
-  const int dx = std::abs(x1 - x0), dy = -std::abs(y1 - y0);
-  const int sx = x0 < x1 ? 1 : -1, sy = y0 < y1 ? 1 : -1;
-  int err = dx + dy;
-  // Long lines far outside the image are clipped by Set(); bound the work.
-  for (int guard = 0; guard < 1 << 20; ++guard) {
-    FillSquare(img, x0, y0, half, c);
-    if (x0 == x1 && y0 == y1) break;
-    const int e2 = 2 * err;
-    if (e2 >= dy) {
-      err += dy;
-      x0 += sx;
-    }
-    if (e2 <= dx) {
-      err += dx;
-      y0 += sy;
-    }
+// Printable ASCII, anything else as '?' (Cairo needs valid UTF-8).
+std::string PrintableAscii(const std::string& text) {
+  std::string out = text;
+  for (char& c : out) {
+    if (c < 0x20 || c > 0x7e) c = '?';
   }
+  return out;
+}
+
+// Selects the label font with fixed rendering options, so the pixels do not
+// depend on the user's font configuration.
+void SetFont(cairo_t* cr, double font_px) {
+  cairo_select_font_face(cr, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+  cairo_set_font_size(cr, font_px);
+  cairo_font_options_t* fo = cairo_font_options_create();
+  cairo_font_options_set_antialias(fo, CAIRO_ANTIALIAS_GRAY);
+  cairo_font_options_set_hint_style(fo, CAIRO_HINT_STYLE_NONE);
+  cairo_font_options_set_hint_metrics(fo, CAIRO_HINT_METRICS_OFF);
+  cairo_set_font_options(cr, fo);
+  cairo_font_options_destroy(fo);
+}
+
+TextBox Measure(cairo_t* cr, const std::string& ascii) {
+  cairo_font_extents_t fe;
+  cairo_font_extents(cr, &fe);
+  cairo_text_extents_t te;
+  cairo_text_extents(cr, ascii.c_str(), &te);
+  return {te.x_advance, fe.ascent + fe.descent};
+}
+
+void ShowText(Canvas* canvas, double x, double y, const std::string& text, Rgb color,
+              double font_px) {
+  Require(font_px > 0 && std::isfinite(font_px), "render: font size must be > 0");
+  cairo_t* cr = canvas->cr();
+  SetFont(cr, font_px);
+  cairo_font_extents_t fe;
+  cairo_font_extents(cr, &fe);
+  canvas->SetColor(color);
+  cairo_move_to(cr, ClampCoord(x), ClampCoord(y + fe.ascent));
+  cairo_show_text(cr, PrintableAscii(text).c_str());
+}
+
+void FillRect(Canvas* canvas, int x, int y, int w, int h, Rgb c) {
+  canvas->SetColor(c);
+  cairo_rectangle(canvas->cr(), x, y, w, h);
+  cairo_fill(canvas->cr());
 }
 
 // Map point -> pixel (top-left origin) for a grid rendered at 'scale'.
@@ -224,17 +321,30 @@ struct PixelMapper {
     const Eigen::Vector2d g = grid.MapToGrid(p) / grid.resolution();
     return {g.x() * scale, (grid.height() - g.y()) * scale};
   }
+  // The pixel a point falls in (clamped far outside the image).
   void ToPixelInt(const Eigen::Vector2d& p, int* x, int* y) const {
     const Eigen::Vector2d q = ToPixel(p);
-    constexpr double kLim = 1 << 24;
-    *x = static_cast<int>(std::floor(std::clamp(q.x(), -kLim, kLim)));
-    *y = static_cast<int>(std::floor(std::clamp(q.y(), -kLim, kLim)));
+    *x = static_cast<int>(std::floor(std::isfinite(q.x()) ? ClampCoord(q.x()) : kCoordLimit));
+    *y = static_cast<int>(std::floor(std::isfinite(q.y()) ? ClampCoord(q.y()) : kCoordLimit));
+  }
+  // Points snapped to the pixel grid for a line 'width' wide: to the centre
+  // of their pixel for odd widths, to its top-left corner for even ones, so
+  // that straight runs cover whole pixels.
+  std::vector<Eigen::Vector2d> Snap(const std::vector<Eigen::Vector2d>& points, int width) const {
+    const double offset = width % 2 == 1 ? 0.5 : 0.0;
+    std::vector<Eigen::Vector2d> out;
+    out.reserve(points.size());
+    for (const Eigen::Vector2d& p : points) {
+      const Eigen::Vector2d q = ToPixel(p);
+      out.emplace_back(std::floor(q.x()) + offset, std::floor(q.y()) + offset);
+    }
+    return out;
   }
 };
 
 // A white box in the top-left corner with one swatch and name per distinct
 // labelled line, in the order the lines are drawn.
-void DrawLegend(RgbImage* img, const std::vector<Polyline>& lines) {
+void DrawLegend(Canvas* canvas, int image_width, const std::vector<Polyline>& lines) {
   std::vector<const Polyline*> entries;
   for (const Polyline& l : lines) {
     if (l.label.empty()) continue;
@@ -244,25 +354,26 @@ void DrawLegend(RgbImage* img, const std::vector<Polyline>& lines) {
     if (!seen) entries.push_back(&l);
   }
   if (entries.empty()) return;
-  // Font dots of 2 px on large images, 1 px on small ones.
-  const int size = img->width() >= 600 ? 2 : 1;
-  const int line_h = 10 * size, pad = 3 * size, swatch = 12 * size;
-  size_t longest = 0;
-  for (const Polyline* e : entries) longest = std::max(longest, e->label.size());
-  const int box_w = pad * 3 + swatch + static_cast<int>(longest) * 6 * size;
-  const int box_h = pad * 2 + static_cast<int>(entries.size()) * line_h;
-  for (int y = 0; y < box_h; ++y) {
-    for (int x = 0; x < box_w; ++x) {
-      const bool border = x == 0 || y == 0 || x == box_w - 1 || y == box_h - 1;
-      img->Set(x, y, border ? kBlack : kWhite);
-    }
+  // Twice the size on large images.
+  const int size = image_width >= 600 ? 2 : 1;
+  const double font_px = 11.0 * size;
+  SetFont(canvas->cr(), font_px);
+  double longest = 0, text_h = 0;
+  for (const Polyline* e : entries) {
+    const TextBox box = Measure(canvas->cr(), PrintableAscii(e->label));
+    longest = std::max(longest, box.width);
+    text_h = box.height;
   }
+  const int line_h = static_cast<int>(std::ceil(text_h)) + size;
+  const int pad = 3 * size, swatch = 12 * size;
+  const int box_w = pad * 3 + swatch + static_cast<int>(std::ceil(longest));
+  const int box_h = pad * 2 + static_cast<int>(entries.size()) * line_h;
+  FillRect(canvas, 0, 0, box_w, box_h, kBlack);
+  FillRect(canvas, 1, 1, box_w - 2, box_h - 2, kWhite);
   for (size_t i = 0; i < entries.size(); ++i) {
     const int top = pad + static_cast<int>(i) * line_h;
-    for (int y = top + 3 * size; y < top + 5 * size; ++y) {
-      for (int x = pad; x < pad + swatch; ++x) img->Set(x, y, entries[i]->color);
-    }
-    DrawText(img, pad * 2 + swatch, top, entries[i]->label, kBlack, size);
+    FillRect(canvas, pad, top + line_h / 2 - size, swatch, 2 * size, entries[i]->color);
+    ShowText(canvas, pad * 2 + swatch, top, entries[i]->label, kBlack, font_px);
   }
 }
 
@@ -388,23 +499,31 @@ Rgb RoomColor(int index) {
   return kPalette[((index % n) + n) % n];
 }
 
-void DrawText(RgbImage* image, int x, int y, const std::string& text, Rgb color, int size) {
-  for (size_t k = 0; k < text.size(); ++k) {
-    int ch = std::toupper(static_cast<unsigned char>(text[k]));
-    if (ch < 0x20 || ch > 0x5F) ch = '?';
-    const uint8_t* glyph = kFont[ch - 0x20];
-    const int gx = x + static_cast<int>(k) * 6 * size;
-    for (int col = 0; col < 5; ++col) {
-      for (int row = 0; row < 7; ++row) {
-        if (!(glyph[col] >> row & 1)) continue;
-        for (int dy = 0; dy < size; ++dy) {
-          for (int dx = 0; dx < size; ++dx) {
-            image->Set(gx + col * size + dx, y + row * size + dy, color);
-          }
-        }
-      }
-    }
-  }
+void DrawPolyline(RgbImage* image, const std::vector<Eigen::Vector2d>& pixels, bool closed,
+                  Rgb color, int width) {
+  Require(width >= 1 && width <= 9, "render: line width must be in [1, 9]");
+  Canvas canvas(image);
+  canvas.SetColor(color);
+  StrokePolyline(&canvas, pixels, closed, width);
+  canvas.Finish();
+}
+
+TextBox MeasureText(const std::string& text, double font_px) {
+  Require(font_px > 0 && std::isfinite(font_px), "render: font size must be > 0");
+  cairo_surface_t* surface = cairo_image_surface_create(CAIRO_FORMAT_RGB24, 1, 1);
+  cairo_t* cr = cairo_create(surface);
+  SetFont(cr, font_px);
+  const TextBox box = Measure(cr, PrintableAscii(text));
+  cairo_destroy(cr);
+  cairo_surface_destroy(surface);
+  return box;
+}
+
+void DrawText(RgbImage* image, double x, double y, const std::string& text, Rgb color,
+              double font_px) {
+  Canvas canvas(image);
+  ShowText(&canvas, x, y, text, color, font_px);
+  canvas.Finish();
 }
 
 RgbImage RenderWorld(const World& world, const RenderOptions& options) {
@@ -413,6 +532,11 @@ RgbImage RenderWorld(const World& world, const RenderOptions& options) {
   Require(!g.empty(), "render: the world '" + world.name + "' has no map");
   const int k = options.scale;
   const int w = g.width(), h = g.height();
+  Require(
+      static_cast<long>(w) * k <= kMaxDrawingSide && static_cast<long>(h) * k <= kMaxDrawingSide,
+      "render: a " + std::to_string(w) + " x " + std::to_string(h) + " map at scale " +
+          std::to_string(k) + " exceeds " + std::to_string(kMaxDrawingSide) +
+          " pixels; lower 'scale'");
   RgbImage img(w * k, h * k, kWhite);
   const PixelMapper mapper{g, k};
 
@@ -470,19 +594,11 @@ RgbImage RenderWorld(const World& world, const RenderOptions& options) {
     }
   }
 
+  Canvas canvas(&img);
   auto draw_polyline = [&](const std::vector<Eigen::Vector2d>& pts, bool closed, Rgb c, int width) {
-    const size_t n = pts.size();
-    if (n == 0) return;
-    int x0 = 0, y0 = 0;
-    mapper.ToPixelInt(pts[0], &x0, &y0);
-    if (n == 1) FillSquare(&img, x0, y0, (width - 1) / 2, c);
-    for (size_t j = 1; j < n + (closed ? 1 : 0); ++j) {
-      int x1 = 0, y1 = 0;
-      mapper.ToPixelInt(pts[j % n], &x1, &y1);
-      DrawLine(&img, x0, y0, x1, y1, c, width);
-      x0 = x1;
-      y0 = y1;
-    }
+    if (pts.empty()) return;
+    canvas.SetColor(c);
+    StrokePolyline(&canvas, mapper.Snap(pts, width), closed, width);
   };
   if (options.draw_rooms) {
     for (size_t r = 0; r < world.rooms.size(); ++r) {
@@ -492,27 +608,29 @@ RgbImage RenderWorld(const World& world, const RenderOptions& options) {
                     std::max(1, k / 2));
     }
     if (options.label_rooms) {
-      const int size = std::max(1, k / 2);
+      const double font_px = 10.0 * std::max(1, k / 2);
       for (size_t r = 0; r < world.rooms.size(); ++r) {
         const Room& room = world.rooms[r];
         if (room.is_door || room.area.vertices.size() < 3) continue;
-        int x = 0, y = 0;
-        mapper.ToPixelInt(room.area.Centroid(), &x, &y);
-        const int text_w = static_cast<int>(room.name.size()) * 6 * size;
-        DrawText(&img, x - text_w / 2, y - 7 * size / 2, room.name, RoomColor(static_cast<int>(r)),
-                 size);
+        const Eigen::Vector2d c = mapper.ToPixel(room.area.Centroid());
+        if (!std::isfinite(c.x()) || !std::isfinite(c.y())) continue;
+        const TextBox box = MeasureText(room.name, font_px);
+        ShowText(&canvas, c.x() - box.width / 2, c.y() - box.height / 2, room.name,
+                 RoomColor(static_cast<int>(r)), font_px);
       }
     }
   }
   for (const Polyline& line : options.trajectories) {
     draw_polyline(line.points, false, line.color, options.line_width);
   }
+  const int half = std::max(1, k / 2);
   for (const Eigen::Vector2d& p : options.points) {
     int x = 0, y = 0;
     mapper.ToPixelInt(p, &x, &y);
-    FillSquare(&img, x, y, std::max(1, k / 2), options.point_color);
+    FillRect(&canvas, x - half, y - half, 2 * half + 1, 2 * half + 1, options.point_color);
   }
-  if (options.draw_legend) DrawLegend(&img, options.trajectories);
+  if (options.draw_legend) DrawLegend(&canvas, img.width(), options.trajectories);
+  canvas.Finish();
   return img;
 }
 

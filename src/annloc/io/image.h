@@ -3,6 +3,8 @@
 
 // Images: reading map bitmaps (PGM P2/P5 at 8 or 16 bits, PNG), writing PNG,
 // and rendering a world with its items, rooms, trajectories and points.
+// Lines, points and text are drawn with Cairo (an image surface); PNGs are
+// encoded by stb_image_write, so the same image gives the same bytes.
 //
 //   io::RenderOptions o;
 //   o.scale = 2;
@@ -110,12 +112,15 @@ struct RenderOptions {
   // door zones outlined in 'door_color'.
   bool draw_rooms = true;
   Rgb door_color{255, 140, 0};
-  // Room names written with a 5x7 bitmap font at the room centroid.
+  // Room names written (DejaVu Sans, 10 px per 2 of 'scale', at least 10 px)
+  // centred on the room centroid.
   bool label_rooms = true;
-  // Lines drawn over everything, in order, 'line_width' pixels wide ([1, 9]).
+  // Lines drawn over everything, in order, 'line_width' pixels wide ([1, 9]);
+  // vertices are snapped to the pixel grid (see DrawPolyline), so a pose's
+  // pixel is covered by its trajectory.
   std::vector<Polyline> trajectories;
   int line_width = 1;
-  // Points (map frame, m) drawn as small squares.
+  // Points (map frame, m) drawn as squares of 2 * max(1, scale / 2) + 1 px.
   std::vector<Eigen::Vector2d> points;
   Rgb point_color{200, 0, 200};
   // A legend box in the top-left corner: one colour swatch and name per
@@ -129,7 +134,8 @@ struct RenderOptions {
 
 // Renders the grid (free white, occupied black, unknown grey), then rooms,
 // items, trajectories and points. Image row 0 is the top of the map (highest
-// grid y), as in the map_server image.
+// grid y), as in the map_server image. Throws InputError when the image
+// would be wider or taller than kMaxDrawingSide pixels.
 RgbImage RenderWorld(const World& world, const RenderOptions& options = {});
 
 struct CarmenLog;
@@ -148,9 +154,35 @@ std::vector<Polyline> CarmenTrajectories(const CarmenLog& log);
 // The colour given to room 'index' (a fixed, distinguishable palette).
 Rgb RoomColor(int index);
 
-// Draws 'text' (ASCII; lower case is drawn as upper case, unknown characters
-// as '?') with its top-left corner at (x, y), 'size' pixels per font dot.
-void DrawText(RgbImage* image, int x, int y, const std::string& text, Rgb color, int size = 1);
+// The largest width and height of an image that lines and text are drawn
+// on (pixels; Cairo's limit for image surfaces).
+inline constexpr int kMaxDrawingSide = 32767;
+
+// Draws the line through 'pixels' (image coordinates: x right, y down;
+// pixel (i, j) is the square [i, i + 1) x [j, j + 1)), back to the first
+// point when 'closed', 'width' pixels wide ([1, 9]) with round joins and
+// caps, without antialiasing: a pixel takes 'color' exactly when its centre
+// lies within width / 2 of the line (up to Cairo's 0.1 px tolerance for
+// curves). Non-finite points break the line. One point draws a dot.
+// REQUIRES: image width and height <= kMaxDrawingSide.
+void DrawPolyline(RgbImage* image, const std::vector<Eigen::Vector2d>& pixels, bool closed,
+                  Rgb color, int width);
+
+// The box a text line takes (pixels): 'width' is its advance, 'height' the
+// font's ascent plus descent.
+struct TextBox {
+  double width = 0.0;
+  double height = 0.0;
+};
+// The box of 'text' drawn at 'font_px' (the em size in pixels, > 0).
+TextBox MeasureText(const std::string& text, double font_px);
+
+// Draws 'text' in DejaVu Sans (greyscale antialiased, no hinting) with the
+// top-left corner of its box (MeasureText) at (x, y) pixels. Bytes outside
+// printable ASCII are drawn as '?'.
+// REQUIRES: image width and height <= kMaxDrawingSide, font_px > 0.
+void DrawText(RgbImage* image, double x, double y, const std::string& text, Rgb color,
+              double font_px = 11.0);
 
 }  // namespace annloc::io
 

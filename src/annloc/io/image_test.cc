@@ -3,6 +3,8 @@
 #include <unistd.h>
 #include <zlib.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <string>
@@ -227,17 +229,156 @@ TEST_F(ImageTest, CorrectedLogDrawsLaserPosesBesideOdometry) {
   EXPECT_DOUBLE_EQ(lines[1].points[1].y(), 1.0);
 }
 
-TEST_F(ImageTest, TextIsDrawnWithTheFont) {
-  RgbImage img(20, 9, kWhite);
-  DrawText(&img, 1, 1, "H1", kBlack);
-  // 'H': full left column (x = 1, rows 1..7), gap in the middle column top.
-  for (int row = 1; row <= 7; ++row) EXPECT_EQ(img.At(1, row), kBlack);
-  EXPECT_EQ(img.At(3, 1), kWhite);
-  EXPECT_EQ(img.At(3, 4), kBlack);  // The bar of the H.
-  int dark = 0;
-  for (int y = 0; y < 9; ++y)
-    for (int x = 0; x < 20; ++x) dark += img.At(x, y) == kBlack;
-  EXPECT_GT(dark, 20);
+// Distance from 'p' to the segment [a, b].
+double SegmentDistance(const Eigen::Vector2d& p, const Eigen::Vector2d& a,
+                       const Eigen::Vector2d& b) {
+  const Eigen::Vector2d d = b - a;
+  const double t = d.squaredNorm() > 0 ? std::clamp((p - a).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0;
+  return (a + t * d - p).norm();
+}
+
+TEST(DrawTest, LineCoversThePixelsWhoseCentreIsWithinHalfItsWidth) {
+  // Analytic coverage: a pixel is coloured iff its centre (x + 0.5, y + 0.5)
+  // lies within width / 2 of the segment (round caps). Pixels within 0.15 px
+  // of that boundary are not checked (Cairo flattens caps to 0.1 px).
+  const std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> segments = {
+      {{3.5, 4.5}, {40.5, 4.5}},    // horizontal, through pixel centres
+      {{5.5, 5.5}, {30.5, 30.5}},   // 45 degrees
+      {{2.2, 30.7}, {45.9, 11.3}},  // arbitrary slope and end points
+      {{20.0, 2.0}, {23.0, 44.0}},  // steep
+  };
+  for (const int width : {1, 2, 3, 5}) {
+    for (const auto& [a, b] : segments) {
+      RgbImage img(50, 50, kWhite);
+      DrawPolyline(&img, {a, b}, false, kEstimateColor, width);
+      int inside = 0, checked = 0;
+      for (int y = 0; y < 50; ++y) {
+        for (int x = 0; x < 50; ++x) {
+          const double d = SegmentDistance({x + 0.5, y + 0.5}, a, b);
+          const Rgb px = img.At(x, y);
+          // Nothing but the two colours: lines are not antialiased.
+          ASSERT_TRUE(px == kWhite || px == kEstimateColor) << x << "," << y;
+          if (std::abs(d - width / 2.0) < 0.15) continue;
+          ++checked;
+          const bool expect = d < width / 2.0;
+          inside += expect;
+          EXPECT_EQ(px == kEstimateColor, expect)
+              << "width " << width << " pixel " << x << "," << y << " at " << d << " px";
+        }
+      }
+      EXPECT_GT(inside, 20);
+      EXPECT_GT(checked, 2000);
+    }
+  }
+}
+
+TEST(DrawTest, ClosedPolylineAndBrokenAtNonFinitePoints) {
+  RgbImage img(20, 20, kWhite);
+  const double nan = std::nan("");
+  // A closed square outline, then a polyline broken by a NaN point.
+  DrawPolyline(&img, {{2.5, 2.5}, {8.5, 2.5}, {8.5, 8.5}, {2.5, 8.5}}, true, kBlack, 1);
+  EXPECT_EQ(img.At(2, 5), kBlack);  // The closing edge.
+  EXPECT_EQ(img.At(5, 5), kWhite);  // Inside is not filled.
+  DrawPolyline(&img, {{12.5, 12.5}, {18.5, 12.5}, {nan, 0}, {12.5, 17.5}, {18.5, 17.5}}, false,
+               kTruthColor, 1);
+  EXPECT_EQ(img.At(15, 12), kTruthColor);
+  EXPECT_EQ(img.At(15, 17), kTruthColor);
+  EXPECT_EQ(img.At(15, 15), kWhite);  // No segment through the NaN.
+  EXPECT_THROW(DrawPolyline(&img, {{1, 1}}, false, kBlack, 0), InputError);
+}
+
+// The bounding box of the pixels that are not 'background' (x0, y0, x1, y1
+// inclusive); x0 > x1 when there are none.
+std::array<int, 4> InkBox(const RgbImage& img, Rgb background) {
+  std::array<int, 4> box{img.width(), img.height(), -1, -1};
+  for (int y = 0; y < img.height(); ++y) {
+    for (int x = 0; x < img.width(); ++x) {
+      if (img.At(x, y) == background) continue;
+      box = {std::min(box[0], x), std::min(box[1], y), std::max(box[2], x), std::max(box[3], y)};
+    }
+  }
+  return box;
+}
+
+TEST(DrawTest, TextInksInsideItsBoxWithTheShapeOfTheLetter) {
+  const double font_px = 40;
+  const TextBox h = MeasureText("H", font_px);
+  // Advances add up and scale with the font size.
+  EXPECT_NEAR(MeasureText("HH", font_px).width, 2 * h.width, 1e-6);
+  EXPECT_NEAR(MeasureText("H", 2 * font_px).width, 2 * h.width, 1e-6);
+  EXPECT_GT(h.width, 0.5 * font_px);
+  EXPECT_LT(h.width, font_px);
+  EXPECT_GT(h.height, font_px);
+  EXPECT_LT(h.height, 1.5 * font_px);
+
+  RgbImage img(80, 70, kWhite);
+  const double x = 10, y = 8;
+  DrawText(&img, x, y, "H", kBlack, font_px);
+  const std::array<int, 4> ink = InkBox(img, kWhite);
+  // All ink inside the text box.
+  ASSERT_LE(ink[0], ink[2]);
+  EXPECT_GE(ink[0], x);
+  EXPECT_GE(ink[1], y);
+  EXPECT_LE(ink[2], x + h.width);
+  EXPECT_LE(ink[3], y + h.height);
+  // An H about 70 % of the em tall (DejaVu's cap height is 0.73 em).
+  EXPECT_NEAR(ink[3] - ink[1] + 1, 0.73 * font_px, 3);
+  // Its shape: two dark stems, a bar across the middle, open at top and bottom.
+  auto dark = [&](int px, int py) { return img.At(px, py).r < 100; };
+  const int mid_x = (ink[0] + ink[2]) / 2, mid_y = (ink[1] + ink[3]) / 2;
+  for (int py = ink[1] + 1; py < ink[3]; ++py) {
+    EXPECT_TRUE(dark(ink[0] + 2, py)) << py;
+    EXPECT_TRUE(dark(ink[2] - 2, py)) << py;
+  }
+  EXPECT_FALSE(dark(mid_x, ink[1] + 2));
+  EXPECT_FALSE(dark(mid_x, ink[3] - 2));
+  int bar = 0, bar_near_middle = 0;
+  for (int py = ink[1]; py <= ink[3]; ++py) {
+    bar += dark(mid_x, py);
+    bar_near_middle += dark(mid_x, py) && std::abs(py - mid_y) <= 4;
+  }
+  EXPECT_GE(bar, 2);
+  EXPECT_LT(bar, 8);
+  EXPECT_EQ(bar_near_middle, bar);
+  // Bytes outside printable ASCII are drawn as '?', not dropped.
+  EXPECT_NEAR(MeasureText("a\x01\xff", 20).width, MeasureText("a??", 20).width, 1e-9);
+}
+
+TEST_F(ImageTest, RoomLabelIsCentredOnTheRoomAndPngBytesRepeat) {
+  World w = SmallWorld();
+  w.rooms.push_back({"lab", Polygon{{{1, 1}, {9, 1}, {9, 5}, {1, 5}}}, false});
+  RenderOptions o;
+  o.scale = 8;
+  o.draw_rooms = true;
+  RenderOptions plain = o;
+  plain.label_rooms = false;
+  const RgbImage with = RenderWorld(w, o), without = RenderWorld(w, plain);
+  // The pixels the label changed: around the centroid (5, 3) m -> (40, 24) px.
+  std::array<int, 4> box{with.width(), with.height(), -1, -1};
+  for (int y = 0; y < with.height(); ++y) {
+    for (int x = 0; x < with.width(); ++x) {
+      if (with.At(x, y) == without.At(x, y)) continue;
+      box = {std::min(box[0], x), std::min(box[1], y), std::max(box[2], x), std::max(box[3], y)};
+    }
+  }
+  ASSERT_LE(box[0], box[2]) << "no label drawn";
+  const TextBox text = MeasureText("lab", 40);
+  EXPECT_NEAR((box[0] + box[2] + 1) / 2.0, 40, 3);
+  EXPECT_NEAR((box[1] + box[3] + 1) / 2.0, 24, 6);
+  EXPECT_LE(box[2] - box[0] + 1, text.width + 1);
+  EXPECT_GT(box[2] - box[0] + 1, text.width / 2);
+  // Same world, same PNG bytes.
+  WritePng(Path("a.png"), with);
+  WritePng(Path("b.png"), RenderWorld(w, o));
+  EXPECT_EQ(ReadFile(Path("a.png")), ReadFile(Path("b.png")));
+}
+
+TEST(DrawTest, ImagesTooLargeToDrawOnAreRefused) {
+  World w;
+  w.grid = OccupancyGrid(2100, 10, 1.0);
+  RenderOptions o;
+  o.scale = 16;  // 33600 px wide
+  EXPECT_THROW(RenderWorld(w, o), InputError);
 }
 
 }  // namespace
