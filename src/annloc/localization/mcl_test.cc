@@ -194,9 +194,9 @@ TEST(MclTest, ConvergesGloballyFromAUniformStart) {
   const LaserOptions lo = TestLaser();
   const std::vector<testing_util::Step> run = SimulateRun(grid, lo, {1.0, 1.0, kPi / 2}, 250, 12);
   MclOptions o;
-  // Over seeds 1..10, 9 runs converge within 100 steps; the other locks
-  // on the world's near-twin under a half turn (6 m away), which augmented
-  // MCL does not leave within the run: the case for the hybrid localizer.
+  // A fixed seed: from a uniform start MCL can also lock on the world's
+  // near-twin under a half turn (6 m away), which augmented MCL does not
+  // leave within the run (the case for the hybrid localizer).
   o.seed = 6;
   o.max_particles = 3000;  // a small budget for 40 m^2 x 360 degrees
   o.recovery_alpha_slow = 0.001;

@@ -1,7 +1,7 @@
 #ifndef ANNLOC_NN_FANN_TEST_UTIL_H_
 #define ANNLOC_NN_FANN_TEST_UTIL_H_
 
-// Test-only helpers that move networks and data between libfann and annloc
+// Test-only functions that move networks and data between libfann and annloc
 // in memory, reading FANN's structures the way fann_save does. Never
 // included by library code. The FANN build is whichever header the includer
 // chose first (floatfann.h by default, or doublefann.h): Scalar is its

@@ -63,7 +63,7 @@ ColumnScaling FitColumns(std::span<const T> values, int cols, float new_min, flo
     }
     const double dev = std::sqrt(var / rows);
     s.mean[c] = static_cast<float>(mean);
-    // FANN 2.2 divides by 0 here (its issue #99); a constant column maps to new_min
+    // FANN 2.2 divides by 0 here (libfann/fann #99); a constant column maps to new_min
     // + factor.
     s.deviation[c] = dev > 0 && std::isfinite(dev) ? static_cast<float>(dev) : 1.0f;
   }

@@ -50,7 +50,7 @@ extern template struct BasicTrainData<double>;
 // Per-column linear scaling stored with a network (FANN >= 2.1's
 // fann_set_scaling_params): x' = ((x - mean) / deviation + 1) * factor +
 // new_min, i.e. mean +- 1 deviation maps to [new_min, new_max], no clipping.
-// Unlike FANN 2.2 (its issue #99), a constant column gets deviation 1, never 0.
+// Unlike FANN 2.2 (libfann/fann #99), a constant column gets deviation 1, never 0.
 // The parameters are float in both precisions, as in FANN's double build.
 struct ColumnScaling {
   std::vector<float> mean, deviation, new_min, factor;

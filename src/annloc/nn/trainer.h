@@ -26,7 +26,7 @@ namespace annloc::nn {
 enum class Algorithm : int {
   kIncremental = 0,  // per-sample back-propagation with momentum
   kBatch = 1,        // full-batch gradient step, lr / num_data
-  kRprop = 2,        // FANN's iRPROP- (moves +step on a zeroed slope; FANN issue #85)
+  kRprop = 2,        // FANN's iRPROP- (moves +step on a zeroed slope; libfann/fann #85)
   kQuickprop = 3,    // Fahlman (1988), as fann_update_weights_quickprop
   kSarprop = 4,      // Treadgold & Gedeon (1998), as fann_update_weights_sarprop
   kIrpropMinus = 5,  // iRPROP- (Igel & Huesken 2000): no step on a sign change

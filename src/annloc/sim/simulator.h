@@ -19,7 +19,7 @@ namespace annloc {
 
 // One simulation step of a run. At 'time' the robot is at 'true_pose' (its
 // odometry reads 'odom_pose'), the laser returns 'ranges' from the true pose,
-// and the controller issues 'command' (clamped to the robot's limits);
+// and the controller sends 'command' (clamped to the robot's limits);
 // 'collided' tells whether executing that command for one step stalled the
 // robot against an obstacle.
 struct RunStep {
