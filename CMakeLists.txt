@@ -38,7 +38,7 @@ find_package(OpenMP)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 # Lines and text on figures (io/image.cc).
-pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo cairo-ft freetype2)
 
 if(ANNLOC_BUILD_TESTS OR ANNLOC_BUILD_BENCH)
   pkg_check_modules(FANN IMPORTED_TARGET fann)

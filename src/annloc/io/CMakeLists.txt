@@ -32,6 +32,16 @@ annloc_layer(NAME io
   TESTS ${IO_TESTS}
   TEST_DEPS ${IO_TEST_DEPS})
 
+# Figure labels are drawn in DejaVu Sans, loaded from this file at run time.
+find_file(ANNLOC_LABEL_FONT DejaVuSans.ttf
+  PATHS /usr/share/fonts/truetype/dejavu /usr/share/fonts/dejavu /usr/share/fonts/TTF
+  NO_DEFAULT_PATH)
+if(NOT ANNLOC_LABEL_FONT)
+  message(FATAL_ERROR "DejaVuSans.ttf not found (Debian: fonts-dejavu-core; or set ANNLOC_LABEL_FONT)")
+endif()
+set_property(SOURCE image.cc APPEND PROPERTY COMPILE_DEFINITIONS
+             "ANNLOC_LABEL_FONT=\"${ANNLOC_LABEL_FONT}\"")
+
 # The replay page's source stays a readable HTML file; it is compiled in as a
 # raw string literal (regenerated when the file changes).
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS

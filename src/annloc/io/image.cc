@@ -1,6 +1,9 @@
 #include "annloc/io/image.h"
 
+#include <cairo-ft.h>
 #include <cairo.h>
+#include <ft2build.h>
+#include FT_FREETYPE_H
 
 #include <algorithm>
 #include <cctype>
@@ -10,6 +13,7 @@
 #include <string>
 
 #include "annloc/common/error.h"
+#include "annloc/common/log.h"
 #include "annloc/io/atomic_file.h"
 #include "annloc/io/carmen.h"
 #include "annloc/io/limits.h"
@@ -274,10 +278,38 @@ std::string PrintableAscii(const std::string& text) {
   return out;
 }
 
-// Selects the label font with fixed rendering options, so the pixels do not
-// depend on the user's font configuration.
-void SetFont(cairo_t* cr, double font_px) {
-  cairo_select_font_face(cr, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+// The label font, loaded once with FreeType from ANNLOC_LABEL_FONT (DejaVu
+// Sans from Debian's fonts-dejavu-core, found by CMake). Not Cairo's toy
+// font API: that goes through fontconfig, whose result depends on the
+// user's font configuration and whose caches are never freed. nullptr when
+// the file cannot be loaded; text is then skipped, with one warning.
+cairo_font_face_t* LabelFont() {
+  struct Font {
+    FT_Library library = nullptr;
+    FT_Face face = nullptr;
+    cairo_font_face_t* cairo = nullptr;
+  };
+  static const Font font = [] {
+    Font f;
+    if (FT_Init_FreeType(&f.library) != 0 ||
+        FT_New_Face(f.library, ANNLOC_LABEL_FONT, 0, &f.face) != 0) {
+      log::Warning(std::string("cannot load the label font ") + ANNLOC_LABEL_FONT +
+                   " (Debian: fonts-dejavu-core); figures are drawn without text");
+      return f;
+    }
+    f.cairo = cairo_ft_font_face_create_for_ft_face(f.face, 0);
+    if (cairo_font_face_status(f.cairo) != CAIRO_STATUS_SUCCESS) f.cairo = nullptr;
+    return f;
+  }();
+  return font.cairo;
+}
+
+// Selects the label font at 'font_px' with fixed rendering options, so the
+// pixels do not depend on the surface's defaults. False without a font.
+bool SetFont(cairo_t* cr, double font_px) {
+  cairo_font_face_t* face = LabelFont();
+  if (face == nullptr) return false;
+  cairo_set_font_face(cr, face);
   cairo_set_font_size(cr, font_px);
   cairo_font_options_t* fo = cairo_font_options_create();
   cairo_font_options_set_antialias(fo, CAIRO_ANTIALIAS_GRAY);
@@ -285,6 +317,7 @@ void SetFont(cairo_t* cr, double font_px) {
   cairo_font_options_set_hint_metrics(fo, CAIRO_HINT_METRICS_OFF);
   cairo_set_font_options(cr, fo);
   cairo_font_options_destroy(fo);
+  return true;
 }
 
 TextBox Measure(cairo_t* cr, const std::string& ascii) {
@@ -299,7 +332,7 @@ void ShowText(Canvas* canvas, double x, double y, const std::string& text, Rgb c
               double font_px) {
   Require(font_px > 0 && std::isfinite(font_px), "render: font size must be > 0");
   cairo_t* cr = canvas->cr();
-  SetFont(cr, font_px);
+  if (!SetFont(cr, font_px)) return;
   cairo_font_extents_t fe;
   cairo_font_extents(cr, &fe);
   canvas->SetColor(color);
@@ -357,12 +390,11 @@ void DrawLegend(Canvas* canvas, int image_width, const std::vector<Polyline>& li
   // Twice the size on large images.
   const int size = image_width >= 600 ? 2 : 1;
   const double font_px = 11.0 * size;
-  SetFont(canvas->cr(), font_px);
-  double longest = 0, text_h = 0;
+  double longest = 0, text_h = font_px;
   for (const Polyline* e : entries) {
-    const TextBox box = Measure(canvas->cr(), PrintableAscii(e->label));
+    const TextBox box = MeasureText(e->label, font_px);
     longest = std::max(longest, box.width);
-    text_h = box.height;
+    text_h = std::max(text_h, box.height);
   }
   const int line_h = static_cast<int>(std::ceil(text_h)) + size;
   const int pad = 3 * size, swatch = 12 * size;
@@ -512,8 +544,7 @@ TextBox MeasureText(const std::string& text, double font_px) {
   Require(font_px > 0 && std::isfinite(font_px), "render: font size must be > 0");
   cairo_surface_t* surface = cairo_image_surface_create(CAIRO_FORMAT_RGB24, 1, 1);
   cairo_t* cr = cairo_create(surface);
-  SetFont(cr, font_px);
-  const TextBox box = Measure(cr, PrintableAscii(text));
+  const TextBox box = SetFont(cr, font_px) ? Measure(cr, PrintableAscii(text)) : TextBox{};
   cairo_destroy(cr);
   cairo_surface_destroy(surface);
   return box;

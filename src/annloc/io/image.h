@@ -174,10 +174,12 @@ struct TextBox {
   double width = 0.0;
   double height = 0.0;
 };
-// The box of 'text' drawn at 'font_px' (the em size in pixels, > 0).
+// The box of 'text' drawn at 'font_px' (the em size in pixels, > 0); an
+// empty box when DejaVu Sans (fonts-dejavu-core) cannot be loaded.
 TextBox MeasureText(const std::string& text, double font_px);
 
-// Draws 'text' in DejaVu Sans (greyscale antialiased, no hinting) with the
+// Draws 'text' in DejaVu Sans (greyscale antialiased, no hinting; nothing
+// when the font file is missing, see MeasureText) with the
 // top-left corner of its box (MeasureText) at (x, y) pixels. Bytes outside
 // printable ASCII are drawn as '?'.
 // REQUIRES: image width and height <= kMaxDrawingSide, font_px > 0.
