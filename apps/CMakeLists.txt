@@ -4,6 +4,7 @@ add_executable(annloc
   annloc/main.cc
   annloc/world_commands.cc
   annloc/sim_commands.cc
+  annloc/scene_drive.cc
   annloc/nn_commands.cc
   annloc/localize_commands.cc
   annloc/map_commands.cc

@@ -82,3 +82,12 @@ if(TARGET annloc)
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(cli.hostile PROPERTIES LABELS cli TIMEOUT 900)
 endif()
+# Multi-robot worlds: one log per robot, the view of every agent, bad
+# robots, people and items.
+if(TARGET annloc)
+  add_test(NAME cli.crowd_cli
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/crowd_cli_test.sh
+            $<TARGET_FILE:annloc> ${CMAKE_CURRENT_BINARY_DIR}/scratch/crowd_cli
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(cli.crowd_cli PROPERTIES LABELS cli TIMEOUT 600)
+endif()

@@ -20,6 +20,7 @@
 #include "annloc/sim/paths.h"
 #include "annloc/sim/simulator.h"
 #include "apps/annloc/commands.h"
+#include "apps/annloc/scene_drive.h"
 
 namespace annloc::cli {
 namespace {
@@ -193,6 +194,15 @@ constexpr double kDriveLogStartTime = 1.6e9;
 void RunDrive(const DriveArgs& a) {
   io::CheckOutputs({{"-o", a.output}}, {{"world", a.world}});
   const WorldSpec spec = LoadWithLaser(a.world, a.laser);
+  if (!spec.robots.empty()) {
+    SimulatorOptions so;
+    so.laser_noise = a.laser.noise == "on";
+    so.steer_by_odometry = a.steer_by_odometry;
+    RunSceneDrive(spec, a.output, a.duration, a.seed, so, kDriveLogStartTime);
+    return;
+  }
+  if (a.path.empty())
+    throw InputError("drive: --path is required (world '" + a.world + "' declares no robots)");
   {
     // Every step keeps its poses and scan, and the log's text is built in
     // memory: ODOM + TRUEPOS (~200 bytes) and a laser line (~7 bytes a
@@ -266,12 +276,15 @@ void RegisterSimCommands(CLI::App& app) {
 
   auto drive = std::make_shared<DriveArgs>();
   CLI::App* d = app.add_subcommand(
-      "drive", "Drive a named path in a world and write the run as a CARMEN log");
+      "drive",
+      "Drive a named path in a world and write the run as a CARMEN log (a world with "
+      "robots: one log per robot and a view page of every robot and person)");
   d->add_option("world", drive->world, "Built-in world name, world .yaml or map_server .yaml")
       ->required();
-  d->add_option("--path", drive->path, "Path laid out over the world's free space")
-      ->check(CLI::IsMember(PathNames()))
-      ->required();
+  d->add_option("--path", drive->path,
+                "Path laid out over the world's free space (required unless the world "
+                "declares its robots)")
+      ->check(CLI::IsMember(PathNames()));
   d->add_option("--duration", drive->duration,
                 "Simulated time (s); the run also ends when the path is done")
       ->check(CLI::Range(0.1, 1e7))

@@ -5,7 +5,7 @@ set(IO_SRCS
   # FANN .net / .data (nn engine)
   fann_net_io.cc fann_data_io.cc
   # ROS map_server maps, annloc world files, images
-  image.cc map_server.cc world_file.cc
+  image.cc map_server.cc world_file.cc world_entities.cc
   # CARMEN logs, annloc datasets, scans at known poses
   carmen.cc dataset_io.cc posed_scans.cc csail_pairing.cc datasets.cc
   # the learned localizers' files
@@ -17,7 +17,7 @@ set(IO_SRCS
 set(IO_TESTS
   atomic_file_test.cc
   fann_net_io_test.cc fann_data_io_test.cc
-  image_test.cc map_server_test.cc world_file_test.cc
+  image_test.cc map_server_test.cc world_file_test.cc world_entities_test.cc
   carmen_test.cc dataset_io_test.cc csail_pairing_test.cc
   report_test.cc plot_test.cc run_view_test.cc model_io_test.cc)
 set(IO_TEST_DEPS)

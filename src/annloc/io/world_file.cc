@@ -15,6 +15,7 @@
 #include "annloc/io/atomic_file.h"
 #include "annloc/io/image.h"
 #include "annloc/io/map_server.h"
+#include "annloc/sim/free_space.h"
 #include "annloc/source_dir.h"
 
 namespace annloc::io {
@@ -297,6 +298,197 @@ bool IsExecutableWorldsDir(const fs::path& dir) {
   return fs::is_directory(dir, ec) && fs::exists(dir / "arena.yaml", ec);
 }
 
+// ---------------------------------------------------------------------------
+// Robots, people and movable items (the multi-robot part of a world file).
+
+// [x, y] -> a map point (m).
+Eigen::Vector2d Point(const Reader& r, const YAML::Node& n, const std::string& key) {
+  const std::vector<double> v = r.Doubles(n, key, 2, "[x, y]");
+  return {v[0], v[1]};
+}
+
+std::vector<Eigen::Vector2d> Points(const Reader& r, const YAML::Node& n, const std::string& key,
+                                    size_t min_count) {
+  if (!n.IsSequence() || n.size() < min_count || n.size() > 10000) {
+    r.Fail(n, "'" + key + "' must be a list of " + std::to_string(min_count) +
+                  " to 10000 [x, y] points");
+  }
+  std::vector<Eigen::Vector2d> out;
+  for (const auto& p : n) out.push_back(Point(r, p, key));
+  return out;
+}
+
+// What was read of one entity, with the nodes its errors point at.
+struct EntityNodes {
+  YAML::Node entry, start;
+};
+
+SceneRobot ReadSceneRobot(const Reader& r, const YAML::Node& n, const WorldSpec& spec,
+                          EntityNodes* nodes) {
+  SceneRobot robot;
+  robot.robot = spec.robot;
+  bool have_laser = false, have_start = false, have_path = false, have_pattern = false;
+  nodes->entry = n;
+  r.ForEachKey(n, "robot",
+               {{"name", [&](const YAML::Node& v) { robot.name = r.String(v, "name"); }},
+                {"start",
+                 [&](const YAML::Node& v) {
+                   robot.start = r.Pose(v, "start");
+                   nodes->start = v;
+                   have_start = true;
+                 }},
+                {"laser",
+                 [&](const YAML::Node& v) {
+                   robot.laser = ReadLaser(r, v);
+                   have_laser = true;
+                 }},
+                {"robot", [&](const YAML::Node& v) { robot.robot = ReadRobot(r, v); }},
+                {"path",
+                 [&](const YAML::Node& v) {
+                   robot.path = Points(r, v, "path", 1);
+                   have_path = true;
+                 }},
+                {"pattern",
+                 [&](const YAML::Node& v) {
+                   robot.pattern = r.String(v, "pattern");
+                   have_pattern = true;
+                 }},
+                {"laps", [&](const YAML::Node& v) { robot.laps = r.Int(v, "laps"); }},
+                {"turns", [&](const YAML::Node& v) { robot.turns = r.Int(v, "turns"); }}});
+  const std::string who = "robot '" + robot.name + "'";
+  if (robot.name.empty()) r.Fail(n, "a robot needs a 'name'");
+  if (!have_laser) r.Fail(n, who + " has no laser (give it 'laser: {preset: \"360\"}' or more)");
+  if (!have_start) r.Fail(n, who + " needs 'start: [x, y, theta_deg]'");
+  if (have_path == have_pattern) {
+    r.Fail(n,
+           who + " needs exactly one of 'path' (waypoints) or 'pattern' (spiral, rotate, stand)");
+  }
+  r.Check(n, [&] { robot.Validate(); });
+  return robot;
+}
+
+PersonOptions ReadPerson(const Reader& r, const YAML::Node& n, bool movable, EntityNodes* nodes) {
+  PersonOptions p;
+  p.name = movable ? "item" : "person";
+  bool have_start = false, have_path = false;
+  nodes->entry = n;
+  auto number = [&](double* field, const char* key) {
+    return [&r, field, key](const YAML::Node& v) { *field = r.Double(v, key); };
+  };
+  std::map<std::string, std::function<void(const YAML::Node&)>> keys = {
+      {"name", [&](const YAML::Node& v) { p.name = r.String(v, "name"); }},
+      {"radius", number(&p.radius, "radius")},
+      {movable ? "position" : "start", [&](const YAML::Node& v) {
+         p.start = Point(r, v, movable ? "position" : "start");
+         nodes->start = v;
+         have_start = true;
+       }}};
+  if (!movable) {
+    keys["speed"] = number(&p.speed, "speed");
+    keys["turn_stddev"] = number(&p.turn_stddev, "turn_stddev");
+    keys["path"] = [&](const YAML::Node& v) {
+      p.waypoints = Points(r, v, "path", 2);
+      nodes->start = v[0];
+      have_path = true;
+    };
+  }
+  r.ForEachKey(n, movable ? "movable item" : "person", keys);
+  const std::string who = (movable ? "movable item '" : "person '") + p.name + "'";
+  if (movable) {
+    if (!have_start) r.Fail(n, who + " needs 'position: [x, y]'");
+    p.speed = 0;
+    p.turn_stddev = 0;
+  } else if (have_start == have_path) {
+    r.Fail(n, who +
+                  " needs exactly one of 'path' (a closed loop of waypoints) or 'start' "
+                  "(a random walk)");
+  }
+  r.Check(n, [&] { p.Validate(); });
+  return p;
+}
+
+std::string At(const Eigen::Vector2d& p) {
+  return "(" + FormatNumber(p.x()) + ", " + FormatNumber(p.y()) + ")";
+}
+
+// Reads the 'robots', 'people' and 'movables' lists into 'spec' and checks
+// them against its drawn grid: every body in the free space, no two bodies
+// overlapping at the start, every leg of a person's loop and of a robot's
+// path clear of walls.
+void ReadEntities(const Reader& r, const YAML::Node* robots, const YAML::Node* people,
+                  const YAML::Node* movables, WorldSpec* spec) {
+  std::vector<EntityNodes> robot_nodes, person_nodes;
+  auto list = [&](const YAML::Node* n, const std::string& key) {
+    if (n != nullptr && !n->IsSequence()) r.Fail(*n, "'" + key + "' must be a list");
+    if (n != nullptr && n->size() > 10000) r.Fail(*n, "'" + key + "' has more than 10000 entries");
+    return n != nullptr;
+  };
+  if (list(robots, "robots")) {
+    for (const auto& it : *robots) {
+      robot_nodes.emplace_back();
+      spec->robots.push_back(ReadSceneRobot(r, it, *spec, &robot_nodes.back()));
+    }
+  }
+  for (const auto& [node, movable] : {std::pair{people, false}, std::pair{movables, true}}) {
+    if (!list(node, movable ? "movables" : "people")) continue;
+    for (const auto& it : *node) {
+      person_nodes.emplace_back();
+      spec->people.push_back(ReadPerson(r, it, movable, &person_nodes.back()));
+    }
+  }
+  if (spec->robots.empty() && spec->people.empty()) return;
+  const FreeSpace free(spec->world.grid);
+  std::set<std::string> names;
+  for (size_t i = 0; i < spec->robots.size(); ++i) {
+    const SceneRobot& a = spec->robots[i];
+    const YAML::Node& at = robot_nodes[i].start;
+    const std::string who = "robot '" + a.name + "'";
+    if (!names.insert(a.name).second)
+      r.Fail(robot_nodes[i].entry, "two robots are named '" + a.name + "'");
+    if (!free.DiscIsFree(a.start.translation(), a.robot.radius)) {
+      r.Fail(at, who + " starts inside a wall or off the map at " + At(a.start.translation()));
+    }
+    for (size_t j = 0; j < i; ++j) {
+      const SceneRobot& b = spec->robots[j];
+      if ((a.start.translation() - b.start.translation()).norm() <=
+          a.robot.radius + b.robot.radius) {
+        r.Fail(at, who + " overlaps robot '" + b.name + "' at the start");
+      }
+    }
+    Eigen::Vector2d from = a.start.translation();
+    for (size_t k = 0; k < a.path.size(); ++k) {
+      if (!free.SegmentIsClear(from, a.path[k], a.robot.radius)) {
+        r.Fail(robot_nodes[i].entry["path"][k], who + ": the path to point " + std::to_string(k) +
+                                                    " " + At(a.path[k]) + " leaves the free space");
+      }
+      from = a.path[k];
+    }
+  }
+  for (size_t i = 0; i < spec->people.size(); ++i) {
+    const PersonOptions& p = spec->people[i];
+    const bool item = p.speed == 0 && p.waypoints.empty();
+    const std::string who = (item ? "movable item '" : "person '") + p.name + "'";
+    const EntityNodes& nodes = person_nodes[i];
+    const Eigen::Vector2d start = p.waypoints.empty() ? p.start : p.waypoints.front();
+    if (!free.DiscIsFree(start, p.radius)) {
+      r.Fail(nodes.start, who + " is inside a wall or off the map at " + At(start));
+    }
+    for (size_t k = 0; k < p.waypoints.size(); ++k) {
+      const size_t next = (k + 1) % p.waypoints.size();
+      if (!free.SegmentIsClear(p.waypoints[k], p.waypoints[next], p.radius)) {
+        r.Fail(nodes.entry["path"][k], who + ": the leg from waypoint " + std::to_string(k) + " " +
+                                           At(p.waypoints[k]) + " to " + std::to_string(next) +
+                                           " " + At(p.waypoints[next]) + " leaves the free space");
+      }
+    }
+    for (const SceneRobot& a : spec->robots) {
+      if ((a.start.translation() - start).norm() <= a.robot.radius + p.radius) {
+        r.Fail(nodes.start, who + " overlaps robot '" + a.name + "' at the start");
+      }
+    }
+  }
+}
+
 }  // namespace
 
 WorldSpec LoadWorldFile(const std::string& path) {
@@ -310,6 +502,7 @@ WorldSpec LoadWorldFile(const std::string& path) {
   OccupancyGrid base;
   bool have_map = false;
   std::vector<YAML::Node> item_nodes;
+  std::optional<YAML::Node> entity_nodes[3];
   r.ForEachKey(root, "world",
                {{"name", [&](const YAML::Node& v) { spec.world.name = r.String(v, "name"); }},
                 {"description", [&](const YAML::Node& v) { r.String(v, "description"); }},
@@ -332,7 +525,10 @@ WorldSpec LoadWorldFile(const std::string& path) {
                    for (const auto& it : v) spec.world.rooms.push_back(ReadRoom(r, it));
                  }},
                 {"laser", [&](const YAML::Node& v) { spec.laser = ReadLaser(r, v); }},
-                {"robot", [&](const YAML::Node& v) { spec.robot = ReadRobot(r, v); }}});
+                {"robot", [&](const YAML::Node& v) { spec.robot = ReadRobot(r, v); }},
+                {"robots", [&](const YAML::Node& v) { entity_nodes[0] = v; }},
+                {"people", [&](const YAML::Node& v) { entity_nodes[1] = v; }},
+                {"movables", [&](const YAML::Node& v) { entity_nodes[2] = v; }}});
   if (!have_map) throw InputError(path + ": missing key 'map'");
   // An item that does not touch the map is a typo (a pose in cm, a sign),
   // not an obstacle.
@@ -348,6 +544,8 @@ WorldSpec LoadWorldFile(const std::string& path) {
     }
   }
   spec.world.grid = DrawItems(base, spec.world.items);
+  auto entity = [&](int i) { return entity_nodes[i] ? &*entity_nodes[i] : nullptr; };
+  ReadEntities(r, entity(0), entity(1), entity(2), &spec);
   return spec;
 }
 

@@ -32,6 +32,29 @@
 //
 // 'noise' is the standard deviation of Gaussian range noise (m); 'dropout'
 // the probability that a beam reports max range.
+//
+// Several robots, people and movable items (for `annloc drive` and the
+// multi-robot simulator; WorldSpec::robots and ::people):
+//
+//   robots:
+//     - name: r1                  # required, unique
+//       start: [2, 3, 90]         # required, [x, y, theta_deg]
+//       laser: {preset: "360"}    # required: each robot has its own laser
+//       robot: {radius: 0.2, odometry_noise: {alpha1: 0.1}}  # default: 'robot'
+//       path: [[4, 3], [4, 6]]    # waypoints, driven 'laps' times (default 1)
+//     - {name: r2, start: [8, 3, 0], laser: {preset: sick}, pattern: spiral}
+//   people:                       # discs every laser sees, the map does not
+//     - {name: ann, radius: 0.25, speed: 1.2, path: [[1, 1], [5, 1], [5, 4]]}
+//     - {name: bob, start: [6, 6], speed: 0.8, turn_stddev: 0.8}  # random walk
+//   movables:                     # items moved since the map was made
+//     - {name: cart, position: [3, 8], radius: 0.4}
+//
+// A robot has exactly one of 'path' or 'pattern' (spiral, rotate with
+// 'turns', stand); a person exactly one of 'path' (a closed loop) or
+// 'start' (a random walk). Errors name the entity and the line: a robot
+// without a laser, a body inside a wall or off the map, two robots (or a
+// robot and a person) overlapping at the start, a leg of a path that leaves
+// the free space of the body's radius.
 
 #include <filesystem>
 #include <optional>
