@@ -33,7 +33,32 @@ void RowRun(const FreeSpace& fs, const Eigen::Vector2d& p, double clearance, Eig
 
 }  // namespace
 
+void OcclusionOptions::Validate() const {
+  Require(max_discs >= 0 && max_discs <= 100, "occlusion: 'max_discs' must be in [0, 100]");
+  Require(std::isfinite(min_distance) && std::isfinite(max_distance) && min_distance > 0 &&
+              min_distance <= max_distance && max_distance <= 100,
+          "occlusion: 'min_distance' and 'max_distance' must satisfy 0 < min <= max <= 100 m");
+  Require(std::isfinite(min_radius) && std::isfinite(max_radius) && min_radius > 0 &&
+              min_radius <= max_radius && max_radius <= 2,
+          "occlusion: 'min_radius' and 'max_radius' must satisfy 0 < min <= max <= 2 m");
+}
+
+std::vector<Disc> RandomOccluders(const OcclusionOptions& options,
+                                  const Eigen::Vector2d& laser_origin, Rng& rng) {
+  std::vector<Disc> discs;
+  if (options.max_discs == 0) return discs;
+  const int n = static_cast<int>(UniformIndex(rng, static_cast<uint64_t>(options.max_discs) + 1));
+  for (int i = 0; i < n; ++i) {
+    const double bearing = Uniform(rng, -kPi, kPi);
+    const double d = Uniform(rng, options.min_distance, options.max_distance);
+    const double r = Uniform(rng, options.min_radius, options.max_radius);
+    discs.push_back({laser_origin + d * Eigen::Vector2d(std::cos(bearing), std::sin(bearing)), r});
+  }
+  return discs;
+}
+
 void CollectionSpec::Validate() const {
+  occlusion.Validate();
   const auto names = CollectionPatternNames();
   Require(
       std::find(names.begin(), names.end(), pattern) != names.end(),
@@ -210,6 +235,7 @@ Dataset Collect(const WorldSpec& world, const CollectionSpec& spec, uint64_t see
   const Laser laser(world.laser);
   Rng pose_rng(DeriveSeed(seed, 0));
   Rng laser_rng(DeriveSeed(seed, 1));
+  Rng occlusion_rng(DeriveSeed(seed, 2));
   Dataset data;
   DatasetMeta& m = data.meta;
   m.world_source = world.source;
@@ -233,7 +259,10 @@ Dataset Collect(const WorldSpec& world, const CollectionSpec& spec, uint64_t see
     Sample& s = data.samples[i];
     s.pose = poses[i];
     s.ranges.resize(laser.options().beams);
-    laser.ScanInto(caster, s.pose, spec.laser_noise ? &laser_rng : nullptr, s.ranges.data());
+    const std::vector<Disc> occluders =
+        RandomOccluders(spec.occlusion, s.pose * world.laser.mount.translation(), occlusion_rng);
+    laser.ScanInto(caster, s.pose, spec.laser_noise ? &laser_rng : nullptr, s.ranges.data(),
+                   occluders);
     const auto room = world.world.RoomAt(s.pose.translation());
     s.room = room ? label[*room] : -1;
     s.door = world.world.DoorAt(s.pose.translation()).has_value();

@@ -133,6 +133,59 @@ TEST(CollectionTest, MetadataAndReproducibility) {
   EXPECT_THROW(Collect(spec, cs, 1), InputError);
 }
 
+TEST(CollectTest, OcclusionShortensBeamsAndKeepsThePoses) {
+  const WorldSpec spec = sim_testing::MakeArena(10.0, 8.0);
+  CollectionSpec cs;
+  cs.pattern = "random";
+  cs.random.count = 40;
+  cs.laser_noise = false;
+  const Dataset clear = Collect(spec, cs, 3);
+  cs.occlusion.max_discs = 3;
+  const Dataset occluded = Collect(spec, cs, 3);
+  ASSERT_EQ(clear.size(), occluded.size());
+  int shorter = 0, longer = 0, scans_hit = 0;
+  for (size_t i = 0; i < clear.size(); ++i) {
+    // The poses come from their own stream: unchanged by the occluders.
+    ASSERT_EQ(clear.samples[i].pose.x, occluded.samples[i].pose.x);
+    int hit = 0;
+    for (size_t b = 0; b < clear.samples[i].ranges.size(); ++b) {
+      const float c = clear.samples[i].ranges[b], o = occluded.samples[i].ranges[b];
+      if (o > c) ++longer;
+      if (o < c) {
+        ++hit;
+        // A disc 0.6-4 m away of radius <= 0.3 m is read at >= 0.3 m.
+        EXPECT_GE(o, 0.3f - 1e-4f);
+      }
+    }
+    shorter += hit;
+    scans_hit += hit > 0;
+  }
+  EXPECT_EQ(longer, 0);
+  // With 0-3 discs per scan, P(no disc) = 1/4 (a disc may also fall behind a
+  // wall); of 40 scans fewer than 15 hit has probability < 1e-3.
+  EXPECT_GE(scans_hit, 15);
+  EXPECT_GT(shorter, 0);
+  cs.occlusion.min_distance = 5.0;
+  EXPECT_THROW(Collect(spec, cs, 3), InputError);
+}
+
+TEST(CollectTest, NoOccludersWithoutDiscsAndNoDraws) {
+  OcclusionOptions o;
+  Rng a(5), b(5);
+  EXPECT_TRUE(RandomOccluders(o, {1, 1}, a).empty());
+  EXPECT_EQ(Uniform(a, 0, 1), Uniform(b, 0, 1));
+  o.max_discs = 4;
+  for (int k = 0; k < 50; ++k) {
+    for (const Disc& d : RandomOccluders(o, {1, 1}, a)) {
+      const double r = (d.center - Eigen::Vector2d(1, 1)).norm();
+      EXPECT_GE(r, o.min_distance - 1e-12);
+      EXPECT_LE(r, o.max_distance + 1e-12);
+      EXPECT_GE(d.radius, o.min_radius);
+      EXPECT_LE(d.radius, o.max_radius);
+    }
+  }
+}
+
 TEST(NormalizeScanTest, MapsRangesToTheDocumentedIntervals) {
   const std::vector<float> r{0.0f, 2.0f, 8.0f, 9.0f, -1.0f, NAN};
   std::vector<float> out(r.size());

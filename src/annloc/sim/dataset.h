@@ -8,7 +8,9 @@
 #include <vector>
 
 #include "Eigen/Core"
+#include "annloc/common/random.h"
 #include "annloc/geometry/pose2d.h"
+#include "annloc/sensor/discs.h"
 #include "annloc/sensor/laser.h"
 
 namespace annloc {
@@ -68,6 +70,34 @@ struct RandomPatternOptions {
   int count = 1000;  // >= 1
 };
 
+// Simulated occlusion of training scans: people (or other robots) standing
+// near the robot that the map does not show, so that a network trained on the
+// scans learns to read past short, unexplained readings. Each scan gets a
+// number of discs drawn uniformly from [0, max_discs], each at a uniform
+// bearing and a distance uniform in [min_distance, max_distance] from the
+// laser, of a radius uniform in [min_radius, max_radius]; the beams they
+// cover read the disc (OccludeByDiscs), before noise. max_discs = 0 (the
+// default) collects the map alone.
+struct OcclusionOptions {
+  // Discs per scan, at most (0 = off), [0, 100].
+  int max_discs = 0;
+  // Distance of a disc's centre from the laser (m), 0 < min <= max <= 100.
+  double min_distance = 0.6;
+  double max_distance = 4.0;
+  // Disc radius (m), 0 < min <= max <= 2; 0.2-0.3 m: a person.
+  double min_radius = 0.2;
+  double max_radius = 0.3;
+
+  // Throws InputError naming the bad field ("occlusion: 'max_discs' ...").
+  void Validate() const;
+};
+
+// The occluders of one scan taken from 'laser_origin' (map frame, m) under
+// 'options', drawn from 'rng' (1 draw, then 3 per disc). Empty when
+// options.max_discs is 0, without drawing.
+std::vector<Disc> RandomOccluders(const OcclusionOptions& options,
+                                  const Eigen::Vector2d& laser_origin, Rng& rng);
+
 // One of the patterns and its options; 'pattern' selects which is used.
 struct CollectionSpec {
   std::string pattern = "random";  // rotation | line | grid | rooms | random
@@ -80,6 +110,9 @@ struct CollectionSpec {
   double margin = 0.0;
   // Simulate the laser's noise and dropouts (LaserOptions).
   bool laser_noise = true;
+  // Occluders the map does not show, drawn per scan from their own stream
+  // (see Collect), so the poses and noise do not change with them.
+  OcclusionOptions occlusion;
 
   // Throws InputError naming the bad field.
   void Validate() const;
