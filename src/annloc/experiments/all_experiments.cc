@@ -16,6 +16,7 @@ void RegisterGrid();                // grid_experiment.cc: grid, adapt, kidnap
 void RegisterLandmarks();           // landmarks_experiment.cc: landmarks, spiral, pathfinding
 void RegisterCompare();             // compare_experiment.cc
 void RegisterRealExperiment();      // real_experiment.cc
+void RegisterCrowd();               // crowd_experiment.cc
 
 void RegisterAllExperiments() {
   static std::once_flag once;
@@ -28,6 +29,7 @@ void RegisterAllExperiments() {
     RegisterLandmarks();
     RegisterCompare();
     RegisterRealExperiment();
+    RegisterCrowd();
   });
 }
 
