@@ -7,6 +7,7 @@
 // the in-code test arena (10 x 8 m with two items) stands in, and the
 // benchmark's label says so.
 
+#include <ctime>
 #include <memory>
 #include <string>
 #include <vector>
@@ -31,6 +32,13 @@ WorldSpec LoadOrArena(const std::string& name, std::string* label) {
     *label = "test-arena (" + name + " not found)";
     return sim_testing::MakeArena(10.0, 8.0, true, false);
   }
+}
+
+// CPU time of the whole process (all threads), s.
+double ProcessCpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
 void BM_CollectRandom360(benchmark::State& state) {
@@ -92,7 +100,8 @@ BENCHMARK_CAPTURE(BM_SimulatorSteps, spiral, "spiral")->Unit(benchmark::kMillise
 // Stage's use case: robots and people in one world, every laser seeing the
 // others. Args: robots, people, threads. Robots drive the reactive spiral
 // from random open poses; people random-walk. The counter real_time_factor
-// is simulated seconds per wall-clock second (10 Hz lasers, 360 beams).
+// is simulated seconds per wall-clock second (10 Hz lasers, 360 beams),
+// cpu_ms_per_sim_s the CPU time of all threads per simulated second.
 void BM_MultiRobot(benchmark::State& state) {
   const int n_robots = static_cast<int>(state.range(0));
   const int n_people = static_cast<int>(state.range(1));
@@ -126,7 +135,7 @@ void BM_MultiRobot(benchmark::State& state) {
   std::vector<PersonOptions> people(n_people);
   for (auto& person : people) person.start = place(0.5);
   constexpr double kDuration = 30.0;
-  double simulated = 0;
+  double simulated = 0, cpu = 0;
   uint64_t seed = 1;
   for (auto _ : state) {
     std::vector<std::unique_ptr<Controller>> controllers;
@@ -136,11 +145,17 @@ void BM_MultiRobot(benchmark::State& state) {
       agents.push_back({"robot" + std::to_string(i), spec.robot, spec.laser, starts[i],
                         controllers.back().get()});
     }
+    const double cpu0 = ProcessCpuSeconds();
     const MultiRun run = sim.Drive(agents, people, kDuration, seed++, threads);
+    cpu += ProcessCpuSeconds() - cpu0;
     simulated += (run.robots[0].steps.size() - 1) * run.dt;
     benchmark::DoNotOptimize(run.robots.data());
   }
   state.counters["real_time_factor"] = benchmark::Counter(simulated, benchmark::Counter::kIsRate);
+  // CPU of all threads per simulated second, which a loaded machine does not
+  // inflate as it does wall time; real time on 'threads' idle cores is at
+  // least this divided by 'threads'.
+  state.counters["cpu_ms_per_sim_s"] = 1e3 * cpu / simulated;
   state.SetLabel(label + ", " + std::to_string(n_robots) + " robots x 360 beams, " +
                  std::to_string(n_people) + " people, " + std::to_string(threads) + " threads");
 }
