@@ -20,8 +20,11 @@ namespace {
 // 360 KB) and values stay in L2 between the forward and backward products.
 constexpr int kBlockRows = 256;
 // Multiply-adds per epoch that make a second thread worth its start and
-// join (about 0.2 ms of one core's work).
+// join (about 0.2 ms of one core's work): the least work of a chunk.
 constexpr double kMinThreadWork = 1 << 21;
+// The most chunks a batch gradient is split into (so at most this many
+// threads share one): each chunk keeps its own copy of the slopes.
+constexpr size_t kMaxChunks = 16;
 
 constexpr std::array<std::string_view, kNumAlgorithms> kAlgoNames = {
     "incremental", "batch", "rprop", "quickprop", "sarprop", "irprop-", "irprop+", "adam"};
@@ -199,21 +202,28 @@ TrainerOptions TrainerOptions::FromFannParams(const FannParams& p) {
 }
 
 // Per-thread buffers, allocated once: the values, sums and deltas of the
-// non-input neurons for a block of samples (column-major, kernels.h), and
-// slope accumulators (threads > 0; thread 0 adds into the trainer's).
+// non-input neurons for a block of samples (column-major, kernels.h).
 template <typename T>
 struct BasicTrainer<T>::Workspace {
   using Buffer = std::vector<T, Eigen::aligned_allocator<T>>;
   // Incremental training (BlockPass): one sample, column-major.
   MatrixCM<T> values, sums, deltas;
   // Batch training (PackedBlockPass): per layer, sample-major values, sums
-  // (layers whose derivative needs them) and deltas for a block, and the
-  // slopes in the packed weights' layout.
-  std::vector<Buffer> vals, sums_p, dels, pslopes;
+  // (layers whose derivative needs them) and deltas for a block.
+  std::vector<Buffer> vals, sums_p, dels;
   std::vector<const T*> val_ptrs;
   std::vector<int> strides;
   std::vector<kernels::SourceRun<T>> runs;
   Eigen::ArrayXd err_scratch;  // rows x outputs, the TANH error in double
+  double mse_fann = 0, mse = 0;
+  long bit_fail = 0;
+};
+
+// One chunk of a batch gradient's rows: its slopes per layer in the packed
+// weights' layout and its error sums, added up over its blocks in order.
+template <typename T>
+struct BasicTrainer<T>::ChunkSums {
+  std::vector<typename Workspace::Buffer> pslopes;
   double mse_fann = 0, mse = 0;
   long bit_fail = 0;
 };
@@ -270,14 +280,12 @@ BasicTrainer<T>::BasicTrainer(Net net, TrainerOptions options)
     w.vals.resize(nl);
     w.sums_p.resize(nl);
     w.dels.resize(nl);
-    w.pslopes.resize(nl);
     for (size_t li = 0; li < nl; ++li) {
       const auto& l = net_.layers_[li];
       const int stride = net_.packed_[li].stride;
       w.vals[li].assign(static_cast<size_t>(rows) * stride, T(0));
       if (kernels::LayerNeedsSum(l)) w.sums_p[li].assign(static_cast<size_t>(rows) * stride, T(0));
       w.dels[li].assign(static_cast<size_t>(rows) * stride, T(0));
-      w.pslopes[li].assign(static_cast<size_t>(l.src_count + 1) * stride, T(0));
       w.val_ptrs.push_back(w.vals[li].data());
       w.strides.push_back(stride);
     }
@@ -419,7 +427,8 @@ void BasicTrainer<T>::BlockPass(const Data& data, size_t r0, size_t r1, Workspac
 // into the workspace's packed slopes), the activation and derivative passes
 // over whole rows, and a small product for the deltas of earlier layers.
 template <typename T>
-void BasicTrainer<T>::PackedBlockPass(const Data& data, size_t r0, size_t r1, Workspace& w) {
+void BasicTrainer<T>::PackedBlockPass(const Data& data, size_t r0, size_t r1, Workspace& w,
+                                      ChunkSums& acc) {
   using MapRM = Eigen::Map<Matrix, 0, Eigen::OuterStride<>>;
   using ConstMapRM = Eigen::Map<const Matrix, 0, Eigen::OuterStride<>>;
   const int nin = net_.num_inputs_;
@@ -453,10 +462,10 @@ void BasicTrainer<T>::PackedBlockPass(const Data& data, size_t r0, size_t r1, Wo
       for (int c = 0; c < nout; ++c) {
         const size_t i = static_cast<size_t>(r) * ldo + c;
         T diff = t[static_cast<size_t>(r) * nout + c] - y[i];
-        w.mse += static_cast<double>(diff) * diff;
+        acc.mse += static_cast<double>(diff) * diff;
         diff *= halve_[c];
-        w.mse_fann += static_cast<double>(diff) * diff;
-        if (std::fabs(diff) >= bit_fail_limit) ++w.bit_fail;
+        acc.mse_fann += static_cast<double>(diff) * diff;
+        if (std::fabs(diff) >= bit_fail_limit) ++acc.bit_fail;
         e[i] = diff;
       }
     }
@@ -514,34 +523,49 @@ void BasicTrainer<T>::PackedBlockPass(const Data& data, size_t r0, size_t r1, Wo
       const int nr = kernels::LayerRuns(layers, li, nin, x, w.val_ptrs.data(), w.strides.data(),
                                         w.runs.data());
       kernels::PackedSlopes(w.runs.data(), nr, dl, p.stride, p.width, p.stride, l.src_count, n,
-                            w.pslopes[li].data());
+                            acc.pslopes[li].data());
     }
   }
 }
 
+// The rows are split into chunks of whole blocks by the data and network
+// sizes alone; each chunk sums its blocks in order into its own slopes and
+// errors, and the chunks are added in order. Threads take whole chunks, so
+// the result is the same, bit for bit, whatever the thread count.
 template <typename T>
 void BasicTrainer<T>::BatchGradient(const Data& data, EpochStats& stats) {
   const size_t rows = data.size();
-  // Threads only where they pay off: each gets whole blocks and at least
-  // kMinThreadWork multiply-adds (waking a worker and joining it costs
-  // tens of microseconds on a loaded machine); the sums do not depend on
-  // the count beyond rounding, which the fixed split keeps deterministic.
   const size_t blocks = (rows + kBlockRows - 1) / kBlockRows;
   const double work = static_cast<double>(rows) * static_cast<double>(net_.num_connections());
-  const int threads =
-      static_cast<int>(std::max<size_t>(1, std::min({static_cast<size_t>(options_.threads), blocks,
-                                                     static_cast<size_t>(work / kMinThreadWork)})));
+  const size_t chunks = std::max<size_t>(
+      1, std::min({blocks, kMaxChunks, static_cast<size_t>(work / kMinThreadWork)}));
+  const int threads = static_cast<int>(std::min(static_cast<size_t>(options_.threads), chunks));
   if (!net_.packed_current_) net_.Pack();
-  for (auto& w : workspaces_) {
-    w.mse_fann = w.mse = 0;
-    w.bit_fail = 0;
-    for (auto& g : w.pslopes) std::fill(g.begin(), g.end(), T(0));
+  const size_t nl = net_.layers_.size();
+  if (chunk_sums_.size() < chunks) {
+    chunk_sums_.resize(chunks);
+    for (auto& cs : chunk_sums_) {
+      cs.pslopes.resize(nl);
+      for (size_t li = 0; li < nl; ++li) {
+        cs.pslopes[li].resize(static_cast<size_t>(net_.layers_[li].src_count + 1) *
+                              net_.packed_[li].stride);
+      }
+    }
+  }
+  for (size_t c = 0; c < chunks; ++c) {
+    ChunkSums& cs = chunk_sums_[c];
+    cs.mse_fann = cs.mse = 0;
+    cs.bit_fail = 0;
+    for (auto& g : cs.pslopes) std::fill(g.begin(), g.end(), T(0));
   }
   auto run = [&](int t) {
-    // Contiguous ranges aligned to blocks.
-    const size_t b0 = blocks * t / threads, b1 = blocks * (t + 1) / threads;
-    const size_t r0 = b0 * kBlockRows, r1 = std::min(rows, b1 * kBlockRows);
-    PackedBlockPass(data, r0, r1, workspaces_[t]);
+    // Contiguous chunks per thread; contiguous blocks per chunk.
+    const size_t c0 = chunks * t / threads, c1 = chunks * (t + 1) / threads;
+    for (size_t c = c0; c < c1; ++c) {
+      const size_t b0 = blocks * c / chunks, b1 = blocks * (c + 1) / chunks;
+      const size_t r0 = b0 * kBlockRows, r1 = std::min(rows, b1 * kBlockRows);
+      PackedBlockPass(data, r0, r1, workspaces_[t], chunk_sums_[c]);
+    }
   };
   if (threads <= 1 || !pool_) {
     for (int t = 0; t < threads; ++t) run(t);
@@ -550,18 +574,17 @@ void BasicTrainer<T>::BatchGradient(const Data& data, EpochStats& stats) {
   }
   double mf = 0, m = 0;
   long bf = 0;
-  for (int t = 0; t < threads; ++t) {
-    mf += workspaces_[t].mse_fann;
-    m += workspaces_[t].mse;
-    bf += workspaces_[t].bit_fail;
+  for (size_t c = 0; c < chunks; ++c) {
+    mf += chunk_sums_[c].mse_fann;
+    m += chunk_sums_[c].mse;
+    bf += chunk_sums_[c].bit_fail;
   }
-  // Sum the threads' packed slopes and store them in the weights' layout.
-  Workspace& w0 = workspaces_[0];
-  for (size_t li = 0; li < slopes_.size(); ++li) {
-    auto& g = w0.pslopes[li];
-    for (int t = 1; t < threads; ++t) {
-      const auto& gt = workspaces_[t].pslopes[li];
-      for (size_t i = 0; i < g.size(); ++i) g[i] += gt[i];
+  // Sum the chunks' packed slopes and store them in the weights' layout.
+  for (size_t li = 0; li < nl; ++li) {
+    auto& g = chunk_sums_[0].pslopes[li];
+    for (size_t c = 1; c < chunks; ++c) {
+      const auto& gc = chunk_sums_[c].pslopes[li];
+      for (size_t i = 0; i < g.size(); ++i) g[i] += gc[i];
     }
     const int stride = net_.packed_[li].stride;
     Matrix& s = slopes_[li];

@@ -190,11 +190,12 @@ class BasicTrainer {
 
  private:
   struct Workspace;
+  struct ChunkSums;
   enum class SlopeUse { kAssign, kApply };
   void CheckData(const Data& data) const;
   void BlockPass(const Data& data, size_t r0, size_t r1, Workspace& w, std::vector<Matrix>& slopes,
                  SlopeUse use, T apply_rate = T(0));
-  void PackedBlockPass(const Data& data, size_t r0, size_t r1, Workspace& w);
+  void PackedBlockPass(const Data& data, size_t r0, size_t r1, Workspace& w, ChunkSums& acc);
   void BatchGradient(const Data& data, EpochStats& stats);
   // One epoch of mini-batch Adam (batch_size > 0): gradient and update per
   // batch of shuffled rows, the epoch's statistics summed over the batches
@@ -217,6 +218,8 @@ class BasicTrainer {
   // Per output: 1/2 for FANN's symmetric functions, else 1.
   std::vector<T> halve_;
   std::vector<Workspace> workspaces_;
+  // BatchGradient's per-chunk sums, grown to the most chunks it has used.
+  std::vector<ChunkSums> chunk_sums_;
   // Workers for BatchGradient (threads > 1), created once per Trainer.
   std::unique_ptr<ThreadPool> pool_;
   std::vector<uint32_t> order_;

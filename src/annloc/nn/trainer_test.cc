@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <string>
 #include <vector>
 
 #include "annloc/common/error.h"
@@ -194,20 +197,71 @@ TEST(TrainerTest, RpropFirstStepIsFannsAndTextbookDiffers) {
 }
 
 TEST(TrainerTest, DeterministicAndThreadsAgree) {
-  // Large enough (2048 x 1635 multiply-adds per epoch) for the trainer to
-  // use the second thread.
   const TrainData d = Random(21, 2048, 64, 3, -0.9f, 0.9f);
   const Network n =
       Make({64, 24, 3}, Activation::kSigmoidSymmetric, Activation::kSigmoidSymmetric, 4);
   TrainerOptions o;
   o.max_epochs = 20;
   Trainer a(n, o), b(n, o);
-  o.threads = 2;
-  Trainer c(n, o);
-  const auto ra = a.Train(d), rb = b.Train(d), rc = c.Train(d);
-  for (int e = 0; e < 20; ++e) {
-    EXPECT_EQ(ra.curve[e].mse_fann, rb.curve[e].mse_fann);
-    EXPECT_NEAR(ra.curve[e].mse_fann, rc.curve[e].mse_fann, 1e-4 * ra.curve[e].mse_fann);
+  const auto ra = a.Train(d), rb = b.Train(d);
+  for (int e = 0; e < 20; ++e) EXPECT_EQ(ra.curve[e].mse_fann, rb.curve[e].mse_fann);
+}
+
+// The bit patterns of every weight, layer by layer.
+std::vector<uint32_t> WeightBits(const Network& n) {
+  std::vector<uint32_t> bits;
+  for (const auto& l : n.layers()) {
+    for (Eigen::Index i = 0; i < l.weights.size(); ++i) {
+      uint32_t b;
+      std::memcpy(&b, l.weights.data() + i, sizeof b);
+      bits.push_back(b);
+    }
+  }
+  return bits;
+}
+
+TEST(TrainerTest, ThreadCountDoesNotChangeOneBit) {
+  // 3000 rows x 2212 multiply-adds per epoch: enough work for three threads,
+  // and the rows do not split evenly into the 256-row blocks.
+  const TrainData d = Random(23, 3000, 64, 4, -0.9f, 0.9f);
+  const Network n =
+      Make({64, 32, 4}, Activation::kSigmoidSymmetric, Activation::kSigmoidSymmetric, 5);
+  struct Case {
+    Algorithm algorithm;
+    int batch_size;
+    int epochs;
+  };
+  for (const Case c : {Case{Algorithm::kRprop, 0, 40}, Case{Algorithm::kQuickprop, 0, 8},
+                       Case{Algorithm::kBatch, 0, 8}, Case{Algorithm::kSarprop, 0, 8},
+                       Case{Algorithm::kIrpropPlus, 0, 8}, Case{Algorithm::kAdam, 0, 8},
+                       Case{Algorithm::kAdam, 2000, 4}}) {
+    TrainerOptions o;
+    o.algorithm = c.algorithm;
+    o.batch_size = c.batch_size;
+    o.shuffle = c.batch_size > 0;
+    o.max_epochs = c.epochs;
+    o.desired_error = 0;
+    Trainer one(n, o);
+    const auto r1 = one.Train(d);
+    const std::vector<uint32_t> w1 = WeightBits(one.network());
+    for (int threads : {2, 3}) {
+      o.threads = threads;
+      Trainer many(n, o);
+      const auto rt = many.Train(d);
+      const std::string what = std::string(AlgorithmName(c.algorithm)) + " batch " +
+                               std::to_string(c.batch_size) + ", " + std::to_string(threads) +
+                               " threads";
+      ASSERT_EQ(r1.curve.size(), rt.curve.size()) << what;
+      for (size_t e = 0; e < r1.curve.size(); ++e) {
+        EXPECT_EQ(r1.curve[e].mse_fann, rt.curve[e].mse_fann) << what << ", epoch " << e;
+        EXPECT_EQ(r1.curve[e].bit_fail, rt.curve[e].bit_fail) << what << ", epoch " << e;
+      }
+      const std::vector<uint32_t> wt = WeightBits(many.network());
+      ASSERT_EQ(w1.size(), wt.size());
+      size_t differ = 0;
+      for (size_t i = 0; i < w1.size(); ++i) differ += w1[i] != wt[i];
+      EXPECT_EQ(differ, 0u) << what << ": weights differing in a bit";
+    }
   }
 }
 
