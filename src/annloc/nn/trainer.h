@@ -90,7 +90,9 @@ struct TrainerOptions {
   // rand() / RAND_MAX; a test can pass exactly that to reproduce libfann).
   // Empty: draws from the trainer's own Rng seeded with 'seed'.
   std::function<float()> sarprop_uniform;
-  int threads = 1;  // worker threads over sample blocks, [1, 256]
+  // Worker threads over chunks of sample blocks, [1, 256]; the trained
+  // weights are the same, bit for bit, whatever the count.
+  int threads = 1;
   // FANN-exact mode: every sample processed in order with FANN's own
   // arithmetic and summation order (float for Trainer, double for TrainerD,
   // as libfann / libdoublefann; slow, for verification against them).
