@@ -394,8 +394,17 @@ void RunLocalize(const LocalizeArgs& a, bool replay) {
     }
     if (model->laser.max_range != spec.laser.max_range)
       model->laser.max_range = spec.laser.max_range;
-    source = std::make_unique<ResponsibleEnsembleSource>(model->members, model->stddev_xy_m,
-                                                         model->stddev_theta_rad);
+    // The hybrid proposes around the fine members' answers in their
+    // regions (the sequence vote's members, ProductCandidateOptions); the
+    // other methods read the per-scan ensemble's single answer.
+    if (a.method == "hybrid") {
+      const ProductCandidates c = ProductCandidateOptions();
+      source = std::make_unique<ResponsibleEnsembleSource>(model->VoteMembers(), c.stddev_xy_m,
+                                                           c.stddev_theta_rad, c.per_member);
+    } else {
+      source = std::make_unique<ResponsibleEnsembleSource>(model->members, model->stddev_xy_m,
+                                                           model->stddev_theta_rad);
+    }
     net_bytes = model->ByteSize();
   }
   std::unique_ptr<Localizer> loc;

@@ -322,8 +322,14 @@ LocalizerOptions ProductLocalizerOptions() {
   lo.hybrid.mcl.update_min_d = 0.0;
   lo.hybrid.mcl.update_min_a = 0.0;
   lo.hybrid.settle_updates = 20;
+  // ProductCandidateOptions: 8 regions from each fine member; a fixed small
+  // floor per candidate so that many candidates share the proposals.
+  lo.hybrid.max_hypotheses = 24;
+  lo.hybrid.min_hypothesis_share = 0.02;
   return lo;
 }
+
+ProductCandidates ProductCandidateOptions() { return {}; }
 
 SequenceLocalizer::SequenceLocalizer(const LocalizationModel& model)
     : model_(model), vote_(model.VoteMembers(), model.sequence, model.Check()) {}

@@ -153,8 +153,22 @@ LocalizationModel TrainModel(const OccupancyGrid& grid, const LaserOptions& lase
 // The localizer options of the product's map-based methods for a model's
 // laser (MCL after AMCL, tuned for real logs: 5000 particles, at least 2000,
 // 60 beams, odometry alphas 0.2, resampling every update; hybrid 2000
-// particles, settling after 20 sure updates).
+// particles, settling after 20 sure updates, up to 24 candidates).
 LocalizerOptions ProductLocalizerOptions();
+
+// Where the product's hybrid draws its proposals: the per_member best
+// regions of each of the model's fine members (VoteMembers()), each answer
+// a Gaussian candidate with these standard deviations. A fine member's
+// answer is accurate in its own region but its region is often wrong at a
+// look-alike place; many accurate candidates, weighed by the scans, find
+// the robot where one coarse ensemble answer (whose median error can be a
+// large part of the map) only spreads proposals over it.
+struct ProductCandidates {
+  int per_member = 8;             // regions per member, [1, 256]
+  double stddev_xy_m = 0.5;       // m, > 0
+  double stddev_theta_rad = 0.2;  // rad, > 0
+};
+ProductCandidates ProductCandidateOptions();
 
 // The sequence vote as a Localizer: no odometry and no map; every Update is
 // the vote's answer for the scan. SetTime (s) before each Update gives the
