@@ -321,14 +321,26 @@ void RunLocalize(const LocalizeArgs& a, bool replay) {
   } else {
     PathOptions po;
     po.loop_laps = 20;
+    // A global run starts at a seed-drawn point of the path (a time in
+    // [0, duration) of a drive that long longer): the seeds vary the start.
+    double offset_s = 0.0;
+    if (a.scenario == "global") {
+      Rng rng(DeriveSeed(a.seed, 0x6c6f63));
+      offset_s = Uniform(rng, 0.0, a.duration);
+    }
     io::CheckMemoryCost("--duration " + std::to_string(a.duration),
-                        a.duration / spec.robot.dt * 13e3);
-    const std::vector<ScanStep> steps = DriveScans(spec, a.path, a.duration, a.seed, po);
+                        (a.duration + offset_s) / spec.robot.dt * 13e3);
+    std::vector<ScanStep> steps = DriveScans(spec, a.path, a.duration + offset_s, a.seed, po);
+    steps.erase(steps.begin(), std::find_if(steps.begin(), steps.end(), [&](const ScanStep& st) {
+                  return st.time >= offset_s;
+                }));
+    Require(!steps.empty(), "localize: no scans");
+    const double t0 = steps.front().time;
     std::vector<double> t;
     std::vector<Pose2D> odo, truth;
     std::vector<std::vector<float>> r;
     for (size_t i = 0; i < steps.size(); i += a.scan_every) {
-      t.push_back(steps[i].time);
+      t.push_back(steps[i].time - t0);
       odo.push_back(steps[i].odometry);
       truth.push_back(steps[i].truth);
       r.push_back(steps[i].ranges);
@@ -512,7 +524,9 @@ void AddCommon(CLI::App* c, LocalizeArgs* a) {
   c->add_option("--beams", a->beams,
                 "laser beams (override the world's laser; without it, a log's laser geometry "
                 "comes from its scans)");
-  c->add_option("--scenario", a->scenario, "tracking|global|kidnapped")
+  c->add_option("--scenario", a->scenario,
+                "tracking|global|kidnapped (a simulated global run starts at a point of the "
+                "path drawn from --seed)")
       ->check(CLI::IsMember({"tracking", "global", "kidnapped"}))
       ->capture_default_str();
   c->add_option("--seed", a->seed, "seed of the run and the localizer")->capture_default_str();

@@ -29,4 +29,14 @@ expect_ok "$ANNLOC" replay "$T/mit-csail.clf.gz" --map "$SCRATCH/csail.yaml" --m
 m="$SCRATCH/csail/metrics.json"
 [ "$(json_get "$m" "m['laser']['beams'], m['laser']['fov_deg'], round(m['laser']['max_range_m'], 2), m['scans']")" = "361 180.0 81.91 60" ] \
   && pass || fail "laser of the CSAIL excerpt: $(json_get "$m" "m['laser'], m['scans']")"
+
+# A simulated global run starts at a point of the path drawn from its seed:
+# seeds 1 and 2 start in different places (fixed seeds, deterministic).
+for s in 1 2; do
+  expect_ok "$ANNLOC" localize rooms --method dr --scenario global --duration 5 --seed $s \
+    -o "$SCRATCH/start$s"
+done
+first_truth() { sed -n 2p "$1/trajectory.csv" | cut -d, -f2,3; }
+[ "$(first_truth "$SCRATCH/start1")" != "$(first_truth "$SCRATCH/start2")" ] \
+  && pass || fail "global starts: $(first_truth "$SCRATCH/start1") and $(first_truth "$SCRATCH/start2")"
 finish
