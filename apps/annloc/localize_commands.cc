@@ -64,6 +64,28 @@
 namespace annloc::cli {
 namespace {
 
+// The product hybrid's candidates: the fine members' (narrow, accurate in
+// their regions) followed by the per-scan ensemble's (with the model's
+// validated, broad spread, which covers a weak model's errors).
+class HybridCandidateSource : public PoseMeasurementSource {
+ public:
+  HybridCandidateSource(const LocalizationModel& model, const ProductCandidates& c)
+      : fine_(model.VoteMembers(), c.stddev_xy_m, c.stddev_theta_rad, c.per_member),
+        coarse_(model.members, model.stddev_xy_m, model.stddev_theta_rad) {}
+  std::optional<PoseEstimate> Measure(const LaserScan& scan) override {
+    return coarse_.Measure(scan);
+  }
+  std::vector<PoseEstimate> Hypotheses(const LaserScan& scan) override {
+    std::vector<PoseEstimate> out = fine_.Hypotheses(scan);
+    for (PoseEstimate& e : coarse_.Hypotheses(scan)) out.push_back(e);
+    return out;
+  }
+
+ private:
+  ResponsibleEnsembleSource fine_;
+  ResponsibleEnsembleSource coarse_;
+};
+
 namespace fs = std::filesystem;
 
 struct LocalizeArgs {
@@ -410,9 +432,7 @@ void RunLocalize(const LocalizeArgs& a, bool replay) {
     // regions (the sequence vote's members, ProductCandidateOptions); the
     // other methods read the per-scan ensemble's single answer.
     if (a.method == "hybrid") {
-      const ProductCandidates c = ProductCandidateOptions();
-      source = std::make_unique<ResponsibleEnsembleSource>(model->VoteMembers(), c.stddev_xy_m,
-                                                           c.stddev_theta_rad, c.per_member);
+      source = std::make_unique<HybridCandidateSource>(*model, ProductCandidateOptions());
     } else {
       source = std::make_unique<ResponsibleEnsembleSource>(model->members, model->stddev_xy_m,
                                                            model->stddev_theta_rad);

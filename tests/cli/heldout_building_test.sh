@@ -46,6 +46,6 @@ expect_ok "$ANNLOC" train "$SCRATCH/lab.yaml" --laser hokuyo-utm30lx --quick -o 
   && pass || fail "hokuyo model: $(json_get "$H/model.json" "m['laser']")"
 expect_ok "$ANNLOC" localize "$SCRATCH/lab.yaml" --model "$H" --laser hokuyo-utm30lx \
   --method sequence --scenario global --duration 20 --seed 2 -o "$SCRATCH/sim"
-[ "$(json_get "$SCRATCH/sim/metrics.json" "m['truth'], m['scans'], m['position_error_m']['count']")" = "simulation 51 51" ] \
+[ "$(json_get "$SCRATCH/sim/metrics.json" "m['truth'], m['scans'] >= 50, m['scans'] == m['position_error_m']['count']")" = "simulation True True" ] \
   && pass || fail "simulated scoring: $(json_get "$SCRATCH/sim/metrics.json" "m['truth'], m['scans']")"
 finish

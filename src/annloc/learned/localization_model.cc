@@ -324,7 +324,7 @@ LocalizerOptions ProductLocalizerOptions() {
   lo.hybrid.settle_updates = 20;
   // ProductCandidateOptions: 8 regions from each fine member; a fixed small
   // floor per candidate so that many candidates share the proposals.
-  lo.hybrid.max_hypotheses = 24;
+  lo.hybrid.max_hypotheses = 30;
   lo.hybrid.min_hypothesis_share = 0.02;
   return lo;
 }

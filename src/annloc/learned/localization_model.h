@@ -153,7 +153,7 @@ LocalizationModel TrainModel(const OccupancyGrid& grid, const LaserOptions& lase
 // The localizer options of the product's map-based methods for a model's
 // laser (MCL after AMCL, tuned for real logs: 5000 particles, at least 2000,
 // 60 beams, odometry alphas 0.2, resampling every update; hybrid 2000
-// particles, settling after 20 sure updates, up to 24 candidates).
+// particles, settling after 20 sure updates, up to 30 candidates).
 LocalizerOptions ProductLocalizerOptions();
 
 // Where the product's hybrid draws its proposals: the per_member best
