@@ -65,6 +65,28 @@
 namespace annloc::cli {
 namespace {
 
+// The product hybrid's candidates: the fine members' (narrow, accurate in
+// their regions) followed by the per-scan ensemble's (with the model's
+// validated, broad spread, which covers a weak model's errors).
+class HybridCandidateSource : public PoseMeasurementSource {
+ public:
+  HybridCandidateSource(const LocalizationModel& model, const ProductCandidates& c)
+      : fine_(model.VoteMembers(), c.stddev_xy_m, c.stddev_theta_rad, c.per_member),
+        coarse_(model.members, model.stddev_xy_m, model.stddev_theta_rad) {}
+  std::optional<PoseEstimate> Measure(const LaserScan& scan) override {
+    return coarse_.Measure(scan);
+  }
+  std::vector<PoseEstimate> Hypotheses(const LaserScan& scan) override {
+    std::vector<PoseEstimate> out = fine_.Hypotheses(scan);
+    for (PoseEstimate& e : coarse_.Hypotheses(scan)) out.push_back(e);
+    return out;
+  }
+
+ private:
+  ResponsibleEnsembleSource fine_;
+  ResponsibleEnsembleSource coarse_;
+};
+
 namespace fs = std::filesystem;
 
 struct LocalizeArgs {
@@ -324,14 +346,26 @@ void RunLocalize(const LocalizeArgs& a, bool replay) {
   } else {
     PathOptions po;
     po.loop_laps = 20;
+    // A global run starts at a seed-drawn point of the path (a time in
+    // [0, duration) of a drive that long longer): the seeds vary the start.
+    double offset_s = 0.0;
+    if (a.scenario == "global") {
+      Rng rng(DeriveSeed(a.seed, 0x6c6f63));
+      offset_s = Uniform(rng, 0.0, a.duration);
+    }
     io::CheckMemoryCost("--duration " + std::to_string(a.duration),
-                        a.duration / spec.robot.dt * 13e3);
-    const std::vector<ScanStep> steps = DriveScans(spec, a.path, a.duration, a.seed, po);
+                        (a.duration + offset_s) / spec.robot.dt * 13e3);
+    std::vector<ScanStep> steps = DriveScans(spec, a.path, a.duration + offset_s, a.seed, po);
+    steps.erase(steps.begin(), std::find_if(steps.begin(), steps.end(), [&](const ScanStep& st) {
+                  return st.time >= offset_s;
+                }));
+    Require(!steps.empty(), "localize: no scans");
+    const double t0 = steps.front().time;
     std::vector<double> t;
     std::vector<Pose2D> odo, truth;
     std::vector<std::vector<float>> r;
     for (size_t i = 0; i < steps.size(); i += a.scan_every) {
-      t.push_back(steps[i].time);
+      t.push_back(steps[i].time - t0);
       odo.push_back(steps[i].odometry);
       truth.push_back(steps[i].truth);
       r.push_back(steps[i].ranges);
@@ -397,8 +431,15 @@ void RunLocalize(const LocalizeArgs& a, bool replay) {
     }
     if (model->laser.max_range != spec.laser.max_range)
       model->laser.max_range = spec.laser.max_range;
-    source = std::make_unique<ResponsibleEnsembleSource>(model->members, model->stddev_xy_m,
-                                                         model->stddev_theta_rad);
+    // The hybrid proposes around the fine members' answers in their
+    // regions (the sequence vote's members, ProductCandidateOptions); the
+    // other methods read the per-scan ensemble's single answer.
+    if (a.method == "hybrid") {
+      source = std::make_unique<HybridCandidateSource>(*model, ProductCandidateOptions());
+    } else {
+      source = std::make_unique<ResponsibleEnsembleSource>(model->members, model->stddev_xy_m,
+                                                           model->stddev_theta_rad);
+    }
     net_bytes = model->ByteSize();
   }
   std::unique_ptr<Localizer> loc;
@@ -506,7 +547,9 @@ void AddCommon(CLI::App* c, LocalizeArgs* a) {
   c->add_option("--beams", a->beams,
                 "laser beams (override the world's laser; without it, a log's laser geometry "
                 "comes from its scans)");
-  c->add_option("--scenario", a->scenario, "tracking|global|kidnapped")
+  c->add_option("--scenario", a->scenario,
+                "tracking|global|kidnapped (a simulated global run starts at a point of the "
+                "path drawn from --seed)")
       ->check(CLI::IsMember({"tracking", "global", "kidnapped"}))
       ->capture_default_str();
   c->add_option("--seed", a->seed, "seed of the run and the localizer")->capture_default_str();
