@@ -155,7 +155,7 @@ with gzip.open(sys.argv[1], 'wb', compresslevel=9) as f:
     for _ in range(1200): f.write(block)
 PY
 for c in flaser_count:"expected 16 fields" flaser_nan:"not finite|not a number" flaser_neg:"negative range" \
-         flaser_huge:"not a count" odom_short:"expected 10 fields" truepos_far:"cells|memory|image" \
+         flaser_huge:"not a count" odom_short:"expected 10 fields" truepos_far:"cells|memory|image|pixels" \
          garbage:"not a CARMEN message" lowercase:"not a CARMEN message" fov0:"field_of_view" \
          fov9:"field_of_view" fovmismatch:"does not match" param_bad:"PARAM: expected" neff:"NEFF: missing" \
          empty:"no front laser scans" comments:"no front laser scans" stamp_nan:"not a number|not finite" \

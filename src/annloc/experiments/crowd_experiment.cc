@@ -182,7 +182,7 @@ std::vector<CrowdDrive> MakeDrive(const Settings& s, const WorldData& w, const D
     r.laser = w.spec.laser;
     const size_t from = i == 0 ? 0 : w.plan.waypoints.size() / 2;
     r.path = LoopFrom(w.plan, from, i == 1, 20);
-    r.start = i == 0 ? w.plan.start : Pose2D(r.path.front().x(), r.path.front().y(), 0.0);
+    r.start = i == 0 ? w.plan.start : Pose2D{r.path.front().x(), r.path.front().y(), 0.0};
     if (i == 1) r.path.erase(r.path.begin());
   }
   std::vector<PersonOptions> people;

@@ -20,6 +20,7 @@
 #include "annloc/experiments/grid_experiment.h"
 #include "annloc/experiments/learned_config.h"
 #include "annloc/experiments/localize_run.h"
+#include "annloc/experiments/run_pages.h"
 #include "annloc/io/carmen.h"
 #include "annloc/io/csail_pairing.h"
 #include "annloc/io/datasets.h"
@@ -652,6 +653,9 @@ void RunRawLogLocalizers(const ReferenceLog& b, const OccupancyGrid& grid, const
       {"mcl", true}, {"ekf", true},  {"hybrid", true}};
   Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
   cov.diagonal() << 0.1 * 0.1, 0.1 * 0.1, DegToRad(5.0) * DegToRad(5.0);
+  // The replay pages: the tracking runs on one, the global runs on another.
+  MethodsView tracking_view(recs, {"dr", "mcl", "ekf", "hybrid"});
+  MethodsView global_view(recs, {"mcl", "ekf", "hybrid"});
   for (size_t k = 0; k < runs.size(); ++k) {
     const auto& [method, global] = runs[k];
     const std::string key = method + (global ? "_global" : "_tracking");
@@ -662,7 +666,11 @@ void RunRawLogLocalizers(const ReferenceLog& b, const OccupancyGrid& grid, const
     } else {
       loc->Reset(start, cov);
     }
-    const LocalizeTrace trace = RunLocalizer(*loc, recs);
+    const bool uses_net = method == "ekf" || method == "hybrid";
+    const LocalizeTrace trace =
+        RunLocalizer(*loc, recs,
+                     (global ? global_view : tracking_view)
+                         .Observer(global ? k - 4 : k, uses_net ? &source : nullptr));
     const LocalizeScore score = ScoreTrace(trace, recs, scoring);
     cm[key] = ScoreJson(score, trace);
     if (const auto* h = dynamic_cast<const HybridLocalizer*>(loc.get())) {
@@ -678,6 +686,15 @@ void RunRawLogLocalizers(const ReferenceLog& b, const OccupancyGrid& grid, const
     series.title = key;
     err_fig.series.push_back(series);
     WriteTrajectoryCsv(ctx.Path("csail_" + key + ".csv"), recs, trace);
+  }
+  {
+    World world;
+    world.name = b.name;
+    world.grid = grid;
+    tracking_view.Write(ctx.out_dir, "csail_tracking_view", b.name + ": tracking from the start",
+                        world, loc_laser, {{"scans", std::to_string(recs.size())}});
+    global_view.Write(ctx.out_dir, "csail_global_view", b.name + ": global, no start", world,
+                      loc_laser, {{"scans", std::to_string(recs.size())}});
   }
   const size_t k = recs.size() / 3, m = 2 * recs.size() / 3;
   std::vector<LocalizeRecord> kid(recs.begin(), recs.begin() + static_cast<std::ptrdiff_t>(k));

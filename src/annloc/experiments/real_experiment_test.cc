@@ -441,6 +441,16 @@ TEST(RealExperimentTest, ResponsibleNetsOnSimulatedFreeSpace) {
     EXPECT_LE(low, 1.0);
   }
   EXPECT_TRUE(std::filesystem::exists(ctx.out_dir / "csail_hybrid_kidnapped.csv"));
+  // The replay pages of the raw-log runs: every tracking method on one,
+  // every global one on the other.
+  for (const char* page : {"csail_tracking_view", "csail_global_view"}) {
+    std::ifstream in(ctx.out_dir / (std::string(page) + "_frames.jsonl"));
+    std::string header;
+    ASSERT_TRUE(std::getline(in, header)) << page;
+    EXPECT_EQ(nlohmann::json::parse(header)["agents"][0]["methods"].size(),
+              std::string(page) == "csail_global_view" ? 3u : 4u);
+    EXPECT_TRUE(std::filesystem::exists(ctx.out_dir / (std::string(page) + ".html")));
+  }
   ctx.config.remove("localizer_network");
   ctx.config.remove("all_scans");
   ctx.config.remove("sequence_regions");

@@ -105,7 +105,7 @@ fs::path WriteSceneView(const fs::path& dir, const std::string& stem, const std:
       if (!run.people_positions.empty()) {
         const Eigen::Vector2d& p =
             run.people_positions[std::min(k, run.people_positions.size() - 1)][j];
-        a.truth = Pose2D(p.x(), p.y(), 0.0);
+        a.truth = Pose2D{p.x(), p.y(), 0.0};
       }
       f.agents.push_back(std::move(a));
     }
