@@ -380,6 +380,8 @@ fi
 # Snapshots: -o is replaced (by rename, atomically) after neurons 2 and 4,
 # then once more at the end.
 if command -v strace >/dev/null && strace -o /dev/null true 2>/dev/null; then
+  # LeakSanitizer cannot run under ptrace: off for this one traced run.
+  ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0" \
   strace -f -e trace=rename,renameat,renameat2 -o snap.trace "$ANNLOC" nn train smooth.data \
     --algorithm cascade --max-neurons 5 --save-every 2 --neurons-between-reports 0 -o snap.net \
     --output-activation SIGMOID_SYMMETRIC \
