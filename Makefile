@@ -16,7 +16,7 @@ RELEASE := $(PRESET_PREFIX)release
 ASAN := $(PRESET_PREFIX)asan
 
 FUZZ_SECONDS ?= 60
-FUZZ_SMOKE_SECONDS ?= 3
+FUZZ_SMOKE_RUNS ?= 6000
 # The tests that run threads (ParallelFor and the thread pool, the
 # threaded trainers, the responsible nets, range profiles and ensembles
 # trained with 2 threads, the selection grid, its experiment and compare
@@ -71,9 +71,10 @@ build-fuzz: deps
 fuzz: build-fuzz
 	bash fuzz/run.sh build/fuzz $(FUZZ_SECONDS)
 
-# The same for a few seconds each: the seeds and every crash ever found.
+# The same for a fixed number of seeded mutations each, from the seeds and
+# every crash ever found: the same inputs on every machine.
 test-fuzz: build-fuzz
-	bash fuzz/run.sh build/fuzz $(FUZZ_SMOKE_SECONDS)
+	bash fuzz/run.sh build/fuzz --runs=$(FUZZ_SMOKE_RUNS)
 
 test-tsan: deps
 	@cmake --preset $(PRESET_PREFIX)tsan >/dev/null

@@ -1,5 +1,6 @@
 #include "annloc/io/dataset_io.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <limits>
@@ -223,7 +224,8 @@ Dataset ParseDataset(const std::string& text, const std::string& origin) {
   }
   const int beams = data.meta.laser.beams;
   const int rooms = static_cast<int>(data.meta.room_names.size());
-  data.samples.reserve(declared);
+  // Each sample takes at least two bytes of text, whatever the header claims.
+  data.samples.reserve(std::min(declared, (text.size() - pos) / 2 + 1));
   std::vector<std::string_view> tokens;
   while (next_line(&line)) {
     if (line.empty()) continue;

@@ -75,6 +75,9 @@ json ReadJsonFile(const fs::path& path) {
     return json::parse(text);
   } catch (const json::parse_error& e) {
     throw InputError(path.string() + ": byte " + std::to_string(e.byte) + ": invalid JSON");
+  } catch (const json::exception& e) {
+    // A number out of double's range, for instance.
+    throw InputError(path.string() + ": invalid JSON: " + e.what());
   }
 }
 

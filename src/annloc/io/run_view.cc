@@ -332,6 +332,8 @@ fs::path WriteRunView(const fs::path& dir, const fs::path& page, const std::stri
       j = json::parse(line);
     } catch (const json::parse_error& e) {
       throw InputError(where + ": invalid JSON at byte " + std::to_string(e.byte));
+    } catch (const json::exception& e) {
+      throw InputError(where + ": invalid JSON: " + e.what());
     }
     if (header.is_null()) {
       CheckHeader(j, where);
