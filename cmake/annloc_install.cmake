@@ -4,6 +4,7 @@
 #   lib/libannloc_<layer>.a                  one static library per layer
 #   lib/cmake/annloc/                        the CMake package (find_package(annloc))
 #   share/annloc/{worlds,data}/              the built-in worlds and the shipped logs
+#   share/annloc/configs/                    the experiments' shipped configs
 # Every library declared with annloc_layer() is exported as annloc::<layer>;
 # a new layer needs no change here. A new public dependency of a layer needs
 # its find_dependency() line in cmake/annlocConfig.cmake.in.
@@ -26,13 +27,15 @@ install(DIRECTORY ${PROJECT_SOURCE_DIR}/src/annloc/
 install(FILES ${PROJECT_BINARY_DIR}/generated/annloc/version.h
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/annloc)
 
-# The built-in worlds and the shipped data; the installed tool finds them
-# from its own location (bin/../share/annloc).
+# The built-in worlds, the shipped data and the experiments' configs; the
+# installed tool finds them from its own location (bin/../share/annloc).
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/worlds/
         DESTINATION ${ANNLOC_INSTALL_DATADIR}/worlds
         PATTERN "*.py" EXCLUDE)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/data/
         DESTINATION ${ANNLOC_INSTALL_DATADIR}/data)
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/configs/
+        DESTINATION ${ANNLOC_INSTALL_DATADIR}/configs)
 
 install(EXPORT annlocTargets NAMESPACE annloc::
         DESTINATION ${ANNLOC_INSTALL_CMAKEDIR})

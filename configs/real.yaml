@@ -2,7 +2,7 @@
 # (src/annloc/experiments/real_experiment.cc reads them). `--config FILE` and
 # `--set key=value` go over it; 'quick' holds the values of --quick runs; ~
 # is a value derived as its comment says.
-datasets_dir: ""  # "" : data/ of the source tree, or $ANNLOC_DATASETS_DIR
+datasets_dir: ""  # "": $ANNLOC_DATASETS_DIR, an installed share/annloc/data, else data/
 # Buildings: shipped names (all, intel-lab, aces, mit-csail) or corrected
 # CARMEN logs, comma-separated; a raw log and its pairing for a single log.
 dataset: all

@@ -13,8 +13,8 @@
 #include "annloc/common/error.h"
 #include "annloc/common/log.h"
 #include "annloc/io/atomic_file.h"
+#include "annloc/io/datasets.h"
 #include "annloc/io/run_view.h"
-#include "annloc/source_dir.h"
 
 namespace annloc {
 
@@ -265,7 +265,7 @@ void AppendRunToReport(const ExperimentRun& run, io::Report& report, int* figure
 }
 
 fs::path ShippedConfigPath(const std::string& name) {
-  return fs::path(ANNLOC_SOURCE_DIR) / "configs" / (name + ".yaml");
+  return io::FindConfigsDirectory() / (name + ".yaml");
 }
 
 YAML::Node ShippedConfig(const std::string& name, bool quick) {

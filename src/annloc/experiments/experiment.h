@@ -157,12 +157,12 @@ struct ExperimentRun {
   std::string error;  // non-empty if the experiment threw (set by Reproduce)
 };
 
-// The experiment's shipped config: configs/<name>.yaml of the source tree
-// (ANNLOC_SOURCE_DIR), its keys with their values; a 'quick' map in it holds
-// the values of --quick runs. Null when the experiment ships none.
-// 'quick' selects the values. Throws InputError for a malformed file.
+// The experiment's shipped config: <name>.yaml in io::FindConfigsDirectory()
+// (configs/ of the source tree, or share/annloc/configs when installed), its keys with their
+// values; a 'quick' map in it holds the values of --quick runs. Null when the experiment ships
+// none. 'quick' selects the values. Throws InputError for a malformed file.
 YAML::Node ShippedConfig(const std::string& name, bool quick);
-// Where that file is: configs/<name>.yaml of the source tree.
+// Where that file is: <name>.yaml in io::FindConfigsDirectory().
 std::filesystem::path ShippedConfigPath(const std::string& name);
 // 'user' over 'base': maps merge key by key (recursively), anything else
 // in 'user' replaces. Neither argument is changed.
