@@ -7,7 +7,7 @@ problems: ~  # every built-in problem; none when data is given
 methods: [all]
 activations: [all]
 epochs: 2000
-seeds: 3
+seeds: 1  # runs per cell, as the thesis' tables; more give medians (--set seeds=3)
 hidden: 16
 shard: 1/1
 merge: []
