@@ -32,6 +32,26 @@ target_link_libraries(annloc_rosbag PUBLIC annloc_flags PRIVATE annloc_ros1_rosb
 target_include_directories(annloc_rosbag PUBLIC ${PROJECT_SOURCE_DIR})
 set_target_properties(annloc_rosbag PROPERTIES CXX_STANDARD 17 POSITION_INDEPENDENT_CODE ON)
 
+# The same functions as the module libannloc_rosbag.so (rosbag_module.h),
+# beside the annloc tool, which loads it on its first bag operation instead
+# of linking the ROS libraries (most of its start-up time otherwise), and
+# the tool's side of it (annloc_rosbag_loader, no ROS).
+include(GNUInstallDirs)
+add_library(annloc_rosbag_module MODULE rosbag_io.cc rosbag_module.cc)
+target_link_libraries(annloc_rosbag_module PRIVATE annloc_flags annloc_ros1_rosbag)
+target_include_directories(annloc_rosbag_module PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_options(annloc_rosbag_module PRIVATE -Wl,-Bsymbolic -Wl,--no-undefined)
+set_target_properties(annloc_rosbag_module PROPERTIES CXX_STANDARD 17 OUTPUT_NAME annloc_rosbag
+  PREFIX lib CXX_VISIBILITY_PRESET hidden LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/apps)
+add_library(annloc_rosbag_loader STATIC rosbag_loader.cc)
+target_link_libraries(annloc_rosbag_loader PUBLIC annloc_flags ${CMAKE_DL_LIBS})
+target_include_directories(annloc_rosbag_loader PUBLIC ${PROJECT_SOURCE_DIR})
+file(RELATIVE_PATH ANNLOC_ROSBAG_MODULE_DIR ${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_BINDIR}
+     ${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_LIBDIR}/annloc)
+target_compile_definitions(annloc_rosbag_loader PRIVATE
+  ANNLOC_ROSBAG_MODULE_DIR="${ANNLOC_ROSBAG_MODULE_DIR}")
+install(TARGETS annloc_rosbag_module LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/annloc)
+
 # The localizer behind the node (C++20, no ROS).
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/node_core.cc)
   add_library(annloc_node_core STATIC node_core.cc)
