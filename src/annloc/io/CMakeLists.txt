@@ -5,7 +5,7 @@ set(IO_SRCS
   # FANN .net / .data (nn engine)
   fann_net_io.cc fann_data_io.cc
   # ROS map_server maps, annloc world files, images
-  image.cc map_server.cc world_file.cc world_entities.cc
+  image.cc cairo_loader.cc map_server.cc world_file.cc world_entities.cc
   # CARMEN logs, annloc datasets, scans at known poses
   carmen.cc dataset_io.cc posed_scans.cc csail_pairing.cc datasets.cc
   # the learned localizers' files
@@ -25,12 +25,14 @@ if(FANN_FOUND)
   list(APPEND IO_TEST_DEPS PkgConfig::FANN)
 endif()
 set(IO_DEPS annloc::world annloc::sensor annloc::sim annloc::nn annloc::learned
-    yaml-cpp nlohmann_json::nlohmann_json PkgConfig::STB PkgConfig::CAIRO ZLIB::ZLIB)
+    yaml-cpp nlohmann_json::nlohmann_json PkgConfig::STB ZLIB::ZLIB ${CMAKE_DL_LIBS})
 annloc_layer(NAME io
   SRCS ${IO_SRCS}
   DEPS ${IO_DEPS}
   TESTS ${IO_TESTS}
   TEST_DEPS ${IO_TEST_DEPS})
+# Cairo's headers only: its functions are loaded on first use (cairo_loader.cc).
+target_include_directories(annloc_io SYSTEM PRIVATE ${CAIRO_INCLUDE_DIRS})
 
 # Figure labels are drawn in DejaVu Sans, loaded from this file at run time.
 find_file(ANNLOC_LABEL_FONT DejaVuSans.ttf
