@@ -271,8 +271,14 @@ void MclLocalizer::SensorUpdate(const LaserScan& scan) {
   for (double& l : loglik_) l *= gamma;
   // Posterior weights w_i ~ w_i * p(z | x_i)^gamma, in the log domain.
   scratch_weights_.resize(n);
-  for (size_t i = 0; i < n; ++i) {
-    scratch_weights_[i] = std::log(std::max(weights_[i], 1e-300));
+  // After a resampling every weight is the same: one log serves them all.
+  const double w0 = n > 0 ? weights_[0] : 0.0;
+  if (std::all_of(weights_.begin(), weights_.end(), [w0](double w) { return w == w0; })) {
+    std::fill(scratch_weights_.begin(), scratch_weights_.end(), std::log(std::max(w0, 1e-300)));
+  } else {
+    for (size_t i = 0; i < n; ++i) {
+      scratch_weights_[i] = std::log(std::max(weights_[i], 1e-300));
+    }
   }
   const double log_total = LogSumExp(loglik_, &scratch_weights_);
   // Augmented MCL: w_avg = sum_i w_i p(z | x_i) (Table 8.3 line 6 with the

@@ -1,5 +1,9 @@
 #include "annloc/localization/sensor_model.h"
 
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
+
 #include <algorithm>
 #include <cmath>
 #include <string>
@@ -167,6 +171,29 @@ double LikelihoodField::ScanLogLikelihood(const Pose2D& pose, const PreparedScan
   return out;
 }
 
+namespace {
+
+// A beam endpoint (ex, ey) (laser frame, cells) of a pose at (x, y) with
+// heading (c, s) (cells), in grid cells. With FMA hardware the roundings are
+// spelled out, so that the vector path below rounds exactly alike.
+#ifdef __FMA__
+inline float EndpointX(float x, float c, float s, float ex, float ey) {
+  return std::fma(-s, ey, std::fma(c, ex, x));
+}
+inline float EndpointY(float y, float c, float s, float ex, float ey) {
+  return std::fma(c, ey, std::fma(s, ex, y));
+}
+#else
+inline float EndpointX(float x, float c, float s, float ex, float ey) {
+  return x + c * ex - s * ey;
+}
+inline float EndpointY(float y, float c, float s, float ex, float ey) {
+  return y + s * ex + c * ey;
+}
+#endif
+
+}  // namespace
+
 void LikelihoodField::ScanLogLikelihoodGrid(const float* gx, const float* gy, const float* gc,
                                             const float* gs, size_t n, const PreparedScan& scan,
                                             double* out) const {
@@ -177,17 +204,49 @@ void LikelihoodField::ScanLogLikelihoodGrid(const float* gx, const float* gy, co
   const float w = static_cast<float>(width_), h = static_cast<float>(height_);
   const float* table = table_.data();
   const int width = width_;
-  for (size_t i = 0; i < n; ++i) {
+  const float off = log_off_map_;
+  size_t i = 0;
+#if defined(__AVX512F__) && defined(__FMA__)
+  // Sixteen poses per vector, beam by beam: each lane adds its pose's beams
+  // in order with the same roundings as the scalar loop below (the same
+  // float sums, bit for bit), the table read by one masked gather.
+  const __m512 vinv = _mm512_set1_ps(inv), vw = _mm512_set1_ps(w), vh = _mm512_set1_ps(h);
+  const __m512 zero = _mm512_setzero_ps(), voff = _mm512_set1_ps(off);
+  const __m512i vwidth = _mm512_set1_epi32(width);
+  for (; i + 16 <= n; i += 16) {
+    const __m512 x = _mm512_mul_ps(_mm512_loadu_ps(gx + i), vinv);
+    const __m512 y = _mm512_mul_ps(_mm512_loadu_ps(gy + i), vinv);
+    const __m512 c = _mm512_mul_ps(_mm512_loadu_ps(gc + i), vinv);
+    const __m512 s = _mm512_mul_ps(_mm512_loadu_ps(gs + i), vinv);
+    __m512 sum = zero;
+    for (size_t k = 0; k < m; ++k) {
+      const __m512 bx = _mm512_set1_ps(ex[k]), by = _mm512_set1_ps(ey[k]);
+      const __m512 px = _mm512_fnmadd_ps(s, by, _mm512_fmadd_ps(c, bx, x));
+      const __m512 py = _mm512_fmadd_ps(c, by, _mm512_fmadd_ps(s, bx, y));
+      const __mmask16 in =
+          _mm512_cmp_ps_mask(px, zero, _CMP_GE_OQ) & _mm512_cmp_ps_mask(py, zero, _CMP_GE_OQ) &
+          _mm512_cmp_ps_mask(px, vw, _CMP_LT_OQ) & _mm512_cmp_ps_mask(py, vh, _CMP_LT_OQ);
+      const __m512i cell =
+          _mm512_add_epi32(_mm512_mullo_epi32(_mm512_maskz_cvttps_epi32(in, py), vwidth),
+                           _mm512_maskz_cvttps_epi32(in, px));
+      sum = _mm512_add_ps(sum, _mm512_mask_i32gather_ps(voff, in, cell, table, 4));
+    }
+    alignas(64) float lanes[16];
+    _mm512_store_ps(lanes, sum);
+    for (int j = 0; j < 16; ++j) out[i + j] = lanes[j];
+  }
+#endif
+  for (; i < n; ++i) {
     const float x = gx[i] * inv, y = gy[i] * inv;
     const float c = gc[i] * inv, s = gs[i] * inv;
     float sum = 0.0f;
     for (size_t k = 0; k < m; ++k) {
-      const float px = x + c * ex[k] - s * ey[k];
-      const float py = y + s * ex[k] + c * ey[k];
+      const float px = EndpointX(x, c, s, ex[k], ey[k]);
+      const float py = EndpointY(y, c, s, ex[k], ey[k]);
       if (px >= 0.0f && py >= 0.0f && px < w && py < h) {
         sum += table[static_cast<int>(py) * width + static_cast<int>(px)];
       } else {
-        sum += log_off_map_;
+        sum += off;
       }
     }
     out[i] = sum;

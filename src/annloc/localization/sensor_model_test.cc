@@ -145,6 +145,40 @@ TEST_F(LikelihoodFieldTest, BeamSkipDropsTheBeamsThatFitTooFewPoses) {
   EXPECT_LT(all, skipped);
 }
 
+// Many poses at once (vectorised in blocks) give each pose's one-at-a-time
+// sum bit for bit, for poses on and off the map (ranges up to 3 m on a 2 m map) and a count that is
+// not a multiple of the block.
+TEST_F(LikelihoodFieldTest, ManyPosesMatchOnePoseAtATimeExactly) {
+  SensorModelOptions o;
+  o.max_distance = 2.0;
+  const LikelihoodField field(grid_, o, laser_.max_range);
+  LaserOptions lo = laser_;
+  lo.beams = 37;
+  Laser laser(lo);
+  LaserScan scan = laser.MakeScan();
+  Rng rng(7);
+  for (float& r : scan.ranges) r = static_cast<float>(Uniform(rng, 0.05, 3.0));
+  PreparedScan prepared;
+  PrepareScan(scan, lo, EvenBeamSubset(37, 37), &prepared);
+  const size_t n = 53;
+  std::vector<float> gx(n), gy(n), gc(n), gs(n);
+  for (size_t i = 0; i < n; ++i) {
+    const Pose2D g = field.ToGridFrame(
+        {Uniform(rng, -0.5, 2.5), Uniform(rng, -0.5, 2.5), Uniform(rng, -kPi, kPi)});
+    gx[i] = static_cast<float>(g.x);
+    gy[i] = static_cast<float>(g.y);
+    gc[i] = static_cast<float>(std::cos(g.theta));
+    gs[i] = static_cast<float>(std::sin(g.theta));
+  }
+  std::vector<double> all(n);
+  field.ScanLogLikelihoodGrid(gx.data(), gy.data(), gc.data(), gs.data(), n, prepared, all.data());
+  for (size_t i = 0; i < n; ++i) {
+    double one = 0.0;
+    field.ScanLogLikelihoodGrid(&gx[i], &gy[i], &gc[i], &gs[i], 1, prepared, &one);
+    EXPECT_EQ(all[i], one) << "pose " << i;
+  }
+}
+
 TEST_F(LikelihoodFieldTest, EndpointsOffTheMapCountAsFarFromObstacles) {
   SensorModelOptions o;
   const LikelihoodField field(grid_, o, laser_.max_range);
