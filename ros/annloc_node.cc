@@ -185,6 +185,8 @@ class Node {
     c.resample_interval = p.Int("resample_interval", c.resample_interval);
     c.recovery_alpha_slow = p.Double("recovery_alpha_slow", c.recovery_alpha_slow);
     c.recovery_alpha_fast = p.Double("recovery_alpha_fast", c.recovery_alpha_fast);
+    c.relocalize_fit = p.Double("relocalize_fit", c.relocalize_fit);
+    c.relocalize_updates = p.Int("relocalize_updates", c.relocalize_updates);
     c.laser_max_beams = p.Int("laser_max_beams", c.laser_max_beams);
     c.laser_z_hit = p.Double("laser_z_hit", c.laser_z_hit);
     c.laser_z_rand = p.Double("laser_z_rand", c.laser_z_rand);
@@ -422,6 +424,13 @@ class Node {
       }
       if (!error.empty()) ROS_ERROR("annloc_node: %s", error.c_str());
       st = core_->status();
+      if (st.relocalizations > relocalizations_) {
+        ROS_WARN(
+            "annloc_node: scan %u: the scans do not fit the map at the estimate (%.2f of a "
+            "perfect fit, below ~relocalize_fit %.2f for %d updates); relocalizing globally",
+            m.header.seq, st.scan_fit, params_.relocalize_fit, params_.relocalize_updates);
+        relocalizations_ = st.relocalizations;
+      }
       if (st.filter_updated) particles = core_->Particles();
       if (st.network_asked) candidates = core_->Candidates();
     }
@@ -503,6 +512,9 @@ class Node {
     kv("network_injections", std::to_string(st.network_injections));
     std::snprintf(buf, sizeof(buf), "%.2f", st.network_train_s);
     kv("network_train_s", buf);
+    std::snprintf(buf, sizeof(buf), "%.3f", st.scan_fit);
+    kv("scan_fit", buf);
+    kv("relocalizations", std::to_string(st.relocalizations));
     kv("scans_received", std::to_string(received_.load()));
     kv("scans_processed", std::to_string(processed_.load() + 1));
     kv("scans_dropped", std::to_string(dropped_.load()));
@@ -517,6 +529,7 @@ class Node {
   tf2_ros::TransformListener tf_listener_;
   tf2_ros::TransformBroadcaster tf_broadcaster_;
   an::Params params_;
+  long relocalizations_ = 0;  // the core's count at the last warning
   std::string global_frame_, odom_frame_, base_frame_, map_file_;
   double transform_tolerance_ = 0.1, map_timeout_ = 10.0, tf_timeout_ = 0.5;
   std::optional<std::pair<an::Pose, an::Covariance>> initial_;

@@ -20,6 +20,7 @@
 #include "annloc/localization/factory.h"
 #include "annloc/localization/hybrid.h"
 #include "annloc/localization/mcl.h"
+#include "annloc/localization/sensor_model.h"
 #include "annloc/sensor/laser.h"
 #include "annloc/sim/world_spec.h"
 #include "annloc/world/distance_map.h"
@@ -179,6 +180,7 @@ class CoreImpl : public Core {
       status_.filter_updated = true;
       status_.particles = 0;
     }
+    CheckFit();
     if (const auto* h = dynamic_cast<const HybridLocalizer*>(loc_.get())) {
       status_.network_measurements = h->hybrid_stats().measurements;
       status_.network_injections = h->hybrid_stats().injections;
@@ -275,6 +277,11 @@ class CoreImpl : public Core {
     mount_ = mount;
     laser_ = LaserForScan(scan, 0.01, 0.0);
     laser_.mount = mount * laser_.mount;
+    {
+      const SensorModelOptions& so = options_.mcl.sensor;
+      perfect_fit_ =
+          std::pow(LikelihoodFieldBeamProbability(0.0, so, laser_.max_range), so.exponent);
+    }
     if (method != "mcl" && model_) {
       try {
         CheckModelLaser(*model_, laser_, params_.model, "the scans");
@@ -313,7 +320,28 @@ class CoreImpl : public Core {
     force_pending_ = false;
   }
 
+  // The relocalization check (Params::relocalize_fit): after a filter
+  // update, the per-beam likelihood of the scan (MclStats::w_avg, the
+  // particles' average, as augmented MCL's) as a share of a perfect fit's
+  // (every beam endpoint on an obstacle); relocalize_updates updates in a
+  // row below relocalize_fit restart the filter as global_localization does
+  // (the hybrid's networks then propose). Unlike amcl's w_fast / w_slow, the
+  // level is absolute, so a wrong tracking start, after which both averages
+  // begin at the wrong place's likelihood, is caught too.
+  void CheckFit() {
+    auto* m = dynamic_cast<MclLocalizer*>(loc_.get());
+    if (!m || !m->stats().filter_updated) return;
+    status_.scan_fit = m->stats().w_avg / perfect_fit_;
+    if (params_.relocalize_fit <= 0) return;
+    misfit_run_ = status_.scan_fit < params_.relocalize_fit ? misfit_run_ + 1 : 0;
+    if (misfit_run_ < params_.relocalize_updates) return;
+    misfit_run_ = 0;
+    loc_->ResetGlobal();
+    ++status_.relocalizations;
+  }
+
   void ApplyPending() {
+    misfit_run_ = 0;
     if (pending_pose_) {
       loc_->Reset(*pending_pose_, pending_cov_);
     } else if (pending_global_) {
@@ -373,6 +401,8 @@ class CoreImpl : public Core {
   Eigen::Matrix3d pending_cov_ = Eigen::Matrix3d::Identity();
   bool pending_global_ = false;
   bool force_pending_ = false;
+  double perfect_fit_ = 1.0;  // per-beam likelihood of a perfect fit (CheckFit)
+  int misfit_run_ = 0;        // filter updates in a row below relocalize_fit
   Pose2D odom_prev_;
   bool have_odom_ = false;
   PoseEstimate estimate_;
@@ -431,6 +461,10 @@ std::unique_ptr<Core> Core::Create(const Params& p, const Grid& g) {
   RequireParam(p.odom_alpha4 >= 0, "odom_alpha4", "must be >= 0");
   RequireParam(p.global_particles == 0 || p.global_particles >= p.min_particles, "global_particles",
                "must be 0 or >= min_particles");
+  RequireParam(std::isfinite(p.relocalize_fit) && p.relocalize_fit >= 0 && p.relocalize_fit < 1,
+               "relocalize_fit", "must be in [0, 1)");
+  RequireParam(p.relocalize_updates >= 1 && p.relocalize_updates <= 1000, "relocalize_updates",
+               "must be in [1, 1000]");
   RequireParam(p.net_regions >= 1, "net_regions", "must be >= 1");
   RequireParam(p.net_spacing > 0, "net_spacing", "must be > 0");
   RequireParam(p.net_max_poses >= 10, "net_max_poses", "must be >= 10");

@@ -72,6 +72,16 @@ struct Params {
   // amcl: recovery_alpha_slow, recovery_alpha_fast (0, 0: off).
   double recovery_alpha_slow = 0.0;
   double recovery_alpha_fast = 0.0;
+  // Not amcl's: a filter (hybrid, mcl) whose scans fit the map worse than
+  // relocalize_fit ([0, 1); 0: off) of a perfect fit, per beam, at
+  // relocalize_updates filter updates in a row ([1, 1000]) is relocalized
+  // globally, as by global_localization: the start from a wrong initialpose,
+  // a kidnapping. A perfect fit is the likelihood field's value at an
+  // obstacle (z_hit / (sqrt(2 pi) sigma_hit) + z_rand / max range); on the
+  // MIT CSAIL log a correct track scores 0.46 or more, a start 10 m off
+  // 0.12-0.26.
+  double relocalize_fit = 0.3;
+  int relocalize_updates = 3;
   // amcl: laser_max_beams, laser_z_hit, laser_z_rand, laser_sigma_hit (m),
   // laser_likelihood_max_dist (m), laser_max_range / laser_min_range (m;
   // -1: the scan's range_max / range_min).
@@ -116,6 +126,11 @@ struct Status {
   long network_injections = 0;
   double network_train_s = 0.0;  // wall time spent training the networks
   long updates = 0;              // Update calls
+  // The last filter update's per-beam scan likelihood as a share of a
+  // perfect fit's ([0, 1]; Params::relocalize_fit), and the global
+  // relocalizations it started.
+  double scan_fit = 0.0;
+  long relocalizations = 0;
 };
 
 class Core {

@@ -314,3 +314,46 @@ TEST(NodeCore, MapFreeMethodsRunOnTheModel) {
 
 }  // namespace
 }  // namespace annloc::node
+
+namespace annloc::node {
+namespace {
+
+// A wrong initialpose (a click at the wrong place): the pose of the first
+// record whose reference pose is 10 m (+-0.5 m) from the robot's, with the
+// robot's heading. The scans do not fit there (Params::relocalize_fit): the
+// node relocalizes globally and must hold the robot (10 consecutive
+// reference poses within 0.5 m and 10 deg) from scan 10 on at the latest.
+// A correct start relocalizes at none of the first 200 scans.
+TEST(NodeCore, RelocalizesAfterAWrongInitialPose) {
+  const Data& d = Shared();
+  const Pose2D start = *d.records[0].truth;
+  std::optional<Pose2D> wrong;
+  for (const LocalizeRecord& r : d.records) {
+    if (r.truth && std::abs(Distance(*r.truth, start) - 10.0) < 0.5) {
+      wrong = Pose2D{r.truth->x, r.truth->y, start.theta};
+      break;
+    }
+  }
+  ASSERT_TRUE(wrong.has_value());
+  std::unique_ptr<Core> core = Core::Create(CsailParams("hybrid", 1), d.node_grid);
+  core->SetPose({wrong->x, wrong->y, wrong->theta}, SmallCov());
+  const Trace r = Feed(*core, 0, 60);
+  const std::optional<size_t> back = LocalizedAt(r);
+  std::printf("wrong pose %.1f m off: %ld relocalization(s), localized at scan %s\n",
+              Distance(*wrong, start), core->status().relocalizations,
+              back ? std::to_string(*back).c_str() : "never");
+  ASSERT_FALSE(r.error_m.empty());
+  EXPECT_GT(r.error_m.front(), 5.0);  // the first estimate is at the wrong pose
+  EXPECT_GE(core->status().relocalizations, 1);
+  ASSERT_TRUE(back.has_value());
+  EXPECT_LE(*back, 10u);
+
+  std::unique_ptr<Core> right = Core::Create(CsailParams("hybrid", 1), d.node_grid);
+  right->SetPose({start.x, start.y, start.theta}, SmallCov());
+  const Trace t = Feed(*right, 0, 200);
+  EXPECT_EQ(right->status().relocalizations, 0);
+  EXPECT_LT(*std::max_element(t.error_m.begin(), t.error_m.end()), 0.5);
+}
+
+}  // namespace
+}  // namespace annloc::node
