@@ -30,8 +30,8 @@
 #include "annloc/experiments/config.h"
 #include "annloc/experiments/experiment.h"
 #include "annloc/experiments/reproduce.h"
-#include "annloc/experiments/selection.h"
 #include "annloc/experiments/selection_experiment.h"
+#include "annloc/experiments/selection_run.h"
 #include "annloc/io/output_guard.h"
 #include "apps/annloc/commands.h"
 

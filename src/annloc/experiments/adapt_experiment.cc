@@ -24,7 +24,7 @@
 #include "annloc/io/report.h"
 #include "annloc/io/world_file.h"
 #include "annloc/learned/metrics.h"
-#include "annloc/sim/free_space.h"
+#include "annloc/sim/item_moves.h"
 #include "annloc/world/world.h"
 
 namespace annloc {
@@ -35,48 +35,7 @@ std::string Fmt(double v) {
   std::snprintf(b, sizeof b, "%.3g", v);
   return b;
 }
-
-// True when every cell under 'item' is free in 'grid' and the item stays
-// 'clear' (m) away from blocking cells.
-bool ItemFits(const Item& item, const OccupancyGrid& grid, double clear) {
-  const FreeSpace fs(grid);
-  const double r = item.shape == Item::Shape::kCircle ? item.radius : 0.5 * item.size.norm();
-  const double res = grid.resolution();
-  for (double dy = -r; dy <= r; dy += res * 0.5) {
-    for (double dx = -r; dx <= r; dx += res * 0.5) {
-      const Eigen::Vector2d p = item.pose.translation() + Eigen::Vector2d(dx, dy);
-      if (!item.Contains(p)) continue;
-      if (!grid.IsFreeAt(p) || fs.ClearanceAt(p) < clear) return false;
-    }
-  }
-  return grid.IsFreeAt(item.pose.translation());
-}
-
 }  // namespace
-
-// Moves item 'index' by 'shift' (m) in a copy of 'spec': its old cells are
-// cleared, the item drawn at its new pose. The item is assumed not to
-// overlap walls (true for the built-in worlds).
-WorldSpec MoveItem(const WorldSpec& spec, size_t index, const Eigen::Vector2d& shift) {
-  WorldSpec out = spec;
-  Require(index < out.world.items.size(), "adapt: no item " + std::to_string(index));
-  Item& it = out.world.items[index];
-  OccupancyGrid& g = out.world.grid;
-  for (int y = 0; y < g.height(); ++y) {
-    for (int x = 0; x < g.width(); ++x) {
-      if (it.Contains(g.CellCenter({x, y}))) g.Set({x, y}, CellState::kFree);
-    }
-  }
-  it.pose.x += shift.x();
-  it.pose.y += shift.y();
-  DrawItem(it, &g);
-  // Other items whose cells were cleared (overlaps) are redrawn.
-  for (size_t k = 0; k < out.world.items.size(); ++k) {
-    if (k != index) DrawItem(out.world.items[k], &g);
-  }
-  out.source = spec.source + " (item '" + it.name + "' moved)";
-  return out;
-}
 
 ExperimentResult RunAdapt(const ExperimentContext& ctx) {
   ConfigReader cfg = ctx.Config();

@@ -72,11 +72,6 @@ LiveTrace MakeTrace(
     const std::string& world, const std::string& path, const std::vector<ScanStep>& steps,
     const std::vector<std::pair<std::string, const std::vector<ResponsibleEstimate>*>>& series);
 
-// A copy of 'spec' with item 'index' moved by 'shift' (m): its old cells
-// cleared, the item drawn at the new pose (adapt_experiment.cc). Assumes the
-// item does not overlap walls. Throws InputError for a bad index.
-WorldSpec MoveItem(const WorldSpec& spec, size_t index, const Eigen::Vector2d& shift);
-
 ExperimentResult RunGrid(const ExperimentContext& ctx);
 ExperimentResult RunAdapt(const ExperimentContext& ctx);   // adapt_experiment.cc
 ExperimentResult RunKidnap(const ExperimentContext& ctx);  // kidnap_experiment.cc

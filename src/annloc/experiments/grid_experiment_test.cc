@@ -172,18 +172,5 @@ TEST_F(GridExperimentTest, KidnapDropsConfidenceAndRecovers) {
   }
 }
 
-TEST_F(GridExperimentTest, MoveItemRedrawsTheGrid) {
-  const WorldSpec spec = io::LoadWorld("arena-items");
-  ASSERT_FALSE(spec.world.items.empty());
-  const Item& it = spec.world.items[0];
-  const WorldSpec moved = MoveItem(spec, 0, {1.0, 0.0});
-  const OccupancyGrid& g = moved.world.grid;
-  EXPECT_TRUE(spec.world.grid.IsOccupied(spec.world.grid.WorldToCell(it.pose.translation())));
-  EXPECT_FALSE(g.IsOccupied(g.WorldToCell(it.pose.translation() - Eigen::Vector2d(0.5, 0))));
-  EXPECT_TRUE(g.IsOccupied(g.WorldToCell(it.pose.translation() + Eigen::Vector2d(1.0, 0))));
-  EXPECT_NEAR(moved.world.items[0].pose.x, it.pose.x + 1.0, 1e-12);
-  EXPECT_THROW(MoveItem(spec, 99, {0, 0}), InputError);
-}
-
 }  // namespace
 }  // namespace annloc

@@ -22,6 +22,7 @@
 #include "annloc/experiments/live_run.h"
 #include "annloc/io/plot.h"
 #include "annloc/io/world_file.h"
+#include "annloc/learned/kidnap_response.h"
 #include "annloc/learned/metrics.h"
 
 namespace annloc {
@@ -60,39 +61,10 @@ ExperimentResult RunKidnap(const ExperimentContext& ctx) {
   Require(drive.size() > 2 * seg, "kidnap: the drive is too short for segment_s");
 
   // Splice the segments; odometry re-expressed so the jump shows no motion.
-  std::vector<ScanStep> steps;
-  std::vector<size_t> kidnap_at;  // index in 'steps' of the first scan after a jump
-  std::vector<double> jump_m;
-  size_t cur = 0;
-  for (int k = 0; k <= kidnaps; ++k) {
-    const size_t end = std::min(drive.size(), cur + seg);
-    for (size_t i = cur; i < end; ++i) {
-      ScanStep s = drive[i];
-      if (i != cur && !steps.empty()) {
-        s.odometry = steps.back().odometry * Between(drive[i - 1].odometry, drive[i].odometry);
-      } else if (!steps.empty()) {
-        s.odometry = steps.back().odometry;  // carried: no odometry motion
-      }
-      s.time = steps.empty() ? 0.0 : steps.back().time + dt;
-      steps.push_back(std::move(s));
-    }
-    if (k == kidnaps) break;
-    // Teleport to the farthest scan that leaves a whole segment.
-    const Pose2D here = steps.back().truth;
-    size_t best = 0;
-    double bd = -1;
-    for (size_t i = 0; i + seg <= drive.size(); ++i) {
-      const double d = Distance(drive[i].truth, here);
-      if (d > bd) {
-        bd = d;
-        best = i;
-      }
-    }
-    Require(bd >= min_jump_m, "kidnap: no scan farther than min_jump_m from the robot");
-    kidnap_at.push_back(steps.size());
-    jump_m.push_back(bd);
-    cur = best;
-  }
+  const KidnappedDrive kd = SpliceKidnaps(drive, seg, kidnaps, dt, min_jump_m);
+  const std::vector<ScanStep>& steps = kd.steps;
+  const std::vector<size_t>& kidnap_at = kd.kidnap_at;
+  const std::vector<double>& jump_m = kd.jump_m;
 
   const std::vector<ResponsibleEstimate> est = TrackScans(nets, steps);
   std::vector<double> err(steps.size()), conf(steps.size()), odo_err(steps.size()),
@@ -107,43 +79,24 @@ ExperimentResult RunKidnap(const ExperimentContext& ctx) {
   // Per kidnap: confidence over the segment before (its second half),
   // at the first scan after, the lowest over the next three; scans until the
   // error stays below recover_m for recover_hold scans.
+  KidnapResponseOptions ro;
+  ro.recover_m = recover_m;
+  ro.recover_hold = recover_hold;
   nlohmann::json per = nlohmann::json::array();
   std::vector<double> before_v, after_v, min_v, recover_v, recovered_conf_v;
-  for (size_t k = 0; k < kidnap_at.size(); ++k) {
-    const size_t j = kidnap_at[k];
-    const size_t seg_start = j >= seg ? j - seg : 0;
-    double before = 0;
-    size_t nb = 0;
-    for (size_t i = seg_start + (j - seg_start) / 2; i < j; ++i, ++nb) before += conf[i];
-    before = nb ? before / nb : std::numeric_limits<double>::quiet_NaN();
-    const size_t next_end = k + 1 < kidnap_at.size() ? kidnap_at[k + 1] : steps.size();
-    double mn = 1.0;
-    for (size_t i = j; i < std::min(next_end, j + 3); ++i) mn = std::min(mn, conf[i]);
-    double recover = std::numeric_limits<double>::quiet_NaN();
-    for (size_t i = j; i + recover_hold <= next_end; ++i) {
-      bool ok = true;
-      for (size_t q = i; q < i + recover_hold; ++q) ok = ok && err[q] < recover_m;
-      if (ok) {
-        recover = static_cast<double>(i - j);
-        break;
-      }
-    }
-    double rec_conf = 0;
-    size_t nr = 0;
-    for (size_t i = std::min(next_end, j + 10); i < next_end; ++i, ++nr) rec_conf += conf[i];
-    rec_conf = nr ? rec_conf / nr : std::numeric_limits<double>::quiet_NaN();
-    per.push_back({{"scan", j},
-                   {"jump_m", jump_m[k]},
-                   {"confidence_before", before},
-                   {"confidence_first_after", conf[j]},
-                   {"confidence_min_after", mn},
-                   {"confidence_recovered", rec_conf},
-                   {"scans_to_recover", recover}});
-    before_v.push_back(before);
-    after_v.push_back(conf[j]);
-    min_v.push_back(mn);
-    recover_v.push_back(std::isfinite(recover) ? recover : 1e9);
-    recovered_conf_v.push_back(rec_conf);
+  for (const KidnapResponse& k : MeasureKidnapResponses(kd, err, conf, seg, ro)) {
+    per.push_back({{"scan", k.scan},
+                   {"jump_m", k.jump_m},
+                   {"confidence_before", k.confidence_before},
+                   {"confidence_first_after", k.confidence_first_after},
+                   {"confidence_min_after", k.confidence_min_after},
+                   {"confidence_recovered", k.confidence_recovered},
+                   {"scans_to_recover", k.scans_to_recover}});
+    before_v.push_back(k.confidence_before);
+    after_v.push_back(k.confidence_first_after);
+    min_v.push_back(k.confidence_min_after);
+    recover_v.push_back(std::isfinite(k.scans_to_recover) ? k.scans_to_recover : 1e9);
+    recovered_conf_v.push_back(k.confidence_recovered);
   }
   auto median = [](const std::vector<double>& v) { return Percentile(v, 50.0); };
   r.metrics["kidnaps"] = per;

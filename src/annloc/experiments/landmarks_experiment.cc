@@ -40,46 +40,6 @@ RoomTrainingSettings ReadRoomTrainingSettings(ConfigReader& cfg, bool quick, uin
   return s;
 }
 
-void RequireRooms(const WorldSpec& spec, const std::string& who) {
-  const size_t n = spec.world.RoomNames().size();
-  if (n < 2) {
-    throw InputError(who + ": world '" + spec.source + "' has " + std::to_string(n) +
-                     " labelled rooms; room recognition needs at least 2 (a 'rooms:' list "
-                     "in the world file, e.g. --world rooms)");
-  }
-}
-
-TrainedRooms TrainRoomClassifier(const WorldSpec& spec, const RoomTrainingSettings& s,
-                                 uint64_t seed) {
-  CollectionSpec c;
-  c.pattern = "rooms";
-  c.rooms.per_room = s.per_room;
-  c.rooms.headings = s.headings;
-  c.margin = 0.05;
-  Dataset train = Collect(spec, c, DeriveSeed(seed, 0));
-  c.rooms.per_room = s.test_per_room;
-  c.rooms.headings = s.test_headings;
-  Dataset test = Collect(spec, c, DeriveSeed(seed, 1));
-  TrainedScanNet info;
-  RoomClassifier cl = RoomClassifier::Train(train, &test, s.classifier, &info);
-  return {std::move(cl), std::move(info), std::move(train), std::move(test)};
-}
-
-Eigen::Vector2d RoomAnchor(const World& world, int room) {
-  const FreeSpace fs(world.grid);
-  const GridPlanner planner(world.grid, {.robot_radius = 0.0});
-  double best = -1.0;
-  Eigen::Vector2d out = world.rooms.at(room).area.Centroid();
-  for (const CellIndex& c : planner.CellsInPolygon(world.rooms[room].area)) {
-    const double cl = fs.Clearance(c);
-    if (cl > best) {
-      best = cl;
-      out = world.grid.CellCenter(c);
-    }
-  }
-  return out;
-}
-
 namespace {
 
 constexpr const char* kPalette[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd",
@@ -93,26 +53,6 @@ nlohmann::json ScoresJson(const RoomEvaluation& e) {
           {"wrong_rate_in_rooms", e.rooms.total ? double(e.rooms.wrong) / e.rooms.total : 0.0},
           {"samples_in_rooms", e.rooms.total},
           {"samples_in_doors", e.doors.total}};
-}
-
-// A tour through every room: waypoints at the rooms' most open points, in
-// world order, joined by collision-free grid paths.
-std::vector<Waypoint> RoomTour(const WorldSpec& spec, Pose2D* start) {
-  const World& w = spec.world;
-  const FreeSpace fs(w.grid);
-  const double clearance = spec.robot.radius + 0.15;
-  std::vector<Eigen::Vector2d> anchors;
-  for (size_t i = 0; i < w.rooms.size(); ++i) {
-    if (!w.rooms[i].is_door) anchors.push_back(RoomAnchor(w, static_cast<int>(i)));
-  }
-  *start = {anchors[0].x(), anchors[0].y(), 0.0};
-  std::vector<Waypoint> wps;
-  for (size_t i = 1; i < anchors.size(); ++i) {
-    const auto path = fs.PlanPath(anchors[i - 1], anchors[i], clearance);
-    if (!path) continue;
-    for (size_t k = 1; k < path->size(); ++k) wps.push_back({(*path)[k], 0.0});
-  }
-  return wps;
 }
 
 ExperimentResult RunLandmarks(const ExperimentContext& ctx) {

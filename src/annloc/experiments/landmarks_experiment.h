@@ -23,36 +23,12 @@
 
 #include "annloc/experiments/config.h"
 #include "annloc/io/report.h"
-#include "annloc/learned/room_classifier.h"
-#include "annloc/sim/world_spec.h"
+#include "annloc/learned/room_search.h"
 namespace annloc {
-// How the room classifier is trained (the keys above).
-struct RoomTrainingSettings {
-  int per_room = 1000;
-  int headings = 1;
-  int test_per_room = 200;
-  int test_headings = 2;
-  RoomClassifierOptions classifier;
-};
 // Reads per_room, headings, test_per_room, test_headings and the
 // 'classifier' section from 'cfg' (quick-mode defaults when 'quick').
 RoomTrainingSettings ReadRoomTrainingSettings(ConfigReader& cfg, bool quick, uint64_t seed,
                                               int threads);
-// Throws InputError "<who>: world '<source>' has no rooms ..." unless the
-// world labels at least two non-door rooms.
-void RequireRooms(const WorldSpec& spec, const std::string& who);
-struct TrainedRooms {
-  RoomClassifier classifier;
-  TrainedScanNet info;
-  Dataset train, test;
-};
-// Collects the rooms pattern (seed DeriveSeed(seed, 0)) and a held-out set
-// (DeriveSeed(seed, 1)) and trains the classifier.
-TrainedRooms TrainRoomClassifier(const WorldSpec& spec, const RoomTrainingSettings& s,
-                                 uint64_t seed);
-// The most open point of room 'room' (a non-door index into world.rooms):
-// the cell inside its polygon with the largest clearance.
-Eigen::Vector2d RoomAnchor(const World& world, int room);
 // A report table with a caption and a header (rows added later).
 inline io::ReportTable MakeTable(std::string caption, std::vector<std::string> header) {
   io::ReportTable t;

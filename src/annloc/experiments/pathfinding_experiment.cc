@@ -65,31 +65,7 @@ namespace annloc {
 
 namespace {
 
-struct Outcome {
-  bool success = false;
-  double length_m = 0.0;  // to the first entry into the goal room (or all)
-  double time_s = 0.0;
-  int collisions = 0;
-  std::vector<Eigen::Vector2d> trace;
-};
-
-// Scores a run: success at the first step inside the goal room.
-void Score(const WorldSpec& spec, int goal_room, const SimRun& run, double time_offset,
-           double time_limit, Outcome* o) {
-  o->collisions += run.collisions;
-  for (size_t i = 0; i < run.steps.size(); ++i) {
-    const Eigen::Vector2d p = run.steps[i].true_pose.translation();
-    if (i > 0) o->length_m += (p - run.steps[i - 1].true_pose.translation()).norm();
-    o->trace.push_back(p);
-    const auto r = spec.world.RoomAt(p);
-    if (r && *r == goal_room && time_offset + run.steps[i].time <= time_limit) {
-      o->success = true;
-      o->time_s = time_offset + run.steps[i].time;
-      return;
-    }
-  }
-  o->time_s = time_offset + (run.steps.empty() ? 0.0 : run.steps.back().time);
-}
+using Outcome = RoomRunOutcome;
 
 // The oracle's follower: cruise through the closely spaced waypoints (no
 // slow-down before each one).
@@ -99,29 +75,6 @@ WaypointFollowerOptions OracleFollower() {
   o.goal_tolerance = 0.1;
   return o;
 }
-
-std::vector<Waypoint> PlanWaypoints(const Plan& plan) {
-  std::vector<Waypoint> w;
-  for (size_t i = 4; i < plan.path.size(); i += 4) w.push_back({plan.path[i], 0.0});
-  if (!plan.path.empty()) w.push_back({plan.path.back(), 0.0});
-  return w;
-}
-
-// A* to the nearest cell of the goal room, continued to the room's most open
-// point 'anchor', so that the robot drives into the room rather than
-// stopping on its edge (runs are scored at the first entry).
-Plan PlanIntoRoom(const GridPlanner& planner, const Eigen::Vector2d& from,
-                  const std::vector<CellIndex>& goal_cells, const Eigen::Vector2d& anchor) {
-  Plan p = planner.PlanToAny(planner.WorldToCell(from), goal_cells);
-  if (!p.ok()) return p;
-  const Plan in = planner.PlanPathCells(p.cells.back(), planner.WorldToCell(anchor));
-  if (in.ok()) {
-    p.cells.insert(p.cells.end(), in.cells.begin() + 1, in.cells.end());
-    p.path.insert(p.path.end(), in.path.begin() + 1, in.path.end());
-  }
-  return p;
-}
-
 nlohmann::json MethodJson(const std::vector<Outcome>& o, const std::vector<double>& optimal) {
   size_t ok = 0;
   int col = 0;
@@ -346,15 +299,16 @@ ExperimentResult RunPathfindingExperiment(const ExperimentContext& ctx) {
                                  streak = (!rc.unknown && rc.room == g) ? streak + 1 : 0;
                                  return streak >= consecutive;
                                });
-          Score(spec, goal_room, sim.Drive(c, starts[i], max_time, seed), 0.0, max_time, &net_o[i]);
+          ScoreRoomRun(spec, goal_room, sim.Drive(c, starts[i], max_time, seed), 0.0, max_time,
+                       &net_o[i]);
           overrides[i] = c.safety_overrides();
           net_steps[i] = c.steps();
           // Oracle A*.
           const Plan plan = PlanIntoRoom(teacher.planner(), starts[i].translation(),
                                          teacher.goal_cells(g), anchors[g]);
-          WaypointFollower f(PlanWaypoints(plan), OracleFollower());
-          Score(spec, goal_room, sim.Drive(f, starts[i], max_time, seed), 0.0, max_time,
-                &oracle_o[i]);
+          WaypointFollower f(PathWaypoints(plan), OracleFollower());
+          ScoreRoomRun(spec, goal_room, sim.Drive(f, starts[i], max_time, seed), 0.0, max_time,
+                       &oracle_o[i]);
           // Spiral search, then A* from the recognised room.
           LandmarkSearchController sc(cl, spo, consecutive);
           const SimRun sr = sim_odo.Drive(sc, starts[i], max_time, seed);
@@ -383,9 +337,9 @@ ExperimentResult RunPathfindingExperiment(const ExperimentContext& ctx) {
               const Plan p2 = PlanIntoRoom(teacher.planner(), here.translation(),
                                            teacher.goal_cells(g), anchors[g]);
               if (p2.ok()) {
-                WaypointFollower f2(PlanWaypoints(p2), OracleFollower());
-                Score(spec, goal_room, sim.Drive(f2, here, max_time - t0, seed + 1), t0, max_time,
-                      &o);
+                WaypointFollower f2(PathWaypoints(p2), OracleFollower());
+                ScoreRoomRun(spec, goal_room, sim.Drive(f2, here, max_time - t0, seed + 1), t0,
+                             max_time, &o);
               }
             }
           }

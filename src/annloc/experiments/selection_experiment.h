@@ -1,7 +1,7 @@
 #ifndef ANNLOC_EXPERIMENTS_SELECTION_EXPERIMENT_H_
 #define ANNLOC_EXPERIMENTS_SELECTION_EXPERIMENT_H_
 
-// The `selection` experiment: the thesis' Appendix A grids (see selection.h)
+// The `selection` experiment: the thesis' Appendix A grids (see learned/selection.h)
 // on the datasets of the coordinate experiments, or on FANN .data files.
 //
 //   annloc experiment selection -o OUT --problems rotation-vacant,line
@@ -52,7 +52,7 @@
 #include <vector>
 
 #include "annloc/experiments/experiment.h"
-#include "annloc/experiments/selection.h"
+#include "annloc/experiments/selection_run.h"
 
 namespace annloc {
 

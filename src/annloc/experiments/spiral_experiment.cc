@@ -22,35 +22,6 @@
 
 namespace annloc {
 
-LandmarkSearchController::LandmarkSearchController(const RoomClassifier& classifier,
-                                                   SpiralOptions spiral, int consecutive)
-    : classifier_(classifier), spiral_(spiral), consecutive_(consecutive) {
-  if (consecutive < 1) throw InputError("spiral: 'consecutive' must be >= 1");
-}
-
-VelocityCommand LandmarkSearchController::Update(const ControllerInput& in) {
-  if (done()) return {};
-  if (in.scan) {
-    SearchObservation o{in.time, classifier_.Classify(in.scan->ranges)};
-    if (!o.result.unknown && o.result.room == streak_room_) {
-      ++streak_;
-    } else if (!o.result.unknown) {
-      streak_room_ = o.result.room;
-      streak_ = 1;
-    } else {
-      streak_room_ = -1;
-      streak_ = 0;
-    }
-    observations_.push_back(std::move(o));
-    if (streak_ >= consecutive_) {
-      recognised_ = streak_room_;
-      recognition_time_ = in.time;
-      return {};
-    }
-  }
-  return spiral_.Update(in);
-}
-
 SpiralOptions ReadSpiralOptions(ConfigReader& c, const SpiralOptions& d) {
   SpiralOptions o = d;
   o.linear_speed = c.Get("linear_speed", d.linear_speed, 1e-3, 10.0);

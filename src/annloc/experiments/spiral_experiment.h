@@ -2,9 +2,9 @@
 #define ANNLOC_EXPERIMENTS_SPIRAL_EXPERIMENT_H_
 // Landmark-recognition path-finding (Swords 2012, section 3.5, Figs 3.11 and
 // 4.20): a robot that does not know where it is drives an expanding spiral
-// that turns away from obstacles (SpiralController) and stops once the room
-// classifier has named the same room with confidence at or above its
-// threshold for K consecutive scans.
+// that turns away from obstacles and stops once the room classifier has
+// named the same room K times in a row (LandmarkSearchController,
+// learned/room_search.h).
 //
 // `spiral` experiment config keys (defaults; quick in brackets):
 //   starts: 60 [20]           random unknown start poses, >= 1
@@ -20,45 +20,10 @@
 //            avoid_angular_speed: 1.0}   (SpiralOptions; robot radius = world's)
 //   + the room classifier keys of `landmarks` (per_room, headings, ...,
 //     classifier: {...}).
-#include <optional>
-#include <string>
-#include <vector>
-
 #include "annloc/experiments/config.h"
-#include "annloc/learned/room_classifier.h"
+#include "annloc/learned/room_search.h"
 #include "annloc/sim/controller.h"
 namespace annloc {
-// One classifier answer during the search.
-struct SearchObservation {
-  double time = 0.0;
-  RoomClassification result;
-};
-// SpiralController + the room classifier. Uses only the scan (the pose in
-// ControllerInput is ignored). done() once recognised (or after the spiral's
-// duration). Keeps a reference to the classifier.
-class LandmarkSearchController : public Controller {
- public:
-  LandmarkSearchController(const RoomClassifier& classifier, SpiralOptions spiral, int consecutive);
-  VelocityCommand Update(const ControllerInput& input) override;
-  bool done() const override { return recognised_.has_value() || spiral_.done(); }
-  std::string name() const override { return "landmark-search"; }
-  // The recognised room (classifier index), once done by recognition.
-  std::optional<int> recognised() const { return recognised_; }
-  // Time (s) of the scan that completed the recognition.
-  double recognition_time() const { return recognition_time_; }
-  // Every classifier answer, one per scan.
-  const std::vector<SearchObservation>& observations() const { return observations_; }
-
- private:
-  const RoomClassifier& classifier_;
-  SpiralController spiral_;
-  int consecutive_;
-  int streak_ = 0;
-  int streak_room_ = -1;
-  std::optional<int> recognised_;
-  double recognition_time_ = 0.0;
-  std::vector<SearchObservation> observations_;
-};
 // Reads the 'spiral' section (keys above) over 'defaults'.
 SpiralOptions ReadSpiralOptions(ConfigReader& c, const SpiralOptions& defaults);
 }  // namespace annloc

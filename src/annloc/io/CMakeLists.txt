@@ -7,7 +7,7 @@ set(IO_SRCS
   # ROS map_server maps, annloc world files, images
   image.cc map_server.cc world_file.cc world_entities.cc
   # CARMEN logs, annloc datasets, scans at known poses
-  carmen.cc dataset_io.cc posed_scans.cc csail_pairing.cc datasets.cc
+  carmen.cc dataset_io.cc posed_scans.cc csail_pairing.cc datasets.cc building_logs.cc
   # the learned localizers' files
   learned_io.cc model_io.cc
   # experiment outputs: JSON/CSV, gnuplot figures, reports
@@ -18,7 +18,7 @@ set(IO_TESTS
   atomic_file_test.cc
   fann_net_io_test.cc fann_data_io_test.cc
   image_test.cc map_server_test.cc world_file_test.cc world_entities_test.cc
-  carmen_test.cc dataset_io_test.cc csail_pairing_test.cc
+  carmen_test.cc dataset_io_test.cc csail_pairing_test.cc building_logs_test.cc
   report_test.cc plot_test.cc run_view_test.cc model_io_test.cc)
 set(IO_TEST_DEPS)
 if(FANN_FOUND)

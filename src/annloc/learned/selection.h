@@ -1,8 +1,9 @@
-#ifndef ANNLOC_EXPERIMENTS_SELECTION_H_
-#define ANNLOC_EXPERIMENTS_SELECTION_H_
+#ifndef ANNLOC_LEARNED_SELECTION_H_
+#define ANNLOC_LEARNED_SELECTION_H_
 
-// The training-method and activation-function selection grids of the
-// thesis' Appendix A (Swords 2012, Tables A.1-A.7), for any set of problems:
+// Model selection over training settings: the training-method and
+// activation-function grids of the thesis' Appendix A (Swords 2012, Tables
+// A.1-A.7), for any set of regression problems:
 //
 //   grid "method":     every training method x problem, with the other
 //                      settings fixed (Tables A.1-A.3);
@@ -10,44 +11,27 @@
 //                      trainable output-layer function x problem, trained
 //                      with RPROP (Tables A.4-A.7).
 //
-// Each cell trains an inputs-H-outputs network (H = hidden_neurons) for
-// 'epochs' epochs from K seeds and records the final training MSE (FANN's
+// MakeSelectionPlan() enumerates the grid's cells; ComputeSelectionCell()
+// trains one cell: an inputs-H-outputs network (H = hidden_neurons) for
+// 'epochs' epochs from K seeds, recording the final training MSE (FANN's
 // and conventional), the final test MSE, and the epoch of the lowest test
 // MSE, as medians over the seeds; a seed whose MSE becomes NaN/inf or ends
 // above divergence_factor x its first-epoch MSE is counted and marked, not
-// dropped.
-//
-// Files (all written atomically with io::AtomicFile / io::WriteJsonFile):
-//
-//   OUT/plan.json            the grid: settings, problems, cells (no results)
-//   OUT/cells/<id>.json      one per finished cell; a rerun skips every cell
-//                            whose file is valid for the same settings and
-//                            data (fingerprint), so a killed run resumes
-//                            without losing finished cells
-//   OUT/selection.json       every cell of the plan (missing ones marked
-//                            "missing"), the best cells, the skipped functions
-//   OUT/selection.md         the tables in the thesis' layout
-//   OUT/figures/*.png        heatmaps (gnuplot) with the best cell outlined
+// dropped. A plan and a cell's result are JSON records (format strings
+// "annloc-selection-plan 1", "annloc-selection-cell 1") whose fingerprints
+// tie a result to its settings and data, so a stored result can be reused.
 //
 // Determinism: seed k (0-based) of every cell initialises the weights from
 // Rng(DeriveSeed(seed, k)) and gives the trainer DeriveSeed(DeriveSeed(seed,
 // k), 1), so all cells of a problem start from the same weights per seed
 // (common random numbers: differences between cells come from the method or
-// function, not from the draw). Every training is single-threaded; the
-// results do not depend on threads, sharding, resuming or merging.
-//
-// Sharding: shard I/N computes only the cells whose index (in the plan's
-// fixed order) satisfies index % N == I - 1; MergeSelection() joins the cell
-// files of several output directories and renders the complete grid.
+// function, not from the draw). Every training is single-threaded; a cell's
+// result does not depend on which thread or in which order it is computed.
 
 #include <cstdint>
-#include <filesystem>
-#include <optional>
 #include <string>
 #include <vector>
 
-#include "annloc/io/plot.h"
-#include "annloc/io/report.h"
 #include "annloc/nn/activation.h"
 #include "annloc/nn/train_data.h"
 #include "annloc/nn/trainer.h"
@@ -173,57 +157,21 @@ SelectionPlan MakeSelectionPlan(const std::vector<SelectionProblem>& problems,
 // cell. Single-threaded; deterministic.
 nlohmann::json ComputeSelectionCell(const SelectionPlan& plan, const SelectionCellSpec& cell,
                                     const SelectionProblem& problem);
+// The fingerprint of a problem's data (16 hex digits over both sets'
+// widths, sizes and values): SelectionProblemInfo::data_fingerprint.
+std::string SelectionDataFingerprint(const nn::TrainData& train, const nn::TrainData& test);
 
-struct SelectionRunOptions {
-  int threads = 1;      // worker threads over cells, [1, 256]
-  int shard_index = 1;  // this run's shard, [1, shard_count]
-  int shard_count = 1;  // [1, 1000000]
-  // Compute at most this many cells in this run, then stop as if killed
-  // (-1 = no limit); for tests of resuming.
-  long max_cells = -1;
-  bool progress = true;  // progress line on a terminal (silent when piped)
-  bool render = true;    // write selection.json/.md and figures afterwards
-};
+// The key fields of a cell's records: {id, index, grid, problem, method,
+// hidden, output, fingerprint}.
+nlohmann::json SelectionCellKeyJson(const SelectionPlan& plan, const SelectionCellSpec& cell);
 
-// Parses "I/N" (1 <= I <= N). Throws InputError "shard 'text': ...".
-void ParseShard(const std::string& text, int* index, int* count);
-
-// What a render produced, for the experiment's report.
-struct SelectionSummary {
-  nlohmann::json selection;  // the content of selection.json
-  bool complete = false;     // no cell missing
-  long cells_total = 0, cells_done = 0;
-  long cells_computed = 0;          // trained in this run (RunSelection only)
-  long cells_skipped_existing = 0;  // valid files found (RunSelection only)
-  double compute_seconds = 0.0;     // wall time of the training phase
-  std::vector<io::ReportTable> tables;
-  // (figure files, caption)
-  std::vector<std::pair<io::FigureFiles, std::string>> figures;
-};
-
-// Writes plan.json, trains every missing cell of this shard in parallel
-// (each cell written to OUT/cells/<id>.json as soon as it is done), then
-// renders. 'problems' must be those the plan was made from. Throws
-// InputError for bad run options or unwritable files; an exception in a
-// cell stops the run after the running cells finish (finished cells stay).
-SelectionSummary RunSelection(const SelectionPlan& plan,
-                              const std::vector<SelectionProblem>& problems,
-                              const SelectionRunOptions& run, const std::filesystem::path& out_dir);
-
-// Reads OUT/cells for the plan's cells and writes selection.json,
-// selection.md and the heatmaps (figures/). Missing cells are marked.
-SelectionSummary RenderSelection(const SelectionPlan& plan, const std::filesystem::path& out_dir);
-
-// Joins the shards in 'dirs' (each with plan.json and cells/): their plans
-// must be identical (InputError otherwise, naming the directory); every
-// valid cell file is copied to OUT/cells, plan.json written, and the result
-// rendered into 'out_dir' (which may be one of 'dirs').
-SelectionSummary MergeSelection(const std::vector<std::filesystem::path>& dirs,
-                                const std::filesystem::path& out_dir);
+// True when 'j' is a ComputeSelectionCell() result of this very cell: the
+// cell format, the cell's id and fingerprint, and a status.
+bool IsSelectionCellResult(const nlohmann::json& j, const SelectionCellSpec& cell);
 
 // FNV-1a 64 of a byte string as 16 hex digits (the fingerprints).
 std::string SelectionHash(const std::string& bytes);
 
 }  // namespace annloc
 
-#endif  // ANNLOC_EXPERIMENTS_SELECTION_H_
+#endif  // ANNLOC_LEARNED_SELECTION_H_

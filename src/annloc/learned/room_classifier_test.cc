@@ -6,9 +6,9 @@
 #include <string>
 
 #include "annloc/common/error.h"
-#include "annloc/experiments/landmarks_experiment.h"
 #include "annloc/io/learned_io.h"
 #include "annloc/io/world_file.h"
+#include "annloc/learned/room_search.h"
 #include "annloc/learned/scan_net.h"
 #include "annloc/sim/collection.h"
 #include "annloc/sim/test_worlds.h"

@@ -1,4 +1,4 @@
-#include "annloc/experiments/selection.h"
+#include "annloc/experiments/selection_run.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -13,6 +13,7 @@
 #include "annloc/common/random.h"
 #include "annloc/io/atomic_file.h"
 #include "annloc/io/report.h"
+#include "annloc/learned/selection_test_helpers.h"
 
 namespace annloc {
 namespace {
@@ -22,33 +23,8 @@ using nlohmann::json;
 using ::testing::HasSubstr;
 using ::testing::Not;
 
-// A smooth 2-input regression y = 0.5 sin(x0) + 0.3 x1 on [-1, 1]^2.
-SelectionProblem TinyProblem(const std::string& name, uint64_t seed) {
-  Rng rng(seed);
-  SelectionProblem p;
-  p.name = name;
-  p.description = "tiny regression";
-  for (int i = 0; i < 16; ++i) {
-    const float x0 = static_cast<float>(Uniform(rng, -1, 1));
-    const float x1 = static_cast<float>(Uniform(rng, -1, 1));
-    const float in[2] = {x0, x1};
-    const float out[1] = {static_cast<float>(0.5 * std::sin(2 * x0) + 0.3 * x1)};
-    (i % 4 == 3 ? p.test : p.train).Add(in, out);
-  }
-  return p;
-}
-
-SelectionOptions TinyOptions() {
-  SelectionOptions o;
-  o.methods = {nn::Algorithm::kRprop, nn::Algorithm::kBatch};
-  o.hidden_activations = {nn::Activation::kSigmoidSymmetric, nn::Activation::kLinear};
-  o.output_activations = {nn::Activation::kLinear, nn::Activation::kSigmoidSymmetric};
-  o.epochs = 15;
-  o.seeds = 2;
-  o.hidden_neurons = 3;
-  o.seed = 7;
-  return o;
-}
+using selection_testing::TinySelectionOptions;
+using selection_testing::TinySelectionProblem;
 
 class SelectionTest : public ::testing::Test {
  protected:
@@ -58,8 +34,8 @@ class SelectionTest : public ::testing::Test {
            ("annloc_selection_test_" + std::to_string(::getpid()) + "_" +
             ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
-    problems_ = {TinyProblem("alpha", 1), TinyProblem("beta", 2)};
-    plan_ = MakeSelectionPlan(problems_, TinyOptions());
+    problems_ = {TinySelectionProblem("alpha", 1), TinySelectionProblem("beta", 2)};
+    plan_ = MakeSelectionPlan(problems_, TinySelectionOptions());
   }
   void TearDown() override { fs::remove_all(dir_); }
 
@@ -81,33 +57,6 @@ class SelectionTest : public ::testing::Test {
   std::vector<SelectionProblem> problems_;
   SelectionPlan plan_;
 };
-
-TEST_F(SelectionTest, PlanEnumeratesBothGridsInFixedOrder) {
-  // 2 problems x (2 methods + 2 x 2 functions).
-  ASSERT_EQ(plan_.cells.size(), 12u);
-  EXPECT_EQ(plan_.cells[0].id, "method-alpha-rprop");
-  EXPECT_EQ(plan_.cells[1].id, "method-alpha-batch");
-  EXPECT_EQ(plan_.cells[2].id, "method-beta-rprop");
-  EXPECT_EQ(plan_.cells[4].id, "activation-alpha-SIGMOID_SYMMETRIC-LINEAR");
-  EXPECT_EQ(plan_.cells[5].id, "activation-alpha-SIGMOID_SYMMETRIC-SIGMOID_SYMMETRIC");
-  EXPECT_EQ(plan_.cells[11].id, "activation-beta-LINEAR-SIGMOID_SYMMETRIC");
-  for (size_t i = 0; i < plan_.cells.size(); ++i) EXPECT_EQ(plan_.cells[i].index, (int)i);
-  // Method cells use the fixed functions, activation cells RPROP.
-  EXPECT_EQ(plan_.cells[1].hidden, nn::Activation::kSigmoidSymmetric);
-  EXPECT_EQ(plan_.cells[4].algorithm, nn::Algorithm::kRprop);
-  // A cell's fingerprint changes with its settings and its data.
-  SelectionOptions more = TinyOptions();
-  more.epochs = 16;
-  EXPECT_NE(MakeSelectionPlan(problems_, more).cells[0].fingerprint, plan_.cells[0].fingerprint);
-  std::vector<SelectionProblem> other = problems_;
-  other[0].train.outputs[0] += 0.25f;
-  const SelectionPlan p2 = MakeSelectionPlan(other, TinyOptions());
-  EXPECT_NE(p2.cells[0].fingerprint, plan_.cells[0].fingerprint);
-  EXPECT_EQ(p2.cells[2].fingerprint, plan_.cells[2].fingerprint);  // beta unchanged
-  // Round trip through JSON.
-  const SelectionPlan back = SelectionPlan::FromJson(plan_.ToJson(), "plan");
-  EXPECT_EQ(back.ToJson().dump(), plan_.ToJson().dump());
-}
 
 TEST_F(SelectionTest, TinyGridRunsEndToEnd) {
   const SelectionSummary s = Run("full", 2);
@@ -238,7 +187,7 @@ TEST_F(SelectionTest, ShardsMergeToTheUnshardedRun) {
 
 TEST_F(SelectionTest, MergeRefusesDifferentGrids) {
   Run("a", 1, 0);
-  SelectionOptions o = TinyOptions();
+  SelectionOptions o = TinySelectionOptions();
   o.seeds = 1;
   SelectionRunOptions run;
   run.progress = false;
@@ -253,35 +202,12 @@ TEST_F(SelectionTest, MergeRefusesDifferentGrids) {
   EXPECT_THROW(MergeSelection({dir_ / "nothing"}, dir_ / "out"), InputError);
 }
 
-TEST_F(SelectionTest, CellIsDeterministic) {
-  const json a = ComputeSelectionCell(plan_, plan_.cells[5], problems_[0]);
-  const json b = ComputeSelectionCell(plan_, plan_.cells[5], problems_[0]);
-  EXPECT_EQ(a.dump(), b.dump());
-  // Seeds differ: the two per-seed results are not identical.
-  EXPECT_NE(a["per_seed"][0]["seed"], a["per_seed"][1]["seed"]);
-}
-
 TEST_F(SelectionTest, DivergingAndNanCellsAreMarkedNotDropped) {
-  // Linear layers on inputs of size 1e3 with incremental steps of 0.7: the
-  // training MSE ends above its untrained value (here ~9.0e4 vs ~8.2e4).
-  SelectionProblem wild = TinyProblem("wild", 3);
-  for (float& v : wild.train.inputs) v *= 1000.0f;
-  for (float& v : wild.test.inputs) v *= 1000.0f;
-  // One NaN input: every forward pass over the set is NaN.
-  SelectionProblem broken = TinyProblem("broken", 4);
-  broken.train.inputs[1] = std::numeric_limits<float>::quiet_NaN();
-  SelectionOptions o;
-  o.methods = {nn::Algorithm::kIncremental};
-  o.method_hidden = nn::Activation::kLinear;
-  o.method_output = nn::Activation::kLinear;
-  o.epochs = 50;
-  o.seeds = 1;
-  o.hidden_neurons = 4;
-  o.divergence_factor = 1.05;
-  const SelectionPlan plan = MakeSelectionPlan({wild, broken}, o);
+  const selection_testing::FailingSelection f = selection_testing::FailingSelectionProblems();
+  const SelectionPlan plan = MakeSelectionPlan(f.problems, f.options);
   SelectionRunOptions run;
   run.progress = false;
-  RunSelection(plan, {wild, broken}, run, dir_ / "wild");
+  RunSelection(plan, f.problems, run, dir_ / "wild");
   const json sel = io::ReadJsonFile(dir_ / "wild" / "selection.json");
   ASSERT_EQ(sel["method_grid"].size(), 2u);
   const json& d = sel["method_grid"][0];
@@ -305,54 +231,6 @@ TEST_F(SelectionTest, DivergingAndNanCellsAreMarkedNotDropped) {
               Not(HasSubstr("set object")));
 }
 
-TEST(SelectionNamesTest, UnknownMethodListsValidNames) {
-  EXPECT_EQ(ParseSelectionMethods({}).size(), static_cast<size_t>(nn::kNumAlgorithms));
-  EXPECT_EQ(ParseSelectionMethods({"RPROP", "rprop", "quickprop"}).size(), 2u);
-  try {
-    ParseSelectionMethods({"rprop", "levenberg"});
-    FAIL() << "expected InputError";
-  } catch (const InputError& e) {
-    EXPECT_THAT(e.what(), HasSubstr("'levenberg'"));
-    EXPECT_THAT(e.what(), HasSubstr("incremental, batch, rprop, quickprop, sarprop"));
-  }
-}
-
-TEST(SelectionNamesTest, UnknownActivationListsValidNames) {
-  try {
-    ParseSelectionActivations({"SIGMOID", "SWISH"});
-    FAIL() << "expected InputError";
-  } catch (const InputError& e) {
-    EXPECT_THAT(e.what(), HasSubstr("'SWISH'"));
-    EXPECT_THAT(e.what(), HasSubstr("SIGMOID_SYMMETRIC"));
-    EXPECT_THAT(e.what(), HasSubstr("ELLIOT"));
-  }
-  EXPECT_THROW(ParseSelectionActivations({"99"}), InputError);
-}
-
-TEST(SelectionNamesTest, NonTrainableFunctionsAreSkippedWithReason) {
-  const ActivationChoice all = ParseSelectionActivations({});
-  EXPECT_EQ(all.hidden.size(), 17u);  // 21 - thresholds - gaussian stepwise - softmax
-  EXPECT_EQ(all.output, all.hidden);
-  bool threshold_listed = false;
-  for (const auto& s : all.skipped) {
-    EXPECT_FALSE(s.reason.empty());
-    if (s.activation == nn::Activation::kThreshold) {
-      threshold_listed = true;
-      EXPECT_THAT(s.reason, HasSubstr("derivative"));
-    }
-    for (auto a : all.hidden) EXPECT_NE(a, s.activation);
-  }
-  EXPECT_TRUE(threshold_listed);
-  // By name or FANN index; SOFTMAX only as an output function.
-  const ActivationChoice some = ParseSelectionActivations({"5", "linear", "SOFTMAX", "THRESHOLD"});
-  EXPECT_EQ(some.hidden, (std::vector<nn::Activation>{nn::Activation::kSigmoidSymmetric,
-                                                      nn::Activation::kLinear}));
-  EXPECT_EQ(some.output,
-            (std::vector<nn::Activation>{nn::Activation::kSigmoidSymmetric, nn::Activation::kLinear,
-                                         nn::Activation::kSoftmax}));
-  EXPECT_EQ(some.skipped.size(), 2u);  // THRESHOLD, SOFTMAX as hidden
-}
-
 TEST(SelectionShardTest, ParsesAndRejects) {
   int i = 0, n = 0;
   ParseShard("2/8", &i, &n);
@@ -361,20 +239,6 @@ TEST(SelectionShardTest, ParsesAndRejects) {
   for (const char* bad : {"0/2", "3/2", "2", "a/b", "/2", "1/", "-1/2", "1/0"}) {
     EXPECT_THROW(ParseShard(bad, &i, &n), InputError) << bad;
   }
-}
-
-TEST(SelectionPlanTest, RejectsBadProblems) {
-  SelectionOptions o = TinyOptions();
-  EXPECT_THROW(MakeSelectionPlan({}, o), InputError);
-  SelectionProblem p = TinyProblem("Bad Name", 1);
-  EXPECT_THROW(MakeSelectionPlan({p}, o), InputError);
-  p.name = "ok";
-  EXPECT_THROW(MakeSelectionPlan({p, p}, o), InputError);  // duplicate
-  SelectionProblem q = p;
-  q.test = nn::TrainData{};
-  EXPECT_THROW(MakeSelectionPlan({q}, o), InputError);
-  o.epochs = 0;
-  EXPECT_THROW(MakeSelectionPlan({p}, o), InputError);
 }
 
 }  // namespace
