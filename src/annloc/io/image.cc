@@ -474,14 +474,17 @@ RawImage DecodeImage(const std::string& bytes, const std::string& name) {
   // Every chunk must fit in the file: stb allocates a chunk's declared
   // length before it reads the chunk.
   for (size_t pos = 8; pos < bytes.size();) {
-    if (bytes.size() - pos < 12)
-      throw InputError(name + ": truncated PNG chunk at byte " + std::to_string(pos));
+    if (bytes.size() - pos < 12) {
+      throw InputError(name + ": not a readable image (corrupt PNG: truncated chunk at byte " +
+                       std::to_string(pos) + ")");
+    }
     const auto* p = reinterpret_cast<const unsigned char*>(bytes.data() + pos);
     const uint64_t length =
         uint64_t{p[0]} << 24 | uint64_t{p[1]} << 16 | uint64_t{p[2]} << 8 | uint64_t{p[3]};
     if (length > bytes.size() - pos - 12) {
-      throw InputError(name + ": PNG chunk at byte " + std::to_string(pos) + " declares " +
-                       std::to_string(length) + " bytes, more than the file holds");
+      throw InputError(name + ": not a readable image (corrupt PNG: the chunk at byte " +
+                       std::to_string(pos) + " declares " + std::to_string(length) +
+                       " bytes, more than the file holds)");
     }
     if (bytes.compare(pos + 4, 4, "IEND") == 0) break;
     pos += 12 + length;
