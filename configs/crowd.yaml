@@ -19,7 +19,7 @@ beam_skip: true              # AMCL's beam skipping (SensorModelOptions::beam_sk
 tracking_stddev_m: 0.1
 tracking_stddev_deg: 5.0
 within_scans: 10
-training: {poses: 30000, quick: false}   # the model, on the empty map
+training: {poses: 30000, quick: false, occlusion: 0.0}   # the model, on the empty map
 two_robots: true             # two robots in the first world, each the other's obstacle
 
 quick:
@@ -28,4 +28,4 @@ quick:
   seeds: 2
   scans: 30
   particles: 1000
-  training: {poses: 1500, quick: true}
+  training: {poses: 1500, quick: true, occlusion: 0.0}

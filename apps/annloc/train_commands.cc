@@ -56,6 +56,7 @@ LocalizationModel TrainFromSource(const ModelSource& src, const TrainArgs& a) {
   ModelTrainingOptions o = a.quick ? ModelTrainingOptions::Quick() : ModelTrainingOptions();
   o.seed = a.seed;
   o.threads = a.threads;
+  o.occlusion.probability = a.occlusion;
   return TrainModel(src.grid, src.laser, o, src.name);
 }
 
@@ -97,6 +98,10 @@ void RegisterTrainCommands(CLI::App& app) {
       ->check(CLI::Range(1, 256))
       ->capture_default_str();
   c->add_flag("--quick", args->quick, "a small, fast training (tests, smoke runs)");
+  c->add_option("--occlusion", args->occlusion,
+                "share of training scans with simulated people in front of the laser, [0, 1]")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
   AddBagReadOptions(c, &args->bag);
   c->callback([args, laser] { RunTrain(*args, *laser); });
 }

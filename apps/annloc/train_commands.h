@@ -9,8 +9,8 @@
 #include <string>
 
 #include "CLI/CLI.hpp"
-#include "annloc/learned/localization_model.h"
 #include "annloc/experiments/localize_run.h"
+#include "annloc/learned/localization_model.h"
 #include "apps/annloc/bag_commands.h"
 
 namespace annloc::cli {
@@ -28,6 +28,7 @@ struct TrainArgs {
   uint64_t seed = 1;
   int threads = 2;
   bool quick = false;
+  double occlusion = ModelTrainingOptions{}.occlusion.probability;  // share of occluded scans
   BagReadArgs bag;  // a .bag source: its topics and frames
 };
 

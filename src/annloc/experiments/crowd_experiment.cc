@@ -48,8 +48,10 @@ const char* const kScenarios[] = {"tracking", "global"};
 //     beams that fit the map at too few particles (the people's).
 //   tracking_stddev_m: 0.1, tracking_stddev_deg: 5: tracking start noise.
 //   within_scans: 10: the "localized within N scans" share.
-//   training: {poses: 30000, quick: false}: the model's training scans
-//     (TrainModel; quick: ModelTrainingOptions::Quick() with these poses).
+//   training: {poses: 30000, quick: false, occlusion: 0}: the model's
+//     training scans (TrainModel; quick: ModelTrainingOptions::Quick() with
+//     these poses) and the share of them with simulated people in front of
+//     the laser ([0, 1], ModelTrainingOptions::occlusion).
 //   two_robots: true: the two-robot runs in the first world.
 struct Settings {
   std::vector<std::string> worlds;
@@ -67,6 +69,7 @@ struct Settings {
   int within_scans = 10;
   int training_poses = 30000;
   bool training_quick = false;
+  double training_occlusion = ModelTrainingOptions{}.occlusion.probability;
   bool two_robots = true;
 };
 
@@ -305,6 +308,7 @@ ExperimentResult RunCrowd(const ExperimentContext& ctx) {
     ConfigReader& t = cfg.Section("training");
     s.training_poses = t.Get("poses", s.training_poses, 100, 10000000);
     s.training_quick = t.Get("quick", s.training_quick);
+    s.training_occlusion = t.Get("occlusion", s.training_occlusion, 0.0, 1.0);
   }
   s.two_robots = cfg.Get("two_robots", s.two_robots);
   cfg.Finish();
@@ -341,6 +345,7 @@ ExperimentResult RunCrowd(const ExperimentContext& ctx) {
     ModelTrainingOptions mo =
         s.training_quick ? ModelTrainingOptions::Quick() : ModelTrainingOptions{};
     mo.poses = s.training_poses;
+    mo.occlusion.probability = s.training_occlusion;
     mo.seed = DeriveSeed(ctx.seed, 100 + wi);
     mo.threads = ctx.threads;
     log::Infof("crowd: training the model of '%s' on the empty map (%d poses)", w.name.c_str(),

@@ -7,8 +7,10 @@ annloc_layer(NAME learned
   SRCS metrics.cc scan_net.cc responsible_nets.cc sequence_vote.cc range_profile_nets.cc
        building.cc log_evaluation.cc scan_sets.cc
        room_classifier.cc steering_net.cc known_pose_mapper.cc localization_model.cc
+       occlusion_augment.cc
   DEPS annloc::nn annloc::localization annloc::planning nlohmann_json::nlohmann_json
   TESTS metrics_test.cc scan_net_test.cc responsible_nets_test.cc sequence_vote_test.cc
         range_profile_nets_test.cc steering_net_test.cc building_test.cc
         known_pose_mapper_test.cc log_evaluation_test.cc scan_sets_test.cc
+        occlusion_augment_test.cc
   TEST_DEPS ${LEARNED_TEST_DEPS})

@@ -130,6 +130,7 @@ void ModelTrainingOptions::Validate() const {
           "train: 'profile_positions' must be in [100, 1e7]");
   Require(threads >= 1 && threads <= 256, "train: 'threads' must be in [1, 256]");
   profile.Validate();
+  occlusion.Validate();
 }
 
 size_t LocalizationModel::ByteSize() const {
@@ -226,6 +227,7 @@ LocalizationModel TrainModel(const OccupancyGrid& grid, const LaserOptions& lase
   progress.Update(1, "simulating scans");
   Rng pose_rng(DeriveSeed(seed, 1));
   Dataset train = ScanPoses(world, free_poses(options.poses, pose_rng), true, DeriveSeed(seed, 2));
+  AugmentOcclusions(train, options.occlusion, options.noise_stddev_m, DeriveSeed(seed, 8));
   train.meta.laser.max_range = net_range;
 
   const ResponsibleNetsOptions base = ModelMemberOptions(laser, options.quick, options.regions);

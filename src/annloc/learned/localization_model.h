@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "annloc/geometry/pose2d.h"
+#include "annloc/learned/occlusion_augment.h"
 #include "annloc/learned/range_profile_nets.h"
 #include "annloc/learned/responsible_nets.h"
 #include "annloc/learned/sequence_vote.h"
@@ -71,6 +72,9 @@ struct ModelTrainingOptions {
   double clearance_m = 0.3;           // m, [0, 5]
   double noise_stddev_m = 0.03;       // Gaussian range noise of those scans (m, [0, 1])
   double network_max_range_m = 20.0;  // farther readings are no returns (m, (0, 200])
+  // People and robots the map does not show, simulated in a share of those
+  // scans (AugmentOcclusions); probability 0 turns it off.
+  OcclusionAugmentOptions occlusion;
   // Members of each ensemble, [1, 16].
   int members = 3;
   // Regions of the per-scan ensemble's members, [1, 256] (360-degree

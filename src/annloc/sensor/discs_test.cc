@@ -118,5 +118,50 @@ TEST(LaserDiscsTest, APersonInFrontShortensTheBeamsAndNothingElse) {
   EXPECT_EQ(plain, seen);
 }
 
+// A scan among discs is the full cast shortened by the discs, bit for bit: a
+// grid with random walls, random poses and discs (some behind walls, some
+// straddling beam 0), noise off.
+TEST(LaserDiscsTest, AScanAmongDiscsIsTheFullCastShortenedByThem) {
+  Rng rng(11);
+  OccupancyGrid grid(160, 160, 0.05, Pose2D(-4, -4, 0));
+  for (int k = 0; k < 400; ++k) {
+    const int x = static_cast<int>(UniformIndex(rng, 160));
+    const int y = static_cast<int>(UniformIndex(rng, 160));
+    for (int d = 0; d < 6; ++d) grid.Set({std::min(x + d, 159), y}, CellState::kOccupied);
+  }
+  const RayCaster caster(grid);
+  LaserOptions o;
+  o.max_range = 6.0;
+  const Laser laser(o);
+  std::vector<double> full(static_cast<size_t>(o.beams));
+  std::vector<float> got(static_cast<size_t>(o.beams));
+  int shortened = 0;
+  for (int trial = 0; trial < 100; ++trial) {
+    const Pose2D pose(Uniform(rng, -2, 2), Uniform(rng, -2, 2), Uniform(rng, -kPi, kPi));
+    std::vector<Disc> discs;
+    for (int k = 0; k < 8; ++k) {
+      Disc d{{Uniform(rng, -4, 4), Uniform(rng, -4, 4)}, Uniform(rng, 0.1, 0.4)};
+      if ((d.center - pose.translation()).norm() > d.radius) discs.push_back(d);
+    }
+    std::vector<double> cos_beam, sin_beam;
+    for (int i = 0; i < o.beams; ++i) {
+      cos_beam.push_back(std::cos(o.BeamAngle(i)));
+      sin_beam.push_back(std::sin(o.BeamAngle(i)));
+    }
+    caster.CastFan(pose.translation(), pose.theta, cos_beam.data(), sin_beam.data(), o.beams,
+                   o.max_range, full.data());
+    const std::vector<double> cast = full;
+    OccludeByDiscs(pose.translation(), pose.theta, o.BeamAngle(0), o.angle_increment(), o.beams,
+                   discs, full.data());
+    laser.ScanInto(caster, pose, nullptr, got.data(), discs);
+    for (int i = 0; i < o.beams; ++i) {
+      const double want = full[i] < o.min_range ? o.max_range : full[i];
+      ASSERT_EQ(got[i], static_cast<float>(want)) << "trial " << trial << " beam " << i;
+      shortened += full[i] < cast[i];
+    }
+  }
+  EXPECT_GT(shortened, 500);  // the discs were in view
+}
+
 }  // namespace
 }  // namespace annloc

@@ -48,13 +48,16 @@ std::vector<Disc> RandomOccluders(const OcclusionOptions& options,
   std::vector<Disc> discs;
   if (options.max_discs == 0) return discs;
   const int n = static_cast<int>(UniformIndex(rng, static_cast<uint64_t>(options.max_discs) + 1));
-  for (int i = 0; i < n; ++i) {
-    const double bearing = Uniform(rng, -kPi, kPi);
-    const double d = Uniform(rng, options.min_distance, options.max_distance);
-    const double r = Uniform(rng, options.min_radius, options.max_radius);
-    discs.push_back({laser_origin + d * Eigen::Vector2d(std::cos(bearing), std::sin(bearing)), r});
-  }
+  for (int i = 0; i < n; ++i) discs.push_back(RandomOccluder(options, laser_origin, rng));
   return discs;
+}
+
+Disc RandomOccluder(const OcclusionOptions& options, const Eigen::Vector2d& laser_origin,
+                    Rng& rng) {
+  const double bearing = Uniform(rng, -kPi, kPi);
+  const double d = Uniform(rng, options.min_distance, options.max_distance);
+  const double r = Uniform(rng, options.min_radius, options.max_radius);
+  return {laser_origin + d * Eigen::Vector2d(std::cos(bearing), std::sin(bearing)), r};
 }
 
 void CollectionSpec::Validate() const {

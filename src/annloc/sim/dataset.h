@@ -97,6 +97,9 @@ struct OcclusionOptions {
 // options.max_discs is 0, without drawing.
 std::vector<Disc> RandomOccluders(const OcclusionOptions& options,
                                   const Eigen::Vector2d& laser_origin, Rng& rng);
+// One occluder as RandomOccluders draws each (3 draws: bearing, distance,
+// radius).
+Disc RandomOccluder(const OcclusionOptions& options, const Eigen::Vector2d& laser_origin, Rng& rng);
 
 // One of the patterns and its options; 'pattern' selects which is used.
 struct CollectionSpec {
