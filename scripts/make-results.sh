@@ -51,13 +51,23 @@ PY
 if [ ! -f "$out/report/report.md" ]; then
   [ -x "$annloc" ] || { echo "make-results: error: no annloc at $annloc (build it or set ANNLOC)" >&2; exit 2; }
   start=$(date +%s)
-  "$annloc" reproduce "${quick[@]}" --seed "$seed" -o "$out"
+  load=$(cut -d' ' -f1 /proc/loadavg)
+  mkdir -p "$out"
+  # The run's CPU time (user + system, s) beside its wall time: on a shared
+  # machine the wall time says little alone.
+  exec 3>&2
+  { TIMEFORMAT='%U %S'; time "$annloc" reproduce "${quick[@]}" --seed "$seed" -o "$out" 2>&3; } \
+    2>"$out/cpu-time.tmp"
+  exec 3>&-
+  cpu=$(awk '{printf "%.0f", $1 + $2}' "$out/cpu-time.tmp")
+  rm -f "$out/cpu-time.tmp"
   version=$("$annloc" --version)
   machine_json "$commit" "$seed" "$([ ${#quick[@]} -gt 0 ] && echo 1 || echo 0)" "$version" \
     >"$out/run-info.json.tmp"
-  python3 - "$out/run-info.json.tmp" "$(( $(date +%s) - start ))" <<'PY'
+  python3 - "$out/run-info.json.tmp" "$(( $(date +%s) - start ))" "$cpu" "$load" <<'PY'
 import json, sys
 j = json.load(open(sys.argv[1])); j["wall_time_s"] = int(sys.argv[2])
+j["cpu_time_s"] = int(sys.argv[3]); j["load_average_at_start"] = float(sys.argv[4])
 json.dump(j, open(sys.argv[1], "w"), indent=1)
 PY
   mv "$out/run-info.json.tmp" "$out/run-info.json"
@@ -105,6 +115,10 @@ if info:
     lines.append(f"| annloc | {info['version']} |")
     lines.append(f"| machine | {info['cpu']}, {info['cores']} cores, {info['os']} |")
     lines.append(f"| reproduce wall time | {info['wall_time_s']} s |")
+    if "cpu_time_s" in info:
+        lines.append(f"| reproduce CPU time (user + system) | {info['cpu_time_s']} s |")
+        lines.append(f"| load average when it started | {info['load_average_at_start']:g} "
+                     f"(on {info['cores']} cores) |")
 else:
     lines.append(f"| commit | `{commit_now}` (checked out when the page was made; the run "
                  "was made outside make-results.sh) |")
