@@ -444,7 +444,7 @@ void RunLocalize(const LocalizeArgs& a, bool replay) {
   }
   std::unique_ptr<Localizer> loc;
   if (a.method == "sequence") {
-    loc = std::make_unique<SequenceLocalizer>(*model);
+    loc = std::make_unique<SequenceLocalizer>(*model, &spec.world.grid);
   } else {
     loc = MakeMethod(a.method, spec.world.grid, spec.laser, opts, a.seed, source.get(), nullptr,
                      net_bytes);

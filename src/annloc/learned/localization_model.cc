@@ -331,8 +331,14 @@ LocalizerOptions ProductLocalizerOptions() {
 
 ProductCandidates ProductCandidateOptions() { return {}; }
 
-SequenceLocalizer::SequenceLocalizer(const LocalizationModel& model)
-    : model_(model), vote_(model.VoteMembers(), model.sequence, model.Check()) {}
+SequenceLocalizer::SequenceLocalizer(const LocalizationModel& model, const OccupancyGrid* map)
+    : model_(model),
+      matcher_(map ? std::make_optional<ScanMatcher>(*map, model.laser) : std::nullopt),
+      vote_(model.VoteMembers(), model.sequence, model.Check(),
+            matcher_ ? PoseRefiner([this](const Pose2D& p, std::span<const float> r) {
+              return matcher_->Refine(p, r).pose;
+            })
+                     : PoseRefiner()) {}
 
 PoseEstimate SequenceLocalizer::Update(const OdometryPair& /*odom*/, const LaserScan& scan) {
   Require(static_cast<int>(scan.ranges.size()) == model_.laser.beams,

@@ -32,6 +32,7 @@
 #include "annloc/learned/sequence_vote.h"
 #include "annloc/localization/factory.h"
 #include "annloc/localization/localizer.h"
+#include "annloc/localization/scan_matcher.h"
 #include "annloc/sensor/laser.h"
 #include "annloc/world/occupancy_grid.h"
 
@@ -173,9 +174,13 @@ ProductCandidates ProductCandidateOptions();
 // The sequence vote as a Localizer: no odometry and no map; every Update is
 // the vote's answer for the scan. SetTime (s) before each Update gives the
 // time between scans (without it, 0.2 s). The model must outlive it.
+// Given the model's map, each answer is refined by scan matching against it
+// (ScanMatcher with its default options; the vote's PoseRefiner).
 class SequenceLocalizer : public Localizer {
  public:
-  explicit SequenceLocalizer(const LocalizationModel& model);
+  explicit SequenceLocalizer(const LocalizationModel& model, const OccupancyGrid* map = nullptr);
+  SequenceLocalizer(const SequenceLocalizer&) = delete;  // the vote refers to its matcher
+  SequenceLocalizer& operator=(const SequenceLocalizer&) = delete;
   std::string name() const override { return "sequence"; }
   void Reset(const Pose2D& /*initial*/, const Eigen::Matrix3d& /*cov*/) override { vote_.Reset(); }
   void ResetGlobal() override { vote_.Reset(); }
@@ -185,6 +190,7 @@ class SequenceLocalizer : public Localizer {
 
  private:
   const LocalizationModel& model_;
+  std::optional<ScanMatcher> matcher_;
   SequenceVote vote_;
   std::optional<double> time_, last_time_;
 };

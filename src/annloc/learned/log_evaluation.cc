@@ -10,6 +10,7 @@
 #include "annloc/common/error.h"
 #include "annloc/common/random.h"
 #include "annloc/learned/building.h"
+#include "annloc/localization/scan_matcher.h"
 #include "annloc/sensor/ray_caster.h"
 
 namespace annloc {
@@ -272,7 +273,15 @@ MapFreeEvaluation EvaluateMapFree(const ReferenceLog& log, const Dataset& data,
           MapCheck(check_caster, data.meta.laser, o.check_tolerance_m, o.check_stride, o.max_range);
     }
     const std::vector<VoteScan> vote_scans = VoteScans(log, data, unseen, o.sequence_all_scans);
-    SequenceVote vote(seq_members, o.sequence, check);
+    std::optional<ScanMatcher> matcher;
+    PoseRefiner refine;
+    if (o.refine_on_map) {
+      matcher.emplace(map, data.meta.laser);
+      refine = [&matcher](const Pose2D& p, std::span<const float> r) {
+        return matcher->Refine(p, r).pose;
+      };
+    }
+    SequenceVote vote(seq_members, o.sequence, check, refine);
     std::vector<SequenceScan> seq_scans;
     for (const VoteScan& vs : vote_scans) seq_scans.push_back({vs.ranges, vs.time, vs.unseen});
     const SequenceVoteTrace trace = RunSequenceVote(vote, seq_scans);

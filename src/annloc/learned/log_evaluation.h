@@ -143,6 +143,10 @@ struct MapFreeOptions {
   // Range-profile networks (kNets): trained at this many free positions.
   RangeProfileNetsOptions profile;
   int profile_positions = 100000;
+  // Each answer of the vote refined by scan matching against the map
+  // (ScanMatcher, the vote's PoseRefiner), as SequenceLocalizer does when
+  // given its map; false: the vote's answers as they are.
+  bool refine_on_map = true;
 };
 
 // The map-free localizers on one log, with per-scan errors (m) against the

@@ -87,8 +87,8 @@ double RefineByCheck(const CandidateCheck& check, std::span<const float> ranges,
 }
 
 SequenceVote::SequenceVote(std::span<const ResponsibleNets> members, SequenceVoteOptions options,
-                           CandidateCheck check)
-    : members_(members), options_(options), check_(std::move(check)) {
+                           CandidateCheck check, PoseRefiner refine)
+    : members_(members), options_(options), check_(std::move(check)), refine_(std::move(refine)) {
   Require(!members_.empty(), "sequence vote: needs at least one responsible network");
   options_.Validate();
 }
@@ -110,6 +110,7 @@ EnsembleEstimate SequenceVote::Update(std::span<const float> ranges, double dt_s
       static_cast<size_t>(std::max_element(score.begin(), score.end()) - score.begin());
   const double shift = score[best];
   for (double& s : score) s -= shift;
+  if (refine_) now[best].pose = refine_(now[best].pose, ranges);
   const EnsembleEstimate answer = now[best];
   carried_.clear();
   if (checked && options_.carry > 0) {

@@ -29,6 +29,11 @@
 // one that merely looks alike (which the proposing classifiers cannot), and
 // the carried candidates track it. Still no odometry, and no map at run
 // time: the check's networks have learned what a laser sees in the map.
+//
+// With a pose refiner (PoseRefiner: e.g. ScanMatcher::Refine, scan matching
+// against the map where one is at hand) the answer is moved to the
+// refiner's pose before it is returned and carried: the vote chooses the
+// place, the refiner fits the pose to the walls there.
 
 #include <functional>
 #include <span>
@@ -91,6 +96,11 @@ std::vector<double> SequenceVoteStep(std::span<const EnsembleEstimate> prev,
 // thread only.
 using CandidateCheck = std::function<double(const Pose2D& pose, std::span<const float> ranges)>;
 
+// A local refinement of the vote's answer (map frame) for the scan it came
+// from; returns the refined pose (or the given one). Called from the
+// vote's thread only.
+using PoseRefiner = std::function<Pose2D(const Pose2D& pose, std::span<const float> ranges)>;
+
 // Moves 'pose' to a local best of check(pose, ranges) by a compass
 // (pattern) search (Hooke & Jeeves, J. ACM 8(2), 1961; Kolda, Lewis &
 // Torczon, SIAM Review 45(3), 2003): the best of the 6 moves +-step in x,
@@ -106,12 +116,14 @@ class SequenceVote {
  public:
   // 'members' must outlive the vote; throws InputError when it is empty or
   // the options are out of range. 'check' (optional) rescores every
-  // candidate with options.check_weight.
+  // candidate with options.check_weight; 'refine' (optional) moves each
+  // answer (see above).
   SequenceVote(std::span<const ResponsibleNets> members, SequenceVoteOptions options,
-               CandidateCheck check = {});
+               CandidateCheck check = {}, PoseRefiner refine = {});
 
   // The scan's answer: the candidate of best path score (in .score its
-  // ensemble score plus the weighted check; member -1 for a carried one).
+  // ensemble score plus the weighted check; member -1 for a carried one),
+  // refined when a refiner is given.
   // 'dt_s': seconds since the previous Update (>= 0; ignored on the first
   // one after construction or Reset).
   EnsembleEstimate Update(std::span<const float> ranges, double dt_s);
@@ -122,6 +134,7 @@ class SequenceVote {
   std::span<const ResponsibleNets> members_;
   SequenceVoteOptions options_;
   CandidateCheck check_;
+  PoseRefiner refine_;
   std::vector<EnsembleEstimate> prev_;
   std::vector<double> prev_score_;
   std::vector<Pose2D> carried_;

@@ -8,6 +8,7 @@
 
 #include "annloc/common/error.h"
 #include "annloc/learned/learned_test_helpers.h"
+#include "annloc/localization/scan_matcher.h"
 
 namespace annloc {
 namespace {
@@ -208,6 +209,49 @@ TEST(SequenceVoteTest, ACheckWithRefinementAndCarryFindsAndTracksThePose) {
   bad = {};
   bad.carry = -1;
   EXPECT_THROW(SequenceVote(tiny.members, bad, check), InputError);
+}
+
+// A check whose peak is off the true pose by a fixed (0.2 m, -0.15 m,
+// 0.06 rad), a stand-in for range-profile networks with their own error:
+// the checked vote's answers sit near that peak, a quarter metre off. With
+// scan matching against the arena's map as the vote's PoseRefiner every
+// answer is refined, and the median error falls to the map's cell size.
+// Fixed seeds (the ensemble's and the lattice's): deterministic.
+TEST(SequenceVoteTest, RefinementOnTheMapCutsTheError) {
+  const TinyEnsemble tiny = MakeTinyEnsemble(10);
+  const Dataset& train = tiny.train;
+  const WorldSpec spec = sim_testing::MakeArena(6.0, 4.0, /*items=*/true, /*rooms=*/false, 0.05);
+  const ScanMatcher matcher(spec.world.grid, train.meta.laser);
+  Pose2D peak;
+  const CandidateCheck check = [&](const Pose2D& p, std::span<const float>) {
+    const double a = AngleDiff(p.theta, peak.theta);
+    return std::exp(-Distance(p, peak) * Distance(p, peak) / (2 * 0.3 * 0.3) - a * a);
+  };
+  SequenceVoteOptions o;
+  o.per_member = 2;
+  o.check_weight = 20.0;
+  o.refine_evaluations = 120;
+  o.carry = 4;
+  int refiner_calls = 0;
+  SequenceVote checked(tiny.members, o, check);
+  SequenceVote refined(tiny.members, o, check, [&](const Pose2D& p, std::span<const float> r) {
+    ++refiner_calls;
+    return matcher.Refine(p, r).pose;
+  });
+  std::vector<double> checked_err, refined_err;
+  for (size_t i = 0; i < train.size(); i += 3) {
+    const Sample& s = train.samples[i];
+    peak = {s.pose.x + 0.2, s.pose.y - 0.15, NormalizeAngle(s.pose.theta + 0.06)};
+    checked_err.push_back(Distance(checked.Update(s.ranges, 1.0).pose, s.pose));
+    refined_err.push_back(Distance(refined.Update(s.ranges, 1.0).pose, s.pose));
+  }
+  const auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
+  EXPECT_EQ(refiner_calls, static_cast<int>(refined_err.size()));
+  EXPECT_GT(median(checked_err), 0.2);
+  EXPECT_LT(median(refined_err), 0.05);
 }
 
 }  // namespace
