@@ -115,10 +115,11 @@ void Counters(benchmark::State& state) {
   state.counters["load"] = bench::LoadAverage();
 }
 
-// The map-free sequence vote with its range-profile check (--method sequence).
+// The sequence vote with its range-profile check and the answer refined on
+// the map (--method sequence).
 void BM_ModelSequenceUpdate(benchmark::State& state) {
   const Fixture& f = Get();
-  SequenceLocalizer loc(f.model);
+  SequenceLocalizer loc(f.model, &f.grid);
   loc.ResetGlobal();
   size_t i = 0;
   for (auto _ : state) {

@@ -171,11 +171,12 @@ struct ProductCandidates {
 };
 ProductCandidates ProductCandidateOptions();
 
-// The sequence vote as a Localizer: no odometry and no map; every Update is
-// the vote's answer for the scan. SetTime (s) before each Update gives the
-// time between scans (without it, 0.2 s). The model must outlive it.
-// Given the model's map, each answer is refined by scan matching against it
-// (ScanMatcher with its default options; the vote's PoseRefiner).
+// The sequence vote as a Localizer: no odometry; every Update is the vote's
+// answer for the scan. Given the model's map (which must outlive it), each
+// answer is refined by scan matching against it (ScanMatcher with its
+// default options, the vote's PoseRefiner); without one, no map is used.
+// SetTime (s) before each Update gives the time between scans (without it,
+// 0.2 s). The model must outlive it.
 class SequenceLocalizer : public Localizer {
  public:
   explicit SequenceLocalizer(const LocalizationModel& model, const OccupancyGrid* map = nullptr);

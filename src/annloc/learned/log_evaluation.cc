@@ -275,7 +275,7 @@ MapFreeEvaluation EvaluateMapFree(const ReferenceLog& log, const Dataset& data,
     const std::vector<VoteScan> vote_scans = VoteScans(log, data, unseen, o.sequence_all_scans);
     std::optional<ScanMatcher> matcher;
     PoseRefiner refine;
-    if (o.refine_on_map) {
+    if (o.refine_on_map && o.check != SequenceCheckKind::kOff) {
       matcher.emplace(map, data.meta.laser);
       refine = [&matcher](const Pose2D& p, std::span<const float> r) {
         return matcher->Refine(p, r).pose;

@@ -145,7 +145,8 @@ struct MapFreeOptions {
   int profile_positions = 100000;
   // Each answer of the vote refined by scan matching against the map
   // (ScanMatcher, the vote's PoseRefiner), as SequenceLocalizer does when
-  // given its map; false: the vote's answers as they are.
+  // given its map; false, or with check kOff (the networks' own answers,
+  // bounded by sequence_best_error_m): the vote's answers as they are.
   bool refine_on_map = true;
 };
 
