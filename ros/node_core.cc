@@ -164,8 +164,12 @@ class CoreImpl : public Core {
       }
     }
     const Pose2D o{odom.x, odom.y, odom.theta};
+    // A scan older than the last one: the clock jumped back (a bag played
+    // again, a restarted simulation), so the odometry starts anew.
+    if (have_odom_ && in.stamp < stamp_prev_) have_odom_ = false;
     const OdometryPair pair{have_odom_ ? odom_prev_ : o, o};
     odom_prev_ = o;
+    stamp_prev_ = in.stamp;
     have_odom_ = true;
     if (auto* seq = dynamic_cast<SequenceLocalizer*>(loc_.get())) seq->SetTime(in.stamp);
     const double t0 = ThreadCpuMicros();
@@ -405,6 +409,7 @@ class CoreImpl : public Core {
   int misfit_run_ = 0;        // filter updates in a row below relocalize_fit
   Pose2D odom_prev_;
   bool have_odom_ = false;
+  double stamp_prev_ = 0.0;  // s, the last scan's
   PoseEstimate estimate_;
   Status status_;
 };

@@ -154,7 +154,8 @@ class Core {
   virtual void RequestNoMotionUpdate() = 0;
 
   // One scan taken at odometry pose 'odom' (odom frame) by a laser mounted
-  // at 'mount' (base frame). Returns the estimate after it. A scan of
+  // at 'mount' (base frame). Returns the estimate after it. A scan stamped
+  // before the previous one (the clock jumped back) carries no motion. A scan of
   // another geometry than the first one's makes the core fall back to MCL
   // (once; 'error' receives a message naming both geometries, else stays
   // empty).

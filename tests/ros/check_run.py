@@ -6,14 +6,20 @@ map -> odom transforms and the node's ~status counters.
   check_run.py PLAYED.bag RECORDED.bag MODE [--status-topic T] [--json OUT]
 
 MODE 'tracking': the median position error over the reference poses must be
-<= 0.05 m. MODE 'global': a run of 10 consecutive reference poses with an
+<= 0.05 m, and the node relocalized at none of them. MODE 'wrong' (a wrong
+initialpose, more than 5 m off): the first estimate more than 5 m off, a
+relocalization, then a run of 10 consecutive reference poses with an error
+<= 0.5 m (and heading within 10 degrees) starting within the first
+--within scans. MODE 'global': a run of 10 consecutive reference poses with an
 error <= 0.5 m (and heading within 10 degrees) must start within the first
 30 scans. MODE 'kidnap' (the robot moved at scan --jump, kidnap_bag.py):
 every reference pose before the jump within 0.5 m, the first after it
 more than 5 m off, then such a run of 10 starting within 60 scans of the
 jump. All: one map -> odom transform per played scan (stamped scan time
-+ tolerance), every scan received and none dropped. Prints the figures;
-exits 1 when a check fails.
++ tolerance), every scan received and none dropped. The node's counters
+are cumulative: --before RECEIVED RELOCALIZATIONS gives their values
+before this run. Prints the
+figures; exits 1 when a check fails.
 """
 import argparse
 import json
@@ -31,10 +37,12 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("played")
     ap.add_argument("recorded")
-    ap.add_argument("mode", choices=["tracking", "global", "kidnap"])
+    ap.add_argument("mode", choices=["tracking", "wrong", "global", "kidnap"])
     ap.add_argument("--status-topic", default="/annloc_node/status")
     ap.add_argument("--tolerance", type=float, default=0.1)
     ap.add_argument("--jump", type=int, default=40)
+    ap.add_argument("--within", type=int, default=30)
+    ap.add_argument("--before", type=int, nargs=2, default=[0, 0])
     ap.add_argument("--json")
     a = ap.parse_args()
 
@@ -85,9 +93,14 @@ def main():
     out["position_error_p95_m"] = pos[min(len(pos) - 1, int(0.95 * len(pos)))]
     out["amcl_pose_messages"] = len(est)
     out["errors_m"] = [[i, round(d, 3)] for i, d, _ in errs]
+    received_before, relocs_before = a.before
+    relocs = None if status is None else int(status.get("relocalizations", 0)) - relocs_before
+    out["relocalizations"] = relocs
     if a.mode == "tracking":
         if not med <= 0.05:
             fails.append("tracking: median position error %.4f m > 0.05 m" % med)
+        if relocs != 0:
+            fails.append("tracking: %s relocalizations" % relocs)
     else:
         # The scan index of the first of 10 consecutive good reference poses
         # (scans without a reference pose neither extend nor break a run).
@@ -119,9 +132,15 @@ def main():
                 fails.append("kidnap: no 10 consecutive reference poses within 0.5 m / 10 deg "
                              "starting within 60 scans of the jump (first such run at scan %s)" %
                              first)
-        elif first is None or first >= 30:
-            fails.append("global: no 10 consecutive reference poses within 0.5 m / 10 deg "
-                         "starting within the first 30 scans (first such run at scan %s)" % first)
+        elif first is None or first >= a.within:
+            fails.append("%s: no 10 consecutive reference poses within 0.5 m / 10 deg "
+                         "starting within the first %d scans (first such run at scan %s)" %
+                         (a.mode, a.within, first))
+        if a.mode == "wrong":
+            if not errs or not errs[0][1] > 5.0:
+                fails.append("wrong: the first estimate is not > 5 m off (%s m)" % (errs[0][1] if errs else None))
+            if not relocs:
+                fails.append("wrong: the node did not relocalize")
     missing = [st for st in scans if round(st, 6) not in map_odom]
     out["scans_without_map_odom"] = len(missing)
     if missing:
@@ -133,9 +152,9 @@ def main():
         out["status"] = status
         if int(status["scans_dropped"]) != 0:
             fails.append("%s scans dropped" % status["scans_dropped"])
-        if int(status["scans_received"]) != len(scans):
-            fails.append("the node received %s of %d scans" % (status["scans_received"],
-                                                               len(scans)))
+        if int(status["scans_received"]) - received_before != len(scans):
+            fails.append("the node received %d of %d scans" %
+                         (int(status["scans_received"]) - received_before, len(scans)))
     print(json.dumps(out, indent=1, sort_keys=True))
     if a.json:
         with open(a.json, "w") as f:
