@@ -52,14 +52,12 @@ configure_file(launch/annloc.launch ${CMAKE_CURRENT_BINARY_DIR}/launch/annloc.la
 configure_file(config/csail.yaml ${CMAKE_CURRENT_BINARY_DIR}/config/csail.yaml COPYONLY)
 
 # The node's localizer on the shipped CSAIL data, without ROS (Release only:
-# 100000-particle global starts on three seeds).
+# 100000-particle global starts on three seeds). One process for all its
+# cases: they share the map and the model it trains.
 if(ANNLOC_BUILD_TESTS AND TARGET annloc_node_core AND NOT ANNLOC_SANITIZE)
   add_executable(ros_node_core_test ${PROJECT_SOURCE_DIR}/tests/ros/node_core_test.cc)
   target_link_libraries(ros_node_core_test PRIVATE annloc_node_core annloc::experiments annloc::io
                         GTest::gtest_main)
-  gtest_discover_tests(ros_node_core_test
-      TEST_PREFIX ros.node_core.
-      WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-      DISCOVERY_MODE PRE_TEST
-      PROPERTIES LABELS ros)
+  add_test(NAME ros.node_core COMMAND ros_node_core_test WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(ros.node_core PROPERTIES LABELS ros TIMEOUT 300)
 endif()

@@ -112,8 +112,6 @@ MODELS=$!
 # The model of the hybrid: trained on the map for the CSAIL laser.
 "$ANNLOC" train "$SCRATCH/map.yaml" --beams 361 --fov-deg 180 --max-range 20 --quick \
   -o "$SCRATCH/model" 2>"$SCRATCH/train.err" || { fail "train: $(cat "$SCRATCH/train.err")"; exit 1; }
-wait $BAGS || { fail "bags: $(tail -3 "$SCRATCH/bags.log")"; exit 1; }
-cat "$SCRATCH/bag.err"
 for _ in $(seq 100); do rosparam set /use_sim_time true 2>/dev/null && break; sleep 0.2; done
 rosparam get /use_sim_time >/dev/null 2>&1 || { fail "the master did not start"; exit 1; }
 
@@ -208,6 +206,14 @@ checks_done() {
   CHECKS=()
 }
 
+# The node of cases 1-5 comes up while the bags are made.
+if [ "${ANNLOC_ROS_TEST_ONLY:-}" != tracking ]; then
+  start_node hybrid "${PARAMS[@]}" "${RECOVERY[@]}" _method:=hybrid _model:="$SCRATCH/model" \
+    _max_particles:=5000 _seed:="${ANNLOC_ROS_TEST_SEED:-1}" || exit 1
+fi
+wait $BAGS || { fail "bags: $(tail -3 "$SCRATCH/bags.log")"; exit 1; }
+cat "$SCRATCH/bag.err"
+
 # ANNLOC_ROS_TEST_ONLY=tracking: case 1 alone, with MCL.
 if [ "${ANNLOC_ROS_TEST_ONLY:-}" = tracking ]; then
   ARGS=("${PARAMS[@]}" _method:=mcl _max_particles:=5000)
@@ -255,11 +261,9 @@ cli_checks() {
     fail "bag -> CARMEN -> bag -> CARMEN is not a fixed point (or lost scans / reference poses)"; fi
   echo "$PASSES $FAILS" >"$top/cli.counts"
 }
+
 cli_checks >"$SCRATCH/cli.log" 2>&1 &
 CLI=$!
-
-start_node hybrid "${PARAMS[@]}" "${RECOVERY[@]}" _method:=hybrid _model:="$SCRATCH/model" \
-  _max_particles:=5000 _seed:="${ANNLOC_ROS_TEST_SEED:-1}" || exit 1
 # 1. Tracking from /initialpose: the reference pose of the first scan.
 run tracking track.bag tracking
 # 2. A wrong /initialpose, 10 m off.
@@ -288,23 +292,9 @@ elif ! grep -q 'fallback: scan geometry' <<<"$status"; then
   fail "mismatch: ~status does not say the node fell back: $status"
 else pass; fi
 stop $NODE_PID
-# A model for another laser (a 1-degree SICK, 181 beams): one error naming
-# both geometries, MCL alone, said in ~status.
-if start_node model181 "${PARAMS[@]}" _method:=hybrid _model:="$SCRATCH/model181"; then
-  "$ROSBAG_PLAY" --clock -d 0.5 -q "$SCRATCH/first.bag" >/dev/null 2>&1
-  status=$(rostopic echo -n 1 /annloc_node/status 2>&1)
-  if ! kill -0 $NODE_PID 2>/dev/null; then fail "model181: the node died: $(tail -3 "$SCRATCH/model181.node.log")"
-  elif [ "$(grep -c 'ERROR.*model181' "$SCRATCH/model181.node.log")" -ne 1 ] ||
-       ! grep 'ERROR.*model181' "$SCRATCH/model181.node.log" | grep -q '181 beams.*361 beams'; then
-    fail "model181: expected one error naming 181 and 361 beams: $(grep ERROR "$SCRATCH/model181.node.log" | head -3)"
-  elif ! grep -q 'continuing with MCL alone' <<<"$status" || ! grep -A1 'key: "method"' <<<"$status" | grep -q '"mcl"'; then
-    fail "model181: ~status does not say the node runs MCL alone: $status"
-  else pass; fi
-fi
-stop $NODE_PID
-
 # 6. Bad input: the node exits with RC and logs PATTERN, the four side by
-# side. start_exit NAME ARGS... starts one; expect_exit RC PATTERN NAME
+# side, and beside them the node on a model for another laser. start_exit
+# NAME ARGS... starts one; expect_exit RC PATTERN NAME
 # checks it.
 declare -A EXIT_PID
 start_exit() {
@@ -331,6 +321,21 @@ start_exit nomap _map_timeout:=1.0
 start_exit badparam _map_file:="$SCRATCH/map.yaml" _max_particles:=many
 start_exit badmethod _map_file:="$SCRATCH/map.yaml" _method:=amcl
 start_exit othermap _map_file:="$SCRATCH/map.yaml" _model:="$SCRATCH/model_other"
+# A model for another laser (a 1-degree SICK, 181 beams): one error naming
+# both geometries, MCL alone, said in ~status.
+if start_node model181 "${PARAMS[@]}" _method:=hybrid _model:="$SCRATCH/model181"; then
+  "$ROSBAG_PLAY" --clock -d 0.5 -q "$SCRATCH/first.bag" >/dev/null 2>&1
+  status=$(rostopic echo -n 1 /annloc_node/status 2>&1)
+  if ! kill -0 $NODE_PID 2>/dev/null; then fail "model181: the node died: $(tail -3 "$SCRATCH/model181.node.log")"
+  elif [ "$(grep -c 'ERROR.*model181' "$SCRATCH/model181.node.log")" -ne 1 ] ||
+       ! grep 'ERROR.*model181' "$SCRATCH/model181.node.log" | grep -q '181 beams.*361 beams'; then
+    fail "model181: expected one error naming 181 and 361 beams: $(grep ERROR "$SCRATCH/model181.node.log" | head -3)"
+  elif ! grep -q 'continuing with MCL alone' <<<"$status" || ! grep -A1 'key: "method"' <<<"$status" | grep -q '"mcl"'; then
+    fail "model181: ~status does not say the node runs MCL alone: $status"
+  else pass; fi
+fi
+
+stop $NODE_PID
 expect_exit 1 "no map: nothing on topic '/map'" nomap
 expect_exit 2 "parameter '~max_particles': expected an integer, got the string 'many'" badparam
 expect_exit 2 "parameter '~method' is 'amcl'" badmethod
