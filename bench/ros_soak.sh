@@ -52,7 +52,7 @@ PIDS+=($!)
 for _ in $(seq 100); do rosparam set /use_sim_time true 2>/dev/null && break; sleep 0.2; done
 
 status_value() {  # KEY: the node's last ~status value of KEY
-  timeout 5 rostopic echo -n 1 /annloc_node/status 2>/dev/null |
+  timeout -k 1 10 rostopic echo -n 1 /annloc_node/status 2>/dev/null |
     grep -A1 "key: \"$1\"" | sed -n 's/.*value: "\([^"]*\)".*/\1/p'
 }
 start_node() {

@@ -178,7 +178,7 @@ run() {
   # many scans processed as received), at most 60 s.
   local st rcv
   for _ in $(seq 60); do
-    st=$(timeout 5 rostopic echo -n 1 /annloc_node/status 2>/dev/null)
+    st=$(timeout -k 1 5 rostopic echo -n 1 /annloc_node/status 2>/dev/null)
     rcv=$(status_value "$st" scans_received)
     [ -n "$rcv" ] && [ "$rcv" = "$(status_value "$st" scans_processed)" ] && break
     sleep 0.5
@@ -282,7 +282,7 @@ checks_done
 # CSAIL ones): one ROS_ERROR naming both, then MCL alone, said in ~status.
 wait $MODELS || fail "models: $(tail -3 "$SCRATCH/models.log")"
 "$ROSBAG_PLAY" --clock -d 0.5 -q "$SCRATCH/other.bag" >/dev/null 2>&1
-status=$(rostopic echo -n 1 /annloc_node/status 2>&1)
+status=$(timeout -k 1 10 rostopic echo -n 1 /annloc_node/status 2>&1)
 sleep 0.5
 if ! kill -0 $NODE_PID 2>/dev/null; then fail "mismatch: the node died: $(tail -3 "$SCRATCH/hybrid.node.log")"
 elif [ "$(grep -c 'does not match' "$SCRATCH/hybrid.node.log")" -ne 1 ] ||
@@ -325,7 +325,7 @@ start_exit othermap _map_file:="$SCRATCH/map.yaml" _model:="$SCRATCH/model_other
 # both geometries, MCL alone, said in ~status.
 if start_node model181 "${PARAMS[@]}" _method:=hybrid _model:="$SCRATCH/model181"; then
   "$ROSBAG_PLAY" --clock -d 0.5 -q "$SCRATCH/first.bag" >/dev/null 2>&1
-  status=$(rostopic echo -n 1 /annloc_node/status 2>&1)
+  status=$(timeout -k 1 10 rostopic echo -n 1 /annloc_node/status 2>&1)
   if ! kill -0 $NODE_PID 2>/dev/null; then fail "model181: the node died: $(tail -3 "$SCRATCH/model181.node.log")"
   elif [ "$(grep -c 'ERROR.*model181' "$SCRATCH/model181.node.log")" -ne 1 ] ||
        ! grep 'ERROR.*model181' "$SCRATCH/model181.node.log" | grep -q '181 beams.*361 beams'; then
