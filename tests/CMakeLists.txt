@@ -34,9 +34,10 @@ if(TARGET annloc AND NOT ANNLOC_SANITIZE)
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(install.package PROPERTIES LABELS install TIMEOUT 600)
 endif()
-# annloc_node on a real ROS 1 master (tests/ros/node_test.sh): a bag made by
-# `annloc bag from-carmen` from the raw CSAIL log, played at 2x. Release
-# only: the node links ROS 1's uninstrumented libraries, and it is timed.
+# annloc_node on a real ROS 1 master (tests/ros/node_test.sh): bags made by
+# `annloc bag from-carmen` from the raw CSAIL log, played at 4x to one node.
+# Release only: the node links ROS 1's uninstrumented libraries, and it is
+# timed.
 if(TARGET annloc AND TARGET annloc_node AND NOT ANNLOC_SANITIZE)
   add_test(NAME ros.node
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ros/node_test.sh
