@@ -3,6 +3,10 @@
 # layer and what it links; see fuzz/README.md.
 set(ANNLOC_FUZZ_TARGETS image map_yaml world fann_net fann_data carmen carmen_file dataset
     config model)
+# The bag reader (ros/rosbag_io.h) when the ROS 1 packages are there.
+if(TARGET annloc_rosbag)
+  list(APPEND ANNLOC_FUZZ_TARGETS rosbag)
+endif()
 foreach(t ${ANNLOC_FUZZ_TARGETS})
   set(srcs fuzz_${t}.cc)
   if(t STREQUAL "config")
@@ -12,6 +16,9 @@ foreach(t ${ANNLOC_FUZZ_TARGETS})
   add_executable(fuzz_${t} ${srcs})
   target_include_directories(fuzz_${t} PRIVATE ${PROJECT_SOURCE_DIR})
   target_link_libraries(fuzz_${t} PRIVATE annloc::io)
+  if(t STREQUAL "rosbag")
+    target_link_libraries(fuzz_${t} PRIVATE annloc_rosbag)
+  endif()
   target_link_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
 endforeach()
 add_custom_target(fuzz_all)

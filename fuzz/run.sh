@@ -14,9 +14,10 @@ RUNS=
 case $SECONDS_EACH in --runs=*) RUNS=${SECONDS_EACH#--runs=} ;; esac
 HERE=$(cd "$(dirname "$0")" && pwd)
 TARGETS=("$@")
-[ ${#TARGETS[@]} -eq 0 ] && TARGETS=(image map_yaml world fann_net fann_data carmen carmen_file dataset config model)
+[ ${#TARGETS[@]} -eq 0 ] && TARGETS=(image map_yaml world fann_net fann_data carmen carmen_file dataset config model rosbag)
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:allocator_may_return_null=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+export LSAN_OPTIONS=suppressions=$HERE/lsan.supp
 status=0
 for t in "${TARGETS[@]}"; do
   bin=$BUILD/fuzz/fuzz_$t
