@@ -136,3 +136,14 @@ if(TARGET annloc)
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(cli.crowd_cli PROPERTIES LABELS cli TIMEOUT 600)
 endif()
+# Long runs in bounded memory: a 4x longer `annloc localize` run peaks
+# within a few MB of the short one; killed or out of disk part way, it
+# leaves nothing under a final name. Release only (peak RSS under the
+# sanitizers measures their shadow memory).
+if(TARGET annloc AND NOT ANNLOC_SANITIZE)
+  add_test(NAME crash.long_run_memory
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/crash/long_run_test.sh
+            $<TARGET_FILE:annloc> ${CMAKE_CURRENT_BINARY_DIR}/scratch/long_run
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(crash.long_run_memory PROPERTIES LABELS cli TIMEOUT 300)
+endif()

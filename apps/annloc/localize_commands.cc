@@ -30,6 +30,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <iterator>
 #include <limits>
 #include <memory>
@@ -111,6 +112,12 @@ struct LocalizeArgs {
   std::string output;
   BagReadArgs bag;  // a .bag input: its topics and frames
 };
+
+// Memory (bytes) a simulated run keeps: per step when its records are all
+// kept (a kidnapped run), per record when they are made as the run goes
+// (the scores' and the map's few numbers).
+constexpr double kKeptStepBytes = 13e3;
+constexpr double kStreamedRecordBytes = 128;
 
 bool LooksLikeLog(const std::string& s) {
   const auto ends = [&](const std::string& suffix) {
@@ -208,25 +215,18 @@ std::vector<LocalizeRecord> PairedRecords(const io::CarmenLog& log, const std::s
 
 // The errors at the held-out segments of the real-data experiment
 // (SegmentSplit: the scored scans cut into 10 segments in time, every 5th
-// from the 3rd held out), so a replay compares with its figures.
-nlohmann::json HeldOutSegmentsJson(const LocalizeTrace& trace,
-                                   const std::vector<LocalizeRecord>& records) {
+// from the 3rd held out), so a replay compares with its figures. 'score'
+// scores every record from the first (one error per record with a truth).
+nlohmann::json HeldOutSegmentsJson(const LocalizeScore& score) {
   constexpr int kSegments = 10, kEvery = 5, kOffset = 2;
-  std::vector<size_t> scored;
-  for (size_t i = 0; i < records.size(); ++i) {
-    if (records[i].truth) scored.push_back(i);
-  }
+  const size_t scored = score.position_error_m.size();
   nlohmann::json j = {{"segments", kSegments}, {"every", kEvery}, {"offset", kOffset}};
-  if (scored.size() < static_cast<size_t>(kSegments)) return nullptr;
-  const SegmentSplitResult split = SegmentSplit(scored.size(), kSegments, kEvery, kOffset);
+  if (scored < static_cast<size_t>(kSegments)) return nullptr;
+  const SegmentSplitResult split = SegmentSplit(scored, kSegments, kEvery, kOffset);
   std::vector<double> pe, he;
   for (size_t k : split.test) {
-    const size_t i = scored[k];
-    const PoseEstimate& e = trace.estimates[i];
-    pe.push_back(e.valid ? Distance(e.pose, *records[i].truth)
-                         : std::numeric_limits<double>::infinity());
-    he.push_back(e.valid ? HeadingErrorDeg(e.pose.theta, records[i].truth->theta)
-                         : std::numeric_limits<double>::infinity());
+    pe.push_back(score.position_error_m[k]);
+    he.push_back(score.heading_error_deg[k]);
   }
   j["scans"] = split.test.size();
   j["position_error_m"] = ToJson(Summarize(pe));
@@ -297,8 +297,15 @@ void RunLocalize(const LocalizeArgs& a, bool replay) {
                 spec.source + "' is map " + here.hash + " (--allow-other-map to run anyway)");
   }
 
-  // The records.
+  // The records: kept in 'records' (a log, a kidnapped run), or made by the
+  // simulator as the run goes (a tracking or global run), so that the
+  // memory of a long run does not grow with its duration. 'each_record'
+  // hands them out in order and returns their count, 'record_count', the
+  // first being 'first'.
   std::vector<LocalizeRecord> records;
+  std::function<size_t(const std::function<void(const LocalizeRecord&)>&)> each_record;
+  size_t record_count = 0;
+  LocalizeRecord first;
   size_t score_from = 0;
   std::string truth_used = "simulation";
   double log_max_range = spec.laser.max_range;  // the laser's own, for metrics
@@ -334,6 +341,7 @@ void RunLocalize(const LocalizeArgs& a, bool replay) {
       for (LocalizeRecord& r : records) r.truth.reset();
     }
     truth_used = truth;
+    log.reset();  // the records hold what the run reads
     // The map-based localizers read what a map built from a log holds.
     log_max_range = spec.laser.max_range;
     if (spec.laser.max_range > kLogMapMaxRange && laser_from_log) {
@@ -353,38 +361,50 @@ void RunLocalize(const LocalizeArgs& a, bool replay) {
       Rng rng(DeriveSeed(a.seed, 0x6c6f63));
       offset_s = Uniform(rng, 0.0, a.duration);
     }
-    io::CheckMemoryCost("--duration " + std::to_string(a.duration),
-                        (a.duration + offset_s) / spec.robot.dt * 13e3);
-    std::vector<ScanStep> steps = DriveScans(spec, a.path, a.duration + offset_s, a.seed, po);
-    steps.erase(steps.begin(), std::find_if(steps.begin(), steps.end(), [&](const ScanStep& st) {
-                  return st.time >= offset_s;
-                }));
-    Require(!steps.empty(), "localize: no scans");
-    const double t0 = steps.front().time;
-    std::vector<double> t;
-    std::vector<Pose2D> odo, truth;
-    std::vector<std::vector<float>> r;
-    for (size_t i = 0; i < steps.size(); i += a.scan_every) {
-      t.push_back(steps[i].time - t0);
-      odo.push_back(steps[i].odometry);
-      truth.push_back(steps[i].truth);
-      r.push_back(steps[i].ranges);
-    }
-    records = MakeRecords(t, odo, r, truth, spec.laser, "localize");
+    const auto drive = [&spec, &a, po,
+                        offset_s](const std::function<void(const LocalizeRecord&)>& on_record) {
+      return DriveRecords(spec, a.path, a.duration + offset_s, a.seed, po, offset_s, a.scan_every,
+                          on_record);
+    };
+    const double run_steps = (a.duration + offset_s) / spec.robot.dt;
     if (a.scenario == "kidnapped") {
+      io::CheckMemoryCost("--duration " + std::to_string(a.duration), run_steps * kKeptStepBytes);
+      drive([&records](const LocalizeRecord& r) { records.push_back(r); });
+      Require(!records.empty(), "localize: no scans");
       records = KidnapRecords(records, 0, records.size() * 2 / 3, &score_from);
+    } else {
+      io::CheckMemoryCost("--duration " + std::to_string(a.duration),
+                          run_steps / a.scan_every * kStreamedRecordBytes);
+      // A first drive counts the records (the replay page spaces its frames
+      // by the count); the run drives again, with the same seed.
+      record_count = drive([&first, &record_count](const LocalizeRecord& r) {
+        if (record_count++ == 0) first = r;
+      });
+      each_record = drive;
     }
   }
-  Require(!records.empty(), "localize: no scans");
+  if (!each_record) {
+    Require(!records.empty(), "localize: no scans");
+    records.front().odometry.previous = records.front().odometry.current;
+    record_count = records.size();
+    first = records.front();
+    each_record = [&records](const std::function<void(const LocalizeRecord&)>& on_record) {
+      for (const LocalizeRecord& r : records) on_record(r);
+      return records.size();
+    };
+  }
+  Require(record_count > 0, "localize: no scans");
   const LocalizeScoring scoring;
-  const size_t scored = static_cast<size_t>(
-      std::count_if(records.begin() + static_cast<long>(score_from), records.end(),
-                    [](const LocalizeRecord& r) { return r.truth.has_value(); }));
+  // A simulated run has a truth at every record.
+  const size_t scored = records.empty()
+                            ? record_count
+                            : static_cast<size_t>(std::count_if(
+                                  records.begin() + static_cast<long>(score_from), records.end(),
+                                  [](const LocalizeRecord& r) { return r.truth.has_value(); }));
   Require(truth_used == "none" || scored >= static_cast<size_t>(scoring.hold_scans),
           a.input + ": " + std::to_string(scored) + " scans with a reference pose, at least " +
               std::to_string(scoring.hold_scans) +
               " needed to score (--truth none to run unscored)");
-  records.front().odometry.previous = records.front().odometry.current;
 
   // The networks.
   LocalizerOptions opts = ProductLocalizerOptions();
@@ -449,7 +469,7 @@ void RunLocalize(const LocalizeArgs& a, bool replay) {
     loc = MakeMethod(a.method, spec.world.grid, spec.laser, opts, a.seed, source.get(), nullptr,
                      net_bytes);
   }
-  const std::optional<Pose2D> start = records.front().truth;
+  const std::optional<Pose2D> start = first.truth;
   if (a.scenario == "global") {
     loc->ResetGlobal();
   } else {
@@ -458,29 +478,56 @@ void RunLocalize(const LocalizeArgs& a, bool replay) {
     Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
     cov(0, 0) = cov(1, 1) = 0.01;
     cov(2, 2) = DegToRad(5.0) * DegToRad(5.0);
-    loc->Reset(start.value_or(records.front().odometry_pose), cov);
+    loc->Reset(start.value_or(first.odometry_pose), cov);
   }
-  // The replay page: frames recorded as the run goes (view.html).
+  // The run, its outputs written as it goes: the replay page's frames
+  // (view.html), the trajectory, the scores and the map's lines.
   LocalizeViewRecorder view(out, a.method + " " + a.scenario + " on " + a.input, spec.world,
-                            spec.laser, records, a.method, source.get(),
+                            spec.laser, record_count, first, a.method, source.get(),
                             {{"world", spec.source}, {"seed", std::to_string(a.seed)}});
-  const LocalizeTrace trace = RunLocalizer(*loc, records, view.Observer());
+  TrajectoryCsvWriter trajectory(out / "trajectory.csv");
+  LocalizeScorer scorer(scoring, score_from);
+  std::vector<double> update_us;
+  update_us.reserve(record_count);
+  io::Polyline truth_line{{}, io::kTruthColor, "truth"};
+  io::Polyline odo_line{{}, io::kOdometryColor, "odometry"};
+  io::Polyline est_line{{}, io::kEstimateColor, "estimate"};
+  std::vector<Pose2D> odometry_poses;
+  // Odometry drawn in the map frame: anchored at the first truth (or the
+  // first estimate) like dead reckoning.
+  std::optional<Pose2D> anchor = start;
+  bool has_truth = false;
+  size_t index = 0;
+  const size_t ran = each_record([&](const LocalizeRecord& r) {
+    double us = 0.0;
+    const PoseEstimate e = UpdateTimed(*loc, r, &us);
+    update_us.push_back(us);
+    view.Observe(index, r, *loc, e);
+    trajectory.Add(r, e, us);
+    scorer.Add(index, r, e);
+    has_truth = has_truth || r.truth.has_value();
+    if (r.truth) truth_line.points.push_back(r.truth->translation());
+    if (!anchor && e.valid) anchor = e.pose;
+    if (e.valid) est_line.points.push_back(e.pose.translation());
+    odometry_poses.push_back(r.odometry_pose);
+    ++index;
+  });
+  Require(ran == record_count, "localize: the simulated run changed between its drives");
   const fs::path page = view.Finish();
-  const LocalizeScore score = ScoreTrace(trace, records, scoring, score_from);
+  const LocalizeScore score = scorer.Score(update_us);
 
-  WriteTrajectoryCsv(out / "trajectory.csv", records, trace);
-  nlohmann::json m = ScoreJson(score, trace);
-  m["update_us"] = Percentiles(trace.update_us);
+  trajectory.Commit();
+  nlohmann::json m = ScoreJson(score, loc->RuntimeBytes(), record_count);
+  m["update_us"] = Percentiles(update_us);
   m["truth"] = truth_used;
   if (!a.pairing.empty()) m["pairing"] = a.pairing;
-  if (is_log && truth_used != "none") m["held_out_segments"] = HeldOutSegmentsJson(trace, records);
+  if (is_log && truth_used != "none") m["held_out_segments"] = HeldOutSegmentsJson(score);
   m["method"] = a.method;
   m["scenario"] = a.scenario;
   m["input"] = a.input;
   m["world"] = spec.source;
   m["seed"] = a.seed;
-  m["has_truth"] = std::any_of(records.begin(), records.end(),
-                               [](const LocalizeRecord& r) { return r.truth.has_value(); });
+  m["has_truth"] = has_truth;
   m["scored_from_scan"] = score_from;
   m["model"] = !a.model.empty() ? nlohmann::json(a.model)
                : trained_here   ? nlohmann::json((out / "model").string())
@@ -497,21 +544,10 @@ void RunLocalize(const LocalizeArgs& a, bool replay) {
   ro.scale = std::clamp(
       800 / std::max(1, std::max(spec.world.grid.width(), spec.world.grid.height())), 1, 8);
   ro.line_width = 2;
-  io::Polyline truth_line{{}, io::kTruthColor, "truth"};
-  io::Polyline odo_line{{}, io::kOdometryColor, "odometry"};
-  io::Polyline est_line{{}, io::kEstimateColor, "estimate"};
-  // Odometry drawn in the map frame: anchored at the first truth (or the
-  // first estimate) like dead reckoning.
-  std::optional<Pose2D> anchor = start;
-  for (size_t i = 0; i < records.size(); ++i) {
-    if (records[i].truth) truth_line.points.push_back(records[i].truth->translation());
-    if (!anchor && trace.estimates[i].valid) anchor = trace.estimates[i].pose;
-    if (trace.estimates[i].valid) est_line.points.push_back(trace.estimates[i].pose.translation());
-  }
   if (anchor) {
-    const Pose2D a0 = records.front().odometry_pose;
-    for (const LocalizeRecord& r : records) {
-      odo_line.points.push_back((*anchor * Between(a0, r.odometry_pose)).translation());
+    const Pose2D a0 = first.odometry_pose;
+    for (const Pose2D& p : odometry_poses) {
+      odo_line.points.push_back((*anchor * Between(a0, p)).translation());
     }
   }
   ro.trajectories = {truth_line, odo_line, est_line};
@@ -520,7 +556,7 @@ void RunLocalize(const LocalizeArgs& a, bool replay) {
   std::printf(
       "%s %s on %s: %zu scans, position error median %.3f m p95 %.3f m, heading "
       "median %.2f deg, localized at scan %s, %.1f us per update\n",
-      a.method.c_str(), a.scenario.c_str(), a.input.c_str(), records.size(), score.position.median,
+      a.method.c_str(), a.scenario.c_str(), a.input.c_str(), record_count, score.position.median,
       score.position.p95, score.heading.median,
       score.time_to_localize ? std::to_string(*score.time_to_localize).c_str() : "never",
       score.update_us_median);

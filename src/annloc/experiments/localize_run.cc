@@ -16,6 +16,7 @@
 #include "annloc/io/report.h"
 #include "annloc/io/world_file.h"
 #include "annloc/learned/known_pose_mapper.h"
+#include "annloc/sim/simulator.h"
 
 namespace annloc {
 namespace {
@@ -64,6 +65,37 @@ std::vector<LocalizeRecord> MakeRecords(const std::vector<double>& times,
     out.push_back(std::move(r));
   }
   return out;
+}
+
+size_t DriveRecords(const WorldSpec& spec, const std::string& path, double duration_s,
+                    uint64_t seed, const PathOptions& path_options, double offset_s, int scan_every,
+                    const std::function<void(const LocalizeRecord&)>& on_record) {
+  Require(scan_every >= 1, "DriveRecords: scan_every must be >= 1");
+  SimulatorOptions so;
+  so.laser_noise = true;
+  size_t kept = 0, count = 0;  // steps at or after the offset, records made
+  double t0 = 0.0;
+  LocalizeRecord r;
+  DriveEach(
+      spec, path, duration_s, seed,
+      [&](const RunStep& st) {
+        if (st.ranges.empty() || st.time < offset_s) return;
+        if (kept++ % static_cast<size_t>(scan_every) != 0) return;
+        Require(static_cast<int>(st.ranges.size()) == spec.laser.beams,
+                "localize: scan " + std::to_string(count) + " has " +
+                    std::to_string(st.ranges.size()) + " beams, laser 'beams' is " +
+                    std::to_string(spec.laser.beams));
+        if (count == 0) t0 = st.time;
+        r.time = st.time - t0;
+        r.odometry = {count == 0 ? st.odom_pose : r.odometry_pose, st.odom_pose};
+        r.odometry_pose = st.odom_pose;
+        r.scan = ScanOf(spec.laser, st.ranges);
+        r.truth = st.true_pose;
+        on_record(r);
+        ++count;
+      },
+      path_options, so);
+  return count;
 }
 
 std::vector<LocalizeRecord> RecordsFromCarmen(const io::CarmenLog& log, const LaserOptions& laser,
@@ -319,18 +351,24 @@ double ThreadCpuMicros() {
   return ts.tv_sec * 1e6 + ts.tv_nsec * 1e-3;
 }
 
+PoseEstimate UpdateTimed(Localizer& loc, const LocalizeRecord& record, double* update_us) {
+  if (auto* timed = dynamic_cast<SequenceLocalizer*>(&loc)) timed->SetTime(record.time);
+  const double t0 = ThreadCpuMicros();
+  PoseEstimate e = loc.Update(record.odometry, record.scan);
+  *update_us = ThreadCpuMicros() - t0;
+  return e;
+}
+
 LocalizeTrace RunLocalizer(Localizer& loc, const std::vector<LocalizeRecord>& records,
                            const LocalizeObserver& observe) {
   LocalizeTrace t;
   t.method = loc.name();
   t.estimates.reserve(records.size());
   t.update_us.reserve(records.size());
-  auto* timed = dynamic_cast<SequenceLocalizer*>(&loc);
   for (const LocalizeRecord& r : records) {
-    if (timed) timed->SetTime(r.time);
-    const double t0 = ThreadCpuMicros();
-    t.estimates.push_back(loc.Update(r.odometry, r.scan));
-    t.update_us.push_back(ThreadCpuMicros() - t0);
+    double us = 0.0;
+    t.estimates.push_back(UpdateTimed(loc, r, &us));
+    t.update_us.push_back(us);
     if (observe) observe(t.estimates.size() - 1, loc, t.estimates.back());
   }
   t.runtime_bytes = loc.RuntimeBytes();
@@ -343,42 +381,50 @@ void LocalizeScoring::Validate() const {
   Require(hold_scans >= 1, "scoring: 'hold_scans' must be >= 1");
 }
 
-LocalizeScore ScoreTrace(const LocalizeTrace& trace, const std::vector<LocalizeRecord>& records,
-                         const LocalizeScoring& scoring, size_t from) {
-  scoring.Validate();
-  Require(trace.estimates.size() == records.size(),
-          "ScoreTrace: the trace and the records differ in length");
-  LocalizeScore s;
+LocalizeScorer::LocalizeScorer(const LocalizeScoring& scoring, size_t from)
+    : scoring_(scoring), from_(from), run_start_(from) {
+  scoring_.Validate();
+}
+
+void LocalizeScorer::Add(size_t index, const LocalizeRecord& record, const PoseEstimate& e) {
   // Consecutive good scans among those with a truth; records without a truth
-  // neither extend nor break the run. run_start: record index of its first.
-  int run = 0;
-  size_t run_start = from;
-  for (size_t i = from; i < records.size(); ++i) {
-    const PoseEstimate& e = trace.estimates[i];
-    if (!records[i].truth) continue;
-    const Pose2D& truth = *records[i].truth;
-    const double pe = e.valid ? Distance(e.pose, truth) : kInf;
-    const double he = e.valid ? HeadingErrorDeg(e.pose.theta, truth.theta) : kInf;
-    s.position_error_m.push_back(pe);
-    s.heading_error_deg.push_back(he);
-    if (pe <= scoring.position_m && he <= scoring.heading_deg) {
-      if (run++ == 0) run_start = i;
-      if (run == scoring.hold_scans && !s.time_to_localize) {
-        s.time_to_localize = static_cast<int>(run_start - from);
-      }
-    } else {
-      run = 0;
+  // neither extend nor break the run. run_start_: record index of its first.
+  if (index < from_ || !record.truth) return;
+  const Pose2D& truth = *record.truth;
+  const double pe = e.valid ? Distance(e.pose, truth) : kInf;
+  const double he = e.valid ? HeadingErrorDeg(e.pose.theta, truth.theta) : kInf;
+  score_.position_error_m.push_back(pe);
+  score_.heading_error_deg.push_back(he);
+  if (pe <= scoring_.position_m && he <= scoring_.heading_deg) {
+    if (run_++ == 0) run_start_ = index;
+    if (run_ == scoring_.hold_scans && !score_.time_to_localize) {
+      score_.time_to_localize = static_cast<int>(run_start_ - from_);
     }
+  } else {
+    run_ = 0;
   }
+}
+
+LocalizeScore LocalizeScorer::Score(const std::vector<double>& update_us) const {
+  LocalizeScore s = score_;
   s.position = Summarize(s.position_error_m);
   s.heading = Summarize(s.heading_error_deg);
   s.success = s.time_to_localize.has_value();
-  const ErrorStats us = Summarize(trace.update_us);
+  const ErrorStats us = Summarize(update_us);
   s.update_us_median = us.count ? us.median : kNaN;
   return s;
 }
 
-nlohmann::json ScoreJson(const LocalizeScore& score, const LocalizeTrace& trace) {
+LocalizeScore ScoreTrace(const LocalizeTrace& trace, const std::vector<LocalizeRecord>& records,
+                         const LocalizeScoring& scoring, size_t from) {
+  LocalizeScorer scorer(scoring, from);
+  Require(trace.estimates.size() == records.size(),
+          "ScoreTrace: the trace and the records differ in length");
+  for (size_t i = from; i < records.size(); ++i) scorer.Add(i, records[i], trace.estimates[i]);
+  return scorer.Score(trace.update_us);
+}
+
+nlohmann::json ScoreJson(const LocalizeScore& score, size_t runtime_bytes, size_t scans) {
   nlohmann::json j;
   j["position_error_m"] = ToJson(score.position);
   j["heading_error_deg"] = ToJson(score.heading);
@@ -386,38 +432,37 @@ nlohmann::json ScoreJson(const LocalizeScore& score, const LocalizeTrace& trace)
       score.time_to_localize ? nlohmann::json(*score.time_to_localize) : nlohmann::json(nullptr);
   j["success"] = score.success;
   j["update_us_median"] = score.update_us_median;
-  j["runtime_bytes"] = trace.runtime_bytes;
-  j["scans"] = trace.estimates.size();
+  j["runtime_bytes"] = runtime_bytes;
+  j["scans"] = scans;
   return j;
+}
+
+nlohmann::json ScoreJson(const LocalizeScore& score, const LocalizeTrace& trace) {
+  return ScoreJson(score, trace.runtime_bytes, trace.estimates.size());
+}
+
+TrajectoryCsvWriter::TrajectoryCsvWriter(const std::filesystem::path& path)
+    : csv_(path,
+           {"time", "truth_x", "truth_y", "truth_theta_deg", "odom_x", "odom_y", "odom_theta_deg",
+            "est_x", "est_y", "est_theta_deg", "confidence", "valid", "update_us"}) {}
+
+void TrajectoryCsvWriter::Add(const LocalizeRecord& r, const PoseEstimate& e, double update_us) {
+  csv_.AddRow({r.time, r.truth ? r.truth->x : kNaN, r.truth ? r.truth->y : kNaN,
+               r.truth ? RadToDeg(r.truth->theta) : kNaN, r.odometry_pose.x, r.odometry_pose.y,
+               RadToDeg(r.odometry_pose.theta), e.valid ? e.pose.x : kNaN,
+               e.valid ? e.pose.y : kNaN, e.valid ? RadToDeg(e.pose.theta) : kNaN, e.confidence,
+               e.valid ? 1.0 : 0.0, update_us});
 }
 
 void WriteTrajectoryCsv(const std::filesystem::path& path,
                         const std::vector<LocalizeRecord>& records, const LocalizeTrace& trace) {
   Require(trace.estimates.size() == records.size(),
           "WriteTrajectoryCsv: the trace and the records differ in length");
-  std::vector<std::vector<double>> c(13);
+  TrajectoryCsvWriter w(path);
   for (size_t i = 0; i < records.size(); ++i) {
-    const LocalizeRecord& r = records[i];
-    const PoseEstimate& e = trace.estimates[i];
-    c[0].push_back(r.time);
-    c[1].push_back(r.truth ? r.truth->x : kNaN);
-    c[2].push_back(r.truth ? r.truth->y : kNaN);
-    c[3].push_back(r.truth ? RadToDeg(r.truth->theta) : kNaN);
-    c[4].push_back(r.odometry_pose.x);
-    c[5].push_back(r.odometry_pose.y);
-    c[6].push_back(RadToDeg(r.odometry_pose.theta));
-    c[7].push_back(e.valid ? e.pose.x : kNaN);
-    c[8].push_back(e.valid ? e.pose.y : kNaN);
-    c[9].push_back(e.valid ? RadToDeg(e.pose.theta) : kNaN);
-    c[10].push_back(e.confidence);
-    c[11].push_back(e.valid ? 1.0 : 0.0);
-    c[12].push_back(i < trace.update_us.size() ? trace.update_us[i] : kNaN);
+    w.Add(records[i], trace.estimates[i], i < trace.update_us.size() ? trace.update_us[i] : kNaN);
   }
-  io::WriteCsvColumns(
-      path,
-      {"time", "truth_x", "truth_y", "truth_theta_deg", "odom_x", "odom_y", "odom_theta_deg",
-       "est_x", "est_y", "est_theta_deg", "confidence", "valid", "update_us"},
-      c);
+  w.Commit();
 }
 
 // ---------------------------------------------------------------------------
@@ -443,7 +488,7 @@ LocalizeViewRecorder::LocalizeViewRecorder(const std::filesystem::path& dir,
                                            std::vector<std::pair<std::string, std::string>> info,
                                            const io::RunViewOptions& options,
                                            const std::string& stem)
-    : records_(records),
+    : records_(&records),
       source_(source),
       options_(options),
       recorder_(dir, stem, Header(title, laser, method, std::move(info)), world, records.size(),
@@ -454,28 +499,43 @@ LocalizeViewRecorder::LocalizeViewRecorder(const std::filesystem::path& dir,
   }
 }
 
+LocalizeViewRecorder::LocalizeViewRecorder(
+    const std::filesystem::path& dir, const std::string& title, const World& world,
+    const LaserOptions& laser, size_t count, const LocalizeRecord& first, const std::string& method,
+    PoseMeasurementSource* source, std::vector<std::pair<std::string, std::string>> info,
+    const io::RunViewOptions& options, const std::string& stem)
+    : source_(source),
+      options_(options),
+      recorder_(dir, stem, Header(title, laser, method, std::move(info)), world, count, options) {
+  const Pose2D start = first.truth.value_or(first.odometry_pose);
+  odometry_anchor_ = start * first.odometry_pose.inverse();
+}
+
 LocalizeObserver LocalizeViewRecorder::Observer() {
   return [this](size_t i, const Localizer& loc, const PoseEstimate& e) {
-    if (!recorder_.Wants(i)) return;
-    const LocalizeRecord& r = records_[i];
-    io::ViewFrame f;
-    f.time = r.time;
-    f.index = i;
-    io::ViewAgentFrame a;
-    a.truth = r.truth;
-    a.odometry = odometry_anchor_ * r.odometry_pose;
-    a.ranges = r.scan.ranges;
-    io::ViewEstimate ve;
-    ve.valid = e.valid;
-    ve.pose = e.pose;
-    ve.confidence = e.confidence;
-    ve.particles = io::SampleParticles(loc, options_.max_particles);
-    if (source_ != nullptr)
-      ve.candidates = io::Candidates(*source_, r.scan, options_.max_candidates);
-    a.estimates = {std::move(ve)};
-    f.agents = {std::move(a)};
-    recorder_.Add(f);
+    Observe(i, (*records_)[i], loc, e);
   };
+}
+
+void LocalizeViewRecorder::Observe(size_t i, const LocalizeRecord& r, const Localizer& loc,
+                                   const PoseEstimate& e) {
+  if (!recorder_.Wants(i)) return;
+  io::ViewFrame f;
+  f.time = r.time;
+  f.index = i;
+  io::ViewAgentFrame a;
+  a.truth = r.truth;
+  a.odometry = odometry_anchor_ * r.odometry_pose;
+  a.ranges = r.scan.ranges;
+  io::ViewEstimate ve;
+  ve.valid = e.valid;
+  ve.pose = e.pose;
+  ve.confidence = e.confidence;
+  ve.particles = io::SampleParticles(loc, options_.max_particles);
+  if (source_ != nullptr) ve.candidates = io::Candidates(*source_, r.scan, options_.max_candidates);
+  a.estimates = {std::move(ve)};
+  f.agents = {std::move(a)};
+  recorder_.Add(f);
 }
 
 // ---------------------------------------------------------------------------

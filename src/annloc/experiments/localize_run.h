@@ -34,15 +34,18 @@
 #include <string>
 #include <vector>
 
-#include "annloc/learned/localization_model.h"
 #include "annloc/geometry/pose2d.h"
 #include "annloc/io/carmen.h"
+#include "annloc/io/report.h"
 #include "annloc/io/run_view.h"
+#include "annloc/learned/localization_model.h"
 #include "annloc/learned/metrics.h"
 #include "annloc/learned/responsible_nets.h"
 #include "annloc/localization/factory.h"
 #include "annloc/localization/localizer.h"
 #include "annloc/sensor/laser.h"
+#include "annloc/sim/paths.h"
+#include "annloc/sim/world_spec.h"
 #include "annloc/world/distance_map.h"
 #include "nlohmann/json.hpp"
 
@@ -95,6 +98,19 @@ std::vector<LocalizeRecord> RecordsFromCarmen(const io::CarmenLog& log, const La
 // front laser scans" when there is none.
 LaserOptions LaserFromCarmen(const io::CarmenLog& log, const LaserOptions& base,
                              const std::string& log_name);
+
+// The records of a simulated drive (the named path driven for 'duration_s'
+// with the world's laser and odometry noise on, sim/simulator.h's
+// DriveEach), made as the simulator goes and handed to 'on_record' one by
+// one, so that memory does not grow with the duration: from the first step
+// at or after 'offset_s' (s), every 'scan_every'-th step (>= 1), times
+// counted from that first step, odometry pairs as MakeRecords' (the first a
+// zero motion). The same records as MakeRecords over the steps of
+// DriveScans. Returns their count. InputError when a scan does not have the
+// laser's beam count.
+size_t DriveRecords(const WorldSpec& spec, const std::string& path, double duration_s,
+                    uint64_t seed, const PathOptions& path_options, double offset_s, int scan_every,
+                    const std::function<void(const LocalizeRecord&)>& on_record);
 
 // A kidnapped run cut from a drive: records [start, start + n/2) of 'drive',
 // then, from the record farthest (by truth) from the last of those, as many
@@ -208,6 +224,10 @@ double ThreadCpuMicros();
 using LocalizeObserver =
     std::function<void(size_t index, const Localizer& loc, const PoseEstimate& estimate)>;
 
+// loc.Update on one record, timed with the thread's CPU clock (the time in
+// *update_us, us); a SequenceLocalizer is told the record's time first.
+PoseEstimate UpdateTimed(Localizer& loc, const LocalizeRecord& record, double* update_us);
+
 // Calls loc.Update once per record, in order, timing each call with the
 // thread's CPU clock (CLOCK_THREAD_CPUTIME_ID), then 'observe' (if set); a
 // SequenceLocalizer is told each record's time first. The caller resets it
@@ -233,6 +253,24 @@ struct LocalizeScore {
   double update_us_median = 0.0;
 };
 
+// ScoreTrace record by record, for a run whose records are not kept: Add
+// each record (index from 0, in order) with its estimate; Score() gives
+// what ScoreTrace gives for the same records, estimates and update times.
+// Keeps two numbers per record with a truth.
+class LocalizeScorer {
+ public:
+  explicit LocalizeScorer(const LocalizeScoring& scoring, size_t from = 0);
+  void Add(size_t index, const LocalizeRecord& record, const PoseEstimate& estimate);
+  LocalizeScore Score(const std::vector<double>& update_us) const;
+
+ private:
+  LocalizeScoring scoring_;
+  size_t from_;
+  int run_ = 0;
+  size_t run_start_;
+  LocalizeScore score_;
+};
+
 // Scores 'trace' against the truths of 'records' (same length). Errors are
 // summarised over the records from 'from' on that have a truth.
 LocalizeScore ScoreTrace(const LocalizeTrace& trace, const std::vector<LocalizeRecord>& records,
@@ -242,6 +280,20 @@ LocalizeScore ScoreTrace(const LocalizeTrace& trace, const std::vector<LocalizeR
 //  "time_to_localize_scans": n | null, "success": bool,
 //  "update_us_median": us, "runtime_bytes": n, "scans": n}.
 nlohmann::json ScoreJson(const LocalizeScore& score, const LocalizeTrace& trace);
+// The same from the run's figures alone.
+nlohmann::json ScoreJson(const LocalizeScore& score, size_t runtime_bytes, size_t scans);
+
+// WriteTrajectoryCsv's file written row by row as a run goes (through an
+// AtomicFile: nothing under the final name before Commit), the same bytes.
+class TrajectoryCsvWriter {
+ public:
+  explicit TrajectoryCsvWriter(const std::filesystem::path& path);
+  void Add(const LocalizeRecord& record, const PoseEstimate& estimate, double update_us);
+  void Commit() { csv_.Commit(); }
+
+ private:
+  io::CsvStreamWriter csv_;
+};
 
 // CSV: time, truth_x, truth_y, truth_theta_deg (NaN without truth),
 // odom_x, odom_y, odom_theta_deg, est_x, est_y, est_theta_deg,
@@ -271,7 +323,19 @@ class LocalizeViewRecorder {
                        PoseMeasurementSource* source = nullptr,
                        std::vector<std::pair<std::string, std::string>> info = {},
                        const io::RunViewOptions& options = {}, const std::string& stem = "view");
+  // The same for a run whose records are not kept: 'count' records, the
+  // first of which is 'first'; each is given to Observe as the run goes.
+  LocalizeViewRecorder(const std::filesystem::path& dir, const std::string& title,
+                       const World& world, const LaserOptions& laser, size_t count,
+                       const LocalizeRecord& first, const std::string& method,
+                       PoseMeasurementSource* source = nullptr,
+                       std::vector<std::pair<std::string, std::string>> info = {},
+                       const io::RunViewOptions& options = {}, const std::string& stem = "view");
+  // An observer of the records given to the first constructor.
   LocalizeObserver Observer();
+  // Record 'index' after the localizer's update with it.
+  void Observe(size_t index, const LocalizeRecord& record, const Localizer& loc,
+               const PoseEstimate& estimate);
   // Writes the page; returns its path.
   std::filesystem::path Finish() { return recorder_.Finish(); }
 
@@ -279,7 +343,7 @@ class LocalizeViewRecorder {
   static io::ViewHeader Header(const std::string& title, const LaserOptions& laser,
                                const std::string& method,
                                std::vector<std::pair<std::string, std::string>> info);
-  const std::vector<LocalizeRecord>& records_;
+  const std::vector<LocalizeRecord>* records_ = nullptr;
   PoseMeasurementSource* source_;
   io::RunViewOptions options_;
   Pose2D odometry_anchor_;

@@ -103,26 +103,39 @@ std::string CsvField(const std::string& text) {
   return out;
 }
 
+namespace {
+
+void AppendCsvHeader(const std::vector<std::string>& header, std::string* text) {
+  for (std::size_t i = 0; i < header.size(); ++i) {
+    if (i) *text += ',';
+    *text += CsvField(header[i]);
+  }
+  *text += '\n';
+}
+
+void AppendCsvRow(const fs::path& path, std::size_t columns, const std::vector<CsvCell>& cells,
+                  std::string* text) {
+  if (cells.size() != columns) {
+    throw std::invalid_argument("CsvWriter(" + path.string() + "): row has " +
+                                std::to_string(cells.size()) + " cells, header " +
+                                std::to_string(columns));
+  }
+  for (std::size_t i = 0; i < cells.size(); ++i) {
+    if (i) *text += ',';
+    *text += cells[i].is_number ? FormatNumber(cells[i].number) : CsvField(cells[i].text);
+  }
+  *text += '\n';
+}
+
+}  // namespace
+
 CsvWriter::CsvWriter(fs::path path, std::vector<std::string> header)
     : path_(std::move(path)), columns_(header.size()) {
-  for (std::size_t i = 0; i < header.size(); ++i) {
-    if (i) text_ += ',';
-    text_ += CsvField(header[i]);
-  }
-  text_ += '\n';
+  AppendCsvHeader(header, &text_);
 }
 
 void CsvWriter::AddRow(const std::vector<CsvCell>& cells) {
-  if (cells.size() != columns_) {
-    throw std::invalid_argument("CsvWriter(" + path_.string() + "): row has " +
-                                std::to_string(cells.size()) + " cells, header " +
-                                std::to_string(columns_));
-  }
-  for (std::size_t i = 0; i < cells.size(); ++i) {
-    if (i) text_ += ',';
-    text_ += cells[i].is_number ? FormatNumber(cells[i].number) : CsvField(cells[i].text);
-  }
-  text_ += '\n';
+  AppendCsvRow(path_, columns_, cells, &text_);
   ++rows_;
 }
 
@@ -132,6 +145,23 @@ void CsvWriter::AddRow(const std::vector<double>& values) {
 }
 
 void CsvWriter::Commit() { WriteFileAtomic(path_, text_); }
+
+CsvStreamWriter::CsvStreamWriter(fs::path path, const std::vector<std::string>& header)
+    : file_(std::make_unique<AtomicFile>(std::move(path))), columns_(header.size()) {
+  AppendCsvHeader(header, &line_);
+  file_->stream() << line_;
+}
+
+CsvStreamWriter::~CsvStreamWriter() = default;
+
+void CsvStreamWriter::AddRow(const std::vector<double>& values) {
+  line_.clear();
+  AppendCsvRow(file_->path(), columns_, std::vector<CsvCell>(values.begin(), values.end()), &line_);
+  file_->stream() << line_;
+  ++rows_;
+}
+
+void CsvStreamWriter::Commit() { file_->Commit(); }
 
 void WriteCsvColumns(const fs::path& path, const std::vector<std::string>& names,
                      const std::vector<std::vector<double>>& columns) {

@@ -6,6 +6,7 @@
 // rename), so a failed run leaves no partial file.
 
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -13,6 +14,8 @@
 #include "nlohmann/json.hpp"
 
 namespace annloc::io {
+
+class AtomicFile;
 
 // ---------------------------------------------------------------------------
 // JSON
@@ -76,6 +79,30 @@ class CsvWriter {
   std::size_t columns_;
   std::size_t rows_ = 0;
   std::string text_;
+};
+
+// A CsvWriter whose rows go to the file as they are added (through an
+// AtomicFile: nothing appears under the final name before Commit, and an
+// uncommitted writer leaves nothing), so its memory does not grow with the
+// row count. The same bytes as CsvWriter for the same header and rows.
+class CsvStreamWriter {
+ public:
+  CsvStreamWriter(std::filesystem::path path, const std::vector<std::string>& header);
+  ~CsvStreamWriter();
+  CsvStreamWriter(const CsvStreamWriter&) = delete;
+  CsvStreamWriter& operator=(const CsvStreamWriter&) = delete;
+
+  void AddRow(const std::vector<double>& values);
+  // Renames the file into place; throws InputError naming it on failure.
+  void Commit();
+
+  std::size_t rows() const { return rows_; }
+
+ private:
+  std::unique_ptr<AtomicFile> file_;
+  std::size_t columns_;
+  std::size_t rows_ = 0;
+  std::string line_;
 };
 
 // Writes numeric columns of equal or different lengths as one CSV (shorter

@@ -1,6 +1,7 @@
 #include "annloc/sim/simulator.h"
 
 #include <cmath>
+#include <utility>
 
 #include "annloc/common/error.h"
 
@@ -25,6 +26,18 @@ Simulator::Simulator(const WorldSpec& spec, SimulatorOptions options)
 SimRun Simulator::Drive(Controller& controller, const Pose2D& start, double duration,
                         uint64_t seed) const {
   Require(std::isfinite(duration) && duration > 0, "simulator: duration must be > 0 s");
+  std::vector<RunStep> steps;
+  steps.reserve(static_cast<size_t>(std::floor(duration / spec_.robot.dt + 1e-9)) + 1);
+  SimRun run = DriveEach(controller, start, duration, seed,
+                         [&steps](const RunStep& step) { steps.push_back(step); });
+  run.steps = std::move(steps);
+  return run;
+}
+
+SimRun Simulator::DriveEach(Controller& controller, const Pose2D& start, double duration,
+                            uint64_t seed,
+                            const std::function<void(const RunStep&)>& on_step) const {
+  Require(std::isfinite(duration) && duration > 0, "simulator: duration must be > 0 s");
   Rng motion_rng(DeriveSeed(seed, 0));
   Rng laser_rng(DeriveSeed(seed, 1));
   Robot robot(free_space_, spec_.robot, start);
@@ -36,7 +49,6 @@ SimRun Simulator::Drive(Controller& controller, const Pose2D& start, double dura
   run.robot = spec_.robot;
   const double dt = spec_.robot.dt;
   const long steps = static_cast<long>(std::floor(duration / dt + 1e-9));
-  run.steps.reserve(steps + 1);
   LaserScan scan = laser_.MakeScan();
   int stalls_in_a_row = 0;
   for (long k = 0; k <= steps; ++k) {
@@ -51,7 +63,7 @@ SimRun Simulator::Drive(Controller& controller, const Pose2D& start, double dura
     }
     if (controller.done() || k == steps) {
       run.completed = controller.done();
-      run.steps.push_back(std::move(step));
+      on_step(step);
       break;
     }
     ControllerInput in;
@@ -62,8 +74,8 @@ SimRun Simulator::Drive(Controller& controller, const Pose2D& start, double dura
     const VelocityCommand cmd = controller.Update(in);
     step.collided = robot.Step(cmd, motion_rng);
     step.command = robot.command();
-    run.steps.push_back(std::move(step));
-    if (run.steps.back().collided) {
+    on_step(step);
+    if (step.collided) {
       ++run.collisions;
       if (++stalls_in_a_row >= options_.max_consecutive_stalls) break;
     } else {
@@ -79,6 +91,17 @@ SimRun Drive(const WorldSpec& spec, const std::string& path_name, double duratio
   const PathPlan plan = PlanPath(path_name, sim.free_space(), spec.robot.radius, path_options);
   std::unique_ptr<Controller> controller = MakePathController(plan, path_options);
   SimRun run = sim.Drive(*controller, plan.start, duration, seed);
+  run.path = path_name;
+  return run;
+}
+
+SimRun DriveEach(const WorldSpec& spec, const std::string& path_name, double duration,
+                 uint64_t seed, const std::function<void(const RunStep&)>& on_step,
+                 const PathOptions& path_options, const SimulatorOptions& options) {
+  const Simulator sim(spec, options);
+  const PathPlan plan = PlanPath(path_name, sim.free_space(), spec.robot.radius, path_options);
+  std::unique_ptr<Controller> controller = MakePathController(plan, path_options);
+  SimRun run = sim.DriveEach(*controller, plan.start, duration, seed, on_step);
   run.path = path_name;
   return run;
 }

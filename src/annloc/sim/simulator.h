@@ -2,6 +2,7 @@
 #define ANNLOC_SIM_SIMULATOR_H_
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -73,6 +74,11 @@ class Simulator {
   // Drives 'controller' from 'start' for 'duration' seconds (> 0) or until
   // it is done, whichever comes first.
   SimRun Drive(Controller& controller, const Pose2D& start, double duration, uint64_t seed) const;
+  // The same run, each step handed to 'on_step' as it is made instead of
+  // kept: the returned SimRun has no steps (its other fields are Drive's),
+  // so memory does not grow with the duration.
+  SimRun DriveEach(Controller& controller, const Pose2D& start, double duration, uint64_t seed,
+                   const std::function<void(const RunStep&)>& on_step) const;
 
   const FreeSpace& free_space() const { return free_space_; }
   const RayCaster& caster() const { return caster_; }
@@ -91,6 +97,11 @@ class Simulator {
 // 'duration' seconds with the world's robot and laser.
 SimRun Drive(const WorldSpec& spec, const std::string& path_name, double duration, uint64_t seed,
              const PathOptions& path_options = {}, const SimulatorOptions& options = {});
+// The same run as Drive, each step handed to 'on_step' as it is made
+// (Simulator::DriveEach); the returned SimRun has no steps.
+SimRun DriveEach(const WorldSpec& spec, const std::string& path_name, double duration,
+                 uint64_t seed, const std::function<void(const RunStep&)>& on_step,
+                 const PathOptions& path_options = {}, const SimulatorOptions& options = {});
 
 }  // namespace annloc
 
