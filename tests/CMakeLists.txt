@@ -136,3 +136,12 @@ if(TARGET annloc)
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(cli.crowd_cli PROPERTIES LABELS cli TIMEOUT 600)
 endif()
+# The held-out building check's quick subset: one small generated building,
+# one laser, quick models; every user command exits 0 with a complete
+# metrics.json (Release only: it trains networks).
+if(TARGET annloc AND NOT ANNLOC_SANITIZE)
+  add_test(NAME e2e.heldout_buildings_quick WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/buildings/heldout_quick_test.sh
+      $<TARGET_FILE:annloc> ${CMAKE_CURRENT_BINARY_DIR}/scratch/heldout_buildings_quick)
+  set_tests_properties(e2e.heldout_buildings_quick PROPERTIES LABELS e2e TIMEOUT 900)
+endif()

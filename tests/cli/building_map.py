@@ -5,18 +5,21 @@ not tuned on:
   office: 32 m x 17 m, a corridor with rooms of random widths, doors and
           furniture on both sides;
   hall:   26 m x 20 m, an open hall with pillars, partitions and an office;
-  lab:    20 m x 14 m, rooms around an L of walls with a few benches.
-Usage: building_map.py office|hall|lab OUT [SEED]"""
+  lab:    20 m x 14 m, rooms around an L of walls with a few benches;
+  ring:   24 m x 18 m, a 2 m corridor looping around a central block of
+          rooms, with rooms of random depths off its outer side;
+  lshape: 22 m x 22 m (about 330 m^2 of floor), an L-shaped corridor with
+          rooms of different sizes along both legs.
+RES is the cell size in metres (0.05 or 0.1; default 0.05).
+Usage: building_map.py office|hall|lab|ring|lshape OUT [SEED] [RES]"""
 import random, sys
 kind, out, seed = sys.argv[1], sys.argv[2], int(sys.argv[3]) if len(sys.argv) > 3 else 1
-res = 0.05
+res = float(sys.argv[4]) if len(sys.argv) > 4 else 0.05
+if kind not in ('office', 'hall', 'lab', 'ring', 'lshape') or not 0.01 <= res <= 0.2:
+    sys.exit(__doc__)
 rng = random.Random(seed)
-if kind == 'office':
-    W, H = 32.0, 17.0
-elif kind == 'hall':
-    W, H = 26.0, 20.0
-else:
-    W, H = 20.0, 14.0
+W, H = {'office': (32.0, 17.0), 'hall': (26.0, 20.0), 'lab': (20.0, 14.0),
+        'ring': (24.0, 18.0), 'lshape': (22.0, 22.0)}[kind]
 w, h = int(W / res) + 1, int(H / res) + 1
 FREE, OCC = 254, 0
 g = [[OCC] * w for _ in range(h)]
@@ -58,6 +61,80 @@ elif kind == 'hall':
         else: rect(px, py, px + 0.12, py + rng.uniform(2, 5), OCC)
     rect(W - 6, H - 5, W - t, H - 5 + t, OCC)  # an office in a corner
     rect(W - 6, H - 5, W - 6 + t, H - 1.5, OCC)
+elif kind == 'ring':
+    # Central block [6, W-6] x [6, H-6] split into rooms; corridor 2 m wide
+    # around it; outer rooms between the corridor's outer wall and the shell.
+    ox0, oy0, ox1, oy1 = 4.0, 4.0, W - 4.0, H - 4.0  # corridor outer wall
+    ix0, iy0, ix1, iy1 = 6.0, 6.0, W - 6.0, H - 6.0  # central block
+    rect(ix0, iy0, ix1, iy1, OCC)
+    rect(ix0 + t, iy0 + t, ix1 - t, iy1 - t, FREE)
+    x = ix0 + t
+    while x < ix1 - 2.5:  # central rooms with doors onto the south corridor
+        xe = min(ix1 - t, x + rng.uniform(2.5, 4.5))
+        if ix1 - t - xe < 2.0: xe = ix1 - t
+        if xe < ix1 - t: rect(xe, iy0, xe + t, iy1, OCC)
+        d = rng.uniform(x + 0.3, max(x + 0.4, xe - 1.2))
+        rect(d, iy0 - 0.01, d + 0.9, iy0 + t + 0.01, FREE)
+        x = xe + t
+    for (a0, a1, b0, b1) in ((t, W - t, oy0 - t, oy0), (t, W - t, oy1, oy1 + t)):
+        rect(a0, b0, a1, b1, OCC)  # outer corridor walls, south and north
+    rect(ox0 - t, oy0, ox0, oy1, OCC); rect(ox1, oy0, ox1 + t, oy1, OCC)
+    for side in range(4):  # outer rooms: doors through the corridor's outer wall
+        for _ in range(rng.randint(1, 3)):
+            if side < 2:
+                d = rng.uniform(ox0 + 1, ox1 - 2)
+                wy = oy0 - t if side == 0 else oy1
+                rect(d, wy - 0.01, d + 0.9, wy + t + 0.01, FREE)
+                rect(d + rng.uniform(1.5, 4), t if side == 0 else oy1, d + rng.uniform(1.5, 4) + t,
+                     oy0 - t if side == 0 else H - t, OCC)
+            else:
+                d = rng.uniform(oy0 + 1, oy1 - 2)
+                wx = ox0 - t if side == 2 else ox1
+                rect(wx - 0.01, d, wx + t + 0.01, d + 0.9, FREE)
+    for _ in range(4):  # furniture in the outer rooms
+        fx, fy = rng.choice(((rng.uniform(1, W - 2), rng.uniform(1, 2.5)),
+                             (rng.uniform(1, W - 2), rng.uniform(H - 3.2, H - 1.8))))
+        rect(fx, fy, fx + rng.uniform(0.4, 1.2), fy + rng.uniform(0.4, 0.8), OCC)
+elif kind == 'lshape':
+    # An L of corridor: a horizontal leg y in [3, 5] across the width, a
+    # vertical leg x in [3, 5] up the height; rooms off both legs; the top
+    # right of the square stays solid (outside the L).
+    rect(12.0, 12.0, W - t, H - t, OCC)
+    rect(t, 5.0, W - t, 5.0 + t, OCC)  # north wall of the horizontal leg
+    rect(5.0, 5.0, 5.0 + t, H - t, OCC)  # east wall of the vertical leg
+    x = 5.0 + t  # rooms north of the horizontal leg, x in [5, 12] up to y 12
+    while x < W - 2:
+        top = 12.0 if x < 12.0 else H - t
+        xe = min(W - t, x + rng.uniform(2.0, 5.5))
+        if W - t - xe < 2.0: xe = W - t
+        if x < 12.0 < xe: xe = 12.0
+        if xe < W - t: rect(xe, 5.0, xe + t, top if xe <= 12.0 else 12.0, OCC)
+        d = rng.uniform(x + 0.3, max(x + 0.4, xe - 1.2))
+        rect(d, 5.0 - 0.01, d + 0.9, 5.0 + t + 0.01, FREE)
+        for _ in range(rng.randint(0, 2)):
+            fx, fy = rng.uniform(x + 0.4, max(x + 0.5, xe - 1.0)), rng.uniform(6.0, 9.0)
+            rect(fx, fy, fx + rng.uniform(0.4, 0.9), fy + rng.uniform(0.4, 0.9), OCC)
+        x = xe + t
+    rect(12.0, 5.0, W - t, 12.0, FREE)  # east rooms may reach the solid block
+    x = 12.0
+    while x < W - 2:
+        xe = min(W - t, x + rng.uniform(2.5, 5.0))
+        if W - t - xe < 2.0: xe = W - t
+        if xe < W - t: rect(xe, 5.0, xe + t, 12.0, OCC)
+        d = rng.uniform(x + 0.3, max(x + 0.4, xe - 1.2))
+        rect(d, 5.0 - 0.01, d + 0.9, 5.0 + t + 0.01, FREE)
+        x = xe + t
+    rect(12.0 - t, 5.0, 12.0, 12.0, OCC)
+    rect(5.0, 12.0, W - t, 12.0 + t, OCC)
+    y = 12.0 + t  # rooms east of the vertical leg, y in [12, H]
+    while y < H - 2:
+        ye = min(H - t, y + rng.uniform(2.0, 4.5))
+        if H - t - ye < 2.0: ye = H - t
+        if ye < H - t: rect(5.0, ye, 12.0, ye + t, OCC)
+        d = rng.uniform(y + 0.3, max(y + 0.4, ye - 1.2))
+        rect(5.0 - 0.01, d, 5.0 + t + 0.01, d + 0.9, FREE)
+        y = ye + t
+    rect(t, 3.0 - t, 3.0 - t, 3.0, OCC)  # a short stub wall at the corner
 else:  # 'lab': L-shaped rooms
     rect(8, t, 8 + t, 9, OCC); rect(8, 10, 8 + t, H - t, OCC)
     rect(8, 6, 14, 6 + t, OCC); rect(15, 6, W - t, 6 + t, OCC)
