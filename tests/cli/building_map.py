@@ -8,7 +8,7 @@ not tuned on:
   lab:    20 m x 14 m, rooms around an L of walls with a few benches;
   ring:   24 m x 18 m, a 2 m corridor looping around a central block of
           rooms, with rooms of random depths off its outer side;
-  lshape: 22 m x 22 m (about 330 m^2 of floor), an L-shaped corridor with
+  lshape: 22 m x 22 m (about 400 m^2 of floor), a wide L-shaped corridor with
           rooms of different sizes along both legs.
 RES is the cell size in metres (0.05 or 0.1; default 0.05).
 Usage: building_map.py office|hall|lab|ring|lshape OUT [SEED] [RES]"""
@@ -96,9 +96,9 @@ elif kind == 'ring':
                              (rng.uniform(1, W - 2), rng.uniform(H - 3.2, H - 1.8))))
         rect(fx, fy, fx + rng.uniform(0.4, 1.2), fy + rng.uniform(0.4, 0.8), OCC)
 elif kind == 'lshape':
-    # An L of corridor: a horizontal leg y in [3, 5] across the width, a
-    # vertical leg x in [3, 5] up the height; rooms off both legs; the top
-    # right of the square stays solid (outside the L).
+    # An L of wide corridor: a leg y < 5 m across the width, a leg x < 5 m
+    # up the height; rooms off both legs; the square's top right corner
+    # beyond the rooms stays solid (outside the building).
     rect(12.0, 12.0, W - t, H - t, OCC)
     rect(t, 5.0, W - t, 5.0 + t, OCC)  # north wall of the horizontal leg
     rect(5.0, 5.0, 5.0 + t, H - t, OCC)  # east wall of the vertical leg
