@@ -314,7 +314,7 @@ class CoreImpl : public Core {
     }
     const size_t bytes = model_ ? model_->ByteSize() : nets_ ? nets_->ByteSize() : 0;
     if (method == "sequence") {
-      loc_ = std::make_unique<SequenceLocalizer>(*model_);
+      loc_ = std::make_unique<SequenceLocalizer>(*model_, have_map_ ? &grid_ : nullptr);
     } else {
       loc_ = MakeMethod(method, grid_, laser_, options_, params_.seed, src, dmap_, bytes);
     }

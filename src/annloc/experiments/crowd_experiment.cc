@@ -219,7 +219,7 @@ ItemResult RunItem(const Settings& s, const WorldData& w, const CrowdDrive& d, c
   ResponsibleEnsembleSource source(w.model.members, w.model.stddev_xy_m, w.model.stddev_theta_rad);
   std::unique_ptr<Localizer> loc;
   if (it.method == "sequence") {
-    loc = std::make_unique<SequenceLocalizer>(w.model);
+    loc = std::make_unique<SequenceLocalizer>(w.model, &w.spec.world.grid);
   } else {
     loc = MakeMethod(it.method, w.spec.world.grid, w.spec.laser, MakeOptions(s), seed, &source,
                      w.distance_map, w.model.ByteSize());
