@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "annloc/common/error.h"
@@ -59,6 +60,21 @@ void HybridOptions::Validate() const {
   unit(settle_confidence, "settle_confidence");
   unit(wake_likelihood_ratio, "wake_likelihood_ratio");
   Require(wake_updates >= 1 && wake_updates <= 1000, "hybrid: 'wake_updates' must be in [1, 1000]");
+  Require(track_window >= 0 && track_window <= 100, "hybrid: 'track_window' must be in [0, 100]");
+  Require(max_tracks >= 1 && max_tracks <= 100, "hybrid: 'max_tracks' must be in [1, 100]");
+  auto positive = [](double v, const char* key) {
+    Require(std::isfinite(v) && v > 0, std::string("hybrid: '") + key + "' must be > 0");
+  };
+  positive(track_merge_distance_m, "track_merge_distance_m");
+  positive(track_merge_angle, "track_merge_angle");
+  positive(track_admit_margin, "track_admit_margin");
+  positive(track_prune_margin, "track_prune_margin");
+  Require(std::isfinite(track_switch_margin) && track_switch_margin >= 0,
+          "hybrid: 'track_switch_margin' must be >= 0");
+  Require(track_refine_steps >= 1 && track_refine_steps <= 1000,
+          "hybrid: 'track_refine_steps' must be in [1, 1000]");
+  positive(track_refine_step_m, "track_refine_step_m");
+  positive(track_refine_step_theta, "track_refine_step_theta");
 }
 
 HybridLocalizer::HybridLocalizer(const OccupancyGrid& grid, const LaserOptions& laser,
@@ -69,41 +85,46 @@ HybridLocalizer::HybridLocalizer(const OccupancyGrid& grid, const LaserOptions& 
       source_(source) {
   hybrid_.Validate();
   Require(source_ != nullptr, "hybrid: needs a pose measurement source");
+  beams_used_ = static_cast<double>(
+      std::max<size_t>(1, EvenBeamSubset(laser.beams, options.mcl.sensor.max_beams).size()));
+}
+
+void HybridLocalizer::ResetHybridState() {
+  settle_run_ = 0;
+  updates_since_reset_ = 0;
+  settled_ = false;
+  hstats_.settled_after_updates = -1;
+  hstats_.wakes = 0;
+  hstats_.min_settled_likelihood_ratio = 1.0;
+  wake_run_ = 0;
+  w_slow_ = w_fast_ = 0.0;
+  have_previous_ = false;
+  lost_hold_ = 0;
+  disagree_run_ = 0;
+  have_network_ = false;
+  tracks_.clear();
+  hstats_.track_switches = 0;
+  hstats_.tracks = 0;
 }
 
 void HybridLocalizer::Reset(const Pose2D& initial, const Eigen::Matrix3d& cov) {
   MclLocalizer::Reset(initial, cov);
-  settle_run_ = 0;
-  updates_since_reset_ = 0;
-  settled_ = false;
-  hstats_.settled_after_updates = -1;
-  hstats_.wakes = 0;
-  hstats_.min_settled_likelihood_ratio = 1.0;
-  wake_run_ = 0;
-  w_slow_ = w_fast_ = 0.0;
-  have_previous_ = false;
-  lost_hold_ = 0;
-  disagree_run_ = 0;
-  have_network_ = false;
+  ResetHybridState();
 }
 
 void HybridLocalizer::ResetGlobal() {
   MclLocalizer::ResetGlobal();
-  settle_run_ = 0;
-  updates_since_reset_ = 0;
-  settled_ = false;
-  hstats_.settled_after_updates = -1;
-  hstats_.wakes = 0;
-  hstats_.min_settled_likelihood_ratio = 1.0;
-  wake_run_ = 0;
-  w_slow_ = w_fast_ = 0.0;
-  have_previous_ = false;
-  lost_hold_ = 0;
-  disagree_run_ = 0;
-  have_network_ = false;
+  ResetHybridState();
 }
 
 void HybridLocalizer::BeforeMeasurement(const LaserScan& scan) {
+  std::vector<PoseEstimate> hyps;
+  Propose(scan, &hyps);
+  if (hybrid_.track_window > 0) UpdateTracks(scan, hyps);
+  hstats_.tracks = static_cast<long>(tracks_.size());
+}
+
+void HybridLocalizer::Propose(const LaserScan& scan, std::vector<PoseEstimate>* hyps_out) {
   // Fold the previous update's per-beam likelihood into our averages.
   if (have_previous_ && stats_.w_avg > 0) {
     if (w_slow_ == 0.0) {
@@ -148,7 +169,7 @@ void HybridLocalizer::BeforeMeasurement(const LaserScan& scan) {
   if (settled_) return;
   // The usable candidates: finite, the first always, the others above the
   // confidence floor, at most max_hypotheses.
-  std::vector<PoseEstimate> hyps;
+  std::vector<PoseEstimate>& hyps = *hyps_out;
   for (PoseEstimate& z : source_->Hypotheses(scan)) {
     if (static_cast<int>(hyps.size()) >= hybrid_.max_hypotheses) break;
     if (!z.valid || !z.pose.IsFinite() || !z.covariance.allFinite()) continue;
@@ -291,6 +312,144 @@ void HybridLocalizer::BeforeMeasurement(const LaserScan& scan) {
   hstats_.hypotheses += static_cast<long>(hyps.size());
   hstats_.last_uncertain = uncertain;
   hstats_.last_disagreed = disagrees;
+}
+
+double HybridLocalizer::Refine(const LaserScan& scan, Pose2D* pose) {
+  const auto score = [&](const Pose2D& p) { return ScanLogLikelihood(p, scan) / beams_used_; };
+  double best = score(*pose);
+  double sxy = hybrid_.track_refine_step_m;
+  double sth = hybrid_.track_refine_step_theta;
+  int evals = 1;
+  // Coordinate hill climb: the six moves of one step size, then half the
+  // step when none improved.
+  while (evals < hybrid_.track_refine_steps) {
+    bool improved = false;
+    for (int m = 0; m < 6 && evals < hybrid_.track_refine_steps; ++m) {
+      Pose2D q = *pose;
+      const double sign = (m % 2 == 0) ? 1.0 : -1.0;
+      if (m < 2) {
+        q.x += sign * sxy;
+      } else if (m < 4) {
+        q.y += sign * sxy;
+      } else {
+        q.theta = NormalizeAngle(q.theta + sign * sth);
+      }
+      const double v = score(q);
+      ++evals;
+      if (v > best) {
+        best = v;
+        *pose = q;
+        improved = true;
+      }
+    }
+    if (!improved) {
+      sxy *= 0.5;
+      sth *= 0.5;
+    }
+  }
+  return best;
+}
+
+void HybridLocalizer::UpdateTracks(const LaserScan& scan, const std::vector<PoseEstimate>& hyps) {
+  const size_t window = static_cast<size_t>(hybrid_.track_window);
+  const auto near = [&](const Pose2D& a, const Pose2D& b) {
+    return std::hypot(a.x - b.x, a.y - b.y) <= hybrid_.track_merge_distance_m &&
+           std::abs(AngleDiff(a.theta, b.theta)) <= hybrid_.track_merge_angle;
+  };
+  // Mean of the last 'n' scores.
+  const auto mean = [](const Track& t, size_t n) {
+    double sum = 0.0;
+    for (size_t i = t.scores.size() - n; i < t.scores.size(); ++i) sum += t.scores[i];
+    return sum / static_cast<double>(n);
+  };
+  // a's lead over b on the scans they have in common (at least one).
+  const auto lead = [&](const Track& a, const Track& b) {
+    const size_t n = std::min(a.scores.size(), b.scores.size());
+    return mean(a, n) - mean(b, n);
+  };
+  const Pose2D& filter = predicted_pose_;
+  const auto on_filter = [&] {
+    return std::any_of(tracks_.begin(), tracks_.end(),
+                       [&](const Track& t) { return near(t.pose, filter); });
+  };
+  // A settled filter with no rival left runs as plain MCL.
+  if (settled_ && std::all_of(tracks_.begin(), tracks_.end(),
+                              [&](const Track& t) { return near(t.pose, filter); })) {
+    tracks_.clear();
+    return;
+  }
+  // Move and refine the tracks.
+  const Pose2D step = Between(estimate_.pose, predicted_pose_);
+  double best_last = -std::numeric_limits<double>::infinity();
+  for (Track& t : tracks_) {
+    t.pose = t.pose * step;
+    t.scores.push_back(Refine(scan, &t.pose));
+    if (t.scores.size() > window) t.scores.erase(t.scores.begin());
+    best_last = std::max(best_last, t.scores.back());
+  }
+  // Admit the filter's estimate and the candidates that start new places.
+  const auto admit = [&](const Pose2D& start) {
+    if (std::any_of(tracks_.begin(), tracks_.end(),
+                    [&](const Track& t) { return near(t.pose, start); })) {
+      return;
+    }
+    Track t;
+    t.pose = start;
+    t.born = updates_since_reset_;
+    const double v = Refine(scan, &t.pose);
+    if (v < best_last - hybrid_.track_admit_margin) return;
+    t.scores.push_back(v);
+    best_last = std::max(best_last, v);
+    if (static_cast<int>(tracks_.size()) < hybrid_.max_tracks) {
+      tracks_.push_back(std::move(t));
+      return;
+    }
+    // Full: the new place replaces the worst track if it scores better.
+    auto worst =
+        std::min_element(tracks_.begin(), tracks_.end(), [&](const Track& a, const Track& b) {
+          return mean(a, a.scores.size()) < mean(b, b.scores.size());
+        });
+    if (mean(*worst, worst->scores.size()) < v) *worst = std::move(t);
+  };
+  if (!on_filter()) admit(filter);
+  for (const PoseEstimate& h : hyps) admit(h.pose);
+  // Merge tracks that met (the older survives) and drop the beaten ones.
+  std::vector<Track> kept;
+  kept.reserve(tracks_.size());
+  std::stable_sort(tracks_.begin(), tracks_.end(),
+                   [](const Track& a, const Track& b) { return a.born < b.born; });
+  for (Track& t : tracks_) {
+    if (std::none_of(kept.begin(), kept.end(),
+                     [&](const Track& k) { return near(k.pose, t.pose); }))
+      kept.push_back(std::move(t));
+  }
+  tracks_.swap(kept);
+  if (tracks_.empty()) return;
+  size_t best = 0;
+  for (size_t i = 1; i < tracks_.size(); ++i) {
+    if (lead(tracks_[i], tracks_[best]) > 0) best = i;
+  }
+  const Track leader = tracks_[best];
+  tracks_.erase(
+      std::remove_if(tracks_.begin(), tracks_.end(),
+                     [&](const Track& t) { return lead(leader, t) > hybrid_.track_prune_margin; }),
+      tracks_.end());
+  // A full window that beats every other track by the margin, away from the
+  // filter: re-seed the filter there (the old place stays a track).
+  if (leader.scores.size() < window || near(leader.pose, filter)) return;
+  for (const Track& t : tracks_) {
+    if (!near(t.pose, leader.pose) && lead(leader, t) < hybrid_.track_switch_margin) return;
+  }
+  const size_t n = std::max(poses_.size(), static_cast<size_t>(options().min_particles));
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  cov(0, 0) = cov(1, 1) = hybrid_.min_proposal_stddev_xy * hybrid_.min_proposal_stddev_xy;
+  cov(2, 2) = hybrid_.min_proposal_stddev_theta * hybrid_.min_proposal_stddev_theta;
+  poses_.resize(n);
+  DrawGaussian(leader.pose, cov, n, poses_.data());
+  weights_.assign(n, 1.0 / static_cast<double>(n));
+  lost_hold_ = 0;
+  settle_run_ = 0;
+  ++hstats_.track_switches;
 }
 
 }  // namespace annloc

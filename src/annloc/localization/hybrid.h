@@ -26,6 +26,22 @@
 // "Lost" has a hysteresis (lost_hold_updates), refills the particle budget
 // that KLD sampling shrank (lost_full_budget), and is also entered when the
 // network disagrees consistently for several updates (disagree_hold_updates).
+//
+// Hypothesis tracks (track_window > 0): one scan cannot tell a look-alike
+// place from the robot's, and fresh proposals compete badly with a cluster
+// the filter has already refined. So the candidates also start tracks: a
+// pose moved by the odometry and refined on each scan by a small hill climb
+// on the scan likelihood, scored by the scan log-likelihood it accumulates
+// over the last track_window scans (the filter's own estimate is one track
+// too). When one track has outscored every other by track_switch_margin over
+// a full window while the filter is elsewhere, the filter is re-seeded
+// around it; the beaten track lives on, so a wrong switch is undone once its
+// place explains the scans worse. This is multi-hypothesis tracking
+// (I. J. Cox and J. J. Leonard, "Modeling a dynamic environment using a
+// Bayesian multiple hypothesis approach", AIJ 66, 1994; P. Jensfelt and
+// S. Kristensen, "Active global localization for a mobile robot using
+// multiple hypothesis tracking", IEEE T-RA 17(5), 2001) over the network's
+// candidates, scored as a sequence of scans rather than one.
 
 #include <cstdint>
 #include <string>
@@ -136,6 +152,31 @@ struct HybridOptions {
   // while a kidnapping drives it towards the likelihood of a wrong place.
   double wake_likelihood_ratio = 0.25;
   int wake_updates = 2;
+  // Hypothesis tracks: track_window ([0, 100]; 0 = off) scans of
+  // accumulated likelihood decide between tracks; at most max_tracks
+  // ([1, 100]) are kept. Scores are the scan log-likelihood per beam of the
+  // sensor model's beam subset (nats, the mean over the scans two tracks
+  // have in common). A candidate farther than track_merge_distance_m (m,
+  // > 0) or track_merge_angle (rad, > 0) from every track starts one when
+  // its refined score is within track_admit_margin (nats per beam, > 0) of
+  // the best track's last one; a track more than track_prune_margin (nats
+  // per beam, > 0) below the best is dropped, and of two tracks that meet
+  // the younger one. A track whose full window beats every other by
+  // track_switch_margin (nats per beam, >= 0) re-seeds the filter when the
+  // filter's estimate is not on it. Refinement: at most track_refine_steps
+  // ([1, 1000]) likelihood evaluations per track and scan, a hill climb in
+  // x, y and heading from steps of track_refine_step_m (m, > 0) and
+  // track_refine_step_theta (rad, > 0), halved when no step improves.
+  int track_window = 4;
+  int max_tracks = 12;
+  double track_merge_distance_m = 0.3;
+  double track_merge_angle = DegToRad(15.0);
+  double track_admit_margin = 0.5;
+  double track_prune_margin = 0.4;
+  double track_switch_margin = 0.02;
+  int track_refine_steps = 24;
+  double track_refine_step_m = 0.1;
+  double track_refine_step_theta = DegToRad(3.0);
 
   // Throws InputError naming the bad key ("hybrid: ...").
   void Validate() const;
@@ -155,6 +196,10 @@ struct HybridStats {
   // The least w_fast / w_slow seen while settled (1 when never settled):
   // how close a track came to waking.
   double min_settled_likelihood_ratio = 1.0;
+  // Times the filter was re-seeded on a dominant hypothesis track, and the
+  // tracks alive after the last update.
+  long track_switches = 0;
+  long tracks = 0;
   // Why the last injection happened.
   bool last_uncertain = false;
   bool last_disagreed = false;
@@ -178,6 +223,22 @@ class HybridLocalizer : public MclLocalizer {
   void BeforeMeasurement(const LaserScan& scan) override;
 
  private:
+  // A hypothesis track: a pose moved by the odometry and refined on every
+  // scan, and its per-beam scan log-likelihoods, the last at the back.
+  struct Track {
+    Pose2D pose;
+    std::vector<double> scores;  // at most track_window
+    long born = 0;               // updates_since_reset_ when it started
+  };
+  // The network's part: asks the source and injects proposals; 'hyps' gets
+  // the usable candidates when the source was asked.
+  void Propose(const LaserScan& scan, std::vector<PoseEstimate>* hyps);
+  // The tracks' part: moves, refines, admits, prunes and may re-seed.
+  void UpdateTracks(const LaserScan& scan, const std::vector<PoseEstimate>& hyps);
+  // Hill climb on the per-beam scan log-likelihood; returns the score.
+  double Refine(const LaserScan& scan, Pose2D* pose);
+  void ResetHybridState();
+
   HybridOptions hybrid_;
   PoseMeasurementSource* source_;
   HybridStats hstats_;
@@ -198,6 +259,8 @@ class HybridLocalizer : public MclLocalizer {
   long updates_since_reset_ = 0;
   bool settled_ = false;
   int wake_run_ = 0;  // settled updates in a row with a low likelihood ratio
+  std::vector<Track> tracks_;
+  double beams_used_ = 1.0;  // beams of the sensor model's subset
 };
 
 }  // namespace annloc

@@ -383,6 +383,99 @@ TEST(HybridTest, WakesAfterSettlingWhenKidnapped) {
   }
 }
 
+// 8 m x 6 m at 0.1 m, walled, with two pairs of boxes placed with point
+// symmetry about the centre (4, 3), and one small disc that breaks the
+// symmetry: from a pose and its twin rotated by pi about the centre a scan
+// differs only in the few beams that meet the disc.
+OccupancyGrid TwinWorld() {
+  OccupancyGrid g(80, 60, 0.1);
+  for (int y = 0; y < 60; ++y) {
+    for (int x = 0; x < 80; ++x) {
+      if (x == 0 || y == 0 || x == 79 || y == 59) g.Set({x, y}, CellState::kOccupied);
+    }
+  }
+  // Boxes (centre x, y; size x, y), then the disc.
+  const double boxes[4][4] = {
+      {2.5, 4.6, 1.2, 0.4}, {5.5, 1.4, 1.2, 0.4}, {2.5, 1.8, 0.4, 0.6}, {5.5, 4.2, 0.4, 0.6}};
+  std::vector<Item> items;
+  for (const auto& b : boxes) {
+    items.emplace_back();
+    items.back().shape = Item::Shape::kRectangle;
+    items.back().pose = {b[0], b[1], 0.0};
+    items.back().size = {b[2], b[3]};
+  }
+  items.emplace_back();
+  items.back().shape = Item::Shape::kCircle;
+  items.back().pose = {4.0, 5.6, 0.0};
+  items.back().radius = 0.4;
+  return DrawItems(g, items);
+}
+
+// A network fooled by the look-alike: its first, confident answer is the
+// true pose's twin (rotated by pi about the centre); from its 'truth_from'th
+// answer on, its second is the truth.
+class TwinFirstSource : public PoseMeasurementSource {
+ public:
+  explicit TwinFirstSource(int truth_from) : truth_from_(truth_from) {}
+  void set_truth(const Pose2D& p) { truth_ = p; }
+  std::optional<PoseEstimate> Measure(const LaserScan& scan) override {
+    return Hypotheses(scan).front();
+  }
+  std::vector<PoseEstimate> Hypotheses(const LaserScan&) override {
+    PoseEstimate twin;
+    twin.valid = true;
+    twin.confidence = 0.9;
+    twin.covariance = Eigen::Vector3d(0.01, 0.01, 0.003).asDiagonal();
+    twin.pose = {8.0 - truth_.x, 6.0 - truth_.y, NormalizeAngle(truth_.theta + kPi)};
+    if (asked_++ < truth_from_) return {twin};
+    PoseEstimate truth = twin;
+    truth.confidence = 0.5;
+    truth.pose = truth_;
+    return {twin, truth};
+  }
+
+ private:
+  int truth_from_;
+  int asked_ = 0;
+  Pose2D truth_;
+};
+
+// From a global start in the twin world, the filter settles on whichever
+// twin one scan favours. Scored by single scans (track_window 0) a wrong
+// choice stays: the true candidate's fresh particles never outweigh the
+// refined cluster at the twin. Scored over a window of scans, the true
+// track accumulates the disc's evidence and re-seeds the filter, which then
+// stays on it.
+TEST(HybridTest, AccumulatedLikelihoodLeavesTheWrongTwin) {
+  const OccupancyGrid grid = TwinWorld();
+  const LaserOptions lo = TestLaser();
+  const auto run = SimulateRun(grid, lo, {1.0, 1.0, kPi / 2}, 80, 80);
+  auto errors = [&](int window, HybridStats* stats) {
+    TwinFirstSource source(10);
+    HybridOptions ho = TestOptions(500, 81, true);
+    ho.mcl.sensor.max_beams = 60;
+    ho.settle_updates = 20;
+    ho.track_window = window;
+    HybridLocalizer hybrid(grid, lo, ho, &source);
+    hybrid.ResetGlobal();
+    const std::vector<double> err = RunErrors(hybrid, source, run);
+    *stats = hybrid.hybrid_stats();
+    return err;
+  };
+  HybridStats single, tracked;
+  const std::vector<double> old_err = errors(0, &single);
+  const std::vector<double> new_err = errors(HybridOptions().track_window, &tracked);
+  // Single scans: at the twin (about 2 * 3.2 m away) at the end.
+  EXPECT_GT(old_err.back(), 3.0);
+  EXPECT_EQ(single.track_switches, 0);
+  // Accumulated: on the truth within 15 updates, and staying there.
+  const int r = RecoveredAt(new_err, 0, 0.25);
+  ASSERT_GE(r, 0);
+  EXPECT_LE(r, 15);
+  EXPECT_LT(*std::max_element(new_err.begin() + r, new_err.end()), 0.25);
+  EXPECT_GE(tracked.track_switches, 1);
+}
+
 TEST(HybridTest, NeedsASourceAndValidOptions) {
   const OccupancyGrid grid = AsymmetricWorld();
   try {
@@ -403,6 +496,11 @@ TEST(HybridTest, NeedsASourceAndValidOptions) {
       {"settle_confidence", [](HybridOptions& o) { o.settle_confidence = 1.5; }},
       {"wake_likelihood_ratio", [](HybridOptions& o) { o.wake_likelihood_ratio = -0.1; }},
       {"wake_updates", [](HybridOptions& o) { o.wake_updates = 0; }},
+      {"track_window", [](HybridOptions& o) { o.track_window = 101; }},
+      {"max_tracks", [](HybridOptions& o) { o.max_tracks = 0; }},
+      {"track_merge_distance_m", [](HybridOptions& o) { o.track_merge_distance_m = 0.0; }},
+      {"track_switch_margin", [](HybridOptions& o) { o.track_switch_margin = -1.0; }},
+      {"track_refine_steps", [](HybridOptions& o) { o.track_refine_steps = 0; }},
   };
   for (const auto& [field, spoil] : bad) {
     HybridOptions ho;
