@@ -17,6 +17,8 @@ ASAN := $(PRESET_PREFIX)asan
 
 FUZZ_SECONDS ?= 60
 FUZZ_SMOKE_RUNS ?= 6000
+# librosbag reopens its plugins at every open: a few inputs a second.
+FUZZ_ROSBAG_RUNS ?= 40
 # The tests that run threads (ParallelFor and the thread pool, the
 # threaded trainers, the responsible nets, range profiles and ensembles
 # trained with 2 threads, the selection grid, its experiment and compare
@@ -75,6 +77,7 @@ fuzz: build-fuzz
 # every crash ever found: the same inputs on every machine.
 test-fuzz: build-fuzz
 	bash fuzz/run.sh build/fuzz --runs=$(FUZZ_SMOKE_RUNS)
+	if [ -x build/fuzz/fuzz/fuzz_rosbag ]; then bash fuzz/run.sh build/fuzz --runs=$(FUZZ_ROSBAG_RUNS) rosbag; fi
 
 test-tsan: deps
 	@cmake --preset $(PRESET_PREFIX)tsan >/dev/null

@@ -237,6 +237,18 @@ hostile outputs "cannot create directory|cannot write|Not a directory" "$ANNLOC"
 hostile outputs "cannot write|Permission denied|No such file" "$ANNLOC" drive arena --path loop --duration 5 -o /proc/annloc-x.log
 hostile outputs "map_server .yaml" "$ANNLOC" map "$IN/run.log" -o "$OUT/m.pgm"
 
+# ---- ROS bags (when annloc has the bag commands) -----------------------------
+BAG=$(dirname "$0")/../../fuzz/corpus/rosbag/newstyle.bag
+if "$ANNLOC" bag info "$BAG" >/dev/null 2>&1; then
+  head -c 3000 "$BAG" >"$IN/trunc.bag"
+  python3 -c 'import sys; b = bytearray(open(sys.argv[1], "rb").read()); b[13:17] = (0x7fffffff).to_bytes(4, "little"); open(sys.argv[2], "wb").write(b)' "$BAG" "$IN/bighdr.bag"
+  cp "$(dirname "$0")"/../../fuzz/regressions/rosbag/crash-1d7efd09c4f53837d4fae09f0012e018d9b9c583 "$IN/badfield.bag"
+  for c in trunc:"trunc.bag.*exceeds" bighdr:"bighdr.bag.*header length 2147483647 exceeds" badfield:"badfield.bag.*not a valid ROS bag"; do
+    hostile rosbag "${c#*:}" "$ANNLOC" bag to-carmen "$IN/${c%%:*}.bag" -o "$OUT/b.log"
+  done
+  hostile rosbag "trunc.bag.*not a valid ROS bag" "$ANNLOC" bag info "$IN/trunc.bag"
+fi
+
 for k in "${!COUNT[@]}"; do echo "hostile inputs: $k ${COUNT[$k]}"; done | sort
 total=0; for k in "${!COUNT[@]}"; do total=$((total + COUNT[$k])); done
 echo "hostile inputs: total $total"
