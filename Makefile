@@ -17,8 +17,8 @@ ASAN := $(PRESET_PREFIX)asan
 
 FUZZ_SECONDS ?= 60
 FUZZ_SMOKE_RUNS ?= 6000
-# librosbag reopens its plugins at every open: a few inputs a second.
-FUZZ_ROSBAG_RUNS ?= 40
+# librosbag reopens its plugins at every bag it opens: about 100 inputs a second.
+FUZZ_ROSBAG_RUNS ?= 1500
 # The tests that run threads (ParallelFor and the thread pool, the
 # threaded trainers, the responsible nets, range profiles and ensembles
 # trained with 2 threads, the selection grid, its experiment and compare

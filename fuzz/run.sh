@@ -15,7 +15,7 @@ case $SECONDS_EACH in --runs=*) RUNS=${SECONDS_EACH#--runs=} ;; esac
 HERE=$(cd "$(dirname "$0")" && pwd)
 TARGETS=("$@")
 # rosbag is run when named: librosbag loads its encryption plugin at every
-# open (a few runs a second), too slow for the smoke run.
+# open (about 100 runs a second), so the smoke run gives it its own count.
 [ ${#TARGETS[@]} -eq 0 ] && TARGETS=(image map_yaml world fann_net fann_data carmen carmen_file dataset config model)
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:allocator_may_return_null=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
