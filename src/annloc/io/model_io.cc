@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "annloc/common/error.h"
+#include "annloc/common/hash.h"
 #include "annloc/io/atomic_file.h"
 #include "annloc/io/fann_net_io.h"
 #include "annloc/io/learned_io.h"
@@ -21,13 +22,9 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 std::string Fnv1aHex(const std::string& bytes) {
-  uint64_t h = 1469598103934665603ull;
-  for (unsigned char c : bytes) {
-    h ^= c;
-    h *= 1099511628211ull;
-  }
   char buf[32];
-  std::snprintf(buf, sizeof buf, "fnv1a64:%016llx", static_cast<unsigned long long>(h));
+  std::snprintf(buf, sizeof buf, "fnv1a64:%016llx",
+                static_cast<unsigned long long>(Fnv1a64Of(bytes)));
   return buf;
 }
 

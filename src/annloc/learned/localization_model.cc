@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "annloc/common/error.h"
+#include "annloc/common/hash.h"
 #include "annloc/common/parallel.h"
 #include "annloc/common/progress.h"
 #include "annloc/common/random.h"
@@ -19,49 +20,28 @@
 
 namespace annloc {
 
-namespace {
-
-constexpr uint64_t kFnvOffset = 1469598103934665603ull;
-constexpr uint64_t kFnvPrime = 1099511628211ull;
-
-void FnvBytes(uint64_t& h, const void* data, size_t n) {
-  const auto* p = static_cast<const unsigned char*>(data);
-  for (size_t i = 0; i < n; ++i) {
-    h ^= p[i];
-    h *= kFnvPrime;
-  }
-}
-
-void FnvU64(uint64_t& h, uint64_t v) {
-  unsigned char b[8];
-  for (int i = 0; i < 8; ++i) b[i] = static_cast<unsigned char>(v >> (8 * i));
-  FnvBytes(h, b, 8);
-}
-
-}  // namespace
-
 MapIdentity IdentifyMap(const OccupancyGrid& grid) {
   MapIdentity id;
   id.resolution = grid.resolution();
   id.origin = grid.origin();
   id.width = grid.width();
   id.height = grid.height();
-  uint64_t h = kFnvOffset;
-  FnvU64(h, static_cast<uint64_t>(id.width));
-  FnvU64(h, static_cast<uint64_t>(id.height));
+  Fnv1a64 h;
+  h.UpdateU64(static_cast<uint64_t>(id.width));
+  h.UpdateU64(static_cast<uint64_t>(id.height));
   // Micrometres, nanometres and microradians: what a map_server YAML keeps.
-  FnvU64(h, static_cast<uint64_t>(std::llround(id.resolution * 1e9)));
-  FnvU64(h, static_cast<uint64_t>(std::llround(id.origin.x * 1e6)));
-  FnvU64(h, static_cast<uint64_t>(std::llround(id.origin.y * 1e6)));
-  FnvU64(h, static_cast<uint64_t>(std::llround(id.origin.theta * 1e6)));
+  h.UpdateU64(static_cast<uint64_t>(std::llround(id.resolution * 1e9)));
+  h.UpdateU64(static_cast<uint64_t>(std::llround(id.origin.x * 1e6)));
+  h.UpdateU64(static_cast<uint64_t>(std::llround(id.origin.y * 1e6)));
+  h.UpdateU64(static_cast<uint64_t>(std::llround(id.origin.theta * 1e6)));
   for (int y = 0; y < grid.height(); ++y) {
     for (int x = 0; x < grid.width(); ++x) {
       const unsigned char s = static_cast<unsigned char>(grid.state(x, y));
-      FnvBytes(h, &s, 1);
+      h.Update(&s, 1);
     }
   }
   char buf[32];
-  std::snprintf(buf, sizeof buf, "fnv1a64:%016llx", static_cast<unsigned long long>(h));
+  std::snprintf(buf, sizeof buf, "fnv1a64:%016llx", static_cast<unsigned long long>(h.value()));
   id.hash = buf;
   return id;
 }

@@ -9,6 +9,7 @@
 #include <utility>
 
 #include "annloc/common/error.h"
+#include "annloc/common/hash.h"
 #include "annloc/common/random.h"
 #include "annloc/nn/network.h"
 
@@ -172,13 +173,8 @@ std::string SelectionGridName(SelectionGrid g) {
 }
 
 std::string SelectionHash(const std::string& bytes) {
-  uint64_t h = 0xcbf29ce484222325ULL;
-  for (unsigned char c : bytes) {
-    h ^= c;
-    h *= 0x100000001b3ULL;
-  }
   char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(Fnv1a64Of(bytes)));
   return buf;
 }
 
