@@ -21,7 +21,7 @@
 
 namespace annloc::io {
 
-inline constexpr int kModelFormatVersion = 1;
+inline constexpr int kModelFormatVersion = 2;
 
 // "fnv1a64:<16 hex digits>" of a byte string.
 std::string Fnv1aHex(const std::string& bytes);
